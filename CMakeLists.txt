@@ -1,0 +1,47 @@
+cmake_minimum_required(VERSION 3.22)
+project(vmcs VERSION 0.1.0 LANGUAGES CXX
+        DESCRIPTION "APF-based decentralized swarm control of unmanned vehicles in 3D occupancy maps")
+
+option(VMCS_BUILD_TESTS "Build the GoogleTest suite" ON)
+option(VMCS_BUILD_APPS "Build the vmcs command-line tool" ON)
+option(VMCS_WARNINGS_AS_ERRORS "Treat compiler warnings on vmcs targets as errors" OFF)
+
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+list(APPEND CMAKE_MODULE_PATH "${CMAKE_CURRENT_SOURCE_DIR}/cmake")
+include(GNUInstallDirs)
+include(CMakePackageConfigHelpers)
+include(VmcsWarnings)
+
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+find_package(nanoflann REQUIRED)
+find_package(yaml-cpp REQUIRED)
+find_package(nlohmann_json 3 REQUIRED)
+
+set(CMAKE_RUNTIME_OUTPUT_DIRECTORY "${CMAKE_BINARY_DIR}/bin")
+
+add_subdirectory(mapping)
+add_subdirectory(swarm)
+add_subdirectory(baselines)
+if(VMCS_BUILD_APPS)
+  add_subdirectory(apps)
+endif()
+
+if(VMCS_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()
+
+# ---- install / export: find_package(vmcs) gives vmcs::mapping, vmcs::swarm, vmcs::baselines
+install(EXPORT vmcsTargets NAMESPACE vmcs:: FILE vmcsTargets.cmake
+        DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/vmcs)
+configure_package_config_file(cmake/vmcsConfig.cmake.in
+  "${CMAKE_CURRENT_BINARY_DIR}/vmcsConfig.cmake"
+  INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/vmcs)
+write_basic_package_version_file("${CMAKE_CURRENT_BINARY_DIR}/vmcsConfigVersion.cmake"
+  COMPATIBILITY SameMinorVersion)
+install(FILES "${CMAKE_CURRENT_BINARY_DIR}/vmcsConfig.cmake"
+              "${CMAKE_CURRENT_BINARY_DIR}/vmcsConfigVersion.cmake"
+        DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/vmcs)

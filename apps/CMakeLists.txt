@@ -1,0 +1,5 @@
+find_package(CLI11 REQUIRED)
+add_executable(vmcs vmcs/main.cpp vmcs/cmd_run.cpp vmcs/cmd_bench.cpp)
+target_link_libraries(vmcs PRIVATE vmcs::baselines CLI11::CLI11 nlohmann_json::nlohmann_json)
+vmcs_set_warnings(vmcs)
+install(TARGETS vmcs RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

@@ -1,0 +1,173 @@
+// vmcs run / vmcs scenario.
+#include "commands.hpp"
+
+#include "vmcs/baselines/registry.hpp"
+#include "vmcs/mapping/environment.hpp"
+#include "vmcs/swarm/run_output.hpp"
+#include "vmcs/swarm/scenario_io.hpp"
+#include "vmcs/swarm/simulator.hpp"
+
+#include <unistd.h>
+
+#include <cstdio>
+#include <iomanip>
+#include <iostream>
+#include <memory>
+#include <optional>
+#include <sstream>
+
+namespace vmcs::app {
+
+namespace {
+
+using swarm::Scenario;
+
+/// Flags that override scenario fields; shared by `run` and `scenario`.
+struct ScenarioFlags {
+  std::string file;
+  std::optional<int> uvs, targets;
+  std::optional<double> commRange, duration, interval;
+  std::optional<std::uint64_t> seed;
+  std::optional<std::string> scheme, schedule, completion;
+  std::vector<std::string> mappings;
+
+  void add(CLI::App& app) {
+    app.add_option("scenario", file, "Scenario YAML file (default: the embedded default scenario; see 'vmcs scenario')")
+        ->check(CLI::ExistingFile);
+    app.add_option("-n,--uvs", uvs, "Number of UVs |N| (uvs.count)");
+    app.add_option("-m,--targets", targets, "Number of targets |M| for a batch mission (mission.targets)");
+    app.add_option("-w,--comm-range", commRange, "Communication range D_n = W_max in m (network.range_m)");
+    app.add_option("--seed", seed, "Random seed (seed); same seed, same outputs");
+    app.add_option("-d,--duration", duration, "Simulated time limit in s (time.timeout_s)");
+    app.add_option("--scheme", scheme, "Control scheme (scheme): " + schemeList());
+    app.add_option("--schedule", schedule, "Target schedule (mission.schedule)")->check(CLI::IsMember({"batch", "continuous"}));
+    app.add_option("--interval", interval, "Seconds between targets for --schedule continuous (mission.interval_s)");
+    app.add_option("--completion", completion, "Completion rule (mission.completion)")
+        ->check(CLI::IsMember({"delivered", "targets_empty"}));
+    app.add_option("--mapping", mappings, "Extra non-movement mapping(s) besides move (vmcs.mappings)")
+        ->check(CLI::IsMember({"tx_power"}));
+  }
+
+  static std::string schemeList() {
+    std::string s;
+    for (const auto& i : baselines::schemes()) s += (s.empty() ? "" : ", ") + i.name;
+    return s;
+  }
+
+  /// Loads the file (or default) and applies the overrides; throws ScenarioError.
+  [[nodiscard]] Scenario resolve() const {
+    Scenario s = file.empty() ? Scenario{} : swarm::loadScenario(file);
+    if (uvs) s.uvs.count = *uvs;
+    if (targets) s.mission.targetCount = *targets;
+    if (commRange) s.network.commRange = *commRange;
+    if (seed) s.seed = *seed;
+    if (duration) s.time.timeout = *duration;
+    if (scheme) s.scheme = *scheme;
+    if (schedule) s.mission.schedule = *schedule == "batch" ? swarm::TargetSchedule::Batch : swarm::TargetSchedule::Continuous;
+    if (interval) s.mission.interval = *interval;
+    if (completion) s.mission.completion = *completion == "delivered" ? swarm::CompletionRule::Delivered : swarm::CompletionRule::TargetsEmpty;
+    if (!mappings.empty()) s.vmcs.extraMappings = mappings;
+    s.syncDerived();
+    try {
+      s.validate();
+    } catch (const std::invalid_argument& e) {
+      throw swarm::ScenarioError(std::string(file.empty() ? "command line" : file + " + command line") + ": " + e.what());
+    }
+    return s;
+  }
+};
+
+std::string fmt(double v, int prec = 2) {
+  std::ostringstream os;
+  os << std::fixed << std::setprecision(prec) << v;
+  return os.str();
+}
+
+void printSummary(const swarm::RunSummary& s, const std::string& world, const std::string& out) {
+  std::cout << "vmcs run: scheme " << s.scheme << ", " << s.numUvs << " UVs, " << s.numTargets << " targets, seed "
+            << s.seed << ", " << world << "\n";
+  if (s.completed) {
+    std::cout << "  completed in " << fmt(*s.completionTime) << " s (rule: " << s.completionRule << ")";
+    if (s.targetsEmptyTime) std::cout << "; all targets empty at " << fmt(*s.targetsEmptyTime) << " s";
+    std::cout << "\n";
+  } else {
+    std::cout << "  NOT completed: " << s.endReason << " at " << fmt(s.simTime) << " s";
+    if (s.targetsEmptyTime) std::cout << " (targets empty at " << fmt(*s.targetsEmptyTime) << " s)";
+    std::cout << "\n";
+  }
+  std::cout << "  load: " << fmt(s.deliveredLoad, 1) << " delivered of " << fmt(s.totalLoad, 1) << " (carried "
+            << fmt(s.carriedLoad, 1) << ", left at targets " << fmt(s.remainingLoad, 1) << ")\n";
+  std::cout << "  min UV-UV distance " << fmt(s.minUvDistance) << " m";
+  if (s.minUvDistanceAfterSpawn) std::cout << " (" << fmt(*s.minUvDistanceAfterSpawn) << " m after targets appeared)";
+  std::cout << ", connected " << fmt(100.0 * s.connectivityFraction, 1) << "% of UV-steps, Jain fairness "
+            << fmt(s.jainFairness, 3) << "\n";
+  for (const auto& [k, v] : s.meanLevels) std::cout << "  mean " << k << ": " << fmt(v) << "\n";
+  std::cout << "  simulated " << fmt(s.simTime) << " s in " << fmt(s.wallTime, 3) << " s wall ("
+            << fmt(s.wallTime > 0 ? s.simTime / s.wallTime : 0.0, 0) << "x real time)\n";
+  std::cout << "  outputs: " << out << "/ (summary.json, timeseries.csv, uvs.csv, targets.csv, scenario.yaml)\n";
+}
+
+}  // namespace
+
+Command addRunCommand(CLI::App& app) {
+  auto flags = std::make_shared<ScenarioFlags>();
+  auto output = std::make_shared<std::string>("vmcs-out");
+  auto quiet = std::make_shared<bool>(false);
+  auto progress = std::make_shared<bool>(false);
+  flags->add(app);
+  app.add_option("-o,--output", *output, "Output folder (replaced if it holds a previous run)")->capture_default_str();
+  app.add_flag("-q,--quiet", *quiet, "Print nothing but errors");
+  app.add_flag("--progress", *progress, "Show progress on stderr even when it is not a terminal");
+  return [=]() -> int {
+    try {
+      const Scenario s = flags->resolve();
+      swarm::StagedDirectory out(*output);
+      const mapping::OpenSpace env(s.world.size);
+      auto controller = baselines::makeController(s.scheme, s);
+      swarm::Simulator sim(s, env, *controller);
+      const bool showProgress = !*quiet && (*progress || ::isatty(STDERR_FILENO) == 1);
+      std::function<void(const swarm::Simulator&)> report;
+      if (showProgress) {
+        report = [](const swarm::Simulator& sm) {
+          const auto l = sm.ledger();
+          std::cerr << "\r  t = " << fmt(sm.time(), 1) << " / " << fmt(sm.scenario().time.timeout, 1)
+                    << " s, delivered " << fmt(l.delivered, 0) << " of " << fmt(l.spawned, 0) << "   " << std::flush;
+        };
+      }
+      sim.run(report, 1.0);
+      if (showProgress) std::cerr << "\r" << std::string(70, ' ') << "\r";
+      swarm::writeRunOutputs(sim, out.path());
+      out.commit();
+      if (!*quiet) printSummary(sim.summary(), env.describe(), *output);
+      return 0;
+    } catch (const swarm::ScenarioError& e) {
+      std::cerr << "vmcs run: error: " << e.what() << "\n";
+      return kExitBadInput;
+    } catch (const swarm::OutputError& e) {
+      std::cerr << "vmcs run: error: " << e.what() << "\n";
+      return kExitBadInput;
+    } catch (const std::invalid_argument& e) {
+      std::cerr << "vmcs run: error: " << e.what() << "\n";
+      return kExitBadInput;
+    } catch (const std::exception& e) {
+      std::cerr << "vmcs run: failed: " << e.what() << "\n";
+      return 1;
+    }
+  };
+}
+
+Command addScenarioCommand(CLI::App& app) {
+  auto flags = std::make_shared<ScenarioFlags>();
+  flags->add(app);
+  return [=]() -> int {
+    try {
+      std::cout << swarm::dumpScenario(flags->resolve());
+      return 0;
+    } catch (const std::exception& e) {
+      std::cerr << "vmcs scenario: error: " << e.what() << "\n";
+      return kExitBadInput;
+    }
+  };
+}
+
+}  // namespace vmcs::app

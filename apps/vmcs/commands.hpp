@@ -1,0 +1,20 @@
+#pragma once
+// The vmcs subcommands. Each registers its options on the CLI11 app and returns the
+// function that runs it (exit status: 0 ok, 1 run failed, 2 bad input).
+
+#include <CLI/CLI.hpp>
+
+#include <functional>
+
+namespace vmcs::app {
+
+using Command = std::function<int()>;
+
+Command addRunCommand(CLI::App& app);
+Command addScenarioCommand(CLI::App& app);
+Command addBenchCommand(CLI::App& app);
+
+/// Exit status for bad input (a wrong flag, file or value).
+inline constexpr int kExitBadInput = 2;
+
+}  // namespace vmcs::app

@@ -1,0 +1,39 @@
+// vmcs: command-line front end over the vmcs libraries.
+#include "commands.hpp"
+
+#include <iostream>
+#include <map>
+
+int main(int argc, char** argv) {
+  CLI::App app{"vmcs - APF-based decentralized swarm control of unmanned vehicles (VMCS)\n"
+               "Runs the paper's multi-UV collection mission and reports its metrics."};
+  app.set_version_flag("--version", std::string("vmcs 0.1.0"));
+  app.require_subcommand(1);
+  std::map<CLI::App*, vmcs::app::Command> commands;
+  auto add = [&](const char* name, auto&& fn) {
+    CLI::App* sub = app.get_subcommand(name);
+    commands[sub] = fn(*sub);
+  };
+  app.add_subcommand("run", "Run one mission and write summary.json and CSV time series");
+  app.add_subcommand("scenario", "Print a scenario (the default, or a file with overrides) as YAML");
+  app.add_subcommand("bench", "Measure the real-time factor for growing swarms in open space");
+  add("run", vmcs::app::addRunCommand);
+  add("scenario", vmcs::app::addScenarioCommand);
+  add("bench", vmcs::app::addBenchCommand);
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::CallForHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::CallForAllHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::CallForVersion& e) {
+    return app.exit(e);
+  } catch (const CLI::ParseError& e) {
+    std::cerr << "vmcs: error: " << e.what() << "\n(run 'vmcs --help' or 'vmcs COMMAND --help')\n";
+    return vmcs::app::kExitBadInput;
+  }
+  for (auto& [sub, fn] : commands) {
+    if (sub->parsed()) return fn();
+  }
+  return vmcs::app::kExitBadInput;
+}

@@ -1,0 +1,26 @@
+#include "vmcs/baselines/registry.hpp"
+
+#include "vmcs/swarm/vmcs_controller.hpp"
+
+#include <stdexcept>
+
+namespace vmcs::baselines {
+
+std::vector<SchemeInfo> schemes() {
+  return {
+      {"vmcs", "decentralized APF swarm (the paper's VMCS: eq. 1-8, Algorithm 1)"},
+  };
+}
+
+std::unique_ptr<swarm::Controller> makeController(const std::string& name, const swarm::Scenario& scenario) {
+  if (name == "vmcs") {
+    swarm::Scenario s = scenario;
+    s.syncDerived();
+    return std::make_unique<swarm::VmcsController>(s.vmcs);
+  }
+  std::string known;
+  for (const auto& s : schemes()) known += (known.empty() ? "" : ", ") + s.name;
+  throw std::invalid_argument("scheme: expected one of " + known + ", got '" + name + "'");
+}
+
+}  // namespace vmcs::baselines

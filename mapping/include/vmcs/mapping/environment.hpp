@@ -1,0 +1,75 @@
+#pragma once
+/// @file
+/// The world as the controllers see it: an abstract environment (bounds, free space,
+/// ray queries). The APF core depends only on this interface, never on a map format.
+
+#include <Eigen/Core>
+
+#include <optional>
+#include <string>
+
+namespace vmcs::mapping {
+
+/// A point or displacement in the world frame (x east, y north, z up), metres.
+using Vec3 = Eigen::Vector3d;
+
+/// Axis-aligned box in the world frame, metres.
+struct Aabb {
+  Vec3 min = Vec3::Zero();  ///< lower corner, m
+  Vec3 max = Vec3::Zero();  ///< upper corner, m
+
+  [[nodiscard]] Vec3 size() const { return max - min; }
+  [[nodiscard]] Vec3 center() const { return 0.5 * (min + max); }
+  [[nodiscard]] bool contains(const Vec3& p) const {
+    return (p.array() >= min.array()).all() && (p.array() <= max.array()).all();
+  }
+  /// The point of the box nearest to @p p (component-wise clamp).
+  [[nodiscard]] Vec3 clamp(const Vec3& p) const { return p.cwiseMax(min).cwiseMin(max); }
+};
+
+/// One ray hit on an obstacle surface.
+struct RayHit {
+  Vec3 point = Vec3::Zero();  ///< surface point hit, world frame, m
+  double range = 0.0;         ///< distance from the ray origin to @ref point, m
+};
+
+/// The world a mission runs in.
+///
+/// Required: bounds(). Everything else defaults to open space (no obstacles).
+///
+/// Thread-safety rule: every const method must be safe to call concurrently from
+/// several threads on one instance (the simulator may sense for many UVs at once);
+/// an implementation that caches must synchronise internally.
+class Environment {
+ public:
+  virtual ~Environment() = default;
+
+  /// The flyable volume, world frame, m. Positions are kept inside it.
+  [[nodiscard]] virtual Aabb bounds() const = 0;
+
+  /// Whether a sphere of @p radius (m) centred at @p p (m) is free of obstacles.
+  /// Default: free everywhere inside bounds().
+  [[nodiscard]] virtual bool isFree(const Vec3& p, double radius) const;
+
+  /// First obstacle surface along the ray @p origin + s * @p direction, 0 < s <= @p maxRange.
+  /// @p direction must be a unit vector. Default: nothing is ever hit.
+  [[nodiscard]] virtual std::optional<RayHit> castRay(const Vec3& origin, const Vec3& direction,
+                                                      double maxRange) const;
+
+  /// Short human description ("open space 100 x 100 x 50 m").
+  [[nodiscard]] virtual std::string describe() const;
+};
+
+/// An empty box world: the paper's 100 x 100 x 50 m open space by default.
+class OpenSpace final : public Environment {
+ public:
+  /// @param size extent along x, y, z in m; the box spans [0, size].
+  explicit OpenSpace(const Vec3& size = Vec3(100.0, 100.0, 50.0));
+  [[nodiscard]] Aabb bounds() const override { return bounds_; }
+  [[nodiscard]] std::string describe() const override;
+
+ private:
+  Aabb bounds_;
+};
+
+}  // namespace vmcs::mapping

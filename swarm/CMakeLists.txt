@@ -1,0 +1,15 @@
+vmcs_add_module(swarm
+  SOURCES
+    src/types.cpp
+    src/potentials.cpp
+    src/operation.cpp
+    src/topology.cpp
+    src/vmcs_controller.cpp
+    src/spatial_index.cpp
+    src/network.cpp
+    src/scenario.cpp
+    src/scenario_io.cpp
+    src/simulator.cpp
+    src/run_output.cpp
+  PUBLIC_DEPS vmcs::mapping nlohmann_json::nlohmann_json
+  PRIVATE_DEPS nanoflann::nanoflann yaml-cpp)

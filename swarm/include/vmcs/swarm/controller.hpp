@@ -1,0 +1,65 @@
+#pragma once
+/// @file
+/// The control-scheme interface every scheme (VMCS, centralized, OMPL-planned) implements.
+
+#include "vmcs/swarm/observation.hpp"
+#include "vmcs/swarm/operation.hpp"
+
+#include <span>
+#include <string>
+#include <vector>
+
+namespace vmcs::swarm {
+
+/// Ground truth a central station could gather over the network. Only centralized
+/// schemes may read it; VMCS agents never see it (they get Observation only).
+struct WorldView {
+  double time = 0.0;                       ///< s
+  std::span<const Vec3> uvPositions;       ///< m, index = UvId
+  std::span<const double> uvLoads;         ///< load units, index = UvId
+  std::span<const int> uvTrueHops;         ///< hops to the gateway over the real graph, -1 = no route
+  std::span<const TargetBroadcast> targets;///< targets with remaining load
+  Vec3 gateway = Vec3::Zero();
+  Vec3 station = Vec3::Zero();
+  double capacity = 0.0;                   ///< C_max
+  double commRange = 0.0;                  ///< D_n, m
+};
+
+/// Everything a controller gets each control step.
+struct StepContext {
+  double time = 0.0;                         ///< s
+  double dt = 0.01;                          ///< tau, s
+  std::span<const Observation> observations; ///< one per UV, index = UvId
+  const WorldView* world = nullptr;          ///< ground truth (centralized schemes only)
+};
+
+/// Facts fixed for a whole mission, given to Controller::reset().
+struct MissionInfo {
+  int numUvs = 0;
+  std::uint64_t seed = 0;  ///< scenario seed; derive streams with makeStream()
+  double dt = 0.01;        ///< s
+};
+
+/// A control scheme.
+///
+/// Required: decide(). Thread-safety rule: one controller instance serves one
+/// simulation from one thread; decide() may parallelise internally only if its result
+/// does not depend on the thread count.
+class Controller {
+ public:
+  virtual ~Controller() = default;
+  /// Writes one operation per UV (ops.size() == ctx.observations.size()).
+  virtual void decide(const StepContext& ctx, std::span<Operation> ops) = 0;
+  /// Called once before the first step.
+  virtual void reset(const MissionInfo& /*info*/) {}
+  /// What UV @p id broadcasts of its topology (H and c). Default: a star on the gateway.
+  [[nodiscard]] virtual TopologyState broadcastState(UvId /*id*/) const { return {}; }
+  /// Scheme name ("vmcs", ...).
+  [[nodiscard]] virtual std::string name() const { return "controller"; }
+  /// Names and units of the non-movement levels written into Operation::levels.
+  [[nodiscard]] virtual std::vector<std::pair<std::string, std::string>> levelChannels() const {
+    return {};
+  }
+};
+
+}  // namespace vmcs::swarm

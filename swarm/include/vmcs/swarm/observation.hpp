@@ -1,0 +1,38 @@
+#pragma once
+/// @file
+/// What one UV can know when it decides: the decentralization of VMCS is this type.
+/// The simulator builds one Observation per UV per step from broadcasts and sensing;
+/// a VMCS agent receives nothing else.
+
+#include "vmcs/swarm/potentials.hpp"
+#include "vmcs/swarm/topology.hpp"
+
+#include <span>
+
+namespace vmcs::swarm {
+
+/// A target's broadcast: its position and remaining load.
+struct TargetBroadcast {
+  TargetId id = 0;
+  Vec3 position = Vec3::Zero();  ///< m, world frame
+  double remaining = 0.0;        ///< R_k, load units (> 0 for every broadcast target)
+};
+
+/// One UV's view of the world at one control step.
+struct Observation {
+  double time = 0.0;             ///< simulated time, s
+  UvId self = 0;
+  Vec3 position = Vec3::Zero();  ///< own position P_i, m
+  double load = 0.0;             ///< own load C_i, load units
+  double capacity = 0.0;         ///< C_max, load units (known a priori)
+  Vec3 gateway = Vec3::Zero();   ///< gateway position, m (known a priori)
+  Vec3 station = Vec3::Zero();   ///< station position, m (known a priori)
+  /// Broadcasts of UVs within radio range (D_n) of this UV, never itself.
+  std::span<const NeighborBroadcast> neighbors;
+  /// Broadcasts of targets with remaining load (R_k > 0).
+  std::span<const TargetBroadcast> targets;
+  /// Obstacle surface points sensed within range (empty in open space).
+  std::span<const WeightedPoint> obstacles;
+};
+
+}  // namespace vmcs::swarm

@@ -1,0 +1,76 @@
+#pragma once
+/// @file
+/// The paper's artificial potential fields (Sec. IV-B, eq. 2-8) as pure functions.
+///
+/// All positions are world-frame metres. Potentials are dimensionless "APF units":
+/// the paper never gives them a physical unit; eq. 1 (operation.hpp) maps their sum
+/// to an operation. Zero distances (coincident points) yield a zero vector, since the
+/// direction is undefined there (docs/model.md, "Zero distances").
+
+#include "vmcs/swarm/types.hpp"
+
+#include <span>
+
+namespace vmcs::swarm {
+
+/// An obstacle point with a weight (eq. 4 sums weight * f_c). UVs have weight 1; a ray
+/// sensor gives each hit a weight so the sum does not grow with the ray count.
+struct WeightedPoint {
+  Vec3 position = Vec3::Zero();  ///< m, world frame
+  double weight = 1.0;           ///< dimensionless, >= 0
+};
+
+/// Parameters of the potentials. Defaults are the project's choices where the paper is
+/// silent (docs/model.md lists each with its reason).
+struct PotentialOptions {
+  double collisionRange = 10.0;      ///< D_c, m: obstacles/UVs closer than this repel (eq. 3)
+  double missionRange = 70.0;        ///< D_m, m: targets closer than this attract (eq. 5)
+  double commRange = 30.0;           ///< D_n = W_max, m: communication range (eq. 8)
+  double gainCollision = 40.0;       ///< G_c, dimensionless (eq. 2)
+  double gainMission = 1.0;          ///< G_m, dimensionless (eq. 2)
+  double gainNetwork = 70.0;         ///< G_n, dimensionless (eq. 2); = G_m * D_m by default
+  double capacity = 100.0;           ///< C_max, load units
+  double thresholdFraction = 0.9;    ///< C_thresh / C_max (Sec. IV-B2: 0.9)
+  double stationExponentCap = 50.0;  ///< cap on C_i - C_thresh inside exp() in eq. 6 (overflow guard)
+  /// Distance (m) below which eq. 3 is evaluated as at this distance, so a UV on top of
+  /// an obstacle point gets a large but finite push (log diverges at 0).
+  double collisionMinDistance = 1e-3;
+};
+
+/// Eq. 3: repulsion of one obstacle at @p obstacle on a UV at @p self.
+/// f_c = -log(d / D_c) * (P_i - P_o)/d for 0 < d < D_c, zero otherwise.
+[[nodiscard]] Vec3 collisionTerm(const Vec3& self, const Vec3& obstacle, const PotentialOptions& o);
+
+/// Eq. 4: F_c = sum_j w_j f_c(o_j) over obstacle points (sensed surfaces and UVs).
+[[nodiscard]] Vec3 collisionPotential(const Vec3& self, std::span<const WeightedPoint> obstacles,
+                                      const PotentialOptions& o);
+
+/// Eq. 5: attraction of one target: (D_m - d) * (P_m - P_i)/d for 0 < d < D_m, else zero.
+[[nodiscard]] Vec3 missionTerm(const Vec3& self, const Vec3& target, const PotentialOptions& o);
+
+/// Eq. 6 as the project reads it: F_s = (exp(min(C_i - C_thresh, cap)) - 1) * unit(P_s - P_i)
+/// when C_i > C_thresh, else zero (the text: "applies when the load reaches above
+/// C_thresh"). @p load in load units.
+[[nodiscard]] Vec3 stationPotential(const Vec3& self, const Vec3& station, double load,
+                                    const PotentialOptions& o);
+
+/// Eq. 7: F_m = sum over targets in M_i of f_m + F_s. @p targets are the positions of
+/// targets with remaining load (R_k != 0); those beyond D_m contribute nothing.
+[[nodiscard]] Vec3 missionPotential(const Vec3& self, std::span<const Vec3> targets,
+                                    const Vec3& station, double load, const PotentialOptions& o);
+
+/// Eq. 8: F_n = sum over next hops h of exp(|P_h - P_i| - D_n) * unit(P_h - P_i).
+[[nodiscard]] Vec3 networkPotential(const Vec3& self, std::span<const Vec3> nextHops,
+                                    const PotentialOptions& o);
+
+/// The three potentials of one UV, before gains.
+struct PotentialSet {
+  Vec3 collision = Vec3::Zero();  ///< F_c
+  Vec3 mission = Vec3::Zero();    ///< F_m
+  Vec3 network = Vec3::Zero();    ///< F_n
+};
+
+/// Eq. 2: A = G_c F_c + G_m F_m + G_n F_n.
+[[nodiscard]] Vec3 totalPotential(const PotentialSet& f, const PotentialOptions& o);
+
+}  // namespace vmcs::swarm

@@ -1,0 +1,48 @@
+#pragma once
+/// @file
+/// Run outputs: summary.json, timeseries.csv, uvs.csv, targets.csv, scenario.yaml
+/// (docs/outputs.md), written all-or-nothing into an output folder.
+
+#include "vmcs/swarm/simulator.hpp"
+
+#include <nlohmann/json_fwd.hpp>
+
+#include <filesystem>
+#include <stdexcept>
+#include <string>
+
+namespace vmcs::swarm {
+
+/// An output folder that cannot be used. what() names the folder and the reason.
+class OutputError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+/// Writes into a hidden staging folder beside @p target and renames it into place on
+/// commit(), so a failed or interrupted run leaves no partial output. An existing
+/// @p target is replaced only if it is empty or holds a previous run (summary.json).
+class StagedDirectory {
+ public:
+  explicit StagedDirectory(std::filesystem::path target);
+  ~StagedDirectory();
+  StagedDirectory(const StagedDirectory&) = delete;
+  StagedDirectory& operator=(const StagedDirectory&) = delete;
+
+  [[nodiscard]] const std::filesystem::path& path() const { return staging_; }
+  [[nodiscard]] const std::filesystem::path& target() const { return target_; }
+  /// Moves the staged folder to the target (replacing a previous run).
+  void commit();
+
+ private:
+  std::filesystem::path target_, staging_;
+  bool committed_ = false;
+};
+
+/// The summary.json object.
+[[nodiscard]] nlohmann::json summaryJson(const RunSummary& s);
+
+/// Writes every output file of @p sim into folder @p dir (which must exist).
+void writeRunOutputs(const Simulator& sim, const std::filesystem::path& dir);
+
+}  // namespace vmcs::swarm

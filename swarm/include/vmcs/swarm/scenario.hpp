@@ -1,0 +1,99 @@
+#pragma once
+/// @file
+/// A mission scenario: every parameter of a run, with units and defaults.
+/// The defaults are the embedded default scenario (`vmcs run` with no arguments).
+
+#include "vmcs/swarm/vmcs_controller.hpp"
+
+#include <cstdint>
+#include <limits>
+#include <optional>
+#include <string>
+
+namespace vmcs::swarm {
+
+/// How positions are kept inside the world box.
+enum class BoundaryMode : std::uint8_t {
+  Clamp,  ///< a move that would leave the box stops at its wall (the UV slides along it)
+};
+
+/// When a mission counts as completed.
+enum class CompletionRule : std::uint8_t {
+  Delivered,     ///< every target empty and every carried unit unloaded at the station
+  TargetsEmpty,  ///< every target empty (the paper's mission completion time)
+};
+
+/// How targets appear.
+enum class TargetSchedule : std::uint8_t {
+  Batch,       ///< `count` targets at `spawnTime` (Sec. V)
+  Continuous,  ///< one target every `interval` from `spawnTime` until the timeout (Sec. V-E)
+};
+
+struct WorldOptions {
+  Vec3 size = Vec3(100.0, 100.0, 50.0);  ///< box extent x, y, z, m (the box spans [0, size])
+  BoundaryMode boundary = BoundaryMode::Clamp;
+};
+
+struct UvOptions {
+  int count = 10;              ///< |N|, number of UVs
+  double maxSpeed = 20.0;      ///< V_max, m/s: the simulator never moves a UV faster
+  double capacity = 100.0;     ///< C_max, load units
+  double startRadius = 10.0;   ///< UVs start uniformly in a ball of this radius around the gateway, m
+  double startSpacing = 1.0;   ///< minimum distance between start positions, m
+  double bodyRadius = 0.5;     ///< UV body radius, m (kept inside the world box)
+};
+
+struct MissionOptions {
+  TargetSchedule schedule = TargetSchedule::Batch;
+  int targetCount = 5;           ///< |M| for Batch
+  double interval = 0.5;         ///< s between targets for Continuous
+  double loadMin = 100.0;        ///< R_k ~ U(loadMin, loadMax), load units
+  double loadMax = 500.0;
+  double spawnTime = 2.0;        ///< s after start when targets appear
+  double pickupDistance = 2.0;   ///< m: a UV this close to a target loads from it
+  double transferRate = 100.0;   ///< load units/s (Sec. V)
+  double stationDistance = 2.0;  ///< m: a UV this close to the station unloads at once
+  double targetMargin = 2.0;     ///< m: targets are sampled this far inside the world box
+  /// m: a UV hears a target's broadcast within this distance (+inf: everywhere).
+  double targetBroadcastRange = std::numeric_limits<double>::infinity();
+  CompletionRule completion = CompletionRule::Delivered;
+  std::optional<Vec3> gateway;   ///< m; default: the centre of the world box
+  std::optional<Vec3> station;   ///< m; default: at the gateway
+};
+
+struct NetworkOptions {
+  double commRange = 30.0;  ///< D_n = W_max, m: two nodes are linked iff closer than this
+};
+
+struct TimeOptions {
+  double dt = 0.01;              ///< tau, s: control and simulation step (Sec. V: 10 ms)
+  double timeout = 60.0;         ///< s: a run stops here (Sec. V: 60 s)
+  double sampleInterval = 0.1;   ///< s between rows of timeseries.csv
+  double uvSampleInterval = 0.1; ///< s between rows (per UV) of uvs.csv
+};
+
+/// A whole run.
+struct Scenario {
+  std::uint64_t seed = 1;      ///< every random draw derives from this
+  std::string scheme = "vmcs"; ///< control scheme name (see `vmcs run --help`)
+  WorldOptions world;
+  UvOptions uvs;
+  MissionOptions mission;
+  NetworkOptions network;
+  TimeOptions time;
+  VmcsOptions vmcs;            ///< VMCS parameters (D_c, D_m, gains, ...)
+
+  /// Copies the shared values into vmcs options (D_n, V_max, C_max) so one number
+  /// has one source. Call after editing the scenario.
+  void syncDerived();
+  /// Throws std::invalid_argument("field: expected ..., got ...") on the first invalid value.
+  void validate() const;
+  [[nodiscard]] Vec3 gatewayPosition() const;
+  [[nodiscard]] Vec3 stationPosition() const;
+};
+
+[[nodiscard]] const char* toString(CompletionRule r);
+[[nodiscard]] const char* toString(TargetSchedule s);
+[[nodiscard]] const char* toString(BoundaryMode b);
+
+}  // namespace vmcs::swarm

@@ -1,0 +1,30 @@
+#pragma once
+/// @file
+/// Scenario files (YAML): strict reading (unknown keys, wrong types, NaN and
+/// out-of-range values are errors naming the field) and writing with units.
+
+#include "vmcs/swarm/scenario.hpp"
+
+#include <stdexcept>
+#include <string>
+
+namespace vmcs::swarm {
+
+/// A bad scenario file or value. what() is one line: "FILE: FIELD: expected ..., got ...".
+class ScenarioError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+/// Reads a scenario from YAML text over the defaults (absent keys keep their default),
+/// validates it and returns it. @p origin names the source in error messages.
+[[nodiscard]] Scenario parseScenario(const std::string& yamlText, const std::string& origin);
+
+/// Reads and parses the file at @p path.
+[[nodiscard]] Scenario loadScenario(const std::string& path);
+
+/// The scenario as YAML with every field and its unit as a comment; parseScenario()
+/// of the result gives back the same scenario.
+[[nodiscard]] std::string dumpScenario(const Scenario& s);
+
+}  // namespace vmcs::swarm

@@ -1,0 +1,93 @@
+#pragma once
+/// @file
+/// Topology control (Sec. IV-C, Algorithm 1) as a pure update of one UV's next-hop set H
+/// and believed hop count c. docs/model.md explains each reading of the algorithm.
+
+#include "vmcs/swarm/types.hpp"
+
+#include <array>
+#include <cstdint>
+#include <span>
+
+namespace vmcs::swarm {
+
+/// Largest |H| the type can hold (the paper limits |H| to 2).
+inline constexpr int kMaxNextHopsCapacity = 4;
+
+/// A next-hop set H: node ids (kGatewayNode for the gateway, else a UvId).
+struct HopSet {
+  std::array<std::int32_t, kMaxNextHopsCapacity> ids{};
+  int size = 0;
+
+  [[nodiscard]] bool contains(std::int32_t id) const {
+    for (int k = 0; k < size; ++k) {
+      if (ids[static_cast<std::size_t>(k)] == id) return true;
+    }
+    return false;
+  }
+  [[nodiscard]] std::span<const std::int32_t> view() const {
+    return {ids.data(), static_cast<std::size_t>(size)};
+  }
+  void clear() { size = 0; }
+  void push(std::int32_t id) { ids[static_cast<std::size_t>(size++)] = id; }
+  friend bool operator==(const HopSet& a, const HopSet& b) {
+    if (a.size != b.size) return false;
+    for (int k = 0; k < a.size; ++k) {
+      if (a.ids[static_cast<std::size_t>(k)] != b.ids[static_cast<std::size_t>(k)]) return false;
+    }
+    return true;
+  }
+};
+
+/// One UV's topology state: H and c (the gateway counts as c = 0).
+struct TopologyState {
+  HopSet nextHops = [] { HopSet h; h.push(kGatewayNode); return h; }();  ///< H, initially {g}
+  int hopCount = 1;  ///< c, initially 1
+};
+
+struct TopologyOptions {
+  int maxNextHops = 2;                       ///< |H| limit (Sec. IV-C: 2)
+  double gatewayReconnectProbability = 0.05; ///< chance per loop to run lines 5-8 (Sec. IV-C: 5%)
+  int maxHopCount = 64;                      ///< c is capped here ("no route believed"); breaks count-to-infinity in stale loops
+  /// kappa in the line-4 test |F_n| > kappa (|F_m| + |F_c|). 1 is the paper's literal test,
+  /// which never holds at a force balance (docs/model.md, "Line 4 at equilibrium").
+  double strainRatio = 0.7;
+};
+
+/// What a neighbour broadcasts (position and its own H and c).
+struct NeighborBroadcast {
+  UvId id = 0;
+  Vec3 position = Vec3::Zero();  ///< m, world frame
+  int hopCount = 1;              ///< c_e
+  HopSet nextHops;               ///< H_e
+};
+
+/// The inputs of one loop of Algorithm 1 for one UV.
+struct TopologyInput {
+  UvId self = 0;
+  Vec3 position = Vec3::Zero();
+  Vec3 gateway = Vec3::Zero();
+  double commRange = 30.0;  ///< D_n, m
+  double networkMagnitude = 0.0;    ///< G_n |F_n|
+  double missionMagnitude = 0.0;    ///< G_m |F_m|
+  double collisionMagnitude = 0.0;  ///< G_c |F_c|
+  std::span<const NeighborBroadcast> neighbors;  ///< UVs heard this loop (any distance)
+  double uniformDraw = 1.0;  ///< U(0,1) draw for the gateway-reconnect chance
+};
+
+enum class TopologyEvent : std::uint8_t { None, ReconnectedToGateway, ChangedNextHops };
+
+/// Refreshes c from the broadcast c of the hops in H that are still in range:
+/// c = min_h c_h + 1 (gateway: 0), capped at maxHopCount. With no hop in range the UV
+/// believes it has no route: c = maxHopCount.
+void refreshHopCount(const TopologyInput& in, TopologyState& state, const TopologyOptions& o);
+
+/// One loop of Algorithm 1 (after refreshHopCount). Returns what changed.
+/// Line 4: strained when |F_n| > kappa (|F_m| + |F_c|) (gained magnitudes).
+/// Lines 5-8: with probability p, if the gateway is within D_n: H = {g}, c = 1.
+/// Lines 10-13: eligible neighbours e within D_n with c_e <= c (the reading that makes the
+/// paper's Fig. 3 example work), c_e < maxHopCount, and i not in H_e (no 2-loops);
+/// H = the maxNextHops eligible ones with the smallest (c_e, distance); c = min c_e + 1.
+TopologyEvent updateTopology(const TopologyInput& in, TopologyState& state, const TopologyOptions& o);
+
+}  // namespace vmcs::swarm

@@ -1,0 +1,37 @@
+#pragma once
+/// @file
+/// Basic types shared by the swarm module.
+
+#include "vmcs/mapping/environment.hpp"
+
+#include <cstdint>
+#include <random>
+
+namespace vmcs::swarm {
+
+using mapping::Vec3;
+
+/// Index of a UV in the swarm, 0-based.
+using UvId = std::int32_t;
+/// Index of a mission target, 0-based, in spawn order.
+using TargetId = std::int32_t;
+
+/// Node id of the gateway in next-hop sets (UVs use their UvId >= 0).
+inline constexpr std::int32_t kGatewayNode = -1;
+
+/// The pseudo-random generator every random draw comes from.
+using Rng = std::mt19937_64;
+
+/// A generator for one purpose/stream derived from the scenario seed. Streams are
+/// independent of each other and of the order or thread in which they are used.
+[[nodiscard]] Rng makeStream(std::uint64_t seed, std::uint64_t stream, std::uint64_t substream = 0);
+
+/// Stream ids (second argument of makeStream).
+namespace streams {
+inline constexpr std::uint64_t kPlacement = 1;  ///< UV start positions
+inline constexpr std::uint64_t kTargets = 2;    ///< target positions and loads
+inline constexpr std::uint64_t kUvDecision = 3; ///< per-UV decision draws (substream = UvId)
+inline constexpr std::uint64_t kController = 4; ///< a centralized controller's draws
+}  // namespace streams
+
+}  // namespace vmcs::swarm

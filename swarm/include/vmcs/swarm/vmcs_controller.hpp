@@ -1,0 +1,78 @@
+#pragma once
+/// @file
+/// The VMCS scheme: one decentralized agent per UV, each deciding from its Observation
+/// alone (potentials eq. 2-8, Algorithm 1, the mapping eq. 1).
+
+#include "vmcs/swarm/controller.hpp"
+
+#include <memory>
+#include <string>
+#include <vector>
+
+namespace vmcs::swarm {
+
+/// Parameters of the VMCS scheme. Units as in the member structs.
+struct VmcsOptions {
+  PotentialOptions potentials;
+  TopologyOptions topology;
+  MoveOptions move;
+  /// A UV that knows of no target with remaining load (M_i empty) and carries load
+  /// treats itself as full in eq. 6 and heads home, so carried load is delivered
+  /// (docs/model.md, "Idle return"). Off = the paper's eq. 6 alone.
+  bool returnWhenIdle = true;
+  /// Non-movement mappings, in order ("tx_power"). The move mapping is always first.
+  std::vector<std::string> extraMappings;
+  TxPowerOptions txPower;
+};
+
+/// One UV's decision maker. It holds only its own state (H, c, the last known positions
+/// of its next hops) and sees the world only through Observation.
+class VmcsAgent {
+ public:
+  VmcsAgent(UvId id, const VmcsOptions* options,
+            const std::vector<std::unique_ptr<OperationMapping>>* mappings, Rng rng);
+
+  /// One control loop: potentials, Algorithm 1, then every mapping into @p op.
+  void decide(const Observation& obs, Operation& op);
+
+  [[nodiscard]] const TopologyState& topology() const { return topology_; }
+  [[nodiscard]] const PotentialSet& lastPotentials() const { return last_; }
+  [[nodiscard]] TopologyEvent lastEvent() const { return lastEvent_; }
+
+ private:
+  void collectHopPositions(const Observation& obs);
+
+  UvId id_;
+  const VmcsOptions* options_;
+  const std::vector<std::unique_ptr<OperationMapping>>* mappings_;
+  Rng rng_;
+  TopologyState topology_;
+  PotentialSet last_;
+  TopologyEvent lastEvent_ = TopologyEvent::None;
+  std::array<Vec3, kMaxNextHopsCapacity> hopLastKnown_{};  // last heard position of each hop
+  std::array<bool, kMaxNextHopsCapacity> hopKnown_{};
+  std::vector<Vec3> vecScratch_;
+};
+
+/// The VMCS scheme over a whole swarm: calls each agent with its own observation.
+class VmcsController final : public Controller {
+ public:
+  explicit VmcsController(VmcsOptions options);
+  void reset(const MissionInfo& info) override;
+  void decide(const StepContext& ctx, std::span<Operation> ops) override;
+  [[nodiscard]] TopologyState broadcastState(UvId id) const override;
+  [[nodiscard]] std::string name() const override { return "vmcs"; }
+  [[nodiscard]] std::vector<std::pair<std::string, std::string>> levelChannels() const override;
+  [[nodiscard]] const VmcsAgent& agent(UvId id) const { return agents_.at(static_cast<std::size_t>(id)); }
+  [[nodiscard]] const VmcsOptions& options() const { return options_; }
+
+ private:
+  VmcsOptions options_;
+  std::vector<std::unique_ptr<OperationMapping>> mappings_;
+  std::vector<VmcsAgent> agents_;
+};
+
+/// Makes a mapping by name ("move", "tx_power"); throws std::invalid_argument otherwise.
+[[nodiscard]] std::unique_ptr<OperationMapping> makeMapping(const std::string& name, const VmcsOptions& o);
+
+}  // namespace vmcs::swarm

@@ -1,0 +1,74 @@
+#include "vmcs/swarm/potentials.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+namespace vmcs::swarm {
+
+Vec3 collisionTerm(const Vec3& self, const Vec3& obstacle, const PotentialOptions& o) {
+  const Vec3 away = self - obstacle;
+  const double d = away.norm();
+  if (d <= 0.0 || d >= o.collisionRange) {
+    return Vec3::Zero();
+  }
+  const double dEval = std::max(d, o.collisionMinDistance);
+  return -std::log(dEval / o.collisionRange) * (away / d);
+}
+
+Vec3 collisionPotential(const Vec3& self, std::span<const WeightedPoint> obstacles,
+                        const PotentialOptions& o) {
+  Vec3 sum = Vec3::Zero();
+  for (const WeightedPoint& p : obstacles) {
+    sum += p.weight * collisionTerm(self, p.position, o);
+  }
+  return sum;
+}
+
+Vec3 missionTerm(const Vec3& self, const Vec3& target, const PotentialOptions& o) {
+  const Vec3 toward = target - self;
+  const double d = toward.norm();
+  if (d <= 0.0 || d >= o.missionRange) {
+    return Vec3::Zero();
+  }
+  return (o.missionRange - d) * (toward / d);
+}
+
+Vec3 stationPotential(const Vec3& self, const Vec3& station, double load,
+                      const PotentialOptions& o) {
+  const double threshold = o.thresholdFraction * o.capacity;
+  const Vec3 toward = station - self;
+  const double d = toward.norm();
+  if (load <= threshold || d <= 0.0) {
+    return Vec3::Zero();
+  }
+  const double excess = std::min(load - threshold, o.stationExponentCap);
+  return std::expm1(excess) * (toward / d);
+}
+
+Vec3 missionPotential(const Vec3& self, std::span<const Vec3> targets, const Vec3& station,
+                      double load, const PotentialOptions& o) {
+  Vec3 sum = stationPotential(self, station, load, o);
+  for (const Vec3& t : targets) {
+    sum += missionTerm(self, t, o);
+  }
+  return sum;
+}
+
+Vec3 networkPotential(const Vec3& self, std::span<const Vec3> nextHops, const PotentialOptions& o) {
+  Vec3 sum = Vec3::Zero();
+  for (const Vec3& h : nextHops) {
+    const Vec3 toward = h - self;
+    const double d = toward.norm();
+    if (d > 0.0) {
+      // Capped so a far-away hop gives a huge but finite pull (exp overflows past ~709).
+      sum += std::exp(std::min(d - o.commRange, 700.0)) * (toward / d);
+    }
+  }
+  return sum;
+}
+
+Vec3 totalPotential(const PotentialSet& f, const PotentialOptions& o) {
+  return o.gainCollision * f.collision + o.gainMission * f.mission + o.gainNetwork * f.network;
+}
+
+}  // namespace vmcs::swarm

@@ -1,0 +1,187 @@
+#include "vmcs/swarm/run_output.hpp"
+
+#include "vmcs/swarm/scenario_io.hpp"
+
+#include <nlohmann/json.hpp>
+
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <random>
+#include <unistd.h>
+
+namespace vmcs::swarm {
+
+namespace fs = std::filesystem;
+
+namespace {
+nlohmann::json optNum(const std::optional<double>& v) {
+  return v && std::isfinite(*v) ? nlohmann::json(*v) : nlohmann::json(nullptr);
+}
+nlohmann::json finiteOrNull(double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr); }
+
+std::ofstream openOut(const fs::path& p) {
+  std::ofstream f(p, std::ios::binary | std::ios::trunc);
+  if (!f) throw OutputError(p.string() + ": cannot write file");
+  f.precision(10);
+  return f;
+}
+void closeOut(std::ofstream& f, const fs::path& p) {
+  f.flush();
+  if (!f) throw OutputError(p.string() + ": write failed (disk full?)");
+}
+std::string hopsString(const HopSet& h) {
+  std::string s;
+  for (std::int32_t id : h.view()) {
+    if (!s.empty()) s += ';';
+    s += id == kGatewayNode ? std::string("g") : std::to_string(id);
+  }
+  return s;
+}
+}  // namespace
+
+StagedDirectory::StagedDirectory(fs::path target) : target_(std::move(target)) {
+  std::error_code ec;
+  if (target_.empty()) throw OutputError("output folder: expected a path, got an empty string");
+  if (fs::exists(target_, ec)) {
+    if (!fs::is_directory(target_, ec)) throw OutputError(target_.string() + ": output folder exists and is not a folder");
+    const bool empty = fs::is_empty(target_, ec);
+    if (!empty && !fs::exists(target_ / "summary.json", ec)) {
+      throw OutputError(target_.string() + ": output folder exists and does not hold a previous vmcs run (no summary.json); refusing to replace it");
+    }
+  }
+  fs::path parent = fs::absolute(target_, ec).parent_path();
+  fs::create_directories(parent, ec);
+  if (ec) throw OutputError(target_.string() + ": cannot create output folder (" + ec.message() + ")");
+  std::random_device rd;  // only names the temporary folder; never touches results
+  const std::string name = "." + target_.filename().string() + ".partial-" + std::to_string(::getpid()) + "-" +
+                           std::to_string(rd() % 100000);
+  staging_ = parent / name;
+  fs::create_directory(staging_, ec);
+  if (ec) throw OutputError(target_.string() + ": cannot write output folder (" + ec.message() + ")");
+}
+
+StagedDirectory::~StagedDirectory() {
+  if (!committed_) {
+    std::error_code ec;
+    fs::remove_all(staging_, ec);
+  }
+}
+
+void StagedDirectory::commit() {
+  std::error_code ec;
+  fs::path old;
+  if (fs::exists(target_, ec)) {
+    old = staging_.string() + ".old";
+    fs::rename(target_, old, ec);
+    if (ec) throw OutputError(target_.string() + ": cannot replace previous run (" + ec.message() + ")");
+  }
+  fs::rename(staging_, target_, ec);
+  if (ec) {
+    if (!old.empty()) fs::rename(old, target_, ec);
+    throw OutputError(target_.string() + ": cannot move output into place (" + ec.message() + ")");
+  }
+  committed_ = true;
+  if (!old.empty()) fs::remove_all(old, ec);
+}
+
+nlohmann::json summaryJson(const RunSummary& s) {
+  nlohmann::json j;
+  j["scheme"] = s.scheme;
+  j["seed"] = s.seed;
+  j["num_uvs"] = s.numUvs;
+  j["num_targets"] = s.numTargets;
+  j["completed"] = s.completed;
+  j["completion_time_s"] = optNum(s.completionTime);
+  j["completion_rule"] = s.completionRule;
+  j["targets_empty_time_s"] = optNum(s.targetsEmptyTime);
+  j["all_delivered_time_s"] = optNum(s.allDeliveredTime);
+  j["end_reason"] = s.endReason;
+  j["total_load"] = s.totalLoad;
+  j["delivered_load"] = s.deliveredLoad;
+  j["carried_load"] = s.carriedLoad;
+  j["remaining_load"] = s.remainingLoad;
+  j["min_uv_distance_m"] = finiteOrNull(s.minUvDistance);
+  j["min_uv_distance_after_spawn_m"] = optNum(s.minUvDistanceAfterSpawn);
+  j["connectivity_fraction"] = s.connectivityFraction;
+  j["jain_fairness"] = s.jainFairness;
+  j["sim_time_s"] = s.simTime;
+  j["wall_time_s"] = s.wallTime;
+  j["real_time_factor"] = s.wallTime > 0 ? nlohmann::json(s.simTime / s.wallTime) : nlohmann::json(nullptr);
+  j["steps"] = s.steps;
+  j["topology_changes"] = s.topologyChanges;
+  j["mean_distance_flown_m"] = s.meanDistanceFlown;
+  j["mean_neighbors"] = s.meanNeighbors;
+  j["per_uv_collected_load"] = s.perUvCollected;
+  j["per_uv_delivered_load"] = s.perUvDelivered;
+  nlohmann::json levels = nlohmann::json::object();
+  for (const auto& [k, v] : s.meanLevels) levels[k] = v;
+  j["mean_levels"] = levels;
+  return j;
+}
+
+void writeRunOutputs(const Simulator& sim, const fs::path& dir) {
+  const RunSummary sum = sim.summary();
+  {
+    const fs::path p = dir / "summary.json";
+    auto f = openOut(p);
+    f << summaryJson(sum).dump(2) << "\n";
+    closeOut(f, p);
+  }
+  {
+    const fs::path p = dir / "scenario.yaml";
+    auto f = openOut(p);
+    f << dumpScenario(sim.scenario());
+    closeOut(f, p);
+  }
+  {
+    const fs::path p = dir / "timeseries.csv";
+    auto f = openOut(p);
+    f << "time_s,remaining_load,carried_load,delivered_load,spawned_load,active_targets,connected_fraction,"
+         "min_uv_distance_m,mean_true_hops,mean_speed_mps,topology_changes\n";
+    for (const TimeSample& s : sim.timeSeries()) {
+      f << s.time << ',' << s.load.remaining << ',' << s.load.carried << ',' << s.load.delivered << ','
+        << s.load.spawned << ',' << s.activeTargets << ',' << s.connectedFraction << ',';
+      if (std::isfinite(s.minUvDistance)) f << s.minUvDistance;
+      f << ',' << s.meanTrueHops << ',' << s.meanSpeed << ',' << s.topologyChanges << '\n';
+    }
+    closeOut(f, p);
+  }
+  {
+    const fs::path p = dir / "uvs.csv";
+    auto f = openOut(p);
+    f << "time_s,uv,x_m,y_m,z_m,load,collected_load,delivered_load,throughput_ups,nearest_uv_m,true_hops,"
+         "believed_hops,next_hops";
+    const auto channels = sim.controller().levelChannels();
+    for (const auto& [name, unit] : channels) f << ',' << name << '_' << unit;
+    f << '\n';
+    for (const UvSample& u : sim.uvSeries()) {
+      f << u.time << ',' << u.uv << ',' << u.position.x() << ',' << u.position.y() << ',' << u.position.z() << ','
+        << u.load << ',' << u.collected << ',' << u.delivered << ',';
+      if (u.time > 0) f << u.collected / u.time;
+      f << ',';
+      if (std::isfinite(u.nearestUvDistance)) f << u.nearestUvDistance;
+      f << ',' << u.trueHops << ',' << u.believedHops << ',' << hopsString(u.nextHops);
+      for (std::size_t c = 0; c < channels.size(); ++c) {
+        f << ',';
+        if (c < u.levels.size()) f << u.levels[c];
+      }
+      f << '\n';
+    }
+    closeOut(f, p);
+  }
+  {
+    const fs::path p = dir / "targets.csv";
+    auto f = openOut(p);
+    f << "target,spawn_time_s,x_m,y_m,z_m,initial_load,remaining_load,emptied_time_s\n";
+    for (const TargetState& t : sim.targets()) {
+      f << t.id << ',' << t.spawnTime << ',' << t.position.x() << ',' << t.position.y() << ',' << t.position.z()
+        << ',' << t.initialLoad << ',' << t.remaining << ',';
+      if (t.emptiedTime) f << *t.emptiedTime;
+      f << '\n';
+    }
+    closeOut(f, p);
+  }
+}
+
+}  // namespace vmcs::swarm

@@ -1,0 +1,494 @@
+#include "vmcs/swarm/simulator.hpp"
+
+#include "vmcs/swarm/network.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <limits>
+#include <sstream>
+#include <stdexcept>
+
+namespace vmcs::swarm {
+
+namespace {
+constexpr double kInf = std::numeric_limits<double>::infinity();
+constexpr int kMaxPlacementTries = 10000;
+
+std::string fmtPoint(const Vec3& p) {
+  std::ostringstream os;
+  os << "[" << p.x() << ", " << p.y() << ", " << p.z() << "]";
+  return os.str();
+}
+}  // namespace
+
+double jainIndex(std::span<const double> x) {
+  double s = 0.0, s2 = 0.0;
+  for (double v : x) {
+    s += v;
+    s2 += v * v;
+  }
+  if (x.empty() || s2 <= 0.0) return 1.0;
+  return s * s / (static_cast<double>(x.size()) * s2);
+}
+
+Simulator::Simulator(Scenario scenario, const mapping::Environment& env, Controller& controller,
+                     ObstacleSensor* sensor)
+    : scenario_(std::move(scenario)),
+      env_(env),
+      controller_(controller),
+      sensor_(sensor),
+      targetRng_(makeStream(scenario_.seed, streams::kTargets)),
+      neighbors_(std::max(scenario_.network.commRange, 1e-9), std::max(0.05 * scenario_.network.commRange, 1e-6)),
+      minUvDistance_(kInf) {
+  scenario_.syncDerived();
+  scenario_.validate();
+  box_ = env_.bounds();
+  const Vec3 envSize = box_.size();
+  if (((envSize - scenario_.world.size).array().abs() > 1e-9 * scenario_.world.size.array().max(1.0)).any()) {
+    throw std::invalid_argument("world.size_m: expected the environment's extent " + fmtPoint(envSize) + ", got " +
+                                fmtPoint(scenario_.world.size));
+  }
+  gateway_ = box_.min + scenario_.gatewayPosition();
+  station_ = box_.min + scenario_.stationPosition();
+  if (!env_.isFree(gateway_, 0.0))
+    throw std::invalid_argument("mission.gateway_m: expected a point in free space, got " + fmtPoint(gateway_) + " (inside an obstacle)");
+  if (!env_.isFree(station_, 0.0))
+    throw std::invalid_argument("mission.station_m: expected a point in free space, got " + fmtPoint(station_) + " (inside an obstacle)");
+
+  const auto n = static_cast<std::size_t>(scenario_.uvs.count);
+  uvs_.resize(n);
+  placeUvs();
+  if (scenario_.mission.schedule == TargetSchedule::Batch) {
+    plannedTargets_ = scenario_.mission.targetCount;
+  } else {
+    plannedTargets_ = -1;
+  }
+  nextSpawnTime_ = scenario_.mission.spawnTime;
+
+  MissionInfo info;
+  info.numUvs = scenario_.uvs.count;
+  info.seed = scenario_.seed;
+  info.dt = scenario_.time.dt;
+  controller_.reset(info);
+
+  ops_.resize(n);
+  observations_.resize(n);
+  obstacles_.resize(n);
+  broadcast_.resize(n);
+  prevBroadcast_.resize(n);
+  nearest_.assign(n, kInf);
+  for (std::size_t i = 0; i < n; ++i) prevBroadcast_[i] = controller_.broadcastState(static_cast<UvId>(i));
+  levelSums_.assign(controller_.levelChannels().size(), 0.0);
+  sampleEvery_ = std::max<long long>(1, std::llround(scenario_.time.sampleInterval / scenario_.time.dt));
+  uvSampleEvery_ = std::max<long long>(1, std::llround(scenario_.time.uvSampleInterval / scenario_.time.dt));
+}
+
+void Simulator::placeUvs() {
+  Rng rng = makeStream(scenario_.seed, streams::kPlacement);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  const double r = scenario_.uvs.startRadius;
+  const double body = scenario_.uvs.bodyRadius;
+  const double spacing2 = scenario_.uvs.startSpacing * scenario_.uvs.startSpacing;
+  for (std::size_t i = 0; i < uvs_.size(); ++i) {
+    bool placed = false;
+    for (int attempt = 0; attempt < kMaxPlacementTries && !placed; ++attempt) {
+      const Vec3 offset(u(rng), u(rng), u(rng));
+      if (offset.squaredNorm() > 1.0) continue;  // uniform in the ball by rejection
+      const Vec3 p = gateway_ + r * offset;
+      if (!env_.isFree(p, body)) continue;
+      bool clear = true;
+      for (std::size_t j = 0; j < i && clear; ++j) clear = (uvs_[j].position - p).squaredNorm() >= spacing2;
+      if (!clear) continue;
+      uvs_[i].position = p;
+      placed = true;
+    }
+    if (!placed) {
+      throw std::invalid_argument("uvs.start_radius_m: expected room for " + std::to_string(uvs_.size()) +
+                                  " UVs spaced uvs.start_spacing_m apart in free space within " +
+                                  std::to_string(r) + " m of the gateway; could not place UV " + std::to_string(i));
+    }
+  }
+}
+
+TargetState Simulator::drawTarget(double t) {
+  const double m = scenario_.mission.targetMargin;
+  const Vec3 lo = box_.min + Vec3::Constant(m);
+  const Vec3 hi = box_.max - Vec3::Constant(m);
+  std::uniform_real_distribution<double> ux(lo.x(), hi.x()), uy(lo.y(), hi.y()), uz(lo.z(), hi.z());
+  std::uniform_real_distribution<double> load(scenario_.mission.loadMin, scenario_.mission.loadMax);
+  TargetState tg;
+  tg.id = static_cast<TargetId>(targets_.size());
+  tg.spawnTime = t;
+  for (int attempt = 0; attempt < kMaxPlacementTries; ++attempt) {
+    const Vec3 p(ux(targetRng_), uy(targetRng_), uz(targetRng_));
+    if (env_.isFree(p, 0.0)) {
+      tg.position = p;
+      tg.initialLoad = tg.remaining = load(targetRng_);
+      return tg;
+    }
+  }
+  throw std::runtime_error("could not place target " + std::to_string(tg.id) + " in free space");
+}
+
+void Simulator::spawnDueTargets(double t) {
+  const double eps = 1e-9;
+  if (scenario_.mission.schedule == TargetSchedule::Batch) {
+    if (static_cast<int>(targets_.size()) < plannedTargets_ && t + eps >= nextSpawnTime_) {
+      for (int k = 0; k < plannedTargets_; ++k) targets_.push_back(drawTarget(t));
+      targetsDirty_ = true;
+    }
+    return;
+  }
+  while (t + eps >= nextSpawnTime_ && nextSpawnTime_ < scenario_.time.timeout) {
+    targets_.push_back(drawTarget(t));
+    targetsDirty_ = true;
+    nextSpawnTime_ = scenario_.mission.spawnTime + scenario_.mission.interval * static_cast<double>(targets_.size());
+  }
+}
+
+LoadLedger Simulator::ledger() const {
+  LoadLedger l;
+  for (const TargetState& t : targets_) {
+    l.spawned += t.initialLoad;
+    l.remaining += t.remaining;
+  }
+  for (const UvState& u : uvs_) {
+    l.carried += u.load;
+    l.delivered += u.delivered;
+  }
+  return l;
+}
+
+void Simulator::refreshActiveTargets() {
+  if (targetsDirty_) {
+    activeTargets_.clear();
+    activeTargetIndex_.clear();
+    std::vector<Vec3> pts;
+    for (std::size_t k = 0; k < targets_.size(); ++k) {
+      const TargetState& tg = targets_[k];
+      if (tg.remaining > 0.0) {
+        activeTargets_.push_back({tg.id, tg.position, tg.remaining});
+        activeTargetIndex_.push_back(k);
+        pts.push_back(tg.position);
+      }
+    }
+    targetIndex_.build(pts);
+    targetsDirty_ = false;
+  } else {
+    for (std::size_t a = 0; a < activeTargets_.size(); ++a) activeTargets_[a].remaining = targets_[activeTargetIndex_[a]].remaining;
+  }
+}
+
+void Simulator::observe(double t) {
+  const std::size_t n = uvs_.size();
+  const double range = scenario_.network.commRange;
+  positions_.resize(n);
+  loads_.resize(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    positions_[i] = uvs_[i].position;
+    loads_[i] = uvs_[i].load;
+  }
+  for (std::size_t i = 0; i < n; ++i) broadcast_[i] = controller_.broadcastState(static_cast<UvId>(i));
+  refreshActiveTargets();
+
+  // One neighbour list serves the broadcasts, the nearest-UV metric and the real graph.
+  neighbors_.update(positions_);
+  const auto offs = neighbors_.offsets();
+  const auto ids = neighbors_.ids();
+  const auto dists = neighbors_.distances();
+  neighborFlat_.clear();
+  neighborOffset_.assign(offs.begin(), offs.end());
+  bool isolated = false;
+  for (std::size_t i = 0; i < n; ++i) {
+    nearest_[i] = kInf;
+    for (std::size_t k = offs[i]; k < offs[i + 1]; ++k) {
+      const auto j = static_cast<std::size_t>(ids[k]);
+      const auto& b = broadcast_[j];
+      neighborFlat_.push_back({static_cast<UvId>(j), positions_[j], b.hopCount, b.nextHops});
+      nearest_[i] = std::min(nearest_[i], dists[k]);
+    }
+    isolated = isolated || (nearest_[i] == kInf && n > 1);
+  }
+  if (isolated) {
+    index_.build(positions_);
+    for (std::size_t i = 0; i < n; ++i) {
+      if (nearest_[i] == kInf) nearest_[i] = index_.nearest(positions_[i], static_cast<int>(i)).second;
+    }
+  }
+  gatewayNeighbors_.clear();
+  const double range2 = range * range;
+  for (std::size_t i = 0; i < n; ++i) {
+    if ((positions_[i] - gateway_).squaredNorm() < range2) gatewayNeighbors_.push_back(static_cast<int>(i));
+  }
+  computeTrueHops(gatewayNeighbors_, offs, ids, trueHops_);
+
+  const double targetRange = scenario_.mission.targetBroadcastRange;
+  const bool everywhere = !std::isfinite(targetRange);
+  if (!everywhere) {
+    targetFlat_.clear();
+    targetOffset_.assign(n + 1, 0);
+    for (std::size_t i = 0; i < n; ++i) {
+      targetIndex_.radiusSearch(positions_[i], targetRange, nbScratch_, false);
+      for (const auto& [a, d] : nbScratch_) targetFlat_.push_back(activeTargets_[static_cast<std::size_t>(a)]);
+      targetOffset_[i + 1] = targetFlat_.size();
+    }
+  }
+
+  for (std::size_t i = 0; i < n; ++i) {
+    obstacles_[i].clear();
+    if (sensor_ != nullptr) sensor_->sense(static_cast<UvId>(i), positions_[i], t, obstacles_[i]);
+    Observation& o = observations_[i];
+    o.time = t;
+    o.self = static_cast<UvId>(i);
+    o.position = positions_[i];
+    o.load = uvs_[i].load;
+    o.capacity = scenario_.uvs.capacity;
+    o.gateway = gateway_;
+    o.station = station_;
+    o.neighbors = std::span<const NeighborBroadcast>(neighborFlat_.data() + neighborOffset_[i],
+                                                     neighborOffset_[i + 1] - neighborOffset_[i]);
+    o.targets = everywhere ? std::span<const TargetBroadcast>(activeTargets_)
+                           : std::span<const TargetBroadcast>(targetFlat_.data() + targetOffset_[i],
+                                                              targetOffset_[i + 1] - targetOffset_[i]);
+    o.obstacles = obstacles_[i];
+  }
+}
+
+void Simulator::transferLoads(double tAfter) {
+  // Unload at the station, then load from targets (UVs in id order; nearest target first).
+  const double stationR2 = scenario_.mission.stationDistance * scenario_.mission.stationDistance;
+  const double cap = scenario_.uvs.capacity;
+  const double perStep = scenario_.mission.transferRate * scenario_.time.dt;
+  // The pickup test is d <= pickupDistance; the index query is strict, so widen it by a hair.
+  const double pickQuery = scenario_.mission.pickupDistance * (1.0 + 1e-12);
+  for (std::size_t i = 0; i < uvs_.size(); ++i) {
+    UvState& u = uvs_[i];
+    if (u.load > 0.0 && (u.position - station_).squaredNorm() <= stationR2) {
+      u.delivered += u.load;
+      u.load = 0.0;
+    }
+    double budget = std::min(perStep, cap - u.load);
+    if (budget <= 0.0 || activeTargets_.empty()) continue;
+    targetIndex_.radiusSearch(u.position, pickQuery, nbScratch_);  // sorted nearest first
+    for (const auto& [a, d] : nbScratch_) {
+      if (budget <= 0.0) break;
+      TargetState& tg = targets_[activeTargetIndex_[static_cast<std::size_t>(a)]];
+      if (tg.remaining <= 0.0 || d > scenario_.mission.pickupDistance) continue;
+      double amount = std::min(budget, tg.remaining);
+      tg.remaining -= amount;
+      if (tg.remaining <= 1e-12 * tg.initialLoad) {
+        amount += tg.remaining;  // absorb rounding dust so targets reach exactly 0
+        tg.remaining = 0.0;
+        tg.emptiedTime = tAfter;
+        targetsDirty_ = true;
+      }
+      u.load += amount;
+      u.collected += amount;
+      budget -= amount;
+    }
+  }
+}
+
+void Simulator::record(double t) {
+  const std::size_t n = uvs_.size();
+  const long long k = stepIndex_;
+  if (k % sampleEvery_ == 0) {
+    TimeSample s;
+    s.time = t;
+    s.load = ledger();
+    s.activeTargets = static_cast<int>(activeTargets_.size());
+    int connected = 0;
+    double hopSum = 0.0, speedSum = 0.0;
+    double minD = kInf;
+    for (std::size_t i = 0; i < n; ++i) {
+      if (trueHops_[i] > 0) {
+        ++connected;
+        hopSum += trueHops_[i];
+      }
+      speedSum += uvs_[i].velocity.norm();
+      minD = std::min(minD, nearest_[i]);
+    }
+    s.connectedFraction = static_cast<double>(connected) / static_cast<double>(n);
+    s.meanTrueHops = connected > 0 ? hopSum / connected : 0.0;
+    s.meanSpeed = speedSum / static_cast<double>(n);
+    s.minUvDistance = minD;
+    s.topologyChanges = topologyChangesSinceSample_;
+    topologyChangesSinceSample_ = 0;
+    timeSeries_.push_back(s);
+  }
+  if (k % uvSampleEvery_ == 0) {
+    for (std::size_t i = 0; i < n; ++i) {
+      UvSample u;
+      u.time = t;
+      u.uv = static_cast<UvId>(i);
+      u.position = uvs_[i].position;
+      u.load = uvs_[i].load;
+      u.collected = uvs_[i].collected;
+      u.delivered = uvs_[i].delivered;
+      u.nearestUvDistance = nearest_[i];
+      u.trueHops = trueHops_[i];
+      u.believedHops = broadcast_[i].hopCount;
+      u.nextHops = broadcast_[i].nextHops;
+      u.levels = ops_[i].levels;
+      uvSeries_.push_back(std::move(u));
+    }
+  }
+}
+
+void Simulator::step() {
+  if (done_) return;
+  const double t = time();
+  const double dt = scenario_.time.dt;
+  const std::size_t n = uvs_.size();
+
+  spawnDueTargets(t);
+  observe(t);
+
+  // Metrics of the state at time t.
+  for (std::size_t i = 0; i < n; ++i) {
+    if (trueHops_[i] > 0) ++connectedUvSteps_;
+    minUvDistance_ = std::min(minUvDistance_, nearest_[i]);
+    if (!targets_.empty()) {
+      minUvDistanceAfterSpawn_ = std::min(minUvDistanceAfterSpawn_.value_or(kInf), nearest_[i]);
+    }
+    if (!(broadcast_[i].nextHops == prevBroadcast_[i].nextHops)) {
+      ++topologyChanges_;
+      ++topologyChangesSinceSample_;
+    }
+    prevBroadcast_[i] = broadcast_[i];
+  }
+  uvSteps_ += static_cast<long long>(n);
+  neighborEntries_ += static_cast<long long>(neighborFlat_.size());
+
+  WorldView world;
+  world.time = t;
+  world.uvPositions = positions_;
+  world.uvLoads = loads_;
+  world.uvTrueHops = trueHops_;
+  world.targets = activeTargets_;
+  world.gateway = gateway_;
+  world.station = station_;
+  world.capacity = scenario_.uvs.capacity;
+  world.commRange = scenario_.network.commRange;
+  StepContext ctx;
+  ctx.time = t;
+  ctx.dt = dt;
+  ctx.observations = observations_;
+  ctx.world = &world;
+  controller_.decide(ctx, ops_);
+
+  record(t);
+
+  // Move: the simulator enforces V_max and the world box whatever the controller asks.
+  const double vmax = scenario_.uvs.maxSpeed;
+  const Vec3 lo = box_.min + Vec3::Constant(scenario_.uvs.bodyRadius);
+  const Vec3 hi = box_.max - Vec3::Constant(scenario_.uvs.bodyRadius);
+  for (std::size_t i = 0; i < n; ++i) {
+    Vec3 v = ops_[i].velocity;
+    if (!v.allFinite()) {
+      throw std::runtime_error("controller '" + controller_.name() + "' commanded a non-finite velocity to UV " +
+                               std::to_string(i) + " at t = " + std::to_string(t) + " s");
+    }
+    const double speed = v.norm();
+    if (speed > vmax) v *= vmax / speed;
+    const Vec3 before = uvs_[i].position;
+    const Vec3 after = (before + dt * v).cwiseMax(lo).cwiseMin(hi);
+    uvs_[i].velocity = (after - before) / dt;
+    uvs_[i].distanceFlown += (after - before).norm();
+    uvs_[i].position = after;
+    for (std::size_t c = 0; c < levelSums_.size() && c < ops_[i].levels.size(); ++c) levelSums_[c] += ops_[i].levels[c];
+  }
+  ++levelSamples_;
+
+  const double tAfter = static_cast<double>(stepIndex_ + 1) * dt;
+  transferLoads(tAfter);
+  ++stepIndex_;
+  finishIfDone(tAfter);
+}
+
+void Simulator::finishIfDone(double tAfter) {
+  const bool allSpawned = plannedTargets_ >= 0 && static_cast<int>(targets_.size()) >= plannedTargets_;
+  if (allSpawned) {
+    bool empty = true;
+    for (const TargetState& tg : targets_) empty = empty && tg.remaining <= 0.0;
+    if (empty && !targetsEmptyTime_) targetsEmptyTime_ = tAfter;
+    if (empty && !allDeliveredTime_) {
+      bool unloaded = true;
+      for (const UvState& u : uvs_) unloaded = unloaded && u.load <= 0.0;
+      if (unloaded) allDeliveredTime_ = tAfter;
+    }
+  }
+  const bool complete = scenario_.mission.completion == CompletionRule::Delivered ? allDeliveredTime_.has_value()
+                                                                                  : targetsEmptyTime_.has_value();
+  if (complete) {
+    done_ = true;
+    endReason_ = "completed";
+  } else if (tAfter >= scenario_.time.timeout - 1e-9) {
+    done_ = true;
+    endReason_ = plannedTargets_ < 0 ? "duration" : "timeout";
+  }
+}
+
+void Simulator::run(const std::function<void(const Simulator&)>& progress, double progressWallSeconds) {
+  using Clock = std::chrono::steady_clock;
+  const auto start = Clock::now();
+  auto lastReport = start;
+  while (!done_) {
+    step();
+    if (progress && (stepIndex_ & 63) == 0) {
+      const auto now = Clock::now();
+      if (std::chrono::duration<double>(now - lastReport).count() >= progressWallSeconds) {
+        lastReport = now;
+        wallTime_ = std::chrono::duration<double>(now - start).count();
+        progress(*this);
+      }
+    }
+  }
+  wallTime_ = std::chrono::duration<double>(Clock::now() - start).count();
+}
+
+RunSummary Simulator::summary() const {
+  RunSummary s;
+  s.scheme = controller_.name();
+  s.seed = scenario_.seed;
+  s.numUvs = static_cast<int>(uvs_.size());
+  s.numTargets = static_cast<int>(targets_.size());
+  s.completionRule = toString(scenario_.mission.completion);
+  s.targetsEmptyTime = targetsEmptyTime_;
+  s.allDeliveredTime = allDeliveredTime_;
+  s.completed = done_ && endReason_ == "completed";
+  if (s.completed) {
+    s.completionTime = scenario_.mission.completion == CompletionRule::Delivered ? allDeliveredTime_ : targetsEmptyTime_;
+  }
+  s.endReason = done_ ? endReason_ : "running";
+  const LoadLedger l = ledger();
+  s.totalLoad = l.spawned;
+  s.deliveredLoad = l.delivered;
+  s.carriedLoad = l.carried;
+  s.remainingLoad = l.remaining;
+  s.minUvDistance = minUvDistance_;
+  s.minUvDistanceAfterSpawn = minUvDistanceAfterSpawn_;
+  s.connectivityFraction = uvSteps_ > 0 ? static_cast<double>(connectedUvSteps_) / static_cast<double>(uvSteps_) : 0.0;
+  s.simTime = time();
+  s.wallTime = wallTime_;
+  s.steps = stepIndex_;
+  s.topologyChanges = topologyChanges_;
+  double flown = 0.0;
+  for (const UvState& u : uvs_) {
+    s.perUvCollected.push_back(u.collected);
+    s.perUvDelivered.push_back(u.delivered);
+    flown += u.distanceFlown;
+  }
+  s.meanNeighbors = uvSteps_ > 0 ? static_cast<double>(neighborEntries_) / static_cast<double>(uvSteps_) : 0.0;
+  s.meanDistanceFlown = uvs_.empty() ? 0.0 : flown / static_cast<double>(uvs_.size());
+  s.jainFairness = jainIndex(s.perUvCollected);
+  const auto channels = controller_.levelChannels();
+  for (std::size_t c = 0; c < channels.size(); ++c) {
+    const double denom = static_cast<double>(levelSamples_) * static_cast<double>(uvs_.size());
+    s.meanLevels.emplace_back(channels[c].first + "_" + channels[c].second, denom > 0 ? levelSums_[c] / denom : 0.0);
+  }
+  return s;
+}
+
+}  // namespace vmcs::swarm

@@ -1,0 +1,7 @@
+find_package(GTest REQUIRED)
+include(GoogleTest)
+add_subdirectory(mapping)
+add_subdirectory(swarm)
+add_subdirectory(baselines)
+add_subdirectory(apps)
+add_subdirectory(consumer)
