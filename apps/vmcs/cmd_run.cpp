@@ -68,11 +68,15 @@ struct ScenarioFlags {
     if (completion) s.mission.completion = *completion == "delivered" ? swarm::CompletionRule::Delivered : swarm::CompletionRule::TargetsEmpty;
     if (!mappings.empty()) s.vmcs.extraMappings = mappings;
     s.syncDerived();
+    const std::string origin = file.empty() ? "command line" : file;
     try {
       s.validate();
     } catch (const std::invalid_argument& e) {
-      throw swarm::ScenarioError(std::string(file.empty() ? "command line" : file + " + command line") + ": " + e.what());
+      throw swarm::ScenarioError(origin + ": " + e.what());
     }
+    bool known = false;
+    for (const auto& i : baselines::schemes()) known = known || i.name == s.scheme;
+    if (!known) throw swarm::ScenarioError(origin + ": scheme: expected one of " + schemeList() + ", got '" + s.scheme + "'");
     return s;
   }
 };

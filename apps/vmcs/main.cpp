@@ -29,7 +29,7 @@ int main(int argc, char** argv) {
   } catch (const CLI::CallForVersion& e) {
     return app.exit(e);
   } catch (const CLI::ParseError& e) {
-    std::cerr << "vmcs: error: " << e.what() << "\n(run 'vmcs --help' or 'vmcs COMMAND --help')\n";
+    std::cerr << "vmcs: error: " << e.what() << " (see 'vmcs --help' or 'vmcs COMMAND --help')\n";
     return vmcs::app::kExitBadInput;
   }
   for (auto& [sub, fn] : commands) {

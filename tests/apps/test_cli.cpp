@@ -1,0 +1,187 @@
+// The vmcs command line as a user runs it: exit codes, messages, outputs.
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+#include <sys/stat.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <array>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <string>
+
+namespace fs = std::filesystem;
+
+namespace {
+struct Result {
+  int status = -1;
+  std::string out;  // stdout + stderr
+};
+
+Result run(const std::string& args) {
+  const std::string cmd = std::string(VMCS_EXE) + " " + args + " 2>&1";
+  Result r;
+  FILE* p = ::popen(cmd.c_str(), "r");
+  if (p == nullptr) return r;
+  std::array<char, 4096> buf{};
+  while (std::fgets(buf.data(), static_cast<int>(buf.size()), p) != nullptr) r.out += buf.data();
+  const int st = ::pclose(p);
+  r.status = WIFEXITED(st) ? WEXITSTATUS(st) : -1;
+  return r;
+}
+
+fs::path scratch(const std::string& name) {
+  const fs::path p = fs::temp_directory_path() / ("vmcs_cli_" + name + "_" + std::to_string(::getpid()));
+  fs::remove_all(p);
+  fs::create_directories(p);
+  return p;
+}
+
+void write(const fs::path& p, const std::string& text) { std::ofstream(p) << text; }
+
+/// The folder holds nothing but @p allowed (no output, no staging leftovers).
+bool onlyHolds(const fs::path& dir, std::initializer_list<std::string> allowed) {
+  for (const auto& e : fs::directory_iterator(dir)) {
+    bool ok = false;
+    for (const auto& a : allowed) ok = ok || e.path().filename() == a;
+    if (!ok) return false;
+  }
+  return true;
+}
+}  // namespace
+
+TEST(Cli, HelpListsSubcommands) {
+  const Result r = run("--help");
+  EXPECT_EQ(r.status, 0);
+  for (const char* s : {"run", "bench", "scenario"}) EXPECT_NE(r.out.find(s), std::string::npos) << s;
+  const Result rr = run("run --help");
+  EXPECT_EQ(rr.status, 0);
+  EXPECT_NE(rr.out.find("--comm-range"), std::string::npos);
+  EXPECT_NE(rr.out.find("W_max"), std::string::npos);
+}
+
+TEST(Cli, DefaultRunWritesOutputsAndPrintsASummary) {
+  const fs::path d = scratch("default");
+  const Result r = run("run -o " + (d / "out").string());
+  ASSERT_EQ(r.status, 0) << r.out;
+  EXPECT_NE(r.out.find("completed in"), std::string::npos) << r.out;
+  std::ifstream f(d / "out" / "summary.json");
+  const auto j = nlohmann::json::parse(f);
+  EXPECT_EQ(j["scheme"], "vmcs");
+  EXPECT_EQ(j["num_uvs"], 10);
+  EXPECT_TRUE(j["completed"].get<bool>());
+  EXPECT_NEAR(j["delivered_load"].get<double>(), j["total_load"].get<double>(), 1e-6);
+  for (const char* file : {"timeseries.csv", "uvs.csv", "targets.csv", "scenario.yaml"}) {
+    EXPECT_TRUE(fs::exists(d / "out" / file)) << file;
+  }
+  // The scenario written beside the run reproduces it exactly.
+  const Result again = run("run " + (d / "out" / "scenario.yaml").string() + " -o " + (d / "again").string() + " -q");
+  ASSERT_EQ(again.status, 0) << again.out;
+  std::ifstream g(d / "again" / "summary.json");
+  const auto k = nlohmann::json::parse(g);
+  EXPECT_EQ(j["completion_time_s"], k["completion_time_s"]);
+  EXPECT_EQ(j["per_uv_collected_load"], k["per_uv_collected_load"]);
+  fs::remove_all(d);
+}
+
+TEST(Cli, OverridesApply) {
+  const fs::path d = scratch("overrides");
+  const Result r = run("run -n 7 -m 3 -w 35 --seed 4 -d 5 --mapping tx_power -q -o " + (d / "o").string());
+  ASSERT_EQ(r.status, 0) << r.out;
+  std::ifstream f(d / "o" / "summary.json");
+  const auto j = nlohmann::json::parse(f);
+  EXPECT_EQ(j["num_uvs"], 7);
+  EXPECT_EQ(j["num_targets"], 3);
+  EXPECT_EQ(j["seed"], 4);
+  EXPECT_LE(j["sim_time_s"].get<double>(), 5.0 + 1e-9);
+  EXPECT_TRUE(j["mean_levels"].contains("tx_power_dBm"));
+  std::ifstream u(d / "o" / "uvs.csv");
+  std::string header;
+  std::getline(u, header);
+  EXPECT_NE(header.find("tx_power_dBm"), std::string::npos);
+  fs::remove_all(d);
+}
+
+TEST(Cli, BadInputExitsTwoNamingTheFieldAndWritesNothing) {
+  const fs::path d = scratch("bad");
+  struct Case {
+    std::string yaml, expect;
+  };
+  const Case cases[] = {
+      {"uvs:\n  count: 0\n", "uvs.count"},
+      {"uvs:\n  colour: red\n", "uvs.colour: unknown key"},
+      {"network:\n  range_m: .nan\n", "network.range_m: expected a finite number"},
+      {"network:\n  range_m: thirty\n", "network.range_m: expected a number"},
+      {"mission:\n  targets: -3\n", "mission.targets"},
+      {"vmcs:\n  gateway_reconnect_probability: 2\n", "vmcs.gateway_reconnect_probability"},
+      {"scheme: telepathy\n", "scheme: expected one of"},
+      {"uvs: [\n", "not valid YAML"},
+  };
+  int k = 0;
+  for (const auto& c : cases) {
+    const fs::path file = d / ("s" + std::to_string(k++) + ".yaml");
+    write(file, c.yaml);
+    const Result r = run("run " + file.string() + " -o " + (d / "out").string());
+    EXPECT_EQ(r.status, 2) << c.yaml << r.out;
+    EXPECT_NE(r.out.find(c.expect), std::string::npos) << "expected '" << c.expect << "' in: " << r.out;
+    EXPECT_NE(r.out.find(file.string()), std::string::npos) << r.out;  // names the file
+    EXPECT_EQ(std::count(r.out.begin(), r.out.end(), '\n'), 1) << "one line: " << r.out;
+    EXPECT_FALSE(fs::exists(d / "out"));
+  }
+  EXPECT_TRUE(onlyHolds(d, {"s0.yaml", "s1.yaml", "s2.yaml", "s3.yaml", "s4.yaml", "s5.yaml", "s6.yaml", "s7.yaml"}));
+  fs::remove_all(d);
+}
+
+TEST(Cli, BadFlagsExitTwo) {
+  const fs::path d = scratch("flags");
+  EXPECT_EQ(run("run -n 0 -o " + (d / "o").string()).status, 2);
+  EXPECT_EQ(run("run -n abc -o " + (d / "o").string()).status, 2);
+  EXPECT_EQ(run("run --comm-range nan -o " + (d / "o").string()).status, 2);
+  EXPECT_EQ(run("run --comm-range -5 -o " + (d / "o").string()).status, 2);
+  EXPECT_EQ(run("run --no-such-flag").status, 2);
+  EXPECT_EQ(run("run /no/such/scenario.yaml").status, 2);
+  EXPECT_EQ(run("frobnicate").status, 2);
+  EXPECT_FALSE(fs::exists(d / "o"));
+  fs::remove_all(d);
+}
+
+TEST(Cli, UnwritableOrForeignOutputFolderExitsTwo) {
+  const fs::path d = scratch("unwritable");
+  const fs::path file = d / "not-a-folder";
+  write(file, "x");
+  const Result r = run("run -o " + (file / "out").string());
+  EXPECT_EQ(r.status, 2) << r.out;
+  EXPECT_NE(r.out.find("not-a-folder"), std::string::npos) << r.out;
+
+  fs::create_directories(d / "mine");
+  write(d / "mine" / "notes.txt", "keep");
+  const Result f = run("run -o " + (d / "mine").string());
+  EXPECT_EQ(f.status, 2) << f.out;
+  EXPECT_TRUE(fs::exists(d / "mine" / "notes.txt"));
+  EXPECT_TRUE(onlyHolds(d, {"not-a-folder", "mine"}));
+  fs::remove_all(d);
+}
+
+TEST(Cli, ScenarioPrintsAParseableDefault) {
+  const fs::path d = scratch("scenario");
+  const Result r = run("scenario -n 12");
+  ASSERT_EQ(r.status, 0) << r.out;
+  EXPECT_NE(r.out.find("count: 12"), std::string::npos);
+  write(d / "s.yaml", r.out);
+  EXPECT_EQ(run("scenario " + (d / "s.yaml").string()).out, r.out);
+  fs::remove_all(d);
+}
+
+TEST(Cli, BenchReportsRealTimeFactor) {
+  const fs::path d = scratch("bench");
+  const Result r = run("bench --uvs 5,10 --sim-time 0.2 --json " + (d / "b.json").string());
+  ASSERT_EQ(r.status, 0) << r.out;
+  EXPECT_NE(r.out.find("RTF"), std::string::npos);
+  std::ifstream f(d / "b.json");
+  const auto j = nlohmann::json::parse(f);
+  ASSERT_EQ(j.size(), 2u);
+  EXPECT_GT(j[0]["real_time_factor"].get<double>(), 0.0);
+  fs::remove_all(d);
+}

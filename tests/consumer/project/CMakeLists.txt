@@ -1,0 +1,5 @@
+cmake_minimum_required(VERSION 3.22)
+project(vmcs_consumer LANGUAGES CXX)
+find_package(vmcs 0.1 REQUIRED)
+add_executable(consumer main.cpp)
+target_link_libraries(consumer PRIVATE vmcs::baselines)

@@ -1,0 +1,117 @@
+// Each potential against hand-computed values (paper eq. 2-8).
+#include "vmcs/swarm/potentials.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <vector>
+
+using namespace vmcs::swarm;
+
+namespace {
+PotentialOptions opts() {
+  PotentialOptions o;
+  o.collisionRange = 10.0;
+  o.missionRange = 70.0;
+  o.commRange = 30.0;
+  o.gainCollision = 2.0;
+  o.gainMission = 3.0;
+  o.gainNetwork = 5.0;
+  o.capacity = 100.0;
+  o.thresholdFraction = 0.9;
+  return o;
+}
+void expectNear(const Vec3& a, const Vec3& b, double tol = 1e-9) {
+  EXPECT_NEAR(a.x(), b.x(), tol);
+  EXPECT_NEAR(a.y(), b.y(), tol);
+  EXPECT_NEAR(a.z(), b.z(), tol);
+}
+}  // namespace
+
+TEST(Eq3Collision, HandValue) {
+  // d = 2, D_c = 10: -log(0.2) = 1.6094379, pointing from the obstacle to the UV (-x).
+  expectNear(collisionTerm(Vec3(0, 0, 0), Vec3(2, 0, 0), opts()), Vec3(-1.6094379124341003, 0, 0));
+  // d = 5 along a diagonal: -log(0.5) = ln 2 along (1,1,0)/sqrt2 away from the obstacle.
+  const Vec3 f = collisionTerm(Vec3(5 / std::sqrt(2.0), 5 / std::sqrt(2.0), 0), Vec3::Zero(), opts());
+  expectNear(f, std::log(2.0) * Vec3(1, 1, 0).normalized());
+}
+
+TEST(Eq3Collision, ZeroOutsideRangeAndAtZeroDistance) {
+  expectNear(collisionTerm(Vec3::Zero(), Vec3(10, 0, 0), opts()), Vec3::Zero());
+  expectNear(collisionTerm(Vec3::Zero(), Vec3(12, 0, 0), opts()), Vec3::Zero());
+  expectNear(collisionTerm(Vec3::Zero(), Vec3::Zero(), opts()), Vec3::Zero());
+}
+
+TEST(Eq3Collision, FloorKeepsTinyDistancesFinite) {
+  const PotentialOptions o = opts();
+  const Vec3 f = collisionTerm(Vec3::Zero(), Vec3(1e-9, 0, 0), o);
+  EXPECT_TRUE(f.allFinite());
+  EXPECT_NEAR(f.norm(), -std::log(o.collisionMinDistance / o.collisionRange), 1e-9);
+}
+
+TEST(Eq4Collision, WeightedSum) {
+  const std::vector<WeightedPoint> pts{{Vec3(2, 0, 0), 1.0}, {Vec3(-2, 0, 0), 1.0}, {Vec3(0, 5, 0), 0.5}};
+  // The two x obstacles cancel; the y one gives 0.5 * ln 2 along -y.
+  expectNear(collisionPotential(Vec3::Zero(), pts, opts()), Vec3(0, -0.5 * std::log(2.0), 0));
+}
+
+TEST(Eq5Mission, HandValue) {
+  // D_m = 70, d = 30: 40 toward the target.
+  expectNear(missionTerm(Vec3::Zero(), Vec3(0, 30, 0), opts()), Vec3(0, 40, 0));
+  expectNear(missionTerm(Vec3(1, 1, 1), Vec3(1, 1, 11), opts()), Vec3(0, 0, 60));
+}
+
+TEST(Eq5Mission, ZeroOutsideRangeAndAtTheTarget) {
+  expectNear(missionTerm(Vec3::Zero(), Vec3(70, 0, 0), opts()), Vec3::Zero());
+  expectNear(missionTerm(Vec3::Zero(), Vec3(0, 0, 80), opts()), Vec3::Zero());
+  expectNear(missionTerm(Vec3(3, 3, 3), Vec3(3, 3, 3), opts()), Vec3::Zero());
+}
+
+TEST(Eq6Station, OnlyAboveThreshold) {
+  const PotentialOptions o = opts();
+  // C_thresh = 90: below or at it, nothing (the text's "applies when the load reaches above").
+  expectNear(stationPotential(Vec3::Zero(), Vec3(10, 0, 0), 0.0, o), Vec3::Zero());
+  expectNear(stationPotential(Vec3::Zero(), Vec3(10, 0, 0), 90.0, o), Vec3::Zero());
+  // C = 95: e^5 - 1 = 147.4131591 toward the station.
+  expectNear(stationPotential(Vec3::Zero(), Vec3(10, 0, 0), 95.0, o), Vec3(147.4131591025766, 0, 0), 1e-9);
+  // Full: e^10 - 1.
+  expectNear(stationPotential(Vec3::Zero(), Vec3(0, -3, 0), 100.0, o), Vec3(0, -(std::exp(10.0) - 1.0), 0), 1e-6);
+}
+
+TEST(Eq6Station, ExponentCapPreventsOverflow) {
+  PotentialOptions o = opts();
+  o.capacity = 1e6;  // C - C_thresh up to 1e5: exp would overflow to inf
+  const Vec3 f = stationPotential(Vec3::Zero(), Vec3(1, 0, 0), 1e6, o);
+  EXPECT_TRUE(f.allFinite());
+  EXPECT_NEAR(f.x(), std::expm1(o.stationExponentCap), 1e-6 * std::expm1(o.stationExponentCap));
+}
+
+TEST(Eq7Mission, SumOfTargetsAndStation) {
+  const PotentialOptions o = opts();
+  const std::vector<Vec3> targets{Vec3(0, 30, 0), Vec3(0, -60, 0), Vec3(100, 0, 0)};
+  // +40 y, -10 y, (100 m is beyond D_m) and station e^5 - 1 along +x.
+  expectNear(missionPotential(Vec3::Zero(), targets, Vec3(5, 0, 0), 95.0, o), Vec3(std::expm1(5.0), 30, 0), 1e-9);
+}
+
+TEST(Eq8Network, HandValue) {
+  const PotentialOptions o = opts();
+  const std::vector<Vec3> hops{Vec3(25, 0, 0), Vec3(0, 0, -35)};
+  // e^(25-30) along +x, e^(35-30) along -z.
+  expectNear(networkPotential(Vec3::Zero(), hops, o), Vec3(std::exp(-5.0), 0, -std::exp(5.0)), 1e-9);
+}
+
+TEST(Eq8Network, CoincidentHopGivesNothingAndFarHopStaysFinite) {
+  const PotentialOptions o = opts();
+  const std::vector<Vec3> hops{Vec3::Zero(), Vec3(1e6, 0, 0)};
+  const Vec3 f = networkPotential(Vec3::Zero(), hops, o);
+  EXPECT_TRUE(f.allFinite());
+  EXPECT_GT(f.x(), 1e300);
+}
+
+TEST(Eq2Total, GainsWeightEachPotential) {
+  PotentialSet f;
+  f.collision = Vec3(1, 0, 0);
+  f.mission = Vec3(0, 1, 0);
+  f.network = Vec3(0, 0, 1);
+  expectNear(totalPotential(f, opts()), Vec3(2, 3, 5));
+}

@@ -1,0 +1,224 @@
+// Whole missions: load conservation, determinism, completion, limits, decentralization.
+#include "vmcs/swarm/simulator.hpp"
+#include "vmcs/swarm/vmcs_controller.hpp"
+
+#include <gtest/gtest.h>
+
+using namespace vmcs::swarm;
+using vmcs::mapping::OpenSpace;
+
+namespace {
+Scenario defaults(std::uint64_t seed = 1) {
+  Scenario s;
+  s.seed = seed;
+  s.syncDerived();
+  return s;
+}
+}  // namespace
+
+TEST(Simulator, LoadIsConservedAtEveryStep) {
+  const Scenario s = defaults(3);
+  const OpenSpace env(s.world.size);
+  VmcsController c(s.vmcs);
+  Simulator sim(s, env, c);
+  long long steps = 0;
+  double maxCarried = 0.0;
+  while (!sim.done()) {
+    sim.step();
+    ++steps;
+    const LoadLedger l = sim.ledger();
+    ASSERT_NEAR(l.spawned, l.remaining + l.carried + l.delivered, 1e-9 * std::max(1.0, l.spawned)) << "step " << steps;
+    for (const UvState& u : sim.uvs()) {
+      ASSERT_GE(u.load, 0.0);
+      ASSERT_LE(u.load, s.uvs.capacity + 1e-9);
+      maxCarried = std::max(maxCarried, u.load);
+    }
+    for (const TargetState& t : sim.targets()) ASSERT_GE(t.remaining, 0.0);
+  }
+  EXPECT_GT(sim.ledger().spawned, 0.0);
+  EXPECT_GT(maxCarried, 0.0);  // the mission actually moved load
+}
+
+TEST(Simulator, DefaultMissionCompletesWithAllLoadDelivered) {
+  const Scenario s = defaults(1);  // the embedded default scenario
+  const OpenSpace env(s.world.size);
+  VmcsController c(s.vmcs);
+  Simulator sim(s, env, c);
+  sim.run();
+  const RunSummary r = sim.summary();
+  EXPECT_TRUE(r.completed);
+  EXPECT_EQ(r.endReason, "completed");
+  ASSERT_TRUE(r.completionTime.has_value());
+  EXPECT_GT(*r.completionTime, s.mission.spawnTime);
+  EXPECT_LT(*r.completionTime, s.time.timeout);
+  EXPECT_EQ(r.numTargets, s.mission.targetCount);
+  EXPECT_NEAR(r.deliveredLoad, r.totalLoad, 1e-9 * r.totalLoad);
+  EXPECT_EQ(r.remainingLoad, 0.0);
+  EXPECT_EQ(r.carriedLoad, 0.0);
+  ASSERT_TRUE(r.targetsEmptyTime.has_value());
+  EXPECT_LE(*r.targetsEmptyTime, *r.completionTime);
+  EXPECT_GE(r.totalLoad, s.mission.loadMin * s.mission.targetCount);
+  EXPECT_LE(r.totalLoad, s.mission.loadMax * s.mission.targetCount);
+  EXPECT_GT(r.connectivityFraction, 0.5);
+  EXPECT_GT(r.jainFairness, 0.0);
+  EXPECT_LE(r.jainFairness, 1.0);
+}
+
+TEST(Simulator, SameSeedSameRunDifferentSeedDifferentRun) {
+  auto runOnce = [](std::uint64_t seed) {
+    const Scenario s = defaults(seed);
+    const OpenSpace env(s.world.size);
+    VmcsController c(s.vmcs);
+    Simulator sim(s, env, c);
+    sim.run();
+    std::vector<double> trace;
+    for (const UvSample& u : sim.uvSeries()) trace.insert(trace.end(), {u.position.x(), u.position.y(), u.position.z(), u.load});
+    return std::make_pair(sim.summary(), trace);
+  };
+  const auto a = runOnce(5), b = runOnce(5), c = runOnce(6);
+  EXPECT_EQ(a.second, b.second);  // bit-identical trajectories
+  EXPECT_EQ(a.first.completionTime, b.first.completionTime);
+  EXPECT_EQ(a.first.perUvCollected, b.first.perUvCollected);
+  EXPECT_NE(a.second, c.second);
+}
+
+TEST(Simulator, UvsStartNearTheGatewayAndTargetsAppearOnTime) {
+  Scenario s = defaults(2);
+  const OpenSpace env(s.world.size);
+  VmcsController c(s.vmcs);
+  Simulator sim(s, env, c);
+  for (const UvState& u : sim.uvs()) EXPECT_LE((u.position - s.gatewayPosition()).norm(), s.uvs.startRadius + 1e-9);
+  while (sim.time() < s.mission.spawnTime - 1e-9) {
+    EXPECT_TRUE(sim.targets().empty());
+    sim.step();
+  }
+  sim.step();
+  ASSERT_EQ(static_cast<int>(sim.targets().size()), s.mission.targetCount);
+  for (const TargetState& t : sim.targets()) {
+    EXPECT_NEAR(t.spawnTime, s.mission.spawnTime, 1e-9);
+    EXPECT_GE(t.initialLoad, s.mission.loadMin);
+    EXPECT_LE(t.initialLoad, s.mission.loadMax);
+  }
+}
+
+TEST(Simulator, ContinuousScheduleSpawnsEveryInterval) {
+  Scenario s = defaults(4);
+  s.mission.schedule = TargetSchedule::Continuous;
+  s.mission.interval = 0.5;
+  s.mission.spawnTime = 2.0;
+  s.time.timeout = 10.0;
+  const OpenSpace env(s.world.size);
+  VmcsController c(s.vmcs);
+  Simulator sim(s, env, c);
+  sim.run();
+  ASSERT_EQ(sim.targets().size(), 16u);  // t = 2.0, 2.5, ..., 9.5
+  for (std::size_t k = 0; k < sim.targets().size(); ++k) {
+    EXPECT_NEAR(sim.targets()[k].spawnTime, 2.0 + 0.5 * static_cast<double>(k), 1e-9);
+  }
+  EXPECT_FALSE(sim.summary().completed);
+  EXPECT_EQ(sim.summary().endReason, "duration");
+}
+
+namespace {
+/// A scheme that always commands an absurd velocity toward +x.
+class Runaway final : public Controller {
+ public:
+  void decide(const StepContext& ctx, std::span<Operation> ops) override {
+    for (std::size_t i = 0; i < ctx.observations.size(); ++i) ops[i].velocity = Vec3(1e6, 0, 0);
+  }
+  std::string name() const override { return "runaway"; }
+};
+}  // namespace
+
+TEST(Simulator, EnforcesMaxSpeedAndTheWorldBox) {
+  Scenario s = defaults(1);
+  s.time.timeout = 5.0;
+  const OpenSpace env(s.world.size);
+  Runaway c;
+  Simulator sim(s, env, c);
+  Vec3 before = sim.uvs()[0].position;
+  sim.step();
+  EXPECT_NEAR((sim.uvs()[0].position - before).norm(), s.uvs.maxSpeed * s.time.dt, 1e-9);
+  sim.run();
+  for (const UvState& u : sim.uvs()) {
+    EXPECT_NEAR(u.position.x(), s.world.size.x() - s.uvs.bodyRadius, 1e-9);  // stopped at the wall
+    EXPECT_TRUE(env.isFree(u.position, s.uvs.bodyRadius));
+  }
+}
+
+TEST(Simulator, RejectsAnUnplaceableSwarm) {
+  Scenario s = defaults(1);
+  s.uvs.count = 500;
+  s.uvs.startRadius = 1.0;
+  s.uvs.startSpacing = 1.0;  // 500 UVs 1 m apart do not fit in a 1 m ball
+  const OpenSpace env(s.world.size);
+  VmcsController c(s.vmcs);
+  EXPECT_THROW(Simulator(s, env, c), std::invalid_argument);
+}
+
+// Decentralization: an agent's decision is a function of its Observation (and its own
+// state and stream) only. Two agents with equal history and equal observations decide
+// the same, whatever the rest of the world is.
+TEST(Decentralization, AgentDecidesFromItsObservationOnly) {
+  VmcsOptions o;
+  std::vector<std::unique_ptr<OperationMapping>> mappings;
+  mappings.push_back(makeMapping("move", o));
+  VmcsAgent a(3, &o, &mappings, makeStream(9, streams::kUvDecision, 3));
+  VmcsAgent b(3, &o, &mappings, makeStream(9, streams::kUvDecision, 3));
+  const std::vector<NeighborBroadcast> nb{{1, Vec3(52, 50, 25), 1, TopologyState{}.nextHops}};
+  const std::vector<TargetBroadcast> tg{{0, Vec3(80, 60, 20), 250.0}};
+  Observation obs;
+  obs.self = 3;
+  obs.position = Vec3(50, 50, 25);
+  obs.capacity = 100;
+  obs.gateway = Vec3(50, 50, 25);
+  obs.station = obs.gateway;
+  obs.neighbors = nb;
+  obs.targets = tg;
+  Operation opA, opB;
+  for (int k = 0; k < 50; ++k) {
+    a.decide(obs, opA);
+    b.decide(obs, opB);
+    ASSERT_EQ(opA.velocity, opB.velocity);
+  }
+  EXPECT_GT(opA.velocity.norm(), 0.0);
+}
+
+TEST(Simulator, ObservationsHoldOnlyUvsInRadioRange) {
+  // A controller that checks what each UV is given.
+  class Checker final : public Controller {
+   public:
+    double range = 0;
+    int checked = 0;
+    void decide(const StepContext& ctx, std::span<Operation> ops) override {
+      for (std::size_t i = 0; i < ctx.observations.size(); ++i) {
+        const Observation& o = ctx.observations[i];
+        EXPECT_EQ(o.self, static_cast<UvId>(i));
+        std::size_t expected = 0;
+        for (std::size_t j = 0; j < ctx.world->uvPositions.size(); ++j) {
+          if (j != i && (ctx.world->uvPositions[j] - o.position).norm() < range) ++expected;
+        }
+        EXPECT_EQ(o.neighbors.size(), expected);
+        for (const auto& n : o.neighbors) EXPECT_LT((n.position - o.position).norm(), range);
+        ops[i].velocity = Vec3(std::sin(ctx.time + static_cast<double>(i)), std::cos(3 * ctx.time), 0.3) * 15.0;
+        ++checked;
+      }
+    }
+  };
+  Scenario s = defaults(8);
+  s.uvs.count = 40;
+  s.uvs.startRadius = 30;
+  s.time.timeout = 3.0;
+  const OpenSpace env(s.world.size);
+  Checker c;
+  c.range = s.network.commRange;
+  Simulator sim(s, env, c);
+  sim.run();
+  EXPECT_EQ(c.checked, 40 * 300);
+}
+
+TEST(Jain, Index) {
+  EXPECT_DOUBLE_EQ(jainIndex(std::vector<double>{1, 1, 1, 1}), 1.0);
+  EXPECT_DOUBLE_EQ(jainIndex(std::vector<double>{1, 0, 0, 0}), 0.25);
+  EXPECT_DOUBLE_EQ(jainIndex(std::vector<double>{3, 1}), 16.0 / 20.0);
+}

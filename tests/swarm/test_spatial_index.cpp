@@ -1,0 +1,87 @@
+// The k-d tree and the Verlet neighbour lists against brute force.
+#include "vmcs/swarm/spatial_index.hpp"
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <random>
+#include <set>
+
+using namespace vmcs::swarm;
+
+namespace {
+std::vector<Vec3> randomPoints(std::size_t n, double side, std::uint64_t seed) {
+  Rng rng = makeStream(seed, 99);
+  std::uniform_real_distribution<double> u(0.0, side);
+  std::vector<Vec3> p(n);
+  for (auto& x : p) x = Vec3(u(rng), u(rng), 0.5 * u(rng));
+  return p;
+}
+std::set<int> bruteRadius(const std::vector<Vec3>& pts, const Vec3& q, double r) {
+  std::set<int> out;
+  for (std::size_t j = 0; j < pts.size(); ++j) {
+    if ((pts[j] - q).norm() < r) out.insert(static_cast<int>(j));
+  }
+  return out;
+}
+}  // namespace
+
+TEST(SpatialIndex, RadiusSearchMatchesBruteForce) {
+  const auto pts = randomPoints(800, 100.0, 1);
+  SpatialIndex idx;
+  idx.build(pts);
+  std::vector<std::pair<int, double>> res;
+  for (std::size_t i = 0; i < pts.size(); i += 7) {
+    for (double r : {0.5, 5.0, 17.0, 30.0}) {
+      idx.radiusSearch(pts[i], r, res);
+      std::set<int> got;
+      for (std::size_t k = 0; k < res.size(); ++k) {
+        got.insert(res[k].first);
+        EXPECT_NEAR(res[k].second, (pts[static_cast<std::size_t>(res[k].first)] - pts[i]).norm(), 1e-9);
+        if (k > 0) {
+          EXPECT_LE(res[k - 1].second, res[k].second);  // sorted
+        }
+      }
+      EXPECT_EQ(got, bruteRadius(pts, pts[i], r)) << "point " << i << " radius " << r;
+    }
+  }
+}
+
+TEST(SpatialIndex, NearestMatchesBruteForce) {
+  const auto pts = randomPoints(500, 100.0, 2);
+  SpatialIndex idx;
+  idx.build(pts);
+  for (std::size_t i = 0; i < pts.size(); i += 3) {
+    double best = 1e300;
+    for (std::size_t j = 0; j < pts.size(); ++j) {
+      if (j != i) best = std::min(best, (pts[j] - pts[i]).norm());
+    }
+    EXPECT_NEAR(idx.nearest(pts[i], static_cast<int>(i)).second, best, 1e-9);
+  }
+  SpatialIndex one;
+  one.build(std::vector<Vec3>{Vec3(1, 2, 3)});
+  EXPECT_EQ(one.nearest(Vec3(1, 2, 3), 0).first, -1);
+}
+
+TEST(NeighborList, ExactAtEveryStepOfARandomWalk) {
+  auto pts = randomPoints(300, 80.0, 3);
+  NeighborList nl(30.0, 1.5);
+  Rng rng = makeStream(4, 1);
+  std::normal_distribution<double> step(0.0, 0.1);  // forces a rebuild every few steps
+  for (int t = 0; t < 60; ++t) {
+    nl.update(pts);
+    for (std::size_t i = 0; i < pts.size(); i += 11) {
+      std::set<int> got;
+      for (std::size_t k = nl.offsets()[i]; k < nl.offsets()[i + 1]; ++k) {
+        got.insert(nl.ids()[k]);
+        EXPECT_NEAR(nl.distances()[k], (pts[static_cast<std::size_t>(nl.ids()[k])] - pts[i]).norm(), 1e-9);
+      }
+      auto want = bruteRadius(pts, pts[i], 30.0);
+      want.erase(static_cast<int>(i));
+      ASSERT_EQ(got, want) << "step " << t << " point " << i;
+    }
+    for (auto& p : pts) p += Vec3(step(rng), step(rng), step(rng));
+  }
+  EXPECT_GT(nl.rebuilds(), 1);
+  EXPECT_LT(nl.rebuilds(), 60);
+}
