@@ -3,6 +3,8 @@ function(vmcs_set_warnings target)
   if(CMAKE_CXX_COMPILER_ID MATCHES "GNU|Clang")
     target_compile_options(${target} PRIVATE -Wall -Wextra -Wpedantic -Wshadow -Wconversion
       -Wno-sign-conversion -Wnon-virtual-dtor -Woverloaded-virtual)
+    # We never read errno from math functions; this lets sqrt/exp inline in hot loops.
+    target_compile_options(${target} PRIVATE -fno-math-errno)
     if(VMCS_WARNINGS_AS_ERRORS)
       target_compile_options(${target} PRIVATE -Werror)
     endif()

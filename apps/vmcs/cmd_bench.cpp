@@ -17,10 +17,13 @@ namespace vmcs::app {
 
 namespace {
 
-/// The default mission scaled to @p n UVs at the density of 50 UVs in the paper's
-/// 100 x 100 x 50 m world: every length of the world grows with (n / 50)^(1/3), UVs
-/// start uniformly over the whole world, targets grow with n (one per 5 UVs) and are
-/// heard within D_m, so the work per UV does not grow with n.
+/// The paper's robustness mission (Sec. V-E) at a quarter of its rate (a new target
+/// every 2 s per 20 UVs, a rate the swarm keeps up with, so the work stays steady)
+/// scaled to @p n UVs at the density of 50 UVs in the paper's 100 x 100 x 50 m world:
+/// every length of the world grows with (n / 50)^(1/3), UVs start uniformly over the
+/// whole world, targets appear n / 20 times as often and are heard within D_m, so the
+/// work per UV does not grow with n. Continuous targets keep the swarm busy for the
+/// whole measured time.
 swarm::Scenario benchScenario(int n, std::uint64_t seed, double simTime) {
   swarm::Scenario s;
   const double scale = std::cbrt(static_cast<double>(n) / 50.0);
@@ -29,7 +32,8 @@ swarm::Scenario benchScenario(int n, std::uint64_t seed, double simTime) {
   s.world.size = swarm::Vec3(100.0, 100.0, 50.0) * scale;
   s.uvs.startRadius = 0.5 * s.world.size.norm();  // the ball covers the box: uniform in the box
   s.mission.targetBroadcastRange = s.vmcs.potentials.missionRange;
-  s.mission.targetCount = std::max(1, n / 5);
+  s.mission.schedule = swarm::TargetSchedule::Continuous;
+  s.mission.interval = 2.0 * 20.0 / n;
   s.mission.spawnTime = std::min(2.0, 0.5 * simTime);
   s.time.timeout = simTime;
   s.time.sampleInterval = simTime;  // no per-step recording cost beyond the first row
@@ -51,6 +55,7 @@ Command addBenchCommand(CLI::App& app) {
   app.add_option("--json", *json, "Also write the results as JSON to this file");
   return [=]() -> int {
     std::cout << "vmcs bench: VMCS in open space at constant UV density (50 UVs per 100x100x50 m), "
+              << "a target every 2 s x 20/N, "
               << *simTime << " s simulated per size, 10 ms steps, one thread\n";
     std::cout << std::setw(7) << "UVs" << std::setw(12) << "steps" << std::setw(12) << "wall s" << std::setw(12)
               << "RTF" << std::setw(14) << "us/step" << std::setw(16) << "ns/(UV-step)" << std::setw(10) << "slope"

@@ -14,6 +14,7 @@ namespace vmcs::swarm {
 namespace {
 constexpr double kInf = std::numeric_limits<double>::infinity();
 constexpr int kMaxPlacementTries = 10000;
+constexpr std::size_t kBruteForceTargets = 64;
 
 std::string fmtPoint(const Vec3& p) {
   std::ostringstream os;
@@ -197,17 +198,14 @@ void Simulator::observe(double t) {
   const auto offs = neighbors_.offsets();
   const auto ids = neighbors_.ids();
   const auto dists = neighbors_.distances();
-  neighborFlat_.clear();
-  neighborOffset_.assign(offs.begin(), offs.end());
+  neighborFlat_.resize(n);  // what each UV broadcasts this step; observations index into it
+  for (std::size_t j = 0; j < n; ++j) {
+    neighborFlat_[j] = {static_cast<UvId>(j), positions_[j], broadcast_[j].hopCount, broadcast_[j].nextHops};
+  }
   bool isolated = false;
   for (std::size_t i = 0; i < n; ++i) {
     nearest_[i] = kInf;
-    for (std::size_t k = offs[i]; k < offs[i + 1]; ++k) {
-      const auto j = static_cast<std::size_t>(ids[k]);
-      const auto& b = broadcast_[j];
-      neighborFlat_.push_back({static_cast<UvId>(j), positions_[j], b.hopCount, b.nextHops});
-      nearest_[i] = std::min(nearest_[i], dists[k]);
-    }
+    for (std::size_t k = offs[i]; k < offs[i + 1]; ++k) nearest_[i] = std::min(nearest_[i], dists[k]);
     isolated = isolated || (nearest_[i] == kInf && n > 1);
   }
   if (isolated) {
@@ -246,8 +244,7 @@ void Simulator::observe(double t) {
     o.capacity = scenario_.uvs.capacity;
     o.gateway = gateway_;
     o.station = station_;
-    o.neighbors = std::span<const NeighborBroadcast>(neighborFlat_.data() + neighborOffset_[i],
-                                                     neighborOffset_[i + 1] - neighborOffset_[i]);
+    o.neighbors = NeighborView(neighborFlat_, ids.subspan(offs[i], offs[i + 1] - offs[i]));
     o.targets = everywhere ? std::span<const TargetBroadcast>(activeTargets_)
                            : std::span<const TargetBroadcast>(targetFlat_.data() + targetOffset_[i],
                                                               targetOffset_[i + 1] - targetOffset_[i]);
@@ -270,7 +267,16 @@ void Simulator::transferLoads(double tAfter) {
     }
     double budget = std::min(perStep, cap - u.load);
     if (budget <= 0.0 || activeTargets_.empty()) continue;
-    targetIndex_.radiusSearch(u.position, pickQuery, nbScratch_);  // sorted nearest first
+    if (activeTargets_.size() <= kBruteForceTargets) {  // a scan beats a tree query for few targets
+      nbScratch_.clear();
+      for (std::size_t a = 0; a < activeTargets_.size(); ++a) {
+        const double d2 = (activeTargets_[a].position - u.position).squaredNorm();
+        if (d2 <= pickQuery * pickQuery) nbScratch_.emplace_back(static_cast<int>(a), std::sqrt(d2));
+      }
+      std::sort(nbScratch_.begin(), nbScratch_.end(), [](const auto& x, const auto& y) { return x.second < y.second; });
+    } else {
+      targetIndex_.radiusSearch(u.position, pickQuery, nbScratch_);  // sorted nearest first
+    }
     for (const auto& [a, d] : nbScratch_) {
       if (budget <= 0.0) break;
       TargetState& tg = targets_[activeTargetIndex_[static_cast<std::size_t>(a)]];
@@ -359,7 +365,7 @@ void Simulator::step() {
     prevBroadcast_[i] = broadcast_[i];
   }
   uvSteps_ += static_cast<long long>(n);
-  neighborEntries_ += static_cast<long long>(neighborFlat_.size());
+  neighborEntries_ += static_cast<long long>(neighbors_.ids().size());
 
   WorldView world;
   world.time = t;

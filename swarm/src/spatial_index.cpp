@@ -86,22 +86,31 @@ void NeighborList::update(std::span<const Vec3> positions) {
     stale = (positions[i] - anchor_[i]).squaredNorm() > limit2;
   }
   if (stale) rebuild(positions);
+  // Every neighbour is a candidate, so candIds_.size() bounds the output: write through raw
+  // pointers with no per-pair capacity checks.
   offsets_.assign(positions.size() + 1, 0);
-  ids_.clear();
-  dists_.clear();
+  ids_.resize(candIds_.size());
+  dists_.resize(candIds_.size());
+  int* outId = ids_.data();
+  double* outD = dists_.data();
+  std::size_t m = 0;
   const double r2 = range_ * range_;
+  const Vec3* pos = positions.data();
   for (std::size_t i = 0; i < positions.size(); ++i) {
-    const Vec3& p = positions[i];
+    const Vec3 p = pos[i];
     for (std::size_t k = candOffsets_[i]; k < candOffsets_[i + 1]; ++k) {
       const int j = candIds_[k];
-      const double d2 = (positions[static_cast<std::size_t>(j)] - p).squaredNorm();
+      const double d2 = (pos[j] - p).squaredNorm();
       if (d2 < r2) {
-        ids_.push_back(j);
-        dists_.push_back(std::sqrt(d2));
+        outId[m] = j;
+        outD[m] = std::sqrt(d2);
+        ++m;
       }
     }
-    offsets_[i + 1] = ids_.size();
+    offsets_[i + 1] = m;
   }
+  ids_.resize(m);
+  dists_.resize(m);
 }
 
 }  // namespace vmcs::swarm

@@ -6,7 +6,7 @@
 namespace vmcs::swarm {
 
 namespace {
-const NeighborBroadcast* findNeighbor(std::span<const NeighborBroadcast> ns, std::int32_t id) {
+const NeighborBroadcast* findNeighbor(const NeighborView& ns, std::int32_t id) {
   for (const NeighborBroadcast& n : ns) {
     if (n.id == id) return &n;
   }

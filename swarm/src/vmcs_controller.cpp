@@ -21,20 +21,24 @@ void VmcsAgent::collectHopPositions(const Observation& obs) {
   vecScratch_.clear();
   const auto hops = topology_.nextHops.view();
   for (std::size_t k = 0; k < hops.size(); ++k) {
-    const std::int32_t h = hops[k];
-    if (h == kGatewayNode) {
+    if (hops[k] == kGatewayNode) {
       hopLastKnown_[k] = obs.gateway;
       hopKnown_[k] = true;
-    } else {
-      for (const NeighborBroadcast& n : obs.neighbors) {
-        if (n.id == h) {
-          hopLastKnown_[k] = n.position;
-          hopKnown_[k] = true;
-          break;
-        }
+    }
+  }
+  const std::size_t nh = hops.size();
+  const std::size_t nn = obs.neighbors.size();
+  for (std::size_t j = 0; j < nn; ++j) {  // one pass for all hops
+    const NeighborBroadcast& n = obs.neighbors[j];
+    for (std::size_t k = 0; k < nh; ++k) {
+      if (n.id == hops[k]) {
+        hopLastKnown_[k] = n.position;
+        hopKnown_[k] = true;
       }
     }
-    // A hop out of radio range pulls toward where it was last heard.
+  }
+  // A hop out of radio range pulls toward where it was last heard.
+  for (std::size_t k = 0; k < hops.size(); ++k) {
     if (hopKnown_[k]) vecScratch_.push_back(hopLastKnown_[k]);
   }
 }
@@ -46,20 +50,27 @@ void VmcsAgent::decide(const Observation& obs, Operation& op) {
   // F_c (eq. 3-4): sensed obstacle points plus UVs within D_c (positions are broadcast,
   // weight 1 each; collisionTerm is zero beyond D_c).
   last_.collision = collisionPotential(obs.position, obs.obstacles, po);
-  for (const NeighborBroadcast& n : obs.neighbors) last_.collision += collisionTerm(obs.position, n.position, po);
+  const double dc2 = po.collisionRange * po.collisionRange;
+  for (const NeighborBroadcast& n : obs.neighbors) {
+    // Most heard UVs are beyond D_c (D_c < D_n): reject them before the call.
+    if ((n.position - obs.position).squaredNorm() < dc2) last_.collision += collisionTerm(obs.position, n.position, po);
+  }
 
-  // F_m (eq. 5-7) over M_i = targets within D_m with R_k != 0.
-  vecScratch_.clear();
+  // F_m (eq. 5-7) over M_i = targets within D_m with R_k != 0: the sum of eq. 5 terms
+  // (zero beyond D_m) plus eq. 6, as missionPotential() computes it, in one pass.
+  Vec3 fm = Vec3::Zero();
+  bool idle = true;
+  const double dm2 = po.missionRange * po.missionRange;
   for (const TargetBroadcast& t : obs.targets) {
-    if (t.remaining > 0.0 && (t.position - obs.position).norm() < po.missionRange) {
-      vecScratch_.push_back(t.position);
+    if (t.remaining > 0.0 && (t.position - obs.position).squaredNorm() < dm2) {
+      idle = false;
+      fm += missionTerm(obs.position, t.position, po);
     }
   }
-  const bool idle = vecScratch_.empty();
   const double stationLoad = (o.returnWhenIdle && idle && obs.load > 0.0) ? obs.capacity : obs.load;
   PotentialOptions pm = po;
   pm.capacity = obs.capacity;
-  last_.mission = missionPotential(obs.position, vecScratch_, obs.station, stationLoad, pm);
+  last_.mission = fm + stationPotential(obs.position, obs.station, stationLoad, pm);
 
   // F_n (eq. 8) with the current H, then Algorithm 1, then F_n again if H changed.
   TopologyInput tin;

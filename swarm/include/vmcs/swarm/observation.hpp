@@ -28,7 +28,7 @@ struct Observation {
   Vec3 gateway = Vec3::Zero();   ///< gateway position, m (known a priori)
   Vec3 station = Vec3::Zero();   ///< station position, m (known a priori)
   /// Broadcasts of UVs within radio range (D_n) of this UV, never itself.
-  std::span<const NeighborBroadcast> neighbors;
+  NeighborView neighbors;
   /// Broadcasts of targets with remaining load (R_k > 0).
   std::span<const TargetBroadcast> targets;
   /// Obstacle surface points sensed within range (empty in open space).

@@ -156,8 +156,7 @@ class Simulator {
   std::vector<int> trueHops_;
   std::vector<double> nearest_;
   std::vector<TopologyState> broadcast_, prevBroadcast_;
-  std::vector<NeighborBroadcast> neighborFlat_;
-  std::vector<std::size_t> neighborOffset_;
+  std::vector<NeighborBroadcast> neighborFlat_;  // one broadcast per UV, index = UvId
   std::vector<int> gatewayNeighbors_;
   std::vector<TargetBroadcast> activeTargets_;  // targets with R_k > 0
   std::vector<std::size_t> activeTargetIndex_;  // index into targets_ of each active target

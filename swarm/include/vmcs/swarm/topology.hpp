@@ -8,6 +8,7 @@
 #include <array>
 #include <cstdint>
 #include <span>
+#include <vector>
 
 namespace vmcs::swarm {
 
@@ -62,6 +63,47 @@ struct NeighborBroadcast {
   HopSet nextHops;               ///< H_e
 };
 
+/// A read-only sequence of neighbour broadcasts: either contiguous, or picked by index
+/// from one shared array (the simulator's layout: no copy per UV pair).
+class NeighborView {
+ public:
+  NeighborView() = default;
+  NeighborView(std::span<const NeighborBroadcast> contiguous) : all_(contiguous) {}  // NOLINT: implicit by design
+  NeighborView(const std::vector<NeighborBroadcast>& v) : all_(v) {}              // NOLINT
+  NeighborView(std::span<const NeighborBroadcast> all, std::span<const int> ids)
+      : all_(all), ids_(ids), indexed_(true) {}
+
+  [[nodiscard]] std::size_t size() const { return indexed_ ? ids_.size() : all_.size(); }
+  [[nodiscard]] bool empty() const { return size() == 0; }
+  [[nodiscard]] const NeighborBroadcast& operator[](std::size_t k) const {
+    return indexed_ ? all_[static_cast<std::size_t>(ids_[k])] : all_[k];
+  }
+
+  class Iterator {
+   public:
+    Iterator(const NeighborView* v, std::size_t k) : v_(v), k_(k) {}
+    const NeighborBroadcast& operator*() const { return (*v_)[k_]; }
+    const NeighborBroadcast* operator->() const { return &(*v_)[k_]; }
+    Iterator& operator++() {
+      ++k_;
+      return *this;
+    }
+    bool operator!=(const Iterator& o) const { return k_ != o.k_; }
+    bool operator==(const Iterator& o) const { return k_ == o.k_; }
+
+   private:
+    const NeighborView* v_;
+    std::size_t k_;
+  };
+  [[nodiscard]] Iterator begin() const { return {this, 0}; }
+  [[nodiscard]] Iterator end() const { return {this, size()}; }
+
+ private:
+  std::span<const NeighborBroadcast> all_;
+  std::span<const int> ids_;
+  bool indexed_ = false;
+};
+
 /// The inputs of one loop of Algorithm 1 for one UV.
 struct TopologyInput {
   UvId self = 0;
@@ -71,7 +113,7 @@ struct TopologyInput {
   double networkMagnitude = 0.0;    ///< G_n |F_n|
   double missionMagnitude = 0.0;    ///< G_m |F_m|
   double collisionMagnitude = 0.0;  ///< G_c |F_c|
-  std::span<const NeighborBroadcast> neighbors;  ///< UVs heard this loop (any distance)
+  NeighborView neighbors;  ///< UVs heard this loop (any distance)
   double uniformDraw = 1.0;  ///< U(0,1) draw for the gateway-reconnect chance
 };
 
