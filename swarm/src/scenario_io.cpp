@@ -2,7 +2,10 @@
 
 #include <yaml-cpp/yaml.h>
 
+#include <array>
+#include <charconv>
 #include <cmath>
+#include <type_traits>
 #include <fstream>
 #include <set>
 #include <sstream>
@@ -249,14 +252,24 @@ Scenario loadScenario(const std::string& path) {
   return parseScenario(text.str(), path);
 }
 
+/// Shortest text that parses back to exactly @p v (so scenario.yaml reproduces a run).
+std::string exact(double v) {
+  std::array<char, 64> buf{};
+  const auto r = std::to_chars(buf.data(), buf.data() + buf.size(), v);
+  return std::string(buf.data(), r.ptr);
+}
+
 std::string dumpScenario(const Scenario& s) {
   YAML::Emitter e;
-  e.SetDoublePrecision(17);
   auto vec = [&](const Vec3& v) {
-    e << YAML::Flow << YAML::BeginSeq << v.x() << v.y() << v.z() << YAML::EndSeq;
+    e << YAML::Flow << YAML::BeginSeq << exact(v.x()) << exact(v.y()) << exact(v.z()) << YAML::EndSeq;
   };
   auto kv = [&](const char* k, auto v, const char* comment) {
-    e << YAML::Key << k << YAML::Value << v;
+    if constexpr (std::is_same_v<decltype(v), double>) {
+      e << YAML::Key << k << YAML::Value << exact(v);
+    } else {
+      e << YAML::Key << k << YAML::Value << v;
+    }
     if (comment != nullptr && comment[0] != '\0') e << YAML::Comment(comment);
   };
   e << YAML::Comment("vmcs scenario; units in the key names (_m metres, _s seconds, _mps m/s)");
@@ -289,7 +302,7 @@ std::string dumpScenario(const Scenario& s) {
   kv("station_distance_m", s.mission.stationDistance, "");
   kv("target_margin_m", s.mission.targetMargin, "targets this far inside the box");
   e << YAML::Key << "target_broadcast_range_m" << YAML::Value;
-  if (std::isfinite(s.mission.targetBroadcastRange)) e << s.mission.targetBroadcastRange; else e << "unlimited";
+  if (std::isfinite(s.mission.targetBroadcastRange)) e << exact(s.mission.targetBroadcastRange); else e << "unlimited";
   e << YAML::Comment("UVs hear targets within this range");
   kv("completion", toString(s.mission.completion), "delivered | targets_empty");
   e << YAML::Key << "gateway_m" << YAML::Value;

@@ -1,0 +1,54 @@
+# vmcs scenario; units in the key names (_m metres, _s seconds, _mps m/s)
+seed: 1  # every random draw derives from this
+scheme: vmcs  # control scheme
+world:
+  size_m: [100, 100, 50]  # box extent x, y, z
+  boundary: clamp  # a move leaving the box stops at its wall
+uvs:
+  count: 10  # |N|
+  max_speed_mps: 20  # V_max
+  capacity: 100  # C_max, load units
+  start_radius_m: 10  # UVs start in this ball around the gateway
+  start_spacing_m: 1  # minimum start distance between UVs
+  body_radius_m: 0.5
+mission:
+  schedule: batch  # batch | continuous
+  targets: 5  # |M| (batch)
+  interval_s: 0.5  # between targets (continuous)
+  load_min: 100  # R_k ~ U(load_min, load_max)
+  load_max: 500
+  spawn_time_s: 2  # targets appear at
+  pickup_distance_m: 2
+  transfer_rate: 100  # load units/s
+  station_distance_m: 2
+  target_margin_m: 2  # targets this far inside the box
+  target_broadcast_range_m: unlimited  # UVs hear targets within this range
+  completion: delivered  # delivered | targets_empty
+  gateway_m: center
+  station_m: gateway
+network:
+  range_m: 30  # D_n = W_max
+time:
+  step_s: 0.01  # tau
+  timeout_s: 60
+  sample_interval_s: 0.1  # timeseries.csv rows
+  uv_sample_interval_s: 0.1  # uvs.csv rows
+vmcs:
+  collision_range_m: 10  # D_c (eq. 3)
+  mission_range_m: 70  # D_m (eq. 5)
+  gain_collision: 40  # G_c (eq. 2)
+  gain_mission: 1  # G_m
+  gain_network: 70  # G_n
+  load_threshold_fraction: 0.9  # C_thresh / C_max (eq. 6)
+  station_exponent_cap: 50  # cap of C_i - C_thresh in exp()
+  collision_min_distance_m: 0.001  # eq. 3 floor at zero distance
+  max_next_hops: 2  # |H| limit
+  gateway_reconnect_probability: 0.05  # per loop
+  max_hop_count: 64  # cap of c
+  strain_ratio: 0.7  # kappa in Alg. 1 line 4
+  return_when_idle: true  # idle loaded UVs head home
+  mappings: []  # non-movement mappings besides move: tx_power
+  tx_power:
+    min_dbm: 0
+    max_dbm: 20
+    saturation: 20  # |A| giving max_dbm
