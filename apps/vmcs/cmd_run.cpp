@@ -3,6 +3,7 @@
 
 #include "vmcs/baselines/registry.hpp"
 #include "vmcs/mapping/environment.hpp"
+#include "vmcs/mapping/occupancy_world.hpp"
 #include "vmcs/swarm/run_output.hpp"
 #include "vmcs/swarm/scenario_io.hpp"
 #include "vmcs/swarm/simulator.hpp"
@@ -10,6 +11,7 @@
 #include <unistd.h>
 
 #include <cstdio>
+#include <filesystem>
 #include <iomanip>
 #include <iostream>
 #include <memory>
@@ -30,6 +32,7 @@ struct ScenarioFlags {
   std::optional<std::uint64_t> seed;
   std::optional<std::string> scheme, schedule, completion;
   std::vector<std::string> mappings;
+  std::optional<std::string> map, unknown;
 
   void add(CLI::App& app) {
     app.add_option("scenario", file, "Scenario YAML file (default: the embedded default scenario; see 'vmcs scenario')")
@@ -46,6 +49,8 @@ struct ScenarioFlags {
         ->check(CLI::IsMember({"delivered", "targets_empty"}));
     app.add_option("--mapping", mappings, "Extra non-movement mapping(s) besides move (vmcs.mappings)")
         ->check(CLI::IsMember({"tx_power"}));
+    app.add_option("--map", map, "OctoMap world (.bt/.ot) instead of open space (world.map)");
+    app.add_option("--unknown", unknown, "Never-observed cells count as (world.unknown)")->check(CLI::IsMember({"occupied", "free"}));
   }
 
   static std::string schemeList() {
@@ -57,6 +62,12 @@ struct ScenarioFlags {
   /// Loads the file (or default) and applies the overrides; throws ScenarioError.
   [[nodiscard]] Scenario resolve() const {
     Scenario s = file.empty() ? Scenario{} : swarm::loadScenario(file);
+    // A map named in a scenario file is relative to that file; one given by flag, to the cwd.
+    if (!file.empty() && !s.world.map.empty() && std::filesystem::path(s.world.map).is_relative()) {
+      s.world.map = (std::filesystem::path(file).parent_path() / s.world.map).lexically_normal().string();
+    }
+    if (map) s.world.map = *map;
+    if (unknown) s.world.unknownIsOccupied = *unknown == "occupied";
     if (uvs) s.uvs.count = *uvs;
     if (targets) s.mission.targetCount = *targets;
     if (commRange) s.network.commRange = *commRange;
@@ -105,10 +116,24 @@ void printSummary(const swarm::RunSummary& s, const std::string& world, const st
   if (s.minUvDistanceAfterSpawn) std::cout << " (" << fmt(*s.minUvDistanceAfterSpawn) << " m after targets appeared)";
   std::cout << ", connected " << fmt(100.0 * s.connectivityFraction, 1) << "% of UV-steps, Jain fairness "
             << fmt(s.jainFairness, 3) << "\n";
+  if (s.minObstacleClearance) {
+    std::cout << "  obstacles: " << s.collisions << " collisions";
+    if (s.firstCollisionTime) std::cout << " (first at " << fmt(*s.firstCollisionTime) << " s)";
+    std::cout << ", min clearance " << fmt(*s.minObstacleClearance) << " m, " << s.raysCast << " rays cast\n";
+  }
   for (const auto& [k, v] : s.meanLevels) std::cout << "  mean " << k << ": " << fmt(v) << "\n";
   std::cout << "  simulated " << fmt(s.simTime) << " s in " << fmt(s.wallTime, 3) << " s wall ("
             << fmt(s.wallTime > 0 ? s.simTime / s.wallTime : 0.0, 0) << "x real time)\n";
   std::cout << "  outputs: " << out << "/ (summary.json, timeseries.csv, uvs.csv, targets.csv, scenario.yaml)\n";
+}
+
+/// Loads the scenario's world; values a map makes invalid are reported as scenario errors.
+std::unique_ptr<mapping::Environment> loadWorld(Scenario& s) {
+  try {
+    return swarm::makeEnvironment(s);
+  } catch (const std::invalid_argument& e) {
+    throw swarm::ScenarioError(s.world.map + ": " + e.what());
+  }
 }
 
 }  // namespace
@@ -124,11 +149,12 @@ Command addRunCommand(CLI::App& app) {
   app.add_flag("--progress", *progress, "Show progress on stderr even when it is not a terminal");
   return [=]() -> int {
     try {
-      const Scenario s = flags->resolve();
+      Scenario s = flags->resolve();
+      const auto env = loadWorld(s);
       swarm::StagedDirectory out(*output);
-      const mapping::OpenSpace env(s.world.size);
       auto controller = baselines::makeController(s.scheme, s);
-      swarm::Simulator sim(s, env, *controller);
+      auto sensor = swarm::makeSensor(s, *env, !s.world.map.empty());
+      swarm::Simulator sim(s, *env, *controller, sensor.get());
       const bool showProgress = !*quiet && (*progress || ::isatty(STDERR_FILENO) == 1);
       std::function<void(const swarm::Simulator&)> report;
       if (showProgress) {
@@ -142,12 +168,15 @@ Command addRunCommand(CLI::App& app) {
       if (showProgress) std::cerr << "\r" << std::string(70, ' ') << "\r";
       swarm::writeRunOutputs(sim, out.path());
       out.commit();
-      if (!*quiet) printSummary(sim.summary(), env.describe(), *output);
+      if (!*quiet) printSummary(sim.summary(), env->describe(), *output);
       return 0;
     } catch (const swarm::ScenarioError& e) {
       std::cerr << "vmcs run: error: " << e.what() << "\n";
       return kExitBadInput;
     } catch (const swarm::OutputError& e) {
+      std::cerr << "vmcs run: error: " << e.what() << "\n";
+      return kExitBadInput;
+    } catch (const mapping::MapError& e) {
       std::cerr << "vmcs run: error: " << e.what() << "\n";
       return kExitBadInput;
     } catch (const std::invalid_argument& e) {

@@ -13,6 +13,7 @@ using Command = std::function<int()>;
 Command addRunCommand(CLI::App& app);
 Command addScenarioCommand(CLI::App& app);
 Command addBenchCommand(CLI::App& app);
+Command addMapCommand(CLI::App& app);
 
 /// Exit status for bad input (a wrong flag, file or value).
 inline constexpr int kExitBadInput = 2;

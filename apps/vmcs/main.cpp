@@ -19,7 +19,9 @@ int main(int argc, char** argv) {
   app.add_subcommand("bench", "Measure the real-time factor for growing swarms in open space");
   add("run", vmcs::app::addRunCommand);
   add("scenario", vmcs::app::addScenarioCommand);
+  app.add_subcommand("map", "OctoMap worlds: 'map info FILE', 'map generate KIND -o FILE.bt'");
   add("bench", vmcs::app::addBenchCommand);
+  add("map", vmcs::app::addMapCommand);
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {

@@ -1,5 +1,6 @@
 #include "vmcs/mapping/environment.hpp"
 
+#include <limits>
 #include <sstream>
 #include <stdexcept>
 
@@ -15,6 +16,24 @@ bool Environment::isFree(const Vec3& p, double radius) const {
 std::optional<RayHit> Environment::castRay(const Vec3& /*origin*/, const Vec3& /*direction*/,
                                            double /*maxRange*/) const {
   return std::nullopt;
+}
+
+double Environment::clearance(const Vec3& /*p*/) const { return std::numeric_limits<double>::infinity(); }
+
+namespace {
+class FreeSpaceChecker final : public BodyChecker {
+ public:
+  FreeSpaceChecker(const Environment& env, double r) : env_(env), r_(r) {}
+  bool collides(const Vec3& p) override { return !env_.isFree(p, r_); }
+
+ private:
+  const Environment& env_;
+  double r_;
+};
+}  // namespace
+
+std::unique_ptr<BodyChecker> Environment::makeBodyChecker(double radius) const {
+  return std::make_unique<FreeSpaceChecker>(*this, radius);
 }
 
 std::string Environment::describe() const {

@@ -112,6 +112,12 @@ nlohmann::json summaryJson(const RunSummary& s) {
   j["topology_changes"] = s.topologyChanges;
   j["mean_distance_flown_m"] = s.meanDistanceFlown;
   j["mean_neighbors"] = s.meanNeighbors;
+  j["collisions"] = s.collisions;
+  j["collision_uv_steps"] = s.collisionUvSteps;
+  j["first_collision_time_s"] = optNum(s.firstCollisionTime);
+  j["min_obstacle_clearance_m"] = optNum(s.minObstacleClearance);
+  j["uv_contacts"] = s.uvContacts;
+  j["rays_cast"] = s.raysCast;
   j["per_uv_collected_load"] = s.perUvCollected;
   j["per_uv_delivered_load"] = s.perUvDelivered;
   nlohmann::json levels = nlohmann::json::object();

@@ -43,6 +43,19 @@ void Scenario::syncDerived() {
 
 void Scenario::validate() const {
   for (int k = 0; k < 3; ++k) requirePositive("world.size_m", world.size[k]);
+  requireNonNegative("world.placement_clearance_m", world.placementClearance);
+  if (sensor.horizontalRays < 1 || sensor.horizontalRays > 100000)
+    throw std::invalid_argument("sensor.horizontal_rays: expected an integer in [1, 100000], got " + std::to_string(sensor.horizontalRays));
+  if (sensor.verticalRays < 1 || sensor.verticalRays > 100000)
+    throw std::invalid_argument("sensor.vertical_rays: expected an integer in [1, 100000], got " + std::to_string(sensor.verticalRays));
+  if (sensor.pattern != "grid" && sensor.pattern != "sphere")
+    throw std::invalid_argument("sensor.pattern: expected grid or sphere, got '" + sensor.pattern + "'");
+  requireRange("sensor.fov_horizontal_deg", sensor.fovHorizontalDeg, 1e-6, 360.0);
+  requireRange("sensor.fov_vertical_deg", sensor.fovVerticalDeg, 0.0, 180.0);
+  requireNonNegative("sensor.range_m", sensor.range);
+  requireRange("sensor.rate_hz", sensor.rateHz, 1e-3, 1e4);
+  requireNonNegative("sensor.noise_std_m", sensor.noiseStd);
+  requirePositive("sensor.reference_rays", sensor.referenceRays);
   if (uvs.count < 1) throw std::invalid_argument("uvs.count: expected an integer >= 1, got " + std::to_string(uvs.count));
   if (uvs.count > 100000) throw std::invalid_argument("uvs.count: expected at most 100000, got " + std::to_string(uvs.count));
   requirePositive("uvs.max_speed_mps", uvs.maxSpeed);

@@ -120,16 +120,23 @@ class Reader {
 
 void readScenario(const YAML::Node& root, const Reader& r, Scenario& s) {
   if (!root || root.IsNull()) return;  // an empty file is the default scenario
-  r.keys(root, "", {"seed", "scheme", "world", "uvs", "mission", "network", "time", "vmcs"});
+  r.keys(root, "", {"seed", "scheme", "world", "uvs", "mission", "network", "time", "vmcs", "sensor"});
   r.integer(root, "", "seed", s.seed, 0, std::numeric_limits<long long>::max());
   if (const auto n = root["scheme"]) {
     if (!n.IsScalar() || n.Scalar().empty()) r.fail("scheme", "a scheme name", n);
     s.scheme = n.Scalar();
   }
   if (const auto w = root["world"]) {
-    r.keys(w, "world", {"size_m", "boundary"});
+    r.keys(w, "world", {"size_m", "boundary", "map", "unknown", "placement_clearance_m"});
     if (w["size_m"]) s.world.size = r.vec3(w["size_m"], "world.size_m");
     if (w["boundary"]) (void)r.choice(w["boundary"], "world.boundary", {"clamp"});
+    if (const auto m = w["map"]) {
+      if (m.IsNull()) s.world.map.clear();
+      else if (!m.IsScalar()) r.fail("world.map", "a file name (.bt or .ot)", m);
+      else s.world.map = m.Scalar();
+    }
+    if (w["unknown"]) s.world.unknownIsOccupied = r.choice(w["unknown"], "world.unknown", {"occupied", "free"}) == "occupied";
+    r.number(w, "world", "placement_clearance_m", s.world.placementClearance);
   }
   if (const auto u = root["uvs"]) {
     r.keys(u, "uvs", {"count", "max_speed_mps", "capacity", "start_radius_m", "start_spacing_m", "body_radius_m"});
@@ -188,6 +195,21 @@ void readScenario(const YAML::Node& root, const Reader& r, Scenario& s) {
     r.number(t, "time", "timeout_s", s.time.timeout);
     r.number(t, "time", "sample_interval_s", s.time.sampleInterval);
     r.number(t, "time", "uv_sample_interval_s", s.time.uvSampleInterval);
+  }
+  if (const auto se = root["sensor"]) {
+    r.keys(se, "sensor", {"enabled", "pattern", "horizontal_rays", "vertical_rays", "fov_horizontal_deg", "fov_vertical_deg",
+                          "range_m", "rate_hz", "noise_std_m", "reference_rays"});
+    RaySensorOptions& o = s.sensor;
+    r.boolean(se, "sensor", "enabled", o.enabled);
+    if (se["pattern"]) o.pattern = r.choice(se["pattern"], "sensor.pattern", {"grid", "sphere"});
+    r.integer(se, "sensor", "horizontal_rays", o.horizontalRays, 1, 100000);
+    r.integer(se, "sensor", "vertical_rays", o.verticalRays, 1, 100000);
+    r.number(se, "sensor", "fov_horizontal_deg", o.fovHorizontalDeg);
+    r.number(se, "sensor", "fov_vertical_deg", o.fovVerticalDeg);
+    r.number(se, "sensor", "range_m", o.range);
+    r.number(se, "sensor", "rate_hz", o.rateHz);
+    r.number(se, "sensor", "noise_std_m", o.noiseStd);
+    r.number(se, "sensor", "reference_rays", o.referenceRays);
   }
   if (const auto v = root["vmcs"]) {
     r.keys(v, "vmcs", {"collision_range_m", "mission_range_m", "gain_collision", "gain_mission", "gain_network",
@@ -281,6 +303,11 @@ std::string dumpScenario(const Scenario& s) {
   vec(s.world.size);
   e << YAML::Comment("box extent x, y, z");
   kv("boundary", toString(s.world.boundary), "a move leaving the box stops at its wall");
+  e << YAML::Key << "map" << YAML::Value;
+  if (s.world.map.empty()) e << YAML::Null; else e << s.world.map;
+  e << YAML::Comment("OctoMap .bt/.ot; empty = open space");
+  kv("unknown", s.world.unknownIsOccupied ? "occupied" : "free", "never-observed cells count as");
+  kv("placement_clearance_m", s.world.placementClearance, "starts/targets this far from obstacles");
   e << YAML::EndMap;
   e << YAML::Key << "uvs" << YAML::Value << YAML::BeginMap;
   kv("count", s.uvs.count, "|N|");
@@ -318,6 +345,18 @@ std::string dumpScenario(const Scenario& s) {
   kv("timeout_s", s.time.timeout, "");
   kv("sample_interval_s", s.time.sampleInterval, "timeseries.csv rows");
   kv("uv_sample_interval_s", s.time.uvSampleInterval, "uvs.csv rows");
+  e << YAML::EndMap;
+  e << YAML::Key << "sensor" << YAML::Value << YAML::BeginMap;
+  kv("enabled", s.sensor.enabled, "ray-cast obstacle sensing (maps only)");
+  kv("pattern", s.sensor.pattern, "grid | sphere");
+  kv("horizontal_rays", s.sensor.horizontalRays, "");
+  kv("vertical_rays", s.sensor.verticalRays, "");
+  kv("fov_horizontal_deg", s.sensor.fovHorizontalDeg, "");
+  kv("fov_vertical_deg", s.sensor.fovVerticalDeg, "");
+  kv("range_m", s.sensor.range, "0 = D_c");
+  kv("rate_hz", s.sensor.rateHz, "scans per second per UV");
+  kv("noise_std_m", s.sensor.noiseStd, "Gaussian range noise");
+  kv("reference_rays", s.sensor.referenceRays, "total hit weight of a surface filling the view");
   e << YAML::EndMap;
   const PotentialOptions& p = s.vmcs.potentials;
   e << YAML::Key << "vmcs" << YAML::Value << YAML::BeginMap;

@@ -1,6 +1,8 @@
 #include "vmcs/swarm/simulator.hpp"
 
 #include "vmcs/swarm/network.hpp"
+#include "vmcs/mapping/occupancy_world.hpp"
+#include "vmcs/swarm/ray_sensor.hpp"
 
 #include <algorithm>
 #include <chrono>
@@ -41,7 +43,8 @@ Simulator::Simulator(Scenario scenario, const mapping::Environment& env, Control
       sensor_(sensor),
       targetRng_(makeStream(scenario_.seed, streams::kTargets)),
       neighbors_(std::max(scenario_.network.commRange, 1e-9), std::max(0.05 * scenario_.network.commRange, 1e-6)),
-      minUvDistance_(kInf) {
+      minUvDistance_(kInf),
+      minClearance_(kInf) {
   scenario_.syncDerived();
   scenario_.validate();
   box_ = env_.bounds();
@@ -52,10 +55,16 @@ Simulator::Simulator(Scenario scenario, const mapping::Environment& env, Control
   }
   gateway_ = box_.min + scenario_.gatewayPosition();
   station_ = box_.min + scenario_.stationPosition();
-  if (!env_.isFree(gateway_, 0.0))
-    throw std::invalid_argument("mission.gateway_m: expected a point in free space, got " + fmtPoint(gateway_) + " (inside an obstacle)");
-  if (!env_.isFree(station_, 0.0))
-    throw std::invalid_argument("mission.station_m: expected a point in free space, got " + fmtPoint(station_) + " (inside an obstacle)");
+  const double keepOut = scenario_.uvs.bodyRadius + scenario_.world.placementClearance;
+  if (!env_.isFree(gateway_, keepOut))
+    throw std::invalid_argument("mission.gateway_m: expected a point at least " + std::to_string(keepOut) +
+                                " m from obstacles and the world boundary, got " + fmtPoint(gateway_ - box_.min) +
+                                " (in or too close to an obstacle; set mission.gateway_m)");
+  if (!env_.isFree(station_, keepOut))
+    throw std::invalid_argument("mission.station_m: expected a point at least " + std::to_string(keepOut) +
+                                " m from obstacles and the world boundary, got " + fmtPoint(station_ - box_.min) +
+                                " (in or too close to an obstacle; set mission.station_m)");
+  bodyChecker_ = env_.makeBodyChecker(std::max(scenario_.uvs.bodyRadius, 1e-3));
 
   const auto n = static_cast<std::size_t>(scenario_.uvs.count);
   uvs_.resize(n);
@@ -79,17 +88,37 @@ Simulator::Simulator(Scenario scenario, const mapping::Environment& env, Control
   broadcast_.resize(n);
   prevBroadcast_.resize(n);
   nearest_.assign(n, kInf);
+  colliding_.assign(n, false);
+  inContact_.assign(n, false);
   for (std::size_t i = 0; i < n; ++i) prevBroadcast_[i] = controller_.broadcastState(static_cast<UvId>(i));
   levelSums_.assign(controller_.levelChannels().size(), 0.0);
   sampleEvery_ = std::max<long long>(1, std::llround(scenario_.time.sampleInterval / scenario_.time.dt));
   uvSampleEvery_ = std::max<long long>(1, std::llround(scenario_.time.uvSampleInterval / scenario_.time.dt));
 }
 
+Simulator::~Simulator() = default;
+
+std::unique_ptr<mapping::Environment> makeEnvironment(Scenario& s) {
+  if (s.world.map.empty()) return std::make_unique<mapping::OpenSpace>(s.world.size);
+  auto w = mapping::OccupancyWorld::load(
+      s.world.map, s.world.unknownIsOccupied ? mapping::UnknownPolicy::Occupied : mapping::UnknownPolicy::Free);
+  s.world.size = w->bounds().size();
+  s.syncDerived();
+  s.validate();
+  return w;
+}
+
+std::unique_ptr<ObstacleSensor> makeSensor(const Scenario& s, const mapping::Environment& env, bool worldHasObstacles) {
+  if (!s.sensor.enabled || !worldHasObstacles) return nullptr;
+  const double range = s.sensor.range > 0.0 ? s.sensor.range : s.vmcs.potentials.collisionRange;
+  return std::make_unique<RaySensor>(env, s.sensor, range, s.uvs.count, s.seed);
+}
+
 void Simulator::placeUvs() {
   Rng rng = makeStream(scenario_.seed, streams::kPlacement);
   std::uniform_real_distribution<double> u(-1.0, 1.0);
   const double r = scenario_.uvs.startRadius;
-  const double body = scenario_.uvs.bodyRadius;
+  const double body = scenario_.uvs.bodyRadius + scenario_.world.placementClearance;
   const double spacing2 = scenario_.uvs.startSpacing * scenario_.uvs.startSpacing;
   for (std::size_t i = 0; i < uvs_.size(); ++i) {
     bool placed = false;
@@ -106,7 +135,7 @@ void Simulator::placeUvs() {
     }
     if (!placed) {
       throw std::invalid_argument("uvs.start_radius_m: expected room for " + std::to_string(uvs_.size()) +
-                                  " UVs spaced uvs.start_spacing_m apart in free space within " +
+                                  " UVs spaced uvs.start_spacing_m apart, world.placement_clearance_m from obstacles, within " +
                                   std::to_string(r) + " m of the gateway; could not place UV " + std::to_string(i));
     }
   }
@@ -123,7 +152,7 @@ TargetState Simulator::drawTarget(double t) {
   tg.spawnTime = t;
   for (int attempt = 0; attempt < kMaxPlacementTries; ++attempt) {
     const Vec3 p(ux(targetRng_), uy(targetRng_), uz(targetRng_));
-    if (env_.isFree(p, 0.0)) {
+    if (env_.isFree(p, scenario_.uvs.bodyRadius + scenario_.world.placementClearance)) {
       tg.position = p;
       tg.initialLoad = tg.remaining = load(targetRng_);
       return tg;
@@ -355,6 +384,9 @@ void Simulator::step() {
   for (std::size_t i = 0; i < n; ++i) {
     if (trueHops_[i] > 0) ++connectedUvSteps_;
     minUvDistance_ = std::min(minUvDistance_, nearest_[i]);
+    const bool contact = nearest_[i] < 2.0 * scenario_.uvs.bodyRadius;
+    if (contact && !inContact_[i]) ++uvContacts_;
+    inContact_[i] = contact;
     if (!targets_.empty()) {
       minUvDistanceAfterSpawn_ = std::min(minUvDistanceAfterSpawn_.value_or(kInf), nearest_[i]);
     }
@@ -408,6 +440,21 @@ void Simulator::step() {
   ++levelSamples_;
 
   const double tAfter = static_cast<double>(stepIndex_ + 1) * dt;
+  // Real collisions of the bodies (FCL against the octree in a map; the box in open space).
+  for (std::size_t i = 0; i < n; ++i) {
+    const Vec3& p = uvs_[i].position;
+    const bool hit = bodyChecker_->collides(p);
+    if (hit) {
+      ++collisionUvSteps_;
+      if (!colliding_[i]) {
+        ++collisions_;
+        if (!firstCollisionTime_) firstCollisionTime_ = tAfter;
+      }
+    }
+    colliding_[i] = hit;
+    const double c = env_.clearance(p);
+    if (std::isfinite(c)) minClearance_ = std::min(minClearance_, hit ? 0.0 : std::max(0.0, c - scenario_.uvs.bodyRadius));
+  }
   transferLoads(tAfter);
   ++stepIndex_;
   finishIfDone(tAfter);
@@ -486,6 +533,12 @@ RunSummary Simulator::summary() const {
     s.perUvDelivered.push_back(u.delivered);
     flown += u.distanceFlown;
   }
+  s.collisions = collisions_;
+  s.collisionUvSteps = collisionUvSteps_;
+  s.firstCollisionTime = firstCollisionTime_;
+  if (std::isfinite(minClearance_)) s.minObstacleClearance = minClearance_;
+  s.uvContacts = uvContacts_ / 2;  // each contact is seen by both UVs (nearest-neighbour pairs)
+  if (const auto* rs = dynamic_cast<const RaySensor*>(sensor_)) s.raysCast = rs->raysCast();
   s.meanNeighbors = uvSteps_ > 0 ? static_cast<double>(neighborEntries_) / static_cast<double>(uvSteps_) : 0.0;
   s.meanDistanceFlown = uvs_.empty() ? 0.0 : flown / static_cast<double>(uvs_.size());
   s.jainFairness = jainIndex(s.perUvCollected);

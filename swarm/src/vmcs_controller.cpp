@@ -61,7 +61,10 @@ void VmcsAgent::decide(const Observation& obs, Operation& op) {
   Vec3 fm = Vec3::Zero();
   bool idle = true;
   const double dm2 = po.missionRange * po.missionRange;
+  // A full UV cannot load (Sec. IV-A), so no target attracts it (docs/model.md, "Full UVs").
+  const bool full = o.fullIgnoresTargets && obs.load >= obs.capacity * (1.0 - 1e-12);
   for (const TargetBroadcast& t : obs.targets) {
+    if (full) break;
     if (t.remaining > 0.0 && (t.position - obs.position).squaredNorm() < dm2) {
       idle = false;
       fm += missionTerm(obs.position, t.position, po);

@@ -5,6 +5,7 @@
 
 #include <Eigen/Core>
 
+#include <memory>
 #include <optional>
 #include <string>
 
@@ -33,6 +34,15 @@ struct RayHit {
   double range = 0.0;         ///< distance from the ray origin to @ref point, m
 };
 
+/// Checks one body (a sphere of fixed radius) for collisions, step after step.
+/// Thread-safety rule: one checker per thread.
+class BodyChecker {
+ public:
+  virtual ~BodyChecker() = default;
+  /// Whether the body centred at @p p (m) collides with an obstacle.
+  [[nodiscard]] virtual bool collides(const Vec3& p) = 0;
+};
+
 /// The world a mission runs in.
 ///
 /// Required: bounds(). Everything else defaults to open space (no obstacles).
@@ -55,6 +65,14 @@ class Environment {
   /// @p direction must be a unit vector. Default: nothing is ever hit.
   [[nodiscard]] virtual std::optional<RayHit> castRay(const Vec3& origin, const Vec3& direction,
                                                       double maxRange) const;
+
+  /// Distance (m) from @p p to the nearest obstacle surface (0 inside one).
+  /// Default: +inf (no obstacles).
+  [[nodiscard]] virtual double clearance(const Vec3& p) const;
+
+  /// A collision checker for a sphere of @p radius (m). Default: collides where the
+  /// sphere is not isFree().
+  [[nodiscard]] virtual std::unique_ptr<BodyChecker> makeBodyChecker(double radius) const;
 
   /// Short human description ("open space 100 x 100 x 50 m").
   [[nodiscard]] virtual std::string describe() const;

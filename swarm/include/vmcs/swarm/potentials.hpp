@@ -31,7 +31,7 @@ struct PotentialOptions {
   double gainNetwork = 70.0;         ///< G_n, dimensionless (eq. 2); = G_m * D_m by default
   double capacity = 100.0;           ///< C_max, load units
   double thresholdFraction = 0.9;    ///< C_thresh / C_max (Sec. IV-B2: 0.9)
-  double stationExponentCap = 50.0;  ///< cap on C_i - C_thresh inside exp() in eq. 6 (overflow guard)
+  double stationExponentCap = 5.0;   ///< cap on C_i - C_thresh inside exp() in eq. 6: F_s <= e^5 - 1 (docs/model.md)
   /// Distance (m) below which eq. 3 is evaluated as at this distance, so a UV on top of
   /// an obstacle point gets a large but finite push (log diverges at 0).
   double collisionMinDistance = 1e-3;

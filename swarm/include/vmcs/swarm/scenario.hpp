@@ -3,6 +3,7 @@
 /// A mission scenario: every parameter of a run, with units and defaults.
 /// The defaults are the embedded default scenario (`vmcs run` with no arguments).
 
+#include "vmcs/swarm/ray_sensor.hpp"
 #include "vmcs/swarm/vmcs_controller.hpp"
 
 #include <cstdint>
@@ -30,8 +31,16 @@ enum class TargetSchedule : std::uint8_t {
 };
 
 struct WorldOptions {
-  Vec3 size = Vec3(100.0, 100.0, 50.0);  ///< box extent x, y, z, m (the box spans [0, size])
+  Vec3 size = Vec3(100.0, 100.0, 50.0);  ///< box extent x, y, z, m (the box spans [0, size]); a map sets it
   BoundaryMode boundary = BoundaryMode::Clamp;
+  /// OctoMap file (.bt/.ot); empty = open space. A relative path is read relative to the
+  /// scenario file's folder. With a map, the world box is the map's known bounding box
+  /// and every position in the scenario is relative to its lower corner.
+  std::string map;
+  bool unknownIsOccupied = true;  ///< how never-observed cells count: occupied (default) or free
+  /// Gateway, station, UV starts and targets are placed at least this far (m) from any
+  /// obstacle, beyond the UV body radius.
+  double placementClearance = 1.0;
 };
 
 struct UvOptions {
@@ -82,6 +91,7 @@ struct Scenario {
   NetworkOptions network;
   TimeOptions time;
   VmcsOptions vmcs;            ///< VMCS parameters (D_c, D_m, gains, ...)
+  RaySensorOptions sensor;     ///< obstacle sensing (worlds with obstacles only)
 
   /// Copies the shared values into vmcs options (D_n, V_max, C_max) so one number
   /// has one source. Call after editing the scenario.

@@ -8,6 +8,7 @@
 #include "vmcs/swarm/spatial_index.hpp"
 
 #include <functional>
+#include <memory>
 #include <optional>
 #include <string>
 #include <vector>
@@ -93,6 +94,12 @@ struct RunSummary {
   double meanNeighbors = 0.0;            ///< UVs within radio range of a UV, mean over UV-steps
   std::vector<double> perUvCollected, perUvDelivered;
   std::vector<std::pair<std::string, double>> meanLevels;  ///< per channel "name_unit", mean over UV-steps
+  long long collisions = 0;               ///< UV-obstacle collision events (a UV entering collision)
+  long long collisionUvSteps = 0;         ///< UV-steps spent in collision
+  std::optional<double> firstCollisionTime;  ///< s
+  std::optional<double> minObstacleClearance;  ///< m, body surface to obstacle surface (0 in collision); null without obstacles
+  long long uvContacts = 0;               ///< UV-UV contact events (two bodies overlapping)
+  long long raysCast = 0;                 ///< sensor rays cast
 };
 
 class Simulator {
@@ -102,6 +109,7 @@ class Simulator {
   /// @p env, @p controller and @p sensor must outlive the simulator.
   Simulator(Scenario scenario, const mapping::Environment& env, Controller& controller,
             ObstacleSensor* sensor = nullptr);
+  ~Simulator();
 
   /// Advances one step of tau.
   void step();
@@ -183,7 +191,24 @@ class Simulator {
   std::vector<UvSample> uvSeries_;
   long long sampleEvery_ = 1, uvSampleEvery_ = 1;
   double wallTime_ = 0.0;
+
+  // collisions
+  std::unique_ptr<mapping::BodyChecker> bodyChecker_;
+  std::vector<bool> colliding_, inContact_;
+  long long collisions_ = 0, collisionUvSteps_ = 0, uvContacts_ = 0;
+  std::optional<double> firstCollisionTime_;
+  double minClearance_;
 };
+
+/// The world a scenario asks for: open space of world.size, or the OctoMap world.map
+/// (then world.size becomes the map's extent). Throws mapping::MapError for a bad map
+/// and std::invalid_argument for values the map makes invalid.
+[[nodiscard]] std::unique_ptr<mapping::Environment> makeEnvironment(Scenario& s);
+
+/// The sensor a scenario asks for in @p env (nullptr when sensing is off or the world
+/// has no obstacles to sense: open space).
+[[nodiscard]] std::unique_ptr<ObstacleSensor> makeSensor(const Scenario& s, const mapping::Environment& env,
+                                                         bool worldHasObstacles);
 
 /// Jain's fairness index (sum x)^2 / (n * sum x^2); 1 for an empty or all-zero input.
 [[nodiscard]] double jainIndex(std::span<const double> x);

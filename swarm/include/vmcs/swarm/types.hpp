@@ -32,6 +32,7 @@ inline constexpr std::uint64_t kPlacement = 1;  ///< UV start positions
 inline constexpr std::uint64_t kTargets = 2;    ///< target positions and loads
 inline constexpr std::uint64_t kUvDecision = 3; ///< per-UV decision draws (substream = UvId)
 inline constexpr std::uint64_t kController = 4; ///< a centralized controller's draws
+inline constexpr std::uint64_t kSensor = 5;     ///< per-UV sensor noise (substream = UvId)
 }  // namespace streams
 
 }  // namespace vmcs::swarm

@@ -20,6 +20,8 @@ struct VmcsOptions {
   /// treats itself as full in eq. 6 and heads home, so carried load is delivered
   /// (docs/model.md, "Idle return"). Off = the paper's eq. 6 alone.
   bool returnWhenIdle = true;
+  /// A full UV (C_i = C_max) cannot load, so targets do not attract it (M_i = empty).
+  bool fullIgnoresTargets = true;
   /// Non-movement mappings, in order ("tx_power"). The move mapping is always first.
   std::vector<std::string> extraMappings;
   TxPowerOptions txPower;

@@ -1,0 +1,45 @@
+#include "vmcs/mapping/collision_checker.hpp"
+
+#include <fcl/fcl.h>
+#include <octomap/OcTree.h>
+
+#include <stdexcept>
+
+namespace vmcs::mapping {
+
+struct CollisionChecker::Impl {
+  std::shared_ptr<fcl::OcTree<double>> tree;
+  std::unique_ptr<fcl::CollisionObject<double>> treeObject;
+  std::shared_ptr<fcl::Sphere<double>> sphere;
+  std::unique_ptr<fcl::CollisionObject<double>> sphereObject;
+};
+
+CollisionChecker::CollisionChecker(const OccupancyWorld& world, double radius)
+    : world_(world), radius_(radius), impl_(std::make_unique<Impl>()) {
+  if (!(radius > 0.0)) throw std::invalid_argument("CollisionChecker: radius must be > 0");
+  impl_->tree = std::make_shared<fcl::OcTree<double>>(world.sharedTree());
+  impl_->treeObject = std::make_unique<fcl::CollisionObject<double>>(impl_->tree);
+  impl_->sphere = std::make_shared<fcl::Sphere<double>>(radius);
+  impl_->sphereObject = std::make_unique<fcl::CollisionObject<double>>(impl_->sphere);
+}
+
+CollisionChecker::~CollisionChecker() = default;
+
+std::unique_ptr<BodyChecker> OccupancyWorld::makeBodyChecker(double radius) const {
+  return std::make_unique<CollisionChecker>(*this, radius);
+}
+
+bool CollisionChecker::collides(const Vec3& p) {
+  if (world_.unknownPolicy() == UnknownPolicy::Occupied && world_.touchesUnknown(p, radius_)) return true;
+  // Broad phase: far from every blocking cell nothing can touch.
+  if (world_.clearance(p) > radius_ + world_.resolution()) return false;
+  ++fclQueries_;
+  impl_->sphereObject->setTranslation(p);
+  impl_->sphereObject->computeAABB();
+  fcl::CollisionRequest<double> request;
+  fcl::CollisionResult<double> result;
+  fcl::collide(impl_->sphereObject.get(), impl_->treeObject.get(), request, result);
+  return result.isCollision();
+}
+
+}  // namespace vmcs::mapping

@@ -1,0 +1,166 @@
+#include "vmcs/mapping/generators.hpp"
+
+#include "vmcs/mapping/occupancy_world.hpp"
+
+#include <octomap/OcTree.h>
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <random>
+#include <vector>
+
+namespace vmcs::mapping {
+
+const char* toString(WorldKind k) {
+  switch (k) {
+    case WorldKind::Forest: return "forest";
+    case WorldKind::Urban: return "urban";
+    case WorldKind::Boxes: return "boxes";
+  }
+  return "?";
+}
+
+WorldKind parseWorldKind(const std::string& s) {
+  if (s == "forest") return WorldKind::Forest;
+  if (s == "urban") return WorldKind::Urban;
+  if (s == "boxes") return WorldKind::Boxes;
+  throw std::invalid_argument("expected forest, urban or boxes, got '" + s + "'");
+}
+
+namespace {
+
+struct Grid {
+  int nx, ny, nz;
+  double res;
+  std::vector<std::uint8_t> occ;
+  [[nodiscard]] std::size_t at(int i, int j, int k) const {
+    return (static_cast<std::size_t>(k) * static_cast<std::size_t>(ny) + static_cast<std::size_t>(j)) * static_cast<std::size_t>(nx) +
+           static_cast<std::size_t>(i);
+  }
+  [[nodiscard]] Vec3 centre(int i, int j, int k) const { return (Vec3(i, j, k) + Vec3::Constant(0.5)) * res; }
+};
+
+/// Marks every cell whose centre is inside the solid described by @p inside (given the
+/// solid's bounding box) as occupied.
+template <class Inside>
+void paint(Grid& g, const Vec3& lo, const Vec3& hi, Inside inside) {
+  const int i0 = std::max(0, static_cast<int>(std::floor(lo.x() / g.res))), i1 = std::min(g.nx - 1, static_cast<int>(std::ceil(hi.x() / g.res)));
+  const int j0 = std::max(0, static_cast<int>(std::floor(lo.y() / g.res))), j1 = std::min(g.ny - 1, static_cast<int>(std::ceil(hi.y() / g.res)));
+  const int k0 = std::max(0, static_cast<int>(std::floor(lo.z() / g.res))), k1 = std::min(g.nz - 1, static_cast<int>(std::ceil(hi.z() / g.res)));
+  for (int k = k0; k <= k1; ++k)
+    for (int j = j0; j <= j1; ++j)
+      for (int i = i0; i <= i1; ++i)
+        if (inside(g.centre(i, j, k))) g.occ[g.at(i, j, k)] = 1;
+}
+
+}  // namespace
+
+std::unique_ptr<octomap::OcTree> generateWorld(const GeneratorOptions& o) {
+  if (!(o.density > 0.0 && o.density <= 0.5)) throw std::invalid_argument("density: expected a value in (0, 0.5], got " + std::to_string(o.density));
+  if (!(o.resolution >= 0.05 && o.resolution <= 5.0)) throw std::invalid_argument("resolution: expected a value in [0.05, 5] m, got " + std::to_string(o.resolution));
+  if (!o.size.allFinite() || (o.size.array() < 4.0 * o.resolution).any() || (o.size.array() > 2000.0).any())
+    throw std::invalid_argument("size: expected every side in [4 resolution, 2000] m");
+  Grid g{static_cast<int>(std::lround(o.size.x() / o.resolution)), static_cast<int>(std::lround(o.size.y() / o.resolution)),
+         static_cast<int>(std::lround(o.size.z() / o.resolution)), o.resolution, {}};
+  const std::size_t total = static_cast<std::size_t>(g.nx) * static_cast<std::size_t>(g.ny) * static_cast<std::size_t>(g.nz);
+  if (total > 100'000'000) throw std::invalid_argument("size/resolution: expected at most 1e8 voxels, got " + std::to_string(total));
+  g.occ.assign(total, 0);
+
+  std::seed_seq seq{static_cast<std::uint32_t>(o.seed), static_cast<std::uint32_t>(o.seed >> 32), static_cast<std::uint32_t>(o.kind), 0x6d6170u};
+  std::mt19937_64 rng(seq);
+  auto U = [&](double a, double b) { return std::uniform_real_distribution<double>(a, b)(rng); };
+  const Vec3 centre = 0.5 * o.size;
+  const double W = o.size.x(), L = o.size.y(), H = o.size.z();
+  const double ground = W * L;
+
+  switch (o.kind) {
+    case WorldKind::Forest: {
+      const double meanArea = M_PI * 0.65 * 0.65;
+      const int n = static_cast<int>(std::lround(o.density * ground / meanArea));
+      for (int t = 0; t < n; ++t) {
+        const double r = U(0.3, 1.0);
+        const double x = U(0, W), y = U(0, L);
+        const double top = H * U(0.5, 1.0);
+        paint(g, Vec3(x - r, y - r, 0), Vec3(x + r, y + r, top), [&](const Vec3& p) {
+          return (p.x() - x) * (p.x() - x) + (p.y() - y) * (p.y() - y) <= r * r && p.z() <= top;
+        });
+      }
+      break;
+    }
+    case WorldKind::Urban: {
+      const double meanArea = 12.5 * 12.5;
+      const int n = std::max(1, static_cast<int>(std::lround(o.density * ground / meanArea)));
+      for (int b = 0; b < n; ++b) {
+        const double sx = U(5, 20), sy = U(5, 20), h = U(5.0, H);
+        const double x = U(0, W - sx), y = U(0, L - sy);
+        paint(g, Vec3(x, y, 0), Vec3(x + sx, y + sy, h), [&](const Vec3& p) {
+          return p.x() >= x && p.x() <= x + sx && p.y() >= y && p.y() <= y + sy && p.z() <= h;
+        });
+      }
+      break;
+    }
+    case WorldKind::Boxes: {
+      const double meanVol = 6.0 * 6.0 * 6.0;
+      const int n = std::max(1, static_cast<int>(std::lround(o.density * W * L * H / meanVol)));
+      for (int b = 0; b < n; ++b) {
+        const Vec3 s(U(2, 10), U(2, 10), U(2, 10));
+        const Vec3 lo(U(0, W - s.x()), U(0, L - s.y()), U(0, std::max(0.0, H - s.z())));
+        const Vec3 hi = lo + s;
+        paint(g, lo, hi, [&](const Vec3& p) { return (p.array() >= lo.array()).all() && (p.array() <= hi.array()).all(); });
+      }
+      break;
+    }
+  }
+  // Keep the mission's start area free.
+  const double cr2 = o.clearRadius * o.clearRadius;
+  for (int k = 0; k < g.nz; ++k)
+    for (int j = 0; j < g.ny; ++j)
+      for (int i = 0; i < g.nx; ++i)
+        if ((g.centre(i, j, k) - centre).squaredNorm() <= cr2) g.occ[g.at(i, j, k)] = 0;
+
+  auto tree = std::make_unique<octomap::OcTree>(o.resolution);
+  // Cell centres at (i + 0.5) res line up with OctoMap's voxel centres when the box
+  // starts at a multiple of the resolution (it starts at 0).
+  for (int k = 0; k < g.nz; ++k) {
+    for (int j = 0; j < g.ny; ++j) {
+      for (int i = 0; i < g.nx; ++i) {
+        const Vec3 c = g.centre(i, j, k);
+        const bool occ = g.occ[g.at(i, j, k)] != 0;
+        tree->updateNode(octomap::point3d(static_cast<float>(c.x()), static_cast<float>(c.y()), static_cast<float>(c.z())),
+                         occ ? tree->getClampingThresMaxLog() : tree->getClampingThresMinLog(), true);
+      }
+    }
+  }
+  tree->updateInnerOccupancy();
+  tree->prune();
+  return tree;
+}
+
+void writeBinaryTree(const octomap::OcTree& tree, const std::string& path) {
+  const std::filesystem::path target(path);
+  const std::filesystem::path tmp = target.string() + ".partial";
+  {
+    std::ofstream f(tmp, std::ios::binary | std::ios::trunc);
+    if (!f) throw MapError(path + ": cannot write map file");
+    bool ok = false;
+    {
+      const QuietOctomap quiet;
+      ok = tree.writeBinaryConst(f);
+    }
+    if (!ok || !f.flush()) {
+      std::error_code ec;
+      std::filesystem::remove(tmp, ec);
+      throw MapError(path + ": writing the map failed (disk full?)");
+    }
+  }
+  std::error_code ec;
+  std::filesystem::rename(tmp, target, ec);
+  if (ec) {
+    std::filesystem::remove(tmp, ec);
+    throw MapError(path + ": cannot move the map into place (" + ec.message() + ")");
+  }
+}
+
+}  // namespace vmcs::mapping

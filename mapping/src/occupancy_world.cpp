@@ -1,0 +1,525 @@
+#include "vmcs/mapping/occupancy_world.hpp"
+
+#include <octomap/OcTree.h>
+
+#include <fcntl.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <cstdio>
+#include <cmath>
+#include <cstring>
+#include <fstream>
+#include <iostream>
+#include <limits>
+#include <sstream>
+
+namespace vmcs::mapping {
+
+namespace {
+
+constexpr int kMaxTreeDepth = 16;
+constexpr std::size_t kMaxGridCells = 400'000'000;  // 400 MB of cell bytes
+
+/// The parsed header of an OctoMap file.
+struct Header {
+  bool binary = false;
+  std::string id;
+  std::size_t size = 0;
+  double res = 0.0;
+  std::size_t dataOffset = 0;  // first byte after "data\n"
+};
+
+std::string readAll(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw MapError(path + ": cannot open map file (expected a readable OctoMap .bt or .ot file)");
+  std::ostringstream os;
+  os << in.rdbuf();
+  return os.str();
+}
+
+Header parseHeader(const std::string& bytes, const std::string& path) {
+  Header h;
+  std::size_t pos = 0;
+  auto nextLine = [&](std::string& line) {
+    if (pos >= bytes.size()) return false;
+    const std::size_t nl = bytes.find('\n', pos);
+    if (nl == std::string::npos || nl - pos > 4096) return false;
+    line = bytes.substr(pos, nl - pos);
+    if (!line.empty() && line.back() == '\r') line.pop_back();
+    pos = nl + 1;
+    return true;
+  };
+  std::string line;
+  if (!nextLine(line)) throw MapError(path + ": not an OctoMap file (expected a '# Octomap OcTree' header)");
+  if (line.rfind("# Octomap OcTree binary file", 0) == 0) {
+    h.binary = true;
+  } else if (line.rfind("# Octomap OcTree file", 0) == 0) {
+    h.binary = false;
+  } else {
+    throw MapError(path + ": not an OctoMap file (expected a '# Octomap OcTree' header, got '" + line.substr(0, 60) + "')");
+  }
+  bool haveRes = false, haveSize = false;
+  while (true) {
+    if (!nextLine(line)) throw MapError(path + ": truncated or corrupt header (no 'data' line)");
+    if (line.empty() || line[0] == '#') continue;
+    std::istringstream ls(line);
+    std::string key;
+    ls >> key;
+    if (key == "data") break;
+    if (key == "id") {
+      ls >> h.id;
+    } else if (key == "size") {
+      long long v = -1;
+      ls >> v;
+      if (!ls || v <= 0) throw MapError(path + ": header 'size': expected a positive node count, got '" + line + "'");
+      h.size = static_cast<std::size_t>(v);
+      haveSize = true;
+    } else if (key == "res") {
+      ls >> h.res;
+      if (!ls || !std::isfinite(h.res) || h.res <= 0.0 || h.res > 1000.0)
+        throw MapError(path + ": header 'res': expected a resolution in (0, 1000] m, got '" + line + "'");
+      haveRes = true;
+    } else {
+      throw MapError(path + ": corrupt header: unexpected line '" + line.substr(0, 60) + "'");
+    }
+  }
+  if (h.binary && h.id.empty()) h.id = "OcTree";  // old binary files have no id line
+  if (h.id != "OcTree") throw MapError(path + ": tree type '" + h.id + "': expected an OcTree (occupancy octree)");
+  if (!haveRes || !haveSize) throw MapError(path + ": corrupt header: expected 'size' and 'res' lines");
+  h.dataOffset = pos;
+  return h;
+}
+
+/// Walks the serialized tree without building it, so a truncated or corrupt file is
+/// reported instead of being fed to OctoMap (which trusts its input). Returns the
+/// number of nodes the data describes.
+class StreamValidator {
+ public:
+  StreamValidator(const std::string& b, std::size_t off, bool binary) : bytes_(b), pos_(off), binary_(binary) {}
+
+  std::size_t run() {
+    nodes_ = 1;
+    if (binary_) binaryNode(0); else fullNode(0);
+    return nodes_;
+  }
+  [[nodiscard]] std::size_t consumed() const { return pos_; }
+  [[nodiscard]] bool truncated() const { return truncated_; }
+  [[nodiscard]] bool tooDeep() const { return tooDeep_; }
+
+ private:
+  bool take(std::size_t n) {
+    if (pos_ + n > bytes_.size()) {
+      truncated_ = true;
+      return false;
+    }
+    pos_ += n;
+    return true;
+  }
+  void binaryNode(int depth) {
+    if (truncated_ || tooDeep_) return;
+    if (depth >= kMaxTreeDepth) {
+      tooDeep_ = true;
+      return;
+    }
+    const std::size_t at = pos_;
+    if (!take(2)) return;
+    const auto c14 = static_cast<unsigned char>(bytes_[at]);
+    const auto c58 = static_cast<unsigned char>(bytes_[at + 1]);
+    int inner = 0;
+    for (unsigned char c : {c14, c58}) {
+      for (int i = 0; i < 4; ++i) {
+        const bool b0 = (c >> (2 * i)) & 1U, b1 = (c >> (2 * i + 1)) & 1U;
+        if (b0 || b1) ++nodes_;
+        if (b0 && b1) ++inner;
+      }
+    }
+    for (int k = 0; k < inner; ++k) binaryNode(depth + 1);
+  }
+  void fullNode(int depth) {
+    if (truncated_ || tooDeep_) return;
+    if (depth > kMaxTreeDepth) {
+      tooDeep_ = true;
+      return;
+    }
+    const std::size_t at = pos_;
+    if (!take(sizeof(float) + 1)) return;
+    float v = 0;
+    std::memcpy(&v, bytes_.data() + at, sizeof(float));
+    if (!std::isfinite(v)) badValue_ = true;
+    const auto children = static_cast<unsigned char>(bytes_[at + sizeof(float)]);
+    for (int i = 0; i < 8; ++i) {
+      if ((children >> i) & 1U) {
+        ++nodes_;
+        fullNode(depth + 1);
+      }
+    }
+  }
+
+ public:
+  bool badValue_ = false;
+
+ private:
+  const std::string& bytes_;
+  std::size_t pos_;
+  bool binary_;
+  std::size_t nodes_ = 0;
+  bool truncated_ = false;
+  bool tooDeep_ = false;
+};
+
+}  // namespace
+
+QuietOctomap::QuietOctomap() {
+  std::fflush(stderr);
+  std::cout.flush();
+  savedErr_ = ::dup(STDERR_FILENO);
+  const int devNull = ::open("/dev/null", O_WRONLY);
+  if (devNull >= 0) {
+    ::dup2(devNull, STDERR_FILENO);
+    ::close(devNull);
+  }
+  savedOut_ = std::cout.rdbuf(nullptr);
+}
+
+QuietOctomap::~QuietOctomap() {
+  std::fflush(stderr);
+  if (savedErr_ >= 0) {
+    ::dup2(savedErr_, STDERR_FILENO);
+    ::close(savedErr_);
+  }
+  std::cout.rdbuf(savedOut_);
+}
+
+namespace {
+
+std::unique_ptr<octomap::OcTree> readTree(const std::string& path, Header* headerOut = nullptr) {
+  const std::string bytes = readAll(path);
+  const Header h = parseHeader(bytes, path);
+  StreamValidator v(bytes, h.dataOffset, h.binary);
+  const std::size_t n = v.run();
+  if (v.truncated()) throw MapError(path + ": truncated map file (the node data ends early)");
+  if (v.tooDeep()) throw MapError(path + ": corrupt map file (tree deeper than 16 levels)");
+  if (v.badValue_) throw MapError(path + ": corrupt map file (non-finite occupancy value)");
+  if (n != h.size) {
+    throw MapError(path + ": corrupt map file (header says " + std::to_string(h.size) + " nodes, data holds " +
+                   std::to_string(n) + ")");
+  }
+  auto tree = std::make_unique<octomap::OcTree>(h.res);
+  std::istringstream in(bytes);
+  const QuietOctomap quiet;  // OctoMap reports progress while reading; keep the CLI's output ours
+  if (h.binary) {
+    if (!tree->readBinary(in)) throw MapError(path + ": OctoMap could not read this binary tree");
+  } else {
+    std::unique_ptr<octomap::AbstractOcTree> t(octomap::AbstractOcTree::read(in));
+    auto* ot = dynamic_cast<octomap::OcTree*>(t.get());
+    if (ot == nullptr) throw MapError(path + ": OctoMap could not read this tree as an OcTree");
+    t.release();
+    tree.reset(ot);
+  }
+  if (tree->size() == 0) throw MapError(path + ": the map holds no nodes");
+  if (headerOut != nullptr) *headerOut = h;
+  return tree;
+}
+
+}  // namespace
+
+const char* toString(UnknownPolicy p) { return p == UnknownPolicy::Occupied ? "occupied" : "free"; }
+
+UnknownPolicy parseUnknownPolicy(const std::string& s) {
+  if (s == "occupied") return UnknownPolicy::Occupied;
+  if (s == "free") return UnknownPolicy::Free;
+  throw std::invalid_argument("expected 'occupied' or 'free', got '" + s + "'");
+}
+
+std::unique_ptr<OccupancyWorld> OccupancyWorld::load(const std::string& path, UnknownPolicy unknown) {
+  auto tree = readTree(path);
+  std::string name = path;
+  auto w = std::make_unique<OccupancyWorld>(std::move(tree), unknown, name);
+  return w;
+}
+
+MapInfo readMapInfo(const std::string& path) {
+  // The grid is cheap next to reading; one code path gives one set of numbers.
+  return OccupancyWorld::load(path, UnknownPolicy::Occupied)->info();
+}
+
+OccupancyWorld::OccupancyWorld(std::shared_ptr<octomap::OcTree> tree, UnknownPolicy unknown, std::string name)
+    : tree_(std::move(tree)), unknown_(unknown) {
+  info_.file = std::move(name);
+  info_.treeType = "OcTree";
+  info_.resolution = tree_->getResolution();
+  info_.nodes = tree_->size();
+  info_.occupancyThreshold = tree_->getOccupancyThres();
+  buildGrid();
+  buildClearance();
+}
+
+OccupancyWorld::~OccupancyWorld() = default;
+
+void OccupancyWorld::buildGrid() {
+  res_ = tree_->getResolution();
+  Vec3 lo = Vec3::Constant(std::numeric_limits<double>::infinity());
+  Vec3 hi = -lo;
+  std::size_t leaves = 0;
+  for (auto it = tree_->begin_leafs(), end = tree_->end_leafs(); it != end; ++it) {
+    const double half = 0.5 * it.getSize();
+    const Vec3 c(it.getX(), it.getY(), it.getZ());
+    lo = lo.cwiseMin(c - Vec3::Constant(half));
+    hi = hi.cwiseMax(c + Vec3::Constant(half));
+    ++leaves;
+  }
+  if (leaves == 0) throw MapError(info_.file + ": the map has no leaves (nothing known)");
+  info_.leaves = leaves;
+  origin_ = lo;
+  const Vec3 n = ((hi - lo) / res_).array().round();
+  nx_ = std::max(1, static_cast<int>(n.x()));
+  ny_ = std::max(1, static_cast<int>(n.y()));
+  nz_ = std::max(1, static_cast<int>(n.z()));
+  const std::size_t total = static_cast<std::size_t>(nx_) * static_cast<std::size_t>(ny_) * static_cast<std::size_t>(nz_);
+  if (total > kMaxGridCells) {
+    throw MapError(info_.file + ": map too large for the query grid (" + std::to_string(total) +
+                   " cells at its resolution; at most " + std::to_string(kMaxGridCells) + ")");
+  }
+  info_.bounds = Aabb{lo, lo + Vec3(nx_, ny_, nz_) * res_};
+  cells_.assign(total, Cell::Unknown);
+  double occVol = 0.0, freeVol = 0.0;
+  for (auto it = tree_->begin_leafs(), end = tree_->end_leafs(); it != end; ++it) {
+    const double size = it.getSize();
+    const bool occ = tree_->isNodeOccupied(*it);
+    (occ ? occVol : freeVol) += size * size * size;
+    const Vec3 corner = Vec3(it.getX(), it.getY(), it.getZ()) - Vec3::Constant(0.5 * size) - origin_;
+    const int i0 = static_cast<int>(std::lround(corner.x() / res_));
+    const int j0 = static_cast<int>(std::lround(corner.y() / res_));
+    const int k0 = static_cast<int>(std::lround(corner.z() / res_));
+    const int m = std::max(1, static_cast<int>(std::lround(size / res_)));
+    const Cell c = occ ? Cell::Occupied : Cell::Free;
+    for (int k = std::max(0, k0); k < std::min(nz_, k0 + m); ++k)
+      for (int j = std::max(0, j0); j < std::min(ny_, j0 + m); ++j)
+        for (int i = std::max(0, i0); i < std::min(nx_, i0 + m); ++i) cells_[index(i, j, k)] = c;
+  }
+  info_.occupiedVolume = occVol;
+  info_.freeVolume = freeVol;
+  info_.unknownVolume = std::max(0.0, info_.bounds.size().prod() - occVol - freeVol);
+}
+
+bool OccupancyWorld::blockedCell(int i, int j, int k) const { return blocks(cells_[index(i, j, k)]); }
+
+namespace {
+/// Squared 1D distance transform (Felzenszwalb & Huttenlocher 2012) of f into d.
+void edt1d(const std::vector<float>& f, std::vector<float>& d, std::vector<int>& v, std::vector<float>& z) {
+  const int n = static_cast<int>(f.size());
+  constexpr float inf = std::numeric_limits<float>::infinity();
+  int k = 0;
+  v[0] = 0;
+  z[0] = -inf;
+  z[1] = inf;
+  for (int q = 1; q < n; ++q) {
+    if (f[static_cast<std::size_t>(q)] == inf) continue;
+    while (true) {
+      const int p = v[static_cast<std::size_t>(k)];
+      if (f[static_cast<std::size_t>(p)] == inf) {
+        v[static_cast<std::size_t>(k)] = q;
+        z[static_cast<std::size_t>(k)] = -inf;
+        z[static_cast<std::size_t>(k) + 1] = inf;
+        break;
+      }
+      const float s = ((f[static_cast<std::size_t>(q)] + static_cast<float>(q) * static_cast<float>(q)) -
+                       (f[static_cast<std::size_t>(p)] + static_cast<float>(p) * static_cast<float>(p))) /
+                      (2.0f * static_cast<float>(q - p));
+      if (s <= z[static_cast<std::size_t>(k)] && k > 0) {
+        --k;
+        continue;
+      }
+      if (s <= z[static_cast<std::size_t>(k)]) {  // k == 0: q dominates from -inf
+        v[0] = q;
+        z[1] = inf;
+        break;
+      }
+      ++k;
+      v[static_cast<std::size_t>(k)] = q;
+      z[static_cast<std::size_t>(k)] = s;
+      z[static_cast<std::size_t>(k) + 1] = inf;
+      break;
+    }
+  }
+  k = 0;
+  for (int q = 0; q < n; ++q) {
+    while (z[static_cast<std::size_t>(k) + 1] < static_cast<float>(q)) ++k;
+    const int p = v[static_cast<std::size_t>(k)];
+    const float dq = static_cast<float>(q - p);
+    d[static_cast<std::size_t>(q)] = f[static_cast<std::size_t>(p)] == inf ? inf : dq * dq + f[static_cast<std::size_t>(p)];
+  }
+}
+}  // namespace
+
+void OccupancyWorld::buildClearance() {
+  constexpr float inf = std::numeric_limits<float>::infinity();
+  clearance_.assign(cells_.size(), inf);
+  for (std::size_t c = 0; c < cells_.size(); ++c) {
+    if (blocks(cells_[c])) clearance_[c] = 0.0f;
+  }
+  const int dims[3] = {nx_, ny_, nz_};
+  const int maxDim = std::max({nx_, ny_, nz_});
+  std::vector<float> f(static_cast<std::size_t>(maxDim)), d(static_cast<std::size_t>(maxDim)), z(static_cast<std::size_t>(maxDim) + 1);
+  std::vector<int> v(static_cast<std::size_t>(maxDim));
+  for (int axis = 0; axis < 3; ++axis) {
+    const int n = dims[axis];
+    f.resize(static_cast<std::size_t>(n));
+    d.resize(static_cast<std::size_t>(n));
+    v.resize(static_cast<std::size_t>(n));
+    z.resize(static_cast<std::size_t>(n) + 1);
+    const int a1 = (axis + 1) % 3, a2 = (axis + 2) % 3;
+    for (int u = 0; u < dims[a1]; ++u) {
+      for (int w = 0; w < dims[a2]; ++w) {
+        int ijk[3];
+        ijk[a1] = u;
+        ijk[a2] = w;
+        for (int q = 0; q < n; ++q) {
+          ijk[axis] = q;
+          f[static_cast<std::size_t>(q)] = clearance_[index(ijk[0], ijk[1], ijk[2])];
+        }
+        edt1d(f, d, v, z);
+        for (int q = 0; q < n; ++q) {
+          ijk[axis] = q;
+          clearance_[index(ijk[0], ijk[1], ijk[2])] = d[static_cast<std::size_t>(q)];
+        }
+      }
+    }
+  }
+  // Squared centre-to-centre cell distance -> metres to the nearest blocking cell's surface.
+  for (float& c : clearance_) {
+    c = c == inf ? inf : std::max(0.0f, (std::sqrt(c) - 0.5f) * static_cast<float>(res_));
+  }
+}
+
+Cell OccupancyWorld::cellAt(const Vec3& p) const {
+  const Vec3 q = (p - origin_) / res_;
+  const int i = static_cast<int>(std::floor(q.x())), j = static_cast<int>(std::floor(q.y())),
+            k = static_cast<int>(std::floor(q.z()));
+  if (i < 0 || j < 0 || k < 0 || i >= nx_ || j >= ny_ || k >= nz_) return Cell::Unknown;
+  return cells_[index(i, j, k)];
+}
+
+double OccupancyWorld::clearance(const Vec3& p) const {
+  const Vec3 q = (p - origin_) / res_;
+  const int i = std::clamp(static_cast<int>(std::floor(q.x())), 0, nx_ - 1);
+  const int j = std::clamp(static_cast<int>(std::floor(q.y())), 0, ny_ - 1);
+  const int k = std::clamp(static_cast<int>(std::floor(q.z())), 0, nz_ - 1);
+  if (blockedCell(i, j, k)) return 0.0;
+  return static_cast<double>(clearance_[index(i, j, k)]);
+}
+
+template <class Pred>
+bool OccupancyWorld::sphereTouches(const Vec3& p, double radius, Pred pred) const {
+  const Vec3 lo = (p - Vec3::Constant(radius) - origin_) / res_;
+  const Vec3 hi = (p + Vec3::Constant(radius) - origin_) / res_;
+  const int i0 = std::max(0, static_cast<int>(std::floor(lo.x()))), i1 = std::min(nx_ - 1, static_cast<int>(std::floor(hi.x())));
+  const int j0 = std::max(0, static_cast<int>(std::floor(lo.y()))), j1 = std::min(ny_ - 1, static_cast<int>(std::floor(hi.y())));
+  const int k0 = std::max(0, static_cast<int>(std::floor(lo.z()))), k1 = std::min(nz_ - 1, static_cast<int>(std::floor(hi.z())));
+  const double r2 = radius * radius;
+  for (int k = k0; k <= k1; ++k) {
+    for (int j = j0; j <= j1; ++j) {
+      for (int i = i0; i <= i1; ++i) {
+        if (!pred(cells_[index(i, j, k)])) continue;
+        // Exact sphere-vs-cube test: distance from p to the cell box.
+        const Vec3 cmin = origin_ + Vec3(i, j, k) * res_;
+        const Vec3 nearest = p.cwiseMax(cmin).cwiseMin(cmin + Vec3::Constant(res_));
+        if ((nearest - p).squaredNorm() < r2 || radius == 0.0) return true;
+      }
+    }
+  }
+  return false;
+}
+
+bool OccupancyWorld::isFree(const Vec3& p, double radius) const {
+  if (!Environment::isFree(p, radius)) return false;  // inside bounds with the body
+  return !sphereTouches(p, radius, [this](Cell c) { return blocks(c); });
+}
+
+bool OccupancyWorld::touchesUnknown(const Vec3& p, double radius) const {
+  return sphereTouches(p, radius, [](Cell c) { return c == Cell::Unknown; });
+}
+
+std::optional<RayHit> OccupancyWorld::castRay(const Vec3& origin, const Vec3& dir, double maxRange) const {
+  // Clip the ray to the grid box (slab method).
+  const Vec3 bmin = origin_, bmax = info_.bounds.max;
+  double t0 = 0.0, t1 = maxRange;
+  for (int a = 0; a < 3; ++a) {
+    if (std::abs(dir[a]) < 1e-300) {
+      if (origin[a] < bmin[a] || origin[a] >= bmax[a]) return std::nullopt;
+      continue;
+    }
+    double ta = (bmin[a] - origin[a]) / dir[a], tb = (bmax[a] - origin[a]) / dir[a];
+    if (ta > tb) std::swap(ta, tb);
+    t0 = std::max(t0, ta);
+    t1 = std::min(t1, tb);
+  }
+  if (t0 > t1) return std::nullopt;
+  const Vec3 start = origin + t0 * dir;
+  int idx[3], step[3];
+  double tMax[3], tDelta[3];
+  for (int a = 0; a < 3; ++a) {
+    const int dimA = a == 0 ? nx_ : (a == 1 ? ny_ : nz_);
+    idx[a] = std::clamp(static_cast<int>(std::floor((start[a] - origin_[a]) / res_)), 0, dimA - 1);
+    if (dir[a] > 0) {
+      step[a] = 1;
+      tMax[a] = (origin_[a] + (idx[a] + 1) * res_ - origin[a]) / dir[a];
+      tDelta[a] = res_ / dir[a];
+    } else if (dir[a] < 0) {
+      step[a] = -1;
+      tMax[a] = (origin_[a] + idx[a] * res_ - origin[a]) / dir[a];
+      tDelta[a] = -res_ / dir[a];
+    } else {
+      step[a] = 0;
+      tMax[a] = std::numeric_limits<double>::infinity();
+      tDelta[a] = std::numeric_limits<double>::infinity();
+    }
+  }
+  double t = t0;
+  while (t <= t1) {
+    if (blockedCell(idx[0], idx[1], idx[2])) return RayHit{origin + t * dir, t};
+    const int a = tMax[0] < tMax[1] ? (tMax[0] < tMax[2] ? 0 : 2) : (tMax[1] < tMax[2] ? 1 : 2);
+    t = tMax[a];
+    idx[a] += step[a];
+    const int dimA = a == 0 ? nx_ : (a == 1 ? ny_ : nz_);
+    if (idx[a] < 0 || idx[a] >= dimA) return std::nullopt;
+    tMax[a] += tDelta[a];
+  }
+  return std::nullopt;
+}
+
+std::optional<RayHit> OccupancyWorld::castRayOctomap(const Vec3& origin, const Vec3& dir, double maxRange) const {
+  const octomap::point3d o(static_cast<float>(origin.x()), static_cast<float>(origin.y()), static_cast<float>(origin.z()));
+  const octomap::point3d d(static_cast<float>(dir.x()), static_cast<float>(dir.y()), static_cast<float>(dir.z()));
+  octomap::point3d end;
+  const bool ignoreUnknown = unknown_ == UnknownPolicy::Free;
+  const bool hitOccupied = tree_->castRay(o, d, end, ignoreUnknown, maxRange);
+  bool hit = hitOccupied;
+  if (!hit && !ignoreUnknown) {
+    // Stopped at an unknown cell (not at maxRange): a hit under the "occupied" policy,
+    // if that cell is inside the map's known box (beyond it is outside the world).
+    const Vec3 e(end.x(), end.y(), end.z());
+    const bool atRange = (e - origin).norm() > maxRange;
+    hit = !atRange && tree_->search(end) == nullptr && info_.bounds.contains(e);
+  }
+  if (!hit) return std::nullopt;
+  octomap::point3d surface;
+  const Vec3 e(end.x(), end.y(), end.z());
+  if ((e - origin).norm() < 0.5 * std::sqrt(3.0) * res_ + 1e-9 && cellAt(origin) != Cell::Free) {
+    return RayHit{origin, 0.0};  // origin inside the blocking voxel
+  }
+  if (!tree_->getRayIntersection(o, d, end, surface, 0.0)) return RayHit{e, (e - origin).norm()};
+  const Vec3 s(surface.x(), surface.y(), surface.z());
+  return RayHit{s, (s - origin).norm()};
+}
+
+std::string OccupancyWorld::describe() const {
+  std::ostringstream os;
+  const Vec3 s = info_.bounds.size();
+  os << "map " << info_.file << " (" << s.x() << " x " << s.y() << " x " << s.z() << " m at " << res_
+     << " m, unknown = " << toString(unknown_) << ")";
+  return os.str();
+}
+
+}  // namespace vmcs::mapping

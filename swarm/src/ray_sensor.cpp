@@ -1,0 +1,78 @@
+#include "vmcs/swarm/ray_sensor.hpp"
+
+#include <cmath>
+#include <stdexcept>
+
+namespace vmcs::swarm {
+
+RayPattern makeRayPattern(const RaySensorOptions& o) {
+  RayPattern p;
+  const int h = o.horizontalRays, v = o.verticalRays;
+  if (h < 1 || v < 1) throw std::invalid_argument("sensor: expected at least one ray in each direction");
+  const double deg = M_PI / 180.0;
+  std::vector<double> solid;  // relative solid angle of each ray
+  if (o.pattern == "sphere") {
+    const int n = h * v;
+    const double golden = M_PI * (3.0 - std::sqrt(5.0));
+    for (int k = 0; k < n; ++k) {
+      const double z = 1.0 - 2.0 * (k + 0.5) / n;
+      const double r = std::sqrt(std::max(0.0, 1.0 - z * z));
+      p.directions.emplace_back(r * std::cos(golden * k), r * std::sin(golden * k), z);
+      solid.push_back(1.0);  // equal-area cells
+    }
+  } else if (o.pattern == "grid") {
+    const double fh = o.fovHorizontalDeg * deg, fv = o.fovVerticalDeg * deg;
+    const bool full = o.fovHorizontalDeg >= 360.0 - 1e-9;
+    for (int j = 0; j < v; ++j) {
+      const double el = v == 1 ? 0.0 : -0.5 * fv + fv * (j + 0.5) / v;
+      for (int i = 0; i < h; ++i) {
+        const double az = full ? 2.0 * M_PI * i / h : (h == 1 ? 0.0 : -0.5 * fh + fh * (i + 0.5) / h);
+        p.directions.emplace_back(std::cos(el) * std::cos(az), std::cos(el) * std::sin(az), std::sin(el));
+        solid.push_back(std::cos(el));  // a grid cell's solid angle shrinks with cos(elevation)
+      }
+    }
+  } else {
+    throw std::invalid_argument("sensor.pattern: expected grid or sphere, got '" + o.pattern + "'");
+  }
+  double sum = 0.0;
+  for (double s : solid) sum += s;
+  for (double s : solid) p.weights.push_back(o.referenceRays * s / sum);
+  return p;
+}
+
+RaySensor::RaySensor(const mapping::Environment& env, RaySensorOptions options, double range, int numUvs,
+                     std::uint64_t seed)
+    : env_(env), options_(std::move(options)), range_(range), pattern_(makeRayPattern(options_)),
+      period_(1.0 / options_.rateHz) {
+  if (!(range_ > 0.0)) throw std::invalid_argument("sensor.range_m: expected > 0");
+  const auto n = static_cast<std::size_t>(numUvs);
+  nextScan_.resize(n);
+  hits_.resize(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    // Stagger first scans over one period so the work is spread over the steps.
+    nextScan_[i] = period_ * static_cast<double>(i) / static_cast<double>(std::max<std::size_t>(n, 1));
+    noise_.push_back(makeStream(seed, streams::kSensor, i));
+  }
+}
+
+void RaySensor::sense(UvId id, const Vec3& position, double time, std::vector<WeightedPoint>& out) {
+  const auto i = static_cast<std::size_t>(id);
+  if (time + 1e-12 >= nextScan_[i]) {
+    while (nextScan_[i] <= time + 1e-12) nextScan_[i] += period_;
+    auto& hits = hits_[i];
+    hits.clear();
+    std::normal_distribution<double> noise(0.0, options_.noiseStd);
+    for (std::size_t r = 0; r < pattern_.directions.size(); ++r) {
+      const Vec3& d = pattern_.directions[r];
+      const auto hit = env_.castRay(position, d, range_);
+      ++raysCast_;
+      if (!hit) continue;
+      double range = hit->range;
+      if (options_.noiseStd > 0.0) range = std::max(0.0, range + noise(noise_[i]));
+      if (range < range_) hits.push_back({position + range * d, pattern_.weights[r]});
+    }
+  }
+  out.insert(out.end(), hits_[i].begin(), hits_[i].end());
+}
+
+}  // namespace vmcs::swarm
