@@ -74,8 +74,11 @@ TEST(Eq6Station, OnlyAboveThreshold) {
   expectNear(stationPotential(Vec3::Zero(), Vec3(10, 0, 0), 90.0, o), Vec3::Zero());
   // C = 95: e^5 - 1 = 147.4131591 toward the station.
   expectNear(stationPotential(Vec3::Zero(), Vec3(10, 0, 0), 95.0, o), Vec3(147.4131591025766, 0, 0), 1e-9);
-  // Full: e^10 - 1.
-  expectNear(stationPotential(Vec3::Zero(), Vec3(0, -3, 0), 100.0, o), Vec3(0, -(std::exp(10.0) - 1.0), 0), 1e-6);
+  // Full with the default exponent cap (5): e^5 - 1; with a cap of 50, the paper's e^10 - 1.
+  expectNear(stationPotential(Vec3::Zero(), Vec3(0, -3, 0), 100.0, o), Vec3(0, -std::expm1(5.0), 0), 1e-9);
+  PotentialOptions wide = o;
+  wide.stationExponentCap = 50.0;
+  expectNear(stationPotential(Vec3::Zero(), Vec3(0, -3, 0), 100.0, wide), Vec3(0, -(std::exp(10.0) - 1.0), 0), 1e-6);
 }
 
 TEST(Eq6Station, ExponentCapPreventsOverflow) {

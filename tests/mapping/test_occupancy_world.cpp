@@ -1,0 +1,185 @@
+// Loading maps (real and corrupt), the query grid, and DDA ray casting against OctoMap.
+#include "map_fixtures.hpp"
+#include "vmcs/mapping/occupancy_world.hpp"
+
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+#include <random>
+
+using namespace vmcs::mapping;
+namespace fs = std::filesystem;
+
+namespace {
+const std::string kRealMap = std::string(VMCS_SHARED_MAPS) + "/ecmrv4_withfree.ot";
+
+std::string slurp(const std::string& p) {
+  std::ifstream f(p, std::ios::binary);
+  return {std::istreambuf_iterator<char>(f), {}};
+}
+fs::path scratch(const std::string& name, const std::string& bytes) {
+  const fs::path p = fs::temp_directory_path() / ("vmcs_map_" + std::to_string(::getpid()) + "_" + name);
+  std::ofstream(p, std::ios::binary) << bytes;
+  return p;
+}
+std::string loadError(const fs::path& p) {
+  try {
+    (void)OccupancyWorld::load(p.string());
+  } catch (const MapError& e) {
+    return e.what();
+  }
+  return "";
+}
+
+/// Compares the grid's DDA with OctoMap's castRay on random rays: the same first
+/// blocking voxel, the same surface point.
+void expectRaysAgree(const OccupancyWorld& w, int rays, double range, std::uint64_t seed) {
+  std::mt19937_64 rng(seed);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  const Aabb b = w.bounds();
+  int hits = 0;
+  for (int r = 0; r < rays; ++r) {
+    const Vec3 o = b.min + b.size().cwiseProduct(Vec3(u(rng), u(rng), u(rng)));
+    const Vec3 d = Vec3(u(rng) - 0.5, u(rng) - 0.5, u(rng) - 0.5).normalized();
+    const auto a = w.castRay(o, d, range);
+    const auto ref = w.castRayOctomap(o, d, range);
+    // Exactly at the range limit the two differ by design (entry point vs voxel centre).
+    if (ref && std::abs(ref->range - range) < w.resolution()) continue;
+    if (a && std::abs(a->range - range) < w.resolution()) continue;
+    ASSERT_EQ(a.has_value(), ref.has_value()) << "ray " << r << " from " << o.transpose() << " along " << d.transpose();
+    if (a) {
+      ++hits;
+      EXPECT_LT((a->point - ref->point).norm(), 1e-3) << "ray " << r;
+    }
+  }
+  EXPECT_GT(hits, rays / 20);
+}
+}  // namespace
+
+TEST(RealMap, LoadsWithItsStatistics) {
+  if (!fs::exists(kRealMap)) GTEST_SKIP() << "real map not found at " << kRealMap << " (../shared/maps absent)";
+  const auto w = OccupancyWorld::load(kRealMap);
+  const MapInfo& i = w->info();
+  EXPECT_EQ(i.treeType, "OcTree");
+  EXPECT_DOUBLE_EQ(i.resolution, 0.125);
+  EXPECT_EQ(i.nodes, 48329u);
+  EXPECT_NEAR(i.bounds.size().x(), 17.125, 1e-9);
+  EXPECT_NEAR(i.bounds.size().y(), 18.125, 1e-9);
+  EXPECT_NEAR(i.bounds.size().z(), 2.0, 1e-9);
+  EXPECT_NEAR(i.occupiedVolume + i.freeVolume + i.unknownVolume, i.bounds.size().prod(), 1e-6);
+  EXPECT_GT(i.occupiedVolume, 0.0);
+  EXPECT_GT(i.freeVolume, i.occupiedVolume);
+}
+
+TEST(RealMap, DdaMatchesOctomapCastRayHitForHit) {
+  if (!fs::exists(kRealMap)) GTEST_SKIP() << "real map not found at " << kRealMap;
+  for (auto policy : {UnknownPolicy::Occupied, UnknownPolicy::Free}) {
+    const auto w = OccupancyWorld::load(kRealMap, policy);
+    expectRaysAgree(*w, 5000, 10.0, 11);
+  }
+}
+
+TEST(Grid, DdaMatchesOctomapWithUnknownSpaceUnderBothPolicies) {
+  for (auto policy : {UnknownPolicy::Occupied, UnknownPolicy::Free}) {
+    const OccupancyWorld w(vmcs::testing::blockWorld(true), policy, "block");
+    expectRaysAgree(w, 5000, 20.0, 12);
+  }
+}
+
+TEST(Grid, UnknownPolicyIsHonouredBySensingFreeSpaceAndClearance) {
+  const OccupancyWorld occ(vmcs::testing::blockWorld(true), UnknownPolicy::Occupied, "block");
+  const OccupancyWorld fre(vmcs::testing::blockWorld(true), UnknownPolicy::Free, "block");
+  const Vec3 p(7.0, 2.0, 2.0);
+  EXPECT_EQ(occ.cellAt(Vec3(9.0, 2.0, 2.0)), Cell::Unknown);
+  EXPECT_FALSE(occ.isFree(Vec3(8.2, 2.0, 2.0), 0.5));
+  EXPECT_TRUE(fre.isFree(Vec3(8.2, 2.0, 2.0), 0.5));
+  const auto hitOcc = occ.castRay(p, Vec3(1, 0, 0), 5.0);
+  ASSERT_TRUE(hitOcc.has_value());
+  EXPECT_NEAR(hitOcc->range, 1.0, 1e-9);  // the unknown slab starts at x = 8
+  EXPECT_FALSE(fre.castRay(p, Vec3(1, 0, 0), 5.0).has_value());
+  EXPECT_NEAR(occ.clearance(p), 1.0, 0.5 + 1e-9);
+  EXPECT_NEAR(fre.clearance(p), std::sqrt(5.0), 0.5 + 1e-9);  // only the block's edge (6, 4, z) remains
+}
+
+TEST(Grid, SurfacePointNotVoxelCentreAndOriginInsideAnObstacle) {
+  const OccupancyWorld w(vmcs::testing::blockWorld(false), UnknownPolicy::Occupied, "block");
+  const auto h = w.castRay(Vec3(1.0, 5.1, 2.0), Vec3(1, 0, 0), 10.0);
+  ASSERT_TRUE(h.has_value());
+  EXPECT_NEAR(h->point.x(), 4.0, 1e-9);  // the block's face, not the centre 4.25
+  EXPECT_NEAR(h->range, 3.0, 1e-9);
+  const auto inside = w.castRay(Vec3(5.0, 5.0, 2.0), Vec3(0, 1, 0), 10.0);
+  ASSERT_TRUE(inside.has_value());
+  EXPECT_EQ(inside->range, 0.0);
+  EXPECT_FALSE(w.castRay(Vec3(1.0, 5.1, 2.0), Vec3(1, 0, 0), 2.5).has_value());  // beyond max range
+}
+
+TEST(Grid, IsFreeAndClearanceAgreeWithBruteForce) {
+  const OccupancyWorld w(vmcs::testing::blockWorld(false), UnknownPolicy::Occupied, "block");
+  std::mt19937_64 rng(3);
+  std::uniform_real_distribution<double> u(0.6, 9.4);
+  for (int k = 0; k < 2000; ++k) {
+    const Vec3 p(u(rng), u(rng), 0.6 + 4.8 * (u(rng) - 0.6) / 8.8);
+    // Distance from p to the block [4,6]x[4,6]x[0,4] (the only obstacle).
+    const Vec3 nearest = p.cwiseMax(Vec3(4, 4, 0)).cwiseMin(Vec3(6, 6, 4));
+    const double d = (nearest - p).norm();
+    EXPECT_NEAR(w.clearance(p), d, 0.5 * std::sqrt(3.0) + 1e-9) << p.transpose();
+    if (d > 0.55) {
+      EXPECT_TRUE(w.isFree(p, 0.5)) << p.transpose();
+    }
+    if (d < 0.45) {
+      EXPECT_FALSE(w.isFree(p, 0.5)) << p.transpose();
+    }
+  }
+}
+
+TEST(Loading, MissingFile) {
+  const std::string e = loadError("/no/such/map.bt");
+  EXPECT_NE(e.find("/no/such/map.bt: cannot open"), std::string::npos) << e;
+}
+
+TEST(Loading, NotAnOctomapFile) {
+  EXPECT_NE(loadError(scratch("junk.bt", "hello world\n")).find("not an OctoMap file"), std::string::npos);
+  EXPECT_NE(loadError(scratch("empty.bt", "")).find("not an OctoMap file"), std::string::npos);
+}
+
+TEST(Loading, TruncatedAndCorruptFilesAreReportedNotCrashed) {
+  if (!fs::exists(kRealMap)) GTEST_SKIP() << "real map not found at " << kRealMap;
+  const std::string bytes = slurp(kRealMap);
+  for (std::size_t cut : {bytes.size() - 1, bytes.size() / 2, std::size_t{150}, std::size_t{60}}) {
+    const std::string e = loadError(scratch("cut.ot", bytes.substr(0, cut)));
+    EXPECT_FALSE(e.empty()) << "cut at " << cut;
+    EXPECT_NE(e.find("cut.ot"), std::string::npos) << e;
+  }
+  std::string wrongSize = bytes;
+  wrongSize.replace(wrongSize.find("size 48329"), 10, "size 48000");
+  EXPECT_NE(loadError(scratch("size.ot", wrongSize)).find("header says 48000 nodes"), std::string::npos);
+  std::string badRes = bytes;
+  badRes.replace(badRes.find("res 0.125"), 9, "res -1.00");
+  EXPECT_NE(loadError(scratch("res.ot", badRes)).find("'res'"), std::string::npos);
+  // Random bytes in the body.
+  std::string noise = bytes;
+  std::mt19937 rng(5);
+  for (std::size_t k = 200; k < noise.size(); k += 97) noise[k] = static_cast<char>(rng());
+  EXPECT_FALSE(loadError(scratch("noise.ot", noise)).empty());
+}
+
+TEST(Loading, OtherTreeTypesAreRejected) {
+  if (!fs::exists(kRealMap)) GTEST_SKIP() << "real map not found at " << kRealMap;
+  std::string bytes = slurp(kRealMap);
+  bytes.replace(bytes.find("id OcTree"), 9, "id ColorOcTree");
+  const std::string e = loadError(scratch("color.ot", bytes));
+  EXPECT_NE(e.find("tree type 'ColorOcTree': expected an OcTree"), std::string::npos) << e;
+}
+
+TEST(Loading, BinaryRoundTripAndTruncation) {
+  auto tree = vmcs::testing::blockWorld(true);
+  std::ostringstream os;
+  ASSERT_TRUE(tree->writeBinaryConst(os));
+  const std::string bytes = os.str();
+  const auto w = OccupancyWorld::load(scratch("ok.bt", bytes).string());
+  EXPECT_EQ(w->info().nodes, tree->size());
+  EXPECT_NEAR(w->info().bounds.size().x(), 10.0, 1e-9);
+  EXPECT_GT(w->info().unknownVolume, 0.0);
+  EXPECT_NE(loadError(scratch("cut.bt", bytes.substr(0, bytes.size() - 10))).find("truncated"), std::string::npos);
+}
