@@ -62,11 +62,7 @@ struct ScenarioFlags {
   /// Loads the file (or default) and applies the overrides; throws ScenarioError.
   [[nodiscard]] Scenario resolve() const {
     Scenario s = file.empty() ? Scenario{} : swarm::loadScenario(file);
-    // A map named in a scenario file is relative to that file; one given by flag, to the cwd.
-    if (!file.empty() && !s.world.map.empty() && std::filesystem::path(s.world.map).is_relative()) {
-      s.world.map = (std::filesystem::path(file).parent_path() / s.world.map).lexically_normal().string();
-    }
-    if (map) s.world.map = *map;
+    if (map) s.world.map = *map;  // relative to the working directory
     if (unknown) s.world.unknownIsOccupied = *unknown == "occupied";
     if (uvs) s.uvs.count = *uvs;
     if (targets) s.mission.targetCount = *targets;

@@ -6,6 +6,7 @@
 #include <charconv>
 #include <cmath>
 #include <type_traits>
+#include <filesystem>
 #include <fstream>
 #include <set>
 #include <sstream>
@@ -271,7 +272,12 @@ Scenario loadScenario(const std::string& path) {
   if (!in) throw ScenarioError(path + ": cannot open scenario file (expected a readable YAML file)");
   std::ostringstream text;
   text << in.rdbuf();
-  return parseScenario(text.str(), path);
+  Scenario s = parseScenario(text.str(), path);
+  // A map named in a scenario file is relative to that file's folder.
+  if (!s.world.map.empty() && std::filesystem::path(s.world.map).is_relative()) {
+    s.world.map = (std::filesystem::path(path).parent_path() / s.world.map).lexically_normal().string();
+  }
+  return s;
 }
 
 /// Shortest text that parses back to exactly @p v (so scenario.yaml reproduces a run).

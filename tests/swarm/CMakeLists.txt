@@ -6,7 +6,10 @@ add_executable(test_swarm
   test_network.cpp
   test_scenario_io.cpp
   test_simulator.cpp
-  test_run_output.cpp)
-target_link_libraries(test_swarm PRIVATE vmcs::swarm GTest::gtest_main)
+  test_run_output.cpp
+  test_cluttered.cpp)
+find_package(octomap REQUIRED)
+target_link_libraries(test_swarm PRIVATE vmcs::swarm octomap GTest::gtest_main)
+target_compile_definitions(test_swarm PRIVATE VMCS_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 vmcs_set_warnings(test_swarm)
 gtest_discover_tests(test_swarm TEST_PREFIX "swarm." DISCOVERY_TIMEOUT 30)

@@ -20,7 +20,8 @@ class ScenarioError : public std::runtime_error {
 /// validates it and returns it. @p origin names the source in error messages.
 [[nodiscard]] Scenario parseScenario(const std::string& yamlText, const std::string& origin);
 
-/// Reads and parses the file at @p path.
+/// Reads and parses the file at @p path; a relative world.map is made relative to the
+/// file's folder.
 [[nodiscard]] Scenario loadScenario(const std::string& path);
 
 /// The scenario as YAML with every field and its unit as a comment; parseScenario()
