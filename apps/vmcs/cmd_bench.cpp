@@ -3,6 +3,7 @@
 
 #include "vmcs/baselines/registry.hpp"
 #include "vmcs/mapping/environment.hpp"
+#include "vmcs/mapping/occupancy_world.hpp"
 #include "vmcs/swarm/simulator.hpp"
 
 #include <nlohmann/json.hpp>
@@ -44,7 +45,71 @@ swarm::Scenario benchScenario(int n, std::uint64_t seed, double simTime) {
 
 }  // namespace
 
+/// Sensing benchmark: rays/s of the grid DDA and of OctoMap's castRay on the same rays,
+/// then the real-time factor of a 50-UV mission with 64 rays at 20 Hz in the map.
+int benchSensing(const std::string& map, double simTime, std::uint64_t seed, int uvs, nlohmann::json& out) {
+  swarm::Scenario s;
+  s.world.map = map;
+  s.seed = seed;
+  s.uvs.count = uvs;
+  s.uvs.startRadius = 15.0;
+  s.mission.targetCount = 10;
+  s.time.timeout = simTime;
+  s.time.sampleInterval = simTime;
+  s.time.uvSampleInterval = simTime;
+  s.syncDerived();
+  const auto env = swarm::makeEnvironment(s);
+  const auto* world = dynamic_cast<const mapping::OccupancyWorld*>(env.get());
+  const double range = s.vmcs.potentials.collisionRange;
+  // Rays from random free points in random directions, range D_c.
+  swarm::Rng rng = swarm::makeStream(seed, 77);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  std::vector<std::pair<mapping::Vec3, mapping::Vec3>> rays;
+  const auto b = env->bounds();
+  while (rays.size() < 200000) {
+    const mapping::Vec3 o = b.min + b.size().cwiseProduct(mapping::Vec3(u(rng), u(rng), u(rng)));
+    if (!env->isFree(o, 0.0)) continue;
+    rays.emplace_back(o, mapping::Vec3(u(rng) - 0.5, u(rng) - 0.5, u(rng) - 0.5).normalized());
+  }
+  auto timeRays = [&](auto&& cast) {
+    const auto t0 = std::chrono::steady_clock::now();
+    std::size_t hits = 0;
+    for (const auto& [o, d] : rays) hits += cast(o, d).has_value();
+    const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    return std::make_pair(static_cast<double>(rays.size()) / wall, hits);
+  };
+  const auto [ddaRate, ddaHits] = timeRays([&](const mapping::Vec3& o, const mapping::Vec3& d) { return env->castRay(o, d, range); });
+  const auto [octRate, octHits] = timeRays([&](const mapping::Vec3& o, const mapping::Vec3& d) { return world->castRayOctomap(o, d, range); });
+
+  auto controller = baselines::makeController("vmcs", s);
+  auto sensor = swarm::makeSensor(s, *env, true);
+  swarm::Simulator sim(s, *env, *controller, sensor.get());
+  const auto t0 = std::chrono::steady_clock::now();
+  sim.run();
+  const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  const auto r = sim.summary();
+  std::cout << "vmcs bench --sensing: " << env->describe() << "\n"
+            << "  ray casting, " << rays.size() << " random rays of " << range << " m from free points:\n"
+            << "    grid DDA          " << std::fixed << std::setprecision(0) << ddaRate << " rays/s (" << ddaHits << " hits)\n"
+            << "    OctoMap castRay   " << octRate << " rays/s (" << octHits << " hits)\n"
+            << "    speed-up          " << std::setprecision(1) << ddaRate / octRate << "x\n"
+            << "  mission: " << uvs << " UVs, " << s.sensor.rayCount() << " rays (" << s.sensor.pattern << ") at "
+            << std::setprecision(0) << s.sensor.rateHz << " Hz, " << std::setprecision(1) << r.simTime << " s simulated in "
+            << std::setprecision(3) << wall << " s: " << std::setprecision(0) << r.simTime / wall << "x real time, "
+            << static_cast<double>(r.raysCast) / wall << " rays/s in the loop, " << r.collisions << " collisions\n"
+            << std::defaultfloat;
+  out = {{"map", map}, {"dda_rays_per_s", ddaRate}, {"octomap_rays_per_s", octRate}, {"dda_hits", ddaHits},
+         {"octomap_hits", octHits}, {"num_uvs", uvs}, {"rays_per_scan", s.sensor.rayCount()}, {"rate_hz", s.sensor.rateHz},
+         {"sim_time_s", r.simTime}, {"wall_time_s", wall}, {"real_time_factor", r.simTime / wall},
+         {"rays_cast", r.raysCast}, {"collisions", r.collisions}};
+  return 0;
+}
+
 Command addBenchCommand(CLI::App& app) {
+  auto sensing = std::make_shared<bool>(false);
+  auto map = std::make_shared<std::string>("maps/forest.bt");
+  app.add_flag("--sensing", *sensing, "Benchmark ray-cast sensing in a map instead (rays/s, RTF of 50 UVs)");
+  app.add_option("--map", *map, "Map for --sensing")->capture_default_str();
   auto sizes = std::make_shared<std::vector<int>>(std::vector<int>{10, 50, 200, 1000});
   auto simTime = std::make_shared<double>(5.0);
   auto seed = std::make_shared<std::uint64_t>(1);
@@ -54,6 +119,17 @@ Command addBenchCommand(CLI::App& app) {
   app.add_option("--seed", *seed, "Scenario seed")->capture_default_str();
   app.add_option("--json", *json, "Also write the results as JSON to this file");
   return [=]() -> int {
+    if (*sensing) {
+      nlohmann::json out;
+      try {
+        benchSensing(*map, *simTime, *seed, sizes->size() == 1 ? sizes->front() : 50, out);
+      } catch (const std::exception& e) {
+        std::cerr << "vmcs bench: error: " << e.what() << "\n";
+        return kExitBadInput;
+      }
+      if (!json->empty()) std::ofstream(*json) << out.dump(2) << "\n";
+      return 0;
+    }
     std::cout << "vmcs bench: VMCS in open space at constant UV density (50 UVs per 100x100x50 m), "
               << "a target every 2 s x 20/N, "
               << *simTime << " s simulated per size, 10 ms steps, one thread\n";

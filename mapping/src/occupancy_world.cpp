@@ -303,7 +303,7 @@ void OccupancyWorld::buildGrid() {
   info_.unknownVolume = std::max(0.0, info_.bounds.size().prod() - occVol - freeVol);
 }
 
-bool OccupancyWorld::blockedCell(int i, int j, int k) const { return blocks(cells_[index(i, j, k)]); }
+bool OccupancyWorld::blockedCell(int i, int j, int k) const { return blocked_[index(i, j, k)] != 0; }
 
 namespace {
 /// Squared 1D distance transform (Felzenszwalb & Huttenlocher 2012) of f into d.
@@ -356,8 +356,12 @@ void edt1d(const std::vector<float>& f, std::vector<float>& d, std::vector<int>&
 void OccupancyWorld::buildClearance() {
   constexpr float inf = std::numeric_limits<float>::infinity();
   clearance_.assign(cells_.size(), inf);
+  blocked_.assign(cells_.size(), 0);
   for (std::size_t c = 0; c < cells_.size(); ++c) {
-    if (blocks(cells_[c])) clearance_[c] = 0.0f;
+    if (blocks(cells_[c])) {
+      clearance_[c] = 0.0f;
+      blocked_[c] = 1;  // the policy folded in once, so the ray walk tests one byte
+    }
   }
   const int dims[3] = {nx_, ny_, nz_};
   const int maxDim = std::max({nx_, ny_, nz_});
@@ -456,34 +460,50 @@ std::optional<RayHit> OccupancyWorld::castRay(const Vec3& origin, const Vec3& di
     t1 = std::min(t1, tb);
   }
   if (t0 > t1) return std::nullopt;
-  const Vec3 start = origin + t0 * dir;
   int idx[3], step[3];
   double tMax[3], tDelta[3];
-  for (int a = 0; a < 3; ++a) {
-    const int dimA = a == 0 ? nx_ : (a == 1 ? ny_ : nz_);
-    idx[a] = std::clamp(static_cast<int>(std::floor((start[a] - origin_[a]) / res_)), 0, dimA - 1);
-    if (dir[a] > 0) {
-      step[a] = 1;
-      tMax[a] = (origin_[a] + (idx[a] + 1) * res_ - origin[a]) / dir[a];
-      tDelta[a] = res_ / dir[a];
-    } else if (dir[a] < 0) {
-      step[a] = -1;
-      tMax[a] = (origin_[a] + idx[a] * res_ - origin[a]) / dir[a];
-      tDelta[a] = -res_ / dir[a];
-    } else {
-      step[a] = 0;
-      tMax[a] = std::numeric_limits<double>::infinity();
-      tDelta[a] = std::numeric_limits<double>::infinity();
+  const int dims[3] = {nx_, ny_, nz_};
+  // (Re)starts the cell walk at ray parameter t.
+  auto enter = [&](double t) {
+    const Vec3 at = origin + t * dir;
+    for (int a = 0; a < 3; ++a) {
+      idx[a] = std::clamp(static_cast<int>(std::floor((at[a] - origin_[a]) / res_)), 0, dims[a] - 1);
+      if (dir[a] > 0) {
+        step[a] = 1;
+        tMax[a] = (origin_[a] + (idx[a] + 1) * res_ - origin[a]) / dir[a];
+        tDelta[a] = res_ / dir[a];
+      } else if (dir[a] < 0) {
+        step[a] = -1;
+        tMax[a] = (origin_[a] + idx[a] * res_ - origin[a]) / dir[a];
+        tDelta[a] = -res_ / dir[a];
+      } else {
+        step[a] = 0;
+        tMax[a] = std::numeric_limits<double>::infinity();
+        tDelta[a] = std::numeric_limits<double>::infinity();
+      }
     }
-  }
+  };
+  enter(t0);
+  // Empty space is skipped with the clearance field: no blocking cell lies within a
+  // cell's clearance (less one cell diagonal, the field's error), so the walk jumps that
+  // far and only steps cell by cell near obstacles.
+  const double margin = std::sqrt(3.0) * res_;
+  const double jumpIfAbove = margin + 2.0 * res_;
   double t = t0;
   while (t <= t1) {
-    if (blockedCell(idx[0], idx[1], idx[2])) return RayHit{origin + t * dir, t};
+    const std::size_t c = index(idx[0], idx[1], idx[2]);
+    if (blocked_[c] != 0) return RayHit{origin + t * dir, t};
+    const double free = static_cast<double>(clearance_[c]);
+    if (free > jumpIfAbove) {
+      t += free - margin;
+      if (t > t1) return std::nullopt;
+      enter(t);
+      continue;
+    }
     const int a = tMax[0] < tMax[1] ? (tMax[0] < tMax[2] ? 0 : 2) : (tMax[1] < tMax[2] ? 1 : 2);
     t = tMax[a];
     idx[a] += step[a];
-    const int dimA = a == 0 ? nx_ : (a == 1 ? ny_ : nz_);
-    if (idx[a] < 0 || idx[a] >= dimA) return std::nullopt;
+    if (idx[a] < 0 || idx[a] >= dims[a]) return std::nullopt;
     tMax[a] += tDelta[a];
   }
   return std::nullopt;

@@ -61,6 +61,11 @@ void RaySensor::sense(UvId id, const Vec3& position, double time, std::vector<We
     while (nextScan_[i] <= time + 1e-12) nextScan_[i] += period_;
     auto& hits = hits_[i];
     hits.clear();
+    // Far from every obstacle no ray can hit within range: skip the scan.
+    if (env_.clearance(position) > range_ + 1.0) {
+      out.insert(out.end(), hits.begin(), hits.end());
+      return;
+    }
     std::normal_distribution<double> noise(0.0, options_.noiseStd);
     for (std::size_t r = 0; r < pattern_.directions.size(); ++r) {
       const Vec3& d = pattern_.directions[r];

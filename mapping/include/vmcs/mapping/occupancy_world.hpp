@@ -119,6 +119,7 @@ class OccupancyWorld final : public Environment {
   Vec3 origin_ = Vec3::Zero();  // corner of cell (0,0,0), m
   int nx_ = 0, ny_ = 0, nz_ = 0;
   std::vector<Cell> cells_;
+  std::vector<std::uint8_t> blocked_;  // 1 where blocks(cells_) under the policy
   std::vector<float> clearance_;  // m, per cell centre
 };
 
