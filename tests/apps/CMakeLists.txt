@@ -1,7 +1,7 @@
 if(TARGET vmcs)
   add_executable(test_cli test_cli.cpp)
   target_link_libraries(test_cli PRIVATE GTest::gtest_main nlohmann_json::nlohmann_json)
-  target_compile_definitions(test_cli PRIVATE VMCS_EXE="$<TARGET_FILE:vmcs>")
+  target_compile_definitions(test_cli PRIVATE VMCS_EXE="$<TARGET_FILE:vmcs>" VMCS_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
   add_dependencies(test_cli vmcs)
   vmcs_set_warnings(test_cli)
   gtest_discover_tests(test_cli TEST_PREFIX "cli.")

@@ -185,3 +185,52 @@ TEST(Cli, BenchReportsRealTimeFactor) {
   EXPECT_GT(j[0]["real_time_factor"].get<double>(), 0.0);
   fs::remove_all(d);
 }
+
+TEST(CliMap, InfoOnTheRealMapAndBadMapsExitTwo) {
+  const std::string real = std::string(VMCS_SOURCE_DIR) + "/../shared/maps/ecmrv4_withfree.ot";
+  if (fs::exists(real)) {
+    const Result r = run("map info " + real);
+    EXPECT_EQ(r.status, 0) << r.out;
+    EXPECT_NE(r.out.find("resolution 0.125 m"), std::string::npos) << r.out;
+    EXPECT_EQ(r.out.find("Reading"), std::string::npos) << "OctoMap chatter leaked: " << r.out;
+    const Result j = run("map info --json " + real);
+    ASSERT_EQ(j.status, 0);
+    EXPECT_DOUBLE_EQ(nlohmann::json::parse(j.out)["resolution_m"].get<double>(), 0.125);
+  }
+  const fs::path d = scratch("badmap");
+  write(d / "junk.bt", "not a map\n");
+  const Result bad = run("map info " + (d / "junk.bt").string());
+  EXPECT_EQ(bad.status, 2);
+  EXPECT_NE(bad.out.find("junk.bt"), std::string::npos);
+  EXPECT_EQ(run("map info /no/such.ot").status, 2);
+  // A run on a bad map: exit 2, no output folder.
+  const Result rr = run("run --map " + (d / "junk.bt").string() + " -o " + (d / "out").string());
+  EXPECT_EQ(rr.status, 2) << rr.out;
+  EXPECT_FALSE(fs::exists(d / "out"));
+  fs::remove_all(d);
+}
+
+TEST(CliMap, GenerateThenRunOnIt) {
+  const fs::path d = scratch("gen");
+  const std::string map = (d / "f.bt").string();
+  const Result g = run("map generate forest --seed 3 --density 0.02 --size 40,40,20 --clear-radius 8 -o " + map);
+  ASSERT_EQ(g.status, 0) << g.out;
+  EXPECT_LT(fs::file_size(map), 2u * 1024u * 1024u);
+  const Result again = run("map generate forest --seed 3 --density 0.02 --size 40,40,20 --clear-radius 8 -o " +
+                           (d / "g.bt").string());
+  ASSERT_EQ(again.status, 0);
+  std::ifstream a(map, std::ios::binary), b(d / "g.bt", std::ios::binary);
+  EXPECT_EQ(std::string(std::istreambuf_iterator<char>(a), {}), std::string(std::istreambuf_iterator<char>(b), {}));
+  EXPECT_EQ(run("map generate jungle -o " + (d / "x.bt").string()).status, 2);
+  EXPECT_EQ(run("map generate forest --density 2 -o " + (d / "x.bt").string()).status, 2);
+  EXPECT_FALSE(fs::exists(d / "x.bt"));
+  const Result r = run("run --map " + map + " -n 4 -m 2 -d 5 -w 20 -o " + (d / "out").string());
+  ASSERT_EQ(r.status, 0) << r.out;
+  EXPECT_NE(r.out.find("obstacles: 0 collisions"), std::string::npos) << r.out;
+  std::ifstream f(d / "out" / "summary.json");
+  const auto j = nlohmann::json::parse(f);
+  EXPECT_EQ(j["collisions"], 0);
+  EXPECT_TRUE(j["min_obstacle_clearance_m"].is_number());
+  EXPECT_GT(j["rays_cast"].get<long long>(), 0);
+  fs::remove_all(d);
+}
