@@ -93,10 +93,7 @@ Command addMapCommand(CLI::App& app) {
                 << opts->density << " -> " << *out << " (" << tree->size() << " nodes, " << std::fixed
                 << std::setprecision(2) << s << " s)\n";
       return 0;
-    } catch (const mapping::MapError& e) {
-      std::cerr << "vmcs map: error: " << e.what() << "\n";
-      return kExitBadInput;
-    } catch (const std::invalid_argument& e) {
+    } catch (const std::exception& e) {  // MapError (an InputError) or std::invalid_argument: bad input
       std::cerr << "vmcs map: error: " << e.what() << "\n";
       return kExitBadInput;
     }

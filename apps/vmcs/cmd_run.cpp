@@ -166,13 +166,7 @@ Command addRunCommand(CLI::App& app) {
       out.commit();
       if (!*quiet) printSummary(sim.summary(), env->describe(), *output);
       return 0;
-    } catch (const swarm::ScenarioError& e) {
-      std::cerr << "vmcs run: error: " << e.what() << "\n";
-      return kExitBadInput;
-    } catch (const swarm::OutputError& e) {
-      std::cerr << "vmcs run: error: " << e.what() << "\n";
-      return kExitBadInput;
-    } catch (const mapping::MapError& e) {
+    } catch (const mapping::InputError& e) {  // scenario, map or output folder
       std::cerr << "vmcs run: error: " << e.what() << "\n";
       return kExitBadInput;
     } catch (const std::invalid_argument& e) {

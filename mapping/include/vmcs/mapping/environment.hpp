@@ -7,9 +7,17 @@
 
 #include <memory>
 #include <optional>
+#include <stdexcept>
 #include <string>
 
 namespace vmcs::mapping {
+
+/// Bad input from the user (a file, a field, a value): the tools report what() on one
+/// line and exit with status 2. Every module's input error derives from it.
+class InputError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
 
 /// A point or displacement in the world frame (x east, y north, z up), metres.
 using Vec3 = Eigen::Vector3d;

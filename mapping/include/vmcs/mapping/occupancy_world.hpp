@@ -22,9 +22,9 @@ class OcTree;
 namespace vmcs::mapping {
 
 /// A map file that cannot be used. what() names the file and what was expected.
-class MapError : public std::runtime_error {
+class MapError : public InputError {
  public:
-  using std::runtime_error::runtime_error;
+  using InputError::InputError;
 };
 
 /// How cells the map never observed are treated, everywhere (sensing, collisions,

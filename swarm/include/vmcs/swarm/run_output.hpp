@@ -14,9 +14,9 @@
 namespace vmcs::swarm {
 
 /// An output folder that cannot be used. what() names the folder and the reason.
-class OutputError : public std::runtime_error {
+class OutputError : public mapping::InputError {
  public:
-  using std::runtime_error::runtime_error;
+  using mapping::InputError::InputError;
 };
 
 /// Writes into a hidden staging folder beside @p target and renames it into place on

@@ -11,9 +11,9 @@
 namespace vmcs::swarm {
 
 /// A bad scenario file or value. what() is one line: "FILE: FIELD: expected ..., got ...".
-class ScenarioError : public std::runtime_error {
+class ScenarioError : public mapping::InputError {
  public:
-  using std::runtime_error::runtime_error;
+  using mapping::InputError::InputError;
 };
 
 /// Reads a scenario from YAML text over the defaults (absent keys keep their default),
