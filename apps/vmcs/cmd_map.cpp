@@ -93,9 +93,15 @@ Command addMapCommand(CLI::App& app) {
                 << opts->density << " -> " << *out << " (" << tree->size() << " nodes, " << std::fixed
                 << std::setprecision(2) << s << " s)\n";
       return 0;
-    } catch (const std::exception& e) {  // MapError (an InputError) or std::invalid_argument: bad input
+    } catch (const mapping::InputError& e) {
       std::cerr << "vmcs map: error: " << e.what() << "\n";
       return kExitBadInput;
+    } catch (const std::invalid_argument& e) {  // generator options out of range
+      std::cerr << "vmcs map: error: " << e.what() << "\n";
+      return kExitBadInput;
+    } catch (const std::exception& e) {
+      std::cerr << "vmcs map: failed: " << e.what() << "\n";
+      return 1;
     }
   };
 }
