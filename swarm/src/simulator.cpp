@@ -273,7 +273,8 @@ void Simulator::observe(double t) {
     o.capacity = scenario_.uvs.capacity;
     o.gateway = gateway_;
     o.station = station_;
-    o.neighbors = NeighborView(neighborFlat_, ids.subspan(offs[i], offs[i + 1] - offs[i]));
+    o.neighbors = NeighborView(neighborFlat_, ids.subspan(offs[i], offs[i + 1] - offs[i]), static_cast<UvId>(i),
+                               positions_[i], range);
     o.targets = everywhere ? std::span<const TargetBroadcast>(activeTargets_)
                            : std::span<const TargetBroadcast>(targetFlat_.data() + targetOffset_[i],
                                                               targetOffset_[i + 1] - targetOffset_[i]);

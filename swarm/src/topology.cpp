@@ -5,15 +5,6 @@
 
 namespace vmcs::swarm {
 
-namespace {
-const NeighborBroadcast* findNeighbor(const NeighborView& ns, std::int32_t id) {
-  for (const NeighborBroadcast& n : ns) {
-    if (n.id == id) return &n;
-  }
-  return nullptr;
-}
-}  // namespace
-
 void refreshHopCount(const TopologyInput& in, TopologyState& state, const TopologyOptions& o) {
   int best = std::numeric_limits<int>::max();
   for (std::int32_t h : state.nextHops.view()) {
@@ -21,7 +12,7 @@ void refreshHopCount(const TopologyInput& in, TopologyState& state, const Topolo
       if ((in.gateway - in.position).norm() < in.commRange) best = std::min(best, 0);
       continue;
     }
-    const NeighborBroadcast* n = findNeighbor(in.neighbors, h);
+    const NeighborBroadcast* n = in.neighbors.find(h);
     if (n != nullptr && (n->position - in.position).norm() < in.commRange) {
       best = std::min(best, n->hopCount);
     }

@@ -26,15 +26,11 @@ void VmcsAgent::collectHopPositions(const Observation& obs) {
       hopKnown_[k] = true;
     }
   }
-  const std::size_t nh = hops.size();
-  const std::size_t nn = obs.neighbors.size();
-  for (std::size_t j = 0; j < nn; ++j) {  // one pass for all hops
-    const NeighborBroadcast& n = obs.neighbors[j];
-    for (std::size_t k = 0; k < nh; ++k) {
-      if (n.id == hops[k]) {
-        hopLastKnown_[k] = n.position;
-        hopKnown_[k] = true;
-      }
+  for (std::size_t k = 0; k < hops.size(); ++k) {
+    if (hops[k] == kGatewayNode) continue;
+    if (const NeighborBroadcast* n = obs.neighbors.find(hops[k])) {
+      hopLastKnown_[k] = n->position;
+      hopKnown_[k] = true;
     }
   }
   // A hop out of radio range pulls toward where it was last heard.

@@ -70,13 +70,29 @@ class NeighborView {
   NeighborView() = default;
   NeighborView(std::span<const NeighborBroadcast> contiguous) : all_(contiguous) {}  // NOLINT: implicit by design
   NeighborView(const std::vector<NeighborBroadcast>& v) : all_(v) {}              // NOLINT
-  NeighborView(std::span<const NeighborBroadcast> all, std::span<const int> ids)
-      : all_(all), ids_(ids), indexed_(true) {}
+  /// The simulator's layout: @p all holds every UV's broadcast at index = UvId, @p ids the
+  /// neighbours (UVs strictly closer than @p range to @p owner, never @p ownerId).
+  NeighborView(std::span<const NeighborBroadcast> all, std::span<const int> ids, UvId ownerId, const Vec3& owner,
+               double range)
+      : all_(all), ids_(ids), indexed_(true), ownerId_(ownerId), owner_(owner), range2_(range * range) {}
 
   [[nodiscard]] std::size_t size() const { return indexed_ ? ids_.size() : all_.size(); }
   [[nodiscard]] bool empty() const { return size() == 0; }
   [[nodiscard]] const NeighborBroadcast& operator[](std::size_t k) const {
     return indexed_ ? all_[static_cast<std::size_t>(ids_[k])] : all_[k];
+  }
+  /// The broadcast of neighbour @p id, or nullptr if @p id is not a neighbour. O(1) in the
+  /// simulator's layout (the same strict range test that built the list), a scan otherwise.
+  [[nodiscard]] const NeighborBroadcast* find(std::int32_t id) const {
+    if (indexed_) {
+      if (id < 0 || static_cast<std::size_t>(id) >= all_.size() || id == ownerId_) return nullptr;
+      const NeighborBroadcast& b = all_[static_cast<std::size_t>(id)];
+      return (b.position - owner_).squaredNorm() < range2_ ? &b : nullptr;
+    }
+    for (const NeighborBroadcast& b : all_) {
+      if (b.id == id) return &b;
+    }
+    return nullptr;
   }
 
   class Iterator {
@@ -102,6 +118,9 @@ class NeighborView {
   std::span<const NeighborBroadcast> all_;
   std::span<const int> ids_;
   bool indexed_ = false;
+  UvId ownerId_ = -1;
+  Vec3 owner_ = Vec3::Zero();
+  double range2_ = 0.0;
 };
 
 /// The inputs of one loop of Algorithm 1 for one UV.
