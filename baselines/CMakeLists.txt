@@ -1,3 +1,3 @@
 vmcs_add_module(baselines
-  SOURCES src/registry.cpp
+  SOURCES src/registry.cpp src/centralized.cpp
   PUBLIC_DEPS vmcs::swarm)

@@ -86,6 +86,13 @@ void Scenario::validate() const {
   if (mission.gateway) requireInside("mission.gateway_m", *mission.gateway, world.size);
   if (mission.station) requireInside("mission.station_m", *mission.station, world.size);
   requirePositive("network.range_m", network.commRange);
+  requireNonNegative("network.delay.one_hop_s", network.fixedOneHop);
+  if (network.contenders < 0) throw std::invalid_argument("network.delay.contenders: expected an integer >= 0, got " + std::to_string(network.contenders));
+  if (network.bianchi.cwMin < 1) throw std::invalid_argument("network.delay.cw_min: expected an integer >= 1");
+  if (network.bianchi.maxBackoffStage < 0 || network.bianchi.maxBackoffStage > 16) throw std::invalid_argument("network.delay.max_backoff_stage: expected an integer in [0, 16]");
+  requirePositive("network.delay.slot_s", network.bianchi.slot);
+  requirePositive("network.delay.bit_rate_bps", network.bianchi.bitRate);
+  requirePositive("network.delay.payload_bits", network.bianchi.payloadBits);
   requirePositive("time.step_s", time.dt);
   if (time.dt > 1.0) throw std::invalid_argument("time.step_s: expected at most 1 s, got " + num(time.dt));
   requirePositive("time.timeout_s", time.timeout);
@@ -128,6 +135,20 @@ void Scenario::validate() const {
 
 Vec3 Scenario::gatewayPosition() const { return mission.gateway.value_or(0.5 * world.size); }
 Vec3 Scenario::stationPosition() const { return mission.station.value_or(gatewayPosition()); }
+
+const char* toString(DelayModel d) {
+  return d == DelayModel::None ? "none" : (d == DelayModel::Fixed ? "fixed" : "bianchi");
+}
+
+double oneHopDelay(const Scenario& s) {
+  switch (s.network.delayModel) {
+    case DelayModel::None: return 0.0;
+    case DelayModel::Fixed: return s.network.fixedOneHop;
+    case DelayModel::Bianchi: break;
+  }
+  const int n = s.network.contenders > 0 ? s.network.contenders : s.uvs.count + 1;
+  return solveBianchi(n, s.network.bianchi).oneHopDelay;
+}
 
 const char* toString(CompletionRule r) { return r == CompletionRule::Delivered ? "delivered" : "targets_empty"; }
 const char* toString(TargetSchedule s) { return s == TargetSchedule::Batch ? "batch" : "continuous"; }

@@ -187,8 +187,25 @@ void readScenario(const YAML::Node& root, const Reader& r, Scenario& s) {
     }
   }
   if (const auto n = root["network"]) {
-    r.keys(n, "network", {"range_m"});
+    r.keys(n, "network", {"range_m", "delay"});
     r.number(n, "network", "range_m", s.network.commRange);
+    if (const auto d = n["delay"]) {
+      r.keys(d, "network.delay", {"model", "one_hop_s", "contenders", "cw_min", "max_backoff_stage", "slot_s", "sifs_s",
+                                  "difs_s", "bit_rate_bps", "payload_bits"});
+      if (d["model"]) {
+        const std::string m = r.choice(d["model"], "network.delay.model", {"none", "fixed", "bianchi"});
+        s.network.delayModel = m == "none" ? DelayModel::None : (m == "fixed" ? DelayModel::Fixed : DelayModel::Bianchi);
+      }
+      r.number(d, "network.delay", "one_hop_s", s.network.fixedOneHop);
+      r.integer(d, "network.delay", "contenders", s.network.contenders, 0, 1000000);
+      r.integer(d, "network.delay", "cw_min", s.network.bianchi.cwMin, 1, 1 << 20);
+      r.integer(d, "network.delay", "max_backoff_stage", s.network.bianchi.maxBackoffStage, 0, 16);
+      r.number(d, "network.delay", "slot_s", s.network.bianchi.slot);
+      r.number(d, "network.delay", "sifs_s", s.network.bianchi.sifs);
+      r.number(d, "network.delay", "difs_s", s.network.bianchi.difs);
+      r.number(d, "network.delay", "bit_rate_bps", s.network.bianchi.bitRate);
+      r.number(d, "network.delay", "payload_bits", s.network.bianchi.payloadBits);
+    }
   }
   if (const auto t = root["time"]) {
     r.keys(t, "time", {"step_s", "timeout_s", "sample_interval_s", "uv_sample_interval_s"});
@@ -345,6 +362,18 @@ std::string dumpScenario(const Scenario& s) {
   e << YAML::EndMap;
   e << YAML::Key << "network" << YAML::Value << YAML::BeginMap;
   kv("range_m", s.network.commRange, "D_n = W_max");
+  e << YAML::Key << "delay" << YAML::Value << YAML::BeginMap;
+  kv("model", toString(s.network.delayModel), "centralized command delay t_onehop: none | fixed | bianchi (802.11 DCF)");
+  kv("one_hop_s", s.network.fixedOneHop, "t_onehop for model fixed");
+  kv("contenders", s.network.contenders, "stations on the channel; 0 = UVs + station");
+  kv("cw_min", s.network.bianchi.cwMin, "Bianchi 2000, Table II");
+  kv("max_backoff_stage", s.network.bianchi.maxBackoffStage, "");
+  kv("slot_s", s.network.bianchi.slot, "");
+  kv("sifs_s", s.network.bianchi.sifs, "");
+  kv("difs_s", s.network.bianchi.difs, "");
+  kv("bit_rate_bps", s.network.bianchi.bitRate, "");
+  kv("payload_bits", s.network.bianchi.payloadBits, "");
+  e << YAML::EndMap;
   e << YAML::EndMap;
   e << YAML::Key << "time" << YAML::Value << YAML::BeginMap;
   kv("step_s", s.time.dt, "tau");

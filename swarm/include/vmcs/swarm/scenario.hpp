@@ -3,6 +3,7 @@
 /// A mission scenario: every parameter of a run, with units and defaults.
 /// The defaults are the embedded default scenario (`vmcs run` with no arguments).
 
+#include "vmcs/swarm/network.hpp"
 #include "vmcs/swarm/ray_sensor.hpp"
 #include "vmcs/swarm/vmcs_controller.hpp"
 
@@ -70,8 +71,15 @@ struct MissionOptions {
   std::optional<Vec3> station;   ///< m; default: at the gateway
 };
 
+/// One-hop command delay of the centralized schemes (eq. 20: delay = t_onehop x N_hops).
+enum class DelayModel : std::uint8_t { None, Fixed, Bianchi };
+
 struct NetworkOptions {
   double commRange = 30.0;  ///< D_n = W_max, m: two nodes are linked iff closer than this
+  DelayModel delayModel = DelayModel::Bianchi;  ///< how t_onehop is obtained
+  double fixedOneHop = 0.01;  ///< t_onehop for DelayModel::Fixed, s
+  int contenders = 0;         ///< stations contending for the channel in Bianchi's model; 0 = UVs + station
+  BianchiParams bianchi;      ///< 802.11 DCF parameters (Bianchi 2000, Table II)
 };
 
 struct TimeOptions {
@@ -103,6 +111,9 @@ struct Scenario {
 };
 
 [[nodiscard]] const char* toString(CompletionRule r);
+[[nodiscard]] const char* toString(DelayModel d);
+/// t_onehop (s) the scenario's delay model gives for its swarm.
+[[nodiscard]] double oneHopDelay(const Scenario& s);
 [[nodiscard]] const char* toString(TargetSchedule s);
 [[nodiscard]] const char* toString(BoundaryMode b);
 

@@ -1,0 +1,83 @@
+#pragma once
+/// @file
+/// The paper's centralized reactive-assignment scheme (Sec. V-A): a station at the
+/// gateway commands every UV over the multi-hop network, each command delayed by
+/// eq. 20 (t_onehop x N_hops).
+
+#include "vmcs/swarm/controller.hpp"
+#include "vmcs/swarm/scenario.hpp"
+
+#include <vector>
+
+namespace vmcs::baselines {
+
+/// What a UV is doing under the centralized scheme.
+enum class CentralTask : std::uint8_t {
+  Idle,      ///< hovering, waiting for a command
+  ToTarget,  ///< flying to / loading at its assigned target
+  Return,    ///< full (or nothing left to do): flying to the station to unload
+  Relay,     ///< holding a relay point between the station and a disconnected UV
+  Hold,      ///< lost its route to the station on the way to a target: holds position
+};
+[[nodiscard]] const char* toString(CentralTask t);
+
+/// Sec. V-A as implemented (docs/model.md, "Centralized baseline"):
+/// - the station assigns each idle UV the nearest unfinished target (first assignment
+///   and every reassignment after a target empties or a UV unloads);
+/// - a UV that fills up returns to the station on its own (no delay) and is reassigned
+///   after unloading; with no target left, a loaded idle UV is sent home (a command);
+/// - a UV flying to its target that loses its route holds position (no delay); the
+///   station sends an idle UV (else a random one that is not holding or returning) to
+///   the relay point midway between the station and it (or 0.9 D_n from it toward the
+///   station when midway is still out of range; a relay that reaches its point without a
+///   route gets a relay of its own, so chains form); relays are released when the UV they
+///   serve no longer needs them;
+/// - every command from the station (assign, relay, send home) arrives after
+///   t_onehop x N_hops (eq. 20) over the real graph; a UV with no route gets none.
+/// UVs fly straight to their goal at V_max. Randomness from the scenario seed.
+class CentralizedController final : public swarm::Controller {
+ public:
+  explicit CentralizedController(const swarm::Scenario& s);
+  void reset(const swarm::MissionInfo& info) override;
+  void decide(const swarm::StepContext& ctx, std::span<swarm::Operation> ops) override;
+  [[nodiscard]] std::string name() const override { return "centralized"; }
+
+  [[nodiscard]] CentralTask task(swarm::UvId id) const { return uvs_.at(static_cast<std::size_t>(id)).task; }
+  [[nodiscard]] int targetOf(swarm::UvId id) const { return uvs_.at(static_cast<std::size_t>(id)).target; }
+  /// The UV this relay serves (-1 if not a relay) / the relay serving this UV (-1 if none).
+  [[nodiscard]] int relayFor(swarm::UvId id) const { return uvs_.at(static_cast<std::size_t>(id)).relayFor; }
+  [[nodiscard]] int relayedBy(swarm::UvId id) const { return uvs_.at(static_cast<std::size_t>(id)).relayedBy; }
+  [[nodiscard]] double oneHopDelay() const { return oneHop_; }
+  [[nodiscard]] long long commandsSent() const { return commandsSent_; }
+
+ private:
+  struct Uv {
+    CentralTask task = CentralTask::Idle;
+    int target = -1;           // TargetId for ToTarget / Hold
+    swarm::Vec3 goal = swarm::Vec3::Zero();
+    int relayFor = -1;         // Relay: the held UV it serves
+    int relayedBy = -1;        // Hold: the UV sent to relay for it
+    bool commandPending = false;
+    int pendingRelayFor = -1;  // a relay command for this UV is on its way
+  };
+  struct Command {
+    double arrival;
+    int uv;
+    CentralTask task;
+    int target;
+    swarm::Vec3 goal;
+    int relayFor;
+  };
+  void send(const swarm::WorldView& w, int uv, CentralTask task, int target, const swarm::Vec3& goal, int relayFor);
+  [[nodiscard]] int nearestTarget(const swarm::WorldView& w, const swarm::Vec3& from) const;
+
+  double maxSpeed_;
+  double oneHop_;
+  double capacity_;
+  std::vector<Uv> uvs_;
+  std::vector<Command> pending_;
+  swarm::Rng rng_;
+  long long commandsSent_ = 0;
+};
+
+}  // namespace vmcs::baselines

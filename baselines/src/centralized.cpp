@@ -1,0 +1,203 @@
+#include "vmcs/baselines/centralized.hpp"
+
+#include <algorithm>
+#include <limits>
+#include <stdexcept>
+
+namespace vmcs::baselines {
+
+using swarm::Vec3;
+
+const char* toString(CentralTask t) {
+  switch (t) {
+    case CentralTask::Idle: return "idle";
+    case CentralTask::ToTarget: return "to_target";
+    case CentralTask::Return: return "return";
+    case CentralTask::Relay: return "relay";
+    case CentralTask::Hold: return "hold";
+  }
+  return "?";
+}
+
+CentralizedController::CentralizedController(const swarm::Scenario& s)
+    : maxSpeed_(s.uvs.maxSpeed), oneHop_(swarm::oneHopDelay(s)), capacity_(s.uvs.capacity),
+      rng_(swarm::makeStream(s.seed, swarm::streams::kController)) {}
+
+void CentralizedController::reset(const swarm::MissionInfo& info) {
+  uvs_.assign(static_cast<std::size_t>(info.numUvs), Uv{});
+  pending_.clear();
+  rng_ = swarm::makeStream(info.seed, swarm::streams::kController);
+  commandsSent_ = 0;
+}
+
+int CentralizedController::nearestTarget(const swarm::WorldView& w, const Vec3& from) const {
+  int best = -1;
+  double bestD = std::numeric_limits<double>::infinity();
+  for (const swarm::TargetBroadcast& t : w.targets) {
+    const double d = (t.position - from).squaredNorm();
+    if (t.remaining > 0.0 && d < bestD) {
+      bestD = d;
+      best = t.id;
+    }
+  }
+  return best;
+}
+
+void CentralizedController::send(const swarm::WorldView& w, int uv, CentralTask task, int target, const Vec3& goal,
+                                 int relayFor) {
+  const int hops = w.uvTrueHops[static_cast<std::size_t>(uv)];
+  if (hops < 0) return;  // no route: the command cannot reach it; tried again next step
+  pending_.push_back({w.time + swarm::commandDelay(oneHop_, hops), uv, task, target, goal, relayFor});
+  uvs_[static_cast<std::size_t>(uv)].commandPending = true;
+  uvs_[static_cast<std::size_t>(uv)].pendingRelayFor = task == CentralTask::Relay ? relayFor : -1;
+  ++commandsSent_;
+}
+
+void CentralizedController::decide(const swarm::StepContext& ctx, std::span<swarm::Operation> ops) {
+  if (ctx.world == nullptr) throw std::logic_error("centralized: needs the station's world view");
+  const swarm::WorldView& w = *ctx.world;
+  const double t = ctx.time;
+  auto targetRemaining = [&](int id) {
+    for (const auto& tg : w.targets) {
+      if (tg.id == id) return tg.remaining;
+    }
+    return 0.0;  // not broadcast any more: empty
+  };
+  auto targetPos = [&](int id) {
+    for (const auto& tg : w.targets) {
+      if (tg.id == id) return tg.position;
+    }
+    return w.station;
+  };
+
+  // Commands that arrive now take effect.
+  std::stable_sort(pending_.begin(), pending_.end(), [](const Command& a, const Command& b) { return a.arrival < b.arrival; });
+  std::size_t done = 0;
+  for (; done < pending_.size() && pending_[done].arrival <= t + 1e-12; ++done) {
+    const Command& c = pending_[done];
+    Uv& u = uvs_[static_cast<std::size_t>(c.uv)];
+    u.commandPending = false;
+    u.pendingRelayFor = -1;
+    if (u.task == CentralTask::Return || u.task == CentralTask::Hold) continue;  // its own rules win
+    u.task = c.task;
+    u.target = c.target;
+    u.goal = c.goal;
+    u.relayFor = c.relayFor;
+  }
+  pending_.erase(pending_.begin(), pending_.begin() + static_cast<std::ptrdiff_t>(done));
+
+  // The UVs' own rules (no network delay: Sec. V-A).
+  for (std::size_t i = 0; i < uvs_.size(); ++i) {
+    Uv& u = uvs_[i];
+    const double load = w.uvLoads[i];
+    const bool connected = w.uvTrueHops[i] > 0;
+    if (load >= capacity_ * (1.0 - 1e-12) && u.task != CentralTask::Return) {
+      u.task = CentralTask::Return;  // full: home to unload
+      u.goal = w.station;
+    } else if (u.task == CentralTask::Return && load <= 0.0) {
+      u.task = CentralTask::Idle;  // unloaded: wait for the next assignment
+    } else if (u.task == CentralTask::ToTarget && targetRemaining(u.target) <= 0.0) {
+      u.task = CentralTask::Idle;
+    } else if (u.task == CentralTask::ToTarget && !connected) {
+      u.task = CentralTask::Hold;  // lost the route: hold position (its relay, if any, is moved below)
+      u.goal = w.uvPositions[i];
+    } else if (u.task == CentralTask::Hold) {
+      if (targetRemaining(u.target) <= 0.0) {
+        u.task = CentralTask::Idle;
+      } else if (connected) {
+        u.task = CentralTask::ToTarget;  // route restored: carry on
+        u.goal = targetPos(u.target);
+      }
+    }
+  }
+  // Relays whose served UV no longer needs them are released (a chain unwinds from its end).
+  for (Uv& u : uvs_) {
+    if (u.task != CentralTask::Relay) continue;
+    const CentralTask served = uvs_[static_cast<std::size_t>(u.relayFor)].task;
+    if (served != CentralTask::Hold && served != CentralTask::ToTarget && served != CentralTask::Relay) {
+      u.task = CentralTask::Idle;
+      u.relayedBy = -1;
+    }
+  }
+
+  // The station's decisions (commands, delayed by eq. 20).
+  for (std::size_t i = 0; i < uvs_.size(); ++i) {
+    Uv& u = uvs_[i];
+    // A held UV, or a relay that reached its point and still has no route, needs a relay.
+    const bool arrivedRelay = u.task == CentralTask::Relay && (w.uvPositions[i] - u.goal).norm() < 1e-6;
+    const bool wantsRelay = u.task == CentralTask::Hold || (arrivedRelay && w.uvTrueHops[i] < 0);
+    if (!wantsRelay) continue;
+    if (u.relayedBy >= 0) {
+      // Its relay is still serving it: once that relay has arrived and the route is still
+      // lost, move the same relay to the new point (no new UV is taken).
+      Uv& r = uvs_[static_cast<std::size_t>(u.relayedBy)];
+      const bool serving = (r.task == CentralTask::Relay && r.relayFor == static_cast<int>(i)) ||
+                           r.pendingRelayFor == static_cast<int>(i);
+      if (serving && (r.commandPending || (w.uvPositions[static_cast<std::size_t>(u.relayedBy)] - r.goal).norm() > 1e-6)) continue;
+      if (!serving) u.relayedBy = -1;
+    }
+    // Midway to the station, or 0.9 D_n toward it when midway would still be out of range
+    // (that relay then asks for its own: a chain of links shorter than D_n).
+    const Vec3 toStation = w.station - w.uvPositions[i];
+    const double dist = toStation.norm();
+    const double step = std::min(0.5 * dist, 0.9 * w.commRange);
+    const Vec3 relayPoint = dist > 1e-9 ? Vec3(w.uvPositions[i] + step * (toStation / dist)) : w.station;
+    int pick = -1;
+    double bestD = std::numeric_limits<double>::infinity();
+    for (std::size_t j = 0; j < uvs_.size(); ++j) {  // prefer a UV with no target
+      if (j == i || uvs_[j].task != CentralTask::Idle || uvs_[j].commandPending || w.uvTrueHops[j] < 0) continue;
+      const double d = (w.uvPositions[j] - relayPoint).squaredNorm();
+      if (d < bestD) {
+        bestD = d;
+        pick = static_cast<int>(j);
+      }
+    }
+    if (u.relayedBy >= 0) {
+      if ((uvs_[static_cast<std::size_t>(u.relayedBy)].goal - relayPoint).norm() > 1.0) {
+        send(w, u.relayedBy, CentralTask::Relay, -1, relayPoint, static_cast<int>(i));
+      }
+      continue;
+    }
+    if (pick < 0) {  // else a random UV that can take it
+      std::vector<int> able;
+      for (std::size_t j = 0; j < uvs_.size(); ++j) {
+        const CentralTask tj = uvs_[j].task;
+        if (j != i && tj != CentralTask::Hold && tj != CentralTask::Return && tj != CentralTask::Relay &&
+            !uvs_[j].commandPending && w.uvTrueHops[j] > 0) {
+          able.push_back(static_cast<int>(j));
+        }
+      }
+      if (!able.empty()) pick = able[std::uniform_int_distribution<std::size_t>(0, able.size() - 1)(rng_)];
+    }
+    if (pick >= 0) {
+      send(w, pick, CentralTask::Relay, -1, relayPoint, static_cast<int>(i));
+      u.relayedBy = pick;
+    }
+  }
+  for (std::size_t i = 0; i < uvs_.size(); ++i) {
+    Uv& u = uvs_[i];
+    if (u.task != CentralTask::Idle || u.commandPending) continue;
+    const int target = nearestTarget(w, w.uvPositions[i]);
+    if (target >= 0) {
+      send(w, static_cast<int>(i), CentralTask::ToTarget, target, targetPos(target), -1);
+    } else if (w.uvLoads[i] > 0.0) {
+      send(w, static_cast<int>(i), CentralTask::Return, -1, w.station, -1);  // nothing left: bring the load home
+    }
+  }
+
+  // Straight-line flight to the goal at up to V_max, arriving exactly.
+  for (std::size_t i = 0; i < uvs_.size(); ++i) {
+    const Uv& u = uvs_[i];
+    ops[i].levels.clear();
+    if (u.task == CentralTask::Idle) {
+      ops[i].velocity = Vec3::Zero();
+      continue;
+    }
+    const Vec3 goal = u.task == CentralTask::ToTarget ? targetPos(u.target) : u.goal;
+    const Vec3 to = goal - w.uvPositions[i];
+    const double d = to.norm();
+    ops[i].velocity = d > 1e-9 ? Vec3(std::min(maxSpeed_, d / ctx.dt) * (to / d)) : Vec3(Vec3::Zero());
+  }
+}
+
+}  // namespace vmcs::baselines

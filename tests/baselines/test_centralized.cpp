@@ -1,0 +1,158 @@
+// The centralized baseline: eq. 20 delays with Bianchi's model, assignment, relays.
+#include "vmcs/baselines/centralized.hpp"
+#include "vmcs/swarm/network.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+using namespace vmcs;
+using swarm::Vec3;
+
+TEST(Bianchi, OneStationHandValue) {
+  // n = 1: no collisions, tau = 2 / (W + 1); delay = sigma (1 - tau) / tau + T_s.
+  const swarm::BianchiParams b;
+  const auto r = swarm::solveBianchi(1, b);
+  const double tau = 2.0 / 33.0;
+  EXPECT_NEAR(r.tau, tau, 1e-12);
+  EXPECT_NEAR(r.p, 0.0, 1e-12);
+  // T_s = (272 + 128 + 8184) us + 28 + 1 + (112 + 128) + 128 + 1 us = 8982 us.
+  EXPECT_NEAR(r.successTime, 8982e-6, 1e-12);
+  EXPECT_NEAR(r.oneHopDelay, 50e-6 * (1 - tau) / tau + 8982e-6, 1e-12);
+}
+
+TEST(Bianchi, FixedPointHoldsAndDelayGrowsWithContention) {
+  const swarm::BianchiParams b;
+  double prev = 0.0;
+  for (int n : {2, 5, 11, 21, 51}) {
+    const auto r = swarm::solveBianchi(n, b);
+    EXPECT_NEAR(r.p, 1.0 - std::pow(1.0 - r.tau, n - 1), 1e-9) << n;
+    const double W = b.cwMin, m = b.maxBackoffStage, p = r.p;
+    EXPECT_NEAR(r.tau, 2 * (1 - 2 * p) / ((1 - 2 * p) * (W + 1) + p * W * (1 - std::pow(2 * p, m))), 1e-12);
+    EXPECT_GT(r.oneHopDelay, prev);
+    EXPECT_GT(r.throughput, 0.5);  // Bianchi's Fig. 6 range for these parameters
+    EXPECT_LT(r.throughput, 0.9);
+    prev = r.oneHopDelay;
+  }
+  EXPECT_THROW((void)swarm::solveBianchi(0, b), std::invalid_argument);
+}
+
+TEST(Eq20, DelayIsOneHopTimesHops) {
+  EXPECT_DOUBLE_EQ(swarm::commandDelay(0.02, 3), 0.06);
+  EXPECT_DOUBLE_EQ(swarm::commandDelay(0.02, 1), 0.02);
+  swarm::Scenario s;
+  s.network.delayModel = swarm::DelayModel::None;
+  EXPECT_EQ(swarm::oneHopDelay(s), 0.0);
+  s.network.delayModel = swarm::DelayModel::Fixed;
+  s.network.fixedOneHop = 0.03;
+  EXPECT_EQ(swarm::oneHopDelay(s), 0.03);
+  s.network.delayModel = swarm::DelayModel::Bianchi;
+  EXPECT_NEAR(swarm::oneHopDelay(s), swarm::solveBianchi(s.uvs.count + 1).oneHopDelay, 1e-15);
+}
+
+namespace {
+/// A tiny hand-driven world: positions move by the commanded velocities, the real hop
+/// counts come from the unit-disk graph, targets are fixed.
+struct MiniWorld {
+  std::vector<Vec3> pos;
+  std::vector<double> load;
+  std::vector<int> hops;
+  std::vector<swarm::TargetBroadcast> targets;
+  Vec3 station = Vec3::Zero();
+  double range = 30.0, t = 0.0, dt = 0.01;
+  swarm::WorldView view() {
+    swarm::SpatialIndex idx;
+    idx.build(pos);
+    swarm::computeTrueHops(pos, idx, station, range, hops);
+    swarm::WorldView w;
+    w.time = t;
+    w.uvPositions = pos;
+    w.uvLoads = load;
+    w.uvTrueHops = hops;
+    w.targets = targets;
+    w.station = station;
+    w.capacity = 100;
+    w.commRange = range;
+    return w;
+  }
+  void step(baselines::CentralizedController& c) {
+    const swarm::WorldView w = view();
+    swarm::StepContext ctx;
+    ctx.time = t;
+    ctx.dt = dt;
+    ctx.world = &w;
+    std::vector<swarm::Operation> ops(pos.size());
+    c.decide(ctx, ops);
+    for (std::size_t i = 0; i < pos.size(); ++i) pos[i] += dt * ops[i].velocity;
+    t += dt;
+  }
+};
+swarm::Scenario fixedDelay(int n, double oneHop) {
+  swarm::Scenario s;
+  s.uvs.count = n;
+  s.network.delayModel = swarm::DelayModel::Fixed;
+  s.network.fixedOneHop = oneHop;
+  return s;
+}
+}  // namespace
+
+TEST(Centralized, AssignsEachUvItsNearestTargetAfterTheDelay) {
+  MiniWorld m;
+  m.pos = {Vec3(5, 0, 0), Vec3(-5, 0, 0), Vec3(0, 25, 0), Vec3(28, 0, 0)};
+  m.load.assign(4, 0.0);
+  m.targets = {{0, Vec3(20, 0, 0), 300}, {1, Vec3(-20, 0, 0), 300}, {2, Vec3(0, 28, 5), 300}};
+  auto s = fixedDelay(4, 0.05);
+  baselines::CentralizedController c(s);
+  c.reset({4, 1, 0.01});
+  m.step(c);  // commands issued at t = 0
+  for (int i = 0; i < 4; ++i) EXPECT_EQ(c.task(i), baselines::CentralTask::Idle);  // still in flight
+  while (m.t < 0.05 - 1e-9) m.step(c);
+  m.step(c);  // t = 0.05: 1-hop commands have arrived
+  EXPECT_EQ(c.targetOf(0), 0);
+  EXPECT_EQ(c.targetOf(1), 1);
+  EXPECT_EQ(c.targetOf(2), 2);
+  EXPECT_EQ(c.targetOf(3), 0);  // nearest, even if another UV has it
+  EXPECT_EQ(c.task(0), baselines::CentralTask::ToTarget);
+  EXPECT_EQ(c.commandsSent(), 4);
+}
+
+TEST(Centralized, FullUvReturnsWithoutDelayAndIsReassignedAfterUnloading) {
+  MiniWorld m;
+  m.pos = {Vec3(10, 0, 0)};
+  m.load = {100.0};  // full
+  m.targets = {{0, Vec3(20, 0, 0), 300}};
+  baselines::CentralizedController c(fixedDelay(1, 0.5));
+  c.reset({1, 1, 0.01});
+  m.step(c);
+  EXPECT_EQ(c.task(0), baselines::CentralTask::Return);  // at once, no 0.5 s delay
+  m.load = {0.0};  // unloaded at the station
+  m.step(c);
+  EXPECT_EQ(c.task(0), baselines::CentralTask::Idle);
+  for (int k = 0; k < 60; ++k) m.step(c);
+  EXPECT_EQ(c.task(0), baselines::CentralTask::ToTarget);
+}
+
+TEST(Centralized, ARelayRestoresALostRoute) {
+  MiniWorld m;
+  // UV 0 flies to a target 45 m out (beyond D_n = 30 m); UV 1 works at a target next to
+  // the station. (Loads do not change in this harness, so UV 1 stays busy there.)
+  m.pos = {Vec3(25, 0, 0), Vec3(-4, 0, 0)};
+  m.load = {0.0, 0.0};
+  m.targets = {{0, Vec3(45, 0, 0), 300}, {1, Vec3(-5, 0, 0), 300}};
+  baselines::CentralizedController c(fixedDelay(2, 0.02));
+  c.reset({2, 1, 0.01});
+  bool held = false, relayed = false, restored = false;
+  for (int k = 0; k < 600; ++k) {
+    m.step(c);
+    held = held || c.task(0) == baselines::CentralTask::Hold;
+    relayed = relayed || c.task(1) == baselines::CentralTask::Relay;
+    if (held && relayed && c.task(0) == baselines::CentralTask::ToTarget && m.hops[0] > 0) restored = true;
+  }
+  EXPECT_TRUE(held) << "UV 0 never lost its route";
+  EXPECT_TRUE(relayed) << "no relay was sent";  // no idle UV: the random pick took UV 1
+  EXPECT_TRUE(restored) << "the route was not restored";
+  EXPECT_LT((m.pos[0] - Vec3(45, 0, 0)).norm(), 1e-6);  // UV 0 reached its target
+  EXPECT_EQ(m.hops[0], 2);                               // through the relay
+  EXPECT_EQ(c.relayFor(1), 0);
+  EXPECT_LT((m.pos[1] - Vec3(15, 0, 0)).norm(), 0.5);    // midway between the station and the held UV
+}
