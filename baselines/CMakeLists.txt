@@ -1,3 +1,6 @@
+find_package(ompl REQUIRED)
 vmcs_add_module(baselines
-  SOURCES src/registry.cpp src/centralized.cpp
-  PUBLIC_DEPS vmcs::swarm)
+  SOURCES src/registry.cpp src/centralized.cpp src/path_planner.cpp
+  PUBLIC_DEPS vmcs::swarm
+  PRIVATE_DEPS ${OMPL_LIBRARIES})
+target_include_directories(vmcs_baselines SYSTEM PRIVATE ${OMPL_INCLUDE_DIRS})

@@ -14,6 +14,7 @@ Command addRunCommand(CLI::App& app);
 Command addScenarioCommand(CLI::App& app);
 Command addBenchCommand(CLI::App& app);
 Command addMapCommand(CLI::App& app);
+Command addPlanCommand(CLI::App& app);
 
 /// Exit status for bad input (a wrong flag, file or value).
 inline constexpr int kExitBadInput = 2;

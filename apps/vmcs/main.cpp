@@ -21,7 +21,9 @@ int main(int argc, char** argv) {
   add("scenario", vmcs::app::addScenarioCommand);
   app.add_subcommand("map", "OctoMap worlds: 'map info FILE', 'map generate KIND -o FILE.bt'");
   add("bench", vmcs::app::addBenchCommand);
+  app.add_subcommand("plan", "One OMPL path query through a map (exit 0 solved, 1 not solved, 2 bad input)");
   add("map", vmcs::app::addMapCommand);
+  add("plan", vmcs::app::addPlanCommand);
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {

@@ -1,0 +1,121 @@
+// OMPL single queries: every planner by name, unreachable goals, paths re-checked finely.
+#include "vmcs/baselines/path_planner.hpp"
+#include "vmcs/mapping/occupancy_world.hpp"
+
+#include <octomap/OcTree.h>
+
+#include <gtest/gtest.h>
+
+#include <random>
+
+using namespace vmcs;
+using baselines::Vec3;
+
+namespace {
+std::unique_ptr<mapping::OccupancyWorld> forest() {
+  return mapping::OccupancyWorld::load(std::string(VMCS_SOURCE_DIR) + "/maps/forest.bt");
+}
+/// Checks a path every @p step metres with a fresh checker: 0 contacts expected.
+int collisionsAlong(const mapping::Environment& env, const std::vector<Vec3>& wps, double radius, double step) {
+  auto checker = env.makeBodyChecker(radius);
+  int hits = 0;
+  for (std::size_t k = 1; k < wps.size(); ++k) {
+    const double len = (wps[k] - wps[k - 1]).norm();
+    const int n = std::max(1, static_cast<int>(std::ceil(len / step)));
+    for (int j = 0; j <= n; ++j) hits += checker->collides(wps[k - 1] + (wps[k] - wps[k - 1]) * (static_cast<double>(j) / n));
+  }
+  return hits;
+}
+}  // namespace
+
+TEST(PathPlanner, EveryPlannerByNameSolvesAnEasyQuery) {
+  const auto w = forest();
+  baselines::PathPlanner p(*w, w->resolution(), 1);
+  for (const auto& name : baselines::plannerNames()) {
+    baselines::PlanRequest q;
+    q.from = Vec3(50, 50, 25);
+    q.to = Vec3(55, 52, 27);
+    q.planner = name;
+    q.timeBudget = 0.2;
+    const auto r = p.plan(q);
+    EXPECT_TRUE(r.solved) << name << ": " << r.status;
+    ASSERT_GE(r.waypoints.size(), 2u) << name;
+    EXPECT_LT((r.waypoints.front() - q.from).norm(), 1e-9);
+    EXPECT_LT((r.waypoints.back() - q.to).norm(), 1e-9);
+    EXPECT_GE(r.length, (q.to - q.from).norm() - 1e-9);
+    EXPECT_LE(r.planningTime, q.timeBudget + 0.2) << name;
+  }
+  baselines::PlanRequest bad;
+  bad.planner = "Dijkstra";
+  bad.from = Vec3(50, 50, 25);
+  bad.to = Vec3(55, 52, 27);
+  EXPECT_THROW((void)p.plan(bad), std::invalid_argument);
+  bad.planner = "RRTConnect";
+  bad.params["no_such_param"] = "1";
+  EXPECT_THROW((void)p.plan(bad), std::invalid_argument);
+}
+
+TEST(PathPlanner, InvalidStartAndGoalAreReportedAtOnce) {
+  const auto w = forest();
+  baselines::PathPlanner p(*w, w->resolution(), 1);
+  baselines::PlanRequest q;
+  q.from = Vec3(50, 50, -5);  // outside the map
+  q.to = Vec3(55, 52, 27);
+  EXPECT_EQ(p.plan(q).status.rfind("invalid start", 0), 0u);
+  q.from = Vec3(50, 50, 25);
+  q.to = Vec3(500, 52, 27);
+  const auto r = p.plan(q);
+  EXPECT_FALSE(r.solved);
+  EXPECT_EQ(r.status.rfind("invalid goal", 0), 0u);
+  EXPECT_EQ(r.planningTime, 0.0);
+}
+
+TEST(PathPlanner, UnreachableGoalEndsWithinTheBudget) {
+  // A free cell sealed inside a box of occupied cells (built in a block world below).
+  auto tree = std::make_shared<octomap::OcTree>(0.5);
+  for (double x = 0.25; x < 10; x += 0.5)
+    for (double y = 0.25; y < 10; y += 0.5)
+      for (double z = 0.25; z < 6; z += 0.5) {
+        const bool shell = x > 6 && x < 9.5 && y > 6 && y < 9.5 && z > 1 && z < 4.5;
+        const bool pocket = x > 6.5 && x < 9 && y > 6.5 && y < 9 && z > 1.5 && z < 4;
+        tree->updateNode(octomap::point3d(static_cast<float>(x), static_cast<float>(y), static_cast<float>(z)), shell && !pocket, true);
+      }
+  tree->updateInnerOccupancy();
+  const mapping::OccupancyWorld w(tree, mapping::UnknownPolicy::Occupied, "sealed");
+  baselines::PathPlanner p(w, 0.5, 1);
+  baselines::PlanRequest q;
+  q.from = Vec3(2, 2, 2);
+  q.to = Vec3(7.75, 7.75, 2.75);  // inside the pocket: valid, unreachable
+  q.bodyRadius = 0.3;
+  q.timeBudget = 0.3;
+  const auto r = p.plan(q);
+  EXPECT_FALSE(r.solved);
+  EXPECT_EQ(r.status, "no solution within the time budget");
+  EXPECT_LE(r.planningTime, 0.3 + 0.2);
+}
+
+TEST(PathPlanner, ShippedMapPathsHaveNoCollisionAtFourTimesFinerResolution) {
+  for (const char* name : {"forest", "urban", "boxes"}) {
+    const auto w = mapping::OccupancyWorld::load(std::string(VMCS_SOURCE_DIR) + "/maps/" + name + ".bt");
+    baselines::PathPlanner p(*w, w->resolution(), 1);
+    std::mt19937_64 rng(5);
+    std::uniform_real_distribution<double> u(0.0, 1.0);
+    int solved = 0;
+    for (int k = 0; k < 20; ++k) {
+      baselines::PlanRequest q;
+      q.timeBudget = 0.5;
+      do {
+        q.from = Vec3(100 * u(rng), 100 * u(rng), 50 * u(rng));
+      } while (!p.valid(q.from, q.bodyRadius));
+      do {
+        q.to = Vec3(100 * u(rng), 100 * u(rng), 50 * u(rng));
+      } while (!p.valid(q.to, q.bodyRadius));
+      const auto r = p.plan(q);
+      if (!r.solved) continue;
+      ++solved;
+      // OMPL checked edges every 0.5 x resolution; re-check every resolution / 8.
+      EXPECT_EQ(collisionsAlong(*w, r.waypoints, q.bodyRadius, w->resolution() / 8.0), 0) << name << " query " << k;
+    }
+    EXPECT_GE(solved, 15) << name;
+  }
+}
