@@ -1,6 +1,7 @@
 // vmcs bench: real-time factor of the simulator + VMCS controller for growing swarms.
 #include "commands.hpp"
 
+#include "vmcs/baselines/path_planner.hpp"
 #include "vmcs/baselines/registry.hpp"
 #include "vmcs/mapping/environment.hpp"
 #include "vmcs/mapping/occupancy_world.hpp"
@@ -8,7 +9,9 @@
 
 #include <nlohmann/json.hpp>
 
+#include <algorithm>
 #include <chrono>
+#include <filesystem>
 #include <cmath>
 #include <fstream>
 #include <iomanip>
@@ -105,7 +108,67 @@ int benchSensing(const std::string& map, double simTime, std::uint64_t seed, int
   return 0;
 }
 
+/// Planning benchmark: random valid queries on each map, per planner.
+int benchPlanning(const std::vector<std::string>& maps, int queries, double budget, std::uint64_t seed, nlohmann::json& out) {
+  out = nlohmann::json::array();
+  std::cout << "vmcs bench --planning: " << queries << " random queries per map (seeded), budget " << budget
+            << " s, body 0.5 m, simplification on\n";
+  std::cout << std::left << std::setw(18) << "map" << std::setw(17) << "planner" << std::right << std::setw(10) << "success"
+            << std::setw(14) << "median ms" << std::setw(16) << "median len m" << "\n";
+  for (const std::string& map : maps) {
+    const auto world = mapping::OccupancyWorld::load(map);
+    baselines::PathPlanner planner(*world, world->resolution(), seed);
+    swarm::Rng rng = swarm::makeStream(seed, 91);
+    std::uniform_real_distribution<double> u(0.0, 1.0);
+    const auto b = world->bounds();
+    std::vector<std::pair<mapping::Vec3, mapping::Vec3>> qs;
+    auto sample = [&] {
+      mapping::Vec3 p;
+      do p = b.min + b.size().cwiseProduct(mapping::Vec3(u(rng), u(rng), u(rng)));
+      while (!planner.valid(p, 0.5));
+      return p;
+    };
+    for (int k = 0; k < queries; ++k) qs.emplace_back(sample(), sample());
+    for (const std::string& name : baselines::plannerNames()) {
+      std::vector<double> times, lengths;
+      int solved = 0;
+      for (const auto& [a, c] : qs) {
+        baselines::PlanRequest q;
+        q.from = a;
+        q.to = c;
+        q.planner = name;
+        q.timeBudget = budget;
+        const auto r = planner.plan(q);
+        times.push_back(r.planningTime + r.simplificationTime);
+        if (r.solved) {
+          ++solved;
+          lengths.push_back(r.length);
+        }
+      }
+      auto median = [](std::vector<double> v) {
+        if (v.empty()) return std::nan("");
+        std::sort(v.begin(), v.end());
+        return v.size() % 2 ? v[v.size() / 2] : 0.5 * (v[v.size() / 2 - 1] + v[v.size() / 2]);
+      };
+      const double mt = median(times), ml = median(lengths);
+      std::cout << std::left << std::setw(18) << std::filesystem::path(map).filename().string() << std::setw(17) << name
+                << std::right << std::setw(7) << solved << "/" << std::setw(2) << queries << std::fixed << std::setprecision(1)
+                << std::setw(14) << mt * 1e3 << std::setw(16) << ml << "\n" << std::defaultfloat;
+      out.push_back({{"map", map}, {"planner", name}, {"queries", queries}, {"solved", solved},
+                     {"median_time_s", mt}, {"median_length_m", std::isnan(ml) ? nlohmann::json(nullptr) : nlohmann::json(ml)},
+                     {"time_budget_s", budget}});
+    }
+  }
+  return 0;
+}
+
 Command addBenchCommand(CLI::App& app) {
+  auto planning = std::make_shared<bool>(false);
+  auto budget = std::make_shared<double>(0.5);
+  auto queries = std::make_shared<int>(20);
+  app.add_flag("--planning", *planning, "Benchmark OMPL single queries on the shipped maps instead");
+  app.add_option("--budget", *budget, "--planning: time budget per query, s")->capture_default_str()->check(CLI::Range(0.001, 60.0));
+  app.add_option("--queries", *queries, "--planning: queries per map")->capture_default_str()->check(CLI::Range(1, 100000));
   auto sensing = std::make_shared<bool>(false);
   auto map = std::make_shared<std::string>("maps/forest.bt");
   app.add_flag("--sensing", *sensing, "Benchmark ray-cast sensing in a map instead (rays/s, RTF of 50 UVs)");
@@ -119,6 +182,17 @@ Command addBenchCommand(CLI::App& app) {
   app.add_option("--seed", *seed, "Scenario seed")->capture_default_str();
   app.add_option("--json", *json, "Also write the results as JSON to this file");
   return [=]() -> int {
+    if (*planning) {
+      nlohmann::json out;
+      try {
+        benchPlanning({"maps/forest.bt", "maps/urban.bt", "maps/boxes.bt"}, *queries, *budget, *seed, out);
+      } catch (const std::exception& e) {
+        std::cerr << "vmcs bench: error: " << e.what() << "\n";
+        return kExitBadInput;
+      }
+      if (!json->empty()) std::ofstream(*json) << out.dump(2) << "\n";
+      return 0;
+    }
     if (*sensing) {
       nlohmann::json out;
       try {

@@ -148,7 +148,7 @@ Command addRunCommand(CLI::App& app) {
       Scenario s = flags->resolve();
       const auto env = loadWorld(s);
       swarm::StagedDirectory out(*output);
-      auto controller = baselines::makeController(s.scheme, s);
+      auto controller = baselines::makeController(s.scheme, s, env.get());
       auto sensor = swarm::makeSensor(s, *env, !s.world.map.empty());
       swarm::Simulator sim(s, *env, *controller, sensor.get());
       const bool showProgress = !*quiet && (*progress || ::isatty(STDERR_FILENO) == 1);

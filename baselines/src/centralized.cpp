@@ -1,5 +1,7 @@
 #include "vmcs/baselines/centralized.hpp"
 
+#include "vmcs/baselines/path_planner.hpp"
+
 #include <algorithm>
 #include <limits>
 #include <stdexcept>
@@ -19,12 +21,19 @@ const char* toString(CentralTask t) {
   return "?";
 }
 
-CentralizedController::CentralizedController(const swarm::Scenario& s)
-    : maxSpeed_(s.uvs.maxSpeed), oneHop_(swarm::oneHopDelay(s)), capacity_(s.uvs.capacity),
+CentralizedController::CentralizedController(const swarm::Scenario& s, RouteOptions routes)
+    : routes_(std::move(routes)),
+      maxSpeed_(s.uvs.maxSpeed), oneHop_(swarm::oneHopDelay(s)), capacity_(s.uvs.capacity),
       rng_(swarm::makeStream(s.seed, swarm::streams::kController)) {}
+
+CentralizedController::~CentralizedController() = default;
 
 void CentralizedController::reset(const swarm::MissionInfo& info) {
   uvs_.assign(static_cast<std::size_t>(info.numUvs), Uv{});
+  route_.assign(static_cast<std::size_t>(info.numUvs), Route{});
+  if (routes_.env != nullptr && !planner_) {
+    planner_ = std::make_unique<PathPlanner>(*routes_.env, routes_.mapResolution, info.seed);
+  }
   pending_.clear();
   rng_ = swarm::makeStream(info.seed, swarm::streams::kController);
   commandsSent_ = 0;
@@ -185,7 +194,7 @@ void CentralizedController::decide(const swarm::StepContext& ctx, std::span<swar
     }
   }
 
-  // Straight-line flight to the goal at up to V_max, arriving exactly.
+  // Flight to the goal at up to V_max, arriving exactly: straight, or along a planned route.
   for (std::size_t i = 0; i < uvs_.size(); ++i) {
     const Uv& u = uvs_[i];
     ops[i].levels.clear();
@@ -194,10 +203,52 @@ void CentralizedController::decide(const swarm::StepContext& ctx, std::span<swar
       continue;
     }
     const Vec3 goal = u.task == CentralTask::ToTarget ? targetPos(u.target) : u.goal;
-    const Vec3 to = goal - w.uvPositions[i];
-    const double d = to.norm();
-    ops[i].velocity = d > 1e-9 ? Vec3(std::min(maxSpeed_, d / ctx.dt) * (to / d)) : Vec3(Vec3::Zero());
+    ops[i].velocity = routeVelocity(i, w.uvPositions[i], goal, t, ctx.dt);
   }
+}
+
+Vec3 CentralizedController::routeVelocity(std::size_t i, const Vec3& position, const Vec3& goal, double t, double dt) {
+  auto toward = [&](const Vec3& g) {
+    const Vec3 to = g - position;
+    const double d = to.norm();
+    return d > 1e-9 ? Vec3(std::min(maxSpeed_, d / dt) * (to / d)) : Vec3(Vec3::Zero());
+  };
+  if (!planner_) return toward(goal);
+  Route& r = route_[i];
+  const bool newGoal = !((r.goal - goal).norm() < 1e-9);
+  // The next leg is re-checked every step: a blocked leg (or a new goal) means a new plan.
+  bool blocked = false;
+  if (!newGoal && r.next < r.waypoints.size()) {
+    const Vec3 a = position, b = r.waypoints[r.next];
+    const double len = (b - a).norm();
+    const int n = std::max(1, static_cast<int>(std::ceil(len / (0.5 * routes_.mapResolution))));
+    for (int k = 1; k <= n && !blocked; ++k) blocked = !planner_->valid(a + (b - a) * (static_cast<double>(k) / n), routes_.bodyRadius);
+  }
+  if (newGoal || blocked || (r.waypoints.empty() && t >= r.retryAt)) {
+    r.goal = goal;
+    r.waypoints.clear();
+    r.next = 0;
+    PlanRequest q;
+    q.from = position;
+    q.to = goal;
+    q.planner = routes_.planner;
+    q.timeBudget = routes_.timeBudget;
+    q.bodyRadius = routes_.bodyRadius;
+    q.simplify = routes_.simplify;
+    const PlanResult res = planner_->plan(q);
+    ++routesPlanned_;
+    if (res.solved) {
+      r.waypoints = res.waypoints;
+      r.next = 1;
+    } else {
+      ++routesFailed_;
+      r.retryAt = t + 1.0;  // hold and try again in a second
+    }
+  }
+  if (r.waypoints.empty()) return Vec3::Zero();
+  while (r.next < r.waypoints.size() && (r.waypoints[r.next] - position).norm() < 1e-9) ++r.next;
+  if (r.next >= r.waypoints.size()) return Vec3::Zero();
+  return toward(r.waypoints[r.next]);
 }
 
 }  // namespace vmcs::baselines

@@ -234,3 +234,25 @@ TEST(CliMap, GenerateThenRunOnIt) {
   EXPECT_GT(j["rays_cast"].get<long long>(), 0);
   fs::remove_all(d);
 }
+
+TEST(CliPlan, SolvesReportsAndRejectsBadQueries) {
+  const fs::path d = scratch("plan");
+  const std::string map = std::string(VMCS_SOURCE_DIR) + "/maps/forest.bt";
+  const Result r = run("plan --map " + map + " --from 50,50,25 --to 20,80,10 --planner RRTConnect --time 1 --json " +
+                       (d / "p.json").string());
+  ASSERT_EQ(r.status, 0) << r.out;
+  EXPECT_NE(r.out.find("solved"), std::string::npos);
+  std::ifstream f(d / "p.json");
+  const auto j = nlohmann::json::parse(f);
+  EXPECT_TRUE(j["solved"].get<bool>());
+  EXPECT_GE(j["waypoints_m"].size(), 2u);
+  EXPECT_GT(j["path_length_m"].get<double>(), 0.0);
+  // A goal outside the map: bad input naming --to, exit 2.
+  const Result out = run("plan --map " + map + " --from 50,50,25 --to 50,50,-3");
+  EXPECT_EQ(out.status, 2) << out.out;
+  EXPECT_NE(out.out.find("--to: expected a point inside the map"), std::string::npos) << out.out;
+  EXPECT_EQ(run("plan --map " + map + " --from 50,50,25 --to 20,80,10 --planner Dijkstra").status, 2);
+  EXPECT_EQ(run("plan --map " + map + " --from 50,50 --to 20,80,10").status, 2);
+  EXPECT_EQ(run("plan --map /no/map.bt --from 1,1,1 --to 2,2,2").status, 2);
+  fs::remove_all(d);
+}

@@ -1,4 +1,6 @@
 #include "vmcs/baselines/registry.hpp"
+#include "vmcs/mapping/environment.hpp"
+#include "vmcs/swarm/simulator.hpp"
 
 #include <gtest/gtest.h>
 
@@ -6,13 +8,30 @@ using namespace vmcs;
 
 TEST(Registry, EveryListedSchemeConstructsByName) {
   const swarm::Scenario s;
+  const mapping::OpenSpace env(s.world.size);
   ASSERT_FALSE(baselines::schemes().empty());
   for (const auto& info : baselines::schemes()) {
-    auto c = baselines::makeController(info.name, s);
+    auto c = baselines::makeController(info.name, s, &env);
     ASSERT_NE(c, nullptr) << info.name;
     EXPECT_EQ(c->name(), info.name);
     EXPECT_FALSE(info.description.empty());
   }
+}
+
+TEST(Registry, EverySchemeRunsTheDefaultMission) {
+  swarm::Scenario s;
+  s.time.timeout = 8.0;
+  s.syncDerived();
+  const mapping::OpenSpace env(s.world.size);
+  for (const auto& info : baselines::schemes()) {
+    auto c = baselines::makeController(info.name, s, &env);
+    swarm::Simulator sim(s, env, *c);
+    sim.run();
+    const auto r = sim.summary();
+    EXPECT_EQ(r.scheme, info.name);
+    EXPECT_GT(r.deliveredLoad + r.carriedLoad, 0.0) << info.name << " moved no load in 8 s";
+  }
+  EXPECT_THROW((void)baselines::makeController("centralized-ompl", s), std::invalid_argument);  // needs a world
 }
 
 TEST(Registry, UnknownSchemeNamesTheKnownOnes) {

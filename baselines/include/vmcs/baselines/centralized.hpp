@@ -7,6 +7,9 @@
 #include "vmcs/swarm/controller.hpp"
 #include "vmcs/swarm/scenario.hpp"
 
+#include <limits>
+#include <memory>
+#include <string>
 #include <vector>
 
 namespace vmcs::baselines {
@@ -35,12 +38,26 @@ enum class CentralTask : std::uint8_t {
 /// - every command from the station (assign, relay, send home) arrives after
 ///   t_onehop x N_hops (eq. 20) over the real graph; a UV with no route gets none.
 /// UVs fly straight to their goal at V_max. Randomness from the scenario seed.
+/// How commanded routes are flown: straight lines (the paper) or OMPL-planned paths.
+struct RouteOptions {
+  const mapping::Environment* env = nullptr;  ///< set: plan every route through this world with OMPL
+  std::string planner = "RRTConnect";
+  double timeBudget = 0.2;       ///< s per route
+  double bodyRadius = 0.5;       ///< m
+  double mapResolution = 0.5;    ///< m, for the edge-check step
+  bool simplify = true;
+  bool planningTimeAsDelay = false;  ///< add the station's planning time to the command delay
+};
+
 class CentralizedController final : public swarm::Controller {
  public:
-  explicit CentralizedController(const swarm::Scenario& s);
+  explicit CentralizedController(const swarm::Scenario& s, RouteOptions routes = {});
+  ~CentralizedController() override;
   void reset(const swarm::MissionInfo& info) override;
   void decide(const swarm::StepContext& ctx, std::span<swarm::Operation> ops) override;
-  [[nodiscard]] std::string name() const override { return "centralized"; }
+  [[nodiscard]] std::string name() const override { return routes_.env ? "centralized-ompl" : "centralized"; }
+  [[nodiscard]] long long routesPlanned() const { return routesPlanned_; }
+  [[nodiscard]] long long routesFailed() const { return routesFailed_; }
 
   [[nodiscard]] CentralTask task(swarm::UvId id) const { return uvs_.at(static_cast<std::size_t>(id)).task; }
   [[nodiscard]] int targetOf(swarm::UvId id) const { return uvs_.at(static_cast<std::size_t>(id)).target; }
@@ -71,6 +88,19 @@ class CentralizedController final : public swarm::Controller {
   void send(const swarm::WorldView& w, int uv, CentralTask task, int target, const swarm::Vec3& goal, int relayFor);
   [[nodiscard]] int nearestTarget(const swarm::WorldView& w, const swarm::Vec3& from) const;
 
+  /// Velocity along UV @p i's route to @p goal (planning or replanning it when needed).
+  swarm::Vec3 routeVelocity(std::size_t i, const swarm::Vec3& position, const swarm::Vec3& goal, double t, double dt);
+
+  struct Route {
+    swarm::Vec3 goal = swarm::Vec3::Constant(std::numeric_limits<double>::quiet_NaN());
+    std::vector<swarm::Vec3> waypoints;
+    std::size_t next = 0;
+    double retryAt = 0.0;  // s: after a failed plan, try again then
+  };
+  RouteOptions routes_;
+  std::unique_ptr<class PathPlanner> planner_;
+  std::vector<Route> route_;
+  long long routesPlanned_ = 0, routesFailed_ = 0;
   double maxSpeed_;
   double oneHop_;
   double capacity_;

@@ -23,8 +23,10 @@ struct SchemeInfo {
 [[nodiscard]] std::vector<SchemeInfo> schemes();
 
 /// Makes the scheme @p name configured from @p scenario; throws std::invalid_argument
-/// naming the known schemes if @p name is not one.
+/// naming the known schemes if @p name is not one. Schemes that plan through the world
+/// (centralized-ompl) need @p env, which must outlive the controller.
 [[nodiscard]] std::unique_ptr<swarm::Controller> makeController(const std::string& name,
-                                                                const swarm::Scenario& scenario);
+                                                                const swarm::Scenario& scenario,
+                                                                const mapping::Environment* env = nullptr);
 
 }  // namespace vmcs::baselines
