@@ -235,17 +235,19 @@ Vec3 CentralizedController::routeVelocity(std::size_t i, const Vec3& position, c
     q.timeBudget = routes_.timeBudget;
     q.bodyRadius = routes_.bodyRadius;
     q.simplify = routes_.simplify;
+    q.params = routes_.params;
     const PlanResult res = planner_->plan(q);
     ++routesPlanned_;
     if (res.solved) {
       r.waypoints = res.waypoints;
       r.next = 1;
+      r.startAt = routes_.planningTimeAsDelay ? t + res.planningTime + res.simplificationTime : t;
     } else {
       ++routesFailed_;
       r.retryAt = t + 1.0;  // hold and try again in a second
     }
   }
-  if (r.waypoints.empty()) return Vec3::Zero();
+  if (r.waypoints.empty() || t < r.startAt) return Vec3::Zero();
   while (r.next < r.waypoints.size() && (r.waypoints[r.next] - position).norm() < 1e-9) ++r.next;
   if (r.next >= r.waypoints.size()) return Vec3::Zero();
   return toward(r.waypoints[r.next]);

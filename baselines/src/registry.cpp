@@ -12,7 +12,7 @@ std::vector<SchemeInfo> schemes() {
   return {
       {"vmcs", "decentralized APF swarm (the paper's VMCS: eq. 1-8, Algorithm 1)"},
       {"centralized", "the paper's centralized reactive assignment (Sec. V-A) with eq. 20 command delays"},
-      {"centralized-ompl", "the same assignment, every route planned by OMPL (RRTConnect) through the world"},
+      {"centralized-ompl", "the same assignment, every route planned by OMPL through the world (routes: planner, budget)"},
   };
 }
 
@@ -29,6 +29,11 @@ std::unique_ptr<swarm::Controller> makeController(const std::string& name, const
     RouteOptions r;
     r.env = env;
     r.bodyRadius = scenario.uvs.bodyRadius;
+    r.planner = scenario.routes.planner;
+    r.timeBudget = scenario.routes.timeBudget;
+    r.simplify = scenario.routes.simplify;
+    r.planningTimeAsDelay = scenario.routes.planningTimeAsDelay;
+    r.params = scenario.routes.params;
     const auto* grid = dynamic_cast<const mapping::OccupancyWorld*>(env);
     r.mapResolution = grid != nullptr ? grid->resolution() : 0.5;
     return std::make_unique<CentralizedController>(scenario, r);

@@ -86,6 +86,8 @@ void Scenario::validate() const {
   if (mission.gateway) requireInside("mission.gateway_m", *mission.gateway, world.size);
   if (mission.station) requireInside("mission.station_m", *mission.station, world.size);
   requirePositive("network.range_m", network.commRange);
+  requireRange("routes.time_budget_s", routes.timeBudget, 1e-3, 60.0);
+  if (routes.planner.empty()) throw std::invalid_argument("routes.planner: expected an OMPL planner name");
   requireNonNegative("network.delay.one_hop_s", network.fixedOneHop);
   if (network.contenders < 0) throw std::invalid_argument("network.delay.contenders: expected an integer >= 0, got " + std::to_string(network.contenders));
   if (network.bianchi.cwMin < 1) throw std::invalid_argument("network.delay.cw_min: expected an integer >= 1");

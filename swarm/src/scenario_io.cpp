@@ -121,7 +121,7 @@ class Reader {
 
 void readScenario(const YAML::Node& root, const Reader& r, Scenario& s) {
   if (!root || root.IsNull()) return;  // an empty file is the default scenario
-  r.keys(root, "", {"seed", "scheme", "world", "uvs", "mission", "network", "time", "vmcs", "sensor"});
+  r.keys(root, "", {"seed", "scheme", "world", "uvs", "mission", "network", "time", "vmcs", "sensor", "routes"});
   r.integer(root, "", "seed", s.seed, 0, std::numeric_limits<long long>::max());
   if (const auto n = root["scheme"]) {
     if (!n.IsScalar() || n.Scalar().empty()) r.fail("scheme", "a scheme name", n);
@@ -213,6 +213,27 @@ void readScenario(const YAML::Node& root, const Reader& r, Scenario& s) {
     r.number(t, "time", "timeout_s", s.time.timeout);
     r.number(t, "time", "sample_interval_s", s.time.sampleInterval);
     r.number(t, "time", "uv_sample_interval_s", s.time.uvSampleInterval);
+  }
+  if (const auto ro = root["routes"]) {
+    r.keys(ro, "routes", {"planner", "time_budget_s", "simplify", "planning_time_as_delay", "params"});
+    if (const auto p = ro["planner"]) {
+      if (!p.IsScalar() || p.Scalar().empty()) r.fail("routes.planner", "an OMPL planner name", p);
+      s.routes.planner = p.Scalar();
+    }
+    r.number(ro, "routes", "time_budget_s", s.routes.timeBudget);
+    r.boolean(ro, "routes", "simplify", s.routes.simplify);
+    r.boolean(ro, "routes", "planning_time_as_delay", s.routes.planningTimeAsDelay);
+    if (const auto pm = ro["params"]) {
+      if (pm.IsNull()) {
+        s.routes.params.clear();
+      } else {
+        if (!pm.IsMap()) r.fail("routes.params", "a mapping of OMPL parameter names to values", pm);
+        for (const auto& kv : pm) {
+          if (!kv.second.IsScalar()) r.fail("routes.params." + kv.first.as<std::string>(), "a scalar value", kv.second);
+          s.routes.params[kv.first.as<std::string>()] = kv.second.Scalar();
+        }
+      }
+    }
   }
   if (const auto se = root["sensor"]) {
     r.keys(se, "sensor", {"enabled", "pattern", "horizontal_rays", "vertical_rays", "fov_horizontal_deg", "fov_vertical_deg",
@@ -392,6 +413,15 @@ std::string dumpScenario(const Scenario& s) {
   kv("rate_hz", s.sensor.rateHz, "scans per second per UV");
   kv("noise_std_m", s.sensor.noiseStd, "Gaussian range noise");
   kv("reference_rays", s.sensor.referenceRays, "total hit weight of a surface filling the view");
+  e << YAML::EndMap;
+  e << YAML::Key << "routes" << YAML::Value << YAML::BeginMap;
+  kv("planner", s.routes.planner, "scheme centralized-ompl: OMPL planner");
+  kv("time_budget_s", s.routes.timeBudget, "planning time per route");
+  kv("simplify", s.routes.simplify, "");
+  kv("planning_time_as_delay", s.routes.planningTimeAsDelay, "wall-clock: not reproducible when on");
+  e << YAML::Key << "params" << YAML::Value << YAML::BeginMap;
+  for (const auto& [k, v] : s.routes.params) e << YAML::Key << k << YAML::Value << v;
+  e << YAML::EndMap;
   e << YAML::EndMap;
   const PotentialOptions& p = s.vmcs.potentials;
   e << YAML::Key << "vmcs" << YAML::Value << YAML::BeginMap;

@@ -8,6 +8,7 @@
 #include "vmcs/swarm/scenario.hpp"
 
 #include <limits>
+#include <map>
 #include <memory>
 #include <string>
 #include <vector>
@@ -47,6 +48,7 @@ struct RouteOptions {
   double mapResolution = 0.5;    ///< m, for the edge-check step
   bool simplify = true;
   bool planningTimeAsDelay = false;  ///< add the station's planning time to the command delay
+  std::map<std::string, std::string> params;  ///< planner parameters by OMPL name
 };
 
 class CentralizedController final : public swarm::Controller {
@@ -96,6 +98,7 @@ class CentralizedController final : public swarm::Controller {
     std::vector<swarm::Vec3> waypoints;
     std::size_t next = 0;
     double retryAt = 0.0;  // s: after a failed plan, try again then
+    double startAt = 0.0;  // s: with planning time as delay, the UV moves from then on
   };
   RouteOptions routes_;
   std::unique_ptr<class PathPlanner> planner_;

@@ -9,6 +9,7 @@
 
 #include <cstdint>
 #include <limits>
+#include <map>
 #include <optional>
 #include <string>
 
@@ -89,6 +90,17 @@ struct TimeOptions {
   double uvSampleInterval = 0.1; ///< s between rows (per UV) of uvs.csv
 };
 
+/// Route planning of the OMPL-planned centralized scheme (plain data; used by baselines).
+struct RoutePlanningOptions {
+  std::string planner = "RRTConnect";  ///< OMPL planner name (vmcs plan --help lists them)
+  double timeBudget = 0.2;             ///< s of planning per route
+  bool simplify = true;                ///< shortcut and smooth each path
+  /// Count the station's planning time as extra command delay (the UV waits that long
+  /// before it moves). Wall-clock time: runs are then not reproducible bit for bit.
+  bool planningTimeAsDelay = false;
+  std::map<std::string, std::string> params;  ///< planner parameters by OMPL name
+};
+
 /// A whole run.
 struct Scenario {
   std::uint64_t seed = 1;      ///< every random draw derives from this
@@ -100,6 +112,7 @@ struct Scenario {
   TimeOptions time;
   VmcsOptions vmcs;            ///< VMCS parameters (D_c, D_m, gains, ...)
   RaySensorOptions sensor;     ///< obstacle sensing (worlds with obstacles only)
+  RoutePlanningOptions routes; ///< scheme centralized-ompl
 
   /// Copies the shared values into vmcs options (D_n, V_max, C_max) so one number
   /// has one source. Call after editing the scenario.
