@@ -32,7 +32,9 @@ std::unique_ptr<BodyChecker> OccupancyWorld::makeBodyChecker(double radius) cons
 bool CollisionChecker::collides(const Vec3& p) {
   if (world_.unknownPolicy() == UnknownPolicy::Occupied && world_.touchesUnknown(p, radius_)) return true;
   // Broad phase: far from every blocking cell nothing can touch.
-  if (world_.clearance(p) > radius_ + world_.resolution()) return false;
+  // The field can overstate the true distance by up to ~1.23 cells (cell-centre sampling),
+  // so only points more than two cells beyond the radius are surely free.
+  if (world_.clearance(p) > radius_ + 2.0 * world_.resolution()) return false;
   ++fclQueries_;
   impl_->sphereObject->setTranslation(p);
   impl_->sphereObject->computeAABB();
