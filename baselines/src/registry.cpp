@@ -28,7 +28,6 @@ std::unique_ptr<swarm::Controller> makeController(const std::string& name, const
     if (env == nullptr) throw std::invalid_argument("scheme centralized-ompl: needs the world to plan in");
     RouteOptions r;
     r.env = env;
-    r.bodyRadius = scenario.uvs.bodyRadius;
     r.planner = scenario.routes.planner;
     r.timeBudget = scenario.routes.timeBudget;
     r.simplify = scenario.routes.simplify;
@@ -36,6 +35,9 @@ std::unique_ptr<swarm::Controller> makeController(const std::string& name, const
     r.params = scenario.routes.params;
     const auto* grid = dynamic_cast<const mapping::OccupancyWorld*>(env);
     r.mapResolution = grid != nullptr ? grid->resolution() : 0.5;
+    // Routes are planned for a body inflated by a quarter cell: validity is sampled every
+    // half cell along edges, and a corner can cut between two samples.
+    r.bodyRadius = scenario.uvs.bodyRadius + 0.25 * r.mapResolution;
     return std::make_unique<CentralizedController>(scenario, r);
   }
   std::string known;
