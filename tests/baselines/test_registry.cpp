@@ -1,5 +1,6 @@
 #include "vmcs/baselines/registry.hpp"
 #include "vmcs/mapping/environment.hpp"
+#include "vmcs/swarm/scenario_io.hpp"
 #include "vmcs/swarm/simulator.hpp"
 
 #include <gtest/gtest.h>
@@ -42,5 +43,23 @@ TEST(Registry, UnknownSchemeNamesTheKnownOnes) {
     const std::string msg = e.what();
     EXPECT_NE(msg.find("telepathy"), std::string::npos);
     EXPECT_NE(msg.find("vmcs"), std::string::npos);
+  }
+}
+
+// The OMPL-planned scheme flies only planned, validated routes: no obstacle collisions in
+// the shipped worlds.
+TEST(Registry, PlannedSchemeHasNoObstacleCollisionsInTheShippedWorlds) {
+  for (const char* name : {"forest", "urban", "boxes"}) {
+    for (std::uint64_t seed = 1; seed <= 4; ++seed) {
+      swarm::Scenario s = swarm::loadScenario(std::string(VMCS_SOURCE_DIR) + "/maps/" + name + ".yaml");
+      s.seed = seed;
+      s.time.timeout = 30.0;
+      const auto env = swarm::makeEnvironment(s);
+      auto c = baselines::makeController("centralized-ompl", s, env.get());
+      swarm::Simulator sim(s, *env, *c);
+      sim.run();
+      EXPECT_EQ(sim.summary().collisions, 0) << name << " seed " << seed;
+      EXPECT_GT(sim.summary().deliveredLoad + sim.summary().carriedLoad, 0.0) << name << " seed " << seed;
+    }
   }
 }
