@@ -1,6 +1,6 @@
 find_package(CLI11 REQUIRED)
 find_package(octomap REQUIRED)
-add_executable(vmcs vmcs/main.cpp vmcs/cmd_run.cpp vmcs/cmd_bench.cpp vmcs/cmd_map.cpp vmcs/cmd_plan.cpp)
+add_executable(vmcs vmcs/main.cpp vmcs/cmd_run.cpp vmcs/cmd_bench.cpp vmcs/cmd_map.cpp vmcs/cmd_plan.cpp vmcs/cmd_sweep.cpp)
 target_link_libraries(vmcs PRIVATE vmcs::baselines CLI11::CLI11 nlohmann_json::nlohmann_json octomap)
 vmcs_set_warnings(vmcs)
 install(TARGETS vmcs RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

@@ -23,7 +23,9 @@ int main(int argc, char** argv) {
   add("bench", vmcs::app::addBenchCommand);
   app.add_subcommand("plan", "One OMPL path query through a map (exit 0 solved, 1 not solved, 2 bad input)");
   add("map", vmcs::app::addMapCommand);
+  app.add_subcommand("sweep", "Many missions over a parameter grid: parallel, resumable, shardable, JSON lines");
   add("plan", vmcs::app::addPlanCommand);
+  add("sweep", vmcs::app::addSweepCommand);
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {

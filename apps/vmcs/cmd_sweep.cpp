@@ -1,0 +1,68 @@
+// vmcs sweep: many missions over a parameter grid, in parallel, resumable, shardable.
+#include "commands.hpp"
+
+#include "vmcs/baselines/sweep.hpp"
+#include "vmcs/mapping/environment.hpp"
+
+#include <unistd.h>
+
+#include <iomanip>
+#include <iostream>
+#include <thread>
+
+namespace vmcs::app {
+
+Command addSweepCommand(CLI::App& app) {
+  auto file = std::make_shared<std::string>();
+  auto out = std::make_shared<std::string>("sweep.jsonl");
+  auto opts = std::make_shared<baselines::SweepOptions>();
+  auto shard = std::make_shared<std::string>("0/1");
+  auto quiet = std::make_shared<bool>(false);
+  opts->threads = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  app.add_option("experiment", *file, "Experiment YAML (base scenario, parameters, schemes, seeds)")->required()->check(CLI::ExistingFile);
+  app.add_option("-o,--output", *out, "Results: one JSON line per run, appended as runs finish")->capture_default_str();
+  app.add_option("-j,--threads", opts->threads, "Parallel runs (results do not depend on it)")->capture_default_str()->check(CLI::Range(1, 1024));
+  app.add_flag("--resume", opts->resume, "Continue an interrupted sweep: skip runs already in --output");
+  app.add_option("--shard", *shard, "Run only shard I of N (I/N, 0-based): run r belongs to shard r mod N")->capture_default_str();
+  app.add_flag("-q,--quiet", *quiet, "No progress bar");
+  return [=]() -> int {
+    try {
+      const auto slash = shard->find('/');
+      try {
+        if (slash == std::string::npos) throw std::invalid_argument("no slash");
+        opts->shardIndex = std::stoi(shard->substr(0, slash));
+        opts->shardCount = std::stoi(shard->substr(slash + 1));
+      } catch (const std::exception&) {
+        throw mapping::InputError("--shard: expected I/N with 0 <= I < N, got '" + *shard + "'");
+      }
+      if (opts->shardCount < 1 || opts->shardIndex < 0 || opts->shardIndex >= opts->shardCount)
+        throw mapping::InputError("--shard: expected I/N with 0 <= I < N, got '" + *shard + "'");
+      const auto e = baselines::loadExperiment(*file);
+      const auto total = baselines::enumerateRuns(e).size();
+      if (!*quiet) {
+        opts->progress = [](long long done, long long all, double elapsed) {
+          const double eta = done > 0 ? elapsed / static_cast<double>(done) * static_cast<double>(all - done) : 0.0;
+          const int width = 30;
+          const int filled = all > 0 ? static_cast<int>(width * done / all) : width;
+          std::cerr << "\r  [" << std::string(static_cast<std::size_t>(filled), '#') << std::string(static_cast<std::size_t>(width - filled), '.')
+                    << "] " << done << "/" << all << "  " << std::fixed << std::setprecision(0) << elapsed << " s, ETA " << eta
+                    << " s   " << std::flush;
+        };
+        std::cerr << "vmcs sweep: " << e.name << ": " << total << " runs in all, shard " << *shard << ", "
+                  << opts->threads << " threads -> " << *out << "\n";
+      }
+      const long long ran = baselines::runSweep(e, *out, *opts);
+      if (!*quiet) std::cerr << "\n";
+      std::cout << "vmcs sweep: " << ran << " runs done now, results in " << *out << "\n";
+      return 0;
+    } catch (const mapping::InputError& ex) {
+      std::cerr << "vmcs sweep: error: " << ex.what() << "\n";
+      return kExitBadInput;
+    } catch (const std::invalid_argument& ex) {
+      std::cerr << "vmcs sweep: error: " << ex.what() << "\n";
+      return kExitBadInput;
+    }
+  };
+}
+
+}  // namespace vmcs::app

@@ -1,0 +1,67 @@
+#pragma once
+/// @file
+/// Parameter sweeps: every combination of parameter values x schemes x seeds, run in
+/// parallel, one JSON line per finished run, resumable and shardable.
+
+#include <nlohmann/json.hpp>
+
+#include <cstdint>
+#include <functional>
+#include <string>
+#include <vector>
+
+namespace vmcs::baselines {
+
+/// An experiment file (YAML):
+///   name: fig10a            # label written into every row
+///   seed: 1                 # experiment seed: run r gets scenario seed f(seed, r)
+///   seeds: 30               # runs per (parameter combination, scheme)
+///   base: default.yaml      # optional base scenario, relative to the experiment file
+///   scenario: {...}         # optional inline overrides of the base (a scenario mapping)
+///   schemes: [vmcs, centralized]
+///   parameters:             # scenario keys (dotted) -> lists of values
+///     network.range_m: [20, 30, 40]
+struct Experiment {
+  std::string name;
+  std::uint64_t seed = 1;
+  int seeds = 1;
+  std::string baseYaml;  ///< the base scenario as YAML text (file + inline overrides)
+  std::string origin;    ///< the experiment file, for messages
+  std::string baseDir;   ///< folder of the experiment file (relative maps)
+  std::vector<std::string> schemes{"vmcs"};
+  std::vector<std::pair<std::string, std::vector<std::string>>> parameters;  ///< key -> values (YAML scalars)
+};
+
+/// One run of a sweep.
+struct SweepRun {
+  long long index = 0;
+  std::string scheme;
+  std::uint64_t seed = 0;
+  std::vector<std::pair<std::string, std::string>> params;  ///< key -> value
+};
+
+/// Reads and checks an experiment file; throws mapping::InputError naming the field.
+[[nodiscard]] Experiment loadExperiment(const std::string& path);
+
+/// All runs, in a fixed order (parameters in file order, then scheme, then seed).
+/// Run r's scenario seed is derived from (experiment seed, r) only, so results do not
+/// depend on threads, shards or resumption.
+[[nodiscard]] std::vector<SweepRun> enumerateRuns(const Experiment& e);
+
+/// Runs one sweep run and returns its result row (summary.json fields plus `run`,
+/// `experiment`, `params`). Throws mapping::InputError for a combination the scenario
+/// rules reject.
+[[nodiscard]] nlohmann::json executeRun(const Experiment& e, const SweepRun& run);
+
+struct SweepOptions {
+  int threads = 1;
+  int shardIndex = 0, shardCount = 1;  ///< run r belongs to shard r % shardCount
+  bool resume = false;                 ///< skip runs already in the output file
+  std::function<void(long long done, long long total, double elapsedS)> progress;
+};
+
+/// Runs the sweep, appending one JSON line per finished run to @p jsonlPath. Returns the
+/// number of runs executed now.
+long long runSweep(const Experiment& e, const std::string& jsonlPath, const SweepOptions& o);
+
+}  // namespace vmcs::baselines

@@ -1,0 +1,257 @@
+#include "vmcs/baselines/sweep.hpp"
+
+#include "vmcs/baselines/registry.hpp"
+#include "vmcs/swarm/run_output.hpp"
+#include "vmcs/swarm/scenario_io.hpp"
+#include "vmcs/swarm/simulator.hpp"
+
+#include <yaml-cpp/yaml.h>
+
+#include <atomic>
+#include <chrono>
+#include <filesystem>
+#include <fstream>
+#include <mutex>
+#include <set>
+#include <sstream>
+#include <thread>
+
+namespace vmcs::baselines {
+
+namespace fs = std::filesystem;
+
+namespace {
+std::string scalarText(const YAML::Node& n) {
+  YAML::Emitter e;
+  e << n;
+  return e.c_str();
+}
+}  // namespace
+
+namespace {
+swarm::Scenario scenarioFor(const Experiment& e, const SweepRun& run);
+}  // namespace
+
+Experiment loadExperiment(const std::string& path) {
+  Experiment e;
+  e.origin = path;
+  e.baseDir = fs::path(path).parent_path().string();
+  YAML::Node root;
+  try {
+    root = YAML::LoadFile(path);
+  } catch (const YAML::BadFile&) {
+    throw mapping::InputError(path + ": cannot open experiment file");
+  } catch (const YAML::Exception& ex) {
+    throw mapping::InputError(path + ": not valid YAML (line " + std::to_string(ex.mark.line + 1) + "): " + ex.msg);
+  }
+  if (!root.IsMap()) throw mapping::InputError(path + ": expected a mapping of experiment keys");
+  const std::set<std::string> allowed{"name", "seed", "seeds", "base", "scenario", "schemes", "parameters"};
+  for (const auto& kv : root) {
+    const std::string k = kv.first.as<std::string>();
+    if (!allowed.count(k)) throw mapping::InputError(path + ": " + k + ": unknown key (expected name, seed, seeds, base, scenario, schemes, parameters)");
+  }
+  auto fail = [&](const std::string& f, const std::string& what) { throw mapping::InputError(path + ": " + f + ": expected " + what); };
+  e.name = root["name"] ? root["name"].as<std::string>() : fs::path(path).stem().string();
+  try {
+    if (root["seed"]) e.seed = root["seed"].as<std::uint64_t>();
+    if (root["seeds"]) e.seeds = root["seeds"].as<int>();
+  } catch (const YAML::Exception&) {
+    fail("seed/seeds", "non-negative integers");
+  }
+  if (e.seeds < 1 || e.seeds > 1000000) fail("seeds", "an integer in [1, 1000000]");
+  YAML::Node base = YAML::Node(YAML::NodeType::Map);
+  if (const auto b = root["base"]) {
+    const fs::path bp = fs::path(e.baseDir) / b.as<std::string>();
+    try {
+      base = YAML::LoadFile(bp.string());
+    } catch (const YAML::Exception&) {
+      fail("base", "a readable scenario file (" + bp.string() + ")");
+    }
+    if (base.IsNull()) base = YAML::Node(YAML::NodeType::Map);
+    // A map named in the base file is relative to that file.
+    if (base["world"] && base["world"]["map"] && base["world"]["map"].IsScalar()) {
+      const fs::path m = base["world"]["map"].Scalar();
+      if (m.is_relative()) base["world"]["map"] = (bp.parent_path() / m).lexically_normal().string();
+    }
+  }
+  if (const auto s = root["scenario"]) {
+    if (!s.IsMap()) fail("scenario", "a scenario mapping");
+    for (const auto& sec : s) {
+      if (sec.second.IsMap() && base[sec.first.as<std::string>()] && base[sec.first.as<std::string>()].IsMap()) {
+        for (const auto& kv : sec.second) base[sec.first.as<std::string>()][kv.first.as<std::string>()] = kv.second;
+      } else {
+        base[sec.first.as<std::string>()] = sec.second;
+      }
+    }
+  }
+  e.baseYaml = YAML::Dump(base);
+  if (const auto sc = root["schemes"]) {
+    if (!sc.IsSequence() || sc.size() == 0) fail("schemes", "a non-empty list of scheme names");
+    e.schemes.clear();
+    for (const auto& n : sc) e.schemes.push_back(n.as<std::string>());
+  }
+  for (const auto& name : e.schemes) {
+    bool ok = false;
+    for (const auto& i : schemes()) ok = ok || i.name == name;
+    if (!ok) fail("schemes", "known schemes, got '" + name + "'");
+  }
+  if (const auto ps = root["parameters"]) {
+    if (!ps.IsMap()) fail("parameters", "a mapping of scenario keys to lists of values");
+    for (const auto& kv : ps) {
+      const std::string key = kv.first.as<std::string>();
+      if (!kv.second.IsSequence() || kv.second.size() == 0) fail("parameters." + key, "a non-empty list of values");
+      std::vector<std::string> values;
+      for (const auto& v : kv.second) values.push_back(scalarText(v));
+      e.parameters.emplace_back(key, values);
+    }
+  }
+  // Every combination must make a valid scenario: check them all now, not mid-sweep.
+  for (const SweepRun& r : enumerateRuns(e)) {
+    if (r.index % e.seeds == 0) (void)scenarioFor(e, r);  // once per combination and scheme
+  }
+  return e;
+}
+
+std::vector<SweepRun> enumerateRuns(const Experiment& e) {
+  std::vector<SweepRun> runs;
+  std::vector<std::size_t> idx(e.parameters.size(), 0);
+  long long r = 0;
+  while (true) {
+    std::vector<std::pair<std::string, std::string>> params;
+    for (std::size_t k = 0; k < e.parameters.size(); ++k) params.emplace_back(e.parameters[k].first, e.parameters[k].second[idx[k]]);
+    for (const auto& scheme : e.schemes) {
+      for (int s = 0; s < e.seeds; ++s) {
+        SweepRun run;
+        run.index = r;
+        run.scheme = scheme;
+        run.params = params;
+        swarm::Rng rng = swarm::makeStream(e.seed, 0x5377656570ULL, static_cast<std::uint64_t>(r));
+        run.seed = rng() >> 11;  // 53 bits: exact in JSON numbers
+        runs.push_back(run);
+        ++r;
+      }
+    }
+    std::size_t k = 0;
+    for (; k < idx.size(); ++k) {
+      if (++idx[k] < e.parameters[k].second.size()) break;
+      idx[k] = 0;
+    }
+    if (k == idx.size()) break;
+  }
+  return runs;
+}
+
+namespace {
+swarm::Scenario scenarioFor(const Experiment& e, const SweepRun& run) {
+  YAML::Node n = YAML::Load(e.baseYaml);
+  for (const auto& [key, value] : run.params) {
+    std::vector<std::string> parts;
+    std::stringstream ss(key);
+    for (std::string p; std::getline(ss, p, '.');) parts.push_back(p);
+    YAML::Node cur = n;
+    for (std::size_t k = 0; k + 1 < parts.size(); ++k) {
+      if (!cur[parts[k]]) cur[parts[k]] = YAML::Node(YAML::NodeType::Map);
+      cur.reset(cur[parts[k]]);  // rebind (operator= would overwrite the node's value)
+    }
+    cur[parts.back()] = YAML::Load(value);
+  }
+  n["seed"] = run.seed;
+  n["scheme"] = run.scheme;
+  swarm::Scenario s = swarm::parseScenario(YAML::Dump(n), e.origin + " (run " + std::to_string(run.index) + ")");
+  if (!s.world.map.empty() && fs::path(s.world.map).is_relative()) s.world.map = (fs::path(e.baseDir) / s.world.map).string();
+  s.time.sampleInterval = s.time.timeout;  // rows only: no time series kept for sweeps
+  s.time.uvSampleInterval = s.time.timeout;
+  return s;
+}
+}  // namespace
+
+nlohmann::json executeRun(const Experiment& e, const SweepRun& run) {
+  swarm::Scenario s = scenarioFor(e, run);
+  std::unique_ptr<mapping::Environment> env;
+  try {
+    env = swarm::makeEnvironment(s);
+  } catch (const std::invalid_argument& ex) {
+    throw mapping::InputError(e.origin + " (run " + std::to_string(run.index) + "): " + ex.what());
+  }
+  auto controller = makeController(s.scheme, s, env.get());
+  auto sensor = swarm::makeSensor(s, *env, !s.world.map.empty());
+  swarm::Simulator sim(s, *env, *controller, sensor.get());
+  sim.run();
+  nlohmann::json j = swarm::summaryJson(sim.summary());
+  j["run"] = run.index;
+  j["experiment"] = e.name;
+  nlohmann::json p = nlohmann::json::object();
+  for (const auto& [k, v] : run.params) {
+    const std::string text = YAML::Load(v).as<std::string>();
+    try {
+      p[k] = nlohmann::json::parse(text);  // numbers and booleans stay typed
+    } catch (const std::exception&) {
+      p[k] = text;
+    }
+  }
+  j["params"] = p;
+  j.erase("per_uv_collected_load");
+  j.erase("per_uv_delivered_load");
+  return j;
+}
+
+long long runSweep(const Experiment& e, const std::string& jsonlPath, const SweepOptions& o) {
+  const auto all = enumerateRuns(e);
+  std::set<long long> done;
+  if (o.resume && fs::exists(jsonlPath)) {
+    std::ifstream in(jsonlPath, std::ios::binary);
+    std::string text((std::istreambuf_iterator<char>(in)), {});
+    const std::size_t end = text.rfind('\n');
+    const std::size_t keep = end == std::string::npos ? 0 : end + 1;
+    if (keep != text.size()) fs::resize_file(jsonlPath, keep);  // drop a line cut by an interruption
+    std::stringstream ss(text.substr(0, keep));
+    for (std::string line; std::getline(ss, line);) {
+      try {
+        const auto j = nlohmann::json::parse(line);
+        if (j.value("experiment", "") == e.name) done.insert(j.at("run").get<long long>());
+      } catch (const std::exception&) {
+        throw mapping::InputError(jsonlPath + ": not a results file of this tool (a line is not JSON)");
+      }
+    }
+  } else if (!o.resume && fs::exists(jsonlPath) && fs::file_size(jsonlPath) > 0) {
+    throw mapping::InputError(jsonlPath + ": exists; pass --resume to continue it or choose another file");
+  }
+  std::vector<SweepRun> todo;
+  for (const auto& r : all) {
+    if (r.index % o.shardCount == o.shardIndex && !done.count(r.index)) todo.push_back(r);
+  }
+  std::ofstream out(jsonlPath, std::ios::app | std::ios::binary);
+  if (!out) throw mapping::InputError(jsonlPath + ": cannot write results file");
+  std::mutex m;
+  std::atomic<std::size_t> next{0};
+  std::atomic<long long> finished{0};
+  std::exception_ptr failure;
+  const auto t0 = std::chrono::steady_clock::now();
+  auto worker = [&] {
+    while (true) {
+      const std::size_t k = next++;
+      if (k >= todo.size()) return;
+      {
+        std::lock_guard<std::mutex> lock(m);
+        if (failure) return;
+      }
+      try {
+        const std::string line = executeRun(e, todo[k]).dump() + "\n";
+        std::lock_guard<std::mutex> lock(m);
+        out << line << std::flush;  // one whole line per run, as it finishes
+        const long long f = ++finished;
+        if (o.progress) o.progress(f, static_cast<long long>(todo.size()), std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
+      } catch (...) {
+        std::lock_guard<std::mutex> lock(m);
+        if (!failure) failure = std::current_exception();
+      }
+    }
+  };
+  std::vector<std::thread> pool;
+  for (int k = 0; k < std::max(1, o.threads); ++k) pool.emplace_back(worker);
+  for (auto& t : pool) t.join();
+  if (failure) std::rethrow_exception(failure);
+  return finished;
+}
+
+}  // namespace vmcs::baselines

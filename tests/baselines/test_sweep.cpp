@@ -1,0 +1,120 @@
+// Sweeps: fixed run order and seeds, thread-count independence, resume, shards.
+#include "vmcs/baselines/sweep.hpp"
+#include "vmcs/mapping/environment.hpp"
+
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+#include <map>
+
+using namespace vmcs;
+namespace fs = std::filesystem;
+
+namespace {
+fs::path dir() {
+  const fs::path d = fs::temp_directory_path() / ("vmcs_sweep_" + std::to_string(::getpid()));
+  fs::create_directories(d);
+  return d;
+}
+fs::path experiment(const std::string& extra = "") {
+  const fs::path p = dir() / "exp.yaml";
+  std::ofstream(p) << "name: t\nseed: 3\nseeds: 2\nscenario:\n  time:\n    timeout_s: 6\n  uvs:\n    count: 5\n"
+                      "schemes: [vmcs, centralized]\nparameters:\n  network.range_m: [20, 30]\n  mission.targets: [2, 3]\n"
+                   << extra;
+  return p;
+}
+std::map<long long, nlohmann::json> rows(const fs::path& p) {
+  std::map<long long, nlohmann::json> out;
+  std::ifstream f(p);
+  for (std::string line; std::getline(f, line);) {
+    auto j = nlohmann::json::parse(line);
+    out[j["run"].get<long long>()] = j;
+  }
+  return out;
+}
+}  // namespace
+
+TEST(Sweep, EnumeratesEveryCombinationWithFixedSeeds) {
+  const auto e = baselines::loadExperiment(experiment().string());
+  const auto runs = baselines::enumerateRuns(e);
+  ASSERT_EQ(runs.size(), 2u * 2u * 2u * 2u);  // 2 ranges x 2 target counts x 2 schemes x 2 seeds
+  for (std::size_t k = 0; k < runs.size(); ++k) EXPECT_EQ(runs[k].index, static_cast<long long>(k));
+  EXPECT_EQ(baselines::enumerateRuns(e)[5].seed, runs[5].seed);
+  EXPECT_NE(runs[0].seed, runs[1].seed);
+}
+
+TEST(Sweep, ResultsDoNotDependOnThreadsShardsOrResumption) {
+  const auto e = baselines::loadExperiment(experiment().string());
+  const fs::path one = dir() / "one.jsonl", two = dir() / "two.jsonl", sharded = dir() / "shards.jsonl";
+  fs::remove(one);
+  fs::remove(two);
+  fs::remove(sharded);
+  baselines::SweepOptions o1;
+  o1.threads = 1;
+  EXPECT_EQ(baselines::runSweep(e, one.string(), o1), 16);
+  baselines::SweepOptions o2;
+  o2.threads = 2;
+  EXPECT_EQ(baselines::runSweep(e, two.string(), o2), 16);
+  // Shards 0/2 and 1/2 into one file (resume lets the second append).
+  baselines::SweepOptions s0;
+  s0.shardIndex = 0;
+  s0.shardCount = 2;
+  EXPECT_EQ(baselines::runSweep(e, sharded.string(), s0), 8);
+  baselines::SweepOptions s1 = s0;
+  s1.shardIndex = 1;
+  s1.resume = true;
+  EXPECT_EQ(baselines::runSweep(e, sharded.string(), s1), 8);
+  const auto a = rows(one), b = rows(two), c = rows(sharded);
+  ASSERT_EQ(a.size(), 16u);
+  ASSERT_EQ(b.size(), 16u);
+  ASSERT_EQ(c.size(), 16u);
+  for (const auto& [k, j] : a) {
+    for (const auto* other : {&b, &c}) {
+      const auto& o = other->at(k);
+      EXPECT_EQ(j["seed"], o["seed"]);
+      EXPECT_EQ(j["completion_time_s"], o["completion_time_s"]);
+      EXPECT_EQ(j["delivered_load"], o["delivered_load"]);
+      EXPECT_EQ(j["params"], o["params"]);
+    }
+  }
+  EXPECT_EQ(a.at(0)["params"]["network.range_m"], 20);
+}
+
+TEST(Sweep, ResumeSkipsFinishedRunsAndDropsACutLine) {
+  const auto e = baselines::loadExperiment(experiment().string());
+  const fs::path p = dir() / "resume.jsonl";
+  fs::remove(p);
+  baselines::SweepOptions half;
+  half.shardIndex = 0;
+  half.shardCount = 2;
+  EXPECT_EQ(baselines::runSweep(e, p.string(), half), 8);
+  std::ofstream(p, std::ios::app) << "{\"run\": 1, \"experim";  // interrupted mid-line
+  baselines::SweepOptions rest;
+  rest.resume = true;
+  EXPECT_EQ(baselines::runSweep(e, p.string(), rest), 8);
+  EXPECT_EQ(rows(p).size(), 16u);
+  baselines::SweepOptions again;
+  again.resume = true;
+  EXPECT_EQ(baselines::runSweep(e, p.string(), again), 0);
+  baselines::SweepOptions fresh;  // not resuming into a non-empty file: refused
+  EXPECT_THROW(baselines::runSweep(e, p.string(), fresh), mapping::InputError);
+}
+
+TEST(Sweep, BadExperimentsNameTheField) {
+  auto err = [](const std::string& text) {
+    const fs::path p = dir() / "bad.yaml";
+    std::ofstream(p) << text;
+    try {
+      (void)baselines::loadExperiment(p.string());
+    } catch (const mapping::InputError& e) {
+      return std::string(e.what());
+    }
+    return std::string();
+  };
+  EXPECT_NE(err("seeds: 0\n").find("seeds"), std::string::npos);
+  EXPECT_NE(err("colour: red\n").find("colour: unknown key"), std::string::npos);
+  EXPECT_NE(err("schemes: [telepathy]\n").find("schemes"), std::string::npos);
+  EXPECT_NE(err("parameters:\n  network.range_m: [30, -1]\n").find("network.range_m"), std::string::npos);
+  EXPECT_NE(err("parameters:\n  uvs.colour: [1]\n").find("uvs.colour: unknown key"), std::string::npos);
+}
