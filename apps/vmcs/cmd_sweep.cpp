@@ -1,6 +1,7 @@
 // vmcs sweep: many missions over a parameter grid, in parallel, resumable, shardable.
 #include "commands.hpp"
 
+#include "vmcs/baselines/results_db.hpp"
 #include "vmcs/baselines/sweep.hpp"
 #include "vmcs/mapping/environment.hpp"
 
@@ -18,6 +19,7 @@ Command addSweepCommand(CLI::App& app) {
   auto opts = std::make_shared<baselines::SweepOptions>();
   auto shard = std::make_shared<std::string>("0/1");
   auto quiet = std::make_shared<bool>(false);
+  auto db = std::make_shared<std::string>();
   opts->threads = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
   app.add_option("experiment", *file, "Experiment YAML (base scenario, parameters, schemes, seeds)")->required()->check(CLI::ExistingFile);
   app.add_option("-o,--output", *out, "Results: one JSON line per run, appended as runs finish")->capture_default_str();
@@ -25,6 +27,7 @@ Command addSweepCommand(CLI::App& app) {
   app.add_flag("--resume", opts->resume, "Continue an interrupted sweep: skip runs already in --output");
   app.add_option("--shard", *shard, "Run only shard I of N (I/N, 0-based): run r belongs to shard r mod N")->capture_default_str();
   app.add_flag("-q,--quiet", *quiet, "No progress bar");
+  app.add_option("--db", *db, "Also write all rows of --output to an SQLite file in OMPL's benchmark-database layout");
   return [=]() -> int {
     try {
       const auto slash = shard->find('/');
@@ -54,12 +57,34 @@ Command addSweepCommand(CLI::App& app) {
       const long long ran = baselines::runSweep(e, *out, *opts);
       if (!*quiet) std::cerr << "\n";
       std::cout << "vmcs sweep: " << ran << " runs done now, results in " << *out << "\n";
+      if (!db->empty()) {
+        baselines::writeResultsDb(baselines::readResultRows({*out}), *db);
+        std::cout << "vmcs sweep: database " << *db << " (OMPL benchmark layout)\n";
+      }
       return 0;
     } catch (const mapping::InputError& ex) {
       std::cerr << "vmcs sweep: error: " << ex.what() << "\n";
       return kExitBadInput;
     } catch (const std::invalid_argument& ex) {
       std::cerr << "vmcs sweep: error: " << ex.what() << "\n";
+      return kExitBadInput;
+    }
+  };
+}
+
+Command addDbCommand(CLI::App& app) {
+  auto parts = std::make_shared<std::vector<std::string>>();
+  auto out = std::make_shared<std::string>();
+  app.add_option("results", *parts, "JSON-lines result files of vmcs sweep (e.g. all shards)")->required()->check(CLI::ExistingFile);
+  app.add_option("-o,--output", *out, "SQLite file to write (OMPL benchmark-database layout)")->required();
+  return [=]() -> int {
+    try {
+      const auto rows = baselines::readResultRows(*parts);
+      baselines::writeResultsDb(rows, *out);
+      std::cout << "vmcs db: " << rows.size() << " runs -> " << *out << "\n";
+      return 0;
+    } catch (const mapping::InputError& e) {
+      std::cerr << "vmcs db: error: " << e.what() << "\n";
       return kExitBadInput;
     }
   };

@@ -16,6 +16,7 @@ Command addBenchCommand(CLI::App& app);
 Command addMapCommand(CLI::App& app);
 Command addPlanCommand(CLI::App& app);
 Command addSweepCommand(CLI::App& app);
+Command addDbCommand(CLI::App& app);
 
 /// Exit status for bad input (a wrong flag, file or value).
 inline constexpr int kExitBadInput = 2;

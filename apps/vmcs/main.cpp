@@ -25,7 +25,9 @@ int main(int argc, char** argv) {
   add("map", vmcs::app::addMapCommand);
   app.add_subcommand("sweep", "Many missions over a parameter grid: parallel, resumable, shardable, JSON lines");
   add("plan", vmcs::app::addPlanCommand);
+  app.add_subcommand("db", "Write sweep results (JSON lines, e.g. merged shards) as an OMPL-layout SQLite database");
   add("sweep", vmcs::app::addSweepCommand);
+  add("db", vmcs::app::addDbCommand);
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {

@@ -180,6 +180,7 @@ nlohmann::json executeRun(const Experiment& e, const SweepRun& run) {
   nlohmann::json j = swarm::summaryJson(sim.summary());
   j["run"] = run.index;
   j["experiment"] = e.name;
+  j["experiment_seed"] = e.seed;
   nlohmann::json p = nlohmann::json::object();
   for (const auto& [k, v] : run.params) {
     const std::string text = YAML::Load(v).as<std::string>();

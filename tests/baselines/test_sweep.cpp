@@ -1,5 +1,8 @@
 // Sweeps: fixed run order and seeds, thread-count independence, resume, shards.
+#include "vmcs/baselines/results_db.hpp"
 #include "vmcs/baselines/sweep.hpp"
+
+#include <sqlite3.h>
 #include "vmcs/mapping/environment.hpp"
 
 #include <gtest/gtest.h>
@@ -117,4 +120,39 @@ TEST(Sweep, BadExperimentsNameTheField) {
   EXPECT_NE(err("schemes: [telepathy]\n").find("schemes"), std::string::npos);
   EXPECT_NE(err("parameters:\n  network.range_m: [30, -1]\n").find("network.range_m"), std::string::npos);
   EXPECT_NE(err("parameters:\n  uvs.colour: [1]\n").find("uvs.colour: unknown key"), std::string::npos);
+}
+
+TEST(ResultsDb, OmplBenchmarkLayout) {
+  const auto e = baselines::loadExperiment(experiment().string());
+  const fs::path out = dir() / "db.jsonl", db = dir() / "r.db";
+  fs::remove(out);
+  fs::remove(db);
+  baselines::SweepOptions o;
+  o.threads = 2;
+  ASSERT_EQ(baselines::runSweep(e, out.string(), o), 16);
+  baselines::writeResultsDb(baselines::readResultRows({out.string()}), db.string());
+  sqlite3* h = nullptr;
+  ASSERT_EQ(sqlite3_open(db.string().c_str(), &h), SQLITE_OK);
+  auto scalar = [&](const std::string& sql) {
+    sqlite3_stmt* st = nullptr;
+    EXPECT_EQ(sqlite3_prepare_v2(h, sql.c_str(), -1, &st, nullptr), SQLITE_OK) << sql;
+    double v = -1;
+    if (sqlite3_step(st) == SQLITE_ROW) v = sqlite3_column_double(st, 0);
+    sqlite3_finalize(st);
+    return v;
+  };
+  EXPECT_EQ(scalar("SELECT count(*) FROM experiments"), 4);  // 2 ranges x 2 target counts
+  EXPECT_EQ(scalar("SELECT count(*) FROM plannerConfigs"), 2);  // the schemes
+  EXPECT_EQ(scalar("SELECT count(*) FROM runs"), 16);
+  EXPECT_EQ(scalar("SELECT runcount FROM experiments LIMIT 1"), 2);
+  EXPECT_EQ(scalar("SELECT count(*) FROM experiments WHERE network_range_m = 30"), 2);
+  EXPECT_EQ(scalar("SELECT count(*) FROM enums WHERE name = 'status'"), 3);
+  EXPECT_GE(scalar("SELECT count(*) FROM runs WHERE time IS NOT NULL AND solved IS NOT NULL AND simplification_time = 0"), 16);
+  EXPECT_EQ(scalar("SELECT count(*) FROM bestPlannerConfigs"), 2);
+  EXPECT_EQ(scalar("SELECT count(*) FROM bestPlannerConfigsPerExperiment"), 8);
+  EXPECT_EQ(scalar("SELECT count(*) FROM progress"), 0);
+  // Every run row references its experiment and planner.
+  EXPECT_EQ(scalar("SELECT count(*) FROM runs INNER JOIN experiments ON runs.experimentid = experiments.id "
+                   "INNER JOIN plannerConfigs ON runs.plannerid = plannerConfigs.id"), 16);
+  sqlite3_close(h);
 }

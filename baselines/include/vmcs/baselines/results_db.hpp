@@ -1,0 +1,25 @@
+#pragma once
+/// @file
+/// Sweep results in the SQLite layout of OMPL's benchmark database (as OMPL 1.5.2's
+/// ompl_benchmark_statistics.py creates it: experiments, plannerConfigs, enums, runs,
+/// progress, and the bestPlannerConfigs views), so tools made for OMPL benchmarks read it.
+
+#include <nlohmann/json.hpp>
+
+#include <string>
+#include <vector>
+
+namespace vmcs::baselines {
+
+/// Writes @p rows (sweep result rows, as `vmcs sweep` writes them) to a new SQLite file
+/// @p dbPath: each (experiment, parameter combination) is an experiment with one column
+/// per parameter, each scheme a "planner", each run a row of `runs` with `time`
+/// (completion time, or the simulated time when not completed), `solved` (completed),
+/// `simplification_time` (0) and our metrics as run properties. All or nothing: the file
+/// is built under a temporary name and renamed. Throws mapping::InputError.
+void writeResultsDb(const std::vector<nlohmann::json>& rows, const std::string& dbPath);
+
+/// Reads JSON-lines result files (one or more shards).
+[[nodiscard]] std::vector<nlohmann::json> readResultRows(const std::vector<std::string>& jsonlPaths);
+
+}  // namespace vmcs::baselines
