@@ -16,7 +16,7 @@ int main(int argc, char** argv) {
   };
   app.add_subcommand("run", "Run one mission and write summary.json and CSV time series");
   app.add_subcommand("scenario", "Print a scenario (the default, or a file with overrides) as YAML");
-  app.add_subcommand("bench", "Measure the real-time factor for growing swarms in open space");
+  app.add_subcommand("bench", "Benchmarks: real-time factor of growing swarms (default), --sensing, --planning");
   add("run", vmcs::app::addRunCommand);
   add("scenario", vmcs::app::addScenarioCommand);
   app.add_subcommand("map", "OctoMap worlds: 'map info FILE', 'map generate KIND -o FILE.bt'");
