@@ -239,11 +239,6 @@ std::unique_ptr<OccupancyWorld> OccupancyWorld::load(const std::string& path, Un
   return w;
 }
 
-MapInfo readMapInfo(const std::string& path) {
-  // The grid is cheap next to reading; one code path gives one set of numbers.
-  return OccupancyWorld::load(path, UnknownPolicy::Occupied)->info();
-}
-
 OccupancyWorld::OccupancyWorld(std::shared_ptr<octomap::OcTree> tree, UnknownPolicy unknown, std::string name)
     : tree_(std::move(tree)), unknown_(unknown) {
   info_.file = std::move(name);

@@ -137,7 +137,4 @@ class QuietOctomap {
   std::streambuf* savedOut_ = nullptr;
 };
 
-/// Reads only the statistics of @p path (same validation as OccupancyWorld::load).
-[[nodiscard]] MapInfo readMapInfo(const std::string& path);
-
 }  // namespace vmcs::mapping
