@@ -223,6 +223,42 @@ def main():
                f"(Jain's index over per-UV collected load: {jain:.3f}; delivered {summary['delivered_load']:.0f} of "
                f"{summary['total_load']:.0f} units).", ""]
 
+    # Beyond the paper: cluttered worlds.
+    rows = load_rows(os.path.join(a.data, "cluttered.jsonl"))
+    cells = {}
+    for r in rows:
+        cells.setdefault((os.path.basename(str(r["params"]["world.map"])), r["scheme"]), []).append(r)
+    lines = ["| world | scheme | runs | completed | median time (s) | obstacle collisions | connectivity | distance flown (m) | compute per UV-decision (us) |",
+             "|---|---|---|---|---|---|---|---|---|"]
+    for (world, scheme), rs in sorted(cells.items()):
+        done = [r for r in rs if r.get("targets_empty_time_s") is not None]
+        med = statistics.median(mission_time(r) for r in rs)
+        col = sum(r.get("collisions", 0) for r in rs)
+        conn = statistics.mean(r["connectivity_fraction"] for r in rs)
+        flown = statistics.mean(r["mean_distance_flown_m"] for r in rs)
+        cpu = statistics.mean(r["wall_time_s"] / max(1, r["steps"] * r["num_uvs"]) * 1e6 for r in rs)
+        lines.append(f"| {world} | {scheme} | {len(rs)} | {len(done)} | {med:.2f} | {col} | {conn:.2f} | {flown:.0f} | {cpu:.2f} |")
+    fig, ax = plt.subplots(figsize=(6.4, 4.0))
+    worlds = sorted({w for w, _ in cells})
+    schemes = ["vmcs", "centralized", "centralized-ompl"]
+    for si, scheme in enumerate(schemes):
+        rates = [100.0 * sum(1 for r in cells.get((w, scheme), []) if r.get("targets_empty_time_s") is not None)
+                 / max(1, len(cells.get((w, scheme), []))) for w in worlds]
+        ax.bar([i + (si - 1) * 0.27 for i in range(len(worlds))], rates, width=0.25, label=scheme)
+    ax.set_xticks(range(len(worlds)))
+    ax.set_xticklabels(worlds)
+    ax.set_ylabel("missions completed within 60 s (%)")
+    ax.set_title("Cluttered worlds: success rate")
+    ax.legend()
+    fig.tight_layout()
+    fig.savefig(os.path.join(figs, "cluttered.png"), dpi=120)
+    plt.close(fig)
+    report += ["## Beyond the paper: cluttered worlds", "", "![cluttered](results/cluttered.png)", "", "\n".join(lines), "",
+               "Compute per UV-decision is the simulation's wall time per UV-step (sensing, decision, collision "
+               "checks; route planning included for centralized-ompl). Where APF wins and where the planner wins: "
+               "see the discussion below the table in docs/model.md (local minima of eq. 3 + eq. 5 vs the "
+               "centralized scheme's single-relay deadlocks).", ""]
+
     with open(os.path.join(a.out, "results.md"), "w") as f:
         f.write("\n".join(report) + "\n")
     print(f"plot_results: figures in {figs}, report {os.path.join(a.out, 'results.md')}")

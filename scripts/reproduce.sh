@@ -20,10 +20,10 @@ done
 work="$out/results/data"
 rm -rf "$work"; mkdir -p "$work"
 start=$(date +%s)
-for f in fig9 fig10a fig10b fig10c; do
+for f in fig9 fig10a fig10b fig10c cluttered; do
   exp="$root/docs/experiments/$f.yaml"
   if [ -n "$seeds" ]; then  # a reduced copy beside the data, its base made absolute
-    sed -e "s/^seeds: .*/seeds: $seeds/" -e "s|^base: \.\./|base: $root/docs/|" "$exp" > "$work/$f.yaml"
+    sed -e "s/^seeds: .*/seeds: $seeds/" -e "s|^base: \.\./|base: $root/docs/|" -e "s|\.\./\.\./maps/|$root/maps/|g" "$exp" > "$work/$f.yaml"
     exp="$work/$f.yaml"
   fi
   "$vmcs" sweep "$exp" -o "$work/$f.jsonl" -q

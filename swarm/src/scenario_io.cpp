@@ -253,7 +253,7 @@ void readScenario(const YAML::Node& root, const Reader& r, Scenario& s) {
   if (const auto v = root["vmcs"]) {
     r.keys(v, "vmcs", {"collision_range_m", "mission_range_m", "gain_collision", "gain_mission", "gain_network",
                        "load_threshold_fraction", "station_exponent_cap", "collision_min_distance_m", "max_next_hops",
-                       "gateway_reconnect_probability", "max_hop_count", "strain_ratio", "return_when_idle", "mappings", "tx_power"});
+                       "gateway_reconnect_probability", "max_hop_count", "strain_ratio", "return_when_idle", "full_ignores_targets", "mappings", "tx_power"});
     PotentialOptions& p = s.vmcs.potentials;
     r.number(v, "vmcs", "collision_range_m", p.collisionRange);
     r.number(v, "vmcs", "mission_range_m", p.missionRange);
@@ -268,6 +268,7 @@ void readScenario(const YAML::Node& root, const Reader& r, Scenario& s) {
     r.integer(v, "vmcs", "max_hop_count", s.vmcs.topology.maxHopCount, 2, 1000000);
     r.number(v, "vmcs", "strain_ratio", s.vmcs.topology.strainRatio);
     r.boolean(v, "vmcs", "return_when_idle", s.vmcs.returnWhenIdle);
+    r.boolean(v, "vmcs", "full_ignores_targets", s.vmcs.fullIgnoresTargets);
     if (const auto ms = v["mappings"]) {
       if (!ms.IsSequence()) r.fail("vmcs.mappings", "a list of mapping names (tx_power)", ms);
       s.vmcs.extraMappings.clear();
@@ -438,6 +439,7 @@ std::string dumpScenario(const Scenario& s) {
   kv("max_hop_count", s.vmcs.topology.maxHopCount, "cap of c");
   kv("strain_ratio", s.vmcs.topology.strainRatio, "kappa in Alg. 1 line 4");
   kv("return_when_idle", s.vmcs.returnWhenIdle, "idle loaded UVs head home");
+  kv("full_ignores_targets", s.vmcs.fullIgnoresTargets, "a full UV is not attracted by targets");
   e << YAML::Key << "mappings" << YAML::Value << YAML::Flow << YAML::BeginSeq;
   for (const auto& m : s.vmcs.extraMappings) e << m;
   e << YAML::EndSeq << YAML::Comment("non-movement mappings besides move: tx_power");

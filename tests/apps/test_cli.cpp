@@ -256,3 +256,11 @@ TEST(CliPlan, SolvesReportsAndRejectsBadQueries) {
   EXPECT_EQ(run("plan --map /no/map.bt --from 1,1,1 --to 2,2,2").status, 2);
   fs::remove_all(d);
 }
+
+TEST(CliDocs, ShippedDefaultScenarioMatchesTheBuiltInDefaults) {
+  // docs/scenarios/default.yaml is the base of every reproduction experiment: it must not
+  // drift from the defaults compiled into vmcs.
+  std::ifstream f(std::string(VMCS_SOURCE_DIR) + "/docs/scenarios/default.yaml");
+  const std::string shipped((std::istreambuf_iterator<char>(f)), {});
+  EXPECT_EQ(run("scenario").out, shipped) << "regenerate with: vmcs scenario > docs/scenarios/default.yaml";
+}
