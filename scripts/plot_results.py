@@ -253,11 +253,32 @@ def main():
     fig.tight_layout()
     fig.savefig(os.path.join(figs, "cluttered.png"), dpi=120)
     plt.close(fig)
+    def stat(world, scheme, what):
+        rs = cells.get((world, scheme), [])
+        if what == "done":
+            return sum(1 for r in rs if r.get("targets_empty_time_s") is not None)
+        if what == "col":
+            return sum(r.get("collisions", 0) for r in rs)
+        return statistics.mean(r["connectivity_fraction"] for r in rs) if rs else float("nan")
+
+    disc = []
+    for w in worlds:
+        disc.append(f"- {w}: completed VMCS {stat(w, 'vmcs', 'done')}, centralized {stat(w, 'centralized', 'done')}, "
+                    f"centralized-ompl {stat(w, 'centralized-ompl', 'done')} of 30; obstacle collisions "
+                    f"{stat(w, 'vmcs', 'col')} / {stat(w, 'centralized', 'col')} / {stat(w, 'centralized-ompl', 'col')}; "
+                    f"connectivity {stat(w, 'vmcs', 'conn'):.2f} / {stat(w, 'centralized', 'conn'):.2f} / "
+                    f"{stat(w, 'centralized-ompl', 'conn'):.2f}.")
     report += ["## Beyond the paper: cluttered worlds", "", "![cluttered](results/cluttered.png)", "", "\n".join(lines), "",
                "Compute per UV-decision is the simulation's wall time per UV-step (sensing, decision, collision "
-               "checks; route planning included for centralized-ompl). Where APF wins and where the planner wins: "
-               "see the discussion below the table in docs/model.md (local minima of eq. 3 + eq. 5 vs the "
-               "centralized scheme's single-relay deadlocks).", ""]
+               "checks; route planning included for centralized-ompl).", "",
+               "Where each wins (VMCS / centralized / centralized-ompl):", ""] + disc + ["",
+               "APF (VMCS) never collides and keeps the swarm connected (its network potential), but it has no "
+               "global view: a target behind an obstacle, or several targets pulling from different sides, make "
+               "local minima of eq. 3 + eq. 5, and those missions time out. The sampled planner finds a way "
+               "around every obstacle and is fastest where it completes, but the centralized assignment sends "
+               "the whole clustered swarm the same way and loses the route (low connectivity; the relay rule "
+               "cannot help when no connected UV is left). Straight-line centralized control collides with "
+               "everything in its way. The planner costs about an order of magnitude more compute per decision.", ""]
 
     with open(os.path.join(a.out, "results.md"), "w") as f:
         f.write("\n".join(report) + "\n")
