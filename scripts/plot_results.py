@@ -225,9 +225,14 @@ def main():
 
     # Beyond the paper: cluttered worlds.
     rows = load_rows(os.path.join(a.data, "cluttered.jsonl"))
+    for extra in ("cluttered-planners.jsonl", "cluttered-real.jsonl"):
+        if os.path.exists(os.path.join(a.data, extra)):
+            rows += load_rows(os.path.join(a.data, extra))
     cells = {}
     for r in rows:
-        cells.setdefault((os.path.basename(str(r["params"]["world.map"])), r["scheme"]), []).append(r)
+        world = os.path.basename(str(r["params"].get("world.map", "ecmrv4_withfree.ot (real)")))
+        scheme = r["scheme"] + (f" ({r['params']['routes.planner']})" if "routes.planner" in r["params"] else "")
+        cells.setdefault((world, scheme), []).append(r)
     lines = ["| world | scheme | runs | completed | median time (s) | obstacle collisions | connectivity | distance flown (m) | compute per UV-decision (us) |",
              "|---|---|---|---|---|---|---|---|---|"]
     for (world, scheme), rs in sorted(cells.items()):
@@ -240,7 +245,7 @@ def main():
         lines.append(f"| {world} | {scheme} | {len(rs)} | {len(done)} | {med:.2f} | {col} | {conn:.2f} | {flown:.0f} | {cpu:.2f} |")
     fig, ax = plt.subplots(figsize=(6.4, 4.0))
     worlds = sorted({w for w, _ in cells})
-    schemes = ["vmcs", "centralized", "centralized-ompl"]
+    schemes = ["vmcs", "centralized", "centralized-ompl"]  # the bar chart: default planner (RRTConnect)
     for si, scheme in enumerate(schemes):
         rates = [100.0 * sum(1 for r in cells.get((w, scheme), []) if r.get("targets_empty_time_s") is not None)
                  / max(1, len(cells.get((w, scheme), []))) for w in worlds]

@@ -20,7 +20,13 @@ done
 work="$out/results/data"
 rm -rf "$work"; mkdir -p "$work"
 start=$(date +%s)
-for f in fig9 fig10a fig10b fig10c cluttered; do
+experiments="fig9 fig10a fig10b fig10c cluttered cluttered-planners"
+if [ -f "$root/../shared/maps/ecmrv4_withfree.ot" ]; then
+  experiments="$experiments cluttered-real"
+else
+  echo "reproduce.sh: ../shared/maps/ecmrv4_withfree.ot not found: skipping the real-map comparison" >&2
+fi
+for f in $experiments; do
   exp="$root/docs/experiments/$f.yaml"
   if [ -n "$seeds" ]; then  # a reduced copy beside the data, its base made absolute
     sed -e "s/^seeds: .*/seeds: $seeds/" -e "s|^base: \.\./|base: $root/docs/|" -e "s|\.\./\.\./maps/|$root/maps/|g" "$exp" > "$work/$f.yaml"

@@ -12,6 +12,7 @@
 #include <fstream>
 #include <iostream>
 #include <limits>
+#include <mutex>
 #include <sstream>
 
 namespace vmcs::mapping {
@@ -170,7 +171,15 @@ class StreamValidator {
 
 }  // namespace
 
+namespace {
+std::mutex& quietMutex() {
+  static std::mutex m;  // redirecting a process-wide fd: one at a time
+  return m;
+}
+}  // namespace
+
 QuietOctomap::QuietOctomap() {
+  quietMutex().lock();
   std::fflush(stderr);
   std::cout.flush();
   savedErr_ = ::dup(STDERR_FILENO);
@@ -189,6 +198,7 @@ QuietOctomap::~QuietOctomap() {
     ::close(savedErr_);
   }
   std::cout.rdbuf(savedOut_);
+  quietMutex().unlock();
 }
 
 namespace {

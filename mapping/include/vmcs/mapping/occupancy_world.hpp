@@ -124,7 +124,8 @@ class OccupancyWorld final : public Environment {
 };
 
 /// While alive, silences OctoMap's progress messages (it prints to stdout and, through
-/// OCTOMAP_DEBUG, to stderr). Not thread-safe: for one-off reads and writes.
+/// OCTOMAP_DEBUG, to stderr). Instances in several threads take turns (a process-wide
+/// lock is held while one is alive).
 class QuietOctomap {
  public:
   QuietOctomap();
