@@ -93,6 +93,33 @@ def iqrs(table, scheme):
     return {x: q3 - q1 for x, s, n, d, med, q1, q3 in table if s == scheme}
 
 
+def per_uv_series(path, column):
+    """{uv: [(time_s, value)]} of one uvs.csv column (empty cells skipped)."""
+    out = {}
+    with open(path) as f:
+        for r in csv.DictReader(f):
+            if r[column]:
+                out.setdefault(int(r["uv"]), []).append((float(r["time_s"]), float(r[column])))
+    return out
+
+
+def line_figure(path, series, ylabel, title, hline=None, labels=False):
+    """One time-series plot: a line per entry of @series ({name: [(t, v)]})."""
+    fig, ax = plt.subplots(figsize=(6.4, 4.0))
+    for name, pts in sorted(series.items()):
+        ax.plot([t for t, _ in pts], [v for _, v in pts], lw=0.8, label=f"UV {name}" if labels else None)
+    if hline is not None:
+        ax.axhline(hline[0], color="grey", ls="--", lw=1, label=hline[1])
+    ax.set_xlabel("time (s)")
+    ax.set_ylabel(ylabel)
+    ax.set_title(title)
+    if labels or hline is not None:
+        ax.legend(fontsize=6, ncol=2)
+    fig.tight_layout()
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+
+
 def verdict(ok):
     return "**holds**" if ok else "**does not hold**"
 
@@ -158,23 +185,10 @@ def main():
                f"Claim: more UVs finish sooner — {verdict(faster)} (medians " + ", ".join(f"{x}: {mcx[x]:.1f} s" for x in kc) + ").", ""]
 
     # Fig. 8
-    per_uv = {}
     spawn = 2.0
-    with open(os.path.join(a.data, "fig8", "uvs.csv")) as f:
-        for r in csv.DictReader(f):
-            if r["nearest_uv_m"]:
-                per_uv.setdefault(int(r["uv"]), []).append((float(r["time_s"]), float(r["nearest_uv_m"])))
-    fig, ax = plt.subplots(figsize=(6.4, 4.0))
-    for uv, series in sorted(per_uv.items()):
-        ax.plot([t for t, _ in series], [d for _, d in series], lw=0.8, label=f"UV {uv}")
-    ax.axhline(8.5, color="grey", ls="--", lw=1, label="paper: 8.5 m")
-    ax.set_xlabel("time (s)")
-    ax.set_ylabel("distance to the nearest other UV (m)")
-    ax.set_title("Fig. 8: minimum distance between UVs (10 UVs, |M| = 5, seed 1)")
-    ax.legend(fontsize=6, ncol=2)
-    fig.tight_layout()
-    fig.savefig(os.path.join(figs, "fig8.png"), dpi=120)
-    plt.close(fig)
+    per_uv = per_uv_series(os.path.join(a.data, "fig8", "uvs.csv"), "nearest_uv_m")
+    line_figure(os.path.join(figs, "fig8.png"), per_uv, "distance to the nearest other UV (m)",
+                "Fig. 8: minimum distance between UVs (10 UVs, |M| = 5, seed 1)", hline=(8.5, "paper: 8.5 m"), labels=True)
     after = [d for s in per_uv.values() for t, d in s if t >= spawn]
     min8 = min(after) if after else float("nan")
     report += ["## Fig. 8: minimum distance between UVs", "", "![Fig. 8](results/fig8.png)", "",
@@ -186,14 +200,8 @@ def main():
     with open(os.path.join(a.data, "fig11", "timeseries.csv")) as f:
         for r in csv.DictReader(f):
             ts.append((float(r["time_s"]), float(r["remaining_load"])))
-    fig, ax = plt.subplots(figsize=(6.4, 4.0))
-    ax.plot([t for t, _ in ts], [k for _, k in ts], lw=0.8)
-    ax.set_xlabel("time (s)")
-    ax.set_ylabel("remaining load K (load units)")
-    ax.set_title("Fig. 11: K over the robustness run (20 UVs, a target every 0.5 s)")
-    fig.tight_layout()
-    fig.savefig(os.path.join(figs, "fig11.png"), dpi=120)
-    plt.close(fig)
+    line_figure(os.path.join(figs, "fig11.png"), {"K": ts}, "remaining load K (load units)",
+                "Fig. 11: K over the robustness run (20 UVs, a target every 0.5 s)")
     n = len(ts)
     first = statistics.mean(k for _, k in ts[n // 10: n // 5]) if n >= 10 else float("nan")
     last = statistics.mean(k for _, k in ts[-n // 10:]) if n >= 10 else float("nan")
@@ -201,20 +209,9 @@ def main():
     report += ["## Fig. 11: remaining load over the robustness run", "", "![Fig. 11](results/fig11.png)", "",
                f"Claim: K stays bounded (600-800 in the paper) — {verdict(bounded)} (mean K over 10-20% of the run: "
                f"{first:.0f}; over the last 10%: {last:.0f}; duration {ts[-1][0]:.0f} s).", ""]
-    thr = {}
-    with open(os.path.join(a.data, "fig11", "uvs.csv")) as f:
-        for r in csv.DictReader(f):
-            if r["throughput_ups"]:
-                thr.setdefault(int(r["uv"]), []).append((float(r["time_s"]), float(r["throughput_ups"])))
-    fig, ax = plt.subplots(figsize=(6.4, 4.0))
-    for uv, series in sorted(thr.items()):
-        ax.plot([t for t, _ in series], [v for _, v in series], lw=0.7)
-    ax.set_xlabel("time (s)")
-    ax.set_ylabel("throughput (load units/s, cumulative average)")
-    ax.set_title("Fig. 12: per-UV throughput over the robustness run")
-    fig.tight_layout()
-    fig.savefig(os.path.join(figs, "fig12.png"), dpi=120)
-    plt.close(fig)
+    thr = per_uv_series(os.path.join(a.data, "fig11", "uvs.csv"), "throughput_ups")
+    line_figure(os.path.join(figs, "fig12.png"), thr, "throughput (load units/s, cumulative average)",
+                "Fig. 12: per-UV throughput over the robustness run")
     with open(os.path.join(a.data, "fig11", "summary.json")) as f:
         summary = json.load(f)
     jain = summary["jain_fairness"]
