@@ -1,6 +1,46 @@
 find_package(CLI11 REQUIRED)
 find_package(octomap REQUIRED)
-add_executable(vmcs vmcs/main.cpp vmcs/cmd_run.cpp vmcs/cmd_bench.cpp vmcs/cmd_map.cpp vmcs/cmd_plan.cpp vmcs/cmd_sweep.cpp)
-target_link_libraries(vmcs PRIVATE vmcs::baselines CLI11::CLI11 nlohmann_json::nlohmann_json octomap)
+find_package(Boost 1.74 REQUIRED)  # header-only parts (base64 iterators)
+add_executable(vmcs vmcs/main.cpp vmcs/cmd_run.cpp vmcs/cmd_bench.cpp vmcs/cmd_map.cpp vmcs/cmd_plan.cpp
+                    vmcs/cmd_sweep.cpp vmcs/cmd_view.cpp)
+target_link_libraries(vmcs PRIVATE vmcs::baselines CLI11::CLI11 nlohmann_json::nlohmann_json octomap Boost::headers)
 vmcs_set_warnings(vmcs)
 install(TARGETS vmcs RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+
+# ---- data files 'vmcs render' and 'vmcs replay' use, in share/vmcs beside bin/ (build and install trees)
+set(VMCS_SHARE_DIR "${CMAKE_BINARY_DIR}/share/vmcs")
+set(vmcs_python render/vmcs_render.py render/vmcs_recording.py)
+set(vmcs_share_outputs)
+foreach(f IN LISTS vmcs_python)
+  get_filename_component(name "${f}" NAME)
+  add_custom_command(OUTPUT "${VMCS_SHARE_DIR}/python/${name}"
+    COMMAND ${CMAKE_COMMAND} -E copy "${CMAKE_CURRENT_SOURCE_DIR}/${f}" "${VMCS_SHARE_DIR}/python/${name}"
+    DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/${f}" VERBATIM)
+  list(APPEND vmcs_share_outputs "${VMCS_SHARE_DIR}/python/${name}")
+endforeach()
+install(FILES ${vmcs_python} DESTINATION ${CMAKE_INSTALL_DATADIR}/vmcs/python)
+
+# The replay viewer: our viewer.js + three.js (npm, pinned in package-lock.json) bundled by
+# esbuild into one script that 'vmcs replay' inlines into each page. npm packages are
+# installed by scripts/install-deps.sh (npm ci), never downloaded during the build.
+option(VMCS_BUILD_REPLAY "Bundle the three.js replay viewer (needs Node.js and 'npm ci' in apps/replay)" ON)
+if(VMCS_BUILD_REPLAY)
+  set(replay_dir "${CMAKE_CURRENT_SOURCE_DIR}/replay")
+  find_program(VMCS_NODE node REQUIRED)
+  if(NOT EXISTS "${replay_dir}/node_modules/esbuild/package.json" OR NOT EXISTS "${replay_dir}/node_modules/three/package.json")
+    message(FATAL_ERROR "vmcs: the replay viewer needs its npm packages: run scripts/install-deps.sh "
+                        "(or 'npm ci --prefix apps/replay'), or configure with -DVMCS_BUILD_REPLAY=OFF")
+  endif()
+  add_custom_command(OUTPUT "${VMCS_SHARE_DIR}/replay/replay-viewer.js"
+    COMMAND "${VMCS_NODE}" "${replay_dir}/build.mjs" "${VMCS_SHARE_DIR}/replay/replay-viewer.js"
+    DEPENDS "${replay_dir}/src/viewer.js" "${replay_dir}/build.mjs" "${replay_dir}/package-lock.json"
+    COMMENT "Bundling the replay viewer (three.js)" VERBATIM)
+  add_custom_command(OUTPUT "${VMCS_SHARE_DIR}/replay/replay.html"
+    COMMAND ${CMAKE_COMMAND} -E copy "${replay_dir}/src/replay.html" "${VMCS_SHARE_DIR}/replay/replay.html"
+    DEPENDS "${replay_dir}/src/replay.html" VERBATIM)
+  list(APPEND vmcs_share_outputs "${VMCS_SHARE_DIR}/replay/replay-viewer.js" "${VMCS_SHARE_DIR}/replay/replay.html")
+  install(FILES "${VMCS_SHARE_DIR}/replay/replay-viewer.js" "${replay_dir}/src/replay.html"
+          DESTINATION ${CMAKE_INSTALL_DATADIR}/vmcs/replay)
+endif()
+add_custom_target(vmcs_share ALL DEPENDS ${vmcs_share_outputs})
+add_dependencies(vmcs vmcs_share)

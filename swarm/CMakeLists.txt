@@ -11,6 +11,7 @@ vmcs_add_module(swarm
     src/scenario_io.cpp
     src/simulator.cpp
     src/run_output.cpp
+    src/recording.cpp
     src/ray_sensor.cpp
   PUBLIC_DEPS vmcs::mapping nlohmann_json::nlohmann_json
   PRIVATE_DEPS nanoflann::nanoflann yaml-cpp)

@@ -4,12 +4,14 @@
 #include "vmcs/baselines/registry.hpp"
 #include "vmcs/mapping/environment.hpp"
 #include "vmcs/mapping/occupancy_world.hpp"
+#include "vmcs/swarm/recording.hpp"
 #include "vmcs/swarm/run_output.hpp"
 #include "vmcs/swarm/scenario_io.hpp"
 #include "vmcs/swarm/simulator.hpp"
 
 #include <unistd.h>
 
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <iomanip>
@@ -139,7 +141,13 @@ Command addRunCommand(CLI::App& app) {
   auto output = std::make_shared<std::string>("vmcs-out");
   auto quiet = std::make_shared<bool>(false);
   auto progress = std::make_shared<bool>(false);
+  auto record = std::make_shared<bool>(false);
+  auto recordRate = std::make_shared<double>(10.0);
   flags->add(app);
+  app.add_flag("--record", *record,
+               "Also write a recording for 'vmcs render' and 'vmcs replay' (recording.json, recording.bin, obstacles.bin; docs/recording.md)");
+  app.add_option("--record-rate", *recordRate, "Recording frames per simulated second (Hz; rounded to whole steps)")
+      ->capture_default_str();
   app.add_option("-o,--output", *output, "Output folder (replaced if it holds a previous run)")->capture_default_str();
   app.add_flag("-q,--quiet", *quiet, "Print nothing but errors");
   app.add_flag("--progress", *progress, "Show progress on stderr even when it is not a terminal");
@@ -151,6 +159,16 @@ Command addRunCommand(CLI::App& app) {
       auto controller = baselines::makeController(s.scheme, s, env.get());
       auto sensor = swarm::makeSensor(s, *env, !s.world.map.empty());
       swarm::Simulator sim(s, *env, *controller, sensor.get());
+      std::unique_ptr<swarm::RecordingWriter> recorder;
+      if (*record) {
+        if (!(*recordRate > 0.0) || !std::isfinite(*recordRate) || *recordRate * s.time.dt > 1.0 + 1e-9) {
+          throw swarm::ScenarioError("--record-rate: expected a rate in (0, " + fmt(1.0 / s.time.dt, 0) +
+                                     "] Hz (at most one frame per step of " + fmt(s.time.dt, 3) + " s), got " +
+                                     fmt(*recordRate, 3));
+        }
+        recorder = std::make_unique<swarm::RecordingWriter>(out.path(), sim, *env, 1.0 / *recordRate);
+        sim.setStepHook([&rec = *recorder](const swarm::Simulator& sm, double t) { rec.onStep(sm, t); });
+      }
       const bool showProgress = !*quiet && (*progress || ::isatty(STDERR_FILENO) == 1);
       std::function<void(const swarm::Simulator&)> report;
       if (showProgress) {
@@ -163,8 +181,12 @@ Command addRunCommand(CLI::App& app) {
       sim.run(report, 1.0);
       if (showProgress) std::cerr << "\r" << std::string(70, ' ') << "\r";
       swarm::writeRunOutputs(sim, out.path());
+      if (recorder) recorder->finish(sim);
       out.commit();
-      if (!*quiet) printSummary(sim.summary(), env->describe(), *output);
+      if (!*quiet) {
+        printSummary(sim.summary(), env->describe(), *output);
+        if (recorder) std::cout << "  recording: " << recorder->frames() << " frames at " << fmt(*recordRate, 1) << " Hz ('vmcs render " << *output << "', 'vmcs replay " << *output << "')\n";
+      }
       return 0;
     } catch (const mapping::InputError& e) {  // scenario, map or output folder
       std::cerr << "vmcs run: error: " << e.what() << "\n";

@@ -17,6 +17,8 @@ Command addMapCommand(CLI::App& app);
 Command addPlanCommand(CLI::App& app);
 Command addSweepCommand(CLI::App& app);
 Command addDbCommand(CLI::App& app);
+Command addRenderCommand(CLI::App& app);
+Command addReplayCommand(CLI::App& app);
 
 /// Exit status for bad input (a wrong flag, file or value).
 inline constexpr int kExitBadInput = 2;

@@ -28,6 +28,10 @@ int main(int argc, char** argv) {
   app.add_subcommand("db", "Write sweep results (JSON lines, e.g. merged shards) as an OMPL-layout SQLite database");
   add("sweep", vmcs::app::addSweepCommand);
   add("db", vmcs::app::addDbCommand);
+  app.add_subcommand("render", "Still (PNG) or video (MP4) of a recorded run, headless: 3d or top view (matplotlib)");
+  add("render", vmcs::app::addRenderCommand);
+  app.add_subcommand("replay", "Interactive 3D replay of a recorded run as one offline HTML page (three.js)");
+  add("replay", vmcs::app::addReplayCommand);
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {

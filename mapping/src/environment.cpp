@@ -36,6 +36,8 @@ std::unique_ptr<BodyChecker> Environment::makeBodyChecker(double radius) const {
   return std::make_unique<FreeSpaceChecker>(*this, radius);
 }
 
+VoxelSet Environment::surfaceVoxels() const { return {}; }
+
 std::string Environment::describe() const {
   const Vec3 s = bounds().size();
   std::ostringstream os;

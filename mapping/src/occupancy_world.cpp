@@ -539,6 +539,27 @@ std::optional<RayHit> OccupancyWorld::castRayOctomap(const Vec3& origin, const V
   return RayHit{s, (s - origin).norm()};
 }
 
+VoxelSet OccupancyWorld::surfaceVoxels() const {
+  VoxelSet v;
+  v.resolution = res_;
+  v.origin = origin_;
+  auto occupied = [&](int i, int j, int k) {
+    if (i < 0 || j < 0 || k < 0 || i >= nx_ || j >= ny_ || k >= nz_) return false;
+    return cells_[index(i, j, k)] == Cell::Occupied;
+  };
+  for (int k = 0; k < nz_; ++k) {
+    for (int j = 0; j < ny_; ++j) {
+      for (int i = 0; i < nx_; ++i) {
+        if (!occupied(i, j, k)) continue;
+        const bool hidden = occupied(i - 1, j, k) && occupied(i + 1, j, k) && occupied(i, j - 1, k) &&
+                            occupied(i, j + 1, k) && occupied(i, j, k - 1) && occupied(i, j, k + 1);
+        if (!hidden) v.cells.push_back({i, j, k});
+      }
+    }
+  }
+  return v;
+}
+
 std::string OccupancyWorld::describe() const {
   std::ostringstream os;
   const Vec3 s = info_.bounds.size();

@@ -370,6 +370,7 @@ void Simulator::record(double t) {
       uvSeries_.push_back(std::move(u));
     }
   }
+  if (stepHook_) stepHook_(*this, t);
 }
 
 void Simulator::step() {

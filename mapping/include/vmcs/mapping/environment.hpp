@@ -5,10 +5,12 @@
 
 #include <Eigen/Core>
 
+#include <array>
 #include <memory>
 #include <optional>
 #include <stdexcept>
 #include <string>
+#include <vector>
 
 namespace vmcs::mapping {
 
@@ -40,6 +42,14 @@ struct Aabb {
 struct RayHit {
   Vec3 point = Vec3::Zero();  ///< surface point hit, world frame, m
   double range = 0.0;         ///< distance from the ray origin to @ref point, m
+};
+
+/// Obstacle cells on a regular grid, for renderers: cell (i, j, k) spans
+/// origin + resolution * [i, i+1) x [j, j+1) x [k, k+1), world frame, m.
+struct VoxelSet {
+  double resolution = 0.0;     ///< cell edge, m
+  Vec3 origin = Vec3::Zero();  ///< corner of cell (0, 0, 0), m
+  std::vector<std::array<int, 3>> cells;
 };
 
 /// Checks one body (a sphere of fixed radius) for collisions, step after step.
@@ -81,6 +91,10 @@ class Environment {
   /// A collision checker for a sphere of @p radius (m). Default: collides where the
   /// sphere is not isFree().
   [[nodiscard]] virtual std::unique_ptr<BodyChecker> makeBodyChecker(double radius) const;
+
+  /// The visible obstacle surface: occupied cells with at least one face on a cell that
+  /// is not occupied (interior cells are left out). Default: none (open space).
+  [[nodiscard]] virtual VoxelSet surfaceVoxels() const;
 
   /// Short human description ("open space 100 x 100 x 50 m").
   [[nodiscard]] virtual std::string describe() const;

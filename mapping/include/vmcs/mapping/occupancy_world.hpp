@@ -74,6 +74,8 @@ class OccupancyWorld final : public Environment {
   [[nodiscard]] std::optional<RayHit> castRay(const Vec3& origin, const Vec3& direction,
                                               double maxRange) const override;
   [[nodiscard]] std::string describe() const override;
+  /// Occupied grid cells (never unknown ones) with a face on a non-occupied cell or the grid edge.
+  [[nodiscard]] VoxelSet surfaceVoxels() const override;
 
   /// Distance (m) from @p p to the nearest blocking cell surface (0 inside one), from the
   /// precomputed Euclidean distance field; exact to within one cell (resolution).

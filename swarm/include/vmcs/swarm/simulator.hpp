@@ -128,6 +128,18 @@ class Simulator {
   [[nodiscard]] const std::vector<UvSample>& uvSeries() const { return uvSeries_; }
   [[nodiscard]] const Controller& controller() const { return controller_; }
   [[nodiscard]] RunSummary summary() const;
+  /// (c, H) each UV broadcast in the current step.
+  [[nodiscard]] const std::vector<TopologyState>& broadcasts() const { return broadcast_; }
+  /// Per UV: the body collides with an obstacle at the current position.
+  [[nodiscard]] const std::vector<bool>& colliding() const { return colliding_; }
+  /// Per UV: the body overlaps another UV's at the current position.
+  [[nodiscard]] const std::vector<bool>& inContact() const { return inContact_; }
+  /// Cumulative UV-obstacle collision events and UV-UV contact events (pairs).
+  [[nodiscard]] long long collisionEvents() const { return collisions_; }
+  [[nodiscard]] long long contactEvents() const { return uvContacts_ / 2; }
+  /// Called every step at time t with the state at t (where uvs.csv rows are sampled),
+  /// after the controller decided and before the UVs move. Used by recorders.
+  void setStepHook(std::function<void(const Simulator&, double)> hook) { stepHook_ = std::move(hook); }
 
  private:
   void placeUvs();
@@ -191,6 +203,7 @@ class Simulator {
   std::vector<UvSample> uvSeries_;
   long long sampleEvery_ = 1, uvSampleEvery_ = 1;
   double wallTime_ = 0.0;
+  std::function<void(const Simulator&, double)> stepHook_;
 
   // collisions
   std::unique_ptr<mapping::BodyChecker> bodyChecker_;

@@ -1,0 +1,133 @@
+#pragma once
+/// @file
+/// Mission recordings for renders and replays (`vmcs run --record`): a JSON header
+/// (recording.json), a stream of binary frames (recording.bin) and the obstacle voxels
+/// (obstacles.bin). docs/recording.md specifies the layout byte by byte.
+
+#include "vmcs/mapping/environment.hpp"
+#include "vmcs/swarm/run_output.hpp"
+#include "vmcs/swarm/simulator.hpp"
+
+#include <nlohmann/json.hpp>
+
+#include <array>
+#include <cstdint>
+#include <filesystem>
+#include <fstream>
+#include <string>
+#include <vector>
+
+namespace vmcs::swarm {
+
+/// A recording that cannot be read (missing, truncated, inconsistent). what() names the file.
+class RecordingError : public mapping::InputError {
+ public:
+  using mapping::InputError::InputError;
+};
+
+inline constexpr int kRecordingVersion = 1;
+inline constexpr const char* kRecordingFormat = "vmcs-recording";
+inline constexpr const char* kRecordingHeaderFile = "recording.json";
+inline constexpr const char* kRecordingFramesFile = "recording.bin";
+inline constexpr const char* kRecordingObstaclesFile = "obstacles.bin";
+
+/// Next-hop slot value for "no next hop" (the gateway is kGatewayNode = -1).
+inline constexpr std::int16_t kNoHop = -2;
+
+/// Per-UV flag bits of a frame.
+enum RecordFlags : std::uint8_t {
+  kFlagConnected = 1,          ///< a real route to the gateway at the frame's time
+  kFlagObstacleCollision = 2,  ///< the body touched an obstacle since the previous frame
+  kFlagUvContact = 4,          ///< the body touched another UV's since the previous frame
+};
+
+/// One UV in one frame.
+struct RecordedUv {
+  float x = 0, y = 0, z = 0;   ///< position, world frame, m
+  float load = 0;              ///< C_i, load units
+  std::int16_t believedHops = 0;  ///< c as broadcast (topology control's belief)
+  std::int16_t trueHops = -1;     ///< hops to the gateway in the real graph, -1 = no route
+  std::int16_t nextHops[2] = {kNoHop, kNoHop};  ///< H: UV ids, -1 = gateway, -2 = empty slot
+  std::uint8_t flags = 0;      ///< RecordFlags
+};
+
+/// A target appearing (first frame at or after its spawn).
+struct RecordedSpawn {
+  std::uint32_t id = 0;
+  float x = 0, y = 0, z = 0;  ///< m
+  float initialLoad = 0;      ///< load units
+  float spawnTime = 0;        ///< s
+};
+
+/// A target's remaining load R_k changing (load units).
+struct RecordedUpdate {
+  std::uint32_t id = 0;
+  float remaining = 0;
+};
+
+/// One frame: the state at `time` (sampled where uvs.csv is: before the UVs act).
+struct RecordedFrame {
+  double time = 0;                       ///< s
+  std::uint32_t obstacleCollisions = 0;  ///< cumulative collision events so far
+  std::uint32_t uvContacts = 0;          ///< cumulative UV-UV contact events (pairs) so far
+  std::vector<RecordedUv> uvs;
+  std::vector<RecordedSpawn> spawns;    ///< targets new since the previous frame
+  std::vector<RecordedUpdate> updates;  ///< targets whose R_k changed since the previous frame
+};
+
+/// Occupied voxels on the world's grid: cell (i, j, k) spans
+/// origin + resolution * [i, i+1) x [j, j+1) x [k, k+1), world frame, m.
+struct RecordedObstacles {
+  double resolution = 0;           ///< m
+  Vec3 origin = Vec3::Zero();      ///< m
+  std::vector<std::array<std::uint16_t, 3>> cells;
+};
+
+/// Writes a recording while a simulation runs. Attach with Simulator::setStepHook(); call
+/// finish() once after the run. Frames go straight to disk, so memory stays flat.
+/// Thread-safety rule: one writer per simulator, used from the simulator's thread.
+class RecordingWriter {
+ public:
+  /// Opens the files in @p dir (an existing folder, normally the staged run folder).
+  /// @p interval is the frame spacing in s (rounded to whole steps, at least one).
+  RecordingWriter(const std::filesystem::path& dir, const Simulator& sim, const mapping::Environment& env,
+                  double interval);
+
+  /// Called by the simulator every step at time @p t; writes a frame when one is due.
+  void onStep(const Simulator& sim, double t);
+  /// Writes the final state as the last frame and the header (recording.json).
+  void finish(const Simulator& sim);
+
+  [[nodiscard]] long long frames() const { return frames_; }
+
+ private:
+  void writeFrame(const Simulator& sim, double t, bool final);
+
+  std::filesystem::path dir_;
+  std::ofstream bin_;
+  nlohmann::json header_;
+  long long every_ = 1, step_ = 0, frames_ = 0;
+  std::vector<std::uint8_t> pendingFlags_;
+  std::vector<float> lastRemaining_;  // per target id; NaN until spawned into a frame
+  std::vector<std::uint8_t> buf_;
+  double lastFrameTime_ = -1;
+};
+
+/// A whole recording read back into memory.
+struct Recording {
+  nlohmann::json header;
+  std::vector<RecordedFrame> frames;
+  RecordedObstacles obstacles;
+};
+
+/// Reads and validates the recording in @p dir; throws RecordingError naming the file.
+[[nodiscard]] Recording readRecording(const std::filesystem::path& dir);
+
+/// Serialises @p frames in the recording.bin layout (for writers and replays).
+void encodeFrames(const std::vector<RecordedFrame>& frames, std::vector<std::uint8_t>& out);
+
+/// Keeps at most @p maxFrames frames of @p rec (evenly spaced, first and last kept),
+/// merging target spawns and updates of dropped frames into the next kept one.
+[[nodiscard]] std::vector<RecordedFrame> thinFrames(const std::vector<RecordedFrame>& frames, std::size_t maxFrames);
+
+}  // namespace vmcs::swarm
