@@ -6,3 +6,18 @@ if(TARGET vmcs)
   vmcs_set_warnings(test_cli)
   gtest_discover_tests(test_cli TEST_PREFIX "cli.")
 endif()
+
+# Renders, videos, the recording reader and the replay page, driven through the CLI.
+if(TARGET vmcs)
+  find_program(VMCS_TEST_PYTHON python3 PATHS /usr/bin NO_DEFAULT_PATH)  # Debian's, with python3-matplotlib
+  add_test(NAME render.stills_video_reader
+    COMMAND ${VMCS_TEST_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/render/test_render.py
+            $<TARGET_FILE:vmcs> ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/render)
+  set_tests_properties(render.stills_video_reader PROPERTIES TIMEOUT 300)
+  if(VMCS_BUILD_REPLAY)
+    add_test(NAME replay.headless_chromium
+      COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/replay/run_browser_test.sh
+              $<TARGET_FILE:vmcs> ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/replay)
+    set_tests_properties(replay.headless_chromium PROPERTIES TIMEOUT 300)
+  endif()
+endif()
