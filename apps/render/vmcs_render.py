@@ -252,6 +252,9 @@ def atomic_target(path):
     ext = os.path.splitext(path)[1]
     fd, tmp = tempfile.mkstemp(prefix=".vmcs-render-", suffix=ext, dir=d)
     os.close(fd)
+    umask = os.umask(0)
+    os.umask(umask)
+    os.chmod(tmp, 0o666 & ~umask)  # mkstemp makes 0600; outputs get the usual permissions
     return tmp
 
 
