@@ -9,7 +9,8 @@ void computeTrueHops(std::span<const int> gatewayNeighbors, std::span<const std:
                      std::span<const int> adjacency, std::vector<int>& hops) {
   const std::size_t n = offsets.empty() ? 0 : offsets.size() - 1;
   hops.assign(n, -1);
-  std::vector<int> frontier, next;
+  thread_local std::vector<int> frontier, next;  // reused: this runs every step
+  frontier.clear();
   for (int j : gatewayNeighbors) {
     if (hops[static_cast<std::size_t>(j)] < 0) {
       hops[static_cast<std::size_t>(j)] = 1;

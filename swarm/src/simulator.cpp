@@ -255,9 +255,17 @@ void Simulator::observe(double t) {
   if (!everywhere) {
     targetFlat_.clear();
     targetOffset_.assign(n + 1, 0);
+    const bool scan = activeTargets_.size() <= kBruteForceTargets;  // a scan beats a tree query for few targets
+    const double tr2 = targetRange * targetRange;
     for (std::size_t i = 0; i < n; ++i) {
-      targetIndex_.radiusSearch(positions_[i], targetRange, nbScratch_, false);
-      for (const auto& [a, d] : nbScratch_) targetFlat_.push_back(activeTargets_[static_cast<std::size_t>(a)]);
+      if (scan) {
+        for (const TargetBroadcast& tb : activeTargets_) {
+          if ((tb.position - positions_[i]).squaredNorm() < tr2) targetFlat_.push_back(tb);
+        }
+      } else {
+        targetIndex_.radiusSearch(positions_[i], targetRange, nbScratch_, false);
+        for (const auto& [a, d] : nbScratch_) targetFlat_.push_back(activeTargets_[static_cast<std::size_t>(a)]);
+      }
       targetOffset_[i + 1] = targetFlat_.size();
     }
   }

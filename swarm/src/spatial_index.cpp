@@ -2,6 +2,8 @@
 
 #include <nanoflann.hpp>
 
+#include <algorithm>
+#include <array>
 #include <cmath>
 #include <limits>
 
@@ -64,14 +66,66 @@ std::pair<int, double> SpatialIndex::nearest(const Vec3& query, int exclude) con
 NeighborList::NeighborList(double range, double skin) : range_(range), skin_(skin) {}
 
 void NeighborList::rebuild(std::span<const Vec3> positions) {
+  // Candidates within range + skin from a uniform cell grid with cells of that size: every
+  // candidate of a point lies in its own cell or one of the 26 around it. For the swarm's
+  // radius (a large share of the world) this beats a k-d tree rebuild by an order of magnitude.
   anchor_.assign(positions.begin(), positions.end());
-  index_.build(positions);
-  candOffsets_.assign(positions.size() + 1, 0);
+  const std::size_t n = positions.size();
+  candOffsets_.assign(n + 1, 0);
   candIds_.clear();
-  for (std::size_t i = 0; i < positions.size(); ++i) {
-    index_.radiusSearch(positions[i], range_ + skin_, scratch_, false);
-    for (const auto& [j, d] : scratch_) {
-      if (static_cast<std::size_t>(j) != i) candIds_.push_back(j);
+  if (n == 0) {
+    ++rebuilds_;
+    return;
+  }
+  Vec3 lo = positions[0], hi = positions[0];
+  for (const Vec3& p : positions) {
+    lo = lo.cwiseMin(p);
+    hi = hi.cwiseMax(p);
+  }
+  const double reach = range_ + skin_;
+  // Cells no smaller than the reach; coarser when the points are spread so far apart that
+  // the grid would have many more cells than points (correct either way).
+  double cell = reach;
+  const Vec3 extent = hi - lo;
+  const double maxCells = 8.0 * static_cast<double>(n) + 64.0;
+  while (((extent / cell).array().floor() + 1.0).prod() > maxCells) cell *= 2.0;
+  std::array<long long, 3> dims{};
+  for (int a = 0; a < 3; ++a) dims[static_cast<std::size_t>(a)] = static_cast<long long>(std::floor(extent[a] / cell)) + 1;
+  auto cellCoord = [&](const Vec3& p, int a) {
+    return std::min(static_cast<long long>((p[a] - lo[a]) / cell), dims[static_cast<std::size_t>(a)] - 1);
+  };
+  const auto nCells = static_cast<std::size_t>(dims[0] * dims[1] * dims[2]);
+  cellStart_.assign(nCells + 1, 0);
+  cellOf_.resize(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    const Vec3& p = positions[i];
+    cellOf_[i] = static_cast<std::size_t>(cellCoord(p, 0) + dims[0] * (cellCoord(p, 1) + dims[1] * cellCoord(p, 2)));
+    ++cellStart_[cellOf_[i] + 1];
+  }
+  for (std::size_t c = 0; c < nCells; ++c) cellStart_[c + 1] += cellStart_[c];
+  order_.resize(n);
+  {
+    std::vector<std::size_t>& fill = scratchCells_;
+    fill.assign(cellStart_.begin(), cellStart_.end() - 1);
+    for (std::size_t i = 0; i < n; ++i) order_[fill[cellOf_[i]]++] = static_cast<int>(i);  // id order within a cell
+  }
+  const double reach2 = reach * reach;
+  for (std::size_t i = 0; i < n; ++i) {
+    const Vec3 p = positions[i];
+    const long long cx = cellCoord(p, 0), cy = cellCoord(p, 1), cz = cellCoord(p, 2);
+    for (long long z = std::max(cz - 1, 0LL); z <= std::min(cz + 1, dims[2] - 1); ++z) {
+      for (long long y = std::max(cy - 1, 0LL); y <= std::min(cy + 1, dims[1] - 1); ++y) {
+        const long long row = dims[0] * (y + dims[1] * z);
+        const auto c0 = static_cast<std::size_t>(row + std::max(cx - 1, 0LL));
+        const auto c1 = static_cast<std::size_t>(row + std::min(cx + 1, dims[0] - 1));
+        // Cells c0..c1 are contiguous in x: one run of the sorted order.
+        for (std::size_t k = cellStart_[c0]; k < cellStart_[c1 + 1]; ++k) {
+          const int j = order_[k];
+          if (static_cast<std::size_t>(j) != i && (positions[static_cast<std::size_t>(j)] - p).squaredNorm() < reach2) {
+            candIds_.push_back(j);
+          }
+        }
+      }
     }
     candOffsets_[i + 1] = candIds_.size();
   }

@@ -42,8 +42,9 @@ class SpatialIndex {
 };
 
 /// Exact fixed-radius neighbour lists of a moving point set, updated every step in
-/// O(N k) from Verlet candidate lists (radius + skin) that are rebuilt through a
-/// SpatialIndex, O(N log N), only when some point has moved more than skin / 2 since
+/// O(N k) from Verlet candidate lists (radius + skin) that are rebuilt from a uniform
+/// cell grid (cells of radius + skin: a spatial index that costs O(N k), no tree) only
+/// when some point has moved more than skin / 2 since
 /// the last rebuild. The lists are always exact for the current positions.
 class NeighborList {
  public:
@@ -66,8 +67,9 @@ class NeighborList {
   void rebuild(std::span<const Vec3> positions);
 
   double range_, skin_;
-  SpatialIndex index_;
   std::vector<Vec3> anchor_;  // positions at the last rebuild
+  std::vector<std::size_t> cellStart_, cellOf_, scratchCells_;  // cell grid of the last rebuild
+  std::vector<int> order_;
   std::vector<std::size_t> candOffsets_;
   std::vector<int> candIds_;
   std::vector<std::size_t> offsets_;
