@@ -1,7 +1,7 @@
 find_package(CLI11 REQUIRED)
 find_package(octomap REQUIRED)
 find_package(Boost 1.74 REQUIRED)  # header-only parts (base64 iterators)
-add_executable(vmcs vmcs/main.cpp vmcs/cmd_run.cpp vmcs/cmd_bench.cpp vmcs/cmd_map.cpp vmcs/cmd_plan.cpp
+add_executable(vmcs vmcs/main.cpp vmcs/commands.cpp vmcs/cmd_run.cpp vmcs/cmd_bench.cpp vmcs/cmd_map.cpp vmcs/cmd_plan.cpp
                     vmcs/cmd_sweep.cpp vmcs/cmd_view.cpp)
 target_link_libraries(vmcs PRIVATE vmcs::baselines CLI11::CLI11 nlohmann_json::nlohmann_json octomap Boost::headers)
 vmcs_set_warnings(vmcs)

@@ -73,7 +73,7 @@ Command addMapCommand(CLI::App& app) {
   gen->add_option("-o,--output", *out, "Output .bt file")->required();
 
   return [=]() -> int {
-    try {
+    return reportErrors("map", [&]() -> int {
       if (info->parsed()) {
         const auto w = mapping::OccupancyWorld::load(*file);
         printInfo(*w, *json);
@@ -93,16 +93,7 @@ Command addMapCommand(CLI::App& app) {
                 << opts->density << " -> " << *out << " (" << tree->size() << " nodes, " << std::fixed
                 << std::setprecision(2) << s << " s)\n";
       return 0;
-    } catch (const mapping::InputError& e) {
-      std::cerr << "vmcs map: error: " << e.what() << "\n";
-      return kExitBadInput;
-    } catch (const std::invalid_argument& e) {  // generator options out of range
-      std::cerr << "vmcs map: error: " << e.what() << "\n";
-      return kExitBadInput;
-    } catch (const std::exception& e) {
-      std::cerr << "vmcs map: failed: " << e.what() << "\n";
-      return 1;
-    }
+    });
   };
 }
 

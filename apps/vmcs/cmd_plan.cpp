@@ -39,7 +39,7 @@ Command addPlanCommand(CLI::App& app) {
   app.add_option("--seed", *seed, "OMPL random seed")->capture_default_str();
   app.add_option("--json", *json, "Also write the result as JSON to this file");
   return [=]() -> int {
-    try {
+    return reportErrors("plan", [&]() -> int {
       baselines::PlanRequest q = *req;
       q.simplify = !*noSimplify;
       q.from = baselines::Vec3((*from)[0], (*from)[1], (*from)[2]);
@@ -80,13 +80,7 @@ Command addPlanCommand(CLI::App& app) {
         f << j.dump(2) << "\n";
       }
       return r.solved ? 0 : 1;
-    } catch (const mapping::InputError& e) {
-      std::cerr << "vmcs plan: error: " << e.what() << "\n";
-      return kExitBadInput;
-    } catch (const std::invalid_argument& e) {
-      std::cerr << "vmcs plan: error: " << e.what() << "\n";
-      return kExitBadInput;
-    }
+    });
   };
 }
 

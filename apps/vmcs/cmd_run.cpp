@@ -152,7 +152,7 @@ Command addRunCommand(CLI::App& app) {
   app.add_flag("-q,--quiet", *quiet, "Print nothing but errors");
   app.add_flag("--progress", *progress, "Show progress on stderr even when it is not a terminal");
   return [=]() -> int {
-    try {
+    return reportErrors("run", [&]() -> int {
       Scenario s = flags->resolve();
       const auto env = loadWorld(s);
       swarm::StagedDirectory out(*output);
@@ -188,16 +188,7 @@ Command addRunCommand(CLI::App& app) {
         if (recorder) std::cout << "  recording: " << recorder->frames() << " frames at " << fmt(*recordRate, 1) << " Hz ('vmcs render " << *output << "', 'vmcs replay " << *output << "')\n";
       }
       return 0;
-    } catch (const mapping::InputError& e) {  // scenario, map or output folder
-      std::cerr << "vmcs run: error: " << e.what() << "\n";
-      return kExitBadInput;
-    } catch (const std::invalid_argument& e) {
-      std::cerr << "vmcs run: error: " << e.what() << "\n";
-      return kExitBadInput;
-    } catch (const std::exception& e) {
-      std::cerr << "vmcs run: failed: " << e.what() << "\n";
-      return 1;
-    }
+    });
   };
 }
 

@@ -29,7 +29,7 @@ Command addSweepCommand(CLI::App& app) {
   app.add_flag("-q,--quiet", *quiet, "No progress bar");
   app.add_option("--db", *db, "Also write all rows of --output to an SQLite file in OMPL's benchmark-database layout");
   return [=]() -> int {
-    try {
+    return reportErrors("sweep", [&]() -> int {
       const auto slash = shard->find('/');
       try {
         if (slash == std::string::npos) throw std::invalid_argument("no slash");
@@ -62,13 +62,7 @@ Command addSweepCommand(CLI::App& app) {
         std::cout << "vmcs sweep: database " << *db << " (OMPL benchmark layout)\n";
       }
       return 0;
-    } catch (const mapping::InputError& ex) {
-      std::cerr << "vmcs sweep: error: " << ex.what() << "\n";
-      return kExitBadInput;
-    } catch (const std::invalid_argument& ex) {
-      std::cerr << "vmcs sweep: error: " << ex.what() << "\n";
-      return kExitBadInput;
-    }
+    });
   };
 }
 
@@ -78,15 +72,12 @@ Command addDbCommand(CLI::App& app) {
   app.add_option("results", *parts, "JSON-lines result files of vmcs sweep (e.g. all shards)")->required()->check(CLI::ExistingFile);
   app.add_option("-o,--output", *out, "SQLite file to write (OMPL benchmark-database layout)")->required();
   return [=]() -> int {
-    try {
+    return reportErrors("db", [&]() -> int {
       const auto rows = baselines::readResultRows(*parts);
       baselines::writeResultsDb(rows, *out);
       std::cout << "vmcs db: " << rows.size() << " runs -> " << *out << "\n";
       return 0;
-    } catch (const mapping::InputError& e) {
-      std::cerr << "vmcs db: error: " << e.what() << "\n";
-      return kExitBadInput;
-    }
+    });
   };
 }
 

@@ -119,7 +119,7 @@ Command addRenderCommand(CLI::App& app) {
   app.add_option("--end", o->end, "Video end, simulated s (default: last frame)");
   app.add_flag("--progress", o->progress, "Video: frame counter on stderr");
   return [o]() -> int {
-    try {
+    return reportErrors("render", [&]() -> int {
       const swarm::Recording rec = swarm::readRecording(o->runDir);  // validates before any drawing
       const double t0 = rec.frames.front().time, t1 = rec.frames.back().time;
       for (const auto& [name, v] : {std::pair{"--time", o->time}, {"--start", o->start}, {"--end", o->end}}) {
@@ -142,13 +142,7 @@ Command addRenderCommand(CLI::App& app) {
       if (o->end) argv.insert(argv.end(), {"--end", num(*o->end)});
       if (o->progress) argv.emplace_back("--progress");
       return runProcess(argv);
-    } catch (const mapping::InputError& e) {
-      std::cerr << "vmcs render: error: " << e.what() << "\n";
-      return kExitBadInput;
-    } catch (const std::exception& e) {
-      std::cerr << "vmcs render: failed: " << e.what() << "\n";
-      return 1;
-    }
+    });
   };
 }
 
@@ -165,7 +159,7 @@ Command addReplayCommand(CLI::App& app) {
       ->capture_default_str();
   app.add_option("--title", o->title, "Page title (default: scheme, seed and run folder)");
   return [o]() -> int {
-    try {
+    return reportErrors("replay", [&]() -> int {
       swarm::Recording rec = swarm::readRecording(o->runDir);
       const fs::path tmp = stagingFileFor(o->output);
       const std::string tpl = readText(dataFile("replay/replay.html", "replay page template"));
@@ -217,13 +211,7 @@ Command addReplayCommand(CLI::App& app) {
                 << rec.obstacles.cells.size() << " obstacle voxels, " << (page.size() + 512) / 1024
                 << " KiB; open it in a browser, works offline)\n";
       return 0;
-    } catch (const mapping::InputError& e) {
-      std::cerr << "vmcs replay: error: " << e.what() << "\n";
-      return kExitBadInput;
-    } catch (const std::exception& e) {
-      std::cerr << "vmcs replay: failed: " << e.what() << "\n";
-      return 1;
-    }
+    });
   };
 }
 

@@ -23,4 +23,9 @@ Command addReplayCommand(CLI::App& app);
 /// Exit status for bad input (a wrong flag, file or value).
 inline constexpr int kExitBadInput = 2;
 
+/// Runs a subcommand's @p body and turns what it throws into the exit status: bad input
+/// (mapping::InputError, std::invalid_argument) prints "vmcs NAME: error: ..." and gives 2,
+/// any other failure prints "vmcs NAME: failed: ..." and gives 1.
+int reportErrors(const char* name, const std::function<int()>& body);
+
 }  // namespace vmcs::app
