@@ -128,6 +128,11 @@ Command addRenderCommand(CLI::App& app) {
                                       "] s (the recording), got " + num(*v));
         }
       }
+      const std::string ext = fs::path(o->output).extension().string();
+      if (o->video ? ext != ".mp4" : ext != ".png") {
+        throw swarm::OutputError("--output: expected a file name ending in " + std::string(o->video ? ".mp4 (with --video)" : ".png") +
+                                 ", got '" + o->output + "'");
+      }
       (void)stagingFileFor(o->output);
       const char* py = std::getenv("VMCS_PYTHON");
       std::vector<std::string> argv = {py != nullptr && *py != '\0' ? py : "/usr/bin/python3",

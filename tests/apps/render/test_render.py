@@ -191,6 +191,8 @@ class BadInput(unittest.TestCase):
         self.expect_bad(["render", OPEN, "--time", "nan", "-o", out], ["--time"], out)
         self.expect_bad(["render", OPEN, "--view", "side", "-o", out], ["--view"], out)
         self.expect_bad(["render", OPEN, "-o", os.path.join(SCRATCH, "no", "dir.png")], ["does not exist"])
+        self.expect_bad(["render", OPEN, "-o", os.path.join(SCRATCH, "still.jpg")], ["--output", ".png"])
+        self.expect_bad(["render", OPEN, "--video", "-o", os.path.join(SCRATCH, "video.png")], ["--output", ".mp4"])
         bad = os.path.join(SCRATCH, "corrupt-render")
         shutil.copytree(OPEN, bad)
         with open(os.path.join(bad, "obstacles.bin"), "wb") as f:
