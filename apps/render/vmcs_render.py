@@ -82,6 +82,9 @@ class Scene:
             self.ax.set_xlabel("x [m]")
             self.ax.set_ylabel("y [m]")
             self.ax.set_zlabel("z [m]")
+            from matplotlib.ticker import MaxNLocator
+
+            self.ax.zaxis.set_major_locator(MaxNLocator(4))  # flat worlds have a short z axis
             self.ax.view_init(elev=28, azim=-60)
             # Draw layers in zorder (obstacles under the swarm) rather than by depth, so the
             # UVs, links and labels stay visible inside a forest.
