@@ -10,28 +10,20 @@ int main(int argc, char** argv) {
   app.set_version_flag("--version", std::string("vmcs 0.1.0"));
   app.require_subcommand(1);
   std::map<CLI::App*, vmcs::app::Command> commands;
-  auto add = [&](const char* name, auto&& fn) {
-    CLI::App* sub = app.get_subcommand(name);
+  auto add = [&](const char* name, const char* description, auto&& fn) {
+    CLI::App* sub = app.add_subcommand(name, description);
     commands[sub] = fn(*sub);
   };
-  app.add_subcommand("run", "Run one mission and write summary.json and CSV time series");
-  app.add_subcommand("scenario", "Print a scenario (the default, or a file with overrides) as YAML");
-  app.add_subcommand("bench", "Benchmarks: real-time factor of growing swarms (default), --sensing, --planning");
-  add("run", vmcs::app::addRunCommand);
-  add("scenario", vmcs::app::addScenarioCommand);
-  app.add_subcommand("map", "OctoMap worlds: 'map info FILE', 'map generate KIND -o FILE.bt'");
-  add("bench", vmcs::app::addBenchCommand);
-  app.add_subcommand("plan", "One OMPL path query through a map (exit 0 solved, 1 not solved, 2 bad input)");
-  add("map", vmcs::app::addMapCommand);
-  app.add_subcommand("sweep", "Many missions over a parameter grid: parallel, resumable, shardable, JSON lines");
-  add("plan", vmcs::app::addPlanCommand);
-  app.add_subcommand("db", "Write sweep results (JSON lines, e.g. merged shards) as an OMPL-layout SQLite database");
-  add("sweep", vmcs::app::addSweepCommand);
-  add("db", vmcs::app::addDbCommand);
-  app.add_subcommand("render", "Still (PNG) or video (MP4) of a recorded run, headless: 3d or top view (matplotlib)");
-  add("render", vmcs::app::addRenderCommand);
-  app.add_subcommand("replay", "Interactive 3D replay of a recorded run as one offline HTML page (three.js)");
-  add("replay", vmcs::app::addReplayCommand);
+  using namespace vmcs::app;
+  add("run", "Run one mission and write summary.json and CSV time series", addRunCommand);
+  add("scenario", "Print a scenario (the default, or a file with overrides) as YAML", addScenarioCommand);
+  add("bench", "Benchmarks: real-time factor of growing swarms (default), --sensing, --planning", addBenchCommand);
+  add("map", "OctoMap worlds: 'map info FILE', 'map generate KIND -o FILE.bt'", addMapCommand);
+  add("plan", "One OMPL path query through a map (exit 0 solved, 1 not solved, 2 bad input)", addPlanCommand);
+  add("sweep", "Many missions over a parameter grid: parallel, resumable, shardable, JSON lines", addSweepCommand);
+  add("db", "Write sweep results (JSON lines, e.g. merged shards) as an OMPL-layout SQLite database", addDbCommand);
+  add("render", "Still (PNG) or video (MP4) of a recorded run, headless: 3d or top view (matplotlib)", addRenderCommand);
+  add("replay", "Interactive 3D replay of a recorded run as one offline HTML page (three.js)", addReplayCommand);
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {

@@ -37,6 +37,28 @@ long long recordRun(Simulator& sim, const vmcs::mapping::Environment& env, const
   return w.frames();
 }
 
+Scenario synced(Scenario s) {
+  s.syncDerived();
+  return s;
+}
+
+/// A mission in open space run to the end with a recording in a scratch folder.
+struct RecordedOpenRun {
+  RecordedOpenRun(Scenario scenario, const std::string& name, double interval)
+      : s(synced(std::move(scenario))), env(s.world.size), c(s.vmcs), sim(s, env, c), dir(scratch(name)) {
+    frames = recordRun(sim, env, dir, interval);
+    rec = readRecording(dir);
+  }
+  ~RecordedOpenRun() { fs::remove_all(dir); }
+  Scenario s;
+  vmcs::mapping::OpenSpace env;
+  VmcsController c;
+  Simulator sim;
+  fs::path dir;
+  long long frames = 0;
+  Recording rec;
+};
+
 /// R_k of every target after applying the spawns and updates of frames [0, f].
 std::vector<double> remainingAt(const std::vector<RecordedFrame>& frames, std::size_t f, std::size_t ntargets) {
   std::vector<double> r(ntargets, std::nan(""));
@@ -63,16 +85,14 @@ class Straight final : public Controller {
 }  // namespace
 
 TEST(Recording, RoundTripMatchesTheSimulatorSeries) {
-  Scenario s;  // the default mission
-  s.seed = 4;
-  s.syncDerived();
-  const vmcs::mapping::OpenSpace env(s.world.size);
-  VmcsController c(s.vmcs);
-  Simulator sim(s, env, c);
-  const fs::path dir = scratch("roundtrip");
-  const long long frames = recordRun(sim, env, dir, s.time.uvSampleInterval);
-  const Recording rec = readRecording(dir);
-  ASSERT_EQ(static_cast<long long>(rec.frames.size()), frames);
+  Scenario base;  // the default mission
+  base.seed = 4;
+  const RecordedOpenRun run(base, "roundtrip", base.time.uvSampleInterval);
+  const Scenario& s = run.s;
+  const Simulator& sim = run.sim;
+  const Recording& rec = run.rec;
+  const fs::path& dir = run.dir;
+  ASSERT_EQ(static_cast<long long>(rec.frames.size()), run.frames);
   EXPECT_EQ(rec.header["num_uvs"], s.uvs.count);
   EXPECT_EQ(rec.header["num_targets"], sim.targets().size());
   EXPECT_EQ(rec.header["completed"], sim.summary().completed);
@@ -122,7 +142,6 @@ TEST(Recording, RoundTripMatchesTheSimulatorSeries) {
   std::uintmax_t expect = 0;
   for (const auto& f : rec.frames) expect += 28 + 28 * n + 24 * f.spawns.size() + 8 * f.updates.size();
   EXPECT_EQ(fs::file_size(dir / kRecordingFramesFile), expect);
-  fs::remove_all(dir);
 }
 
 TEST(Recording, DoesNotChangeTheRun) {
@@ -185,18 +204,14 @@ TEST(Recording, ObstaclesAndCollisionsAreRecorded) {
 }
 
 TEST(Recording, ThinningKeepsEndsAndMergesTargetDeltas) {
-  Scenario s;
-  s.seed = 2;
-  s.mission.schedule = TargetSchedule::Continuous;
-  s.mission.interval = 0.7;
-  s.time.timeout = 20.0;
-  s.syncDerived();
-  const vmcs::mapping::OpenSpace env(s.world.size);
-  VmcsController c(s.vmcs);
-  Simulator sim(s, env, c);
-  const fs::path dir = scratch("thin");
-  (void)recordRun(sim, env, dir, 0.1);
-  const Recording rec = readRecording(dir);
+  Scenario base;
+  base.seed = 2;
+  base.mission.schedule = TargetSchedule::Continuous;
+  base.mission.interval = 0.7;
+  base.time.timeout = 20.0;
+  const RecordedOpenRun run(base, "thin", 0.1);
+  const Recording& rec = run.rec;
+  const Simulator& sim = run.sim;
   const std::size_t nt = sim.targets().size();
   ASSERT_GT(nt, 10u);
   for (std::size_t keep : {2u, 7u, 50u, 199u}) {
@@ -223,18 +238,13 @@ TEST(Recording, ThinningKeepsEndsAndMergesTargetDeltas) {
     encodeFrames(thin, bytes);
     EXPECT_GT(bytes.size(), 0u);
   }
-  fs::remove_all(dir);
 }
 
 TEST(Recording, CorruptFilesAreReportedByName) {
-  Scenario s;
-  s.time.timeout = 3.0;
-  s.syncDerived();
-  const vmcs::mapping::OpenSpace env(s.world.size);
-  VmcsController c(s.vmcs);
-  Simulator sim(s, env, c);
-  const fs::path dir = scratch("corrupt");
-  (void)recordRun(sim, env, dir, 0.1);
+  Scenario base;
+  base.time.timeout = 3.0;
+  const RecordedOpenRun run(base, "corrupt", 0.1);
+  const fs::path& dir = run.dir;
   ASSERT_NO_THROW((void)readRecording(dir));
   const fs::path bin = dir / kRecordingFramesFile;
   const auto size = fs::file_size(bin);
@@ -270,5 +280,4 @@ TEST(Recording, CorruptFilesAreReportedByName) {
   expectError("recording.json");
   fs::remove(dir / kRecordingHeaderFile);
   expectError("recording.json");
-  fs::remove_all(dir);
 }
