@@ -175,9 +175,9 @@ Command addReplayCommand(CLI::App& app) {
       std::vector<std::uint8_t> fb, ob;
       swarm::encodeFrames(frames, fb);
       for (const auto& c : rec.obstacles.cells) {
-        for (std::uint16_t a : c) {
+        for (int a : c) {  // u16, little-endian, as in obstacles.bin (readRecording checked the range)
           ob.push_back(static_cast<std::uint8_t>(a & 0xff));
-          ob.push_back(static_cast<std::uint8_t>(a >> 8));
+          ob.push_back(static_cast<std::uint8_t>((a >> 8) & 0xff));
         }
       }
       nlohmann::json header = rec.header;

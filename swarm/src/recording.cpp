@@ -53,40 +53,42 @@ std::vector<std::uint8_t> readAll(const fs::path& p) {
 
 }  // namespace
 
-void encodeFrames(const std::vector<RecordedFrame>& frames, std::vector<std::uint8_t>& b) {
-  for (const RecordedFrame& f : frames) {
-    put(b, kFrameMagic);
-    put(b, f.time);
-    put(b, static_cast<std::uint32_t>(f.spawns.size()));
-    put(b, static_cast<std::uint32_t>(f.updates.size()));
-    put(b, f.obstacleCollisions);
-    put(b, f.uvContacts);
-    for (const RecordedUv& u : f.uvs) {
-      put(b, u.x);
-      put(b, u.y);
-      put(b, u.z);
-      put(b, u.load);
-      put(b, u.believedHops);
-      put(b, u.trueHops);
-      put(b, u.nextHops[0]);
-      put(b, u.nextHops[1]);
-      put(b, u.flags);
-      put(b, std::uint8_t{0});
-      put(b, std::uint16_t{0});
-    }
-    for (const RecordedSpawn& s : f.spawns) {
-      put(b, s.id);
-      put(b, s.x);
-      put(b, s.y);
-      put(b, s.z);
-      put(b, s.initialLoad);
-      put(b, s.spawnTime);
-    }
-    for (const RecordedUpdate& u : f.updates) {
-      put(b, u.id);
-      put(b, u.remaining);
-    }
+void encodeFrame(const RecordedFrame& f, std::vector<std::uint8_t>& b) {
+  put(b, kFrameMagic);
+  put(b, f.time);
+  put(b, static_cast<std::uint32_t>(f.spawns.size()));
+  put(b, static_cast<std::uint32_t>(f.updates.size()));
+  put(b, f.obstacleCollisions);
+  put(b, f.uvContacts);
+  for (const RecordedUv& u : f.uvs) {
+    put(b, u.x);
+    put(b, u.y);
+    put(b, u.z);
+    put(b, u.load);
+    put(b, u.believedHops);
+    put(b, u.trueHops);
+    put(b, u.nextHops[0]);
+    put(b, u.nextHops[1]);
+    put(b, u.flags);
+    put(b, std::uint8_t{0});
+    put(b, std::uint16_t{0});
   }
+  for (const RecordedSpawn& s : f.spawns) {
+    put(b, s.id);
+    put(b, s.x);
+    put(b, s.y);
+    put(b, s.z);
+    put(b, s.initialLoad);
+    put(b, s.spawnTime);
+  }
+  for (const RecordedUpdate& u : f.updates) {
+    put(b, u.id);
+    put(b, u.remaining);
+  }
+}
+
+void encodeFrames(std::span<const RecordedFrame> frames, std::vector<std::uint8_t>& b) {
+  for (const RecordedFrame& f : frames) encodeFrame(f, b);
 }
 
 RecordingWriter::RecordingWriter(const fs::path& dir, const Simulator& sim, const mapping::Environment& env,
@@ -157,7 +159,9 @@ void RecordingWriter::onStep(const Simulator& sim, double t) {
 }
 
 void RecordingWriter::writeFrame(const Simulator& sim, double t, bool final) {
-  RecordedFrame f;
+  RecordedFrame& f = frame_;
+  f.spawns.clear();
+  f.updates.clear();
   f.time = t;
   f.obstacleCollisions = static_cast<std::uint32_t>(sim.collisionEvents());
   f.uvContacts = static_cast<std::uint32_t>(sim.contactEvents());
@@ -200,7 +204,7 @@ void RecordingWriter::writeFrame(const Simulator& sim, double t, bool final) {
     }
   }
   buf_.clear();
-  encodeFrames({f}, buf_);
+  encodeFrame(f, buf_);
   bin_.write(reinterpret_cast<const char*>(buf_.data()), static_cast<std::streamsize>(buf_.size()));
   if (!bin_) throw OutputError((dir_ / kRecordingFramesFile).string() + ": write failed (disk full?)");
   ++frames_;

@@ -547,7 +547,7 @@ RunSummary Simulator::summary() const {
   s.collisionUvSteps = collisionUvSteps_;
   s.firstCollisionTime = firstCollisionTime_;
   if (std::isfinite(minClearance_)) s.minObstacleClearance = minClearance_;
-  s.uvContacts = uvContacts_ / 2;  // each contact is seen by both UVs (nearest-neighbour pairs)
+  s.uvContacts = contactEvents();
   if (const auto* rs = dynamic_cast<const RaySensor*>(sensor_)) s.raysCast = rs->raysCast();
   s.meanNeighbors = uvSteps_ > 0 ? static_cast<double>(neighborEntries_) / static_cast<double>(uvSteps_) : 0.0;
   s.meanDistanceFlown = uvs_.empty() ? 0.0 : flown / static_cast<double>(uvs_.size());

@@ -14,6 +14,7 @@
 #include <cstdint>
 #include <filesystem>
 #include <fstream>
+#include <span>
 #include <string>
 #include <vector>
 
@@ -75,14 +76,6 @@ struct RecordedFrame {
   std::vector<RecordedUpdate> updates;  ///< targets whose R_k changed since the previous frame
 };
 
-/// Occupied voxels on the world's grid: cell (i, j, k) spans
-/// origin + resolution * [i, i+1) x [j, j+1) x [k, k+1), world frame, m.
-struct RecordedObstacles {
-  double resolution = 0;           ///< m
-  Vec3 origin = Vec3::Zero();      ///< m
-  std::vector<std::array<std::uint16_t, 3>> cells;
-};
-
 /// Writes a recording while a simulation runs. Attach with Simulator::setStepHook(); call
 /// finish() once after the run. Frames go straight to disk, so memory stays flat.
 /// Thread-safety rule: one writer per simulator, used from the simulator's thread.
@@ -108,7 +101,8 @@ class RecordingWriter {
   nlohmann::json header_;
   long long every_ = 1, step_ = 0, frames_ = 0;
   std::vector<std::uint8_t> pendingFlags_;
-  std::vector<float> lastRemaining_;  // per target id; NaN until spawned into a frame
+  std::vector<float> lastRemaining_;  // per target id, for the targets already in a frame
+  RecordedFrame frame_;               // reused: one frame is built at a time
   std::vector<std::uint8_t> buf_;
   double lastFrameTime_ = -1;
 };
@@ -117,16 +111,18 @@ class RecordingWriter {
 struct Recording {
   nlohmann::json header;
   std::vector<RecordedFrame> frames;
-  RecordedObstacles obstacles;
+  mapping::VoxelSet obstacles;  ///< the recorded surface voxels
 };
 
 /// Reads and validates the recording in @p dir; throws RecordingError naming the file.
 [[nodiscard]] Recording readRecording(const std::filesystem::path& dir);
 
-/// Serialises @p frames in the recording.bin layout (for writers and replays).
-void encodeFrames(const std::vector<RecordedFrame>& frames, std::vector<std::uint8_t>& out);
+/// Appends @p frame in the recording.bin layout to @p out.
+void encodeFrame(const RecordedFrame& frame, std::vector<std::uint8_t>& out);
+/// Appends @p frames in the recording.bin layout to @p out (for writers and replays).
+void encodeFrames(std::span<const RecordedFrame> frames, std::vector<std::uint8_t>& out);
 
-/// Keeps at most @p maxFrames frames of @p rec (evenly spaced, first and last kept),
+/// Keeps at most @p maxFrames of @p frames (evenly spaced, first and last kept),
 /// merging target spawns and updates of dropped frames into the next kept one.
 [[nodiscard]] std::vector<RecordedFrame> thinFrames(const std::vector<RecordedFrame>& frames, std::size_t maxFrames);
 

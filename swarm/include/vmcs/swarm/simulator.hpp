@@ -136,6 +136,7 @@ class Simulator {
   [[nodiscard]] const std::vector<bool>& inContact() const { return inContact_; }
   /// Cumulative UV-obstacle collision events and UV-UV contact events (pairs).
   [[nodiscard]] long long collisionEvents() const { return collisions_; }
+  /// (Each contact is seen by both UVs: nearest-neighbour pairs.)
   [[nodiscard]] long long contactEvents() const { return uvContacts_ / 2; }
   /// Called every step at time t with the state at t (where uvs.csv rows are sampled),
   /// after the controller decided and before the UVs move. Used by recorders.
