@@ -11,20 +11,26 @@ void computeTrueHops(std::span<const int> gatewayNeighbors, std::span<const std:
   hops.assign(n, -1);
   thread_local std::vector<int> frontier, next;  // reused: this runs every step
   frontier.clear();
+  std::size_t reached = 0;
   for (int j : gatewayNeighbors) {
     if (hops[static_cast<std::size_t>(j)] < 0) {
       hops[static_cast<std::size_t>(j)] = 1;
       frontier.push_back(j);
+      ++reached;
     }
   }
-  for (int level = 2; !frontier.empty(); ++level) {
+  // Stop as soon as every UV has its hop count: in a gathered swarm most UVs hear the
+  // gateway, and scanning their lists again would find nothing new.
+  for (int level = 2; !frontier.empty() && reached < n; ++level) {
     next.clear();
-    for (int u : frontier) {
-      for (std::size_t k = offsets[static_cast<std::size_t>(u)]; k < offsets[static_cast<std::size_t>(u) + 1]; ++k) {
+    for (std::size_t f = 0; f < frontier.size() && reached < n; ++f) {
+      const auto u = static_cast<std::size_t>(frontier[f]);
+      for (std::size_t k = offsets[u]; k < offsets[u + 1]; ++k) {
         const int j = adjacency[k];
         if (hops[static_cast<std::size_t>(j)] < 0) {
           hops[static_cast<std::size_t>(j)] = level;
           next.push_back(j);
+          ++reached;
         }
       }
     }

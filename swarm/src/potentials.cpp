@@ -7,13 +7,7 @@ namespace vmcs::swarm {
 
 Vec3 collisionTerm(const Vec3& self, const Vec3& obstacle, const PotentialOptions& o) {
   const Vec3 away = self - obstacle;
-  const double d2 = away.squaredNorm();
-  if (d2 <= 0.0 || d2 >= o.collisionRange * o.collisionRange) {
-    return Vec3::Zero();  // most broadcast UVs are beyond D_c: skip the sqrt
-  }
-  const double d = std::sqrt(d2);
-  const double dEval = std::max(d, o.collisionMinDistance);
-  return -std::log(dEval / o.collisionRange) * (away / d);
+  return collisionTermFromOffset(away, away.squaredNorm(), o);
 }
 
 Vec3 collisionPotential(const Vec3& self, std::span<const WeightedPoint> obstacles,

@@ -226,15 +226,15 @@ void Simulator::observe(double t) {
   neighbors_.update(positions_);
   const auto offs = neighbors_.offsets();
   const auto ids = neighbors_.ids();
-  const auto dists = neighbors_.distances();
+  const auto dist2 = neighbors_.squaredDistances();
+  const auto nearest = neighbors_.nearestDistances();
   neighborFlat_.resize(n);  // what each UV broadcasts this step; observations index into it
   for (std::size_t j = 0; j < n; ++j) {
     neighborFlat_[j] = {static_cast<UvId>(j), positions_[j], broadcast_[j].hopCount, broadcast_[j].nextHops};
   }
   bool isolated = false;
   for (std::size_t i = 0; i < n; ++i) {
-    nearest_[i] = kInf;
-    for (std::size_t k = offs[i]; k < offs[i + 1]; ++k) nearest_[i] = std::min(nearest_[i], dists[k]);
+    nearest_[i] = nearest[i];
     isolated = isolated || (nearest_[i] == kInf && n > 1);
   }
   if (isolated) {
@@ -282,7 +282,7 @@ void Simulator::observe(double t) {
     o.gateway = gateway_;
     o.station = station_;
     o.neighbors = NeighborView(neighborFlat_, ids.subspan(offs[i], offs[i + 1] - offs[i]), static_cast<UvId>(i),
-                               positions_[i], range);
+                               positions_[i], range, dist2.subspan(offs[i], offs[i + 1] - offs[i]));
     o.targets = everywhere ? std::span<const TargetBroadcast>(activeTargets_)
                            : std::span<const TargetBroadcast>(targetFlat_.data() + targetOffset_[i],
                                                               targetOffset_[i + 1] - targetOffset_[i]);

@@ -142,29 +142,41 @@ void NeighborList::update(std::span<const Vec3> positions) {
   if (stale) rebuild(positions);
   // Every neighbour is a candidate, so candIds_.size() bounds the output: write through raw
   // pointers with no per-pair capacity checks.
-  offsets_.assign(positions.size() + 1, 0);
-  ids_.resize(candIds_.size());
-  dists_.resize(candIds_.size());
+  const std::size_t n = positions.size();
+  offsets_.assign(n + 1, 0);
+  // Sized for every candidate (a bound on the output); never shrunk, so no step re-zeroes them.
+  if (ids_.size() < candIds_.size()) {
+    ids_.resize(candIds_.size());
+    dist2_.resize(candIds_.size());
+  }
+  nearest_.resize(n);
   int* outId = ids_.data();
-  double* outD = dists_.data();
+  double* outD2 = dist2_.data();
   std::size_t m = 0;
   const double r2 = range_ * range_;
   const Vec3* pos = positions.data();
-  for (std::size_t i = 0; i < positions.size(); ++i) {
-    const Vec3 p = pos[i];
+  const int* cand = candIds_.data();
+  for (std::size_t i = 0; i < n; ++i) {
+    const double px = pos[i].x(), py = pos[i].y(), pz = pos[i].z();
+    double best = std::numeric_limits<double>::infinity();
     for (std::size_t k = candOffsets_[i]; k < candOffsets_[i + 1]; ++k) {
-      const int j = candIds_[k];
-      const double d2 = (pos[j] - p).squaredNorm();
-      if (d2 < r2) {
-        outId[m] = j;
-        outD[m] = std::sqrt(d2);
-        ++m;
-      }
+      const int j = cand[k];
+      const Vec3& q = pos[j];
+      // Written out in the order Eigen's squaredNorm() sums, so callers can compare bits.
+      const double dx = q.x() - px, dy = q.y() - py, dz = q.z() - pz;
+      const double d2 = (dx * dx + dy * dy) + dz * dz;
+      // Branch-free compaction: about half the candidates are hits, in no predictable order.
+      outId[m] = j;
+      outD2[m] = d2;
+      m += static_cast<std::size_t>(d2 < r2);
+      best = std::min(best, d2);
     }
     offsets_[i + 1] = m;
+    // The least candidate d^2 is the least neighbour d^2 when it is in range (candidates beyond
+    // it are farther); sqrt is monotonic, so its sqrt is the least distance.
+    nearest_[i] = best < r2 ? std::sqrt(best) : std::numeric_limits<double>::infinity();
   }
-  ids_.resize(m);
-  dists_.resize(m);
+  count_ = m;
 }
 
 }  // namespace vmcs::swarm

@@ -47,10 +47,29 @@ void VmcsAgent::decide(const Observation& obs, Operation& op) {
   // weight 1 each; collisionTerm is zero beyond D_c).
   last_.collision = collisionPotential(obs.position, obs.obstacles, po);
   const double dc2 = po.collisionRange * po.collisionRange;
-  for (const NeighborBroadcast& n : obs.neighbors) {
-    // Most heard UVs are beyond D_c (D_c < D_n): reject them before the call.
-    if ((n.position - obs.position).squaredNorm() < dc2) last_.collision += collisionTerm(obs.position, n.position, po);
+  const NeighborView& nb = obs.neighbors;
+  // Most heard UVs are beyond D_c (D_c < D_n): first pick those within it from the known
+  // |P_i - P_k|^2 without branching, then sum eq. 3 over them in the neighbours' order.
+  const std::size_t nn = nb.size();
+  near_.resize(nn);
+  std::size_t nNear = 0;
+  if (const auto d2s = nb.squaredDistances(); d2s.size() == nn) {
+    for (std::size_t k = 0; k < nn; ++k) {
+      near_[nNear] = static_cast<std::uint32_t>(k);
+      nNear += static_cast<std::size_t>(d2s[k] < dc2);
+    }
+  } else {
+    for (std::size_t k = 0; k < nn; ++k) {
+      near_[nNear] = static_cast<std::uint32_t>(k);
+      nNear += static_cast<std::size_t>(nb.squaredDistance(k, obs.position) < dc2);
+    }
   }
+  Vec3 fc = last_.collision;
+  for (std::size_t q = 0; q < nNear; ++q) {
+    const std::size_t k = near_[q];
+    fc += collisionTermFromOffset(obs.position - nb[k].position, nb.squaredDistance(k, obs.position), po);
+  }
+  last_.collision = fc;
 
   // F_m (eq. 5-7) over M_i = targets within D_m with R_k != 0: the sum of eq. 5 terms
   // (zero beyond D_m) plus eq. 6, as missionPotential() computes it, in one pass.
@@ -85,7 +104,7 @@ void VmcsAgent::decide(const Observation& obs, Operation& op) {
   tin.networkMagnitude = po.gainNetwork * last_.network.norm();
   tin.missionMagnitude = po.gainMission * last_.mission.norm();
   tin.collisionMagnitude = po.gainCollision * last_.collision.norm();
-  tin.uniformDraw = std::uniform_real_distribution<double>(0.0, 1.0)(rng_);
+  tin.uniformDraw = unitDraw(rng_);
   lastEvent_ = updateTopology(tin, topology_, o.topology);
   if (lastEvent_ != TopologyEvent::None) {
     hopKnown_.fill(false);

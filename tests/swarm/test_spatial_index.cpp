@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <limits>
 #include <random>
 #include <set>
 
@@ -74,11 +75,15 @@ TEST(NeighborList, ExactAtEveryStepOfARandomWalk) {
       std::set<int> got;
       for (std::size_t k = nl.offsets()[i]; k < nl.offsets()[i + 1]; ++k) {
         got.insert(nl.ids()[k]);
-        EXPECT_NEAR(nl.distances()[k], (pts[static_cast<std::size_t>(nl.ids()[k])] - pts[i]).norm(), 1e-9);
+        // Exactly squaredNorm()'s bits: the VMCS agent relies on it (eq. 3 from the list's d^2).
+        EXPECT_EQ(nl.squaredDistances()[k], (pts[static_cast<std::size_t>(nl.ids()[k])] - pts[i]).squaredNorm());
       }
       auto want = bruteRadius(pts, pts[i], 30.0);
       want.erase(static_cast<int>(i));
       ASSERT_EQ(got, want) << "step " << t << " point " << i;
+      double nearest = std::numeric_limits<double>::infinity();
+      for (int j : want) nearest = std::min(nearest, (pts[static_cast<std::size_t>(j)] - pts[i]).norm());
+      EXPECT_EQ(nl.nearestDistances()[i], nearest) << "step " << t << " point " << i;
     }
     for (auto& p : pts) p += Vec3(step(rng), step(rng), step(rng));
   }

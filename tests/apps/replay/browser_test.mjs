@@ -105,7 +105,9 @@ try {
   await page.$eval('#slider', (s) => { s.value = '1'; s.dispatchEvent(new Event('input')); });
   check(await page.evaluate(() => window.vmcsReplay.frame()) === 1, 'time slider selects frame 1');
   await page.evaluate(() => { document.getElementById('speed').value = '10'; window.vmcsReplay.play(); });
-  await page.waitForTimeout(1500);
+  // Software WebGL under a loaded CI machine can take seconds per drawn frame: wait for
+  // playback to move rather than for a fixed time.
+  await page.waitForFunction(() => window.vmcsReplay.frame() > 1, null, { timeout: 30000, polling: 200 }).catch(() => {});
   const after = await page.evaluate(() => window.vmcsReplay.frame());
   check(after > 1, `playback advanced to frame ${after}`);
   check(errors.length === 0, 'no console errors' + (errors.length ? ': ' + errors.join(' | ') : ''));

@@ -9,6 +9,8 @@
 
 #include "vmcs/swarm/types.hpp"
 
+#include <algorithm>
+#include <cmath>
 #include <span>
 
 namespace vmcs::swarm {
@@ -40,6 +42,16 @@ struct PotentialOptions {
 /// Eq. 3: repulsion of one obstacle at @p obstacle on a UV at @p self.
 /// f_c = -log(d / D_c) * (P_i - P_o)/d for 0 < d < D_c, zero otherwise.
 [[nodiscard]] Vec3 collisionTerm(const Vec3& self, const Vec3& obstacle, const PotentialOptions& o);
+
+/// Eq. 3 as collisionTerm() computes it, for @p away = P_i - P_o (m) whose squared length
+/// @p d2 (m^2, = away.squaredNorm()) the caller already has: the VMCS agent gets it from the
+/// neighbour list, so the pairs beyond D_c cost one comparison. Bit-identical to collisionTerm().
+[[nodiscard]] inline Vec3 collisionTermFromOffset(const Vec3& away, double d2, const PotentialOptions& o) {
+  if (d2 <= 0.0 || d2 >= o.collisionRange * o.collisionRange) return Vec3::Zero();
+  const double d = std::sqrt(d2);
+  const double dEval = std::max(d, o.collisionMinDistance);
+  return -std::log(dEval / o.collisionRange) * (away / d);
+}
 
 /// Eq. 4: F_c = sum_j w_j f_c(o_j) over obstacle points (sensed surfaces and UVs).
 [[nodiscard]] Vec3 collisionPotential(const Vec3& self, std::span<const WeightedPoint> obstacles,

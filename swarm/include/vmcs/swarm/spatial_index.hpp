@@ -56,10 +56,13 @@ class NeighborList {
   void update(std::span<const Vec3> positions);
 
   /// Neighbours of point i (never i itself): ids()[offsets()[i] .. offsets()[i+1]),
-  /// with distances() (m) alongside, in no particular order.
+  /// with squaredDistances() (m^2, |p_j - p_i|^2 as Eigen's squaredNorm() computes it)
+  /// alongside, in no particular order.
   [[nodiscard]] std::span<const std::size_t> offsets() const { return offsets_; }
-  [[nodiscard]] std::span<const int> ids() const { return ids_; }
-  [[nodiscard]] std::span<const double> distances() const { return dists_; }
+  [[nodiscard]] std::span<const int> ids() const { return {ids_.data(), count_}; }
+  [[nodiscard]] std::span<const double> squaredDistances() const { return {dist2_.data(), count_}; }
+  /// Distance (m) from point i to its nearest neighbour within range, +inf when it has none.
+  [[nodiscard]] std::span<const double> nearestDistances() const { return nearest_; }
   [[nodiscard]] long long rebuilds() const { return rebuilds_; }
   [[nodiscard]] double range() const { return range_; }
 
@@ -74,7 +77,9 @@ class NeighborList {
   std::vector<int> candIds_;
   std::vector<std::size_t> offsets_;
   std::vector<int> ids_;
-  std::vector<double> dists_;
+  std::vector<double> dist2_;
+  std::vector<double> nearest_;
+  std::size_t count_ = 0;  // entries of ids_ / dist2_ in use
   std::vector<std::pair<int, double>> scratch_;
   long long rebuilds_ = 0;
 };

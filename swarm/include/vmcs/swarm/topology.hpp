@@ -71,16 +71,30 @@ class NeighborView {
   NeighborView(std::span<const NeighborBroadcast> contiguous) : all_(contiguous) {}  // NOLINT: implicit by design
   NeighborView(const std::vector<NeighborBroadcast>& v) : all_(v) {}              // NOLINT
   /// The simulator's layout: @p all holds every UV's broadcast at index = UvId, @p ids the
-  /// neighbours (UVs strictly closer than @p range to @p owner, never @p ownerId).
+  /// neighbours (UVs strictly closer than @p range to @p owner, never @p ownerId) and
+  /// @p squaredDistances (optional, m^2) their |P_k - owner|^2 as squaredNorm() computes it.
   NeighborView(std::span<const NeighborBroadcast> all, std::span<const int> ids, UvId ownerId, const Vec3& owner,
-               double range)
-      : all_(all), ids_(ids), indexed_(true), ownerId_(ownerId), owner_(owner), range2_(range * range) {}
+               double range, std::span<const double> squaredDistances = {})
+      : all_(all),
+        ids_(ids),
+        dist2_(squaredDistances),
+        indexed_(true),
+        ownerId_(ownerId),
+        owner_(owner),
+        range2_(range * range) {}
 
   [[nodiscard]] std::size_t size() const { return indexed_ ? ids_.size() : all_.size(); }
   [[nodiscard]] bool empty() const { return size() == 0; }
   [[nodiscard]] const NeighborBroadcast& operator[](std::size_t k) const {
     return indexed_ ? all_[static_cast<std::size_t>(ids_[k])] : all_[k];
   }
+  /// |P_k - self|^2 (m^2) of neighbour k: the neighbour list's value when the view has one
+  /// (same positions, same arithmetic, so the same bits), else computed.
+  [[nodiscard]] double squaredDistance(std::size_t k, const Vec3& self) const {
+    return dist2_.empty() ? ((*this)[k].position - self).squaredNorm() : dist2_[k];
+  }
+  /// The neighbour list's |P_k - owner|^2 (m^2) for every k, or empty when the view has none.
+  [[nodiscard]] std::span<const double> squaredDistances() const { return dist2_; }
   /// The broadcast of neighbour @p id, or nullptr if @p id is not a neighbour. O(1) in the
   /// simulator's layout (the same strict range test that built the list), a scan otherwise.
   [[nodiscard]] const NeighborBroadcast* find(std::int32_t id) const {
@@ -117,6 +131,7 @@ class NeighborView {
  private:
   std::span<const NeighborBroadcast> all_;
   std::span<const int> ids_;
+  std::span<const double> dist2_;
   bool indexed_ = false;
   UvId ownerId_ = -1;
   Vec3 owner_ = Vec3::Zero();

@@ -26,6 +26,16 @@ using Rng = std::mt19937_64;
 /// independent of each other and of the order or thread in which they are used.
 [[nodiscard]] Rng makeStream(std::uint64_t seed, std::uint64_t stream, std::uint64_t substream = 0);
 
+/// One draw from U[0, 1) taking one word of @p rng: the 64-bit word scaled by 2^-64 (so
+/// rounded to nearest), and the largest double below 1 if that rounds up to 1. The same
+/// value std::uniform_real_distribution<double>(0, 1) gives with libstdc++ for this engine,
+/// without its per-call long-double setup (the VMCS agent draws once per UV and step).
+[[nodiscard]] inline double unitDraw(Rng& rng) {
+  static_assert(Rng::min() == 0 && Rng::max() == ~std::uint64_t{0}, "unitDraw expects a full 64-bit engine");
+  const double u = static_cast<double>(rng()) * 0x1p-64;
+  return u < 1.0 ? u : 0x1.fffffffffffffp-1;
+}
+
 /// Stream ids (second argument of makeStream).
 namespace streams {
 inline constexpr std::uint64_t kPlacement = 1;  ///< UV start positions

@@ -5,6 +5,7 @@
 
 #include "vmcs/swarm/controller.hpp"
 
+#include <cstdint>
 #include <memory>
 #include <string>
 #include <vector>
@@ -54,6 +55,7 @@ class VmcsAgent {
   std::array<Vec3, kMaxNextHopsCapacity> hopLastKnown_{};  // last heard position of each hop
   std::array<bool, kMaxNextHopsCapacity> hopKnown_{};
   std::vector<Vec3> vecScratch_;
+  std::vector<std::uint32_t> near_;  // neighbours within D_c this step (indices into the view)
 };
 
 /// The VMCS scheme over a whole swarm: calls each agent with its own observation.
