@@ -63,7 +63,8 @@ std::pair<int, double> SpatialIndex::nearest(const Vec3& query, int exclude) con
   return {-1, std::numeric_limits<double>::infinity()};
 }
 
-NeighborList::NeighborList(double range, double skin) : range_(range), skin_(skin) {}
+NeighborList::NeighborList(double range, double skin, std::size_t denseUpTo)
+    : range_(range), skin_(skin), denseUpTo_(denseUpTo) {}
 
 void NeighborList::rebuild(std::span<const Vec3> positions) {
   // Candidates within range + skin from a uniform cell grid with cells of that size: every
@@ -132,7 +133,71 @@ void NeighborList::rebuild(std::span<const Vec3> positions) {
   ++rebuilds_;
 }
 
+void NeighborList::updateDense(std::span<const Vec3> positions) {
+  // Every pair once (j > i), in a loop the compiler vectorizes, then each list read in id
+  // order: the upper triangle for j > i, the column for j < i (d^2 is symmetric to the bit).
+  const std::size_t n = positions.size();
+  xs_.resize(n);
+  ys_.resize(n);
+  zs_.resize(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    xs_[i] = positions[i].x();
+    ys_[i] = positions[i].y();
+    zs_[i] = positions[i].z();
+  }
+  pair2_.resize(n * n);
+  double* tri = pair2_.data();
+  const double* xs = xs_.data();
+  const double* ys = ys_.data();
+  const double* zs = zs_.data();
+  for (std::size_t i = 0; i < n; ++i) {
+    const double px = xs[i], py = ys[i], pz = zs[i];
+    double* row = tri + i * n;
+    for (std::size_t j = i + 1; j < n; ++j) {
+      const double dx = xs[j] - px, dy = ys[j] - py, dz = zs[j] - pz;
+      row[j] = (dx * dx + dy * dy) + dz * dz;  // Eigen's squaredNorm() order
+    }
+  }
+  offsets_.assign(n + 1, 0);
+  const std::size_t cap = n * (n > 0 ? n - 1 : 0);
+  if (ids_.size() < cap) {
+    ids_.resize(cap);
+    dist2_.resize(cap);
+  }
+  nearest_.resize(n);
+  int* outId = ids_.data();
+  double* outD2 = dist2_.data();
+  std::size_t m = 0;
+  const double r2 = range_ * range_;
+  for (std::size_t i = 0; i < n; ++i) {
+    double best = std::numeric_limits<double>::infinity();
+    for (std::size_t j = 0; j < i; ++j) {
+      const double d2 = tri[j * n + i];
+      outId[m] = static_cast<int>(j);
+      outD2[m] = d2;
+      m += static_cast<std::size_t>(d2 < r2);
+      best = std::min(best, d2);
+    }
+    const double* row = tri + i * n;
+    for (std::size_t j = i + 1; j < n; ++j) {
+      const double d2 = row[j];
+      outId[m] = static_cast<int>(j);
+      outD2[m] = d2;
+      m += static_cast<std::size_t>(d2 < r2);
+      best = std::min(best, d2);
+    }
+    offsets_[i + 1] = m;
+    nearest_[i] = best < r2 ? std::sqrt(best) : std::numeric_limits<double>::infinity();
+  }
+  count_ = m;
+  anchor_.clear();  // a later switch to candidate lists must rebuild them
+}
+
 void NeighborList::update(std::span<const Vec3> positions) {
+  if (positions.size() <= denseUpTo_) {
+    updateDense(positions);
+    return;
+  }
   bool stale = anchor_.size() != positions.size();
   // Two points each moved at most skin/2 cannot have closed a gap of more than skin.
   const double limit2 = 0.25 * skin_ * skin_;

@@ -222,3 +222,17 @@ TEST(Jain, Index) {
   EXPECT_DOUBLE_EQ(jainIndex(std::vector<double>{1, 0, 0, 0}), 0.25);
   EXPECT_DOUBLE_EQ(jainIndex(std::vector<double>{3, 1}), 16.0 / 20.0);
 }
+
+TEST(Rng, UnitDrawIsTheStandardUniformDrawAndStaysBelowOne) {
+  // The agent's per-step U(0,1) draw: one engine word each, the same values as
+  // std::uniform_real_distribution<double>(0, 1) on this engine, so seeded runs did not move.
+  Rng a = makeStream(11, streams::kUvDecision, 3), b = a;
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  for (int k = 0; k < 100000; ++k) {
+    const double x = unitDraw(a);
+    ASSERT_EQ(x, u(b)) << "draw " << k;
+    ASSERT_GE(x, 0.0);
+    ASSERT_LT(x, 1.0);
+  }
+  EXPECT_EQ(a, b);  // same number of engine words consumed
+}

@@ -1,4 +1,4 @@
-// The k-d tree and the Verlet neighbour lists against brute force.
+// The k-d tree and the neighbour lists (candidate lists and all pairs) against brute force.
 #include "vmcs/swarm/spatial_index.hpp"
 
 #include <gtest/gtest.h>
@@ -64,29 +64,81 @@ TEST(SpatialIndex, NearestMatchesBruteForce) {
   EXPECT_EQ(one.nearest(Vec3(1, 2, 3), 0).first, -1);
 }
 
-TEST(NeighborList, ExactAtEveryStepOfARandomWalk) {
-  auto pts = randomPoints(300, 80.0, 3);
-  NeighborList nl(30.0, 1.5);
+namespace {
+// Lists against brute force at every step of a random walk: the same sets, exactly
+// squaredNorm()'s bits (the VMCS agent evaluates eq. 3 from them) and the nearest distance.
+void checkRandomWalk(NeighborList& nl, std::vector<Vec3> pts, std::size_t every, bool idOrder) {
   Rng rng = makeStream(4, 1);
   std::normal_distribution<double> step(0.0, 0.1);  // forces a rebuild every few steps
   for (int t = 0; t < 60; ++t) {
     nl.update(pts);
-    for (std::size_t i = 0; i < pts.size(); i += 11) {
+    ASSERT_EQ(nl.offsets().size(), pts.size() + 1);
+    for (std::size_t i = 0; i < pts.size(); i += every) {
       std::set<int> got;
       for (std::size_t k = nl.offsets()[i]; k < nl.offsets()[i + 1]; ++k) {
         got.insert(nl.ids()[k]);
-        // Exactly squaredNorm()'s bits: the VMCS agent relies on it (eq. 3 from the list's d^2).
         EXPECT_EQ(nl.squaredDistances()[k], (pts[static_cast<std::size_t>(nl.ids()[k])] - pts[i]).squaredNorm());
+        if (idOrder && k > nl.offsets()[i]) {
+          EXPECT_LT(nl.ids()[k - 1], nl.ids()[k]);
+        }
       }
       auto want = bruteRadius(pts, pts[i], 30.0);
       want.erase(static_cast<int>(i));
       ASSERT_EQ(got, want) << "step " << t << " point " << i;
+      ASSERT_EQ(nl.offsets()[i + 1] - nl.offsets()[i], want.size());
       double nearest = std::numeric_limits<double>::infinity();
       for (int j : want) nearest = std::min(nearest, (pts[static_cast<std::size_t>(j)] - pts[i]).norm());
       EXPECT_EQ(nl.nearestDistances()[i], nearest) << "step " << t << " point " << i;
     }
     for (auto& p : pts) p += Vec3(step(rng), step(rng), step(rng));
   }
+}
+}  // namespace
+
+TEST(NeighborList, CandidateListsExactAtEveryStepOfARandomWalk) {
+  NeighborList nl(30.0, 1.5);
+  ASSERT_GT(300u, NeighborList::kDenseUpTo);
+  checkRandomWalk(nl, randomPoints(300, 80.0, 3), 11, false);
   EXPECT_GT(nl.rebuilds(), 1);
   EXPECT_LT(nl.rebuilds(), 60);
+}
+
+TEST(NeighborList, AllPairsExactAtEveryStepOfARandomWalk) {
+  NeighborList nl(30.0, 1.5);
+  ASSERT_LE(100u, NeighborList::kDenseUpTo);
+  checkRandomWalk(nl, randomPoints(100, 60.0, 5), 1, true);
+  EXPECT_EQ(nl.rebuilds(), 0);  // all pairs: no candidate lists to rebuild
+}
+
+TEST(NeighborList, BothModesAgreeAndSwitchWithTheSize) {
+  // The same points through both modes: equal lists as sets with equal bits; then one list
+  // object fed sizes on both sides of its dense limit, as a swarm that grows and shrinks.
+  for (std::size_t n : {0u, 1u, 2u, 40u, 127u}) {
+    auto pts = randomPoints(n, 50.0, 7 + n);
+    if (n > 2) pts[1] = pts[0];  // coincident points are neighbours at distance 0
+    NeighborList dense(30.0, 1.5), lists(30.0, 1.5, 0);
+    dense.update(pts);
+    lists.update(pts);
+    ASSERT_EQ(dense.ids().size(), lists.ids().size()) << n;
+    for (std::size_t i = 0; i < n; ++i) {
+      std::vector<std::pair<int, double>> a, b;
+      for (std::size_t k = dense.offsets()[i]; k < dense.offsets()[i + 1]; ++k) a.emplace_back(dense.ids()[k], dense.squaredDistances()[k]);
+      for (std::size_t k = lists.offsets()[i]; k < lists.offsets()[i + 1]; ++k) b.emplace_back(lists.ids()[k], lists.squaredDistances()[k]);
+      std::sort(b.begin(), b.end());
+      EXPECT_EQ(a, b) << "n " << n << " point " << i;
+      EXPECT_EQ(dense.nearestDistances()[i], lists.nearestDistances()[i]);
+    }
+  }
+  NeighborList nl(30.0, 1.5, 50);
+  for (std::size_t n : {40u, 80u, 30u, 90u}) {
+    const auto pts = randomPoints(n, 70.0, 20 + n);
+    nl.update(pts);
+    for (std::size_t i = 0; i < n; ++i) {
+      auto want = bruteRadius(pts, pts[i], 30.0);
+      want.erase(static_cast<int>(i));
+      const std::set<int> got(nl.ids().begin() + static_cast<std::ptrdiff_t>(nl.offsets()[i]),
+                              nl.ids().begin() + static_cast<std::ptrdiff_t>(nl.offsets()[i + 1]));
+      ASSERT_EQ(got, want) << "n " << n << " point " << i;
+    }
+  }
 }

@@ -45,19 +45,26 @@ class SpatialIndex {
 /// O(N k) from Verlet candidate lists (radius + skin) that are rebuilt from a uniform
 /// cell grid (cells of radius + skin: a spatial index that costs O(N k), no tree) only
 /// when some point has moved more than skin / 2 since
-/// the last rebuild. The lists are always exact for the current positions.
+/// the last rebuild. Up to kDenseUpTo points every pair is tested instead, once per pair
+/// and vectorized: like a k-d tree's leaf, a block that small is cheaper to scan than to
+/// index (docs/performance.md has the measured crossover). The lists are always exact for
+/// the current positions.
 class NeighborList {
  public:
+  /// Default size up to which all pairs are tested (no candidate lists).
+  static constexpr std::size_t kDenseUpTo = 128;
+
   /// @param range neighbour radius (m, strict: distance < range); @param skin extra
-  /// candidate radius (m, > 0).
-  NeighborList(double range, double skin);
+  /// candidate radius (m, > 0); @param denseUpTo point count up to which every pair is
+  /// tested (0: always candidate lists).
+  NeighborList(double range, double skin, std::size_t denseUpTo = kDenseUpTo);
 
   /// Recomputes the lists for @p positions (m).
   void update(std::span<const Vec3> positions);
 
   /// Neighbours of point i (never i itself): ids()[offsets()[i] .. offsets()[i+1]),
   /// with squaredDistances() (m^2, |p_j - p_i|^2 as Eigen's squaredNorm() computes it)
-  /// alongside, in no particular order.
+  /// alongside; in increasing id order up to denseUpTo points, else in no particular order.
   [[nodiscard]] std::span<const std::size_t> offsets() const { return offsets_; }
   [[nodiscard]] std::span<const int> ids() const { return {ids_.data(), count_}; }
   [[nodiscard]] std::span<const double> squaredDistances() const { return {dist2_.data(), count_}; }
@@ -68,8 +75,11 @@ class NeighborList {
 
  private:
   void rebuild(std::span<const Vec3> positions);
+  void updateDense(std::span<const Vec3> positions);
 
   double range_, skin_;
+  std::size_t denseUpTo_;
+  std::vector<double> xs_, ys_, zs_, pair2_;  // dense mode: coordinates, upper triangle of d^2
   std::vector<Vec3> anchor_;  // positions at the last rebuild
   std::vector<std::size_t> cellStart_, cellOf_, scratchCells_;  // cell grid of the last rebuild
   std::vector<int> order_;
