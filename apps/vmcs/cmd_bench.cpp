@@ -22,12 +22,14 @@ namespace vmcs::app {
 namespace {
 
 /// The paper's robustness mission (Sec. V-E) at a quarter of its rate (a new target
-/// every 2 s per 20 UVs, a rate the swarm keeps up with, so the work stays steady)
-/// scaled to @p n UVs at the density of 50 UVs in the paper's 100 x 100 x 50 m world:
-/// every length of the world grows with (n / 50)^(1/3), UVs start uniformly over the
-/// whole world, targets appear n / 20 times as often and are heard within D_m, so the
-/// work per UV does not grow with n. Continuous targets keep the swarm busy for the
-/// whole measured time.
+/// every 2 s per 20 UVs) scaled to @p n UVs at the density of 50 UVs in the paper's
+/// 100 x 100 x 50 m world: every length of the world grows with (n / 50)^(1/3), UVs start
+/// uniformly over the whole world, targets appear n / 20 times as often and are heard
+/// within D_m, so the work per UV does not grow with n. Continuous targets keep the swarm
+/// busy for the whole measured time. The swarm does not keep up even at this rate (it
+/// stalls between targets, docs/model.md), so live targets accumulate and the cost per
+/// step grows with the simulated time: compare runs of the same --sim-time only
+/// (docs/performance.md has the curve).
 swarm::Scenario benchScenario(int n, std::uint64_t seed, double simTime) {
   swarm::Scenario s;
   const double scale = std::cbrt(static_cast<double>(n) / 50.0);
