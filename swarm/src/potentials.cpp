@@ -30,12 +30,16 @@ Vec3 missionTerm(const Vec3& self, const Vec3& target, const PotentialOptions& o
 
 Vec3 stationPotential(const Vec3& self, const Vec3& station, double load,
                       const PotentialOptions& o) {
-  const double threshold = o.thresholdFraction * o.capacity;
+  return stationPotential(self, station, load, o.capacity, o);
+}
+
+Vec3 stationPotential(const Vec3& self, const Vec3& station, double load, double capacity,
+                      const PotentialOptions& o) {
+  const double threshold = o.thresholdFraction * capacity;
+  if (load <= threshold) return Vec3::Zero();  // below C_thresh: no norm needed
   const Vec3 toward = station - self;
   const double d = toward.norm();
-  if (load <= threshold || d <= 0.0) {
-    return Vec3::Zero();
-  }
+  if (d <= 0.0) return Vec3::Zero();
   const double excess = std::min(load - threshold, o.stationExponentCap);
   return std::expm1(excess) * (toward / d);
 }

@@ -18,24 +18,18 @@ VmcsAgent::VmcsAgent(UvId id, const VmcsOptions* options,
 }
 
 void VmcsAgent::collectHopPositions(const Observation& obs) {
-  vecScratch_.clear();
   const auto hops = topology_.nextHops.view();
+  nHopPositions_ = 0;
   for (std::size_t k = 0; k < hops.size(); ++k) {
     if (hops[k] == kGatewayNode) {
       hopLastKnown_[k] = obs.gateway;
       hopKnown_[k] = true;
-    }
-  }
-  for (std::size_t k = 0; k < hops.size(); ++k) {
-    if (hops[k] == kGatewayNode) continue;
-    if (const NeighborBroadcast* n = obs.neighbors.find(hops[k])) {
+    } else if (const NeighborBroadcast* n = obs.neighbors.find(hops[k])) {
       hopLastKnown_[k] = n->position;
       hopKnown_[k] = true;
     }
-  }
-  // A hop out of radio range pulls toward where it was last heard.
-  for (std::size_t k = 0; k < hops.size(); ++k) {
-    if (hopKnown_[k]) vecScratch_.push_back(hopLastKnown_[k]);
+    // A hop out of radio range pulls toward where it was last heard.
+    if (hopKnown_[k]) hopPositions_[nHopPositions_++] = hopLastKnown_[k];
   }
 }
 
@@ -86,9 +80,7 @@ void VmcsAgent::decide(const Observation& obs, Operation& op) {
     }
   }
   const double stationLoad = (o.returnWhenIdle && idle && obs.load > 0.0) ? obs.capacity : obs.load;
-  PotentialOptions pm = po;
-  pm.capacity = obs.capacity;
-  last_.mission = fm + stationPotential(obs.position, obs.station, stationLoad, pm);
+  last_.mission = fm + stationPotential(obs.position, obs.station, stationLoad, obs.capacity, po);
 
   // F_n (eq. 8) with the current H, then Algorithm 1, then F_n again if H changed.
   TopologyInput tin;
@@ -99,7 +91,7 @@ void VmcsAgent::decide(const Observation& obs, Operation& op) {
   tin.neighbors = obs.neighbors;
   refreshHopCount(tin, topology_, o.topology);
   collectHopPositions(obs);
-  last_.network = networkPotential(obs.position, vecScratch_, po);
+  last_.network = networkPotential(obs.position, std::span<const Vec3>(hopPositions_.data(), nHopPositions_), po);
 
   tin.networkMagnitude = po.gainNetwork * last_.network.norm();
   tin.missionMagnitude = po.gainMission * last_.mission.norm();
@@ -109,7 +101,7 @@ void VmcsAgent::decide(const Observation& obs, Operation& op) {
   if (lastEvent_ != TopologyEvent::None) {
     hopKnown_.fill(false);
     collectHopPositions(obs);
-    last_.network = networkPotential(obs.position, vecScratch_, po);
+    last_.network = networkPotential(obs.position, std::span<const Vec3>(hopPositions_.data(), nHopPositions_), po);
   }
 
   const Vec3 a = totalPotential(last_, po);  // eq. 2

@@ -65,6 +65,9 @@ struct PotentialOptions {
 /// C_thresh"). @p load in load units.
 [[nodiscard]] Vec3 stationPotential(const Vec3& self, const Vec3& station, double load,
                                     const PotentialOptions& o);
+/// stationPotential() with C_max = @p capacity (load units) instead of o.capacity.
+[[nodiscard]] Vec3 stationPotential(const Vec3& self, const Vec3& station, double load, double capacity,
+                                    const PotentialOptions& o);
 
 /// Eq. 7: F_m = sum over targets in M_i of f_m + F_s. @p targets are the positions of
 /// targets with remaining load (R_k != 0); those beyond D_m contribute nothing.

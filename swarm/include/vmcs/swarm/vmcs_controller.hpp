@@ -5,6 +5,7 @@
 
 #include "vmcs/swarm/controller.hpp"
 
+#include <array>
 #include <cstdint>
 #include <memory>
 #include <string>
@@ -54,7 +55,8 @@ class VmcsAgent {
   TopologyEvent lastEvent_ = TopologyEvent::None;
   std::array<Vec3, kMaxNextHopsCapacity> hopLastKnown_{};  // last heard position of each hop
   std::array<bool, kMaxNextHopsCapacity> hopKnown_{};
-  std::vector<Vec3> vecScratch_;
+  std::array<Vec3, kMaxNextHopsCapacity> hopPositions_{};  // where eq. 8 pulls this step
+  std::size_t nHopPositions_ = 0;
   std::vector<std::uint32_t> near_;  // neighbours within D_c this step (indices into the view)
 };
 
