@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <random>
 #include <vector>
 
 using namespace vmcs::swarm;
@@ -79,6 +80,35 @@ TEST(Eq6Station, OnlyAboveThreshold) {
   PotentialOptions wide = o;
   wide.stationExponentCap = 50.0;
   expectNear(stationPotential(Vec3::Zero(), Vec3(0, -3, 0), 100.0, wide), Vec3(0, -(std::exp(10.0) - 1.0), 0), 1e-6);
+}
+
+TEST(Eq6Station, CapacityArgumentIsTheOptionsCapacity) {
+  // The agent passes C_max per call instead of copying the options: same vectors, bit for bit.
+  PotentialOptions o = opts();
+  for (double cap : {50.0, 100.0, 250.0}) {
+    PotentialOptions withCap = o;
+    withCap.capacity = cap;
+    for (double load : {0.0, 0.5 * cap, 0.9 * cap, 0.95 * cap, cap}) {
+      const Vec3 self(1.5, -2.0, 3.25), station(10.0, 4.0, -1.0);
+      EXPECT_EQ(stationPotential(self, station, load, cap, o), stationPotential(self, station, load, withCap));
+    }
+  }
+  expectNear(stationPotential(Vec3::Zero(), Vec3(10, 0, 0), 95.0, 100.0, o), Vec3(147.4131591025766, 0, 0), 1e-9);
+}
+
+TEST(Eq3Collision, OffsetFormIsBitIdentical) {
+  // The agent feeds eq. 3 the squared distances the neighbour list already holds; the
+  // offset form must give exactly collisionTerm(), whichever way the difference was taken.
+  Rng rng = makeStream(8, 1);
+  std::uniform_real_distribution<double> u(-12.0, 12.0);
+  const PotentialOptions o = opts();
+  for (int k = 0; k < 2000; ++k) {
+    const Vec3 a(u(rng), u(rng), u(rng)), b(u(rng), u(rng), u(rng));
+    const Vec3 away = a - b;
+    EXPECT_EQ(collisionTermFromOffset(away, away.squaredNorm(), o), collisionTerm(a, b, o));
+    EXPECT_EQ(collisionTermFromOffset(away, (b - a).squaredNorm(), o), collisionTerm(a, b, o));
+  }
+  EXPECT_EQ(collisionTermFromOffset(Vec3::Zero(), 0.0, o), Vec3::Zero());
 }
 
 TEST(Eq6Station, ExponentCapPreventsOverflow) {
