@@ -19,6 +19,32 @@ struct Cloud {
   template <class B>
   bool kdtree_get_bbox(B& /*bb*/) const { return false; }
 };
+
+/// Appends neighbour @p j at squared distance @p d2 when d2 < r2, without branching (about
+/// half the candidates are hits, in no predictable order): the slot at m is written either
+/// way and kept only for a hit. The caller sizes the output for every candidate.
+struct ListWriter {
+  int* ids;
+  double* dist2;
+  std::size_t m;
+  double r2;
+  double best = std::numeric_limits<double>::infinity();  // least d^2 of this point's candidates
+
+  void offer(int j, double d2) {
+    ids[m] = j;
+    dist2[m] = d2;
+    m += static_cast<std::size_t>(d2 < r2);
+    best = std::min(best, d2);
+  }
+  /// Distance (m) to the nearest neighbour of the current point, +inf if none; resets.
+  /// The least candidate d^2 is the least neighbour d^2 when it is in range (candidates
+  /// beyond it are farther); sqrt is monotonic, so its sqrt is the least distance.
+  double takeNearest() {
+    const double d = best < r2 ? std::sqrt(best) : std::numeric_limits<double>::infinity();
+    best = std::numeric_limits<double>::infinity();
+    return d;
+  }
+};
 using KdTree = nanoflann::KDTreeSingleIndexAdaptor<nanoflann::L2_Simple_Adaptor<double, Cloud>, Cloud, 3,
                                                    std::uint32_t>;
 }  // namespace
@@ -165,31 +191,15 @@ void NeighborList::updateDense(std::span<const Vec3> positions) {
     dist2_.resize(cap);
   }
   nearest_.resize(n);
-  int* outId = ids_.data();
-  double* outD2 = dist2_.data();
-  std::size_t m = 0;
-  const double r2 = range_ * range_;
+  ListWriter out{ids_.data(), dist2_.data(), 0, range_ * range_};
   for (std::size_t i = 0; i < n; ++i) {
-    double best = std::numeric_limits<double>::infinity();
-    for (std::size_t j = 0; j < i; ++j) {
-      const double d2 = tri[j * n + i];
-      outId[m] = static_cast<int>(j);
-      outD2[m] = d2;
-      m += static_cast<std::size_t>(d2 < r2);
-      best = std::min(best, d2);
-    }
+    for (std::size_t j = 0; j < i; ++j) out.offer(static_cast<int>(j), tri[j * n + i]);
     const double* row = tri + i * n;
-    for (std::size_t j = i + 1; j < n; ++j) {
-      const double d2 = row[j];
-      outId[m] = static_cast<int>(j);
-      outD2[m] = d2;
-      m += static_cast<std::size_t>(d2 < r2);
-      best = std::min(best, d2);
-    }
-    offsets_[i + 1] = m;
-    nearest_[i] = best < r2 ? std::sqrt(best) : std::numeric_limits<double>::infinity();
+    for (std::size_t j = i + 1; j < n; ++j) out.offer(static_cast<int>(j), row[j]);
+    offsets_[i + 1] = out.m;
+    nearest_[i] = out.takeNearest();
   }
-  count_ = m;
+  count_ = out.m;
   anchor_.clear();  // a later switch to candidate lists must rebuild them
 }
 
@@ -215,33 +225,22 @@ void NeighborList::update(std::span<const Vec3> positions) {
     dist2_.resize(candIds_.size());
   }
   nearest_.resize(n);
-  int* outId = ids_.data();
-  double* outD2 = dist2_.data();
-  std::size_t m = 0;
-  const double r2 = range_ * range_;
+  ListWriter out{ids_.data(), dist2_.data(), 0, range_ * range_};
   const Vec3* pos = positions.data();
   const int* cand = candIds_.data();
   for (std::size_t i = 0; i < n; ++i) {
     const double px = pos[i].x(), py = pos[i].y(), pz = pos[i].z();
-    double best = std::numeric_limits<double>::infinity();
     for (std::size_t k = candOffsets_[i]; k < candOffsets_[i + 1]; ++k) {
       const int j = cand[k];
       const Vec3& q = pos[j];
       // Written out in the order Eigen's squaredNorm() sums, so callers can compare bits.
       const double dx = q.x() - px, dy = q.y() - py, dz = q.z() - pz;
-      const double d2 = (dx * dx + dy * dy) + dz * dz;
-      // Branch-free compaction: about half the candidates are hits, in no predictable order.
-      outId[m] = j;
-      outD2[m] = d2;
-      m += static_cast<std::size_t>(d2 < r2);
-      best = std::min(best, d2);
+      out.offer(j, (dx * dx + dy * dy) + dz * dz);
     }
-    offsets_[i + 1] = m;
-    // The least candidate d^2 is the least neighbour d^2 when it is in range (candidates beyond
-    // it are farther); sqrt is monotonic, so its sqrt is the least distance.
-    nearest_[i] = best < r2 ? std::sqrt(best) : std::numeric_limits<double>::infinity();
+    offsets_[i + 1] = out.m;
+    nearest_[i] = out.takeNearest();
   }
-  count_ = m;
+  count_ = out.m;
 }
 
 }  // namespace vmcs::swarm
