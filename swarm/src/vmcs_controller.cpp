@@ -47,16 +47,9 @@ void VmcsAgent::decide(const Observation& obs, Operation& op) {
   const std::size_t nn = nb.size();
   near_.resize(nn);
   std::size_t nNear = 0;
-  if (const auto d2s = nb.squaredDistances(); d2s.size() == nn) {
-    for (std::size_t k = 0; k < nn; ++k) {
-      near_[nNear] = static_cast<std::uint32_t>(k);
-      nNear += static_cast<std::size_t>(d2s[k] < dc2);
-    }
-  } else {
-    for (std::size_t k = 0; k < nn; ++k) {
-      near_[nNear] = static_cast<std::uint32_t>(k);
-      nNear += static_cast<std::size_t>(nb.squaredDistance(k, obs.position) < dc2);
-    }
+  for (std::size_t k = 0; k < nn; ++k) {
+    near_[nNear] = static_cast<std::uint32_t>(k);
+    nNear += static_cast<std::size_t>(nb.squaredDistance(k, obs.position) < dc2);
   }
   Vec3 fc = last_.collision;
   for (std::size_t q = 0; q < nNear; ++q) {
@@ -91,7 +84,7 @@ void VmcsAgent::decide(const Observation& obs, Operation& op) {
   tin.neighbors = obs.neighbors;
   refreshHopCount(tin, topology_, o.topology);
   collectHopPositions(obs);
-  last_.network = networkPotential(obs.position, std::span<const Vec3>(hopPositions_.data(), nHopPositions_), po);
+  last_.network = networkPotential(obs.position, hopPositions(), po);
 
   tin.networkMagnitude = po.gainNetwork * last_.network.norm();
   tin.missionMagnitude = po.gainMission * last_.mission.norm();
@@ -101,7 +94,7 @@ void VmcsAgent::decide(const Observation& obs, Operation& op) {
   if (lastEvent_ != TopologyEvent::None) {
     hopKnown_.fill(false);
     collectHopPositions(obs);
-    last_.network = networkPotential(obs.position, std::span<const Vec3>(hopPositions_.data(), nHopPositions_), po);
+    last_.network = networkPotential(obs.position, hopPositions(), po);
   }
 
   const Vec3 a = totalPotential(last_, po);  // eq. 2

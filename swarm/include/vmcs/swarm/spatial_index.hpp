@@ -90,7 +90,6 @@ class NeighborList {
   std::vector<double> dist2_;
   std::vector<double> nearest_;
   std::size_t count_ = 0;  // entries of ids_ / dist2_ in use
-  std::vector<std::pair<int, double>> scratch_;
   long long rebuilds_ = 0;
 };
 

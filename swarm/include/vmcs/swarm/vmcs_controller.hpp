@@ -8,6 +8,7 @@
 #include <array>
 #include <cstdint>
 #include <memory>
+#include <span>
 #include <string>
 #include <vector>
 
@@ -45,6 +46,7 @@ class VmcsAgent {
 
  private:
   void collectHopPositions(const Observation& obs);
+  [[nodiscard]] std::span<const Vec3> hopPositions() const { return {hopPositions_.data(), nHopPositions_}; }
 
   UvId id_;
   const VmcsOptions* options_;
