@@ -215,11 +215,10 @@ void NeighborList::update(std::span<const Vec3> positions) {
     stale = (positions[i] - anchor_[i]).squaredNorm() > limit2;
   }
   if (stale) rebuild(positions);
-  // Every neighbour is a candidate, so candIds_.size() bounds the output: write through raw
-  // pointers with no per-pair capacity checks.
   const std::size_t n = positions.size();
   offsets_.assign(n + 1, 0);
-  // Sized for every candidate (a bound on the output); never shrunk, so no step re-zeroes them.
+  // Every neighbour is a candidate, so candIds_.size() bounds the output and the writer needs
+  // no per-pair capacity checks; never shrunk, so no step re-zeroes them.
   if (ids_.size() < candIds_.size()) {
     ids_.resize(candIds_.size());
     dist2_.resize(candIds_.size());

@@ -93,8 +93,6 @@ class NeighborView {
   [[nodiscard]] double squaredDistance(std::size_t k, const Vec3& self) const {
     return dist2_.empty() ? ((*this)[k].position - self).squaredNorm() : dist2_[k];
   }
-  /// The neighbour list's |P_k - owner|^2 (m^2) for every k, or empty when the view has none.
-  [[nodiscard]] std::span<const double> squaredDistances() const { return dist2_; }
   /// The broadcast of neighbour @p id, or nullptr if @p id is not a neighbour. O(1) in the
   /// simulator's layout (the same strict range test that built the list), a scan otherwise.
   [[nodiscard]] const NeighborBroadcast* find(std::int32_t id) const {
