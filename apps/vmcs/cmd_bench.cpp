@@ -16,6 +16,8 @@
 #include <fstream>
 #include <iomanip>
 #include <iostream>
+#include <sstream>
+#include <vector>
 
 namespace vmcs::app {
 
@@ -176,11 +178,14 @@ Command addBenchCommand(CLI::App& app) {
   app.add_flag("--sensing", *sensing, "Benchmark ray-cast sensing in a map instead (rays/s, RTF of 50 UVs)");
   app.add_option("--map", *map, "Map for --sensing")->capture_default_str();
   auto sizes = std::make_shared<std::vector<int>>(std::vector<int>{10, 50, 200, 1000});
-  auto simTime = std::make_shared<double>(5.0);
+  auto simTime = std::make_shared<double>(10.0);
+  auto repeat = std::make_shared<int>(3);
   auto seed = std::make_shared<std::uint64_t>(1);
   auto json = std::make_shared<std::string>();
   app.add_option("--uvs", *sizes, "Swarm sizes to measure")->capture_default_str()->delimiter(',')->check(CLI::Range(1, 100000));
   app.add_option("--sim-time", *simTime, "Simulated seconds per size")->capture_default_str()->check(CLI::Range(0.05, 3600.0));
+  app.add_option("--repeat", *repeat, "Runs per size (the same simulation each time); the table shows the median")
+      ->capture_default_str()->check(CLI::Range(1, 1000));
   app.add_option("--seed", *seed, "Scenario seed")->capture_default_str();
   app.add_option("--json", *json, "Also write the results as JSON to this file");
   return [=]() -> int {
@@ -208,35 +213,50 @@ Command addBenchCommand(CLI::App& app) {
     }
     std::cout << "vmcs bench: VMCS in open space at constant UV density (50 UVs per 100x100x50 m), "
               << "a target every 2 s x 20/N, "
-              << *simTime << " s simulated per size, 10 ms steps, one thread\n";
+              << *simTime << " s simulated per size, 10 ms steps, one thread, median of " << *repeat
+              << (*repeat == 1 ? " run\n" : " runs\n");
     std::cout << std::setw(7) << "UVs" << std::setw(12) << "steps" << std::setw(12) << "wall s" << std::setw(12)
-              << "RTF" << std::setw(14) << "us/step" << std::setw(16) << "ns/(UV-step)" << std::setw(10) << "slope"
-              << std::setw(12) << "neighbors" << "\n";
+              << "RTF" << std::setw(16) << "RTF min-max" << std::setw(14) << "us/step" << std::setw(16)
+              << "ns/(UV-step)" << std::setw(10) << "slope" << std::setw(12) << "neighbors" << "\n";
     nlohmann::json out = nlohmann::json::array();
     double prevN = 0, prevCost = 0;
     for (int n : *sizes) {
       const swarm::Scenario s = benchScenario(n, *seed, *simTime);
       const mapping::OpenSpace env(s.world.size);
-      auto controller = baselines::makeController("vmcs", s);
-      swarm::Simulator sim(s, env, *controller);
-      const auto t0 = std::chrono::steady_clock::now();
-      sim.run();
-      const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-      const double steps = static_cast<double>(sim.summary().steps);
+      // The same seeded simulation each time, so the runs differ only in the machine's noise.
+      std::vector<double> walls;
+      double simulated = 0.0, steps = 0.0, nb = 0.0;
+      for (int r = 0; r < *repeat; ++r) {
+        auto controller = baselines::makeController("vmcs", s);
+        swarm::Simulator sim(s, env, *controller);
+        const auto t0 = std::chrono::steady_clock::now();
+        sim.run();
+        walls.push_back(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
+        simulated = sim.time();
+        steps = static_cast<double>(sim.summary().steps);
+        nb = sim.summary().meanNeighbors;
+      }
+      std::sort(walls.begin(), walls.end());
+      const std::size_t mid = walls.size() / 2;
+      const double wall = walls.size() % 2 == 1 ? walls[mid] : 0.5 * (walls[mid - 1] + walls[mid]);
       const double perStep = wall / steps;
-      const double rtf = sim.time() / wall;
+      const double rtf = simulated / wall;
+      const double rtfMin = simulated / walls.back(), rtfMax = simulated / walls.front();
       // Growth exponent of the step cost between consecutive sizes: 1 = linear.
       const double slope = prevN > 0 ? std::log(perStep / prevCost) / std::log(n / prevN) : std::nan("");
+      std::ostringstream range;
+      range << std::fixed << std::setprecision(0) << rtfMin << "-" << rtfMax;
       std::cout << std::setw(7) << n << std::setw(12) << static_cast<long long>(steps) << std::setw(12) << std::fixed
-                << std::setprecision(3) << wall << std::setw(12) << std::setprecision(0) << rtf << std::setw(14)
-                << std::setprecision(1) << perStep * 1e6 << std::setw(16) << std::setprecision(0)
-                << perStep * 1e9 / n << std::setw(10) << std::setprecision(2);
+                << std::setprecision(3) << wall << std::setw(12) << std::setprecision(0) << rtf << std::setw(16)
+                << range.str() << std::setw(14) << std::setprecision(1) << perStep * 1e6 << std::setw(16)
+                << std::setprecision(0) << perStep * 1e9 / n << std::setw(10) << std::setprecision(2);
       if (std::isnan(slope)) std::cout << "-"; else std::cout << slope;
-      const double nb = sim.summary().meanNeighbors;
       std::cout << std::setw(12) << std::setprecision(1) << nb << "\n" << std::defaultfloat;
-      out.push_back({{"num_uvs", n}, {"steps", steps}, {"wall_time_s", wall}, {"real_time_factor", rtf},
-                     {"step_cost_us", perStep * 1e6}, {"cost_per_uv_step_ns", perStep * 1e9 / n},
-                     {"mean_neighbors", nb}, {"growth_exponent", std::isnan(slope) ? nlohmann::json(nullptr) : nlohmann::json(slope)}});
+      out.push_back({{"num_uvs", n}, {"steps", steps}, {"sim_time_s", simulated}, {"repeats", *repeat},
+                     {"wall_time_s", wall}, {"real_time_factor", rtf}, {"real_time_factor_min", rtfMin},
+                     {"real_time_factor_max", rtfMax}, {"step_cost_us", perStep * 1e6},
+                     {"cost_per_uv_step_ns", perStep * 1e9 / n}, {"mean_neighbors", nb},
+                     {"growth_exponent", std::isnan(slope) ? nlohmann::json(nullptr) : nlohmann::json(slope)}});
       prevN = n;
       prevCost = perStep;
     }

@@ -174,15 +174,33 @@ TEST(Cli, ScenarioPrintsAParseableDefault) {
   fs::remove_all(d);
 }
 
+TEST(Cli, BenchRejectsAZeroRepeat) {
+  const Result r = run("bench --uvs 5 --sim-time 0.2 --repeat 0");
+  EXPECT_EQ(r.status, 2) << r.out;
+  EXPECT_NE(r.out.find("--repeat"), std::string::npos) << r.out;
+}
+
 TEST(Cli, BenchReportsRealTimeFactor) {
   const fs::path d = scratch("bench");
-  const Result r = run("bench --uvs 5,10 --sim-time 0.2 --json " + (d / "b.json").string());
+  const Result r = run("bench --uvs 5,10 --sim-time 0.2 --repeat 3 --json " + (d / "b.json").string());
   ASSERT_EQ(r.status, 0) << r.out;
   EXPECT_NE(r.out.find("RTF"), std::string::npos);
+  EXPECT_NE(r.out.find("median of 3 runs"), std::string::npos) << r.out;
   std::ifstream f(d / "b.json");
   const auto j = nlohmann::json::parse(f);
   ASSERT_EQ(j.size(), 2u);
-  EXPECT_GT(j[0]["real_time_factor"].get<double>(), 0.0);
+  for (const auto& row : j) {
+    EXPECT_EQ(row["repeats"].get<int>(), 3);
+    EXPECT_DOUBLE_EQ(row["sim_time_s"].get<double>(), 0.2);
+    const double rtf = row["real_time_factor"].get<double>();
+    EXPECT_GT(rtf, 0.0);
+    // The median lies within the range of the runs, and is sim time over the median wall time.
+    EXPECT_LE(row["real_time_factor_min"].get<double>(), rtf);
+    EXPECT_GE(row["real_time_factor_max"].get<double>(), rtf);
+    EXPECT_NEAR(rtf * row["wall_time_s"].get<double>(), 0.2, 1e-9);
+  }
+  EXPECT_EQ(j[0]["num_uvs"].get<int>(), 5);
+  EXPECT_EQ(j[1]["num_uvs"].get<int>(), 10);
   fs::remove_all(d);
 }
 
