@@ -1,5 +1,7 @@
 #include "vmcs/baselines/path_planner.hpp"
 
+#include "vmcs/swarm/types.hpp"
+
 #include <ompl/base/spaces/RealVectorStateSpace.h>
 #include <ompl/geometric/SimpleSetup.h>
 #include <ompl/geometric/planners/informedtrees/BITstar.h>
@@ -46,13 +48,28 @@ Vec3 toVec(const ob::State* s) {
 }
 }  // namespace
 
+namespace {
+/// OMPL seeds every RNG it makes from one process-wide generator, in the order they are
+/// made. Each query reseeds that generator and makes and uses all of its OMPL objects under
+/// this lock, so a query's random numbers depend only on its own seed, never on what other
+/// threads plan (the price: queries in one process plan one at a time).
+std::mutex& omplMutex() {
+  static std::mutex m;
+  return m;
+}
+}  // namespace
+
 PathPlanner::PathPlanner(const mapping::Environment& env, double mapResolution, std::uint64_t seed)
-    : env_(env), resolution_(mapResolution) {
+    : env_(env), resolution_(mapResolution), seed_(seed) {
   static std::once_flag once;
-  std::call_once(once, [seed] {
+  std::call_once(once, [] {
     ompl::msg::setLogLevel(ompl::msg::LOG_ERROR);  // OMPL's info chatter is not ours to print
-    ompl::RNG::setSeed(static_cast<std::uint_fast32_t>(seed));
   });
+}
+
+std::uint32_t PathPlanner::nextQuerySeed() {
+  swarm::Rng rng = swarm::makeStream(seed_, swarm::streams::kPlanner, queries_++);
+  return static_cast<std::uint32_t>(rng() % 0xFFFFFFFEULL) + 1U;  // OMPL seeds are 32-bit and never 0
 }
 
 bool PathPlanner::valid(const Vec3& p, double radius) {
@@ -76,6 +93,14 @@ PlanResult PathPlanner::plan(const PlanRequest& q) {
   if (!valid(q.to, q.bodyRadius)) {
     out.status = "invalid goal (outside the map or in collision)";
     return out;
+  }
+  const std::uint32_t querySeed = nextQuerySeed();
+  const std::lock_guard<std::mutex> lock(omplMutex());  // held until every OMPL object below is gone
+  {
+    const ompl::msg::LogLevel level = ompl::msg::getLogLevel();
+    ompl::msg::setLogLevel(ompl::msg::LOG_NONE);  // reseeding after the first RNG logs an error; intended here
+    ompl::RNG::setSeed(querySeed);
+    ompl::msg::setLogLevel(level);
   }
   auto space = std::make_shared<ob::RealVectorStateSpace>(3);
   const mapping::Aabb b = env_.bounds();

@@ -6,7 +6,10 @@
 
 #include <gtest/gtest.h>
 
+#include <atomic>
 #include <random>
+#include <thread>
+#include <utility>
 
 using namespace vmcs;
 using baselines::Vec3;
@@ -118,4 +121,47 @@ TEST(PathPlanner, ShippedMapPathsHaveNoCollisionAtFourTimesFinerResolution) {
     }
     EXPECT_GE(solved, 15) << name;
   }
+}
+
+TEST(PathPlanner, QueriesAreReproducibleWhateverOtherThreadsPlan) {
+  const auto w = forest();
+  // Unsimplified RRTConnect paths: the raw samples, so any change in OMPL's random numbers shows.
+  baselines::PlanRequest q1, q2;
+  q1.from = Vec3(10, 10, 5);
+  q1.to = Vec3(90, 85, 20);
+  q2.from = Vec3(80, 20, 10);
+  q2.to = Vec3(20, 80, 30);
+  for (auto* q : {&q1, &q2}) {
+    q->simplify = false;
+    q->timeBudget = 5.0;
+  }
+  using Paths = std::pair<std::vector<Vec3>, std::vector<Vec3>>;
+  auto twoQueries = [&](std::uint64_t seed) {
+    baselines::PathPlanner p(*w, w->resolution(), seed);
+    const auto a = p.plan(q1), b = p.plan(q2);
+    EXPECT_TRUE(a.solved && b.solved) << a.status << " / " << b.status;
+    return Paths{a.waypoints, b.waypoints};
+  };
+  const Paths ref = twoQueries(7);
+  EXPECT_EQ(twoQueries(7), ref);
+  // Another planner in another thread, with another seed, planning all the while.
+  std::atomic<bool> stop{false};
+  std::atomic<int> otherQueries{0};
+  std::thread other([&] {
+    baselines::PathPlanner p(*w, w->resolution(), 99);
+    while (!stop || otherQueries < 3) {
+      (void)p.plan(otherQueries % 2 == 0 ? q2 : q1);
+      ++otherQueries;
+    }
+  });
+  while (otherQueries < 1) std::this_thread::yield();  // its queries interleave with ours from here
+  const Paths during = twoQueries(7);
+  stop = true;
+  other.join();
+  EXPECT_GE(otherQueries, 3);
+  EXPECT_EQ(during, ref);
+  // A planner's second query draws other numbers than its first, and another seed other paths.
+  const Paths seed8 = twoQueries(8);
+  EXPECT_NE(seed8.first, ref.first);
+  EXPECT_NE(seed8.second, ref.second);
 }

@@ -84,6 +84,36 @@ TEST(Sweep, ResultsDoNotDependOnThreadsShardsOrResumption) {
   EXPECT_EQ(a.at(0)["params"]["network.range_m"], 20);
 }
 
+TEST(Sweep, PlannedRunsDoNotDependOnThreads) {
+  // centralized-ompl in the forest: OMPL's random numbers are reseeded per query under one
+  // lock (PathPlanner), so two threads give the one-thread results.
+  const fs::path p = dir() / "ompl.yaml";
+  std::ofstream(p) << "name: ompl\nseed: 5\nseeds: 4\nbase: " << VMCS_SOURCE_DIR << "/maps/forest.yaml\n"
+                   << "scenario:\n  time:\n    timeout_s: 8\n  uvs:\n    count: 4\n  mission:\n    targets: 2\n"
+                      "schemes: [centralized-ompl]\n";
+  const auto e = baselines::loadExperiment(p.string());
+  const fs::path one = dir() / "ompl1.jsonl", two = dir() / "ompl2.jsonl";
+  fs::remove(one);
+  fs::remove(two);
+  baselines::SweepOptions o1;
+  o1.threads = 1;
+  ASSERT_EQ(baselines::runSweep(e, one.string(), o1), 4);
+  baselines::SweepOptions o2;
+  o2.threads = 2;
+  ASSERT_EQ(baselines::runSweep(e, two.string(), o2), 4);
+  const auto a = rows(one), b = rows(two);
+  ASSERT_EQ(a.size(), 4u);
+  ASSERT_EQ(b.size(), 4u);
+  for (auto [k, j] : a) {
+    auto o = b.at(k);
+    for (auto* r : {&j, &o}) {
+      r->erase("wall_time_s");  // the only fields that may differ: wall clock
+      r->erase("real_time_factor");
+    }
+    EXPECT_EQ(j, o) << "run " << k;
+  }
+}
+
 TEST(Sweep, ResumeSkipsFinishedRunsAndDropsACutLine) {
   const auto e = baselines::loadExperiment(experiment().string());
   const fs::path p = dir() / "resume.jsonl";

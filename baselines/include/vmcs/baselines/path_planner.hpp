@@ -6,6 +6,7 @@
 
 #include "vmcs/mapping/environment.hpp"
 
+#include <cstdint>
 #include <map>
 #include <string>
 #include <vector>
@@ -42,10 +43,15 @@ struct PlanResult {
 
 /// Plans in @p env for a body of the request's radius. Never hangs: every query ends
 /// within its time budget (plus simplification). Thread-safety rule: one PathPlanner per
-/// thread. Throws std::invalid_argument for an unknown planner or parameter.
+/// thread; planners in different threads may plan at the same time, but their OMPL work
+/// runs one query at a time process-wide (OMPL's seed generator is process-wide).
+/// Throws std::invalid_argument for an unknown planner or parameter.
 class PathPlanner {
  public:
-  /// @p seed seeds OMPL's random generator (process-wide; the first planner made sets it).
+  /// @p seed: query k of this planner seeds OMPL's random numbers from stream
+  /// (seed, streams::kPlanner, k), so the same seed and the same queries give the same
+  /// samples whatever other threads plan. Results still depend on the clock where a planner
+  /// uses its whole time budget (RRTstar, BITstar, PRM, ...) or simplification is cut short.
   PathPlanner(const mapping::Environment& env, double mapResolution, std::uint64_t seed = 1);
   [[nodiscard]] PlanResult plan(const PlanRequest& request);
 
@@ -53,8 +59,12 @@ class PathPlanner {
   [[nodiscard]] bool valid(const Vec3& p, double radius);
 
  private:
+  [[nodiscard]] std::uint32_t nextQuerySeed();
+
   const mapping::Environment& env_;
   double resolution_;
+  std::uint64_t seed_;
+  std::uint64_t queries_ = 0;
   std::unique_ptr<mapping::BodyChecker> checker_;
   double checkerRadius_ = -1.0;
 };

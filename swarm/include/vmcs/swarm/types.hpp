@@ -43,6 +43,7 @@ inline constexpr std::uint64_t kTargets = 2;    ///< target positions and loads
 inline constexpr std::uint64_t kUvDecision = 3; ///< per-UV decision draws (substream = UvId)
 inline constexpr std::uint64_t kController = 4; ///< a centralized controller's draws
 inline constexpr std::uint64_t kSensor = 5;     ///< per-UV sensor noise (substream = UvId)
+inline constexpr std::uint64_t kPlanner = 6;    ///< OMPL seed of each planning query (substream = query index)
 }  // namespace streams
 
 }  // namespace vmcs::swarm
