@@ -238,7 +238,7 @@ def main():
         col = sum(r.get("collisions", 0) for r in rs)
         conn = statistics.mean(r["connectivity_fraction"] for r in rs)
         flown = statistics.mean(r["mean_distance_flown_m"] for r in rs)
-        cpu = statistics.mean(r["wall_time_s"] / max(1, r["steps"] * r["num_uvs"]) * 1e6 for r in rs)
+        cpu = statistics.mean(r.get("cpu_time_s", r["wall_time_s"]) / max(1, r["steps"] * r["num_uvs"]) * 1e6 for r in rs)
         lines.append(f"| {world} | {scheme} | {len(rs)} | {len(done)} | {med:.2f} | {col} | {conn:.2f} | {flown:.0f} | {cpu:.2f} |")
     fig, ax = plt.subplots(figsize=(6.4, 4.0))
     worlds = sorted({w for w, _ in cells})
@@ -271,8 +271,9 @@ def main():
                     f"connectivity {stat(w, 'vmcs', 'conn'):.2f} / {stat(w, 'centralized', 'conn'):.2f} / "
                     f"{stat(w, 'centralized-ompl', 'conn'):.2f}.")
     report += ["## Beyond the paper: cluttered worlds", "", "![cluttered](results/cluttered.png)", "", "\n".join(lines), "",
-               "Compute per UV-decision is the simulation's wall time per UV-step (sensing, decision, collision "
-               "checks; route planning included for centralized-ompl).", "",
+               "Compute per UV-decision is the simulation's CPU time per UV-step (`cpu_time_s`: sensing, decision, "
+               "collision checks; route planning included for centralized-ompl; not the time a run waits for another "
+               "run's OMPL query in the parallel sweep).", "",
                "Where each wins (VMCS / centralized / centralized-ompl):", ""] + disc + ["",
                "APF (VMCS) never collides and keeps the swarm connected (its network potential), but it has no "
                "global view: a target behind an obstacle, or several targets pulling from different sides, make "

@@ -107,6 +107,7 @@ nlohmann::json summaryJson(const RunSummary& s) {
   j["jain_fairness"] = s.jainFairness;
   j["sim_time_s"] = s.simTime;
   j["wall_time_s"] = s.wallTime;
+  j["cpu_time_s"] = s.cpuTime;
   j["real_time_factor"] = s.wallTime > 0 ? nlohmann::json(s.simTime / s.wallTime) : nlohmann::json(nullptr);
   j["steps"] = s.steps;
   j["topology_changes"] = s.topologyChanges;

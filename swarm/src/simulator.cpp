@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <ctime>
 #include <limits>
 #include <sstream>
 #include <stdexcept>
@@ -493,9 +494,19 @@ void Simulator::finishIfDone(double tAfter) {
   }
 }
 
+namespace {
+/// CPU time (s) of the calling thread.
+double threadCpuSeconds() {
+  timespec ts{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
+}
+}  // namespace
+
 void Simulator::run(const std::function<void(const Simulator&)>& progress, double progressWallSeconds) {
   using Clock = std::chrono::steady_clock;
   const auto start = Clock::now();
+  const double cpuStart = threadCpuSeconds();
   auto lastReport = start;
   while (!done_) {
     step();
@@ -509,6 +520,7 @@ void Simulator::run(const std::function<void(const Simulator&)>& progress, doubl
     }
   }
   wallTime_ = std::chrono::duration<double>(Clock::now() - start).count();
+  cpuTime_ = threadCpuSeconds() - cpuStart;
 }
 
 RunSummary Simulator::summary() const {
@@ -535,6 +547,7 @@ RunSummary Simulator::summary() const {
   s.connectivityFraction = uvSteps_ > 0 ? static_cast<double>(connectedUvSteps_) / static_cast<double>(uvSteps_) : 0.0;
   s.simTime = time();
   s.wallTime = wallTime_;
+  s.cpuTime = cpuTime_;
   s.steps = stepIndex_;
   s.topologyChanges = topologyChanges_;
   double flown = 0.0;

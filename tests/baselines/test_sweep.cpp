@@ -107,8 +107,9 @@ TEST(Sweep, PlannedRunsDoNotDependOnThreads) {
   for (auto [k, j] : a) {
     auto o = b.at(k);
     for (auto* r : {&j, &o}) {
-      r->erase("wall_time_s");  // the only fields that may differ: wall clock
+      r->erase("wall_time_s");  // the only fields that may differ: the clocks
       r->erase("real_time_factor");
+      r->erase("cpu_time_s");
     }
     EXPECT_EQ(j, o) << "run " << k;
   }

@@ -28,9 +28,12 @@ TEST(RunOutput, SummaryHasTheContractFields) {
   const nlohmann::json j = summaryJson(sim.summary());
   for (const char* k : {"scheme", "seed", "num_uvs", "num_targets", "completed", "completion_time_s", "total_load",
                         "delivered_load", "min_uv_distance_m", "connectivity_fraction", "jain_fairness", "sim_time_s",
-                        "wall_time_s"}) {
+                        "wall_time_s", "cpu_time_s"}) {
     EXPECT_TRUE(j.contains(k)) << k;
   }
+  // The loop's thread CPU time: positive, and no more than its wall time (plus clock granularity).
+  EXPECT_GT(j["cpu_time_s"].get<double>(), 0.0);
+  EXPECT_LE(j["cpu_time_s"].get<double>(), j["wall_time_s"].get<double>() + 2e-3);
   EXPECT_EQ(j["scheme"], "vmcs");
   EXPECT_EQ(j["num_uvs"], s.uvs.count);
   EXPECT_TRUE(j["completed"].is_boolean());

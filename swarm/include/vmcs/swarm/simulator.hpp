@@ -88,6 +88,9 @@ struct RunSummary {
   double connectivityFraction = 0.0;     ///< connected UV-steps / all UV-steps
   double jainFairness = 0.0;             ///< Jain's index over per-UV collected load
   double simTime = 0.0, wallTime = 0.0;  ///< s
+  /// s: CPU time of the thread that ran the loop. Unlike wallTime it does not count time
+  /// spent waiting (for the CPU, or for another run's OMPL query in a parallel sweep).
+  double cpuTime = 0.0;
   long long steps = 0;
   long long topologyChanges = 0;
   double meanDistanceFlown = 0.0;        ///< m per UV
@@ -203,7 +206,7 @@ class Simulator {
   std::vector<TimeSample> timeSeries_;
   std::vector<UvSample> uvSeries_;
   long long sampleEvery_ = 1, uvSampleEvery_ = 1;
-  double wallTime_ = 0.0;
+  double wallTime_ = 0.0, cpuTime_ = 0.0;
   std::function<void(const Simulator&, double)> stepHook_;
 
   // collisions
