@@ -90,7 +90,7 @@ const std::vector<std::pair<std::string, std::string>> kRunColumns = {
     {"memory", "REAL"}, {"seed", "INTEGER"}, {"num_uvs", "INTEGER"}, {"num_targets", "INTEGER"},
     {"completion_time", "REAL"}, {"targets_empty_time", "REAL"}, {"total_load", "REAL"},
     {"delivered_load", "REAL"}, {"min_uv_distance", "REAL"}, {"connectivity_fraction", "REAL"},
-    {"jain_fairness", "REAL"}, {"sim_time", "REAL"}, {"wall_time", "REAL"}, {"collisions", "INTEGER"},
+    {"jain_fairness", "REAL"}, {"sim_time", "REAL"}, {"wall_time", "REAL"}, {"cpu_time", "REAL"}, {"collisions", "INTEGER"},
     {"min_obstacle_clearance", "REAL"}, {"mean_distance_flown", "REAL"}, {"topology_changes", "INTEGER"}};
 const std::vector<std::string> kStatus = {"completed", "timeout", "duration"};
 }  // namespace
@@ -183,7 +183,7 @@ void writeResultsDb(const std::vector<nlohmann::json>& rows, const std::string& 
                                          num("seed"), num("num_uvs"), num("num_targets"), num("completion_time_s"),
                                          num("targets_empty_time_s"), num("total_load"), num("delivered_load"),
                                          num("min_uv_distance_m"), num("connectivity_fraction"), num("jain_fairness"),
-                                         num("sim_time_s"), num("wall_time_s"), num("collisions"),
+                                         num("sim_time_s"), num("wall_time_s"), num("cpu_time_s"), num("collisions"),
                                          num("min_obstacle_clearance_m"), num("mean_distance_flown_m"), num("topology_changes")};
         std::string cols = "experimentid, plannerid", qs = "?,?";
         for (const auto& [name, type] : kRunColumns) {

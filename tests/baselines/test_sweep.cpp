@@ -182,6 +182,8 @@ TEST(ResultsDb, OmplBenchmarkLayout) {
   EXPECT_EQ(scalar("SELECT count(*) FROM bestPlannerConfigs"), 2);
   EXPECT_EQ(scalar("SELECT count(*) FROM bestPlannerConfigsPerExperiment"), 8);
   EXPECT_EQ(scalar("SELECT count(*) FROM progress"), 0);
+  // Both clocks of every run: CPU time of the loop's thread, never above its wall time.
+  EXPECT_EQ(scalar("SELECT count(*) FROM runs WHERE cpu_time > 0 AND cpu_time <= wall_time + 0.002"), 16);
   // Every run row references its experiment and planner.
   EXPECT_EQ(scalar("SELECT count(*) FROM runs INNER JOIN experiments ON runs.experimentid = experiments.id "
                    "INNER JOIN plannerConfigs ON runs.plannerid = plannerConfigs.id"), 16);
