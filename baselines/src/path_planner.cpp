@@ -46,9 +46,7 @@ Vec3 toVec(const ob::State* s) {
   const auto* r = s->as<ob::RealVectorStateSpace::StateType>();
   return {r->values[0], r->values[1], r->values[2]};
 }
-}  // namespace
 
-namespace {
 /// OMPL seeds every RNG it makes from one process-wide generator, in the order they are
 /// made. Each query reseeds that generator and makes and uses all of its OMPL objects under
 /// this lock, so a query's random numbers depend only on its own seed, never on what other
