@@ -27,6 +27,13 @@ fs::path experiment(const std::string& extra = "") {
                    << extra;
   return p;
 }
+/// Runs the whole sweep @p e on @p threads threads into a fresh file @p out; returns the runs done.
+long long sweepFresh(const baselines::Experiment& e, const fs::path& out, int threads) {
+  fs::remove(out);
+  baselines::SweepOptions o;
+  o.threads = threads;
+  return baselines::runSweep(e, out.string(), o);
+}
 std::map<long long, nlohmann::json> rows(const fs::path& p) {
   std::map<long long, nlohmann::json> out;
   std::ifstream f(p);
@@ -50,15 +57,9 @@ TEST(Sweep, EnumeratesEveryCombinationWithFixedSeeds) {
 TEST(Sweep, ResultsDoNotDependOnThreadsShardsOrResumption) {
   const auto e = baselines::loadExperiment(experiment().string());
   const fs::path one = dir() / "one.jsonl", two = dir() / "two.jsonl", sharded = dir() / "shards.jsonl";
-  fs::remove(one);
-  fs::remove(two);
   fs::remove(sharded);
-  baselines::SweepOptions o1;
-  o1.threads = 1;
-  EXPECT_EQ(baselines::runSweep(e, one.string(), o1), 16);
-  baselines::SweepOptions o2;
-  o2.threads = 2;
-  EXPECT_EQ(baselines::runSweep(e, two.string(), o2), 16);
+  EXPECT_EQ(sweepFresh(e, one, 1), 16);
+  EXPECT_EQ(sweepFresh(e, two, 2), 16);
   // Shards 0/2 and 1/2 into one file (resume lets the second append).
   baselines::SweepOptions s0;
   s0.shardIndex = 0;
@@ -93,14 +94,8 @@ TEST(Sweep, PlannedRunsDoNotDependOnThreads) {
                       "schemes: [centralized-ompl]\n";
   const auto e = baselines::loadExperiment(p.string());
   const fs::path one = dir() / "ompl1.jsonl", two = dir() / "ompl2.jsonl";
-  fs::remove(one);
-  fs::remove(two);
-  baselines::SweepOptions o1;
-  o1.threads = 1;
-  ASSERT_EQ(baselines::runSweep(e, one.string(), o1), 4);
-  baselines::SweepOptions o2;
-  o2.threads = 2;
-  ASSERT_EQ(baselines::runSweep(e, two.string(), o2), 4);
+  ASSERT_EQ(sweepFresh(e, one, 1), 4);
+  ASSERT_EQ(sweepFresh(e, two, 2), 4);
   const auto a = rows(one), b = rows(two);
   ASSERT_EQ(a.size(), 4u);
   ASSERT_EQ(b.size(), 4u);
@@ -156,11 +151,8 @@ TEST(Sweep, BadExperimentsNameTheField) {
 TEST(ResultsDb, OmplBenchmarkLayout) {
   const auto e = baselines::loadExperiment(experiment().string());
   const fs::path out = dir() / "db.jsonl", db = dir() / "r.db";
-  fs::remove(out);
   fs::remove(db);
-  baselines::SweepOptions o;
-  o.threads = 2;
-  ASSERT_EQ(baselines::runSweep(e, out.string(), o), 16);
+  ASSERT_EQ(sweepFresh(e, out, 2), 16);
   baselines::writeResultsDb(baselines::readResultRows({out.string()}), db.string());
   sqlite3* h = nullptr;
   ASSERT_EQ(sqlite3_open(db.string().c_str(), &h), SQLITE_OK);
