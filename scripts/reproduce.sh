@@ -1,42 +1,95 @@
 #!/usr/bin/env bash
-# Reproduces the paper's evaluation (Fig. 8-12): runs the sweeps and the single runs,
-# then plots and writes the verdicts. Usage:
-#   scripts/reproduce.sh [--seeds N] [--hour-s S] [--out DIR]
-# Defaults: 30 seeds (the experiment files), the full 3600 s robustness run,
-# figures into docs/results/ and the report into docs/results.md.
+# Reproduces the paper's evaluation (Fig. 8-12) under the defaults (the calibrated set,
+# docs/calibration.md) and under the previous parameter set, runs the cluttered-world
+# comparison, then plots and writes the verdicts. Usage:
+#   scripts/reproduce.sh [--seeds N] [--hour-s S] [--hour-seeds K] [--out DIR] [--no-previous]
+# Defaults: 30 seeds (the experiment files), 5 robustness runs of 3600 s (seeds 1001..),
+# figures into docs/results/ and the report into docs/results.md. The previous set's
+# robustness runs are cut to 600 s: its targets pile up and a full hour takes minutes.
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 vmcs="$root/build/bin/vmcs"
-seeds=""; hour=3600; out="$root/docs"
+py=/usr/bin/python3
+seeds=""; hour=3600; hour_seeds=5; out="$root/docs"; previous=1
 while [ $# -gt 0 ]; do
   case "$1" in
     --seeds) seeds="$2"; shift 2;;
     --hour-s) hour="$2"; shift 2;;
+    --hour-seeds) hour_seeds="$2"; shift 2;;
     --out) out="$2"; shift 2;;
-    *) echo "reproduce.sh: unknown argument $1 (expected --seeds N, --hour-s S, --out DIR)" >&2; exit 2;;
+    --no-previous) previous=0; shift;;
+    *) echo "reproduce.sh: unknown argument $1 (expected --seeds N, --hour-s S, --hour-seeds K, --out DIR, --no-previous)" >&2; exit 2;;
   esac
 done
 [ -x "$vmcs" ] || { echo "reproduce.sh: build first (scripts/setup.sh)" >&2; exit 2; }
 work="$out/results/data"
 rm -rf "$work"; mkdir -p "$work"
 start=$(date +%s)
-experiments="fig9 fig10a fig10b fig10c cluttered cluttered-planners"
+jobs="${VMCS_JOBS:-$(nproc)}"
+
+# One experiment file, optionally with fewer seeds and another base scenario, into DIR.
+sweep() {  # sweep NAME DIR [BASE]
+  local f="$1" dir="$2" base="${3:-}" exp="$root/docs/experiments/$1.yaml"
+  mkdir -p "$dir"
+  if [ -n "$seeds" ] || [ -n "$base" ]; then  # a copy beside the data, its paths made absolute
+    sed -e "s|^base: \.\./|base: $root/docs/|" -e "s|\.\./\.\./maps/|$root/maps/|g" "$exp" > "$dir/$f.yaml"
+    [ -n "$seeds" ] && sed -i "s/^seeds: .*/seeds: $seeds/" "$dir/$f.yaml"
+    [ -n "$base" ] && sed -i "s|^base: .*|base: $base|" "$dir/$f.yaml"
+    exp="$dir/$f.yaml"
+  fi
+  "$vmcs" sweep "$exp" -o "$dir/$f.jsonl" -q -j "$jobs" > /dev/null
+}
+
+# The robustness runs (Fig. 11-12): K seeds from 1001 on, two at a time.
+hour_runs() {  # hour_runs DIR SECONDS [OVERLAY]
+  local dir="$1" secs="$2" overlay="${3:-}"
+  mkdir -p "$dir/fig11"
+  local scen="$dir/robustness.yaml"
+  sed "s/^  timeout_s: .*/  timeout_s: $secs/" "$root/docs/scenarios/robustness-1h.yaml" > "$scen"
+  if [ -n "$overlay" ]; then  # the previous set's values over the robustness scenario
+    "$py" - "$scen" "$overlay" <<'EOF'
+import sys, yaml
+scen, over = (yaml.safe_load(open(p)) for p in sys.argv[1:3])
+keep = {"uvs": ["count"], "mission": ["schedule", "interval_s", "completion"], "time": ["timeout_s", "uv_sample_interval_s"]}
+for sec, vals in over.items():
+    if isinstance(vals, dict):
+        for k, v in vals.items():
+            if k not in keep.get(sec, []):
+                scen.setdefault(sec, {})[k] = v
+yaml.safe_dump(scen, open(sys.argv[1], "w"), sort_keys=False)
+EOF
+  fi
+  seq 1001 $((1000 + hour_seeds)) | xargs -P "$jobs" -I{} "$vmcs" run "$scen" --seed {} -q -o "$dir/fig11/seed-{}"
+}
+
+paper="fig9 fig10a fig10b fig10c fig8"
+echo "reproduce.sh: paper experiments (defaults)" >&2
+for f in $paper; do sweep "$f" "$work"; done
+# Fig. 5-8: one default run with UVs sampled every 10 ms.
+"$vmcs" run -n 10 -m 5 --completion targets_empty -q -o "$work/fig8" "$root/docs/scenarios/default.yaml"
+echo "reproduce.sh: $hour_seeds robustness runs of $hour s (defaults)" >&2
+hour_runs "$work" "$hour"
+
+if [ "$previous" = 1 ]; then
+  prev="$root/docs/scenarios/previous-defaults.yaml"
+  echo "reproduce.sh: paper experiments (previous parameter set, $prev)" >&2
+  for f in $paper; do sweep "$f" "$work/previous" "$prev"; done
+  hour_runs "$work/previous" "$(( hour < 600 ? hour : 600 ))" "$prev"
+fi
+
+echo "reproduce.sh: cluttered worlds" >&2
+experiments="cluttered cluttered-planners"
 if [ -f "$root/../shared/maps/ecmrv4_withfree.ot" ]; then
   experiments="$experiments cluttered-real"
 else
   echo "reproduce.sh: ../shared/maps/ecmrv4_withfree.ot not found: skipping the real-map comparison" >&2
 fi
-for f in $experiments; do
-  exp="$root/docs/experiments/$f.yaml"
-  if [ -n "$seeds" ]; then  # a reduced copy beside the data, its base made absolute
-    sed -e "s/^seeds: .*/seeds: $seeds/" -e "s|^base: \.\./|base: $root/docs/|" -e "s|\.\./\.\./maps/|$root/maps/|g" "$exp" > "$work/$f.yaml"
-    exp="$work/$f.yaml"
-  fi
-  "$vmcs" sweep "$exp" -o "$work/$f.jsonl" -q
-done
-# Fig. 5-8: one default run with UVs sampled every 10 ms; Fig. 11-12: the robustness run.
-"$vmcs" run -n 10 -m 5 --completion targets_empty -q -o "$work/fig8" \
-  "$root/docs/scenarios/default.yaml"
-sed "s/^  timeout_s: .*/  timeout_s: $hour/" "$root/docs/scenarios/robustness-1h.yaml" > "$work/robustness.yaml"
-"$vmcs" run "$work/robustness.yaml" -q -o "$work/fig11"
-/usr/bin/python3 "$root/scripts/plot_results.py" --data "$work" --out "$out" --wall-s $(( $(date +%s) - start ))
+for f in $experiments; do sweep "$f" "$work"; done
+
+note=""
+study="$root/docs/calibration/study.db"
+if [ -f "$study" ] && [ -z "$seeds" ]; then  # the reported seeds must not be the calibration seeds
+  note="$("$py" "$root/scripts/calibrate.py" check-disjoint "$work" --study "$study")"
+  echo "reproduce.sh: $note" >&2
+fi
+"$py" "$root/scripts/plot_results.py" --data "$work" --out "$out" --wall-s $(( $(date +%s) - start )) --title-note "$note"

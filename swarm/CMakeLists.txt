@@ -13,5 +13,6 @@ vmcs_add_module(swarm
     src/run_output.cpp
     src/recording.cpp
     src/ray_sensor.cpp
+    src/throughput.cpp
   PUBLIC_DEPS vmcs::mapping nlohmann_json::nlohmann_json
   PRIVATE_DEPS nanoflann::nanoflann yaml-cpp)

@@ -8,9 +8,11 @@
 #include "vmcs/swarm/run_output.hpp"
 #include "vmcs/swarm/scenario_io.hpp"
 #include "vmcs/swarm/simulator.hpp"
+#include "vmcs/swarm/throughput.hpp"
 
 #include <unistd.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -114,15 +116,39 @@ void printSummary(const swarm::RunSummary& s, const std::string& world, const st
   if (s.minUvDistanceAfterSpawn) std::cout << " (" << fmt(*s.minUvDistanceAfterSpawn) << " m after targets appeared)";
   std::cout << ", connected " << fmt(100.0 * s.connectivityFraction, 1) << "% of UV-steps, Jain fairness "
             << fmt(s.jainFairness, 3) << "\n";
+  std::cout << "  contacts: " << s.uvContacts << " UV-UV";
   if (s.minObstacleClearance) {
-    std::cout << "  obstacles: " << s.collisions << " collisions";
+    std::cout << ", " << s.collisions << " UV-obstacle collisions";
     if (s.firstCollisionTime) std::cout << " (first at " << fmt(*s.firstCollisionTime) << " s)";
-    std::cout << ", min clearance " << fmt(*s.minObstacleClearance) << " m, " << s.raysCast << " rays cast\n";
+    std::cout << ", min obstacle clearance " << fmt(*s.minObstacleClearance) << " m, " << s.raysCast << " rays cast";
+  }
+  std::cout << "\n";
+  const double uvSteps = static_cast<double>(std::max<long long>(1, s.steps * s.numUvs));
+  std::cout << "  stalled " << fmt(100.0 * static_cast<double>(s.stalledUvSteps) / uvSteps, 1)
+            << "% of UV-steps, full UVs not unloading " << fmt(s.fullNotUnloadingUvSeconds, 1) << " UV-s, "
+            << s.topologyChanges << " next-hop changes\n";
+  if (s.throughputBound) {
+    std::cout << "  arrivals " << fmt(*s.arrivalRate, 0) << " load units/s, round-trip bound of the swarm "
+              << fmt(*s.throughputBound, 0) << " load units/s\n";
   }
   for (const auto& [k, v] : s.meanLevels) std::cout << "  mean " << k << ": " << fmt(v) << "\n";
   std::cout << "  simulated " << fmt(s.simTime) << " s in " << fmt(s.wallTime, 3) << " s wall ("
             << fmt(s.wallTime > 0 ? s.simTime / s.wallTime : 0.0, 0) << "x real time)\n";
   std::cout << "  outputs: " << out << "/ (summary.json, timeseries.csv, uvs.csv, targets.csv, scenario.yaml)\n";
+}
+
+/// A continuous schedule that brings more load than the swarm can carry piles up targets
+/// for any controller (docs/model.md, "Throughput bound"): say so before a long run.
+void warnIfInfeasible(const Scenario& s, const mapping::Environment& env) {
+  if (s.mission.schedule != swarm::TargetSchedule::Continuous) return;
+  const double arrivals = swarm::arrivalRate(s);
+  const swarm::ThroughputBound b = swarm::throughputBound(s, env);
+  if (!(arrivals > b.swarm)) return;
+  std::cerr << "vmcs run: warning: targets bring " << fmt(arrivals, 0) << " load units/s but " << s.uvs.count
+            << " UVs can deliver at most about " << fmt(b.swarm, 0) << " (uvs.capacity " << fmt(s.uvs.capacity, 0)
+            << " per trip of " << fmt(b.tripTime, 2) << " s to targets " << fmt(b.meanDistance, 1)
+            << " m from the station on average): remaining load will grow whatever the scheme; raise uvs.capacity,"
+            << " uvs.count or mission.interval_s\n";
 }
 
 /// Loads the scenario's world; values a map makes invalid are reported as scenario errors.
@@ -159,6 +185,7 @@ Command addRunCommand(CLI::App& app) {
       auto controller = baselines::makeController(s.scheme, s, env.get());
       auto sensor = swarm::makeSensor(s, *env, !s.world.map.empty());
       swarm::Simulator sim(s, *env, *controller, sensor.get());
+      if (!*quiet) warnIfInfeasible(s, *env);
       std::unique_ptr<swarm::RecordingWriter> recorder;
       if (*record) {
         if (!(*recordRate > 0.0) || !std::isfinite(*recordRate) || *recordRate * s.time.dt > 1.0 + 1e-9) {

@@ -5,6 +5,8 @@
 #include "vmcs/baselines/sweep.hpp"
 #include "vmcs/mapping/environment.hpp"
 
+#include <nlohmann/json.hpp>
+
 #include <unistd.h>
 
 #include <iomanip>
@@ -20,6 +22,7 @@ Command addSweepCommand(CLI::App& app) {
   auto shard = std::make_shared<std::string>("0/1");
   auto quiet = std::make_shared<bool>(false);
   auto db = std::make_shared<std::string>();
+  auto list = std::make_shared<bool>(false);
   opts->threads = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
   app.add_option("experiment", *file, "Experiment YAML (base scenario, parameters, schemes, seeds)")->required()->check(CLI::ExistingFile);
   app.add_option("-o,--output", *out, "Results: one JSON line per run, appended as runs finish")->capture_default_str();
@@ -28,6 +31,7 @@ Command addSweepCommand(CLI::App& app) {
   app.add_option("--shard", *shard, "Run only shard I of N (I/N, 0-based): run r belongs to shard r mod N")->capture_default_str();
   app.add_flag("-q,--quiet", *quiet, "No progress bar");
   app.add_option("--db", *db, "Also write all rows of --output to an SQLite file in OMPL's benchmark-database layout");
+  app.add_flag("--list", *list, "Print the runs (one JSON line each: run, scheme, seed, params) without running them");
   return [=]() -> int {
     return reportErrors("sweep", [&]() -> int {
       const auto slash = shard->find('/');
@@ -41,6 +45,15 @@ Command addSweepCommand(CLI::App& app) {
       if (opts->shardCount < 1 || opts->shardIndex < 0 || opts->shardIndex >= opts->shardCount)
         throw mapping::InputError("--shard: expected I/N with 0 <= I < N, got '" + *shard + "'");
       const auto e = baselines::loadExperiment(*file);
+      if (*list) {
+        for (const baselines::SweepRun& r : baselines::enumerateRuns(e)) {
+          nlohmann::json params = nlohmann::json::object();
+          for (const auto& [k, v] : r.params) params[k] = v;
+          std::cout << nlohmann::json{{"run", r.index}, {"scheme", r.scheme}, {"seed", r.seed}, {"params", params}}.dump()
+                    << "\n";
+        }
+        return 0;
+      }
       const auto total = baselines::enumerateRuns(e).size();
       if (!*quiet) {
         opts->progress = [](long long done, long long all, double elapsed) {

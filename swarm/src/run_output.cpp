@@ -119,6 +119,10 @@ nlohmann::json summaryJson(const RunSummary& s) {
   j["min_obstacle_clearance_m"] = optNum(s.minObstacleClearance);
   j["uv_contacts"] = s.uvContacts;
   j["rays_cast"] = s.raysCast;
+  j["stalled_uv_steps"] = s.stalledUvSteps;
+  j["full_not_unloading_uv_s"] = s.fullNotUnloadingUvSeconds;
+  j["arrival_rate_ups"] = optNum(s.arrivalRate);
+  j["throughput_bound_ups"] = optNum(s.throughputBound);
   j["per_uv_collected_load"] = s.perUvCollected;
   j["per_uv_delivered_load"] = s.perUvDelivered;
   nlohmann::json levels = nlohmann::json::object();

@@ -37,6 +37,7 @@ void requireInside(const char* field, const Vec3& p, const Vec3& size) {
 
 void Scenario::syncDerived() {
   vmcs.potentials.commRange = network.commRange;
+  if (vmcs.collisionRangeFraction > 0.0) vmcs.potentials.collisionRange = vmcs.collisionRangeFraction * network.commRange;
   vmcs.potentials.capacity = uvs.capacity;
   vmcs.move.maxSpeed = uvs.maxSpeed;
 }
@@ -109,6 +110,7 @@ void Scenario::validate() const {
     throw std::invalid_argument("time.uv_sample_interval_s: expected >= time.step_s (" + num(time.dt) + "), got " + num(time.uvSampleInterval));
 
   const PotentialOptions& p = vmcs.potentials;
+  requireRange("vmcs.collision_range_per_comm_range", vmcs.collisionRangeFraction, 0.0, 1.0);
   requirePositive("vmcs.collision_range_m", p.collisionRange);
   if (p.collisionRange > network.commRange)
     throw std::invalid_argument("vmcs.collision_range_m: expected at most network.range_m (" + num(network.commRange) +

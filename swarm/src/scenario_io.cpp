@@ -251,11 +251,12 @@ void readScenario(const YAML::Node& root, const Reader& r, Scenario& s) {
     r.number(se, "sensor", "reference_rays", o.referenceRays);
   }
   if (const auto v = root["vmcs"]) {
-    r.keys(v, "vmcs", {"collision_range_m", "mission_range_m", "gain_collision", "gain_mission", "gain_network",
+    r.keys(v, "vmcs", {"collision_range_m", "collision_range_per_comm_range", "mission_range_m", "gain_collision", "gain_mission", "gain_network",
                        "load_threshold_fraction", "station_exponent_cap", "collision_min_distance_m", "max_next_hops",
                        "gateway_reconnect_probability", "max_hop_count", "strain_ratio", "return_when_idle", "full_ignores_targets", "mappings", "tx_power"});
     PotentialOptions& p = s.vmcs.potentials;
     r.number(v, "vmcs", "collision_range_m", p.collisionRange);
+    r.number(v, "vmcs", "collision_range_per_comm_range", s.vmcs.collisionRangeFraction);
     r.number(v, "vmcs", "mission_range_m", p.missionRange);
     r.number(v, "vmcs", "gain_collision", p.gainCollision);
     r.number(v, "vmcs", "gain_mission", p.gainMission);
@@ -427,6 +428,7 @@ std::string dumpScenario(const Scenario& s) {
   const PotentialOptions& p = s.vmcs.potentials;
   e << YAML::Key << "vmcs" << YAML::Value << YAML::BeginMap;
   kv("collision_range_m", p.collisionRange, "D_c (eq. 3)");
+  kv("collision_range_per_comm_range", s.vmcs.collisionRangeFraction, "> 0: D_c = this x network.range_m");
   kv("mission_range_m", p.missionRange, "D_m (eq. 5)");
   kv("gain_collision", p.gainCollision, "G_c (eq. 2)");
   kv("gain_mission", p.gainMission, "G_m");

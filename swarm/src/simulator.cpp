@@ -1,6 +1,7 @@
 #include "vmcs/swarm/simulator.hpp"
 
 #include "vmcs/swarm/network.hpp"
+#include "vmcs/swarm/throughput.hpp"
 #include "vmcs/mapping/occupancy_world.hpp"
 #include "vmcs/swarm/ray_sensor.hpp"
 
@@ -74,6 +75,7 @@ Simulator::Simulator(Scenario scenario, const mapping::Environment& env, Control
     plannedTargets_ = scenario_.mission.targetCount;
   } else {
     plannedTargets_ = -1;
+    throughputBound_ = throughputBound(scenario_, env_).swarm;
   }
   nextSpawnTime_ = scenario_.mission.spawnTime;
 
@@ -466,7 +468,18 @@ void Simulator::step() {
     const double c = env_.clearance(p);
     if (std::isfinite(c)) minClearance_ = std::min(minClearance_, hit ? 0.0 : std::max(0.0, c - scenario_.uvs.bodyRadius));
   }
+  // Diagnostics: stalls (slow while targets are live, and no load moved) and full UVs.
+  const bool liveTargets = !activeTargets_.empty();
+  handledBefore_.resize(n);
+  for (std::size_t i = 0; i < n; ++i) handledBefore_[i] = uvs_[i].collected + uvs_[i].delivered;
   transferLoads(tAfter);
+  const double cap = scenario_.uvs.capacity;
+  for (std::size_t i = 0; i < n; ++i) {
+    const UvState& u = uvs_[i];
+    const bool moved = u.collected + u.delivered != handledBefore_[i];
+    if (liveTargets && !moved && u.velocity.squaredNorm() < kStallSpeed * kStallSpeed) ++stalledUvSteps_;
+    if (u.load >= cap) ++fullUvSteps_;
+  }
   ++stepIndex_;
   finishIfDone(tAfter);
 }
@@ -561,6 +574,12 @@ RunSummary Simulator::summary() const {
   s.firstCollisionTime = firstCollisionTime_;
   if (std::isfinite(minClearance_)) s.minObstacleClearance = minClearance_;
   s.uvContacts = contactEvents();
+  s.stalledUvSteps = stalledUvSteps_;
+  s.fullNotUnloadingUvSeconds = static_cast<double>(fullUvSteps_) * scenario_.time.dt;
+  if (throughputBound_) {
+    s.arrivalRate = arrivalRate(scenario_);
+    s.throughputBound = throughputBound_;
+  }
   if (const auto* rs = dynamic_cast<const RaySensor*>(sensor_)) s.raysCast = rs->raysCast();
   s.meanNeighbors = uvSteps_ > 0 ? static_cast<double>(neighborEntries_) / static_cast<double>(uvSteps_) : 0.0;
   s.meanDistanceFlown = uvs_.empty() ? 0.0 : flown / static_cast<double>(uvs_.size());

@@ -103,7 +103,20 @@ struct RunSummary {
   std::optional<double> minObstacleClearance;  ///< m, body surface to obstacle surface (0 in collision); null without obstacles
   long long uvContacts = 0;               ///< UV-UV contact events (two bodies overlapping)
   long long raysCast = 0;                 ///< sensor rays cast
+  /// UV-steps in which a UV stalled: applied speed below kStallSpeed while some target
+  /// had load left, and it neither loaded nor unloaded in that step (an APF equilibrium
+  /// or a UV held by its scheme).
+  long long stalledUvSteps = 0;
+  /// UV-seconds full UVs (load >= C_max) spent not unloading: flying home, or stuck.
+  double fullNotUnloadingUvSeconds = 0.0;
+  /// Continuous schedules only (else unset): the load units/s the targets bring, and the
+  /// round-trip bound of what the swarm can deliver (throughput.hpp).
+  std::optional<double> arrivalRate, throughputBound;
 };
+
+/// m/s: a UV moving slower than this while targets are live counts as stalled (one
+/// hundredth of the paper's V_max: well below any useful flight, above rounding).
+inline constexpr double kStallSpeed = 0.2;
 
 class Simulator {
  public:
@@ -213,6 +226,9 @@ class Simulator {
   std::unique_ptr<mapping::BodyChecker> bodyChecker_;
   std::vector<bool> colliding_, inContact_;
   long long collisions_ = 0, collisionUvSteps_ = 0, uvContacts_ = 0;
+  long long stalledUvSteps_ = 0, fullUvSteps_ = 0;
+  std::optional<double> throughputBound_;  // continuous schedules: throughput.hpp
+  std::vector<double> handledBefore_;  // collected + delivered of each UV before the transfer
   std::optional<double> firstCollisionTime_;
   double minClearance_;
 };

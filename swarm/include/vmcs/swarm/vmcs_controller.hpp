@@ -19,6 +19,11 @@ struct VmcsOptions {
   PotentialOptions potentials;
   TopologyOptions topology;
   MoveOptions move;
+  /// D_c as a fraction of D_n (dimensionless, in [0, 1]); 0 = off, D_c is
+  /// potentials.collisionRange. When > 0, Scenario::syncDerived() sets
+  /// D_c = fraction * D_n, so the swarm's spacing scales with the radio range
+  /// (docs/calibration.md: the paper's explanation of Fig. 10a needs it).
+  double collisionRangeFraction = 0.0;
   /// A UV that knows of no target with remaining load (M_i empty) and carries load
   /// treats itself as full in eq. 6 and heads home, so carried load is delivered
   /// (docs/model.md, "Idle return"). Off = the paper's eq. 6 alone.
