@@ -48,7 +48,7 @@ HOUR_SEEDS_CALIBRATION = [1, 2]  # robustness-run seeds of the study; the report
 EXPERIMENTS = ["fig9", "fig10a", "fig10b", "fig10c", "fig8"]
 STUDY_NAME = "vmcs-calibration"
 SAMPLER_SEED = 20261215
-RUN_WALL_LIMIT_S = 60  # a robustness run still going after this is stopped: no Fig. 11/12 data (score 0)
+RUN_WALL_LIMIT_S = 30  # a robustness run still going after this is stopped: no Fig. 11/12 data (score 0)
 
 # The searched space: (scenario key, kind, low, high, log). D_c is searched either as an
 # absolute range or as a fraction of W_max (categorical "dc_mode").
@@ -147,6 +147,20 @@ def run_paper_experiments(vmcs, overlay, work, seeds, hour_s, hour_seeds, jobs, 
     hour.setdefault("time", {})["timeout_s"] = hour_s
     hour_path = os.path.join(work, "robustness.yaml")
     write_yaml(hour_path, hour)
+    # The round-trip bound first (a 2.1 s run reports it): a schedule the swarm cannot carry
+    # piles up targets whatever the controller, so such a trial gets no Fig. 11/12 data
+    # (score 0) instead of a long run that only shows the pile-up.
+    probe = os.path.join(work, "bound")
+    r = subprocess.run([vmcs, "run", hour_path, "-d", "2.1", "-q", "-o", probe], capture_output=True, text=True)
+    if r.returncode != 0:
+        raise RuntimeError(f"robustness: {r.stderr.strip()}")
+    with open(os.path.join(probe, "summary.json")) as f:
+        bound = json.load(f)
+    shutil.rmtree(probe, ignore_errors=True)
+    if bound["arrival_rate_ups"] > bound["throughput_bound_ups"]:
+        log(f"  robustness run skipped: arrivals {bound['arrival_rate_ups']:.0f} > bound "
+            f"{bound['throughput_bound_ups']:.0f} load units/s")
+        return time.time() - start
     procs = []
     for s in hour_seeds:
         d = os.path.join(work, "fig11", f"seed-{s}")
@@ -155,7 +169,7 @@ def run_paper_experiments(vmcs, overlay, work, seeds, hour_s, hour_seeds, jobs, 
         os.makedirs(os.path.dirname(d), exist_ok=True)
         procs.append((s, d, subprocess.Popen([vmcs, "run", hour_path, "--seed", str(s), "-q", "-o", d],
                                              stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)))
-        while len([p for _, _, p in procs if p.poll() is None]) >= jobs:
+        while len([p for _, _, p in procs if p.poll() is None]) >= jobs and time.time() - start < RUN_WALL_LIMIT_S:
             time.sleep(0.05)
     for s, d, p in procs:
         try:
@@ -370,7 +384,7 @@ def main():
     ap.add_argument("data", nargs="?", help="check-disjoint: a reproduction's data folder")
     ap.add_argument("--study", default=os.path.join(ROOT, "docs", "calibration", "study.db"),
                     help="Optuna SQLite study file (resumed if it exists)")
-    ap.add_argument("--trials", type=int, default=150, help="total trials of the study (default 150)")
+    ap.add_argument("--trials", type=int, default=120, help="total trials of the study (default 120)")
     ap.add_argument("--seeds", type=int, default=10, help="seeds per experiment cell in a trial (default 10)")
     ap.add_argument("--hour-s", type=float, default=3600.0, help="robustness run length in a trial, s (default 3600)")
     ap.add_argument("--jobs", type=int, default=os.cpu_count() or 1, help="threads (default: all cores)")

@@ -10,7 +10,10 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <map>
+#include <sstream>
 #include <string>
+#include <vector>
 
 namespace fs = std::filesystem;
 
@@ -281,4 +284,66 @@ TEST(CliDocs, ShippedDefaultScenarioMatchesTheBuiltInDefaults) {
   std::ifstream f(std::string(VMCS_SOURCE_DIR) + "/docs/scenarios/default.yaml");
   const std::string shipped((std::istreambuf_iterator<char>(f)), {});
   EXPECT_EQ(run("scenario").out, shipped) << "regenerate with: vmcs scenario > docs/scenarios/default.yaml";
+}
+
+TEST(Cli, ContinuousScheduleBeyondTheThroughputBoundWarns) {
+  // 20 UVs of capacity 100 carry about 440 load units/s; the schedule brings 600 (Fig. 11).
+  const fs::path d = scratch("bound");
+  const std::string base = "uvs: {count: 20, capacity: 100}\nmission: {schedule: continuous, interval_s: 0.5}\ntime: {timeout_s: 3}\n";
+  write(d / "tight.yaml", base);
+  const Result tight = run("run " + (d / "tight.yaml").string() + " -o " + (d / "t").string());
+  ASSERT_EQ(tight.status, 0) << tight.out;
+  EXPECT_NE(tight.out.find("warning: targets bring 600 load units/s but 20 UVs can deliver at most about"), std::string::npos)
+      << tight.out;
+  EXPECT_NE(tight.out.find("arrivals 600 load units/s, round-trip bound of the swarm"), std::string::npos) << tight.out;
+  const Result quiet = run("run " + (d / "tight.yaml").string() + " -q -o " + (d / "q").string());
+  EXPECT_EQ(quiet.out, "");  // -q: nothing but errors
+  std::ifstream f(d / "t" / "summary.json");
+  const auto j = nlohmann::json::parse(f);
+  EXPECT_EQ(j["arrival_rate_ups"].get<double>(), 600.0);
+  EXPECT_LT(j["throughput_bound_ups"].get<double>(), 600.0);
+  write(d / "roomy.yaml", "uvs: {count: 20, capacity: 2000}\nmission: {schedule: continuous, interval_s: 0.5}\ntime: {timeout_s: 3}\n");
+  const Result roomy = run("run " + (d / "roomy.yaml").string() + " -o " + (d / "r").string());
+  ASSERT_EQ(roomy.status, 0) << roomy.out;
+  EXPECT_EQ(roomy.out.find("warning"), std::string::npos) << roomy.out;
+  fs::remove_all(d);
+}
+
+TEST(Cli, SummaryShowsContactsAndDiagnostics) {
+  const fs::path d = scratch("diag");
+  const Result r = run("run -d 10 -o " + (d / "o").string());
+  ASSERT_EQ(r.status, 0) << r.out;
+  EXPECT_NE(r.out.find("contacts: "), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find(" UV-UV"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("% of UV-steps, full UVs not unloading "), std::string::npos) << r.out;
+  std::ifstream f(d / "o" / "summary.json");
+  const auto j = nlohmann::json::parse(f);
+  for (const char* k : {"stalled_uv_steps", "full_not_unloading_uv_s", "uv_contacts", "topology_changes"}) {
+    EXPECT_TRUE(j.contains(k)) << k;
+  }
+  EXPECT_TRUE(j["arrival_rate_ups"].is_null());  // batch mission
+  fs::remove_all(d);
+}
+
+TEST(CliSweep, ListPrintsTheRunsAndTheirSeedsWithoutRunning) {
+  const fs::path d = scratch("list");
+  write(d / "e.yaml", "name: e\nseed: 3\nseeds: 2\nschemes: [vmcs]\nscenario: {time: {timeout_s: 3}}\nparameters:\n  uvs.count: [2, 3]\n");
+  const Result l = run("sweep " + (d / "e.yaml").string() + " --list");
+  ASSERT_EQ(l.status, 0) << l.out;
+  std::vector<nlohmann::json> listed;
+  std::istringstream in(l.out);
+  for (std::string line; std::getline(in, line);) listed.push_back(nlohmann::json::parse(line));
+  ASSERT_EQ(listed.size(), 4u);
+  EXPECT_FALSE(fs::exists(d / "sweep.jsonl"));
+  const Result s = run("sweep " + (d / "e.yaml").string() + " -q -j 1 -o " + (d / "r.jsonl").string());
+  ASSERT_EQ(s.status, 0) << s.out;
+  std::ifstream f(d / "r.jsonl");
+  std::map<long long, std::uint64_t> ran;
+  for (std::string line; std::getline(f, line);) {
+    const auto j = nlohmann::json::parse(line);
+    ran[j["run"].get<long long>()] = j["seed"].get<std::uint64_t>();
+  }
+  for (const auto& j : listed) EXPECT_EQ(ran.at(j["run"].get<long long>()), j["seed"].get<std::uint64_t>());
+  EXPECT_EQ(listed[2]["params"]["uvs.count"], "3");
+  fs::remove_all(d);
 }

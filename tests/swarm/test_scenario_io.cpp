@@ -99,3 +99,17 @@ TEST(ScenarioIo, MissingFileNamesTheFile) {
     EXPECT_NE(std::string(e.what()).find("/nonexistent/x.yaml"), std::string::npos);
   }
 }
+
+TEST(ScenarioIo, CollisionRangeCanFollowTheCommRange) {
+  // vmcs.collision_range_per_comm_range > 0 ties D_c to W_max (Fig. 10a's explanation).
+  const Scenario s = parseScenario("network: {range_m: 40}\nvmcs: {collision_range_per_comm_range: 0.5}\n", "s.yaml");
+  EXPECT_DOUBLE_EQ(s.vmcs.potentials.collisionRange, 20.0);
+  const Scenario r = parseScenario(dumpScenario(s), "dump");  // the dump round-trips
+  EXPECT_DOUBLE_EQ(r.vmcs.potentials.collisionRange, 20.0);
+  EXPECT_EQ(dumpScenario(r), dumpScenario(s));
+  // Off (0): D_c is collision_range_m whatever the range.
+  const Scenario off = parseScenario("network: {range_m: 40}\nvmcs: {collision_range_m: 7}\n", "s.yaml");
+  EXPECT_DOUBLE_EQ(off.vmcs.potentials.collisionRange, 7.0);
+  EXPECT_NE(errorOf("vmcs: {collision_range_per_comm_range: 1.5}\n").find("vmcs.collision_range_per_comm_range: expected a number in [0, 1], got 1.5"),
+            std::string::npos) << errorOf("vmcs: {collision_range_per_comm_range: 1.5}\n");
+}
