@@ -2,12 +2,14 @@
 """Figures and verdicts for the paper's evaluation from the outputs of reproduce.sh.
 
 Reads DATA/fig*.jsonl (vmcs sweep rows), DATA/fig8/ and DATA/fig11/ (vmcs run folders),
-writes OUT/results/*.png and OUT/results.md. Failed missions count as the 60 s timeout
-(the paper: "in case of the mission failure ... we set the timeout to 60 s").
+optionally DATA/previous/ (the same layout for the previous parameter set) and
+DATA/cluttered*.jsonl; writes OUT/results/*.png and OUT/results.md. The statistics are
+scripts/vmcs_stats.py, the verdict rules scripts/vmcs_claims.py. Runs that did not
+complete within the timeout are censored there (Kaplan-Meier, RMST, log-rank); the box
+plots draw them at the timeout, as the paper counts a failure as 60 s.
 """
 import argparse
-import csv
-import json
+import math
 import os
 import statistics
 import sys
@@ -16,215 +18,359 @@ import matplotlib
 
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
 
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+import vmcs_claims as vc  # noqa: E402
+import vmcs_stats as vs  # noqa: E402
+from vmcs_claims import fmt, fmt_ci, fmt_level, fmt_p, load_jsonl  # noqa: E402
 
-def load_rows(path):
-    with open(path) as f:
-        return [json.loads(line) for line in f if line.strip()]
+COLOURS = ["#4c72b0", "#dd8452", "#55a868", "#c44e52", "#8172b2", "#937860"]
+SCHEME_COLOURS = {"vmcs": COLOURS[0], "centralized": COLOURS[1], "centralized-ompl": COLOURS[2]}
+VERDICT = {"holds": "**holds**", "does not hold": "**does not hold**", "untestable": "**untestable**"}
+SWEEP_FIGURES = {
+    "fig9": ("number of UVs |N|", "Fig. 9: VMCS vs the centralized scheme"),
+    "fig10a": ("communication range W_max (m)", "Fig. 10a: communication range"),
+    "fig10b": ("mission size |M|", "Fig. 10b: mission size"),
+    "fig10c": ("swarm size |N|", "Fig. 10c: swarm size"),
+}
+DIAG_HEADERS = {"stalled_uv_steps": "stalled UV-steps", "full_not_unloading_uv_s": "full, not unloading (UV-s)",
+                "topology_changes": "topology changes", "uv_contacts": "UV contacts"}
 
 
 def mission_time(row):
-    t = row.get("targets_empty_time_s")
-    timeout = row.get("sim_time_s", 60.0)
-    return t if t is not None else max(timeout, 60.0)
+    """The box plots' value: the completion time, or the censoring time (the timeout)."""
+    return vc.survival_of(row)[0]
 
 
-def quartiles(values):
-    v = sorted(values)
-    if len(v) == 1:
-        return v[0], v[0], v[0]
-    q = statistics.quantiles(v, n=4, method="inclusive")
-    return q[0], statistics.median(v), q[2]
+# --------------------------------------------------------------------------- markdown
 
-
-def groups(rows, key):
-    out = {}
+def md_table(rows, columns):
+    """A markdown table: @columns is a list of (header, function of a row)."""
+    def cell(x):  # a pipe inside a cell (|N|) would split it
+        return str(x).replace("|", "\\|")
+    lines = ["| " + " | ".join(cell(h) for h, _ in columns) + " |", "|" + "---|" * len(columns)]
     for r in rows:
-        out.setdefault((r["params"][key], r["scheme"]), []).append(r)
-    return out
-
-
-def box_figure(rows, key, xlabel, title, path, schemes):
-    g = groups(rows, key)
-    xs = sorted({k[0] for k in g})
-    fig, ax = plt.subplots(figsize=(6.4, 4.0))
-    width = 0.8 / len(schemes)
-    for si, scheme in enumerate(schemes):
-        data = [[mission_time(r) for r in g.get((x, scheme), [])] for x in xs]
-        pos = [i + (si - (len(schemes) - 1) / 2) * width for i in range(len(xs))]
-        bp = ax.boxplot(data, positions=pos, widths=width * 0.9, patch_artist=True, manage_ticks=False)
-        for patch in bp["boxes"]:
-            patch.set_facecolor(["#4c72b0", "#dd8452", "#55a868"][si % 3])
-        ax.plot([], [], color=["#4c72b0", "#dd8452", "#55a868"][si % 3], lw=8, label=scheme)
-    ax.set_xticks(range(len(xs)))
-    ax.set_xticklabels([str(x) for x in xs])
-    ax.set_xlabel(xlabel)
-    ax.set_ylabel("mission completion time (s; failures = 60 s)")
-    ax.set_title(title)
-    ax.axhline(60, color="grey", ls=":", lw=1)
-    ax.legend()
-    fig.tight_layout()
-    fig.savefig(path, dpi=120)
-    plt.close(fig)
-    table = []
-    for x in xs:
-        for scheme in schemes:
-            rs = g.get((x, scheme), [])
-            if not rs:
-                continue
-            q1, med, q3 = quartiles([mission_time(r) for r in rs])
-            done = sum(1 for r in rs if r.get("targets_empty_time_s") is not None)
-            table.append((x, scheme, len(rs), done, med, q1, q3))
-    return table
-
-
-def md_table(table, key):
-    lines = [f"| {key} | scheme | runs | completed | median (s) | IQR (s) |", "|---|---|---|---|---|---|"]
-    for x, scheme, n, done, med, q1, q3 in table:
-        lines.append(f"| {x} | {scheme} | {n} | {done} | {med:.2f} | {q1:.2f}-{q3:.2f} |")
+        lines.append("| " + " | ".join(cell(f(r)) for _, f in columns) + " |")
     return "\n".join(lines)
 
 
-def medians(table, scheme):
-    return {x: med for x, s, n, d, med, q1, q3 in table if s == scheme}
+def completed_cell(r):
+    return (f"{r['completed']}/{r['runs']} ({fmt_ci(100 * r['completion'], 100 * r['completion_lo'], 100 * r['completion_hi'], 0)} %)"
+            if r["completion"] is not None else "0/0")
 
 
-def iqrs(table, scheme):
-    return {x: q3 - q1 for x, s, n, d, med, q1, q3 in table if s == scheme}
+def km_median_cell(r):
+    med = fmt(r["km_median"]) if r["km_median"] is not None else "not reached"
+    return f"{med} [{fmt(r['km_median_lo'])}, {fmt(r['km_median_hi'])}]"
 
 
-def per_uv_series(path, column):
-    """{uv: [(time_s, value)]} of one uvs.csv column (empty cells skipped)."""
-    out = {}
-    with open(path) as f:
-        for r in csv.DictReader(f):
-            if r[column]:
-                out.setdefault(int(r["uv"]), []).append((float(r["time_s"]), float(r[column])))
-    return out
+def sweep_columns(level_name, rows, short=False):
+    cols = [(level_name, lambda r: fmt_level(r["level"])), ("scheme", lambda r: r["scheme"]),
+            ("runs", lambda r: r["runs"]), ("completed [95 % CI]", completed_cell),
+            ("KM median (s) [95 % CI]", km_median_cell),
+            ("RMST (s) [95 % CI]", lambda r: fmt_ci(r["rmst"], r["rmst_lo"], r["rmst_hi"]))]
+    if short:
+        return cols
+    cols.append(("median of completed (s)", lambda r: fmt(r["median_completed"])))
+    for d, h in DIAG_HEADERS.items():
+        if any(d in r for r in rows):
+            cols.append((f"{h} (mean)", lambda r, d=d: fmt(r.get(d), 1)))
+    return cols
 
 
-def line_figure(path, series, ylabel, title, hline=None, labels=False):
-    """One time-series plot: a line per entry of @series ({name: [(t, v)]})."""
-    fig, ax = plt.subplots(figsize=(6.4, 4.0))
-    for name, pts in sorted(series.items()):
-        ax.plot([t for t, _ in pts], [v for _, v in pts], lw=0.8, label=f"UV {name}" if labels else None)
-    if hline is not None:
-        ax.axhline(hline[0], color="grey", ls="--", lw=1, label=hline[1])
-    ax.set_xlabel("time (s)")
-    ax.set_ylabel(ylabel)
-    ax.set_title(title)
-    if labels or hline is not None:
-        ax.legend(fontsize=6, ncol=2)
+def claim_line(c):
+    verdict = VERDICT[c["verdict"]]
+    reason = f" ({c['reason']})" if c["reason"] else ""
+    stat = f" — {c['statistic']}" if c["statistic"] else ""
+    return f"Claim: {c['claim']} — {verdict}{reason}{stat}"
+
+
+def verdict_cell(c):
+    return VERDICT[c["verdict"]] + (f" ({c['reason']})" if c["reason"] and c["verdict"] == "untestable" else "")
+
+
+# --------------------------------------------------------------------------- figures
+
+def no_data(ax, what):
+    ax.text(0.5, 0.5, f"no data ({what})", ha="center", va="center", transform=ax.transAxes, color="grey")
+    ax.set_xticks([])
+    ax.set_yticks([])
+
+
+def km_step(ax, times, events, tau, colour, label):
+    """The KM curve S(t) (fraction of missions not completed by t) on [0, tau]."""
+    km = vs.kaplan_meier(times, events)
+    t = np.concatenate([[0.0], km["time"], [tau]])
+    s = np.concatenate([[1.0], km["survival"], [km["survival"][-1] if km["survival"].size else 1.0]])
+    ax.step(t, s, where="post", color=colour, lw=1.4, label=label)
+    cens = np.asarray(times)[~np.asarray(events, bool)]
+    if cens.size:  # censoring marks
+        ax.plot(cens, vs.km_survival_at(km, cens), "|", color=colour, ms=8)
+
+
+def box_panel(ax, summary, xlabel, schemes):
+    levels, tau = summary["levels"], summary["tau"]
+    width = 0.8 / len(schemes)
+    for si, sc in enumerate(schemes):
+        data = [summary["groups"].get((lv, sc), (np.zeros(0), None))[0] for lv in levels]
+        pos = [i + (si - (len(schemes) - 1) / 2) * width for i in range(len(levels))]
+        keep = [(p, d) for p, d in zip(pos, data) if d.size]
+        if not keep:
+            continue
+        bp = ax.boxplot([d for _, d in keep], positions=[p for p, _ in keep], widths=width * 0.9,
+                        patch_artist=True, manage_ticks=False)
+        for patch in bp["boxes"]:
+            patch.set_facecolor(SCHEME_COLOURS.get(sc, COLOURS[si % len(COLOURS)]))
+        ax.plot([], [], color=SCHEME_COLOURS.get(sc, COLOURS[si % len(COLOURS)]), lw=8, label=sc)
+    ax.set_xticks(range(len(levels)))
+    ax.set_xticklabels([fmt_level(lv) for lv in levels])
+    ax.set_xlim(-0.6, len(levels) - 0.4)
+    ax.set_xlabel(xlabel)
+    ax.set_ylabel(f"mission time (s; not completed = {fmt(tau, 0)} s)")
+    ax.axhline(tau, color="grey", ls=":", lw=1)
+    ax.legend(fontsize=8)
+
+
+def sweep_figure(summary, name, path):
+    """Box plots of the completion times and Kaplan-Meier curves, one file per paper figure."""
+    xlabel, title = SWEEP_FIGURES[name]
+    if summary is None:
+        fig, ax = plt.subplots(figsize=(6.4, 4.0))
+        no_data(ax, f"{name}.jsonl")
+        ax.set_title(title)
+        fig.savefig(path, dpi=120)
+        plt.close(fig)
+        return
+    schemes, levels, tau = summary["schemes"], summary["levels"], summary["tau"]
+    if len(schemes) > 1:  # Fig. 9: a KM panel per level, both schemes in each
+        fig = plt.figure(figsize=(11, 7))
+        gs = fig.add_gridspec(2, len(levels))
+        box_panel(fig.add_subplot(gs[0, :]), summary, xlabel, schemes)
+        for i, lv in enumerate(levels):
+            ax = fig.add_subplot(gs[1, i])
+            for sc in schemes:
+                if (lv, sc) in summary["groups"]:
+                    t, e = summary["groups"][(lv, sc)]
+                    km_step(ax, t, e, tau, SCHEME_COLOURS.get(sc, "k"), f"{sc} ({int(e.sum())}/{e.size})")
+            ax.set_title(f"{xlabel.split()[-1]} = {fmt_level(lv)}", fontsize=9)
+            ax.set_ylim(-0.02, 1.02)
+            ax.set_xlabel("time (s)")
+            if i == 0:
+                ax.set_ylabel("missions not completed (KM)")
+            else:
+                ax.set_yticklabels([])
+            ax.legend(fontsize=6, loc="lower left")
+    else:
+        fig, (ax1, ax2) = plt.subplots(1, 2, figsize=(11, 4.2))
+        box_panel(ax1, summary, xlabel, schemes)
+        for i, lv in enumerate(levels):
+            t, e = summary["groups"][(lv, schemes[0])]
+            km_step(ax2, t, e, tau, COLOURS[i % len(COLOURS)], f"{fmt_level(lv)} ({int(e.sum())}/{e.size})")
+        ax2.set_ylim(-0.02, 1.02)
+        ax2.set_xlabel("time (s)")
+        ax2.set_ylabel("missions not completed (Kaplan-Meier)")
+        ax2.legend(title=xlabel, fontsize=8, title_fontsize=8)
+    fig.suptitle(title)
     fig.tight_layout()
     fig.savefig(path, dpi=120)
     plt.close(fig)
 
 
-def verdict(ok):
-    return "**holds**" if ok else "**does not hold**"
+def fig8_figure(data, claim, path):
+    fig, (ax1, ax2) = plt.subplots(1, 2, figsize=(11, 4.2))
+    mins = claim.get("minima")
+    if mins:
+        ax1.hist(mins, bins=min(30, max(5, len(mins) // 2)), color=COLOURS[0], alpha=0.8)
+        ax1.plot(mins, np.full(len(mins), -0.3), "|", color="k", ms=10)
+        ax1.axvline(vc.FIG8_PAPER_M, color="grey", ls="--", lw=1, label="paper: 8.5 m")
+        ax1.axvline(vc.FIG8_PAPER_M - vc.FIG8_TOLERANCE_M, color="grey", ls=":", lw=1, label="7.5 m (1 m tolerance)")
+        ax1.set_xlabel("per-run minimum UV-UV distance after the targets appear (m)")
+        ax1.set_ylabel("runs")
+        ax1.set_title(f"{len(mins)} runs", fontsize=9)
+        ax1.legend(fontsize=7)
+    else:
+        no_data(ax1, "fig8.jsonl")
+    run = os.path.join(data, "fig8")
+    per_uv = vc.read_csv_columns(os.path.join(run, "uvs.csv"), ["time_s", "uv", "nearest_uv_m"])
+    if per_uv is not None and per_uv["time_s"].size:
+        s = vc._read_json(os.path.join(run, "summary.json")) or {}
+        for uv in np.unique(per_uv["uv"]):
+            sel = (per_uv["uv"] == uv) & np.isfinite(per_uv["nearest_uv_m"])
+            ax2.plot(per_uv["time_s"][sel], per_uv["nearest_uv_m"][sel], lw=0.8, label=f"UV {int(uv)}")
+        ax2.axhline(vc.FIG8_PAPER_M, color="grey", ls="--", lw=1, label="paper: 8.5 m")
+        ax2.set_xlabel("time (s)")
+        ax2.set_ylabel("distance to the nearest other UV (m)")
+        ax2.set_title(f"one run: {s.get('num_uvs', '?')} UVs, |M| = {s.get('num_targets', '?')}, seed {s.get('seed', '?')}",
+                      fontsize=9)
+        ax2.legend(fontsize=6, ncol=2)
+    else:
+        no_data(ax2, "fig8/uvs.csv")
+    fig.suptitle("Fig. 8: minimum distance between UVs")
+    fig.tight_layout()
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
 
 
-def main():
-    ap = argparse.ArgumentParser(description=__doc__)
-    ap.add_argument("--data", required=True)
-    ap.add_argument("--out", required=True)
-    ap.add_argument("--wall-s", type=float, default=float("nan"))
-    a = ap.parse_args()
-    figs = os.path.join(a.out, "results")
-    os.makedirs(figs, exist_ok=True)
-    report = ["# Results: the paper's evaluation reproduced", "",
-              "Produced by `scripts/reproduce.sh` (experiment files in `docs/experiments/`, one parameter "
-              "set for every figure: the defaults of docs/model.md). Mission completion time is the paper's "
-              "metric (all targets empty); a mission not completed in 60 s counts as 60 s. "
-              f"Whole reproduction: {a.wall_s:.0f} s wall on the project machine.", ""]
+def fig11_figure(data, path):
+    fig, ax = plt.subplots(figsize=(7.5, 4.2))
+    runs = vc.fig11_runs(data)
+    n_uvs = None
+    for i, (label, d) in enumerate(runs):
+        ts = vc.read_csv_columns(os.path.join(d, "timeseries.csv"), ["time_s", "remaining_load"])
+        if ts is None:
+            continue
+        col = COLOURS[i % len(COLOURS)]
+        ax.plot(ts["time_s"], ts["remaining_load"], lw=0.7, color=col, label=f"seed {label}")
+        h = vc.second_half_K(d)
+        if h and h["mean_K"] is not None:
+            ax.hlines(h["mean_K"], h["time_s"][0], h["time_s"][-1], colors=col, linestyles="--", lw=1)
+        n_uvs = (vc._read_json(os.path.join(d, "summary.json")) or {}).get("num_uvs", n_uvs)
+    if runs:
+        ax.axhspan(*vc.K_LEVEL, color="grey", alpha=0.2, label="paper: 600-800")
+        ax.set_xlabel("time (s)")
+        ax.set_ylabel("remaining load K (load units)")
+        ax.legend(fontsize=7)
+    else:
+        no_data(ax, "fig11/")
+    ax.set_title("Fig. 11: K over the robustness run" + (f" ({n_uvs} UVs; dashed: mean over the second half)" if n_uvs else ""),
+                 fontsize=10)
+    fig.tight_layout()
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
 
-    # Fig. 9
-    rows = load_rows(os.path.join(a.data, "fig9.jsonl"))
-    t9 = box_figure(rows, "uvs.count", "number of UVs |N|", "Fig. 9: VMCS vs centralized (|M| = 10)",
-                    os.path.join(figs, "fig9.png"), ["vmcs", "centralized"])
-    mv, mc = medians(t9, "vmcs"), medians(t9, "centralized")
-    ok9 = all(mv[x] < mc[x] for x in mv)
-    report += ["## Fig. 9: VMCS vs the centralized scheme", "", "![Fig. 9](results/fig9.png)", "",
-               md_table(t9, "UVs"), "",
-               f"Claim: VMCS beats the centralized scheme for 10 to 50 UVs — {verdict(ok9)} "
-               f"(median VMCS vs centralized: " + ", ".join(f"{x}: {mv[x]:.1f} vs {mc[x]:.1f} s" for x in sorted(mv)) + ").", ""]
 
-    # Fig. 10a
-    rows = load_rows(os.path.join(a.data, "fig10a.jsonl"))
-    ta = box_figure(rows, "network.range_m", "communication range W_max (m)", "Fig. 10a: range (|M| = |N| = 10)",
-                    os.path.join(figs, "fig10a.png"), ["vmcs"])
-    ma = medians(ta, "vmcs")
-    best = min(ma, key=ma.get)
-    report += ["## Fig. 10a: communication range", "", "![Fig. 10a](results/fig10a.png)", "", md_table(ta, "W_max (m)"), "",
-               f"Claim: W_max = 30 m is best — {verdict(best == 30)} (lowest median at W_max = {best} m: "
-               + ", ".join(f"{x} m: {ma[x]:.1f} s" for x in sorted(ma)) + ").", ""]
+def fig12_figure(data, path):
+    fig, (ax1, ax2) = plt.subplots(1, 2, figsize=(11, 4.2))
+    runs = [(label, vc.throughput_cv(d)) for label, d in vc.fig11_runs(data)]
+    runs = [(label, c) for label, c in runs if c is not None]
+    if runs:
+        label, first = runs[0]
+        for uv, (t, thr) in sorted(first["per_uv"].items()):
+            ax1.plot(t, thr, lw=0.8)
+        ax1.set_xlabel("time (s)")
+        ax1.set_ylabel("throughput (load units/s, cumulative average)")
+        ax1.set_title(f"per UV, seed {label}", fontsize=9)
+        for i, (label, c) in enumerate(runs):
+            ax2.plot(c["time_s"], c["cv"], lw=0.8, color=COLOURS[i % len(COLOURS)], label=f"seed {label}")
+        ax2.axhline(0.1, color="grey", ls="--", lw=1, label="CV = 0.1")
+        ax2.set_ylim(0, min(2.0, max([0.2] + [float(np.max(c["cv"])) for _, c in runs if c["cv"].size])))
+        ax2.set_xlabel("time (s)")
+        ax2.set_ylabel("coefficient of variation across UVs")
+        ax2.set_title("spread of throughput across UVs", fontsize=9)
+        ax2.legend(fontsize=7)
+    else:
+        no_data(ax1, "fig11/*/uvs.csv")
+        no_data(ax2, "fig11/*/uvs.csv")
+    fig.suptitle("Fig. 12: throughput of UVs over the robustness run")
+    fig.tight_layout()
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
 
-    # Fig. 10b
-    rows = load_rows(os.path.join(a.data, "fig10b.jsonl"))
-    tb = box_figure(rows, "mission.targets", "mission size |M|", "Fig. 10b: mission size (W_max = 30 m, |N| = 10)",
-                    os.path.join(figs, "fig10b.png"), ["vmcs"])
-    mb, ib = medians(tb, "vmcs"), iqrs(tb, "vmcs")
-    ks = sorted(mb)
-    grows = all(mb[ks[i]] < mb[ks[i + 1]] for i in range(len(ks) - 1))
-    d1, d2 = mb[ks[1]] - mb[ks[0]], mb[ks[2]] - mb[ks[1]]
-    nonlinear = d2 < 2 * d1  # doubling |M| from 20 to 40 costs less than twice what 10 -> 20 cost
-    smallest = min(ib, key=ib.get) == ks[0]
-    report += ["## Fig. 10b: mission size", "", "![Fig. 10b](results/fig10b.png)", "", md_table(tb, "|M|"), "",
-               f"Claims: time grows with |M| — {verdict(grows)}; not linearly (the 20 -> 40 step adds less than twice "
-               f"the 10 -> 20 step: {d2:.1f} vs {d1:.1f} s) — {verdict(grows and nonlinear)}; smallest spread at |M| = 10 "
-               f"(IQR " + ", ".join(f"{x}: {ib[x]:.1f} s" for x in ks) + f") — {verdict(smallest)}.", ""]
 
-    # Fig. 10c
-    rows = load_rows(os.path.join(a.data, "fig10c.jsonl"))
-    tc = box_figure(rows, "uvs.count", "swarm size |N|", "Fig. 10c: swarm size (W_max = 30 m, |M| = 20)",
-                    os.path.join(figs, "fig10c.png"), ["vmcs"])
-    mcx = medians(tc, "vmcs")
-    kc = sorted(mcx)
-    faster = all(mcx[kc[i]] > mcx[kc[i + 1]] for i in range(len(kc) - 1))
-    report += ["## Fig. 10c: swarm size", "", "![Fig. 10c](results/fig10c.png)", "", md_table(tc, "|N|"), "",
-               f"Claim: more UVs finish sooner — {verdict(faster)} (medians " + ", ".join(f"{x}: {mcx[x]:.1f} s" for x in kc) + ").", ""]
+# --------------------------------------------------------------------------- report sections
 
-    # Fig. 8
-    spawn = 2.0
-    per_uv = per_uv_series(os.path.join(a.data, "fig8", "uvs.csv"), "nearest_uv_m")
-    line_figure(os.path.join(figs, "fig8.png"), per_uv, "distance to the nearest other UV (m)",
-                "Fig. 8: minimum distance between UVs (10 UVs, |M| = 5, seed 1)", hline=(8.5, "paper: 8.5 m"), labels=True)
-    after = [d for s in per_uv.values() for t, d in s if t >= spawn]
-    min8 = min(after) if after else float("nan")
-    report += ["## Fig. 8: minimum distance between UVs", "", "![Fig. 8](results/fig8.png)", "",
-               f"Claim: the minimum distance stays above about 8.5 m — {verdict(min8 >= 8.5)} "
-               f"(measured minimum after targets appear: {min8:.2f} m; the 30-seed statistics are in docs/model.md).", ""]
+def previous_block(prev_claims, ids, prev_summary=None, level_name=None):
+    """The previous parameter set's short table and claim lines (nothing without previous data)."""
+    if prev_claims is None:
+        return []
+    out = ["Previous parameter set (`previous/`):", ""]
+    if prev_summary is not None:
+        out += [md_table(prev_summary["rows"], sweep_columns(level_name, prev_summary["rows"], short=True)), ""]
+    for i in ids:
+        out += [claim_line(prev_claims[i]), ""]
+    return out
 
-    # Fig. 11 / 12
-    ts = []
-    with open(os.path.join(a.data, "fig11", "timeseries.csv")) as f:
-        for r in csv.DictReader(f):
-            ts.append((float(r["time_s"]), float(r["remaining_load"])))
-    line_figure(os.path.join(figs, "fig11.png"), {"K": ts}, "remaining load K (load units)",
-                "Fig. 11: K over the robustness run (20 UVs, a target every 0.5 s)")
-    n = len(ts)
-    first = statistics.mean(k for _, k in ts[n // 10: n // 5]) if n >= 10 else float("nan")
-    last = statistics.mean(k for _, k in ts[-n // 10:]) if n >= 10 else float("nan")
-    bounded = last < 2.0 * max(first, 1.0) and last < 2000
-    report += ["## Fig. 11: remaining load over the robustness run", "", "![Fig. 11](results/fig11.png)", "",
-               f"Claim: K stays bounded (600-800 in the paper) — {verdict(bounded)} (mean K over 10-20% of the run: "
-               f"{first:.0f}; over the last 10%: {last:.0f}; duration {ts[-1][0]:.0f} s).", ""]
-    thr = per_uv_series(os.path.join(a.data, "fig11", "uvs.csv"), "throughput_ups")
-    line_figure(os.path.join(figs, "fig12.png"), thr, "throughput (load units/s, cumulative average)",
-                "Fig. 12: per-UV throughput over the robustness run")
-    with open(os.path.join(a.data, "fig11", "summary.json")) as f:
-        summary = json.load(f)
-    jain = summary["jain_fairness"]
-    report += ["## Fig. 12: throughput of UVs", "", "![Fig. 12](results/fig12.png)", "",
-               f"Claim: per-UV throughput converges to similar values (fairness) — {verdict(jain >= 0.9)} "
-               f"(Jain's index over per-UV collected load: {jain:.3f}; delivered {summary['delivered_load']:.0f} of "
-               f"{summary['total_load']:.0f} units).", ""]
 
-    # Beyond the paper: cluttered worlds.
-    rows = load_rows(os.path.join(a.data, "cluttered.jsonl"))
+def sweep_section(name, heading, ids, data, prev, claims, prev_claims, figs):
+    s = vc.sweep_summary(data, name)
+    sweep_figure(s, name, os.path.join(figs, f"{name}.png"))
+    level_name = vc.LEVEL_NAMES[name]
+    out = [f"## {heading}", "", f"![{SWEEP_FIGURES[name][1]}](results/{name}.png)", ""]
+    if s is not None:
+        out += [md_table(s["rows"], sweep_columns(level_name, s["rows"])), "",
+                f"RMST: mean completion time with every run capped at tau = {fmt(s['tau'], 0)} s (the timeout); "
+                "KM: Kaplan-Meier, runs not completed are censored at the timeout.", ""]
+        comps = claims[ids[0]].get("comparisons")
+        if name == "fig9" and comps:
+            out += [md_table(comps, [(level_name, lambda r: fmt_level(r["level"])),
+                                     ("RMST centralized - VMCS (s) [95 % CI]",
+                                      lambda r: fmt_ci(r["effect"], r["effect_lo"], r["effect_hi"])),
+                                     ("log-rank p", lambda r: fmt_p(r["logrank_p"])),
+                                     ("verdict at this level", lambda r: r["verdict"])]), ""]
+    for i in ids:
+        out += [claim_line(claims[i]), ""]
+    out += previous_block(prev_claims, ids, vc.sweep_summary(prev, name) if prev_claims is not None else None, level_name)
+    return out
+
+
+def fig8_section(data, prev, claims, prev_claims, figs):
+    c = claims["fig8"]
+    fig8_figure(data, c, os.path.join(figs, "fig8.png"))
+    out = ["## Fig. 8: minimum distance between UVs", "", "![Fig. 8](results/fig8.png)", ""]
+    cols = [("runs", lambda r: r["runs"]), ("minimum (m)", lambda r: fmt(r["min"], 2)),
+            ("quartiles (m)", lambda r: f"{fmt(r['q1'], 2)} / {fmt(r['median'], 2)} / {fmt(r['q3'], 2)}"),
+            (">= 8.5 m [95 % CI]", lambda r: f"{r['above_8_5']}/{r['runs']} ({fmt_ci(100 * r['frac_8_5'], 100 * r['frac_8_5_lo'], 100 * r['frac_8_5_hi'], 0)} %)"),
+            (">= 7.5 m [95 % CI]", lambda r: f"{r['above_7_5']}/{r['runs']} ({fmt_ci(100 * r['frac_7_5'], 100 * r['frac_7_5_lo'], 100 * r['frac_7_5_hi'], 0)} %)")]
+    if c["table"]:
+        out += [md_table(c["table"], cols), ""]
+    out += [claim_line(c), ""]
+    if prev_claims is not None:
+        pc = prev_claims["fig8"]
+        out += ["Previous parameter set (`previous/`):", ""]
+        if pc["table"]:
+            out += [md_table(pc["table"], cols), ""]
+        out += [claim_line(pc), ""]
+    return out
+
+
+def fig11_cols(rows):
+    cols = [("seed", lambda r: r["seed"]), ("simulated (s)", lambda r: fmt(r["t_end"], 0)),
+            ("mean K, second half", lambda r: fmt(r["mean_K"], 0)),
+            ("slope of K (units/s) [95 % CI, Newey-West]", lambda r: fmt_ci(r["slope"], r["slope_lo"], r["slope_hi"], 3)),
+            ("arrival rate (units/s)", lambda r: fmt(r["arrival_rate"], 1))]
+    if any(r.get("throughput_bound") is not None for r in rows):
+        cols.append(("throughput bound (units/s)", lambda r: fmt(r.get("throughput_bound"), 1)))
+    return cols
+
+
+def fig12_cols():
+    return [("seed", lambda r: r["seed"]), ("CV over 10-20 % of the run", lambda r: fmt(r["cv_early"], 3)),
+            ("CV over the last 10 %", lambda r: fmt(r["cv_last"], 3)), ("Jain's index", lambda r: fmt(r["jain"], 3))]
+
+
+def robustness_sections(data, prev, claims, prev_claims, figs):
+    fig11_figure(data, os.path.join(figs, "fig11.png"))
+    fig12_figure(data, os.path.join(figs, "fig12.png"))
+    out = ["## Fig. 11: remaining load over the robustness run", "", "![Fig. 11](results/fig11.png)", ""]
+    if claims["fig11-bounded"]["table"]:
+        out += [md_table(claims["fig11-bounded"]["table"], fig11_cols(claims["fig11-bounded"]["table"])), ""]
+    out += [claim_line(claims["fig11-bounded"]), "", claim_line(claims["fig11-level"]), ""]
+    if prev_claims is not None:
+        out += ["Previous parameter set (`previous/`):", ""]
+        if prev_claims["fig11-bounded"]["table"]:
+            out += [md_table(prev_claims["fig11-bounded"]["table"], fig11_cols(prev_claims["fig11-bounded"]["table"])), ""]
+        out += [claim_line(prev_claims["fig11-bounded"]), "", claim_line(prev_claims["fig11-level"]), ""]
+    out += ["## Fig. 12: throughput of UVs", "", "![Fig. 12](results/fig12.png)", ""]
+    if claims["fig12"]["table"]:
+        out += [md_table(claims["fig12"]["table"], fig12_cols()), ""]
+    out += [claim_line(claims["fig12"]), ""]
+    if prev_claims is not None:
+        out += ["Previous parameter set (`previous/`):", ""]
+        if prev_claims["fig12"]["table"]:
+            out += [md_table(prev_claims["fig12"]["table"], fig12_cols()), ""]
+        out += [claim_line(prev_claims["fig12"]), ""]
+    return out
+
+
+def cluttered_section(data, figs):
+    """Beyond the paper: cluttered worlds (nothing without DATA/cluttered.jsonl)."""
+    rows = load_jsonl(os.path.join(data, "cluttered.jsonl"))
+    if rows is None:
+        return []
     for extra in ("cluttered-planners.jsonl", "cluttered-real.jsonl"):
-        if os.path.exists(os.path.join(a.data, extra)):
-            rows += load_rows(os.path.join(a.data, extra))
+        if os.path.exists(os.path.join(data, extra)):
+            rows += load_jsonl(os.path.join(data, extra))
     cells = {}
     for r in rows:
         world = os.path.basename(str(r["params"].get("world.map", "ecmrv4_withfree.ot (real)")))
@@ -255,33 +401,89 @@ def main():
     fig.tight_layout()
     fig.savefig(os.path.join(figs, "cluttered.png"), dpi=120)
     plt.close(fig)
+
     def stat(world, scheme, what):
         rs = cells.get((world, scheme), [])
         if what == "done":
             return sum(1 for r in rs if r.get("targets_empty_time_s") is not None)
+        if what == "runs":
+            return len(rs)
         if what == "col":
             return sum(r.get("collisions", 0) for r in rs)
         return statistics.mean(r["connectivity_fraction"] for r in rs) if rs else float("nan")
 
     disc = []
     for w in worlds:
-        disc.append(f"- {w}: completed VMCS {stat(w, 'vmcs', 'done')}, centralized {stat(w, 'centralized', 'done')}, "
-                    f"centralized-ompl {stat(w, 'centralized-ompl', 'done')} of 30; obstacle collisions "
+        disc.append(f"- {w}: completed VMCS {stat(w, 'vmcs', 'done')}/{stat(w, 'vmcs', 'runs')}, centralized "
+                    f"{stat(w, 'centralized', 'done')}/{stat(w, 'centralized', 'runs')}, centralized-ompl "
+                    f"{stat(w, 'centralized-ompl', 'done')}/{stat(w, 'centralized-ompl', 'runs')}; obstacle collisions "
                     f"{stat(w, 'vmcs', 'col')} / {stat(w, 'centralized', 'col')} / {stat(w, 'centralized-ompl', 'col')}; "
                     f"connectivity {stat(w, 'vmcs', 'conn'):.2f} / {stat(w, 'centralized', 'conn'):.2f} / "
                     f"{stat(w, 'centralized-ompl', 'conn'):.2f}.")
-    report += ["## Beyond the paper: cluttered worlds", "", "![cluttered](results/cluttered.png)", "", "\n".join(lines), "",
-               "Compute per UV-decision is the simulation's CPU time per UV-step (`cpu_time_s`: sensing, decision, "
-               "collision checks; route planning included for centralized-ompl; not the time a run waits for another "
-               "run's OMPL query in the parallel sweep).", "",
-               "Where each wins (VMCS / centralized / centralized-ompl):", ""] + disc + ["",
-               "APF (VMCS) never collides and keeps the swarm connected (its network potential), but it has no "
-               "global view: a target behind an obstacle, or several targets pulling from different sides, make "
-               "local minima of eq. 3 + eq. 5, and those missions time out. The sampled planner finds a way "
-               "around every obstacle and is fastest where it completes, but the centralized assignment sends "
-               "the whole clustered swarm the same way and loses the route (low connectivity; the relay rule "
-               "cannot help when no connected UV is left). Straight-line centralized control collides with "
-               "everything in its way. The planner costs about an order of magnitude more compute per decision.", ""]
+    return ["## Beyond the paper: cluttered worlds", "", "![cluttered](results/cluttered.png)", "", "\n".join(lines), "",
+            "Compute per UV-decision is the simulation's CPU time per UV-step (`cpu_time_s`: sensing, decision, "
+            "collision checks; route planning included for centralized-ompl; not the time a run waits for another "
+            "run's OMPL query in the parallel sweep).", "",
+            "Where each wins (VMCS / centralized / centralized-ompl):", ""] + disc + ["",
+            "APF (VMCS) never collides and keeps the swarm connected (its network potential), but it has no "
+            "global view: a target behind an obstacle, or several targets pulling from different sides, make "
+            "local minima of eq. 3 + eq. 5, and those missions time out. The sampled planner finds a way "
+            "around every obstacle and is fastest where it completes, but the centralized assignment sends "
+            "the whole clustered swarm the same way and loses the route (low connectivity; the relay rule "
+            "cannot help when no connected UV is left). Straight-line centralized control collides with "
+            "everything in its way. The planner costs about an order of magnitude more compute per decision.", ""]
+
+
+def summary_table(claims, prev_claims):
+    cols = [("id", lambda c: f"`{c['id']}`"), ("claim", lambda c: c["claim"]), ("verdict", verdict_cell),
+            ("statistic", lambda c: c["statistic"] or "—")]
+    if prev_claims is not None:
+        cols.append(("previous parameter set", lambda c: verdict_cell(prev_claims[c["id"]])))
+    return md_table(claims, cols)
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("--data", required=True, help="the data folder of reproduce.sh")
+    ap.add_argument("--out", required=True, help="writes OUT/results.md and OUT/results/*.png")
+    ap.add_argument("--wall-s", type=float, default=float("nan"), help="wall time of the whole reproduction (s)")
+    ap.add_argument("--title-note", default="", help="an optional line under the title")
+    ap.add_argument("--n-boot", type=int, default=2000, help="bootstrap replicates (fig10b-nonlinear)")
+    ap.add_argument("--seed", type=int, default=12, help="bootstrap seed")
+    a = ap.parse_args()
+    figs = os.path.join(a.out, "results")
+    os.makedirs(figs, exist_ok=True)
+    claims_list = vc.evaluate(a.data, n_boot=a.n_boot, seed=a.seed)
+    claims = {c["id"]: c for c in claims_list}
+    prev = os.path.join(a.data, "previous")
+    prev_claims = {c["id"]: c for c in vc.evaluate(prev, n_boot=a.n_boot, seed=a.seed)} if os.path.isdir(prev) else None
+
+    wall = f" Whole reproduction: {a.wall_s:.0f} s wall on the project machine." if math.isfinite(a.wall_s) else ""
+    report = ["# Results: the paper's evaluation reproduced", ""]
+    if a.title_note:
+        report += [a.title_note, ""]
+    report += ["Produced by `scripts/reproduce.sh` (experiment files in `docs/experiments/`, one parameter "
+               "set for every figure: the defaults of docs/model.md). Mission completion time is the paper's "
+               "metric (all targets empty). A mission not completed within the timeout is censored at the "
+               "timeout: the statistics are Kaplan-Meier (KM) estimates, the restricted mean survival time "
+               "(RMST: the mean time with every run capped at the timeout) and log-rank tests, with 95 % "
+               "intervals; the box plots draw such runs at the timeout (the paper counts a failure as 60 s). "
+               "Each claim gets a verdict by a fixed rule "
+               "([docs/calibration.md](calibration.md); the rules are in `scripts/vmcs_claims.py`): **holds**, "
+               "**does not hold**, or **untestable** when the data cannot decide (e.g. no run completed at "
+               "some level, or the data is missing). Every number below is computed from the data." + wall, ""]
+    report += ["## Summary", "", summary_table(claims_list, prev_claims), "",
+               f"VMCS missions completed over Fig. 9 and 10a-c: {fmt(100 * vc.completion_rate(a.data), 1)} %"
+               + (f" (previous parameter set: {fmt(100 * vc.completion_rate(prev), 1)} %)." if prev_claims is not None else "."), ""]
+
+    report += sweep_section("fig9", "Fig. 9: VMCS vs the centralized scheme", ["fig9"], a.data, prev, claims, prev_claims, figs)
+    report += sweep_section("fig10a", "Fig. 10a: communication range", ["fig10a"], a.data, prev, claims, prev_claims, figs)
+    report += sweep_section("fig10b", "Fig. 10b: mission size", ["fig10b-grows", "fig10b-nonlinear", "fig10b-spread"],
+                            a.data, prev, claims, prev_claims, figs)
+    report += sweep_section("fig10c", "Fig. 10c: swarm size", ["fig10c"], a.data, prev, claims, prev_claims, figs)
+    report += fig8_section(a.data, prev, claims, prev_claims, figs)
+    report += robustness_sections(a.data, prev, claims, prev_claims, figs)
+    report += cluttered_section(a.data, figs)
 
     with open(os.path.join(a.out, "results.md"), "w") as f:
         f.write("\n".join(report) + "\n")

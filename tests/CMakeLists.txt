@@ -5,6 +5,7 @@ add_subdirectory(swarm)
 add_subdirectory(baselines)
 add_subdirectory(apps)
 add_subdirectory(consumer)
+add_subdirectory(scripts)
 
 # The reproduction pipeline end to end, reduced (2 seeds, a 30 s robustness run), so it
 # cannot rot. The full run is scripts/reproduce.sh (docs/results.md).

@@ -1,0 +1,253 @@
+"""docs/calibration.md and its figures from the Optuna study (called by `calibrate.py report`).
+
+Everything numeric comes from the study file and its sensitivity results; the hand-written
+discussion of mechanisms is docs/calibration/notes.md, included where it says so.
+"""
+import json
+import os
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+
+import calibrate  # noqa: E402
+
+CLAIM_ORDER = ["fig8", "fig9", "fig10a", "fig10b-grows", "fig10b-nonlinear", "fig10b-spread", "fig10c",
+               "fig11-bounded", "fig11-level", "fig12"]
+
+
+def _complete(study):
+    import optuna
+    return [t for t in study.trials if t.state == optuna.trial.TrialState.COMPLETE]
+
+
+def _fmt(v):
+    if isinstance(v, str):
+        return v
+    if abs(v) >= 100:
+        return f"{v:.0f}"
+    if abs(v) >= 10:
+        return f"{v:.1f}"
+    return f"{v:.3g}"
+
+
+def _params_cell(p):
+    keys = [k for k, *_ in calibrate.SPACE]
+    cells = [_fmt(p[k]) if k in p else "" for k in keys]
+    mode = p.get("dc_mode", "")
+    dc = (f"{_fmt(p[calibrate.DC_ABSOLUTE[0]])} m" if mode == "absolute" else
+          f"{_fmt(p[calibrate.DC_FRACTION[0]])} W_max" if mode == "per_range" else "")
+    return cells + [dc]
+
+
+def _short(key):
+    return key.split(".", 1)[1]
+
+
+def _history_figure(trials, path):
+    xs = [t.number for t in trials]
+    ys = [t.value for t in trials]
+    best, b = [], float("-inf")
+    for y in ys:
+        b = max(b, y)
+        best.append(b)
+    fig, ax = plt.subplots(figsize=(6.4, 3.6))
+    ax.plot(xs, ys, "o", ms=3, color="#4c72b0", label="trial")
+    ax.step(xs, best, where="post", color="#dd8452", label="best so far")
+    ax.set_xlabel("trial")
+    ax.set_ylabel("objective")
+    ax.set_title("Calibration study: optimisation history")
+    ax.legend()
+    fig.tight_layout()
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+
+
+def _importance_figure(imp, path):
+    names = list(imp)[::-1]
+    fig, ax = plt.subplots(figsize=(6.4, 3.6))
+    ax.barh([_short(n) for n in names], [imp[n] for n in names], color="#55a868")
+    ax.set_xlabel("fANOVA importance (share of the objective's variance)")
+    ax.set_title("Parameter importances")
+    fig.tight_layout()
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+
+
+def _grid_figure(sens, path):
+    top = sens.get("top", [])
+    grid = sens.get("grid", [])
+    if len(top) != 2 or not grid:
+        return False
+    xs = sorted({r["params"][top[0]] for r in grid})
+    ys = sorted({r["params"][top[1]] for r in grid})
+    fig, axes = plt.subplots(1, 2, figsize=(9.6, 3.8))
+    for ax, what, title in ((axes[0], "objective", "objective"), (axes[1], "holds", "claims that hold")):
+        z = [[float("nan")] * len(xs) for _ in ys]
+        for r in grid:
+            i, j = ys.index(r["params"][top[1]]), xs.index(r["params"][top[0]])
+            z[i][j] = r["objective"] if what == "objective" else len(r["holds"])
+        im = ax.imshow(z, origin="lower", cmap="viridis", aspect="auto")
+        for i in range(len(ys)):
+            for j in range(len(xs)):
+                ax.text(j, i, _fmt(z[i][j]), ha="center", va="center", color="w", fontsize=9)
+        ax.set_xticks(range(len(xs)))
+        ax.set_xticklabels([_fmt(x) for x in xs])
+        ax.set_yticks(range(len(ys)))
+        ax.set_yticklabels([_fmt(y) for y in ys])
+        ax.set_xlabel(_short(top[0]))
+        ax.set_ylabel(_short(top[1]))
+        ax.set_title(title)
+        fig.colorbar(im, ax=ax)
+    fig.suptitle("Sensitivity around the best set: the two most important parameters")
+    fig.tight_layout()
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+    return True
+
+
+def write(a, study, importances_fn):
+    trials = _complete(study)
+    if not trials:
+        print("calibrate: the study has no completed trial", flush=True)
+        return 1
+    out_md = os.path.join(a.out, "calibration.md")
+    fig_dir = os.path.join(a.out, "calibration")
+    os.makedirs(fig_dir, exist_ok=True)
+    ranked = sorted(trials, key=lambda t: t.value, reverse=True)
+    best = ranked[0]
+    imp = importances_fn(study)
+    sens_path = os.path.splitext(a.study)[0] + "-sensitivity.json"
+    sens = json.load(open(sens_path)) if os.path.exists(sens_path) else {}
+    _history_figure(sorted(trials, key=lambda t: t.number), os.path.join(fig_dir, "history.png"))
+    if imp:
+        _importance_figure(imp, os.path.join(fig_dir, "importances.png"))
+    has_grid = _grid_figure(sens, os.path.join(fig_dir, "sensitivity.png"))
+    wall = sum(t.user_attrs.get("wall_s", 0.0) for t in trials)
+    span = (max(t.datetime_complete for t in trials) - min(t.datetime_start for t in trials)).total_seconds()
+    seeds = study.user_attrs.get("seeds_per_trial", "?")
+    hour = study.user_attrs.get("hour_s", "?")
+    hour_seeds = study.user_attrs.get("hour_seeds", [])
+    offset = study.user_attrs.get("seed_offset", "?")
+
+    L = ["# Calibration: one parameter set for every figure", "",
+         "Generated by `scripts/calibrate.py report` from the Optuna study `docs/calibration/study.db` "
+         "(do not edit by hand; the discussion is `docs/calibration/notes.md`, included below).", "",
+         "## How to rerun", "",
+         "```sh",
+         "scripts/calibrate.py study          # the study (resumes from docs/calibration/study.db)",
+         "scripts/calibrate.py sensitivity    # grid and one-way changes around the best trial",
+         "scripts/calibrate.py report         # this page and docs/calibration/*.png",
+         "scripts/calibrate.py best           # the best set as a scenario overlay (YAML)",
+         "```", "",
+         f"This study: {len(trials)} completed trials, {wall / 60:.0f} min of trial wall time "
+         f"({span / 60:.0f} min from the first trial to the last, on the 2-core project machine, "
+         "with other work running beside it). Delete the study file to start afresh; the sampler is seeded "
+         f"(TPE, seed {calibrate.SAMPLER_SEED}, {12} random start-up trials, multivariate), so a fresh study "
+         "proposes the same trials in the same order (the results of a trial do not depend on the machine, "
+         f"except that a robustness run still going after {calibrate.RUN_WALL_LIMIT_S} s of wall time is stopped "
+         "and scores 0 for Fig. 11/12: a run that keeps up takes 2-5 s).", "",
+         "## What each trial runs", "",
+         f"- The paper's experiments `docs/experiments/fig8.yaml`, `fig9.yaml`, `fig10a.yaml`, `fig10b.yaml`, "
+         f"`fig10c.yaml` through `vmcs sweep`, {seeds} seeds per cell instead of 30, with the trial's values over "
+         "`docs/scenarios/default.yaml` (the experiments' own settings, e.g. |M| = 10 in Fig. 9, stay).",
+         f"- The robustness run `docs/scenarios/robustness-1h.yaml` ({hour:.0f} s, seeds {', '.join(map(str, hour_seeds))}) "
+         "with the same values, unless the trial's round-trip bound (docs/model.md, \"Throughput bound\") is below "
+         "the arrival rate: then Fig. 11 is infeasible for any controller and the trial gets no Fig. 11/12 data.",
+         f"- **Calibration seeds are disjoint from the reported ones.** The sweeps run with each experiment file's "
+         f"seed + {offset} (every run seed derives from the experiment seed and the run number), the robustness runs "
+         "with seeds 1, 2; the report (`scripts/reproduce.sh`) uses the experiment files' own seeds and robustness "
+         "seeds 1001-1005, and checks that no run seed is shared (`calibrate.py check-disjoint`, its line is at the "
+         "top of docs/results.md).",
+         "- One parameter set for all of them: nothing is tuned per experiment.", "",
+         "## The objective", "",
+         "Maximised: for each of the paper's ten claims (Fig. 8, 9, 10a, 10b grows / not linear / smallest "
+         "spread, 10c, 11 bounded / level, 12) its **score** plus 1 if its **verdict holds**, plus twice the VMCS "
+         "**completion rate** of the batch experiments (fig9, fig10a-c). Verdicts are the report's own tests "
+         "(scripts/vmcs_claims.py: log-rank, Kaplan-Meier RMST, HAC trend, Wilson intervals; docs/results.md "
+         "states every rule). Scores are point-estimate versions of the same rules in [0, 1], so a trial gets "
+         "credit for the right direction before a test at its seed count can be significant:", "",
+         "| claim | score |", "|---|---|",
+         "| Fig. 8: min UV distance about 8.5 m | min(1, median per-run minimum / 8.5 m) |",
+         "| Fig. 9: VMCS beats centralized | share of \\|N\\| with RMST(VMCS) < RMST(centralized) |",
+         "| Fig. 10a: W_max = 30 m best | 1 if RMST at 30 m is the lowest |",
+         "| Fig. 10b: grows with \\|M\\|; Fig. 10c: falls with \\|N\\| | share of consecutive levels ordered the right way by RMST |",
+         "| Fig. 10b: not linear | 1 if (T40 - T20) - 2 (T20 - T10) < 0 and every group completed some run |",
+         "| Fig. 10b: smallest spread at \\|M\\| = 10 | 1 if the IQR (completed runs) is smallest at 10 |",
+         "| Fig. 11: bounded | 1 if the second-half slope of K < 1 % of the arrival rate, else 1 - slope / arrival |",
+         "| Fig. 11: at 600-800 | exp(-\\|ln(median second-half K / 700)\\|) |",
+         "| Fig. 12: throughput converges | max(0, 1 - CV / 0.5), CV across UVs over the last 10 % |", "",
+         "The maximum is 10 × 2 + 2 = 22.", "",
+         "## The searched space", "",
+         "| parameter | range | scale |", "|---|---|---|"]
+    for k, kind, lo, hi, logscale in calibrate.SPACE:
+        L.append(f"| `{k}` | {_fmt(lo)} - {_fmt(hi)} | {'log' if logscale else 'linear'} |")
+    L += [f"| D_c: `dc_mode` | absolute (`{calibrate.DC_ABSOLUTE[0]}` {_fmt(calibrate.DC_ABSOLUTE[1])} - "
+          f"{_fmt(calibrate.DC_ABSOLUTE[2])} m) or per_range (`{calibrate.DC_FRACTION[0]}` "
+          f"{_fmt(calibrate.DC_FRACTION[1])} - {_fmt(calibrate.DC_FRACTION[2])} × W_max) | categorical |", "",
+          "Not searched, with the reason: the station stays at the gateway (the paper's centralized baseline puts it "
+          "there and both schemes must share the mission); C_thresh is searched as its fraction of C_max; V_max, τ, "
+          "the world, R_k, the transfer rate, the spawn time, the timeout, W_max = 30 m and the 0.5 s interval are "
+          "the paper's. The absolute D_c stops at 20 m because Fig. 10a runs W_max = 20 m and D_c ≤ D_n.", "",
+          "## Best trials", "",
+          "| trial | objective | claims held | completion | " + " | ".join(_short(k) for k, *_ in calibrate.SPACE) + " | D_c |",
+          "|" + "---|" * (5 + len(calibrate.SPACE))]
+    labelled = [t for t in trials if t.user_attrs.get("label")]
+    shown = ranked[:8] + [t for t in labelled if t not in ranked[:8]]
+    for t in shown:
+        held = sum(1 for c in t.user_attrs.get("claims", {}).values() if c["verdict"] == "holds")
+        label = f" ({t.user_attrs['label']})" if t.user_attrs.get("label") else ""
+        L.append(f"| {t.number}{label} | {t.value:.2f} | {held} | {t.user_attrs.get('completion', 0):.2f} | "
+                 + " | ".join(_params_cell(t.params)) + " |")
+    L += ["", f"The defaults of vmcs are trial {best.number}'s values (rounded as docs/model.md lists them; "
+          "`scripts/calibrate.py best` prints them as an overlay).", "",
+          f"### Trial {best.number} claim by claim (calibration seeds)", "",
+          "| claim | verdict | score |", "|---|---|---|"]
+    claims = best.user_attrs.get("claims", {})
+    for cid in CLAIM_ORDER:
+        if cid in claims:
+            L.append(f"| {cid} | {claims[cid]['verdict']} | {claims[cid]['score']:.2f} |")
+    L += ["", "How often each claim held over all trials (calibration seeds), and its best score:", "",
+          "| claim | trials where it held | best score |", "|---|---|---|"]
+    for cid in CLAIM_ORDER:
+        vals = [t.user_attrs.get("claims", {}).get(cid) for t in trials]
+        vals = [v for v in vals if v]
+        if vals:
+            n_hold = sum(1 for v in vals if v["verdict"] == "holds")
+            L.append(f"| {cid} | {n_hold} / {len(vals)} | {max(v['score'] for v in vals):.2f} |")
+    L += ["", "## Optimisation history", "", "![history](calibration/history.png)", ""]
+    if imp:
+        L += ["## Parameter importances", "",
+              "fANOVA (Optuna's `FanovaImportanceEvaluator`, seeded) over the completed trials: the share of the "
+              "objective's variance each parameter explains.", "", "![importances](calibration/importances.png)", "",
+              "| parameter | importance |", "|---|---|"]
+        L += [f"| `{k}` | {v:.3f} |" for k, v in imp.items()]
+        L += [""]
+    if sens:
+        L += ["## Sensitivity around the best set", ""]
+        if has_grid:
+            top = sens["top"]
+            L += [f"A 3 × 3 grid over the two most important parameters (`{top[0]}`, `{top[1]}`) across their whole "
+                  "searched range, everything else at the best trial's values; each cell is a full trial (same seeds):",
+                  "", "![sensitivity](calibration/sensitivity.png)", ""]
+        if sens.get("oneway"):
+            L += ["Each parameter at 0.7 × and 1.3 × its best value (clipped to the searched range), the rest at the "
+                  "best values:", "", "| parameter | value | objective | claims held | which |", "|---|---|---|---|---|"]
+            best_p = sens.get("best", {})
+            for r in sens["oneway"]:
+                changed = [k for k in r["params"] if r["params"][k] != best_p.get(k)]
+                k = changed[0] if changed else "(none)"
+                v = _fmt(r["params"][k]) if changed else ""
+                L.append(f"| `{k}` | {v} (best {_fmt(best_p.get(k, float('nan')))}) | {r['objective']:.2f} | "
+                         f"{len(r['holds'])} | {', '.join(r['holds'])} |")
+            L += [""]
+    notes = os.path.join(a.out, "calibration", "notes.md")
+    if os.path.exists(notes):
+        with open(notes) as f:
+            L += [f.read().rstrip(), ""]
+    with open(out_md + ".partial", "w") as f:
+        f.write("\n".join(L) + "\n")
+    os.replace(out_md + ".partial", out_md)
+    print(f"calibrate: report {out_md}, figures in {fig_dir}")
+    return 0

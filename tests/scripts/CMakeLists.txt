@@ -1,0 +1,8 @@
+# The statistics and verdict scripts (scripts/vmcs_stats.py, scripts/vmcs_claims.py,
+# scripts/plot_results.py) on synthetic data: no vmcs binary needed, a few seconds each.
+find_program(VMCS_SCRIPTS_PYTHON python3 PATHS /usr/bin NO_DEFAULT_PATH)  # Debian's: numpy, scipy, statsmodels, matplotlib
+add_test(NAME scripts.stats
+  COMMAND ${VMCS_SCRIPTS_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/test_stats.py ${PROJECT_SOURCE_DIR})
+add_test(NAME scripts.claims
+  COMMAND ${VMCS_SCRIPTS_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/test_claims.py ${PROJECT_SOURCE_DIR})
+set_tests_properties(scripts.stats scripts.claims PROPERTIES TIMEOUT 120)
