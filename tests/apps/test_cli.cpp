@@ -247,7 +247,7 @@ TEST(CliMap, GenerateThenRunOnIt) {
   EXPECT_FALSE(fs::exists(d / "x.bt"));
   const Result r = run("run --map " + map + " -n 4 -m 2 -d 5 -w 20 -o " + (d / "out").string());
   ASSERT_EQ(r.status, 0) << r.out;
-  EXPECT_NE(r.out.find("obstacles: 0 collisions"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("0 UV-obstacle collisions"), std::string::npos) << r.out;
   std::ifstream f(d / "out" / "summary.json");
   const auto j = nlohmann::json::parse(f);
   EXPECT_EQ(j["collisions"], 0);
