@@ -169,8 +169,18 @@ def load_jsonl(path):
     """The rows of a JSON-lines file; None when it does not exist."""
     if not os.path.exists(path):
         return None
+    rows = []
     with open(path) as f:
-        return [json.loads(line) for line in f if line.strip()]
+        lines = [line for line in f if line.strip()]
+    for k, line in enumerate(lines):
+        try:
+            rows.append(json.loads(line))
+        except json.JSONDecodeError:
+            if k == len(lines) - 1:  # a line cut by an interrupted sweep: skip it, say so
+                print(f"vmcs_claims: {path}: skipping a cut last line", file=sys.stderr)
+                continue
+            raise
+    return rows
 
 
 def read_csv_columns(path, columns):
@@ -196,9 +206,10 @@ def _read_json(path):
 def survival_of(row):
     """(time, event) of one sweep row: the completion time, or the censoring time."""
     t = row.get("targets_empty_time_s")
-    if t is not None:
+    if t is not None and math.isfinite(float(t)):
         return float(t), True
-    return float(row.get("sim_time_s", 60.0)), False
+    c = row.get("sim_time_s")
+    return (float(c) if c is not None and math.isfinite(float(c)) else 60.0), False
 
 
 def _sort_key(v):
@@ -259,8 +270,12 @@ def _row(summary, level, scheme):
 
 
 def _logrank(summary, a, b):
+    """(chi2, p, O-E of a): O-E > 0 means group a completes sooner than group b. A
+    comparison counts only when p < 0.05 AND O-E has the claimed sign (the two-sided
+    log-rank p alone can be significant the other way when survival curves cross)."""
     (ta, ea), (tb, eb) = summary["groups"][a], summary["groups"][b]
-    return vs.logrank(ta, ea, tb, eb)
+    chi2, p = vs.logrank(ta, ea, tb, eb)
+    return chi2, p, vs.logrank_oe(ta, ea, tb, eb)
 
 
 def fig11_runs(data_dir):
@@ -299,7 +314,7 @@ def second_half_K(run_dir, maxlags=None):
     if ts is None or ts["time_s"].size == 0:
         return None
     t_end, summary = _run_end(run_dir, ts["time_s"])
-    sel = ts["time_s"] >= t_end / 2.0
+    sel = (ts["time_s"] >= t_end / 2.0) & np.isfinite(ts["remaining_load"]) & np.isfinite(ts["time_s"])
     t, k = ts["time_s"][sel], ts["remaining_load"][sel]
     slope, lo, hi = vs.ols_slope_hac(t, k, maxlags=maxlags)
     finite = ts["spawned_load"][np.isfinite(ts["spawned_load"])]
@@ -381,10 +396,10 @@ def _fig9(data_dir, conf):
                           "verdict": "untestable"})
             parts.append(f"{name}: none completed")
             continue
-        chi2, p = _logrank(s, (lv, "vmcs"), (lv, "centralized"))
+        chi2, p, oe = _logrank(s, (lv, "vmcs"), (lv, "centralized"))
         eff = rc["rmst"] - rv["rmst"]
         se = math.hypot(rc["rmst_se"], rv["rmst_se"])
-        ok = rv["rmst"] < rc["rmst"] and p is not None and p < ALPHA
+        ok = rv["rmst"] < rc["rmst"] and p is not None and p < ALPHA and oe is not None and oe > 0
         (holds if ok else fails).append(name)
         comps.append({"level": lv, "effect": eff, "effect_lo": eff - z * se, "effect_hi": eff + z * se,
                       "logrank_chi2": chi2, "logrank_p": p, "verdict": "holds" if ok else "does not hold"})
@@ -419,8 +434,8 @@ def _fig10a(data_dir, conf):
     for r in rows:
         if r["level"] == b:
             continue
-        chi2, p = _logrank(s, (b, sc), (r["level"], sc))
-        tests.append((r["level"], p))
+        chi2, p, oe = _logrank(s, (b, sc), (r["level"], sc))
+        tests.append((r["level"], p if oe is not None and oe > 0 else None))
         comps.append({"level": r["level"], "vs": b, "logrank_chi2": chi2, "logrank_p": p})
     stat = (f"RMST over [0, {fmt(s['tau'], 0)} s] " + stat_rm + "; log-rank 30 m vs "
             + ", ".join(f"{fmt_level(lv)} m p {fmt_p(p)}" for lv, p in tests))
@@ -459,8 +474,9 @@ def _trend(cid, name, data_dir, conf, grows):
             pairs.append(f"{la} -> {lb}: none completed")
             comps.append({"level": a["level"], "vs": b["level"], "logrank_p": None, "verdict": "untestable"})
             continue
-        chi2, p = _logrank(s, (a["level"], sc), (b["level"], sc))
-        ok = ordered and p is not None and p < ALPHA
+        chi2, p, oe = _logrank(s, (a["level"], sc), (b["level"], sc))
+        sooner = oe is not None and (oe > 0 if grows else oe < 0)  # the claimed group completes sooner
+        ok = ordered and sooner and p is not None and p < ALPHA
         if not ok:
             fails.append(f"{la} -> {lb}")
         comps.append({"level": a["level"], "vs": b["level"], "logrank_chi2": chi2, "logrank_p": p,
@@ -600,7 +616,7 @@ def _fig11(data_dir, conf):
         m, lo, hi = vs.mean_ci(slopes, conf)
         how = f"mean over {len(slopes)} seeds (t-interval)"
     elif slopes:
-        h = halves[0][1]
+        h = next(hv for _, hv in halves if hv["slope"] is not None)
         m, lo, hi = h["slope"], h["slope_lo"], h["slope_hi"]
         how = "one seed (Newey-West interval)"
     else:

@@ -205,7 +205,19 @@ def logrank(times_a, events_a, times_b, events_b):
     At each distinct event time of the pooled sample: O_a = d_a, E_a = d n_a / n,
     V = d (n_a / n) (1 - n_a / n) (n - d) / (n - 1); chi2 = (sum O_a - sum E_a)^2 / sum V.
     Returns (chi2, p); (None, None) when there is no event at all (V = 0).
+    logrank_oe() gives the direction.
     """
+    chi2, p, _ = _logrank(times_a, events_a, times_b, events_b)
+    return chi2, p
+
+
+def logrank_oe(times_a, events_a, times_b, events_b):
+    """Observed minus expected events of sample a in the log-rank test: > 0 means a
+    completes sooner than b (more events than expected); None without events."""
+    return _logrank(times_a, events_a, times_b, events_b)[2]
+
+
+def _logrank(times_a, events_a, times_b, events_b):
     ta, ea = _survival_data(times_a, events_a)
     tb, eb = _survival_data(times_b, events_b)
     t = np.concatenate([ta, tb])
@@ -224,9 +236,9 @@ def logrank(times_a, events_a, times_b, events_b):
         if n > 1:
             var += d * (na / n) * (1 - na / n) * (n - d) / (n - 1)
     if var <= 0:
-        return None, None
+        return None, None, None
     chi2 = o_minus_e ** 2 / var
-    return float(chi2), float(_st.chi2.sf(chi2, 1))
+    return float(chi2), float(_st.chi2.sf(chi2, 1)), float(o_minus_e)
 
 
 def cox_trend(times, events, covariate):

@@ -298,6 +298,45 @@ class Contradicting(unittest.TestCase):
         self.assertEqual(c["score"], 0.0)
 
 
+class Robustness(unittest.TestCase):
+    """Found in review: a significant log-rank the other way, and data an interrupted run leaves."""
+
+    def setUp(self):
+        self.dir = tempfile.mkdtemp(prefix="vmcs_claims_rob_")
+
+    def tearDown(self):
+        shutil.rmtree(self.dir, ignore_errors=True)
+
+    def test_logrank_significant_the_wrong_way_does_not_count(self):
+        # VMCS: all 30 done at 10 s. Centralized: 25 done at 1 s, 5 censored at 60 s. RMST
+        # favours VMCS by a hair (0.83 s) but the log-rank p (~7e-5) says centralized
+        # completes sooner: VMCS does not "beat" it.
+        g = {}
+        for n in (10, 20):
+            g[(n, "vmcs")] = [10.0] * 30
+            g[(n, "centralized")] = [1.0] * 25 + [None] * 5
+        write_sweep(self.dir, "fig9", "uvs.count", g)
+        res = {c["id"]: c for c in vc.evaluate(self.dir, n_boot=50)}
+        self.assertEqual(res["fig9"]["verdict"], "does not hold", res["fig9"]["statistic"])
+        (ta, ea), (tb, eb) = vc.sweep_summary(self.dir, "fig9")["groups"][(10, "vmcs")], \
+            vc.sweep_summary(self.dir, "fig9")["groups"][(10, "centralized")]
+        self.assertLess(vs.logrank_oe(ta, ea, tb, eb), 0.0)  # VMCS has fewer events than expected
+        self.assertLess(vs.logrank(ta, ea, tb, eb)[1], 0.001)
+
+    def test_cut_last_line_and_null_times_are_read(self):
+        write_sweep(self.dir, "fig10a", "network.range_m", {(20, "vmcs"): [30.0] * 15, (30, "vmcs"): [10.0] * 15,
+                                                            (40, "vmcs"): [20.0] * 15})
+        with open(os.path.join(self.dir, "fig10a.jsonl"), "a") as f:
+            f.write(json.dumps({"scheme": "vmcs", "seed": 99, "params": {"network.range_m": 30},
+                                "targets_empty_time_s": None, "sim_time_s": None}) + "\n")
+            f.write('{"scheme": "vmcs", "seed": 100, "par')  # cut by an interruption
+        rows = vc.load_jsonl(os.path.join(self.dir, "fig10a.jsonl"))
+        self.assertEqual(len(rows), 46)
+        self.assertEqual(vc.survival_of(rows[-1]), (60.0, False))  # null censor time: the 60 s timeout
+        res = {c["id"]: c for c in vc.evaluate(self.dir, n_boot=50)}
+        self.assertEqual(res["fig10a"]["verdict"], "holds", res["fig10a"]["statistic"])
+
+
 class Report(unittest.TestCase):
     def test_plot_results_end_to_end(self):
         with tempfile.TemporaryDirectory() as d:
