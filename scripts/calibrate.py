@@ -20,6 +20,7 @@ seed and the run number), the robustness runs with seeds 1.. (the report uses 10
 `--check-disjoint DATA` verifies it against a reproduction's data folder.
 
 Usage:
+  scripts/calibrate.py all     [options]                  # study, sensitivity, report: the whole calibration
   scripts/calibrate.py study   [--trials N] [--seeds S] [--hour-s T] [--study FILE] [--work DIR]
   scripts/calibrate.py sensitivity [--study FILE] ...   # grid of the two most important parameters, +/- each one
   scripts/calibrate.py report  [--study FILE] --out docs/   # docs/calibration.md and its figures
@@ -380,7 +381,7 @@ def cmd_check_disjoint(a):
 
 def main():
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    ap.add_argument("command", choices=["study", "sensitivity", "report", "best", "check-disjoint"])
+    ap.add_argument("command", choices=["all", "study", "sensitivity", "report", "best", "check-disjoint"])
     ap.add_argument("data", nargs="?", help="check-disjoint: a reproduction's data folder")
     ap.add_argument("--study", default=os.path.join(ROOT, "docs", "calibration", "study.db"),
                     help="Optuna SQLite study file (resumed if it exists)")
@@ -405,6 +406,13 @@ def main():
     os.makedirs(os.path.dirname(os.path.abspath(a.study)), exist_ok=True)
     if a.command == "study":
         return cmd_study(a)
+    if a.command == "all":
+        import calibration_report
+        for step in (cmd_study, cmd_sensitivity):
+            rc = step(a)
+            if rc:
+                return rc
+        return calibration_report.write(a, open_study(a.study, create=False), importances)
     if a.command == "sensitivity":
         return cmd_sensitivity(a)
     if a.command == "best":
