@@ -10,8 +10,8 @@ world:
 uvs:
   count: 10  # |N|
   max_speed_mps: 20  # V_max
-  capacity: 100  # C_max, load units
-  start_radius_m: 10  # UVs start in this ball around the gateway
+  capacity: 1720  # C_max, load units
+  start_radius_m: 13.1  # UVs start in this ball around the gateway
   start_spacing_m: 1  # minimum start distance between UVs
   body_radius_m: 0.5
 mission:
@@ -21,9 +21,9 @@ mission:
   load_min: 100  # R_k ~ U(load_min, load_max)
   load_max: 500
   spawn_time_s: 2  # targets appear at
-  pickup_distance_m: 2
+  pickup_distance_m: 11.7
   transfer_rate: 100  # load units/s
-  station_distance_m: 2
+  station_distance_m: 6.75
   target_margin_m: 2  # targets this far inside the box
   target_broadcast_range_m: unlimited  # UVs hear targets within this range
   completion: delivered  # delivered | targets_empty
@@ -66,19 +66,19 @@ routes:
   params:
     {}
 vmcs:
-  collision_range_m: 10  # D_c (eq. 3)
+  collision_range_m: 16.2  # D_c (eq. 3)
   collision_range_per_comm_range: 0  # > 0: D_c = this x network.range_m
-  mission_range_m: 70  # D_m (eq. 5)
-  gain_collision: 40  # G_c (eq. 2)
-  gain_mission: 1  # G_m
-  gain_network: 70  # G_n
-  load_threshold_fraction: 0.9  # C_thresh / C_max (eq. 6)
-  station_exponent_cap: 5  # cap of C_i - C_thresh in exp()
+  mission_range_m: 60.3  # D_m (eq. 5)
+  gain_collision: 160  # G_c (eq. 2)
+  gain_mission: 1.59  # G_m
+  gain_network: 10.4  # G_n
+  load_threshold_fraction: 0.925  # C_thresh / C_max (eq. 6)
+  station_exponent_cap: 6.18  # cap of C_i - C_thresh in exp()
   collision_min_distance_m: 0.001  # eq. 3 floor at zero distance
   max_next_hops: 2  # |H| limit
   gateway_reconnect_probability: 0.05  # per loop
   max_hop_count: 64  # cap of c
-  strain_ratio: 0.7  # kappa in Alg. 1 line 4
+  strain_ratio: 0.804  # kappa in Alg. 1 line 4
   return_when_idle: true  # idle loaded UVs head home
   full_ignores_targets: true  # a full UV is not attracted by targets
   mappings: []  # non-movement mappings besides move: tx_power

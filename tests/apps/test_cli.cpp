@@ -289,7 +289,8 @@ TEST(CliDocs, ShippedDefaultScenarioMatchesTheBuiltInDefaults) {
 TEST(Cli, ContinuousScheduleBeyondTheThroughputBoundWarns) {
   // 20 UVs of capacity 100 carry about 440 load units/s; the schedule brings 600 (Fig. 11).
   const fs::path d = scratch("bound");
-  const std::string base = "uvs: {count: 20, capacity: 100}\nmission: {schedule: continuous, interval_s: 0.5}\ntime: {timeout_s: 3}\n";
+  const std::string base = "uvs: {count: 20, capacity: 100}\nmission: {schedule: continuous, interval_s: 0.5, pickup_distance_m: 2, "
+                           "station_distance_m: 2}\ntime: {timeout_s: 3}\n";
   write(d / "tight.yaml", base);
   const Result tight = run("run " + (d / "tight.yaml").string() + " -o " + (d / "t").string());
   ASSERT_EQ(tight.status, 0) << tight.out;

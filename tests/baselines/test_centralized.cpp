@@ -90,6 +90,7 @@ struct MiniWorld {
 swarm::Scenario fixedDelay(int n, double oneHop) {
   swarm::Scenario s;
   s.uvs.count = n;
+  s.uvs.capacity = 100;  // the MiniWorld's C_max
   s.network.delayModel = swarm::DelayModel::Fixed;
   s.network.fixedOneHop = oneHop;
   return s;

@@ -20,6 +20,7 @@ PotentialOptions opts() {
   o.gainNetwork = 5.0;
   o.capacity = 100.0;
   o.thresholdFraction = 0.9;
+  o.stationExponentCap = 5.0;  // hand values below; the calibrated default differs
   return o;
 }
 void expectNear(const Vec3& a, const Vec3& b, double tol = 1e-9) {
@@ -75,7 +76,7 @@ TEST(Eq6Station, OnlyAboveThreshold) {
   expectNear(stationPotential(Vec3::Zero(), Vec3(10, 0, 0), 90.0, o), Vec3::Zero());
   // C = 95: e^5 - 1 = 147.4131591 toward the station.
   expectNear(stationPotential(Vec3::Zero(), Vec3(10, 0, 0), 95.0, o), Vec3(147.4131591025766, 0, 0), 1e-9);
-  // Full with the default exponent cap (5): e^5 - 1; with a cap of 50, the paper's e^10 - 1.
+  // Full with an exponent cap of 5: e^5 - 1; with a cap of 50, the paper's e^10 - 1.
   expectNear(stationPotential(Vec3::Zero(), Vec3(0, -3, 0), 100.0, o), Vec3(0, -std::expm1(5.0), 0), 1e-9);
   PotentialOptions wide = o;
   wide.stationExponentCap = 50.0;

@@ -120,6 +120,7 @@ class ParkOnTarget final : public Controller {
 TEST(Diagnostics, HeldUvsStallWhileTargetsAreLive) {
   Scenario s = defaults();
   s.uvs.count = 4;
+  s.mission.pickupDistance = 0.5;  // no target spawns within reach of the held UVs
   s.time.timeout = 5.0;
   const OpenSpace env(s.world.size);
   Hold c;
@@ -136,6 +137,8 @@ TEST(Diagnostics, HeldUvsStallWhileTargetsAreLive) {
 TEST(Diagnostics, AFullUvParkedAwayFromTheStationCountsAsFullNotUnloading) {
   Scenario s = defaults();
   s.uvs.count = 1;
+  s.uvs.capacity = 100.0;
+  s.mission.pickupDistance = 2.0;
   s.mission.targetCount = 1;
   s.mission.loadMin = s.mission.loadMax = 400.0;  // more than C_max = 100: the UV fills up
   s.time.timeout = 20.0;

@@ -47,7 +47,10 @@ def setUpModule():
     os.makedirs(SCRATCH)
     r = vmcs("run", os.path.join(SRC, "maps", "forest.yaml"), "--seed", "3", "--duration", "20", "--record", "-q", "-o", RUN)
     assert r.returncode == 0, r.stderr
-    r = vmcs("run", "--seed", "5", "--record", "--record-rate", "20", "-q", "-o", OPEN)
+    # The previous parameter set (C_max 100): UVs fill up and fly home, so full (red) UVs
+    # and a mission longer than 15 s are there to draw.
+    r = vmcs("run", os.path.join(SRC, "docs", "scenarios", "previous-defaults.yaml"), "--seed", "5", "--record",
+             "--record-rate", "20", "-q", "-o", OPEN)
     assert r.returncode == 0, r.stderr
 
 

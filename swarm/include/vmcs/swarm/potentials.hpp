@@ -25,15 +25,15 @@ struct WeightedPoint {
 /// Parameters of the potentials. Defaults are the project's choices where the paper is
 /// silent (docs/model.md lists each with its reason).
 struct PotentialOptions {
-  double collisionRange = 10.0;      ///< D_c, m: obstacles/UVs closer than this repel (eq. 3)
-  double missionRange = 70.0;        ///< D_m, m: targets closer than this attract (eq. 5)
+  double collisionRange = 16.2;      ///< D_c, m: obstacles/UVs closer than this repel (eq. 3)
+  double missionRange = 60.3;        ///< D_m, m: targets closer than this attract (eq. 5)
   double commRange = 30.0;           ///< D_n = W_max, m: communication range (eq. 8)
-  double gainCollision = 40.0;       ///< G_c, dimensionless (eq. 2)
-  double gainMission = 1.0;          ///< G_m, dimensionless (eq. 2)
-  double gainNetwork = 70.0;         ///< G_n, dimensionless (eq. 2); = G_m * D_m by default
-  double capacity = 100.0;           ///< C_max, load units
-  double thresholdFraction = 0.9;    ///< C_thresh / C_max (Sec. IV-B2: 0.9)
-  double stationExponentCap = 5.0;   ///< cap on C_i - C_thresh inside exp() in eq. 6: F_s <= e^5 - 1 (docs/model.md)
+  double gainCollision = 160.0;      ///< G_c, dimensionless (eq. 2)
+  double gainMission = 1.59;         ///< G_m, dimensionless (eq. 2)
+  double gainNetwork = 10.4;         ///< G_n, dimensionless (eq. 2)
+  double capacity = 1720.0;          ///< C_max, load units (synced from uvs.capacity)
+  double thresholdFraction = 0.925;  ///< C_thresh / C_max (the paper's example: 0.9)
+  double stationExponentCap = 6.18;  ///< cap on C_i - C_thresh inside exp() in eq. 6: F_s <= e^6.18 - 1 (docs/model.md)
   /// Distance (m) below which eq. 3 is evaluated as at this distance, so a UV on top of
   /// an obstacle point gets a large but finite push (log diverges at 0).
   double collisionMinDistance = 1e-3;

@@ -48,8 +48,8 @@ struct WorldOptions {
 struct UvOptions {
   int count = 10;              ///< |N|, number of UVs
   double maxSpeed = 20.0;      ///< V_max, m/s: the simulator never moves a UV faster
-  double capacity = 100.0;     ///< C_max, load units
-  double startRadius = 10.0;   ///< UVs start uniformly in a ball of this radius around the gateway, m
+  double capacity = 1720.0;    ///< C_max, load units
+  double startRadius = 13.1;   ///< UVs start uniformly in a ball of this radius around the gateway, m
   double startSpacing = 1.0;   ///< minimum distance between start positions, m
   double bodyRadius = 0.5;     ///< UV body radius, m (kept inside the world box)
 };
@@ -61,9 +61,9 @@ struct MissionOptions {
   double loadMin = 100.0;        ///< R_k ~ U(loadMin, loadMax), load units
   double loadMax = 500.0;
   double spawnTime = 2.0;        ///< s after start when targets appear
-  double pickupDistance = 2.0;   ///< m: a UV this close to a target loads from it
+  double pickupDistance = 11.7;  ///< m: a UV this close to a target loads from it
   double transferRate = 100.0;   ///< load units/s (Sec. V)
-  double stationDistance = 2.0;  ///< m: a UV this close to the station unloads at once
+  double stationDistance = 6.75; ///< m: a UV this close to the station unloads at once
   double targetMargin = 2.0;     ///< m: targets are sampled this far inside the world box
   /// m: a UV hears a target's broadcast within this distance (+inf: everywhere).
   double targetBroadcastRange = std::numeric_limits<double>::infinity();

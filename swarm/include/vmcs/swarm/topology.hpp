@@ -52,7 +52,7 @@ struct TopologyOptions {
   int maxHopCount = 64;                      ///< c is capped here ("no route believed"); breaks count-to-infinity in stale loops
   /// kappa in the line-4 test |F_n| > kappa (|F_m| + |F_c|). 1 is the paper's literal test,
   /// which never holds at a force balance (docs/model.md, "Line 4 at equilibrium").
-  double strainRatio = 0.7;
+  double strainRatio = 0.804;
 };
 
 /// What a neighbour broadcasts (position and its own H and c).
