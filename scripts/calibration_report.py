@@ -139,6 +139,7 @@ def write(a, study, importances_fn):
          "scripts/calibrate.py study          # the study (resumes from docs/calibration/study.db)",
          "scripts/calibrate.py sensitivity    # grid and one-way changes around the best trial",
          "scripts/calibrate.py report         # this page and docs/calibration/*.png",
+         "scripts/calibrate.py all            # the three above in one command",
          "scripts/calibrate.py best           # the best set as a scenario overlay (YAML)",
          "```", "",
          f"This study: {len(trials)} completed trials, {wall / 60:.0f} min of trial wall time "
@@ -165,15 +166,15 @@ def write(a, study, importances_fn):
          "Maximised: for each of the paper's ten claims (Fig. 8, 9, 10a, 10b grows / not linear / smallest "
          "spread, 10c, 11 bounded / level, 12) its **score** plus 1 if its **verdict holds**, plus twice the VMCS "
          "**completion rate** of the batch experiments (fig9, fig10a-c). Verdicts are the report's own tests "
-         "(scripts/vmcs_claims.py: log-rank, Kaplan-Meier RMST, HAC trend, Wilson intervals; docs/results.md "
-         "states every rule). Scores are point-estimate versions of the same rules in [0, 1], so a trial gets "
+         "(scripts/vmcs_claims.py: log-rank, Kaplan-Meier RMST, HAC trend, Wilson intervals; every rule is "
+         "quoted under \"Verdict rules\" below). Scores are point-estimate versions of the same rules in [0, 1], so a trial gets "
          "credit for the right direction before a test at its seed count can be significant:", "",
          "| claim | score |", "|---|---|",
          "| Fig. 8: min UV distance about 8.5 m | min(1, median per-run minimum / 8.5 m) |",
          "| Fig. 9: VMCS beats centralized | share of \\|N\\| with RMST(VMCS) < RMST(centralized) |",
          "| Fig. 10a: W_max = 30 m best | 1 if RMST at 30 m is the lowest |",
          "| Fig. 10b: grows with \\|M\\|; Fig. 10c: falls with \\|N\\| | share of consecutive levels ordered the right way by RMST |",
-         "| Fig. 10b: not linear | 1 if (T40 - T20) - 2 (T20 - T10) < 0 and every group completed some run |",
+         "| Fig. 10b: not linear | 1 if (T40 - T20) - 2 (T20 - T10) < 0 and every group completed at least half of its runs |",
          "| Fig. 10b: smallest spread at \\|M\\| = 10 | 1 if the IQR (completed runs) is smallest at 10 |",
          "| Fig. 11: bounded | 1 if the second-half slope of K < 1 % of the arrival rate, else 1 - slope / arrival |",
          "| Fig. 11: at 600-800 | exp(-\\|ln(median second-half K / 700)\\|) |",
@@ -242,6 +243,11 @@ def write(a, study, importances_fn):
                 L.append(f"| `{k}` | {v} (best {_fmt(best_p.get(k, float('nan')))}) | {r['objective']:.2f} | "
                          f"{len(r['holds'])} | {', '.join(r['holds'])} |")
             L += [""]
+    import vmcs_claims
+    doc = vmcs_claims.__doc__
+    rules = doc[doc.index("Survival data."):doc.index("``completion_rate")].rstrip()
+    L += ["## Verdict rules (scripts/vmcs_claims.py)", "",
+          "The same rules give the verdicts of docs/results.md; quoted from the module:", "", "```text", rules, "```", ""]
     notes = os.path.join(a.out, "calibration", "notes.md")
     if os.path.exists(notes):
         with open(notes) as f:

@@ -39,18 +39,21 @@ Rules
   1. fig9 -- VMCS finishes sooner than the centralized scheme at every |N|. Per |N|:
      completion (Wilson CI) per scheme, KM median, RMST over [0, tau], log-rank p, effect
      RMST(centralized) - RMST(VMCS) with a normal CI from the two RMST standard errors.
-     It holds at an |N| if RMST_vmcs < RMST_centralized and log-rank p < 0.05; an |N| is
+     It holds at an |N| if RMST_vmcs < RMST_centralized and log-rank p < 0.05 with VMCS
+     the group with more completions than expected (O - E > 0; a two-sided log-rank can
+     be significant the other way when the KM curves cross); an |N| is
      untestable if neither scheme completes any run (or a scheme has no run there). The
      claim holds if it holds at every |N|; it is untestable if it holds wherever testable
      but some |N| is untestable; otherwise it does not hold (the |N|s are named).
      Score: the fraction of |N| with RMST_vmcs < RMST_centralized.
   2. fig10a -- W_max = 30 m is best: holds if the RMST at 30 m is the lowest and the
-     log-rank tests 30 vs 20 and 30 vs 40 (every other range present) all give p < 0.05.
+     log-rank tests 30 vs 20 and 30 vs 40 (every other range present) all give p < 0.05
+     with 30 m the faster group (O - E > 0).
      Untestable if no group completes any run. Score: 1 if the RMST at 30 m is the
      lowest, else 0.
   3. fig10b-grows -- time grows with |M|; fig10c -- more UVs finish sooner (time falls
      with |N|). Consecutive levels pairwise: a pair holds if the RMST moves the claimed
-     way and the log-rank p < 0.05; a pair where neither group completes any run is
+     way and the log-rank p < 0.05 in that direction (O - E); a pair where neither group completes any run is
      untestable. The claim holds if every pair holds, is untestable if some pair is
      untestable and every testable pair holds, else does not hold. A Cox trend (PHReg,
      the level as a numeric covariate; coef < 0: time grows with it) is reported as
