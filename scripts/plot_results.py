@@ -79,6 +79,34 @@ def sweep_columns(level_name, rows, short=False):
     return cols
 
 
+DISCUSSION = {}  # claim id -> hand-written paragraph (docs/results-discussion.md), set by main()
+
+
+def read_discussion(path):
+    """{claim id: paragraph} from a markdown file of '## <id>' sections; {} without the file."""
+    if not path or not os.path.exists(path):
+        return {}
+    out, cid, buf = {}, None, []
+    for line in open(path):
+        if line.startswith("## "):
+            if cid:
+                out[cid] = " ".join(x.strip() for x in buf if x.strip())
+            cid, buf = line[3:].strip(), []
+        elif cid:
+            buf.append(line)
+    if cid:
+        out[cid] = " ".join(x.strip() for x in buf if x.strip())
+    return out
+
+
+def claim_block(c):
+    """The claim line of the current parameter set, then its discussion paragraph."""
+    out = [claim_line(c), ""]
+    if DISCUSSION.get(c["id"]):
+        out += [DISCUSSION[c["id"]], ""]
+    return out
+
+
 def claim_line(c):
     verdict = VERDICT[c["verdict"]]
     reason = f" ({c['reason']})" if c["reason"] else ""
@@ -299,7 +327,7 @@ def sweep_section(name, heading, ids, data, prev, claims, prev_claims, figs):
                                      ("log-rank p", lambda r: fmt_p(r["logrank_p"])),
                                      ("verdict at this level", lambda r: r["verdict"])]), ""]
     for i in ids:
-        out += [claim_line(claims[i]), ""]
+        out += claim_block(claims[i])
     out += previous_block(prev_claims, ids, vc.sweep_summary(prev, name) if prev_claims is not None else None, level_name)
     return out
 
@@ -314,7 +342,7 @@ def fig8_section(data, prev, claims, prev_claims, figs):
             (">= 7.5 m [95 % CI]", lambda r: f"{r['above_7_5']}/{r['runs']} ({fmt_ci(100 * r['frac_7_5'], 100 * r['frac_7_5_lo'], 100 * r['frac_7_5_hi'], 0)} %)")]
     if c["table"]:
         out += [md_table(c["table"], cols), ""]
-    out += [claim_line(c), ""]
+    out += claim_block(c)
     if prev_claims is not None:
         pc = prev_claims["fig8"]
         out += ["Previous parameter set (`previous/`):", ""]
@@ -345,7 +373,7 @@ def robustness_sections(data, prev, claims, prev_claims, figs):
     out = ["## Fig. 11: remaining load over the robustness run", "", "![Fig. 11](results/fig11.png)", ""]
     if claims["fig11-bounded"]["table"]:
         out += [md_table(claims["fig11-bounded"]["table"], fig11_cols(claims["fig11-bounded"]["table"])), ""]
-    out += [claim_line(claims["fig11-bounded"]), "", claim_line(claims["fig11-level"]), ""]
+    out += claim_block(claims["fig11-bounded"]) + claim_block(claims["fig11-level"])
     if prev_claims is not None:
         out += ["Previous parameter set (`previous/`):", ""]
         if prev_claims["fig11-bounded"]["table"]:
@@ -354,7 +382,7 @@ def robustness_sections(data, prev, claims, prev_claims, figs):
     out += ["## Fig. 12: throughput of UVs", "", "![Fig. 12](results/fig12.png)", ""]
     if claims["fig12"]["table"]:
         out += [md_table(claims["fig12"]["table"], fig12_cols()), ""]
-    out += [claim_line(claims["fig12"]), ""]
+    out += claim_block(claims["fig12"])
     if prev_claims is not None:
         out += ["Previous parameter set (`previous/`):", ""]
         if prev_claims["fig12"]["table"]:
@@ -450,7 +478,10 @@ def main():
     ap.add_argument("--title-note", default="", help="an optional line under the title")
     ap.add_argument("--n-boot", type=int, default=2000, help="bootstrap replicates (fig10b-nonlinear)")
     ap.add_argument("--seed", type=int, default=12, help="bootstrap seed")
+    ap.add_argument("--discussion", default=None,
+                    help="hand-written paragraph per claim ('## <id>' sections; default OUT/results-discussion.md)")
     a = ap.parse_args()
+    DISCUSSION.update(read_discussion(a.discussion or os.path.join(a.out, "results-discussion.md")))
     figs = os.path.join(a.out, "results")
     os.makedirs(figs, exist_ok=True)
     claims_list = vc.evaluate(a.data, n_boot=a.n_boot, seed=a.seed)

@@ -6,3 +6,11 @@ add_test(NAME scripts.stats
 add_test(NAME scripts.claims
   COMMAND ${VMCS_SCRIPTS_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/test_claims.py ${PROJECT_SOURCE_DIR})
 set_tests_properties(scripts.stats scripts.claims PROPERTIES TIMEOUT 120)
+
+# The calibration study end to end on two trials (needs the vmcs binary and Optuna).
+if(TARGET vmcs)
+  add_test(NAME scripts.calibrate
+    COMMAND ${VMCS_SCRIPTS_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/test_calibrate.py
+            $<TARGET_FILE:vmcs> ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/calibrate)
+  set_tests_properties(scripts.calibrate PROPERTIES TIMEOUT 300)
+endif()
