@@ -272,6 +272,14 @@ def _row(summary, level, scheme):
     return None
 
 
+def _one_scheme(summary):
+    """(rows, scheme) of one scheme of a sweep: VMCS when present, else the scheme with the
+    most levels (ties: the first by name); rows of several schemes must not be mixed."""
+    schemes = [r["scheme"] for r in summary["rows"]]
+    sc = "vmcs" if "vmcs" in schemes else min(set(schemes), key=lambda x: (-schemes.count(x), x))
+    return [r for r in summary["rows"] if r["scheme"] == sc], sc
+
+
 def _logrank(summary, a, b):
     """(chi2, p, O-E of a): O-E > 0 means group a completes sooner than group b. A
     comparison counts only when p < 0.05 AND O-E has the claimed sign (the two-sided
@@ -423,8 +431,7 @@ def _fig10a(data_dir, conf):
     s = sweep_summary(data_dir, "fig10a", conf)
     if s is None:
         return _no_data("fig10a", "fig10a.jsonl")
-    rows = [r for r in s["rows"] if r["scheme"] == "vmcs"] or s["rows"]
-    sc = rows[0]["scheme"]
+    rows, sc = _one_scheme(s)
     best_row = [r for r in rows if float(r["level"]) == 30.0]
     rm = {r["level"]: r["rmst"] for r in rows}
     stat_rm = ", ".join(f"{fmt_level(r['level'])} m: {fmt(r['rmst'])} s" for r in rows)
@@ -463,8 +470,7 @@ def _trend(cid, name, data_dir, conf, grows):
     s = sweep_summary(data_dir, name, conf)
     if s is None:
         return _no_data(cid, f"{name}.jsonl")
-    rows = [r for r in s["rows"] if r["scheme"] == "vmcs"] or s["rows"]
-    sc = rows[0]["scheme"]
+    rows, sc = _one_scheme(s)
     sym = LEVEL_NAMES[name]
     pairs, fails, untestable, comps = [], [], [], []
     right = 0
@@ -509,8 +515,7 @@ def _fig10b_nonlinear(data_dir, conf, n_boot, seed):
     s = sweep_summary(data_dir, "fig10b", conf)
     if s is None:
         return _no_data("fig10b-nonlinear", "fig10b.jsonl")
-    rows = [r for r in s["rows"] if r["scheme"] == "vmcs"] or s["rows"]
-    sc = rows[0]["scheme"]
+    rows, sc = _one_scheme(s)
     if len(rows) != 3:
         return _result("fig10b-nonlinear", "untestable", f"needs 3 |M| levels, has {len(rows)}", "", 0.0, rows,
                        "fig10b.jsonl")
@@ -547,8 +552,7 @@ def _fig10b_spread(data_dir, conf):
     s = sweep_summary(data_dir, "fig10b", conf)
     if s is None:
         return _no_data("fig10b-spread", "fig10b.jsonl")
-    rows = [r for r in s["rows"] if r["scheme"] == "vmcs"] or s["rows"]
-    sc = rows[0]["scheme"]
+    rows, sc = _one_scheme(s)
     done = {r["level"]: s["groups"][(r["level"], sc)][0][s["groups"][(r["level"], sc)][1]] for r in rows}
     spreads = {lv: vs.iqr(v) for lv, v in done.items()}
     first = rows[0]["level"]

@@ -152,16 +152,23 @@ class Shape(unittest.TestCase):
             self.assertEqual(vc.completion_rate(d), 0.0)
 
 
-class PaperLike(unittest.TestCase):
+class _Folder(unittest.TestCase):
+    """A synthetic data folder written once per class by MAKE, evaluated with N_BOOT replicates."""
+    MAKE, N_BOOT = None, 500
+
     @classmethod
     def setUpClass(cls):
         cls.dir = tempfile.mkdtemp()
-        paper_like(cls.dir)
-        cls.res = by_id(vc.evaluate(cls.dir, n_boot=500, seed=3))
+        cls.MAKE(cls.dir)
+        cls.res = by_id(vc.evaluate(cls.dir, n_boot=cls.N_BOOT, seed=3))
 
     @classmethod
     def tearDownClass(cls):
         shutil.rmtree(cls.dir)
+
+
+class PaperLike(_Folder):
+    MAKE = staticmethod(paper_like)
 
     def test_every_claim_holds(self):
         for cid in IDS:
@@ -239,16 +246,8 @@ class PaperLike(unittest.TestCase):
         self.assertAlmostEqual(vc.completion_rate(self.dir), done / runs)
 
 
-class Contradicting(unittest.TestCase):
-    @classmethod
-    def setUpClass(cls):
-        cls.dir = tempfile.mkdtemp()
-        contradicting(cls.dir)
-        cls.res = by_id(vc.evaluate(cls.dir, n_boot=300, seed=3))
-
-    @classmethod
-    def tearDownClass(cls):
-        shutil.rmtree(cls.dir)
+class Contradicting(_Folder):
+    MAKE, N_BOOT = staticmethod(contradicting), 300
 
     def verdict(self, cid, verdict, reason_has=None):
         c = self.res[cid]
@@ -322,6 +321,14 @@ class Robustness(unittest.TestCase):
             vc.sweep_summary(self.dir, "fig9")["groups"][(10, "centralized")]
         self.assertLess(vs.logrank_oe(ta, ea, tb, eb), 0.0)  # VMCS has fewer events than expected
         self.assertLess(vs.logrank(ta, ea, tb, eb)[1], 0.001)
+
+    def test_levels_of_other_schemes_are_not_mixed(self):
+        # No VMCS rows: the first scheme's levels only (scheme "b" at 20 m is left out).
+        write_sweep(self.dir, "fig10a", "network.range_m", {(30, "a"): [10.0] * 15, (20, "b"): [30.0] * 15,
+                                                            (40, "a"): [20.0] * 15})
+        res = {c["id"]: c for c in vc.evaluate(self.dir, n_boot=50)}
+        self.assertEqual(res["fig10a"]["verdict"], "holds", res["fig10a"]["statistic"])
+        self.assertEqual([r["scheme"] for r in res["fig10a"]["table"]], ["a", "a"])
 
     def test_cut_last_line_and_null_times_are_read(self):
         write_sweep(self.dir, "fig10a", "network.range_m", {(20, "vmcs"): [30.0] * 15, (30, "vmcs"): [10.0] * 15,
