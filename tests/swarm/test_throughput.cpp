@@ -115,6 +115,14 @@ class ParkOnTarget final : public Controller {
   }
   std::string name() const override { return "park"; }
 };
+
+/// Runs @p s in open space under @p c to its end.
+RunSummary runToEnd(const Scenario& s, Controller& c) {
+  const OpenSpace env(s.world.size);
+  Simulator sim(s, env, c);
+  sim.run();
+  return sim.summary();
+}
 }  // namespace
 
 TEST(Diagnostics, HeldUvsStallWhileTargetsAreLive) {
@@ -122,11 +130,8 @@ TEST(Diagnostics, HeldUvsStallWhileTargetsAreLive) {
   s.uvs.count = 4;
   s.mission.pickupDistance = 0.5;  // no target spawns within reach of the held UVs
   s.time.timeout = 5.0;
-  const OpenSpace env(s.world.size);
   Hold c;
-  Simulator sim(s, env, c);
-  sim.run();
-  const RunSummary r = sim.summary();
+  const RunSummary r = runToEnd(s, c);
   // Targets appear at 2 s: the 300 steps from t = 2 s to 5 s, for each of the 4 UVs.
   EXPECT_EQ(r.stalledUvSteps, 4 * 300);
   EXPECT_EQ(r.fullNotUnloadingUvSeconds, 0.0);
@@ -142,11 +147,8 @@ TEST(Diagnostics, AFullUvParkedAwayFromTheStationCountsAsFullNotUnloading) {
   s.mission.targetCount = 1;
   s.mission.loadMin = s.mission.loadMax = 400.0;  // more than C_max = 100: the UV fills up
   s.time.timeout = 20.0;
-  const OpenSpace env(s.world.size);
   ParkOnTarget c;
-  Simulator sim(s, env, c);
-  sim.run();
-  const RunSummary r = sim.summary();
+  const RunSummary r = runToEnd(s, c);
   ASSERT_NEAR(r.carriedLoad, s.uvs.capacity, 1e-9);
   // Loading 100 units at 100 units/s takes 1 s; the UV is full from then on (it never
   // reaches the target before ~4 s, so the full time is at least 20 - 6 = 14 s) and,
@@ -161,13 +163,10 @@ TEST(Diagnostics, ContinuousRunsReportTheBound) {
   Scenario s = defaults();
   s.mission.schedule = TargetSchedule::Continuous;
   s.time.timeout = 3.0;
-  const OpenSpace env(s.world.size);
   Hold c;
-  Simulator sim(s, env, c);
-  sim.run();
-  const RunSummary r = sim.summary();
+  const RunSummary r = runToEnd(s, c);
   ASSERT_TRUE(r.arrivalRate.has_value());
   ASSERT_TRUE(r.throughputBound.has_value());
   EXPECT_DOUBLE_EQ(*r.arrivalRate, 600.0);
-  EXPECT_DOUBLE_EQ(*r.throughputBound, throughputBound(s, env).swarm);
+  EXPECT_DOUBLE_EQ(*r.throughputBound, throughputBound(s, OpenSpace(s.world.size)).swarm);
 }
