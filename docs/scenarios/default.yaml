@@ -67,7 +67,7 @@ routes:
     {}
 vmcs:
   collision_range_m: 16.2  # D_c (eq. 3)
-  collision_range_per_comm_range: 0  # > 0: D_c = this x network.range_m
+  collision_range_per_comm_range: 0  # > 0: D_c = this x network.range_m (collision_range_m is then derived)
   mission_range_m: 60.3  # D_m (eq. 5)
   gain_collision: 160  # G_c (eq. 2)
   gain_mission: 1.59  # G_m

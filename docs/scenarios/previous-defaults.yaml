@@ -68,7 +68,7 @@ routes:
     {}
 vmcs:
   collision_range_m: 10  # D_c (eq. 3)
-  collision_range_per_comm_range: 0  # > 0: D_c = this x network.range_m
+  collision_range_per_comm_range: 0  # > 0: D_c = this x network.range_m (collision_range_m is then derived)
   mission_range_m: 70  # D_m (eq. 5)
   gain_collision: 40  # G_c (eq. 2)
   gain_mission: 1  # G_m

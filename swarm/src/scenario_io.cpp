@@ -428,7 +428,7 @@ std::string dumpScenario(const Scenario& s) {
   const PotentialOptions& p = s.vmcs.potentials;
   e << YAML::Key << "vmcs" << YAML::Value << YAML::BeginMap;
   kv("collision_range_m", p.collisionRange, "D_c (eq. 3)");
-  kv("collision_range_per_comm_range", s.vmcs.collisionRangeFraction, "> 0: D_c = this x network.range_m");
+  kv("collision_range_per_comm_range", s.vmcs.collisionRangeFraction, "> 0: D_c = this x network.range_m (collision_range_m is then derived)");
   kv("mission_range_m", p.missionRange, "D_m (eq. 5)");
   kv("gain_collision", p.gainCollision, "G_c (eq. 2)");
   kv("gain_mission", p.gainMission, "G_m");
