@@ -46,11 +46,13 @@ Vec3 stationPotential(const Vec3& self, const Vec3& station, double load, double
 
 Vec3 missionPotential(const Vec3& self, std::span<const Vec3> targets, const Vec3& station,
                       double load, const PotentialOptions& o) {
-  Vec3 sum = stationPotential(self, station, load, o);
+  // Targets first, then eq. 6: the order the VMCS agent sums in, so the two agree bit for
+  // bit (tests/swarm/test_vmcs_agent.cpp).
+  Vec3 sum = Vec3::Zero();
   for (const Vec3& t : targets) {
     sum += missionTerm(self, t, o);
   }
-  return sum;
+  return sum + stationPotential(self, station, load, o);
 }
 
 Vec3 networkPotential(const Vec3& self, std::span<const Vec3> nextHops, const PotentialOptions& o) {
