@@ -48,11 +48,18 @@ RaySensor::RaySensor(const mapping::Environment& env, RaySensorOptions options, 
   const auto n = static_cast<std::size_t>(numUvs);
   nextScan_.resize(n);
   hits_.resize(n);
+  raysCast_.assign(n, 0);
   for (std::size_t i = 0; i < n; ++i) {
     // Stagger first scans over one period so the work is spread over the steps.
     nextScan_[i] = period_ * static_cast<double>(i) / static_cast<double>(std::max<std::size_t>(n, 1));
     noise_.push_back(makeStream(seed, streams::kSensor, i));
   }
+}
+
+long long RaySensor::raysCast() const {
+  long long total = 0;
+  for (const long long c : raysCast_) total += c;
+  return total;
 }
 
 void RaySensor::sense(UvId id, const Vec3& position, double time, std::vector<WeightedPoint>& out) {
@@ -70,7 +77,7 @@ void RaySensor::sense(UvId id, const Vec3& position, double time, std::vector<We
     for (std::size_t r = 0; r < pattern_.directions.size(); ++r) {
       const Vec3& d = pattern_.directions[r];
       const auto hit = env_.castRay(position, d, range_);
-      ++raysCast_;
+      ++raysCast_[i];
       if (!hit) continue;
       double range = hit->range;
       if (options_.noiseStd > 0.0) range = std::max(0.0, range + noise(noise_[i]));

@@ -580,7 +580,7 @@ RunSummary Simulator::summary() const {
     s.arrivalRate = arrivalRate(scenario_);
     s.throughputBound = throughputBound_;
   }
-  if (const auto* rs = dynamic_cast<const RaySensor*>(sensor_)) s.raysCast = rs->raysCast();
+  if (sensor_ != nullptr) s.raysCast = sensor_->raysCast();
   s.meanNeighbors = uvSteps_ > 0 ? static_cast<double>(neighborEntries_) / static_cast<double>(uvSteps_) : 0.0;
   s.meanDistanceFlown = uvs_.empty() ? 0.0 : flown / static_cast<double>(uvs_.size());
   s.jainFairness = jainIndex(s.perUvCollected);

@@ -9,6 +9,7 @@
 #include <gtest/gtest.h>
 
 #include <filesystem>
+#include <thread>
 
 using namespace vmcs::swarm;
 using vmcs::mapping::OccupancyWorld;
@@ -78,6 +79,39 @@ TEST(RaySensor, ScansAtItsRateAndKeepsHitsBetweenScans) {
   s.sense(0, Vec3(2.5, 5, 2), 0.05, b);
   EXPECT_EQ(s.raysCast(), 2 * afterFirst);
   for (const auto& h : a) EXPECT_LT((h.position - Vec3(2.5, 5, 2)).norm(), 10.0);
+}
+
+TEST(RaySensor, UvsSensedFromTwoThreadsCountEveryRay) {
+  // sense() for different UVs may run concurrently (ObstacleSensor's rule): each UV's
+  // scans and its ray count are its own, so two threads lose no count and change no hit.
+  const OccupancyWorld w(vmcs::testing::blockWorld(false), UnknownPolicy::Occupied, "block");
+  RaySensorOptions o;
+  o.rateHz = 100.0;
+  const int n = 8;
+  RaySensor serial(w, o, 10.0, n, 3), parallel(w, o, 10.0, n, 3);
+  std::vector<std::vector<WeightedPoint>> a(n), b(n);
+  auto sweep = [&](RaySensor& s, std::vector<std::vector<WeightedPoint>>& out, int first, int step) {
+    for (int k = 0; k < 200; ++k) {
+      for (int i = first; i < n; i += step) {
+        out[static_cast<std::size_t>(i)].clear();
+        s.sense(i, Vec3(2.5, 4.0 + 0.2 * i, 2), 0.01 * k, out[static_cast<std::size_t>(i)]);
+      }
+    }
+  };
+  sweep(serial, a, 0, 1);
+  std::thread t1([&] { sweep(parallel, b, 0, 2); });
+  std::thread t2([&] { sweep(parallel, b, 1, 2); });
+  t1.join();
+  t2.join();
+  EXPECT_GT(serial.raysCast(), 0);
+  EXPECT_EQ(parallel.raysCast(), serial.raysCast());
+  for (int i = 0; i < n; ++i) {
+    ASSERT_EQ(a[static_cast<std::size_t>(i)].size(), b[static_cast<std::size_t>(i)].size());
+    for (std::size_t k = 0; k < a[static_cast<std::size_t>(i)].size(); ++k)
+      EXPECT_EQ(a[static_cast<std::size_t>(i)][k].position, b[static_cast<std::size_t>(i)][k].position);
+  }
+  const ObstacleSensor& base = parallel;  // the count is part of the interface (no cast needed)
+  EXPECT_EQ(base.raysCast(), serial.raysCast());
 }
 
 TEST(RaySensor, NoiseIsSeeded) {

@@ -46,7 +46,8 @@ class RaySensor final : public ObstacleSensor {
   RaySensor(const mapping::Environment& env, RaySensorOptions options, double range, int numUvs, std::uint64_t seed);
   void sense(UvId id, const Vec3& position, double time, std::vector<WeightedPoint>& out) override;
 
-  [[nodiscard]] long long raysCast() const { return raysCast_; }
+  /// Sum of the per-UV counts (each sense() call touches its own UV's count only).
+  [[nodiscard]] long long raysCast() const override;
   [[nodiscard]] const RayPattern& pattern() const { return pattern_; }
 
  private:
@@ -58,7 +59,7 @@ class RaySensor final : public ObstacleSensor {
   std::vector<double> nextScan_;               // s, per UV
   std::vector<std::vector<WeightedPoint>> hits_;  // last scan's hits, per UV
   std::vector<Rng> noise_;                     // per-UV noise stream
-  long long raysCast_ = 0;
+  std::vector<long long> raysCast_;            // per UV: sense() for different UVs may run in parallel
 };
 
 }  // namespace vmcs::swarm

@@ -18,6 +18,9 @@ class ObstacleSensor {
   /// Appends to @p out (already cleared) the obstacle points UV @p id senses at
   /// @p position (m) at simulated time @p time (s).
   virtual void sense(UvId id, const Vec3& position, double time, std::vector<WeightedPoint>& out) = 0;
+  /// Rays cast so far, over all UVs (for reports; not called while sense() runs).
+  /// Default: 0, a sensor without rays.
+  [[nodiscard]] virtual long long raysCast() const { return 0; }
 };
 
 }  // namespace vmcs::swarm
