@@ -6,6 +6,7 @@ add_subdirectory(baselines)
 add_subdirectory(apps)
 add_subdirectory(consumer)
 add_subdirectory(scripts)
+add_subdirectory(headers)
 
 # The reproduction pipeline end to end, reduced (2 seeds, a 30 s robustness run), so it
 # cannot rot. The full run is scripts/reproduce.sh (docs/results.md).

@@ -5,7 +5,7 @@
 
 #include "vmcs/swarm/simulator.hpp"
 
-#include <nlohmann/json_fwd.hpp>
+#include <nlohmann/json.hpp>  // summaryJson() returns one: callers need the whole type
 
 #include <filesystem>
 #include <stdexcept>
