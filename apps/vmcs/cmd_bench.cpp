@@ -67,9 +67,10 @@ int benchSensing(const std::string& map, double simTime, std::uint64_t seed, int
   s.syncDerived();
   const auto env = swarm::makeEnvironment(s);
   const auto* world = dynamic_cast<const mapping::OccupancyWorld*>(env.get());
+  if (world == nullptr) throw mapping::InputError("--map: expected an OctoMap file (.bt/.ot), got '" + map + "'");
   const double range = s.vmcs.potentials.collisionRange;
   // Rays from random free points in random directions, range D_c.
-  swarm::Rng rng = swarm::makeStream(seed, 77);
+  swarm::Rng rng = swarm::makeStream(seed, swarm::streams::kBenchRays);
   std::uniform_real_distribution<double> u(0.0, 1.0);
   std::vector<std::pair<mapping::Vec3, mapping::Vec3>> rays;
   const auto b = env->bounds();
@@ -122,7 +123,7 @@ int benchPlanning(const std::vector<std::string>& maps, int queries, double budg
   for (const std::string& map : maps) {
     const auto world = mapping::OccupancyWorld::load(map);
     baselines::PathPlanner planner(*world, world->resolution(), seed);
-    swarm::Rng rng = swarm::makeStream(seed, 91);
+    swarm::Rng rng = swarm::makeStream(seed, swarm::streams::kBenchQueries);
     std::uniform_real_distribution<double> u(0.0, 1.0);
     const auto b = world->bounds();
     std::vector<std::pair<mapping::Vec3, mapping::Vec3>> qs;

@@ -125,7 +125,7 @@ std::vector<SweepRun> enumerateRuns(const Experiment& e) {
         run.index = r;
         run.scheme = scheme;
         run.params = params;
-        swarm::Rng rng = swarm::makeStream(e.seed, 0x5377656570ULL, static_cast<std::uint64_t>(r));
+        swarm::Rng rng = swarm::makeStream(e.seed, swarm::streams::kSweepRuns, static_cast<std::uint64_t>(r));
         run.seed = rng() >> 11;  // 53 bits: exact in JSON numbers
         runs.push_back(run);
         ++r;
