@@ -6,6 +6,14 @@ option(VMCS_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(VMCS_BUILD_APPS "Build the vmcs command-line tool" ON)
 option(VMCS_WARNINGS_AS_ERRORS "Treat compiler warnings on vmcs targets as errors" OFF)
 option(VMCS_ENABLE_LTO "Link-time optimisation in optimised builds (inlines the potentials into the agent loop)" ON)
+set(VMCS_SANITIZE "" CACHE STRING "Build everything with these sanitizers, e.g. address,undefined (empty: none)")
+
+if(VMCS_SANITIZE)
+  # Whole program, tests included, so the runtime sees every allocation; LTO off (it hides frames).
+  add_compile_options(-fsanitize=${VMCS_SANITIZE} -fno-omit-frame-pointer -fno-sanitize-recover=all)
+  add_link_options(-fsanitize=${VMCS_SANITIZE})
+  set(VMCS_ENABLE_LTO OFF CACHE BOOL "" FORCE)
+endif()
 
 if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
   set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
