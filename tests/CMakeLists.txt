@@ -1,5 +1,12 @@
 find_package(GTest REQUIRED)
 include(GoogleTest)
+# Under VMCS_SANITIZE the tests that reach OMPL run with its known leaks suppressed
+# (tests/lsan.supp): gtest_discover_tests(... ${VMCS_SANITIZER_TEST_PROPERTIES}).
+set(VMCS_SANITIZER_TEST_PROPERTIES)
+if(VMCS_SANITIZE)
+  set(VMCS_SANITIZER_TEST_PROPERTIES PROPERTIES ENVIRONMENT
+      "LSAN_OPTIONS=suppressions=${PROJECT_SOURCE_DIR}/tests/lsan.supp;UBSAN_OPTIONS=print_stacktrace=1")
+endif()
 add_subdirectory(mapping)
 add_subdirectory(swarm)
 add_subdirectory(baselines)

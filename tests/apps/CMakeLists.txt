@@ -4,7 +4,7 @@ if(TARGET vmcs)
   target_compile_definitions(test_cli PRIVATE VMCS_EXE="$<TARGET_FILE:vmcs>" VMCS_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
   add_dependencies(test_cli vmcs)
   vmcs_set_warnings(test_cli)
-  gtest_discover_tests(test_cli TEST_PREFIX "cli.")
+  gtest_discover_tests(test_cli TEST_PREFIX "cli." ${VMCS_SANITIZER_TEST_PROPERTIES})
 endif()
 
 # Renders, videos, the recording reader and the replay page, driven through the CLI.
