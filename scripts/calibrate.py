@@ -122,6 +122,18 @@ def write_yaml(path, data):
         yaml.safe_dump(data, f, sort_keys=False)
 
 
+def write_calibration_experiment(name, base_path, seeds, seed_offset, work):
+    """docs/experiments/NAME.yaml as the study runs it: @p base_path as its base, @p seeds
+    seeds per cell, its seed moved by @p seed_offset. Returns the written file's path."""
+    exp = read_yaml(os.path.join(ROOT, "docs", "experiments", f"{name}.yaml"))
+    exp["base"] = base_path
+    exp["seeds"] = seeds
+    exp["seed"] = int(exp.get("seed", 1)) + seed_offset
+    path = os.path.join(work, f"{name}.yaml")
+    write_yaml(path, exp)
+    return path
+
+
 def run_paper_experiments(vmcs, overlay, work, seeds, hour_s, hour_seeds, jobs, seed_offset):
     """Runs the paper's experiments for @p overlay into @p work (the layout vmcs_claims reads).
 
@@ -132,12 +144,7 @@ def run_paper_experiments(vmcs, overlay, work, seeds, hour_s, hour_seeds, jobs, 
     base_path = os.path.join(work, "base.yaml")
     write_yaml(base_path, base)
     for name in EXPERIMENTS:
-        exp = read_yaml(os.path.join(ROOT, "docs", "experiments", f"{name}.yaml"))
-        exp["base"] = base_path
-        exp["seeds"] = seeds
-        exp["seed"] = int(exp.get("seed", 1)) + seed_offset
-        exp_path = os.path.join(work, f"{name}.yaml")
-        write_yaml(exp_path, exp)
+        exp_path = write_calibration_experiment(name, base_path, seeds, seed_offset, work)
         out = os.path.join(work, f"{name}.jsonl")
         if os.path.exists(out):
             os.remove(out)
@@ -358,12 +365,8 @@ def cmd_check_disjoint(a):
     os.makedirs(work, exist_ok=True)
     calib = set()
     for name in EXPERIMENTS:
-        exp = read_yaml(os.path.join(ROOT, "docs", "experiments", f"{name}.yaml"))
-        exp["base"] = os.path.join(ROOT, "docs", "scenarios", "default.yaml")
-        exp["seeds"] = seeds_per
-        exp["seed"] = int(exp.get("seed", 1)) + offset
-        path = os.path.join(work, f"{name}.yaml")
-        write_yaml(path, exp)
+        path = write_calibration_experiment(name, os.path.join(ROOT, "docs", "scenarios", "default.yaml"), seeds_per,
+                                            offset, work)
         r = subprocess.run([a.vmcs, "sweep", path, "--list"], capture_output=True, text=True)
         if r.returncode != 0:
             raise RuntimeError(r.stderr.strip())

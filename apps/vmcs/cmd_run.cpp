@@ -8,7 +8,6 @@
 #include "vmcs/swarm/run_output.hpp"
 #include "vmcs/swarm/scenario_io.hpp"
 #include "vmcs/swarm/simulator.hpp"
-#include "vmcs/swarm/throughput.hpp"
 
 #include <unistd.h>
 
@@ -139,10 +138,11 @@ void printSummary(const swarm::RunSummary& s, const std::string& world, const st
 
 /// A continuous schedule that brings more load than the swarm can carry piles up targets
 /// for any controller (docs/model.md, "Throughput bound"): say so before a long run.
-void warnIfInfeasible(const Scenario& s, const mapping::Environment& env) {
-  if (s.mission.schedule != swarm::TargetSchedule::Continuous) return;
+void warnIfInfeasible(const swarm::Simulator& sim) {
+  if (!sim.throughputBound()) return;  // a batch mission
+  const Scenario& s = sim.scenario();
   const double arrivals = swarm::arrivalRate(s);
-  const swarm::ThroughputBound b = swarm::throughputBound(s, env);
+  const swarm::ThroughputBound& b = *sim.throughputBound();
   if (!(arrivals > b.swarm)) return;
   std::cerr << "vmcs run: warning: targets bring " << fmt(arrivals, 0) << " load units/s but " << s.uvs.count
             << " UVs can deliver at most about " << fmt(b.swarm, 0) << " (uvs.capacity " << fmt(s.uvs.capacity, 0)
@@ -185,7 +185,7 @@ Command addRunCommand(CLI::App& app) {
       auto controller = baselines::makeController(s.scheme, s, env.get());
       auto sensor = swarm::makeSensor(s, *env, !s.world.map.empty());
       swarm::Simulator sim(s, *env, *controller, sensor.get());
-      if (!*quiet) warnIfInfeasible(s, *env);
+      if (!*quiet) warnIfInfeasible(sim);
       std::unique_ptr<swarm::RecordingWriter> recorder;
       if (*record) {
         if (!(*recordRate > 0.0) || !std::isfinite(*recordRate) || *recordRate * s.time.dt > 1.0 + 1e-9) {

@@ -1,7 +1,6 @@
 #include "vmcs/swarm/simulator.hpp"
 
 #include "vmcs/swarm/network.hpp"
-#include "vmcs/swarm/throughput.hpp"
 #include "vmcs/mapping/occupancy_world.hpp"
 #include "vmcs/swarm/ray_sensor.hpp"
 
@@ -75,7 +74,7 @@ Simulator::Simulator(Scenario scenario, const mapping::Environment& env, Control
     plannedTargets_ = scenario_.mission.targetCount;
   } else {
     plannedTargets_ = -1;
-    throughputBound_ = throughputBound(scenario_, env_).swarm;
+    throughputBound_ = swarm::throughputBound(scenario_, env_);
   }
   nextSpawnTime_ = scenario_.mission.spawnTime;
 
@@ -578,7 +577,7 @@ RunSummary Simulator::summary() const {
   s.fullNotUnloadingUvSeconds = static_cast<double>(fullUvSteps_) * scenario_.time.dt;
   if (throughputBound_) {
     s.arrivalRate = arrivalRate(scenario_);
-    s.throughputBound = throughputBound_;
+    s.throughputBound = throughputBound_->swarm;
   }
   if (sensor_ != nullptr) s.raysCast = sensor_->raysCast();
   s.meanNeighbors = uvSteps_ > 0 ? static_cast<double>(neighborEntries_) / static_cast<double>(uvSteps_) : 0.0;

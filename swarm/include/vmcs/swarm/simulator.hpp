@@ -6,6 +6,7 @@
 #include "vmcs/swarm/scenario.hpp"
 #include "vmcs/swarm/sensor.hpp"
 #include "vmcs/swarm/spatial_index.hpp"
+#include "vmcs/swarm/throughput.hpp"
 
 #include <functional>
 #include <memory>
@@ -150,6 +151,8 @@ class Simulator {
   [[nodiscard]] const std::vector<bool>& colliding() const { return colliding_; }
   /// Per UV: the body overlaps another UV's at the current position.
   [[nodiscard]] const std::vector<bool>& inContact() const { return inContact_; }
+  /// The round-trip bound of the swarm in this world (continuous schedules; else unset).
+  [[nodiscard]] const std::optional<ThroughputBound>& throughputBound() const { return throughputBound_; }
   /// Cumulative UV-obstacle collision events and UV-UV contact events (pairs).
   [[nodiscard]] long long collisionEvents() const { return collisions_; }
   /// (Each contact is seen by both UVs: nearest-neighbour pairs.)
@@ -227,7 +230,7 @@ class Simulator {
   std::vector<bool> colliding_, inContact_;
   long long collisions_ = 0, collisionUvSteps_ = 0, uvContacts_ = 0;
   long long stalledUvSteps_ = 0, fullUvSteps_ = 0;
-  std::optional<double> throughputBound_;  // continuous schedules: throughput.hpp
+  std::optional<ThroughputBound> throughputBound_;  // continuous schedules, computed once
   std::vector<double> handledBefore_;  // collected + delivered of each UV before the transfer
   std::optional<double> firstCollisionTime_;
   double minClearance_;
