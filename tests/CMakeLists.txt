@@ -23,3 +23,13 @@ if(VMCS_BUILD_APPS)
             --out ${CMAKE_CURRENT_BINARY_DIR}/reproduce)
   set_tests_properties(experiments.reduced_pipeline PROPERTIES TIMEOUT 600)
 endif()
+
+# Golden outputs: the shipped scenarios and a small sweep must write exactly what they
+# wrote when tests/golden/outputs.json was made (refactors must not change results).
+# Regenerate with scripts/golden_outputs.py --write when a change is meant to alter them.
+if(TARGET vmcs AND NOT VMCS_SANITIZE)
+  add_test(NAME golden.outputs
+    COMMAND ${VMCS_SCRIPTS_PYTHON} ${PROJECT_SOURCE_DIR}/scripts/golden_outputs.py
+            --vmcs $<TARGET_FILE:vmcs> --check ${PROJECT_SOURCE_DIR}/tests/golden/outputs.json)
+  set_tests_properties(golden.outputs PROPERTIES TIMEOUT 300)
+endif()
