@@ -44,6 +44,7 @@ set(CMAKE_RUNTIME_OUTPUT_DIRECTORY "${CMAKE_BINARY_DIR}/bin")
 add_subdirectory(mapping)
 add_subdirectory(swarm)
 add_subdirectory(baselines)
+add_subdirectory(experiments)
 if(VMCS_BUILD_APPS)
   add_subdirectory(apps)
 endif()
@@ -53,7 +54,7 @@ if(VMCS_BUILD_TESTS)
   add_subdirectory(tests)
 endif()
 
-# ---- install / export: find_package(vmcs) gives vmcs::mapping, vmcs::swarm, vmcs::baselines
+# ---- install / export: find_package(vmcs) gives vmcs::mapping, vmcs::swarm, vmcs::baselines, vmcs::experiments
 install(EXPORT vmcsTargets NAMESPACE vmcs:: FILE vmcsTargets.cmake
         DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/vmcs)
 configure_package_config_file(cmake/vmcsConfig.cmake.in

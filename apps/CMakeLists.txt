@@ -3,7 +3,7 @@ find_package(octomap REQUIRED)
 find_package(Boost 1.74 REQUIRED)  # header-only parts (base64 iterators)
 add_executable(vmcs vmcs/main.cpp vmcs/commands.cpp vmcs/cmd_run.cpp vmcs/cmd_bench.cpp vmcs/cmd_map.cpp vmcs/cmd_plan.cpp
                     vmcs/cmd_sweep.cpp vmcs/cmd_view.cpp)
-target_link_libraries(vmcs PRIVATE vmcs::baselines CLI11::CLI11 nlohmann_json::nlohmann_json octomap Boost::headers)
+target_link_libraries(vmcs PRIVATE vmcs::baselines vmcs::experiments CLI11::CLI11 nlohmann_json::nlohmann_json octomap Boost::headers)
 vmcs_set_warnings(vmcs)
 install(TARGETS vmcs RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 

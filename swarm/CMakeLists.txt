@@ -14,5 +14,9 @@ vmcs_add_module(swarm
     src/recording.cpp
     src/ray_sensor.cpp
     src/throughput.cpp
+    src/settings.cpp
+    src/scheme_options.cpp
+    src/schemes.cpp
+    src/mission.cpp
   PUBLIC_DEPS vmcs::mapping nlohmann_json::nlohmann_json
   PRIVATE_DEPS nanoflann::nanoflann yaml-cpp)

@@ -2,10 +2,10 @@
 #include "commands.hpp"
 
 #include "vmcs/baselines/path_planner.hpp"
-#include "vmcs/baselines/registry.hpp"
 #include "vmcs/mapping/environment.hpp"
 #include "vmcs/mapping/occupancy_world.hpp"
-#include "vmcs/swarm/simulator.hpp"
+#include "vmcs/swarm/mission.hpp"
+#include "vmcs/swarm/vmcs_controller.hpp"
 
 #include <nlohmann/json.hpp>
 
@@ -39,14 +39,13 @@ swarm::Scenario benchScenario(int n, std::uint64_t seed, double simTime) {
   s.uvs.count = n;
   s.world.size = swarm::Vec3(100.0, 100.0, 50.0) * scale;
   s.uvs.startRadius = 0.5 * s.world.size.norm();  // the ball covers the box: uniform in the box
-  s.mission.targetBroadcastRange = s.vmcs.potentials.missionRange;
+  s.mission.targetBroadcastRange = s.options<swarm::VmcsOptions>().potentials.missionRange;
   s.mission.schedule = swarm::TargetSchedule::Continuous;
   s.mission.interval = 2.0 * 20.0 / n;
   s.mission.spawnTime = std::min(2.0, 0.5 * simTime);
   s.time.timeout = simTime;
   s.time.sampleInterval = simTime;  // no per-step recording cost beyond the first row
   s.time.uvSampleInterval = simTime;
-  s.syncDerived();
   return s;
 }
 
@@ -64,11 +63,11 @@ int benchSensing(const std::string& map, double simTime, std::uint64_t seed, int
   s.time.timeout = simTime;
   s.time.sampleInterval = simTime;
   s.time.uvSampleInterval = simTime;
-  s.syncDerived();
-  const auto env = swarm::makeEnvironment(s);
-  const auto* world = dynamic_cast<const mapping::OccupancyWorld*>(env.get());
-  if (world == nullptr) throw mapping::InputError("--map: expected an OctoMap file (.bt/.ot), got '" + map + "'");
-  const double range = s.vmcs.potentials.collisionRange;
+  if (map.empty()) throw mapping::InputError("--map: expected an OctoMap file (.bt/.ot), got nothing");
+  const std::shared_ptr<const mapping::OccupancyWorld> world = mapping::OccupancyWorld::load(map);
+  const mapping::Environment* env = world.get();
+  s.world.size = world->bounds().size();
+  const double range = swarm::vmcsOptionsFor(s).potentials.collisionRange;
   // Rays from random free points in random directions, range D_c.
   swarm::Rng rng = swarm::makeStream(seed, swarm::streams::kBenchRays);
   std::uniform_real_distribution<double> u(0.0, 1.0);
@@ -89,13 +88,10 @@ int benchSensing(const std::string& map, double simTime, std::uint64_t seed, int
   const auto [ddaRate, ddaHits] = timeRays([&](const mapping::Vec3& o, const mapping::Vec3& d) { return env->castRay(o, d, range); });
   const auto [octRate, octHits] = timeRays([&](const mapping::Vec3& o, const mapping::Vec3& d) { return world->castRayOctomap(o, d, range); });
 
-  auto controller = baselines::makeController("vmcs", s);
-  auto sensor = swarm::makeSensor(s, *env, true);
-  swarm::Simulator sim(s, *env, *controller, sensor.get());
+  swarm::Mission mission(s, world);
   const auto t0 = std::chrono::steady_clock::now();
-  sim.run();
+  const auto r = mission.run();
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  const auto r = sim.summary();
   std::cout << "vmcs bench --sensing: " << env->describe() << "\n"
             << "  ray casting, " << rays.size() << " random rays of " << range << " m from free points:\n"
             << "    grid DDA          " << std::fixed << std::setprecision(0) << ddaRate << " rays/s (" << ddaHits << " hits)\n"
@@ -223,15 +219,15 @@ Command addBenchCommand(CLI::App& app) {
     double prevN = 0, prevCost = 0;
     for (int n : *sizes) {
       const swarm::Scenario s = benchScenario(n, *seed, *simTime);
-      const mapping::OpenSpace env(s.world.size);
+      const auto env = std::make_shared<const mapping::OpenSpace>(s.world.size);
       // The same seeded simulation each time, so the runs differ only in the machine's noise.
       std::vector<double> walls;
       double simulated = 0.0, steps = 0.0, nb = 0.0;
       for (int r = 0; r < *repeat; ++r) {
-        auto controller = baselines::makeController("vmcs", s);
-        swarm::Simulator sim(s, env, *controller);
+        swarm::Mission mission(s, env);
+        const swarm::Simulator& sim = mission.simulator();
         const auto t0 = std::chrono::steady_clock::now();
-        sim.run();
+        (void)mission.run();
         walls.push_back(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
         simulated = sim.time();
         steps = static_cast<double>(sim.summary().steps);

@@ -1,13 +1,14 @@
 // vmcs run / vmcs scenario.
 #include "commands.hpp"
 
-#include "vmcs/baselines/registry.hpp"
 #include "vmcs/mapping/environment.hpp"
-#include "vmcs/mapping/occupancy_world.hpp"
+#include "vmcs/swarm/mission.hpp"
 #include "vmcs/swarm/recording.hpp"
 #include "vmcs/swarm/run_output.hpp"
 #include "vmcs/swarm/scenario_io.hpp"
+#include "vmcs/swarm/schemes.hpp"
 #include "vmcs/swarm/simulator.hpp"
+#include "vmcs/swarm/vmcs_controller.hpp"
 
 #include <unistd.h>
 
@@ -56,15 +57,11 @@ struct ScenarioFlags {
     app.add_option("--unknown", unknown, "Never-observed cells count as (world.unknown)")->check(CLI::IsMember({"occupied", "free"}));
   }
 
-  static std::string schemeList() {
-    std::string s;
-    for (const auto& i : baselines::schemes()) s += (s.empty() ? "" : ", ") + i.name;
-    return s;
-  }
+  static std::string schemeList() { return swarm::SchemeRegistry::global().names(); }
 
   /// Loads the file (or default) and applies the overrides; throws ScenarioError.
   [[nodiscard]] Scenario resolve() const {
-    Scenario s = file.empty() ? Scenario{} : swarm::loadScenario(file);
+    Scenario s = file.empty() ? swarm::parseScenario("", "default scenario") : swarm::loadScenario(file);
     if (map) s.world.map = *map;  // relative to the working directory
     if (unknown) s.world.unknownIsOccupied = *unknown == "occupied";
     if (uvs) s.uvs.count = *uvs;
@@ -73,20 +70,17 @@ struct ScenarioFlags {
     if (seed) s.seed = *seed;
     if (duration) s.time.timeout = *duration;
     if (scheme) s.scheme = *scheme;
-    if (schedule) s.mission.schedule = *schedule == "batch" ? swarm::TargetSchedule::Batch : swarm::TargetSchedule::Continuous;
+    if (schedule) swarm::setScenarioKey(s, "mission.schedule", *schedule, "--schedule");
     if (interval) s.mission.interval = *interval;
-    if (completion) s.mission.completion = *completion == "delivered" ? swarm::CompletionRule::Delivered : swarm::CompletionRule::TargetsEmpty;
-    if (!mappings.empty()) s.vmcs.extraMappings = mappings;
-    s.syncDerived();
+    if (completion) swarm::setScenarioKey(s, "mission.completion", *completion, "--completion");
+    if (!mappings.empty()) s.options<swarm::VmcsOptions>().extraMappings = mappings;
     const std::string origin = file.empty() ? "command line" : file;
     try {
       s.validate();
     } catch (const std::invalid_argument& e) {
       throw swarm::ScenarioError(origin + ": " + e.what());
     }
-    bool known = false;
-    for (const auto& i : baselines::schemes()) known = known || i.name == s.scheme;
-    if (!known) throw swarm::ScenarioError(origin + ": scheme: expected one of " + schemeList() + ", got '" + s.scheme + "'");
+    if (!swarm::SchemeRegistry::global().contains(s.scheme)) throw swarm::ScenarioError(origin + ": scheme: expected one of " + schemeList() + ", got '" + s.scheme + "'");
     return s;
   }
 };
@@ -151,15 +145,6 @@ void warnIfInfeasible(const swarm::Simulator& sim) {
             << " uvs.count or mission.interval_s\n";
 }
 
-/// Loads the scenario's world; values a map makes invalid are reported as scenario errors.
-std::unique_ptr<mapping::Environment> loadWorld(Scenario& s) {
-  try {
-    return swarm::makeEnvironment(s);
-  } catch (const std::invalid_argument& e) {
-    throw swarm::ScenarioError(s.world.map + ": " + e.what());
-  }
-}
-
 }  // namespace
 
 Command addRunCommand(CLI::App& app) {
@@ -179,12 +164,11 @@ Command addRunCommand(CLI::App& app) {
   app.add_flag("--progress", *progress, "Show progress on stderr even when it is not a terminal");
   return [=]() -> int {
     return reportErrors("run", [&]() -> int {
-      Scenario s = flags->resolve();
-      const auto env = loadWorld(s);
+      swarm::Mission mission(flags->resolve());
+      swarm::Simulator& sim = mission.simulator();
+      const Scenario& s = mission.scenario();
+      const mapping::Environment* env = &mission.environment();
       swarm::StagedDirectory out(*output);
-      auto controller = baselines::makeController(s.scheme, s, env.get());
-      auto sensor = swarm::makeSensor(s, *env, !s.world.map.empty());
-      swarm::Simulator sim(s, *env, *controller, sensor.get());
       if (!*quiet) warnIfInfeasible(sim);
       std::unique_ptr<swarm::RecordingWriter> recorder;
       if (*record) {
@@ -221,9 +205,16 @@ Command addRunCommand(CLI::App& app) {
 
 Command addScenarioCommand(CLI::App& app) {
   auto flags = std::make_shared<ScenarioFlags>();
+  auto reference = std::make_shared<bool>(false);
   flags->add(app);
+  app.add_flag("--reference", *reference,
+               "Print the reference of every scenario key (Markdown: type, unit, default, allowed values; docs/scenario-reference.md)");
   return [=]() -> int {
     try {
+      if (*reference) {
+        std::cout << swarm::scenarioReference();
+        return 0;
+      }
       std::cout << swarm::dumpScenario(flags->resolve());
       return 0;
     } catch (const std::exception& e) {

@@ -1,8 +1,8 @@
 // vmcs sweep: many missions over a parameter grid, in parallel, resumable, shardable.
 #include "commands.hpp"
 
-#include "vmcs/baselines/results_db.hpp"
-#include "vmcs/baselines/sweep.hpp"
+#include "vmcs/experiments/results_db.hpp"
+#include "vmcs/experiments/sweep.hpp"
 #include "vmcs/mapping/environment.hpp"
 
 #include <nlohmann/json.hpp>
@@ -18,7 +18,7 @@ namespace vmcs::app {
 Command addSweepCommand(CLI::App& app) {
   auto file = std::make_shared<std::string>();
   auto out = std::make_shared<std::string>("sweep.jsonl");
-  auto opts = std::make_shared<baselines::SweepOptions>();
+  auto opts = std::make_shared<experiments::SweepOptions>();
   auto shard = std::make_shared<std::string>("0/1");
   auto quiet = std::make_shared<bool>(false);
   auto db = std::make_shared<std::string>();
@@ -44,9 +44,9 @@ Command addSweepCommand(CLI::App& app) {
       }
       if (opts->shardCount < 1 || opts->shardIndex < 0 || opts->shardIndex >= opts->shardCount)
         throw mapping::InputError("--shard: expected I/N with 0 <= I < N, got '" + *shard + "'");
-      const auto e = baselines::loadExperiment(*file);
+      const auto e = experiments::loadExperiment(*file);
       if (*list) {
-        for (const baselines::SweepRun& r : baselines::enumerateRuns(e)) {
+        for (const experiments::SweepRun& r : experiments::enumerateRuns(e)) {
           nlohmann::json params = nlohmann::json::object();
           for (const auto& [k, v] : r.params) params[k] = v;
           std::cout << nlohmann::json{{"run", r.index}, {"scheme", r.scheme}, {"seed", r.seed}, {"params", params}}.dump()
@@ -54,7 +54,7 @@ Command addSweepCommand(CLI::App& app) {
         }
         return 0;
       }
-      const auto total = baselines::enumerateRuns(e).size();
+      const auto total = experiments::enumerateRuns(e).size();
       if (!*quiet) {
         opts->progress = [](long long done, long long all, double elapsed) {
           const double eta = done > 0 ? elapsed / static_cast<double>(done) * static_cast<double>(all - done) : 0.0;
@@ -67,11 +67,11 @@ Command addSweepCommand(CLI::App& app) {
         std::cerr << "vmcs sweep: " << e.name << ": " << total << " runs in all, shard " << *shard << ", "
                   << opts->threads << " threads -> " << *out << "\n";
       }
-      const long long ran = baselines::runSweep(e, *out, *opts);
+      const long long ran = experiments::runSweep(e, *out, *opts);
       if (!*quiet) std::cerr << "\n";
       std::cout << "vmcs sweep: " << ran << " runs done now, results in " << *out << "\n";
       if (!db->empty()) {
-        baselines::writeResultsDb(baselines::readResultRows({*out}), *db);
+        experiments::writeResultsDb(experiments::readResultRows({*out}), *db);
         std::cout << "vmcs sweep: database " << *db << " (OMPL benchmark layout)\n";
       }
       return 0;
@@ -86,8 +86,8 @@ Command addDbCommand(CLI::App& app) {
   app.add_option("-o,--output", *out, "SQLite file to write (OMPL benchmark-database layout)")->required();
   return [=]() -> int {
     return reportErrors("db", [&]() -> int {
-      const auto rows = baselines::readResultRows(*parts);
-      baselines::writeResultsDb(rows, *out);
+      const auto rows = experiments::readResultRows(*parts);
+      experiments::writeResultsDb(rows, *out);
       std::cout << "vmcs db: " << rows.size() << " runs -> " << *out << "\n";
       return 0;
     });

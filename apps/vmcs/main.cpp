@@ -1,10 +1,13 @@
 // vmcs: command-line front end over the vmcs libraries.
 #include "commands.hpp"
 
+#include "vmcs/baselines/registry.hpp"
+
 #include <iostream>
 #include <map>
 
 int main(int argc, char** argv) {
+  vmcs::baselines::registerSchemes();  // before the commands list the schemes in --help
   CLI::App app{"vmcs - APF-based decentralized swarm control of unmanned vehicles (VMCS)\n"
                "Runs the paper's multi-UV collection mission and reports its metrics."};
   app.set_version_flag("--version", std::string("vmcs 0.1.0"));

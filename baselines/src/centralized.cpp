@@ -8,6 +8,16 @@
 
 namespace vmcs::baselines {
 
+void RoutePlanningOptions::describe(swarm::SettingList& l) {
+  using swarm::SettingRange;
+  l.text("planner", planner, "scheme centralized-ompl: OMPL planner (vmcs plan --help lists them)")
+      .real("time_budget_s", timeBudget, "s", SettingRange::closed(1e-3, 60.0), "planning time per route")
+      .boolean("simplify", simplify, "shortcut and smooth each path")
+      .boolean("planning_time_as_delay", planningTimeAsDelay, "planning time adds to the command delay (wall clock: not reproducible)")
+      .textMap("params", params, "planner parameters by OMPL name");
+}
+
+
 using swarm::Vec3;
 
 const char* toString(CentralTask t) {
@@ -23,7 +33,7 @@ const char* toString(CentralTask t) {
 
 CentralizedController::CentralizedController(const swarm::Scenario& s, RouteOptions routes)
     : routes_(std::move(routes)),
-      maxSpeed_(s.uvs.maxSpeed), oneHop_(swarm::oneHopDelay(s)), capacity_(s.uvs.capacity),
+      maxSpeed_(s.uvs.maxSpeed), oneHop_(baselines::oneHopDelay(s)), capacity_(s.uvs.capacity),
       rng_(swarm::makeStream(s.seed, swarm::streams::kController)) {}
 
 CentralizedController::~CentralizedController() = default;
@@ -56,7 +66,7 @@ void CentralizedController::send(const swarm::WorldView& w, int uv, CentralTask 
                                  int relayFor) {
   const int hops = w.uvTrueHops[static_cast<std::size_t>(uv)];
   if (hops < 0) return;  // no route: the command cannot reach it; tried again next step
-  pending_.push_back({w.time + swarm::commandDelay(oneHop_, hops), uv, task, target, goal, relayFor});
+  pending_.push_back({w.time + commandDelay(oneHop_, hops), uv, task, target, goal, relayFor});
   uvs_[static_cast<std::size_t>(uv)].commandPending = true;
   uvs_[static_cast<std::size_t>(uv)].pendingRelayFor = task == CentralTask::Relay ? relayFor : -1;
   ++commandsSent_;

@@ -55,39 +55,4 @@ void computeTrueHops(std::span<const Vec3> positions, const SpatialIndex& index,
   computeTrueHops(gw, offsets, adjacency, hops);
 }
 
-BianchiResult solveBianchi(int n, const BianchiParams& b) {
-  if (n < 1) throw std::invalid_argument("network.delay.contenders: expected at least 1 station");
-  if (b.cwMin < 1 || b.maxBackoffStage < 0 || !(b.slot > 0) || !(b.bitRate > 0))
-    throw std::invalid_argument("network.delay: expected positive 802.11 parameters");
-  const double W = b.cwMin;
-  const int m = b.maxBackoffStage;
-  auto tauOf = [&](double p) {  // Bianchi eq. (7)
-    return 2.0 * (1.0 - 2.0 * p) / ((1.0 - 2.0 * p) * (W + 1.0) + p * W * (1.0 - std::pow(2.0 * p, m)));
-  };
-  double p = 0.0;
-  if (n > 1) {
-    double lo = 0.0, hi = 1.0 - 1e-12;
-    for (int it = 0; it < 200; ++it) {  // g(p) = p - (1 - (1 - tau(p))^(n-1)) is increasing in p
-      const double mid = 0.5 * (lo + hi);
-      const double g = mid - (1.0 - std::pow(1.0 - tauOf(mid), n - 1));
-      (g < 0 ? lo : hi) = mid;
-    }
-    p = 0.5 * (lo + hi);
-  }
-  BianchiResult r;
-  r.p = p;
-  r.tau = tauOf(p);
-  const double ptr = 1.0 - std::pow(1.0 - r.tau, n);
-  const double ps = n * r.tau * std::pow(1.0 - r.tau, n - 1) / ptr;
-  const double header = (b.macHeaderBits + b.phyHeaderBits) / b.bitRate;
-  const double payload = b.payloadBits / b.bitRate;
-  const double ack = (b.ackBits + b.phyHeaderBits) / b.bitRate;
-  r.successTime = header + payload + b.sifs + b.propagation + ack + b.difs + b.propagation;
-  r.collisionTime = header + payload + b.difs + b.propagation;
-  r.meanSlot = (1.0 - ptr) * b.slot + ptr * ps * r.successTime + ptr * (1.0 - ps) * r.collisionTime;
-  r.throughput = ps * ptr * payload / r.meanSlot;
-  r.oneHopDelay = n * r.meanSlot / (ptr * ps);
-  return r;
-}
-
 }  // namespace vmcs::swarm

@@ -1,6 +1,7 @@
 #include "vmcs/swarm/simulator.hpp"
 
 #include "vmcs/swarm/network.hpp"
+#include "vmcs/swarm/vmcs_controller.hpp"
 #include "vmcs/mapping/occupancy_world.hpp"
 #include "vmcs/swarm/ray_sensor.hpp"
 
@@ -46,7 +47,6 @@ Simulator::Simulator(Scenario scenario, const mapping::Environment& env, Control
       neighbors_(std::max(scenario_.network.commRange, 1e-9), std::max(0.05 * scenario_.network.commRange, 1e-6)),
       minUvDistance_(kInf),
       minClearance_(kInf) {
-  scenario_.syncDerived();
   scenario_.validate();
   box_ = env_.bounds();
   const Vec3 envSize = box_.size();
@@ -105,14 +105,13 @@ std::unique_ptr<mapping::Environment> makeEnvironment(Scenario& s) {
   auto w = mapping::OccupancyWorld::load(
       s.world.map, s.world.unknownIsOccupied ? mapping::UnknownPolicy::Occupied : mapping::UnknownPolicy::Free);
   s.world.size = w->bounds().size();
-  s.syncDerived();
   s.validate();
   return w;
 }
 
 std::unique_ptr<ObstacleSensor> makeSensor(const Scenario& s, const mapping::Environment& env, bool worldHasObstacles) {
   if (!s.sensor.enabled || !worldHasObstacles) return nullptr;
-  const double range = s.sensor.range > 0.0 ? s.sensor.range : s.vmcs.potentials.collisionRange;
+  const double range = s.sensor.range > 0.0 ? s.sensor.range : vmcsOptionsFor(s).potentials.collisionRange;
   return std::make_unique<RaySensor>(env, s.sensor, range, s.uvs.count, s.seed);
 }
 

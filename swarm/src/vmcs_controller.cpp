@@ -1,8 +1,62 @@
 #include "vmcs/swarm/vmcs_controller.hpp"
 
+#include "vmcs/swarm/scenario.hpp"
+
+#include <sstream>
 #include <stdexcept>
 
 namespace vmcs::swarm {
+
+void VmcsOptions::describe(SettingList& l) {
+  PotentialOptions& p = potentials;
+  l.real("collision_range_m", p.collisionRange, "m", SettingRange::positive(), "D_c (eq. 3)")
+      .real("collision_range_per_comm_range", collisionRangeFraction, "", SettingRange::closed(0.0, 1.0),
+            "> 0: D_c = this x network.range_m instead of collision_range_m")
+      .real("mission_range_m", p.missionRange, "m", SettingRange::positive(), "D_m (eq. 5)")
+      .real("gain_collision", p.gainCollision, "", SettingRange::nonNegative(), "G_c (eq. 2)")
+      .real("gain_mission", p.gainMission, "", SettingRange::nonNegative(), "G_m (eq. 2)")
+      .real("gain_network", p.gainNetwork, "", SettingRange::nonNegative(), "G_n (eq. 2)")
+      .real("load_threshold_fraction", p.thresholdFraction, "", SettingRange::closed(0.0, 1.0), "C_thresh / C_max (eq. 6)")
+      .real("station_exponent_cap", p.stationExponentCap, "", SettingRange::closed(0.0, 700.0),
+            "cap of C_i - C_thresh inside exp() in eq. 6")
+      .real("collision_min_distance_m", p.collisionMinDistance, "m", SettingRange::positive(),
+            "eq. 3 is evaluated at least at this distance (log diverges at 0)")
+      .integer("max_next_hops", topology.maxNextHops, "", SettingRange::closed(1, kMaxNextHopsCapacity), "|H| limit (Sec. IV-C)")
+      .real("gateway_reconnect_probability", topology.gatewayReconnectProbability, "", SettingRange::closed(0.0, 1.0),
+            "chance per loop to run Alg. 1 lines 5-8")
+      .integer("max_hop_count", topology.maxHopCount, "", SettingRange::closed(2, 1000000), "cap of c (no route believed)")
+      .real("strain_ratio", topology.strainRatio, "", SettingRange::closed(0.0, 10.0), "kappa in Alg. 1 line 4")
+      .boolean("return_when_idle", returnWhenIdle, "loaded UVs that know of no target head home")
+      .boolean("full_ignores_targets", fullIgnoresTargets, "a full UV is not attracted by targets")
+      .choiceList("mappings", extraMappings, {"tx_power"}, "non-movement mappings besides move");
+  SettingList tp = l.section("tx_power");
+  tp.real("min_dbm", txPower.minDbm, "dBm", SettingRange::any(), "P_min at |A| = 0")
+      .real("max_dbm", txPower.maxDbm, "dBm", SettingRange::any(), "P_max at |A| >= saturation")
+      .real("saturation", txPower.saturation, "", SettingRange::positive(), "|A| giving max_dbm");
+}
+
+void VmcsOptions::validate(const Scenario& s) const {
+  auto num = [](double v) {
+    std::ostringstream os;
+    os << v;
+    return os.str();
+  };
+  if (collisionRangeFraction == 0.0 && potentials.collisionRange > s.network.commRange)
+    throw std::invalid_argument("vmcs.collision_range_m: expected at most network.range_m (" + num(s.network.commRange) +
+                                ": UVs only hear UVs in radio range), got " + num(potentials.collisionRange));
+  if (txPower.maxDbm < txPower.minDbm)
+    throw std::invalid_argument("vmcs.tx_power.max_dbm: expected a finite value >= vmcs.tx_power.min_dbm, got " +
+                                num(txPower.maxDbm));
+}
+
+VmcsOptions vmcsOptionsFor(const Scenario& s) {
+  VmcsOptions o = s.options<VmcsOptions>();
+  o.potentials.commRange = s.network.commRange;
+  if (o.collisionRangeFraction > 0.0) o.potentials.collisionRange = o.collisionRangeFraction * s.network.commRange;
+  o.potentials.capacity = s.uvs.capacity;
+  o.move.maxSpeed = s.uvs.maxSpeed;
+  return o;
+}
 
 std::unique_ptr<OperationMapping> makeMapping(const std::string& name, const VmcsOptions& o) {
   if (name == "move") return std::make_unique<MoveMapping>(o.move);

@@ -116,7 +116,7 @@ TEST(Cli, BadInputExitsTwoNamingTheFieldAndWritesNothing) {
       {"uvs:\n  count: 0\n", "uvs.count"},
       {"uvs:\n  colour: red\n", "uvs.colour: unknown key"},
       {"network:\n  range_m: .nan\n", "network.range_m: expected a finite number"},
-      {"network:\n  range_m: thirty\n", "network.range_m: expected a number"},
+      {"network:\n  range_m: thirty\n", "network.range_m: expected a finite number > 0, got 'thirty'"},
       {"mission:\n  targets: -3\n", "mission.targets"},
       {"vmcs:\n  gateway_reconnect_probability: 2\n", "vmcs.gateway_reconnect_probability"},
       {"scheme: telepathy\n", "scheme: expected one of"},
@@ -284,6 +284,19 @@ TEST(CliDocs, ShippedDefaultScenarioMatchesTheBuiltInDefaults) {
   std::ifstream f(std::string(VMCS_SOURCE_DIR) + "/docs/scenarios/default.yaml");
   const std::string shipped((std::istreambuf_iterator<char>(f)), {});
   EXPECT_EQ(run("scenario").out, shipped) << "regenerate with: vmcs scenario > docs/scenarios/default.yaml";
+}
+
+TEST(CliDocs, ScenarioReferenceMatchesTheDeclarations) {
+  // docs/scenario-reference.md is generated from the settings each component declares.
+  std::ifstream f(std::string(VMCS_SOURCE_DIR) + "/docs/scenario-reference.md");
+  const std::string shipped((std::istreambuf_iterator<char>(f)), {});
+  const Result r = run("scenario --reference");
+  EXPECT_EQ(r.status, 0);
+  EXPECT_EQ(r.out, shipped) << "regenerate with: vmcs scenario --reference > docs/scenario-reference.md";
+  // Keys of every section (core, VMCS, the centralized schemes) are in it.
+  for (const char* key : {"`mission.pickup_distance_m`", "`vmcs.tx_power.saturation`", "`network.delay.cw_min`",
+                          "`routes.params`", "`sensor.rate_hz`"})
+    EXPECT_NE(shipped.find(key), std::string::npos) << key;
 }
 
 TEST(Cli, ContinuousScheduleBeyondTheThroughputBoundWarns) {

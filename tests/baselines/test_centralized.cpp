@@ -1,5 +1,6 @@
 // The centralized baseline: eq. 20 delays with Bianchi's model, assignment, relays.
 #include "vmcs/baselines/centralized.hpp"
+#include "vmcs/baselines/delay.hpp"
 #include "vmcs/swarm/network.hpp"
 
 #include <gtest/gtest.h>
@@ -11,8 +12,8 @@ using swarm::Vec3;
 
 TEST(Bianchi, OneStationHandValue) {
   // n = 1: no collisions, tau = 2 / (W + 1); delay = sigma (1 - tau) / tau + T_s.
-  const swarm::BianchiParams b;
-  const auto r = swarm::solveBianchi(1, b);
+  const baselines::BianchiParams b;
+  const auto r = baselines::solveBianchi(1, b);
   const double tau = 2.0 / 33.0;
   EXPECT_NEAR(r.tau, tau, 1e-12);
   EXPECT_NEAR(r.p, 0.0, 1e-12);
@@ -22,10 +23,10 @@ TEST(Bianchi, OneStationHandValue) {
 }
 
 TEST(Bianchi, FixedPointHoldsAndDelayGrowsWithContention) {
-  const swarm::BianchiParams b;
+  const baselines::BianchiParams b;
   double prev = 0.0;
   for (int n : {2, 5, 11, 21, 51}) {
-    const auto r = swarm::solveBianchi(n, b);
+    const auto r = baselines::solveBianchi(n, b);
     EXPECT_NEAR(r.p, 1.0 - std::pow(1.0 - r.tau, n - 1), 1e-9) << n;
     const double W = b.cwMin, m = b.maxBackoffStage, p = r.p;
     EXPECT_NEAR(r.tau, 2 * (1 - 2 * p) / ((1 - 2 * p) * (W + 1) + p * W * (1 - std::pow(2 * p, m))), 1e-12);
@@ -34,20 +35,20 @@ TEST(Bianchi, FixedPointHoldsAndDelayGrowsWithContention) {
     EXPECT_LT(r.throughput, 0.9);
     prev = r.oneHopDelay;
   }
-  EXPECT_THROW((void)swarm::solveBianchi(0, b), std::invalid_argument);
+  EXPECT_THROW((void)baselines::solveBianchi(0, b), std::invalid_argument);
 }
 
 TEST(Eq20, DelayIsOneHopTimesHops) {
-  EXPECT_DOUBLE_EQ(swarm::commandDelay(0.02, 3), 0.06);
-  EXPECT_DOUBLE_EQ(swarm::commandDelay(0.02, 1), 0.02);
+  EXPECT_DOUBLE_EQ(baselines::commandDelay(0.02, 3), 0.06);
+  EXPECT_DOUBLE_EQ(baselines::commandDelay(0.02, 1), 0.02);
   swarm::Scenario s;
-  s.network.delayModel = swarm::DelayModel::None;
-  EXPECT_EQ(swarm::oneHopDelay(s), 0.0);
-  s.network.delayModel = swarm::DelayModel::Fixed;
-  s.network.fixedOneHop = 0.03;
-  EXPECT_EQ(swarm::oneHopDelay(s), 0.03);
-  s.network.delayModel = swarm::DelayModel::Bianchi;
-  EXPECT_NEAR(swarm::oneHopDelay(s), swarm::solveBianchi(s.uvs.count + 1).oneHopDelay, 1e-15);
+  s.options<baselines::DelayOptions>().model = baselines::DelayModel::None;
+  EXPECT_EQ(baselines::oneHopDelay(s), 0.0);
+  s.options<baselines::DelayOptions>().model = baselines::DelayModel::Fixed;
+  s.options<baselines::DelayOptions>().fixedOneHop = 0.03;
+  EXPECT_EQ(baselines::oneHopDelay(s), 0.03);
+  s.options<baselines::DelayOptions>().model = baselines::DelayModel::Bianchi;
+  EXPECT_NEAR(baselines::oneHopDelay(s), baselines::solveBianchi(s.uvs.count + 1).oneHopDelay, 1e-15);
 }
 
 namespace {
@@ -91,8 +92,8 @@ swarm::Scenario fixedDelay(int n, double oneHop) {
   swarm::Scenario s;
   s.uvs.count = n;
   s.uvs.capacity = 100;  // the MiniWorld's C_max
-  s.network.delayModel = swarm::DelayModel::Fixed;
-  s.network.fixedOneHop = oneHop;
+  s.options<baselines::DelayOptions>().model = baselines::DelayModel::Fixed;
+  s.options<baselines::DelayOptions>().fixedOneHop = oneHop;
   return s;
 }
 }  // namespace

@@ -1,65 +1,98 @@
+// The baseline schemes as registry rows: each constructs by name, runs the default
+// mission through the one mission builder, and the OMPL scheme flies collision-free.
+#include "vmcs/baselines/centralized.hpp"
 #include "vmcs/baselines/registry.hpp"
 #include "vmcs/mapping/environment.hpp"
+#include "vmcs/swarm/mission.hpp"
 #include "vmcs/swarm/scenario_io.hpp"
-#include "vmcs/swarm/simulator.hpp"
 
 #include <gtest/gtest.h>
 
 using namespace vmcs;
 
+namespace {
+const swarm::SchemeRegistry& registry() {
+  baselines::registerSchemes();
+  return swarm::SchemeRegistry::global();
+}
+}  // namespace
+
 TEST(Registry, EveryListedSchemeConstructsByName) {
-  const swarm::Scenario s;
-  const mapping::OpenSpace env(s.world.size);
-  ASSERT_FALSE(baselines::schemes().empty());
-  for (const auto& info : baselines::schemes()) {
-    auto c = baselines::makeController(info.name, s, &env);
-    ASSERT_NE(c, nullptr) << info.name;
-    EXPECT_EQ(c->name(), info.name);
-    EXPECT_FALSE(info.description.empty());
+  const mapping::OpenSpace env;
+  const auto all = registry().all();
+  ASSERT_GE(all.size(), 3u);
+  for (const auto& spec : all) {
+    swarm::Scenario s;
+    s.scheme = spec.name;
+    auto c = registry().make(s, env);
+    ASSERT_NE(c, nullptr) << spec.name;
+    EXPECT_EQ(c->name(), spec.name);
+    EXPECT_FALSE(spec.description.empty());
   }
+}
+
+TEST(Registry, RegistrationIsIdempotent) {
+  const std::size_t n = registry().all().size();
+  baselines::registerSchemes();
+  EXPECT_EQ(swarm::SchemeRegistry::global().all().size(), n);
 }
 
 TEST(Registry, EverySchemeRunsTheDefaultMission) {
-  swarm::Scenario s;
-  s.time.timeout = 8.0;
-  s.syncDerived();
-  const mapping::OpenSpace env(s.world.size);
-  for (const auto& info : baselines::schemes()) {
-    auto c = baselines::makeController(info.name, s, &env);
-    swarm::Simulator sim(s, env, *c);
-    sim.run();
-    const auto r = sim.summary();
-    EXPECT_EQ(r.scheme, info.name);
-    EXPECT_GT(r.deliveredLoad + r.carriedLoad, 0.0) << info.name << " moved no load in 8 s";
+  for (const auto& spec : registry().all()) {
+    swarm::Scenario s;
+    s.scheme = spec.name;
+    s.time.timeout = 8.0;
+    const auto r = swarm::runMission(s);
+    EXPECT_EQ(r.scheme, spec.name);
+    EXPECT_GT(r.deliveredLoad + r.carriedLoad, 0.0) << spec.name << " moved no load in 8 s";
   }
-  EXPECT_THROW((void)baselines::makeController("centralized-ompl", s), std::invalid_argument);  // needs a world
 }
 
 TEST(Registry, UnknownSchemeNamesTheKnownOnes) {
+  swarm::Scenario s;
+  s.scheme = "telepathy";
   try {
-    (void)baselines::makeController("telepathy", swarm::Scenario{});
+    (void)registry().make(s, mapping::OpenSpace());
     FAIL();
   } catch (const std::invalid_argument& e) {
     const std::string msg = e.what();
     EXPECT_NE(msg.find("telepathy"), std::string::npos);
     EXPECT_NE(msg.find("vmcs"), std::string::npos);
+    EXPECT_NE(msg.find("centralized-ompl"), std::string::npos);
+  }
+}
+
+TEST(Registry, SchemeOptionsLiveInTheirOwnSections) {
+  (void)registry();
+  // The centralized schemes' blocks are read from a file once they are registered...
+  const swarm::Scenario s = swarm::parseScenario(
+      "scheme: centralized\nnetwork: {range_m: 35, delay: {model: fixed, one_hop_s: 0.04}}\nroutes: {planner: PRM}\n", "s.yaml");
+  EXPECT_EQ(s.options<baselines::DelayOptions>().model, baselines::DelayModel::Fixed);
+  EXPECT_EQ(baselines::oneHopDelay(s), 0.04);
+  EXPECT_EQ(s.options<baselines::RoutePlanningOptions>().planner, "PRM");
+  EXPECT_EQ(s.network.commRange, 35.0);
+  // ...and their values are checked with the rest of the scenario.
+  try {
+    (void)swarm::parseScenario("routes: {time_budget_s: 1000}\n", "s.yaml");
+    FAIL();
+  } catch (const swarm::ScenarioError& e) {
+    EXPECT_NE(std::string(e.what()).find("routes.time_budget_s: expected a number in [0.001, 60]"), std::string::npos) << e.what();
   }
 }
 
 // The OMPL-planned scheme flies only planned, validated routes: no obstacle collisions in
 // the shipped worlds.
 TEST(Registry, PlannedSchemeHasNoObstacleCollisionsInTheShippedWorlds) {
+  (void)registry();
   for (const char* name : {"forest", "urban", "boxes"}) {
     for (std::uint64_t seed = 1; seed <= 4; ++seed) {
       swarm::Scenario s = swarm::loadScenario(std::string(VMCS_SOURCE_DIR) + "/maps/" + name + ".yaml");
       s.seed = seed;
+      s.scheme = "centralized-ompl";
       s.time.timeout = 30.0;
-      const auto env = swarm::makeEnvironment(s);
-      auto c = baselines::makeController("centralized-ompl", s, env.get());
-      swarm::Simulator sim(s, *env, *c);
-      sim.run();
-      EXPECT_EQ(sim.summary().collisions, 0) << name << " seed " << seed;
-      EXPECT_GT(sim.summary().deliveredLoad + sim.summary().carriedLoad, 0.0) << name << " seed " << seed;
+      const auto r = swarm::runMission(s);
+      EXPECT_EQ(r.collisions, 0) << name << " seed " << seed;
+      EXPECT_GT(r.deliveredLoad + r.carriedLoad, 0.0) << name << " seed " << seed;
     }
   }
 }

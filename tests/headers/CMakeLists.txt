@@ -2,7 +2,7 @@
 # includes what it uses) and twice (its include guard holds). A header that does not
 # fails the build, so CI sees it.
 set(vmcs_header_units)
-foreach(module mapping swarm baselines)
+foreach(module mapping swarm baselines experiments)
   file(GLOB headers CONFIGURE_DEPENDS "${PROJECT_SOURCE_DIR}/${module}/include/vmcs/${module}/*.hpp")
   foreach(h IN LISTS headers)
     get_filename_component(name "${h}" NAME_WE)
@@ -12,5 +12,5 @@ foreach(module mapping swarm baselines)
   endforeach()
 endforeach()
 add_library(test_headers_alone OBJECT ${vmcs_header_units})
-target_link_libraries(test_headers_alone PRIVATE vmcs::baselines)
+target_link_libraries(test_headers_alone PRIVATE vmcs::baselines vmcs::experiments)
 vmcs_set_warnings(test_headers_alone)

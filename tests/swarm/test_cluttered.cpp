@@ -5,6 +5,7 @@
 #include "vmcs/swarm/ray_sensor.hpp"
 #include "vmcs/swarm/scenario_io.hpp"
 #include "vmcs/swarm/simulator.hpp"
+#include "vmcs/swarm/vmcs_controller.hpp"
 
 #include <gtest/gtest.h>
 
@@ -139,8 +140,7 @@ TEST(ClutteredMission, GatewayInsideAnObstacleIsRejected) {
   s.mission.gateway = Vec3(5, 5, 2);  // inside the block
   s.uvs.count = 3;
   s.uvs.startRadius = 2;
-  s.syncDerived();
-  VmcsController c(s.vmcs);
+  VmcsController c(vmcsOptionsFor(s));
   try {
     Simulator sim(s, w, c);
     FAIL() << "accepted a gateway inside an obstacle";
@@ -158,7 +158,7 @@ TEST(ClutteredMission, ShippedWorldsNoObstacleCollisionsOver20Seeds) {
       Scenario s = loadScenario(file);
       s.seed = seed;
       const auto env = makeEnvironment(s);
-      VmcsController c(s.vmcs);
+      VmcsController c(vmcsOptionsFor(s));
       auto sensor = makeSensor(s, *env, true);
       Simulator sim(s, *env, c, sensor.get());
       sim.run();
@@ -180,7 +180,7 @@ TEST(ClutteredMission, RealMapLoadsAndRuns) {
   Scenario s = loadScenario(file);
   const auto env = makeEnvironment(s);
   EXPECT_NEAR(s.world.size.x(), 17.125, 1e-9);
-  VmcsController c(s.vmcs);
+  VmcsController c(vmcsOptionsFor(s));
   auto sensor = makeSensor(s, *env, true);
   Simulator sim(s, *env, c, sensor.get());
   sim.run();

@@ -38,14 +38,13 @@ long long recordRun(Simulator& sim, const vmcs::mapping::Environment& env, const
 }
 
 Scenario synced(Scenario s) {
-  s.syncDerived();
   return s;
 }
 
 /// A mission in open space run to the end with a recording in a scratch folder.
 struct RecordedOpenRun {
   RecordedOpenRun(Scenario scenario, const std::string& name, double interval)
-      : s(synced(std::move(scenario))), env(s.world.size), c(s.vmcs), sim(s, env, c), dir(scratch(name)) {
+      : s(synced(std::move(scenario))), env(s.world.size), c(vmcsOptionsFor(s)), sim(s, env, c), dir(scratch(name)) {
     frames = recordRun(sim, env, dir, interval);
     rec = readRecording(dir);
   }
@@ -147,9 +146,8 @@ TEST(Recording, RoundTripMatchesTheSimulatorSeries) {
 TEST(Recording, DoesNotChangeTheRun) {
   Scenario s;
   s.seed = 7;
-  s.syncDerived();
   const vmcs::mapping::OpenSpace env(s.world.size);
-  VmcsController c1(s.vmcs), c2(s.vmcs);
+  VmcsController c1(vmcsOptionsFor(s)), c2(vmcsOptionsFor(s));
   Simulator plain(s, env, c1), recorded(s, env, c2);
   plain.run();
   const fs::path dir = scratch("unchanged");
@@ -176,7 +174,6 @@ TEST(Recording, ObstaclesAndCollisionsAreRecorded) {
   s.mission.targetCount = 1;
   s.mission.targetMargin = 0.5;
   s.time.timeout = 3.0;
-  s.syncDerived();
   Straight c(Vec3(2.0, 0.0, 0.0));  // +x into the block at x = 4
   Simulator sim(s, env, c);
   const fs::path dir = scratch("collide");

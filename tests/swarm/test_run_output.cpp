@@ -20,9 +20,8 @@ fs::path tempDir(const std::string& name) {
 
 TEST(RunOutput, SummaryHasTheContractFields) {
   Scenario s;
-  s.syncDerived();
   const vmcs::mapping::OpenSpace env(s.world.size);
-  VmcsController c(s.vmcs);
+  VmcsController c(vmcsOptionsFor(s));
   Simulator sim(s, env, c);
   sim.run();
   const nlohmann::json j = summaryJson(sim.summary());

@@ -1,5 +1,6 @@
 // Scenario YAML: round trip and every kind of bad input naming its field.
 #include "vmcs/swarm/scenario_io.hpp"
+#include "vmcs/swarm/vmcs_controller.hpp"
 
 #include <gtest/gtest.h>
 
@@ -33,11 +34,10 @@ TEST(ScenarioIo, DumpParsesBackToTheSameScenario) {
   s.mission.gateway = Vec3(10.5, 20.25, 5.125);
   s.mission.completion = CompletionRule::TargetsEmpty;
   s.network.commRange = 40.0;
-  s.vmcs.potentials.gainCollision = 12.5;
-  s.vmcs.topology.strainRatio = 0.8;
-  s.vmcs.extraMappings = {"tx_power"};
+  s.options<VmcsOptions>().potentials.gainCollision = 12.5;
+  s.options<VmcsOptions>().topology.strainRatio = 0.8;
+  s.options<VmcsOptions>().extraMappings = {"tx_power"};
   s.mission.targetBroadcastRange = 55.0;
-  s.syncDerived();
   const Scenario r = parseScenario(dumpScenario(s), "dump");
   EXPECT_EQ(dumpScenario(r), dumpScenario(s));
   EXPECT_EQ(r.seed, 77u);
@@ -45,8 +45,8 @@ TEST(ScenarioIo, DumpParsesBackToTheSameScenario) {
   EXPECT_EQ(r.mission.schedule, TargetSchedule::Continuous);
   ASSERT_TRUE(r.mission.gateway.has_value());
   EXPECT_EQ(*r.mission.gateway, Vec3(10.5, 20.25, 5.125));
-  EXPECT_EQ(r.vmcs.potentials.commRange, 40.0);  // synced from network.range_m
-  EXPECT_EQ(r.vmcs.extraMappings.size(), 1u);
+  EXPECT_EQ(vmcsOptionsFor(r).potentials.commRange, 40.0);  // taken from network.range_m
+  EXPECT_EQ(r.options<VmcsOptions>().extraMappings.size(), 1u);
   // The default scenario round-trips too (unlimited broadcast range, centre gateway).
   EXPECT_EQ(dumpScenario(parseScenario(dumpScenario(Scenario{}), "d")), dumpScenario(Scenario{}));
 }
@@ -60,7 +60,7 @@ TEST(ScenarioIo, UnknownKeyNamesTheKey) {
 TEST(ScenarioIo, WrongTypeNamesTheField) {
   EXPECT_NE(errorOf("uvs:\n  count: many\n").find("uvs.count: expected an integer"), std::string::npos);
   EXPECT_NE(errorOf("uvs:\n  count: 3.5\n").find("uvs.count: expected an integer"), std::string::npos);
-  EXPECT_NE(errorOf("network:\n  range_m: [1, 2]\n").find("network.range_m: expected a number"), std::string::npos);
+  EXPECT_NE(errorOf("network:\n  range_m: [1, 2]\n").find("network.range_m: expected a finite number > 0, got a list"), std::string::npos);
   EXPECT_NE(errorOf("world:\n  size_m: [1, 2]\n").find("world.size_m: expected a list of 3 numbers"), std::string::npos);
   EXPECT_NE(errorOf("uvs: 5\n").find("uvs: expected a mapping"), std::string::npos);
   EXPECT_NE(errorOf("vmcs:\n  return_when_idle: maybe\n").find("vmcs.return_when_idle: expected true or false"),
@@ -70,7 +70,7 @@ TEST(ScenarioIo, WrongTypeNamesTheField) {
 
 TEST(ScenarioIo, NanAndInfinityAreRejected) {
   EXPECT_NE(errorOf("network:\n  range_m: .nan\n").find("network.range_m: expected a finite number"), std::string::npos);
-  EXPECT_NE(errorOf("time:\n  step_s: .inf\n").find("time.step_s: expected a finite number"), std::string::npos);
+  EXPECT_NE(errorOf("time:\n  step_s: .inf\n").find("time.step_s: expected a number in (0, 1]"), std::string::npos);
 }
 
 TEST(ScenarioIo, OutOfRangeValuesNameTheField) {
@@ -103,13 +103,13 @@ TEST(ScenarioIo, MissingFileNamesTheFile) {
 TEST(ScenarioIo, CollisionRangeCanFollowTheCommRange) {
   // vmcs.collision_range_per_comm_range > 0 ties D_c to W_max (Fig. 10a's explanation).
   const Scenario s = parseScenario("network: {range_m: 40}\nvmcs: {collision_range_per_comm_range: 0.5}\n", "s.yaml");
-  EXPECT_DOUBLE_EQ(s.vmcs.potentials.collisionRange, 20.0);
+  EXPECT_DOUBLE_EQ(vmcsOptionsFor(s).potentials.collisionRange, 20.0);
   const Scenario r = parseScenario(dumpScenario(s), "dump");  // the dump round-trips
-  EXPECT_DOUBLE_EQ(r.vmcs.potentials.collisionRange, 20.0);
+  EXPECT_DOUBLE_EQ(vmcsOptionsFor(r).potentials.collisionRange, 20.0);
   EXPECT_EQ(dumpScenario(r), dumpScenario(s));
   // Off (0): D_c is collision_range_m whatever the range.
   const Scenario off = parseScenario("network: {range_m: 40}\nvmcs: {collision_range_m: 7}\n", "s.yaml");
-  EXPECT_DOUBLE_EQ(off.vmcs.potentials.collisionRange, 7.0);
+  EXPECT_DOUBLE_EQ(vmcsOptionsFor(off).potentials.collisionRange, 7.0);
   EXPECT_NE(errorOf("vmcs: {collision_range_per_comm_range: 1.5}\n").find("vmcs.collision_range_per_comm_range: expected a number in [0, 1], got 1.5"),
             std::string::npos) << errorOf("vmcs: {collision_range_per_comm_range: 1.5}\n");
 }

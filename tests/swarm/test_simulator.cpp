@@ -11,7 +11,6 @@ namespace {
 Scenario defaults(std::uint64_t seed = 1) {
   Scenario s;
   s.seed = seed;
-  s.syncDerived();
   return s;
 }
 }  // namespace
@@ -19,7 +18,7 @@ Scenario defaults(std::uint64_t seed = 1) {
 TEST(Simulator, LoadIsConservedAtEveryStep) {
   const Scenario s = defaults(3);
   const OpenSpace env(s.world.size);
-  VmcsController c(s.vmcs);
+  VmcsController c(vmcsOptionsFor(s));
   Simulator sim(s, env, c);
   long long steps = 0;
   double maxCarried = 0.0;
@@ -42,7 +41,7 @@ TEST(Simulator, LoadIsConservedAtEveryStep) {
 TEST(Simulator, DefaultMissionCompletesWithAllLoadDelivered) {
   const Scenario s = defaults(1);  // the embedded default scenario
   const OpenSpace env(s.world.size);
-  VmcsController c(s.vmcs);
+  VmcsController c(vmcsOptionsFor(s));
   Simulator sim(s, env, c);
   sim.run();
   const RunSummary r = sim.summary();
@@ -68,7 +67,7 @@ TEST(Simulator, SameSeedSameRunDifferentSeedDifferentRun) {
   auto runOnce = [](std::uint64_t seed) {
     const Scenario s = defaults(seed);
     const OpenSpace env(s.world.size);
-    VmcsController c(s.vmcs);
+    VmcsController c(vmcsOptionsFor(s));
     Simulator sim(s, env, c);
     sim.run();
     std::vector<double> trace;
@@ -85,7 +84,7 @@ TEST(Simulator, SameSeedSameRunDifferentSeedDifferentRun) {
 TEST(Simulator, UvsStartNearTheGatewayAndTargetsAppearOnTime) {
   Scenario s = defaults(2);
   const OpenSpace env(s.world.size);
-  VmcsController c(s.vmcs);
+  VmcsController c(vmcsOptionsFor(s));
   Simulator sim(s, env, c);
   for (const UvState& u : sim.uvs()) EXPECT_LE((u.position - s.gatewayPosition()).norm(), s.uvs.startRadius + 1e-9);
   while (sim.time() < s.mission.spawnTime - 1e-9) {
@@ -108,7 +107,7 @@ TEST(Simulator, ContinuousScheduleSpawnsEveryInterval) {
   s.mission.spawnTime = 2.0;
   s.time.timeout = 10.0;
   const OpenSpace env(s.world.size);
-  VmcsController c(s.vmcs);
+  VmcsController c(vmcsOptionsFor(s));
   Simulator sim(s, env, c);
   sim.run();
   ASSERT_EQ(sim.targets().size(), 16u);  // t = 2.0, 2.5, ..., 9.5
@@ -152,7 +151,7 @@ TEST(Simulator, RejectsAnUnplaceableSwarm) {
   s.uvs.startRadius = 1.0;
   s.uvs.startSpacing = 1.0;  // 500 UVs 1 m apart do not fit in a 1 m ball
   const OpenSpace env(s.world.size);
-  VmcsController c(s.vmcs);
+  VmcsController c(vmcsOptionsFor(s));
   EXPECT_THROW(Simulator(s, env, c), std::invalid_argument);
 }
 

@@ -1,5 +1,6 @@
 // The throughput bound (throughput.hpp) and the run diagnostics (stalls, full UVs).
 #include "vmcs/swarm/simulator.hpp"
+#include "vmcs/swarm/vmcs_controller.hpp"
 #include "vmcs/swarm/throughput.hpp"
 
 #include <gtest/gtest.h>
@@ -14,7 +15,6 @@ using vmcs::mapping::OpenSpace;
 namespace {
 Scenario defaults() {
   Scenario s;
-  s.syncDerived();
   return s;
 }
 

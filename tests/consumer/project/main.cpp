@@ -1,19 +1,19 @@
-// An outside project: runs a short VMCS mission through the installed libraries.
+// An outside project: runs short VMCS and centralized missions through the installed libraries.
 #include <vmcs/baselines/registry.hpp>
-#include <vmcs/mapping/environment.hpp>
-#include <vmcs/swarm/simulator.hpp>
+#include <vmcs/swarm/mission.hpp>
 
 #include <iostream>
 
 int main() {
-  vmcs::swarm::Scenario s;
-  s.time.timeout = 3.0;
-  s.syncDerived();
-  const vmcs::mapping::OpenSpace env(s.world.size);
-  auto controller = vmcs::baselines::makeController("vmcs", s);
-  vmcs::swarm::Simulator sim(s, env, *controller);
-  sim.run();
-  const auto r = sim.summary();
-  std::cout << "consumer: " << r.numUvs << " UVs, " << r.steps << " steps\n";
-  return r.steps == 300 ? 0 : 1;
+  vmcs::baselines::registerSchemes();
+  int bad = 0;
+  for (const char* scheme : {"vmcs", "centralized"}) {
+    vmcs::swarm::Scenario s;
+    s.scheme = scheme;
+    s.time.timeout = 3.0;
+    const auto r = vmcs::swarm::runMission(s);
+    std::cout << "consumer: " << scheme << ", " << r.numUvs << " UVs, " << r.steps << " steps\n";
+    bad += r.steps == 300 ? 0 : 1;
+  }
+  return bad;
 }

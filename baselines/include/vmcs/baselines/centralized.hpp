@@ -4,6 +4,7 @@
 /// gateway commands every UV over the multi-hop network, each command delayed by
 /// eq. 20 (t_onehop x N_hops).
 
+#include "vmcs/baselines/delay.hpp"
 #include "vmcs/swarm/controller.hpp"
 #include "vmcs/swarm/scenario.hpp"
 
@@ -39,6 +40,19 @@ enum class CentralTask : std::uint8_t {
 /// - every command from the station (assign, relay, send home) arrives after
 ///   t_onehop x N_hops (eq. 20) over the real graph; a UV with no route gets none.
 /// UVs fly straight to their goal at V_max. Randomness from the scenario seed.
+/// Scenario block `routes:`: route planning of the OMPL-planned centralized scheme.
+struct RoutePlanningOptions {
+  static constexpr const char* kSection = "routes";
+  std::string planner = "RRTConnect";  ///< OMPL planner name (vmcs plan --help lists them)
+  double timeBudget = 0.2;             ///< s of planning per route
+  bool simplify = true;                ///< shortcut and smooth each path
+  /// Count the station's planning time as extra command delay (the UV waits that long
+  /// before it moves). Wall-clock time: runs are then not reproducible bit for bit.
+  bool planningTimeAsDelay = false;
+  std::map<std::string, std::string> params;  ///< planner parameters by OMPL name
+  void describe(swarm::SettingList& l);
+};
+
 /// How commanded routes are flown: straight lines (the paper) or OMPL-planned paths.
 struct RouteOptions {
   const mapping::Environment* env = nullptr;  ///< set: plan every route through this world with OMPL

@@ -96,6 +96,10 @@ class Environment {
   /// is not occupied (interior cells are left out). Default: none (open space).
   [[nodiscard]] virtual VoxelSet surfaceVoxels() const;
 
+  /// Edge of the world's grid cells, m (route planners check edges at this step);
+  /// 0 = a continuous world without a grid (default).
+  [[nodiscard]] virtual double resolution() const { return 0.0; }
+
   /// Short human description ("open space 100 x 100 x 50 m").
   [[nodiscard]] virtual std::string describe() const;
 };

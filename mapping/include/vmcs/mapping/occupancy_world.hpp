@@ -99,7 +99,7 @@ class OccupancyWorld final : public Environment {
   [[nodiscard]] std::optional<RayHit> castRayOctomap(const Vec3& origin, const Vec3& direction, double maxRange) const;
 
   /// Grid geometry (for tests and renderers).
-  [[nodiscard]] double resolution() const { return res_; }
+  [[nodiscard]] double resolution() const override { return res_; }
   [[nodiscard]] const Vec3& gridOrigin() const { return origin_; }
   [[nodiscard]] std::array<int, 3> gridDims() const { return {nx_, ny_, nz_}; }
 

@@ -5,6 +5,7 @@
 /// independent of the number of rays (docs/model.md, "Ray-count normalisation").
 
 #include "vmcs/swarm/sensor.hpp"
+#include "vmcs/swarm/settings.hpp"
 #include "vmcs/swarm/types.hpp"
 
 #include <string>
@@ -29,6 +30,8 @@ struct RaySensorOptions {
   double referenceRays = 64.0;
 
   [[nodiscard]] int rayCount() const { return horizontalRays * verticalRays; }
+  /// The `sensor:` settings.
+  void describe(SettingList& l);
 };
 
 /// Unit ray directions and weights of a pattern (weights sum to referenceRays).

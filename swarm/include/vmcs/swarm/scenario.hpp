@@ -2,11 +2,15 @@
 /// @file
 /// A mission scenario: every parameter of a run, with units and defaults.
 /// The defaults are the embedded default scenario (`vmcs run` with no arguments).
+/// Every field is declared once, in the describe() of its options struct (key, unit,
+/// range, doc); reading, writing, checking and docs/scenario-reference.md follow from it.
+/// A scheme's own options are blocks the scheme declares (scheme_options.hpp).
 
-#include "vmcs/swarm/network.hpp"
 #include "vmcs/swarm/ray_sensor.hpp"
-#include "vmcs/swarm/vmcs_controller.hpp"
+#include "vmcs/swarm/scheme_options.hpp"
+#include "vmcs/swarm/settings.hpp"
 
+#include <array>
 #include <cstdint>
 #include <limits>
 #include <map>
@@ -19,18 +23,23 @@ namespace vmcs::swarm {
 enum class BoundaryMode : std::uint8_t {
   Clamp,  ///< a move that would leave the box stops at its wall (the UV slides along it)
 };
+inline constexpr std::array<std::pair<BoundaryMode, const char*>, 1> kBoundaryModeNames{{{BoundaryMode::Clamp, "clamp"}}};
 
 /// When a mission counts as completed.
 enum class CompletionRule : std::uint8_t {
   Delivered,     ///< every target empty and every carried unit unloaded at the station
   TargetsEmpty,  ///< every target empty (the paper's mission completion time)
 };
+inline constexpr std::array<std::pair<CompletionRule, const char*>, 2> kCompletionRuleNames{
+    {{CompletionRule::Delivered, "delivered"}, {CompletionRule::TargetsEmpty, "targets_empty"}}};
 
 /// How targets appear.
 enum class TargetSchedule : std::uint8_t {
   Batch,       ///< `count` targets at `spawnTime` (Sec. V)
   Continuous,  ///< one target every `interval` from `spawnTime` until the timeout (Sec. V-E)
 };
+inline constexpr std::array<std::pair<TargetSchedule, const char*>, 2> kTargetScheduleNames{
+    {{TargetSchedule::Batch, "batch"}, {TargetSchedule::Continuous, "continuous"}}};
 
 struct WorldOptions {
   Vec3 size = Vec3(100.0, 100.0, 50.0);  ///< box extent x, y, z, m (the box spans [0, size]); a map sets it
@@ -43,6 +52,7 @@ struct WorldOptions {
   /// Gateway, station, UV starts and targets are placed at least this far (m) from any
   /// obstacle, beyond the UV body radius.
   double placementClearance = 1.0;
+  void describe(SettingList& l);
 };
 
 struct UvOptions {
@@ -52,6 +62,7 @@ struct UvOptions {
   double startRadius = 13.1;   ///< UVs start uniformly in a ball of this radius around the gateway, m
   double startSpacing = 1.0;   ///< minimum distance between start positions, m
   double bodyRadius = 0.5;     ///< UV body radius, m (kept inside the world box)
+  void describe(SettingList& l);
 };
 
 struct MissionOptions {
@@ -70,17 +81,12 @@ struct MissionOptions {
   CompletionRule completion = CompletionRule::Delivered;
   std::optional<Vec3> gateway;   ///< m; default: the centre of the world box
   std::optional<Vec3> station;   ///< m; default: at the gateway
+  void describe(SettingList& l);
 };
-
-/// One-hop command delay of the centralized schemes (eq. 20: delay = t_onehop x N_hops).
-enum class DelayModel : std::uint8_t { None, Fixed, Bianchi };
 
 struct NetworkOptions {
   double commRange = 30.0;  ///< D_n = W_max, m: two nodes are linked iff closer than this
-  DelayModel delayModel = DelayModel::Bianchi;  ///< how t_onehop is obtained
-  double fixedOneHop = 0.01;  ///< t_onehop for DelayModel::Fixed, s
-  int contenders = 0;         ///< stations contending for the channel in Bianchi's model; 0 = UVs + station
-  BianchiParams bianchi;      ///< 802.11 DCF parameters (Bianchi 2000, Table II)
+  void describe(SettingList& l);
 };
 
 struct TimeOptions {
@@ -88,35 +94,33 @@ struct TimeOptions {
   double timeout = 60.0;         ///< s: a run stops here (Sec. V: 60 s)
   double sampleInterval = 0.1;   ///< s between rows of timeseries.csv
   double uvSampleInterval = 0.1; ///< s between rows (per UV) of uvs.csv
-};
-
-/// Route planning of the OMPL-planned centralized scheme (plain data; used by baselines).
-struct RoutePlanningOptions {
-  std::string planner = "RRTConnect";  ///< OMPL planner name (vmcs plan --help lists them)
-  double timeBudget = 0.2;             ///< s of planning per route
-  bool simplify = true;                ///< shortcut and smooth each path
-  /// Count the station's planning time as extra command delay (the UV waits that long
-  /// before it moves). Wall-clock time: runs are then not reproducible bit for bit.
-  bool planningTimeAsDelay = false;
-  std::map<std::string, std::string> params;  ///< planner parameters by OMPL name
+  void describe(SettingList& l);
 };
 
 /// A whole run.
 struct Scenario {
   std::uint64_t seed = 1;      ///< every random draw derives from this
-  std::string scheme = "vmcs"; ///< control scheme name (see `vmcs run --help`)
+  std::string scheme = "vmcs"; ///< control scheme name (SchemeRegistry; `vmcs run --help` lists them)
   WorldOptions world;
   UvOptions uvs;
   MissionOptions mission;
   NetworkOptions network;
   TimeOptions time;
-  VmcsOptions vmcs;            ///< VMCS parameters (D_c, D_m, gains, ...)
   RaySensorOptions sensor;     ///< obstacle sensing (worlds with obstacles only)
-  RoutePlanningOptions routes; ///< scheme centralized-ompl
+  /// The schemes' own options (VMCS gains, the centralized delay model, OMPL routes),
+  /// one block per section; see options().
+  OptionBlocks schemeOptions;
 
-  /// Copies the shared values into vmcs options (D_n, V_max, C_max) so one number
-  /// has one source. Call after editing the scenario.
-  void syncDerived();
+  /// The options block of type T (T::kSection), made with its defaults if absent.
+  template <class T>
+  [[nodiscard]] T& options() { return schemeOptions.get<T>(); }
+  /// The options block of type T, or T's defaults if the scenario has none.
+  template <class T>
+  [[nodiscard]] const T& options() const { return schemeOptions.get<T>(); }
+
+  /// Declares every setting of the scenario (core fields, then each options block) bound
+  /// to this object.
+  void describe(SettingList& l);
   /// Throws std::invalid_argument("field: expected ..., got ...") on the first invalid value.
   void validate() const;
   [[nodiscard]] Vec3 gatewayPosition() const;
@@ -124,9 +128,6 @@ struct Scenario {
 };
 
 [[nodiscard]] const char* toString(CompletionRule r);
-[[nodiscard]] const char* toString(DelayModel d);
-/// t_onehop (s) the scenario's delay model gives for its swarm.
-[[nodiscard]] double oneHopDelay(const Scenario& s);
 [[nodiscard]] const char* toString(TargetSchedule s);
 [[nodiscard]] const char* toString(BoundaryMode b);
 

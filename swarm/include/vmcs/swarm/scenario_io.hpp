@@ -20,6 +20,14 @@ class ScenarioError : public mapping::InputError {
 /// validates it and returns it. @p origin names the source in error messages.
 [[nodiscard]] Scenario parseScenario(const std::string& yamlText, const std::string& origin);
 
+/// Reads YAML text over @p s (absent keys keep their values) without validating; the
+/// sections of every registered scheme are known. Throws ScenarioError naming the field.
+void readScenarioOver(Scenario& s, const std::string& yamlText, const std::string& origin);
+
+/// Sets the dotted scenario key @p key from the YAML value @p yamlValue (sweep
+/// parameters), without validating. Throws ScenarioError for an unknown key or a bad value.
+void setScenarioKey(Scenario& s, const std::string& key, const std::string& yamlValue, const std::string& origin);
+
 /// Reads and parses the file at @p path; a relative world.map is made relative to the
 /// file's folder.
 [[nodiscard]] Scenario loadScenario(const std::string& path);
@@ -27,5 +35,9 @@ class ScenarioError : public mapping::InputError {
 /// The scenario as YAML with every field and its unit as a comment; parseScenario()
 /// of the result gives back the same scenario.
 [[nodiscard]] std::string dumpScenario(const Scenario& s);
+
+/// docs/scenario-reference.md: every key of every registered section as a Markdown
+/// table (key, type, unit, default, allowed values, meaning).
+[[nodiscard]] std::string scenarioReference();
 
 }  // namespace vmcs::swarm

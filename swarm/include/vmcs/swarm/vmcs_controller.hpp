@@ -4,6 +4,7 @@
 /// alone (potentials eq. 2-8, Algorithm 1, the mapping eq. 1).
 
 #include "vmcs/swarm/controller.hpp"
+#include "vmcs/swarm/settings.hpp"
 
 #include <array>
 #include <cstdint>
@@ -14,13 +15,18 @@
 
 namespace vmcs::swarm {
 
-/// Parameters of the VMCS scheme. Units as in the member structs.
+struct Scenario;
+
+/// Parameters of the VMCS scheme. Units as in the member structs. As a scenario block
+/// (section `vmcs:`) the shared values D_n, C_max and V_max are not its own: they come
+/// from network.range_m, uvs.capacity and uvs.max_speed_mps (vmcsOptionsFor()).
 struct VmcsOptions {
+  static constexpr const char* kSection = "vmcs";
   PotentialOptions potentials;
   TopologyOptions topology;
   MoveOptions move;
   /// D_c as a fraction of D_n (dimensionless, in [0, 1]); 0 = off, D_c is
-  /// potentials.collisionRange. When > 0, Scenario::syncDerived() sets
+  /// potentials.collisionRange. When > 0, vmcsOptionsFor() sets
   /// D_c = fraction * D_n, so the swarm's spacing scales with the radio range
   /// (docs/calibration.md: the paper's explanation of Fig. 10a needs it).
   double collisionRangeFraction = 0.0;
@@ -33,7 +39,16 @@ struct VmcsOptions {
   /// Non-movement mappings, in order ("tx_power"). The move mapping is always first.
   std::vector<std::string> extraMappings;
   TxPowerOptions txPower;
+
+  /// The `vmcs:` settings (D_n, C_max and V_max excluded: see above).
+  void describe(SettingList& l);
+  /// D_c <= D_n (a UV only hears UVs in radio range), tx_power.max_dbm >= min_dbm.
+  void validate(const Scenario& s) const;
 };
+
+/// The VMCS options a scenario runs with: its `vmcs:` block with D_n, C_max and V_max
+/// taken from the scenario, and D_c = collisionRangeFraction x D_n when that is > 0.
+[[nodiscard]] VmcsOptions vmcsOptionsFor(const Scenario& s);
 
 /// One UV's decision maker. It holds only its own state (H, c, the last known positions
 /// of its next hops) and sees the world only through Observation.

@@ -9,7 +9,7 @@
 #include <string>
 #include <vector>
 
-namespace vmcs::baselines {
+namespace vmcs::experiments {
 
 /// Writes @p rows (sweep result rows, as `vmcs sweep` writes them) to a new SQLite file
 /// @p dbPath: each (experiment, parameter combination) is an experiment with one column
@@ -22,4 +22,4 @@ void writeResultsDb(const std::vector<nlohmann::json>& rows, const std::string& 
 /// Reads JSON-lines result files (one or more shards).
 [[nodiscard]] std::vector<nlohmann::json> readResultRows(const std::vector<std::string>& jsonlPaths);
 
-}  // namespace vmcs::baselines
+}  // namespace vmcs::experiments

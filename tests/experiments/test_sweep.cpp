@@ -1,6 +1,8 @@
 // Sweeps: fixed run order and seeds, thread-count independence, resume, shards.
-#include "vmcs/baselines/results_db.hpp"
-#include "vmcs/baselines/sweep.hpp"
+#include "vmcs/experiments/results_db.hpp"
+#include "vmcs/experiments/sweep.hpp"
+#include "vmcs/baselines/registry.hpp"
+#include "vmcs/swarm/schemes.hpp"
 
 #include <sqlite3.h>
 #include "vmcs/mapping/environment.hpp"
@@ -15,6 +17,13 @@ using namespace vmcs;
 namespace fs = std::filesystem;
 
 namespace {
+/// The tools register the baseline schemes at startup; so does this test binary.
+class RegisterSchemes : public ::testing::Environment {
+ public:
+  void SetUp() override { baselines::registerSchemes(); }
+};
+const auto* const kRegistered = ::testing::AddGlobalTestEnvironment(new RegisterSchemes);
+
 fs::path dir() {
   const fs::path d = fs::temp_directory_path() / ("vmcs_sweep_" + std::to_string(::getpid()));
   fs::create_directories(d);
@@ -28,11 +37,11 @@ fs::path experiment(const std::string& extra = "") {
   return p;
 }
 /// Runs the whole sweep @p e on @p threads threads into a fresh file @p out; returns the runs done.
-long long sweepFresh(const baselines::Experiment& e, const fs::path& out, int threads) {
+long long sweepFresh(const experiments::Experiment& e, const fs::path& out, int threads) {
   fs::remove(out);
-  baselines::SweepOptions o;
+  experiments::SweepOptions o;
   o.threads = threads;
-  return baselines::runSweep(e, out.string(), o);
+  return experiments::runSweep(e, out.string(), o);
 }
 std::map<long long, nlohmann::json> rows(const fs::path& p) {
   std::map<long long, nlohmann::json> out;
@@ -46,29 +55,29 @@ std::map<long long, nlohmann::json> rows(const fs::path& p) {
 }  // namespace
 
 TEST(Sweep, EnumeratesEveryCombinationWithFixedSeeds) {
-  const auto e = baselines::loadExperiment(experiment().string());
-  const auto runs = baselines::enumerateRuns(e);
+  const auto e = experiments::loadExperiment(experiment().string());
+  const auto runs = experiments::enumerateRuns(e);
   ASSERT_EQ(runs.size(), 2u * 2u * 2u * 2u);  // 2 ranges x 2 target counts x 2 schemes x 2 seeds
   for (std::size_t k = 0; k < runs.size(); ++k) EXPECT_EQ(runs[k].index, static_cast<long long>(k));
-  EXPECT_EQ(baselines::enumerateRuns(e)[5].seed, runs[5].seed);
+  EXPECT_EQ(experiments::enumerateRuns(e)[5].seed, runs[5].seed);
   EXPECT_NE(runs[0].seed, runs[1].seed);
 }
 
 TEST(Sweep, ResultsDoNotDependOnThreadsShardsOrResumption) {
-  const auto e = baselines::loadExperiment(experiment().string());
+  const auto e = experiments::loadExperiment(experiment().string());
   const fs::path one = dir() / "one.jsonl", two = dir() / "two.jsonl", sharded = dir() / "shards.jsonl";
   fs::remove(sharded);
   EXPECT_EQ(sweepFresh(e, one, 1), 16);
   EXPECT_EQ(sweepFresh(e, two, 2), 16);
   // Shards 0/2 and 1/2 into one file (resume lets the second append).
-  baselines::SweepOptions s0;
+  experiments::SweepOptions s0;
   s0.shardIndex = 0;
   s0.shardCount = 2;
-  EXPECT_EQ(baselines::runSweep(e, sharded.string(), s0), 8);
-  baselines::SweepOptions s1 = s0;
+  EXPECT_EQ(experiments::runSweep(e, sharded.string(), s0), 8);
+  experiments::SweepOptions s1 = s0;
   s1.shardIndex = 1;
   s1.resume = true;
-  EXPECT_EQ(baselines::runSweep(e, sharded.string(), s1), 8);
+  EXPECT_EQ(experiments::runSweep(e, sharded.string(), s1), 8);
   const auto a = rows(one), b = rows(two), c = rows(sharded);
   ASSERT_EQ(a.size(), 16u);
   ASSERT_EQ(b.size(), 16u);
@@ -92,7 +101,7 @@ TEST(Sweep, PlannedRunsDoNotDependOnThreads) {
   std::ofstream(p) << "name: ompl\nseed: 5\nseeds: 4\nbase: " << VMCS_SOURCE_DIR << "/maps/forest.yaml\n"
                    << "scenario:\n  time:\n    timeout_s: 8\n  uvs:\n    count: 4\n  mission:\n    targets: 2\n"
                       "schemes: [centralized-ompl]\n";
-  const auto e = baselines::loadExperiment(p.string());
+  const auto e = experiments::loadExperiment(p.string());
   const fs::path one = dir() / "ompl1.jsonl", two = dir() / "ompl2.jsonl";
   ASSERT_EQ(sweepFresh(e, one, 1), 4);
   ASSERT_EQ(sweepFresh(e, two, 2), 4);
@@ -111,23 +120,23 @@ TEST(Sweep, PlannedRunsDoNotDependOnThreads) {
 }
 
 TEST(Sweep, ResumeSkipsFinishedRunsAndDropsACutLine) {
-  const auto e = baselines::loadExperiment(experiment().string());
+  const auto e = experiments::loadExperiment(experiment().string());
   const fs::path p = dir() / "resume.jsonl";
   fs::remove(p);
-  baselines::SweepOptions half;
+  experiments::SweepOptions half;
   half.shardIndex = 0;
   half.shardCount = 2;
-  EXPECT_EQ(baselines::runSweep(e, p.string(), half), 8);
+  EXPECT_EQ(experiments::runSweep(e, p.string(), half), 8);
   std::ofstream(p, std::ios::app) << "{\"run\": 1, \"experim";  // interrupted mid-line
-  baselines::SweepOptions rest;
+  experiments::SweepOptions rest;
   rest.resume = true;
-  EXPECT_EQ(baselines::runSweep(e, p.string(), rest), 8);
+  EXPECT_EQ(experiments::runSweep(e, p.string(), rest), 8);
   EXPECT_EQ(rows(p).size(), 16u);
-  baselines::SweepOptions again;
+  experiments::SweepOptions again;
   again.resume = true;
-  EXPECT_EQ(baselines::runSweep(e, p.string(), again), 0);
-  baselines::SweepOptions fresh;  // not resuming into a non-empty file: refused
-  EXPECT_THROW(baselines::runSweep(e, p.string(), fresh), mapping::InputError);
+  EXPECT_EQ(experiments::runSweep(e, p.string(), again), 0);
+  experiments::SweepOptions fresh;  // not resuming into a non-empty file: refused
+  EXPECT_THROW(experiments::runSweep(e, p.string(), fresh), mapping::InputError);
 }
 
 TEST(Sweep, BadExperimentsNameTheField) {
@@ -135,7 +144,7 @@ TEST(Sweep, BadExperimentsNameTheField) {
     const fs::path p = dir() / "bad.yaml";
     std::ofstream(p) << text;
     try {
-      (void)baselines::loadExperiment(p.string());
+      (void)experiments::loadExperiment(p.string());
     } catch (const mapping::InputError& e) {
       return std::string(e.what());
     }
@@ -149,11 +158,11 @@ TEST(Sweep, BadExperimentsNameTheField) {
 }
 
 TEST(ResultsDb, OmplBenchmarkLayout) {
-  const auto e = baselines::loadExperiment(experiment().string());
+  const auto e = experiments::loadExperiment(experiment().string());
   const fs::path out = dir() / "db.jsonl", db = dir() / "r.db";
   fs::remove(db);
   ASSERT_EQ(sweepFresh(e, out, 2), 16);
-  baselines::writeResultsDb(baselines::readResultRows({out.string()}), db.string());
+  experiments::writeResultsDb(experiments::readResultRows({out.string()}), db.string());
   sqlite3* h = nullptr;
   ASSERT_EQ(sqlite3_open(db.string().c_str(), &h), SQLITE_OK);
   auto scalar = [&](const std::string& sql) {
@@ -180,4 +189,59 @@ TEST(ResultsDb, OmplBenchmarkLayout) {
   EXPECT_EQ(scalar("SELECT count(*) FROM runs INNER JOIN experiments ON runs.experimentid = experiments.id "
                    "INNER JOIN plannerConfigs ON runs.plannerid = plannerConfigs.id"), 16);
   sqlite3_close(h);
+}
+
+// A scheme written outside the library (here: in the test) is one options struct, one
+// controller and one registry row; it then runs in a sweep with its own options swept.
+namespace {
+struct DriftOptions {
+  static constexpr const char* kSection = "drift";
+  double speed = 1.0;  ///< m/s along +x
+  void describe(swarm::SettingList& l) {
+    l.real("speed_mps", speed, "m/s", swarm::SettingRange::nonNegative(), "every UV drifts along +x at this speed");
+  }
+};
+class DriftController final : public swarm::Controller {
+ public:
+  explicit DriftController(double speed) : speed_(speed) {}
+  void decide(const swarm::StepContext& /*ctx*/, std::span<swarm::Operation> ops) override {
+    for (auto& op : ops) op.velocity = swarm::Vec3(speed_, 0.0, 0.0);
+  }
+  [[nodiscard]] std::string name() const override { return "drift"; }
+
+ private:
+  double speed_;
+};
+}  // namespace
+
+TEST(Sweep, SchemeRegisteredByUserCodeRunsWithItsOwnOptions) {
+  swarm::SchemeRegistry::global().addIfAbsent(
+      {"drift", "test scheme: every UV drifts along +x", {swarm::optionBlock<DriftOptions>()},
+       [](const swarm::Scenario& s, const mapping::Environment&) {
+         return std::make_unique<DriftController>(s.options<DriftOptions>().speed);
+       }});
+  const fs::path p = dir() / "drift.yaml";
+  std::ofstream(p) << "name: drift\nseeds: 1\nscenario: {time: {timeout_s: 3}, uvs: {count: 3}}\n"
+                      "schemes: [drift, vmcs]\nparameters:\n  drift.speed_mps: [0, 2]\n";
+  const auto e = experiments::loadExperiment(p.string());
+  const fs::path out = dir() / "drift.jsonl";
+  ASSERT_EQ(sweepFresh(e, out, 2), 4);
+  const auto r = rows(out);
+  ASSERT_EQ(r.size(), 4u);
+  // Runs: (speed 0: drift, vmcs), (speed 2: drift, vmcs).
+  EXPECT_EQ(r.at(0)["scheme"], "drift");
+  EXPECT_EQ(r.at(0)["mean_distance_flown_m"].get<double>(), 0.0);
+  EXPECT_EQ(r.at(2)["scheme"], "drift");
+  EXPECT_GT(r.at(2)["mean_distance_flown_m"].get<double>(), 1.0);  // about 2 m/s x 3 s, less at the wall
+  EXPECT_LE(r.at(2)["mean_distance_flown_m"].get<double>(), 6.0 + 1e-9);
+  // VMCS ignores the drift block: both of its runs are the same mission.
+  EXPECT_EQ(r.at(1)["delivered_load"], r.at(3)["delivered_load"]);
+  // The block is part of the scenario: an out-of-range value names its key.
+  std::ofstream(p) << "name: drift\nschemes: [drift]\nparameters:\n  drift.speed_mps: [-1]\n";
+  try {
+    (void)experiments::loadExperiment(p.string());
+    FAIL();
+  } catch (const mapping::InputError& ex) {
+    EXPECT_NE(std::string(ex.what()).find("drift.speed_mps: expected a finite number >= 0"), std::string::npos) << ex.what();
+  }
 }

@@ -1,9 +1,9 @@
-#include "vmcs/baselines/sweep.hpp"
+#include "vmcs/experiments/sweep.hpp"
 
-#include "vmcs/baselines/registry.hpp"
+#include "vmcs/swarm/mission.hpp"
 #include "vmcs/swarm/run_output.hpp"
 #include "vmcs/swarm/scenario_io.hpp"
-#include "vmcs/swarm/simulator.hpp"
+#include "vmcs/swarm/schemes.hpp"
 
 #include <yaml-cpp/yaml.h>
 
@@ -16,7 +16,7 @@
 #include <sstream>
 #include <thread>
 
-namespace vmcs::baselines {
+namespace vmcs::experiments {
 
 namespace fs = std::filesystem;
 
@@ -29,7 +29,11 @@ std::string scalarText(const YAML::Node& n) {
 }  // namespace
 
 namespace {
-swarm::Scenario scenarioFor(const Experiment& e, const SweepRun& run);
+/// A map path given in a file is relative to that file's folder.
+void resolveMap(swarm::Scenario& s, const std::string& before, const fs::path& dir) {
+  if (s.world.map != before && !s.world.map.empty() && fs::path(s.world.map).is_relative())
+    s.world.map = (dir / s.world.map).lexically_normal().string();
+}
 }  // namespace
 
 Experiment loadExperiment(const std::string& path) {
@@ -59,41 +63,34 @@ Experiment loadExperiment(const std::string& path) {
     fail("seed/seeds", "non-negative integers");
   }
   if (e.seeds < 1 || e.seeds > 1000000) fail("seeds", "an integer in [1, 1000000]");
-  YAML::Node base = YAML::Node(YAML::NodeType::Map);
-  if (const auto b = root["base"]) {
-    const fs::path bp = fs::path(e.baseDir) / b.as<std::string>();
-    try {
-      base = YAML::LoadFile(bp.string());
-    } catch (const YAML::Exception&) {
-      fail("base", "a readable scenario file (" + bp.string() + ")");
+  swarm::SchemeRegistry::global().addOptionBlocks(e.base);
+  try {
+    if (const auto b = root["base"]) {
+      const fs::path bp = fs::path(e.baseDir) / b.as<std::string>();
+      std::ifstream in(bp, std::ios::binary);
+      if (!in) fail("base", "a readable scenario file (" + bp.string() + ")");
+      const std::string text((std::istreambuf_iterator<char>(in)), {});
+      const std::string before = e.base.world.map;
+      swarm::readScenarioOver(e.base, text, bp.string());
+      resolveMap(e.base, before, bp.parent_path());
     }
-    if (base.IsNull()) base = YAML::Node(YAML::NodeType::Map);
-    // A map named in the base file is relative to that file.
-    if (base["world"] && base["world"]["map"] && base["world"]["map"].IsScalar()) {
-      const fs::path m = base["world"]["map"].Scalar();
-      if (m.is_relative()) base["world"]["map"] = (bp.parent_path() / m).lexically_normal().string();
+    if (const auto sc = root["scenario"]) {
+      if (!sc.IsMap()) fail("scenario", "a scenario mapping");
+      const std::string before = e.base.world.map;
+      swarm::readScenarioOver(e.base, YAML::Dump(sc), path + ": scenario");
+      resolveMap(e.base, before, e.baseDir);
     }
+  } catch (const YAML::Exception& ex) {
+    fail("base", std::string("a scenario file (") + ex.what() + ")");
   }
-  if (const auto s = root["scenario"]) {
-    if (!s.IsMap()) fail("scenario", "a scenario mapping");
-    for (const auto& sec : s) {
-      if (sec.second.IsMap() && base[sec.first.as<std::string>()] && base[sec.first.as<std::string>()].IsMap()) {
-        for (const auto& kv : sec.second) base[sec.first.as<std::string>()][kv.first.as<std::string>()] = kv.second;
-      } else {
-        base[sec.first.as<std::string>()] = sec.second;
-      }
-    }
-  }
-  e.baseYaml = YAML::Dump(base);
   if (const auto sc = root["schemes"]) {
     if (!sc.IsSequence() || sc.size() == 0) fail("schemes", "a non-empty list of scheme names");
     e.schemes.clear();
     for (const auto& n : sc) e.schemes.push_back(n.as<std::string>());
   }
   for (const auto& name : e.schemes) {
-    bool ok = false;
-    for (const auto& i : schemes()) ok = ok || i.name == name;
-    if (!ok) fail("schemes", "known schemes, got '" + name + "'");
+    if (!swarm::SchemeRegistry::global().contains(name))
+      fail("schemes", "names from " + swarm::SchemeRegistry::global().names() + ", got '" + name + "'");
   }
   if (const auto ps = root["parameters"]) {
     if (!ps.IsMap()) fail("parameters", "a mapping of scenario keys to lists of values");
@@ -141,43 +138,34 @@ std::vector<SweepRun> enumerateRuns(const Experiment& e) {
   return runs;
 }
 
-namespace {
 swarm::Scenario scenarioFor(const Experiment& e, const SweepRun& run) {
-  YAML::Node n = YAML::Load(e.baseYaml);
+  const std::string origin = e.origin + " (run " + std::to_string(run.index) + ")";
+  swarm::Scenario s = e.base;
   for (const auto& [key, value] : run.params) {
-    std::vector<std::string> parts;
-    std::stringstream ss(key);
-    for (std::string p; std::getline(ss, p, '.');) parts.push_back(p);
-    YAML::Node cur = n;
-    for (std::size_t k = 0; k + 1 < parts.size(); ++k) {
-      if (!cur[parts[k]]) cur[parts[k]] = YAML::Node(YAML::NodeType::Map);
-      cur.reset(cur[parts[k]]);  // rebind (operator= would overwrite the node's value)
-    }
-    cur[parts.back()] = YAML::Load(value);
+    const std::string before = s.world.map;
+    swarm::setScenarioKey(s, key, value, origin + ": parameters");
+    resolveMap(s, before, e.baseDir);
   }
-  n["seed"] = run.seed;
-  n["scheme"] = run.scheme;
-  swarm::Scenario s = swarm::parseScenario(YAML::Dump(n), e.origin + " (run " + std::to_string(run.index) + ")");
-  if (!s.world.map.empty() && fs::path(s.world.map).is_relative()) s.world.map = (fs::path(e.baseDir) / s.world.map).string();
+  s.seed = run.seed;
+  s.scheme = run.scheme;
   s.time.sampleInterval = s.time.timeout;  // rows only: no time series kept for sweeps
   s.time.uvSampleInterval = s.time.timeout;
+  try {
+    s.validate();
+  } catch (const std::invalid_argument& ex) {
+    throw mapping::InputError(origin + ": " + ex.what());
+  }
   return s;
 }
-}  // namespace
 
 nlohmann::json executeRun(const Experiment& e, const SweepRun& run) {
-  swarm::Scenario s = scenarioFor(e, run);
-  std::unique_ptr<mapping::Environment> env;
+  std::unique_ptr<swarm::Mission> mission;
   try {
-    env = swarm::makeEnvironment(s);
+    mission = std::make_unique<swarm::Mission>(scenarioFor(e, run));
   } catch (const std::invalid_argument& ex) {
     throw mapping::InputError(e.origin + " (run " + std::to_string(run.index) + "): " + ex.what());
   }
-  auto controller = makeController(s.scheme, s, env.get());
-  auto sensor = swarm::makeSensor(s, *env, !s.world.map.empty());
-  swarm::Simulator sim(s, *env, *controller, sensor.get());
-  sim.run();
-  nlohmann::json j = swarm::summaryJson(sim.summary());
+  nlohmann::json j = swarm::summaryJson(mission->run());
   j["run"] = run.index;
   j["experiment"] = e.name;
   j["experiment_seed"] = e.seed;
@@ -255,4 +243,4 @@ long long runSweep(const Experiment& e, const std::string& jsonlPath, const Swee
   return finished;
 }
 
-}  // namespace vmcs::baselines
+}  // namespace vmcs::experiments

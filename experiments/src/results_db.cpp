@@ -1,4 +1,4 @@
-#include "vmcs/baselines/results_db.hpp"
+#include "vmcs/experiments/results_db.hpp"
 
 #include "vmcs/mapping/environment.hpp"
 
@@ -12,7 +12,7 @@
 #include <map>
 #include <set>
 
-namespace vmcs::baselines {
+namespace vmcs::experiments {
 
 namespace fs = std::filesystem;
 
@@ -210,4 +210,4 @@ void writeResultsDb(const std::vector<nlohmann::json>& rows, const std::string& 
   if (ec) throw mapping::InputError(dbPath + ": cannot move the database into place (" + ec.message() + ")");
 }
 
-}  // namespace vmcs::baselines
+}  // namespace vmcs::experiments

@@ -3,6 +3,8 @@
 /// Parameter sweeps: every combination of parameter values x schemes x seeds, run in
 /// parallel, one JSON line per finished run, resumable and shardable.
 
+#include "vmcs/swarm/scenario.hpp"
+
 #include <nlohmann/json.hpp>
 
 #include <cstdint>
@@ -10,7 +12,7 @@
 #include <string>
 #include <vector>
 
-namespace vmcs::baselines {
+namespace vmcs::experiments {
 
 /// An experiment file (YAML):
 ///   name: fig10a            # label written into every row
@@ -18,14 +20,14 @@ namespace vmcs::baselines {
 ///   seeds: 30               # runs per (parameter combination, scheme)
 ///   base: default.yaml      # optional base scenario, relative to the experiment file
 ///   scenario: {...}         # optional inline overrides of the base (a scenario mapping)
-///   schemes: [vmcs, centralized]
+///   schemes: [vmcs, centralized]   # any scheme in swarm::SchemeRegistry::global()
 ///   parameters:             # scenario keys (dotted) -> lists of values
 ///     network.range_m: [20, 30, 40]
 struct Experiment {
   std::string name;
   std::uint64_t seed = 1;
   int seeds = 1;
-  std::string baseYaml;  ///< the base scenario as YAML text (file + inline overrides)
+  swarm::Scenario base;  ///< the base scenario (file + inline overrides; validated per run)
   std::string origin;    ///< the experiment file, for messages
   std::string baseDir;   ///< folder of the experiment file (relative maps)
   std::vector<std::string> schemes{"vmcs"};
@@ -48,6 +50,10 @@ struct SweepRun {
 /// depend on threads, shards or resumption.
 [[nodiscard]] std::vector<SweepRun> enumerateRuns(const Experiment& e);
 
+/// The scenario of one run (base, parameters, seed, scheme); throws mapping::InputError
+/// for a combination the scenario rules reject.
+[[nodiscard]] swarm::Scenario scenarioFor(const Experiment& e, const SweepRun& run);
+
 /// Runs one sweep run and returns its result row (summary.json fields plus `run`,
 /// `experiment`, `params`). Throws mapping::InputError for a combination the scenario
 /// rules reject.
@@ -64,4 +70,4 @@ struct SweepOptions {
 /// number of runs executed now.
 long long runSweep(const Experiment& e, const std::string& jsonlPath, const SweepOptions& o);
 
-}  // namespace vmcs::baselines
+}  // namespace vmcs::experiments

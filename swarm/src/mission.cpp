@@ -1,0 +1,34 @@
+#include "vmcs/swarm/mission.hpp"
+
+#include "vmcs/swarm/scenario_io.hpp"
+
+namespace vmcs::swarm {
+
+Mission::Mission(Scenario scenario, std::shared_ptr<const mapping::Environment> env, const SchemeRegistry& schemes) {
+  if (env == nullptr) {
+    try {
+      env_ = makeEnvironment(scenario);  // with a map, sets world.size to its extent
+    } catch (const std::invalid_argument& e) {
+      throw ScenarioError(scenario.world.map + ": " + e.what());
+    }
+  } else {
+    env_ = std::move(env);
+  }
+  controller_ = schemes.make(scenario, *env_);
+  sensor_ = makeSensor(scenario, *env_, !scenario.world.map.empty());
+  sim_ = std::make_unique<Simulator>(std::move(scenario), *env_, *controller_, sensor_.get());
+}
+
+Mission::~Mission() = default;
+
+RunSummary Mission::run(const std::function<void(const Simulator&)>& progress, double progressWallSeconds) {
+  sim_->run(progress, progressWallSeconds);
+  return sim_->summary();
+}
+
+RunSummary runMission(const Scenario& scenario, const SchemeRegistry& schemes) {
+  Mission m(scenario, nullptr, schemes);
+  return m.run();
+}
+
+}  // namespace vmcs::swarm

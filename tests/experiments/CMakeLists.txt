@@ -1,0 +1,6 @@
+find_package(SQLite3 REQUIRED)
+add_executable(test_experiments test_sweep.cpp)
+target_link_libraries(test_experiments PRIVATE vmcs::experiments vmcs::baselines SQLite::SQLite3 GTest::gtest_main)
+target_compile_definitions(test_experiments PRIVATE VMCS_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+vmcs_set_warnings(test_experiments)
+gtest_discover_tests(test_experiments TEST_PREFIX "experiments." ${VMCS_SANITIZER_TEST_PROPERTIES})
