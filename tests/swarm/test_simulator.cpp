@@ -4,6 +4,8 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+
 using namespace vmcs::swarm;
 using vmcs::mapping::OpenSpace;
 
@@ -155,32 +157,130 @@ TEST(Simulator, RejectsAnUnplaceableSwarm) {
   EXPECT_THROW(Simulator(s, env, c), std::invalid_argument);
 }
 
-// Decentralization: an agent's decision is a function of its Observation (and its own
-// state and stream) only. Two agents with equal history and equal observations decide
-// the same, whatever the rest of the world is.
-TEST(Decentralization, AgentDecidesFromItsObservationOnly) {
-  VmcsOptions o;
-  std::vector<std::unique_ptr<OperationMapping>> mappings;
-  mappings.push_back(makeMapping("move", o));
-  VmcsAgent a(3, &o, &mappings, makeStream(9, streams::kUvDecision, 3));
-  VmcsAgent b(3, &o, &mappings, makeStream(9, streams::kUvDecision, 3));
-  const std::vector<NeighborBroadcast> nb{{1, Vec3(52, 50, 25), 1, TopologyState{}.nextHops}};
-  const std::vector<TargetBroadcast> tg{{0, Vec3(80, 60, 20), 250.0}};
+// Decentralization: an agent's decision is a function of the stream of its own
+// Observations only. A real mission is recorded (every observation of one UV, deep-copied,
+// and its operation); a fresh controller that is given only those observations, with
+// every other UV's observation emptied and no ground truth, reproduces each of the UV's
+// operations bit for bit. And the decision does depend on what the observation holds:
+// moving one heard neighbour changes it.
+namespace {
+struct ObservationCopy {
   Observation obs;
-  obs.self = 3;
-  obs.position = Vec3(50, 50, 25);
-  obs.capacity = 100;
-  obs.gateway = Vec3(50, 50, 25);
-  obs.station = obs.gateway;
-  obs.neighbors = nb;
-  obs.targets = tg;
-  Operation opA, opB;
-  for (int k = 0; k < 50; ++k) {
-    a.decide(obs, opA);
-    b.decide(obs, opB);
-    ASSERT_EQ(opA.velocity, opB.velocity);
+  std::vector<NeighborBroadcast> neighbors;
+  std::vector<TargetBroadcast> targets;
+  std::vector<WeightedPoint> obstacles;
+  void bind() {
+    obs.neighbors = NeighborView(neighbors);
+    obs.targets = targets;
+    obs.obstacles = obstacles;
   }
-  EXPECT_GT(opA.velocity.norm(), 0.0);
+};
+ObservationCopy deepCopy(const Observation& o) {
+  ObservationCopy c;
+  c.obs = o;
+  for (std::size_t k = 0; k < o.neighbors.size(); ++k) c.neighbors.push_back(o.neighbors[k]);
+  c.targets.assign(o.targets.begin(), o.targets.end());
+  c.obstacles.assign(o.obstacles.begin(), o.obstacles.end());
+  c.bind();
+  return c;
+}
+/// VMCS, recording what UV `watched` observed and decided at every step.
+class Recorder final : public Controller {
+ public:
+  Recorder(VmcsOptions o, UvId watched) : inner_(std::move(o)), watched_(watched) {}
+  void reset(const MissionInfo& info) override { inner_.reset(info); }
+  void decide(const StepContext& ctx, std::span<Operation> ops) override {
+    inner_.decide(ctx, ops);
+    seen.push_back(deepCopy(ctx.observations[static_cast<std::size_t>(watched_)]));
+    decided.push_back(ops[static_cast<std::size_t>(watched_)]);
+    times.push_back(ctx.time);
+  }
+  [[nodiscard]] TopologyState broadcastState(UvId id) const override { return inner_.broadcastState(id); }
+  std::vector<ObservationCopy> seen;
+  std::vector<Operation> decided;
+  std::vector<double> times;
+
+ private:
+  VmcsController inner_;
+  UvId watched_;
+};
+}  // namespace
+
+TEST(Decentralization, OwnObservationsAloneReproduceEveryDecision) {
+  Scenario s = defaults(11);
+  s.uvs.count = 12;
+  s.mission.targetCount = 6;
+  s.time.timeout = 12.0;
+  const UvId watched = 5;
+  const OpenSpace env(s.world.size);
+  Recorder rec(vmcsOptionsFor(s), watched);
+  Simulator sim(s, env, rec);
+  sim.run();
+  ASSERT_GT(rec.seen.size(), 1000u);
+  std::size_t withNeighbors = 0, withTargets = 0;
+  for (const auto& c : rec.seen) {
+    withNeighbors += c.neighbors.empty() ? 0 : 1;
+    withTargets += c.targets.empty() ? 0 : 1;
+  }
+  ASSERT_GT(withNeighbors, 100u);  // the watched UV heard others: there was something to leak
+  ASSERT_GT(withTargets, 100u);
+
+  VmcsController replay(vmcsOptionsFor(s));
+  MissionInfo info;
+  info.numUvs = s.uvs.count;
+  info.seed = s.seed;
+  info.dt = s.time.dt;
+  replay.reset(info);
+  std::vector<Observation> obs(static_cast<std::size_t>(s.uvs.count));  // the others: empty
+  std::vector<Operation> ops(obs.size());
+  for (std::size_t k = 0; k < rec.seen.size(); ++k) {
+    obs[static_cast<std::size_t>(watched)] = rec.seen[k].obs;
+    StepContext ctx;
+    ctx.time = rec.times[k];
+    ctx.dt = s.time.dt;
+    ctx.observations = obs;
+    ctx.world = nullptr;  // no ground truth
+    replay.decide(ctx, ops);
+    ASSERT_EQ(ops[static_cast<std::size_t>(watched)].velocity, rec.decided[k].velocity) << "step " << k;
+  }
+}
+
+TEST(Decentralization, DecisionChangesWithWhatTheObservationHolds) {
+  Scenario s = defaults(11);
+  s.uvs.count = 12;
+  s.time.timeout = 6.0;
+  const UvId watched = 5;
+  const OpenSpace env(s.world.size);
+  Recorder rec(vmcsOptionsFor(s), watched);
+  Simulator sim(s, env, rec);
+  sim.run();
+  // At each step where the UV heard a neighbour inside D_c, moving that neighbour changes
+  // the decision (eq. 3); at least one such step exists.
+  const double dc = vmcsOptionsFor(s).potentials.collisionRange;
+  std::size_t changed = 0, tried = 0;
+  for (std::size_t k = 0; k < rec.seen.size() && tried < 50; ++k) {
+    ObservationCopy c = rec.seen[k];
+    auto near = std::find_if(c.neighbors.begin(), c.neighbors.end(), [&](const NeighborBroadcast& b) {
+      return (b.position - c.obs.position).norm() < 0.5 * dc;
+    });
+    if (near == c.neighbors.end()) continue;
+    ++tried;
+    // Two agents with the same history: one sees the neighbour where it was, one 1 m away.
+    std::vector<std::unique_ptr<OperationMapping>> maps;
+    const VmcsOptions o = vmcsOptionsFor(s);
+    maps.push_back(makeMapping("move", o));
+    VmcsAgent a(watched, &o, &maps, makeStream(s.seed, streams::kUvDecision, static_cast<std::uint64_t>(watched)));
+    VmcsAgent b(watched, &o, &maps, makeStream(s.seed, streams::kUvDecision, static_cast<std::uint64_t>(watched)));
+    Operation opA, opB;
+    c.bind();
+    a.decide(c.obs, opA);
+    near->position += Vec3(1.0, 0.0, 0.0);
+    c.bind();
+    b.decide(c.obs, opB);
+    changed += opA.velocity != opB.velocity ? 1 : 0;
+  }
+  ASSERT_GT(tried, 0u);
+  EXPECT_EQ(changed, tried);
 }
 
 TEST(Simulator, ObservationsHoldOnlyUvsInRadioRange) {
