@@ -18,5 +18,6 @@ vmcs_add_module(swarm
     src/scheme_options.cpp
     src/schemes.cpp
     src/mission.cpp
+    src/metrics.cpp
   PUBLIC_DEPS vmcs::mapping nlohmann_json::nlohmann_json
   PRIVATE_DEPS nanoflann::nanoflann yaml-cpp)

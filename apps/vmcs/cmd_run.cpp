@@ -178,7 +178,7 @@ Command addRunCommand(CLI::App& app) {
                                      fmt(*recordRate, 3));
         }
         recorder = std::make_unique<swarm::RecordingWriter>(out.path(), sim, *env, 1.0 / *recordRate);
-        sim.setStepHook([&rec = *recorder](const swarm::Simulator& sm, double t) { rec.onStep(sm, t); });
+        sim.addObserver(*recorder);
       }
       const bool showProgress = !*quiet && (*progress || ::isatty(STDERR_FILENO) == 1);
       std::function<void(const swarm::Simulator&)> report;

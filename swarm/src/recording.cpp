@@ -148,7 +148,7 @@ RecordingWriter::RecordingWriter(const fs::path& dir, const Simulator& sim, cons
   };
 }
 
-void RecordingWriter::onStep(const Simulator& sim, double t) {
+void RecordingWriter::onDecided(const Simulator& sim, double t) {
   const auto& col = sim.colliding();
   const auto& con = sim.inContact();
   for (std::size_t i = 0; i < pendingFlags_.size(); ++i) {

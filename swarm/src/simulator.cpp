@@ -44,9 +44,7 @@ Simulator::Simulator(Scenario scenario, const mapping::Environment& env, Control
       controller_(controller),
       sensor_(sensor),
       targetRng_(makeStream(scenario_.seed, streams::kTargets)),
-      neighbors_(std::max(scenario_.network.commRange, 1e-9), std::max(0.05 * scenario_.network.commRange, 1e-6)),
-      minUvDistance_(kInf),
-      minClearance_(kInf) {
+      neighbors_(std::max(scenario_.network.commRange, 1e-9), std::max(0.05 * scenario_.network.commRange, 1e-6)) {
   scenario_.validate();
   box_ = env_.bounds();
   const Vec3 envSize = box_.size();
@@ -88,15 +86,17 @@ Simulator::Simulator(Scenario scenario, const mapping::Environment& env, Control
   observations_.resize(n);
   obstacles_.resize(n);
   broadcast_.resize(n);
-  prevBroadcast_.resize(n);
   nearest_.assign(n, kInf);
   colliding_.assign(n, false);
   inContact_.assign(n, false);
-  for (std::size_t i = 0; i < n; ++i) prevBroadcast_[i] = controller_.broadcastState(static_cast<UvId>(i));
-  levelSums_.assign(controller_.levelChannels().size(), 0.0);
-  sampleEvery_ = std::max<long long>(1, std::llround(scenario_.time.sampleInterval / scenario_.time.dt));
-  uvSampleEvery_ = std::max<long long>(1, std::llround(scenario_.time.uvSampleInterval / scenario_.time.dt));
+  series_ = std::make_unique<SeriesRecorder>(std::llround(scenario_.time.sampleInterval / scenario_.time.dt),
+                                             std::llround(scenario_.time.uvSampleInterval / scenario_.time.dt));
+  networkMetrics_ = std::make_unique<NetworkMetrics>();
+  collisionMetrics_ = std::make_unique<CollisionMetrics>();
+  loadMetrics_ = std::make_unique<LoadMetrics>(controller_.levelChannels(), n, scenario_.time.dt);
 }
+
+long long Simulator::neighborEntries() const { return static_cast<long long>(neighbors_.ids().size()); }
 
 Simulator::~Simulator() = default;
 
@@ -335,53 +335,6 @@ void Simulator::transferLoads(double tAfter) {
   }
 }
 
-void Simulator::record(double t) {
-  const std::size_t n = uvs_.size();
-  const long long k = stepIndex_;
-  if (k % sampleEvery_ == 0) {
-    TimeSample s;
-    s.time = t;
-    s.load = ledger();
-    s.activeTargets = static_cast<int>(activeTargets_.size());
-    int connected = 0;
-    double hopSum = 0.0, speedSum = 0.0;
-    double minD = kInf;
-    for (std::size_t i = 0; i < n; ++i) {
-      if (trueHops_[i] > 0) {
-        ++connected;
-        hopSum += trueHops_[i];
-      }
-      speedSum += uvs_[i].velocity.norm();
-      minD = std::min(minD, nearest_[i]);
-    }
-    s.connectedFraction = static_cast<double>(connected) / static_cast<double>(n);
-    s.meanTrueHops = connected > 0 ? hopSum / connected : 0.0;
-    s.meanSpeed = speedSum / static_cast<double>(n);
-    s.minUvDistance = minD;
-    s.topologyChanges = topologyChangesSinceSample_;
-    topologyChangesSinceSample_ = 0;
-    timeSeries_.push_back(s);
-  }
-  if (k % uvSampleEvery_ == 0) {
-    for (std::size_t i = 0; i < n; ++i) {
-      UvSample u;
-      u.time = t;
-      u.uv = static_cast<UvId>(i);
-      u.position = uvs_[i].position;
-      u.load = uvs_[i].load;
-      u.collected = uvs_[i].collected;
-      u.delivered = uvs_[i].delivered;
-      u.nearestUvDistance = nearest_[i];
-      u.trueHops = trueHops_[i];
-      u.believedHops = broadcast_[i].hopCount;
-      u.nextHops = broadcast_[i].nextHops;
-      u.levels = ops_[i].levels;
-      uvSeries_.push_back(std::move(u));
-    }
-  }
-  if (stepHook_) stepHook_(*this, t);
-}
-
 void Simulator::step() {
   if (done_) return;
   const double t = time();
@@ -391,24 +344,8 @@ void Simulator::step() {
   spawnDueTargets(t);
   observe(t);
 
-  // Metrics of the state at time t.
-  for (std::size_t i = 0; i < n; ++i) {
-    if (trueHops_[i] > 0) ++connectedUvSteps_;
-    minUvDistance_ = std::min(minUvDistance_, nearest_[i]);
-    const bool contact = nearest_[i] < 2.0 * scenario_.uvs.bodyRadius;
-    if (contact && !inContact_[i]) ++uvContacts_;
-    inContact_[i] = contact;
-    if (!targets_.empty()) {
-      minUvDistanceAfterSpawn_ = std::min(minUvDistanceAfterSpawn_.value_or(kInf), nearest_[i]);
-    }
-    if (!(broadcast_[i].nextHops == prevBroadcast_[i].nextHops)) {
-      ++topologyChanges_;
-      ++topologyChangesSinceSample_;
-    }
-    prevBroadcast_[i] = broadcast_[i];
-  }
-  uvSteps_ += static_cast<long long>(n);
-  neighborEntries_ += static_cast<long long>(neighbors_.ids().size());
+  // Contact state at time t: bodies overlap (the metrics count the events).
+  for (std::size_t i = 0; i < n; ++i) inContact_[i] = nearest_[i] < 2.0 * scenario_.uvs.bodyRadius;
 
   WorldView world;
   world.time = t;
@@ -427,7 +364,10 @@ void Simulator::step() {
   ctx.world = &world;
   controller_.decide(ctx, ops_);
 
-  record(t);
+  series_->onDecided(*this, t);
+  networkMetrics_->onDecided(*this, t);
+  loadMetrics_->onDecided(*this, t);
+  for (StepObserver* o : observers_) o->onDecided(*this, t);
 
   // Move: the simulator enforces V_max and the world box whatever the controller asks.
   const double vmax = scenario_.uvs.maxSpeed;
@@ -446,38 +386,15 @@ void Simulator::step() {
     uvs_[i].velocity = (after - before) / dt;
     uvs_[i].distanceFlown += (after - before).norm();
     uvs_[i].position = after;
-    for (std::size_t c = 0; c < levelSums_.size() && c < ops_[i].levels.size(); ++c) levelSums_[c] += ops_[i].levels[c];
   }
-  ++levelSamples_;
 
   const double tAfter = static_cast<double>(stepIndex_ + 1) * dt;
   // Real collisions of the bodies (FCL against the octree in a map; the box in open space).
-  for (std::size_t i = 0; i < n; ++i) {
-    const Vec3& p = uvs_[i].position;
-    const bool hit = bodyChecker_->collides(p);
-    if (hit) {
-      ++collisionUvSteps_;
-      if (!colliding_[i]) {
-        ++collisions_;
-        if (!firstCollisionTime_) firstCollisionTime_ = tAfter;
-      }
-    }
-    colliding_[i] = hit;
-    const double c = env_.clearance(p);
-    if (std::isfinite(c)) minClearance_ = std::min(minClearance_, hit ? 0.0 : std::max(0.0, c - scenario_.uvs.bodyRadius));
-  }
-  // Diagnostics: stalls (slow while targets are live, and no load moved) and full UVs.
-  const bool liveTargets = !activeTargets_.empty();
-  handledBefore_.resize(n);
-  for (std::size_t i = 0; i < n; ++i) handledBefore_[i] = uvs_[i].collected + uvs_[i].delivered;
+  for (std::size_t i = 0; i < n; ++i) colliding_[i] = bodyChecker_->collides(uvs_[i].position);
   transferLoads(tAfter);
-  const double cap = scenario_.uvs.capacity;
-  for (std::size_t i = 0; i < n; ++i) {
-    const UvState& u = uvs_[i];
-    const bool moved = u.collected + u.delivered != handledBefore_[i];
-    if (liveTargets && !moved && u.velocity.squaredNorm() < kStallSpeed * kStallSpeed) ++stalledUvSteps_;
-    if (u.load >= cap) ++fullUvSteps_;
-  }
+  collisionMetrics_->onStepped(*this, tAfter);
+  loadMetrics_->onStepped(*this, tAfter);
+  for (StepObserver* o : observers_) o->onStepped(*this, tAfter);
   ++stepIndex_;
   finishIfDone(tAfter);
 }
@@ -553,40 +470,27 @@ RunSummary Simulator::summary() const {
   s.deliveredLoad = l.delivered;
   s.carriedLoad = l.carried;
   s.remainingLoad = l.remaining;
-  s.minUvDistance = minUvDistance_;
-  s.minUvDistanceAfterSpawn = minUvDistanceAfterSpawn_;
-  s.connectivityFraction = uvSteps_ > 0 ? static_cast<double>(connectedUvSteps_) / static_cast<double>(uvSteps_) : 0.0;
   s.simTime = time();
   s.wallTime = wallTime_;
   s.cpuTime = cpuTime_;
   s.steps = stepIndex_;
-  s.topologyChanges = topologyChanges_;
   double flown = 0.0;
   for (const UvState& u : uvs_) {
     s.perUvCollected.push_back(u.collected);
     s.perUvDelivered.push_back(u.delivered);
     flown += u.distanceFlown;
   }
-  s.collisions = collisions_;
-  s.collisionUvSteps = collisionUvSteps_;
-  s.firstCollisionTime = firstCollisionTime_;
-  if (std::isfinite(minClearance_)) s.minObstacleClearance = minClearance_;
-  s.uvContacts = contactEvents();
-  s.stalledUvSteps = stalledUvSteps_;
-  s.fullNotUnloadingUvSeconds = static_cast<double>(fullUvSteps_) * scenario_.time.dt;
   if (throughputBound_) {
     s.arrivalRate = arrivalRate(scenario_);
     s.throughputBound = throughputBound_->swarm;
   }
   if (sensor_ != nullptr) s.raysCast = sensor_->raysCast();
-  s.meanNeighbors = uvSteps_ > 0 ? static_cast<double>(neighborEntries_) / static_cast<double>(uvSteps_) : 0.0;
   s.meanDistanceFlown = uvs_.empty() ? 0.0 : flown / static_cast<double>(uvs_.size());
   s.jainFairness = jainIndex(s.perUvCollected);
-  const auto channels = controller_.levelChannels();
-  for (std::size_t c = 0; c < channels.size(); ++c) {
-    const double denom = static_cast<double>(levelSamples_) * static_cast<double>(uvs_.size());
-    s.meanLevels.emplace_back(channels[c].first + "_" + channels[c].second, denom > 0 ? levelSums_[c] / denom : 0.0);
-  }
+  networkMetrics_->contribute(s);
+  collisionMetrics_->contribute(s);
+  loadMetrics_->contribute(s);
+  for (const StepObserver* o : observers_) o->contribute(s);
   return s;
 }
 

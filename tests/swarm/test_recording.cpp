@@ -31,20 +31,17 @@ fs::path scratch(const std::string& name) {
 /// Runs @p sim to the end while recording into @p dir at @p interval s.
 long long recordRun(Simulator& sim, const vmcs::mapping::Environment& env, const fs::path& dir, double interval) {
   RecordingWriter w(dir, sim, env, interval);
-  sim.setStepHook([&w](const Simulator& s, double t) { w.onStep(s, t); });
+  sim.addObserver(w);
   sim.run();
   w.finish(sim);
+  sim.removeObserver(w);
   return w.frames();
-}
-
-Scenario synced(Scenario s) {
-  return s;
 }
 
 /// A mission in open space run to the end with a recording in a scratch folder.
 struct RecordedOpenRun {
   RecordedOpenRun(Scenario scenario, const std::string& name, double interval)
-      : s(synced(std::move(scenario))), env(s.world.size), c(vmcsOptionsFor(s)), sim(s, env, c), dir(scratch(name)) {
+      : s(std::move(scenario)), env(s.world.size), c(vmcsOptionsFor(s)), sim(s, env, c), dir(scratch(name)) {
     frames = recordRun(sim, env, dir, interval);
     rec = readRecording(dir);
   }

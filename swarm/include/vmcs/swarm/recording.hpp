@@ -76,10 +76,10 @@ struct RecordedFrame {
   std::vector<RecordedUpdate> updates;  ///< targets whose R_k changed since the previous frame
 };
 
-/// Writes a recording while a simulation runs. Attach with Simulator::setStepHook(); call
+/// Writes a recording while a simulation runs. Attach with Simulator::addObserver(); call
 /// finish() once after the run. Frames go straight to disk, so memory stays flat.
 /// Thread-safety rule: one writer per simulator, used from the simulator's thread.
-class RecordingWriter {
+class RecordingWriter final : public StepObserver {
  public:
   /// Opens the files in @p dir (an existing folder, normally the staged run folder).
   /// @p interval is the frame spacing in s (rounded to whole steps, at least one).
@@ -87,7 +87,7 @@ class RecordingWriter {
                   double interval);
 
   /// Called by the simulator every step at time @p t; writes a frame when one is due.
-  void onStep(const Simulator& sim, double t);
+  void onDecided(const Simulator& sim, double t) override;
   /// Writes the final state as the last frame and the header (recording.json).
   void finish(const Simulator& sim);
 
