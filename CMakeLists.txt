@@ -6,6 +6,7 @@ option(VMCS_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(VMCS_BUILD_APPS "Build the vmcs command-line tool" ON)
 option(VMCS_WARNINGS_AS_ERRORS "Treat compiler warnings on vmcs targets as errors" OFF)
 option(VMCS_ENABLE_LTO "Link-time optimisation in optimised builds (inlines the potentials into the agent loop)" ON)
+option(BUILD_SHARED_LIBS "Build the vmcs libraries as shared libraries (default: static)" OFF)
 set(VMCS_SANITIZE "" CACHE STRING "Build everything with these sanitizers, e.g. address,undefined (empty: none)")
 
 if(VMCS_SANITIZE)

@@ -24,6 +24,11 @@ function(vmcs_add_module name)
     $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
   target_link_libraries(vmcs_${name} PUBLIC ${M_PUBLIC_DEPS} PRIVATE ${M_PRIVATE_DEPS})
   vmcs_set_warnings(vmcs_${name})
+  # LTO archives keep machine code beside the GCC bytecode, so consumers that do not use
+  # LTO, or use another compiler (clang), can still link them.
+  if(VMCS_ENABLE_LTO AND CMAKE_CXX_COMPILER_ID STREQUAL "GNU" AND NOT BUILD_SHARED_LIBS)
+    target_compile_options(vmcs_${name} PRIVATE $<$<CONFIG:Release,RelWithDebInfo>:-ffat-lto-objects>)
+  endif()
   install(TARGETS vmcs_${name} EXPORT vmcsTargets
     ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
     LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}

@@ -54,8 +54,13 @@ StagedDirectory::StagedDirectory(fs::path target) : target_(std::move(target)) {
   fs::create_directories(parent, ec);
   if (ec) throw OutputError(target_.string() + ": cannot create output folder (" + ec.message() + ")");
   std::random_device rd;  // only names the temporary folder; never touches results
-  const std::string name = "." + target_.filename().string() + ".partial-" + std::to_string(::getpid()) + "-" +
-                           std::to_string(rd() % 100000);
+  // Appended piece by piece: GCC 12 reports a false -Wrestrict on "." + string (GCC bug 105329).
+  std::string name(1, '.');
+  name += target_.filename().string();
+  name += ".partial-";
+  name += std::to_string(::getpid());
+  name += '-';
+  name += std::to_string(rd() % 100000);
   staging_ = parent / name;
   fs::create_directory(staging_, ec);
   if (ec) throw OutputError(target_.string() + ": cannot write output folder (" + ec.message() + ")");

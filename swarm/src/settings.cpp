@@ -26,7 +26,17 @@ std::string join(const std::vector<std::string>& words, const char* sep) {
   return out;
 }
 
-std::string pointText(const Vec3& p) { return "[" + exact(p.x()) + ", " + exact(p.y()) + ", " + exact(p.z()) + "]"; }
+std::string pointText(const Vec3& p) {
+  // Appended piece by piece: GCC 12 reports a false -Wrestrict on "[" + string (GCC bug 105329).
+  std::string out(1, '[');
+  out += exact(p.x());
+  out += ", ";
+  out += exact(p.y());
+  out += ", ";
+  out += exact(p.z());
+  out += ']';
+  return out;
+}
 
 std::string describeNode(const YAML::Node& n) {
   if (!n.IsDefined() || n.IsNull()) return "nothing";
