@@ -11,8 +11,8 @@
 
 #include <algorithm>
 #include <chrono>
-#include <filesystem>
 #include <cmath>
+#include <filesystem>
 #include <fstream>
 #include <iomanip>
 #include <iostream>
@@ -85,8 +85,10 @@ int benchSensing(const std::string& map, double simTime, std::uint64_t seed, int
     const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     return std::make_pair(static_cast<double>(rays.size()) / wall, hits);
   };
-  const auto [ddaRate, ddaHits] = timeRays([&](const mapping::Vec3& o, const mapping::Vec3& d) { return env->castRay(o, d, range); });
-  const auto [octRate, octHits] = timeRays([&](const mapping::Vec3& o, const mapping::Vec3& d) { return world->castRayOctomap(o, d, range); });
+  const auto [ddaRate, ddaHits] =
+      timeRays([&](const mapping::Vec3& o, const mapping::Vec3& d) { return env->castRay(o, d, range); });
+  const auto [octRate, octHits] =
+      timeRays([&](const mapping::Vec3& o, const mapping::Vec3& d) { return world->castRayOctomap(o, d, range); });
 
   swarm::Mission mission(s, world);
   const auto t0 = std::chrono::steady_clock::now();
@@ -94,28 +96,41 @@ int benchSensing(const std::string& map, double simTime, std::uint64_t seed, int
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   std::cout << "vmcs bench --sensing: " << env->describe() << "\n"
             << "  ray casting, " << rays.size() << " random rays of " << range << " m from free points:\n"
-            << "    grid DDA          " << std::fixed << std::setprecision(0) << ddaRate << " rays/s (" << ddaHits << " hits)\n"
+            << "    grid DDA          " << std::fixed << std::setprecision(0) << ddaRate << " rays/s (" << ddaHits
+            << " hits)\n"
             << "    OctoMap castRay   " << octRate << " rays/s (" << octHits << " hits)\n"
             << "    speed-up          " << std::setprecision(1) << ddaRate / octRate << "x\n"
             << "  mission: " << uvs << " UVs, " << s.sensor.rayCount() << " rays (" << s.sensor.pattern << ") at "
-            << std::setprecision(0) << s.sensor.rateHz << " Hz, " << std::setprecision(1) << r.simTime << " s simulated in "
-            << std::setprecision(3) << wall << " s: " << std::setprecision(0) << r.simTime / wall << "x real time, "
-            << static_cast<double>(r.raysCast) / wall << " rays/s in the loop, " << r.collisions << " collisions\n"
+            << std::setprecision(0) << s.sensor.rateHz << " Hz, " << std::setprecision(1) << r.simTime
+            << " s simulated in " << std::setprecision(3) << wall << " s: " << std::setprecision(0) << r.simTime / wall
+            << "x real time, " << static_cast<double>(r.raysCast) / wall << " rays/s in the loop, " << r.collisions
+            << " collisions\n"
             << std::defaultfloat;
-  out = {{"map", map}, {"dda_rays_per_s", ddaRate}, {"octomap_rays_per_s", octRate}, {"dda_hits", ddaHits},
-         {"octomap_hits", octHits}, {"num_uvs", uvs}, {"rays_per_scan", s.sensor.rayCount()}, {"rate_hz", s.sensor.rateHz},
-         {"sim_time_s", r.simTime}, {"wall_time_s", wall}, {"real_time_factor", r.simTime / wall},
-         {"rays_cast", r.raysCast}, {"collisions", r.collisions}};
+  out = {{"map", map},
+         {"dda_rays_per_s", ddaRate},
+         {"octomap_rays_per_s", octRate},
+         {"dda_hits", ddaHits},
+         {"octomap_hits", octHits},
+         {"num_uvs", uvs},
+         {"rays_per_scan", s.sensor.rayCount()},
+         {"rate_hz", s.sensor.rateHz},
+         {"sim_time_s", r.simTime},
+         {"wall_time_s", wall},
+         {"real_time_factor", r.simTime / wall},
+         {"rays_cast", r.raysCast},
+         {"collisions", r.collisions}};
   return 0;
 }
 
 /// Planning benchmark: random valid queries on each map, per planner.
-int benchPlanning(const std::vector<std::string>& maps, int queries, double budget, std::uint64_t seed, nlohmann::json& out) {
+int benchPlanning(const std::vector<std::string>& maps, int queries, double budget, std::uint64_t seed,
+                  nlohmann::json& out) {
   out = nlohmann::json::array();
   std::cout << "vmcs bench --planning: " << queries << " random queries per map (seeded), budget " << budget
             << " s, body 0.5 m, simplification on\n";
-  std::cout << std::left << std::setw(18) << "map" << std::setw(17) << "planner" << std::right << std::setw(10) << "success"
-            << std::setw(14) << "median ms" << std::setw(16) << "median len m" << "\n";
+  std::cout << std::left << std::setw(18) << "map" << std::setw(17) << "planner" << std::right << std::setw(10)
+            << "success" << std::setw(14) << "median ms" << std::setw(16) << "median len m"
+            << "\n";
   for (const std::string& map : maps) {
     const auto world = mapping::OccupancyWorld::load(map);
     baselines::PathPlanner planner(*world, world->resolution(), seed);
@@ -153,10 +168,15 @@ int benchPlanning(const std::vector<std::string>& maps, int queries, double budg
       };
       const double mt = median(times), ml = median(lengths);
       std::cout << std::left << std::setw(18) << std::filesystem::path(map).filename().string() << std::setw(17) << name
-                << std::right << std::setw(7) << solved << "/" << std::setw(2) << queries << std::fixed << std::setprecision(1)
-                << std::setw(14) << mt * 1e3 << std::setw(16) << ml << "\n" << std::defaultfloat;
-      out.push_back({{"map", map}, {"planner", name}, {"queries", queries}, {"solved", solved},
-                     {"median_time_s", mt}, {"median_length_m", std::isnan(ml) ? nlohmann::json(nullptr) : nlohmann::json(ml)},
+                << std::right << std::setw(7) << solved << "/" << std::setw(2) << queries << std::fixed
+                << std::setprecision(1) << std::setw(14) << mt * 1e3 << std::setw(16) << ml << "\n"
+                << std::defaultfloat;
+      out.push_back({{"map", map},
+                     {"planner", name},
+                     {"queries", queries},
+                     {"solved", solved},
+                     {"median_time_s", mt},
+                     {"median_length_m", std::isnan(ml) ? nlohmann::json(nullptr) : nlohmann::json(ml)},
                      {"time_budget_s", budget}});
     }
   }
@@ -168,8 +188,12 @@ Command addBenchCommand(CLI::App& app) {
   auto budget = std::make_shared<double>(0.5);
   auto queries = std::make_shared<int>(20);
   app.add_flag("--planning", *planning, "Benchmark OMPL single queries on the shipped maps instead");
-  app.add_option("--budget", *budget, "--planning: time budget per query, s")->capture_default_str()->check(CLI::Range(0.001, 60.0));
-  app.add_option("--queries", *queries, "--planning: queries per map")->capture_default_str()->check(CLI::Range(1, 100000));
+  app.add_option("--budget", *budget, "--planning: time budget per query, s")
+      ->capture_default_str()
+      ->check(CLI::Range(0.001, 60.0));
+  app.add_option("--queries", *queries, "--planning: queries per map")
+      ->capture_default_str()
+      ->check(CLI::Range(1, 100000));
   auto sensing = std::make_shared<bool>(false);
   auto map = std::make_shared<std::string>("maps/forest.bt");
   app.add_flag("--sensing", *sensing, "Benchmark ray-cast sensing in a map instead (rays/s, RTF of 50 UVs)");
@@ -179,10 +203,16 @@ Command addBenchCommand(CLI::App& app) {
   auto repeat = std::make_shared<int>(3);
   auto seed = std::make_shared<std::uint64_t>(1);
   auto json = std::make_shared<std::string>();
-  app.add_option("--uvs", *sizes, "Swarm sizes to measure")->capture_default_str()->delimiter(',')->check(CLI::Range(1, 100000));
-  app.add_option("--sim-time", *simTime, "Simulated seconds per size")->capture_default_str()->check(CLI::Range(0.05, 3600.0));
+  app.add_option("--uvs", *sizes, "Swarm sizes to measure")
+      ->capture_default_str()
+      ->delimiter(',')
+      ->check(CLI::Range(1, 100000));
+  app.add_option("--sim-time", *simTime, "Simulated seconds per size")
+      ->capture_default_str()
+      ->check(CLI::Range(0.05, 3600.0));
   app.add_option("--repeat", *repeat, "Runs per size (the same simulation each time); the table shows the median")
-      ->capture_default_str()->check(CLI::Range(1, 1000));
+      ->capture_default_str()
+      ->check(CLI::Range(1, 1000));
   app.add_option("--seed", *seed, "Scenario seed")->capture_default_str();
   app.add_option("--json", *json, "Also write the results as JSON to this file");
   return [=]() -> int {
@@ -209,12 +239,13 @@ Command addBenchCommand(CLI::App& app) {
       return 0;
     }
     std::cout << "vmcs bench: VMCS in open space at constant UV density (50 UVs per 100x100x50 m), "
-              << "a target every 2 s x 20/N, "
-              << *simTime << " s simulated per size, 10 ms steps, one thread, median of " << *repeat
+              << "a target every 2 s x 20/N, " << *simTime
+              << " s simulated per size, 10 ms steps, one thread, median of " << *repeat
               << (*repeat == 1 ? " run\n" : " runs\n");
     std::cout << std::setw(7) << "UVs" << std::setw(12) << "steps" << std::setw(12) << "wall s" << std::setw(12)
               << "RTF" << std::setw(16) << "RTF min-max" << std::setw(14) << "us/step" << std::setw(16)
-              << "ns/(UV-step)" << std::setw(10) << "slope" << std::setw(12) << "neighbors" << "\n";
+              << "ns/(UV-step)" << std::setw(10) << "slope" << std::setw(12) << "neighbors"
+              << "\n";
     nlohmann::json out = nlohmann::json::array();
     double prevN = 0, prevCost = 0;
     for (int n : *sizes) {
@@ -247,12 +278,22 @@ Command addBenchCommand(CLI::App& app) {
                 << std::setprecision(3) << wall << std::setw(12) << std::setprecision(0) << rtf << std::setw(16)
                 << range.str() << std::setw(14) << std::setprecision(1) << perStep * 1e6 << std::setw(16)
                 << std::setprecision(0) << perStep * 1e9 / n << std::setw(10) << std::setprecision(2);
-      if (std::isnan(slope)) std::cout << "-"; else std::cout << slope;
+      if (std::isnan(slope))
+        std::cout << "-";
+      else
+        std::cout << slope;
       std::cout << std::setw(12) << std::setprecision(1) << nb << "\n" << std::defaultfloat;
-      out.push_back({{"num_uvs", n}, {"steps", steps}, {"sim_time_s", simulated}, {"repeats", *repeat},
-                     {"wall_time_s", wall}, {"real_time_factor", rtf}, {"real_time_factor_min", rtfMin},
-                     {"real_time_factor_max", rtfMax}, {"step_cost_us", perStep * 1e6},
-                     {"cost_per_uv_step_ns", perStep * 1e9 / n}, {"mean_neighbors", nb},
+      out.push_back({{"num_uvs", n},
+                     {"steps", steps},
+                     {"sim_time_s", simulated},
+                     {"repeats", *repeat},
+                     {"wall_time_s", wall},
+                     {"real_time_factor", rtf},
+                     {"real_time_factor_min", rtfMin},
+                     {"real_time_factor_max", rtfMax},
+                     {"step_cost_us", perStep * 1e6},
+                     {"cost_per_uv_step_ns", perStep * 1e9 / n},
+                     {"mean_neighbors", nb},
                      {"growth_exponent", std::isnan(slope) ? nlohmann::json(nullptr) : nlohmann::json(slope)}});
       prevN = n;
       prevCost = perStep;

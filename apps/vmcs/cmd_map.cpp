@@ -63,10 +63,12 @@ Command addMapCommand(CLI::App& app) {
   auto opts = std::make_shared<mapping::GeneratorOptions>();
   auto out = std::make_shared<std::string>();
   auto size = std::make_shared<std::vector<double>>(std::vector<double>{100, 100, 50});
-  gen->add_option("kind", *kind, "forest | urban | boxes")->required()->check(CLI::IsMember({"forest", "urban", "boxes"}));
+  gen->add_option("kind", *kind, "forest | urban | boxes")
+      ->required()
+      ->check(CLI::IsMember({"forest", "urban", "boxes"}));
   gen->add_option("--seed", opts->seed, "Random seed")->capture_default_str();
-  gen->add_option("--density", opts->density,
-                  "forest/urban: ground fraction covered; boxes: volume fraction (0, 0.5]")->capture_default_str();
+  gen->add_option("--density", opts->density, "forest/urban: ground fraction covered; boxes: volume fraction (0, 0.5]")
+      ->capture_default_str();
   gen->add_option("--resolution", opts->resolution, "Voxel edge, m")->capture_default_str();
   gen->add_option("--size", *size, "World extent x,y,z in m")->delimiter(',')->expected(3)->capture_default_str();
   gen->add_option("--clear-radius", opts->clearRadius, "Free ball around the world centre, m")->capture_default_str();

@@ -29,13 +29,20 @@ Command addPlanCommand(CLI::App& app) {
   app.add_option("--from", *from, "Start x,y,z in m (map frame)")->required()->delimiter(',')->expected(3);
   app.add_option("--to", *to, "Goal x,y,z in m (map frame)")->required()->delimiter(',')->expected(3);
   app.add_option("--planner", req->planner, "OMPL planner: " + names)->capture_default_str();
-  app.add_option("--time", req->timeBudget, "Planning time budget, s")->capture_default_str()->check(CLI::Range(1e-3, 3600.0));
-  app.add_option("--radius", req->bodyRadius, "UV body radius, m")->capture_default_str()->check(CLI::Range(1e-3, 100.0));
+  app.add_option("--time", req->timeBudget, "Planning time budget, s")
+      ->capture_default_str()
+      ->check(CLI::Range(1e-3, 3600.0));
+  app.add_option("--radius", req->bodyRadius, "UV body radius, m")
+      ->capture_default_str()
+      ->check(CLI::Range(1e-3, 100.0));
   app.add_option("--resolution-factor", req->resolutionFactor, "Edge check step as a fraction of the map resolution")
-      ->capture_default_str()->check(CLI::Range(0.01, 10.0));
+      ->capture_default_str()
+      ->check(CLI::Range(0.01, 10.0));
   app.add_option("--param", *params, "Planner parameter NAME=VALUE (OMPL's names, e.g. range=5)");
   app.add_flag("--no-simplify", *noSimplify, "Keep the raw planner path");
-  app.add_option("--unknown", *unknown, "Never-observed cells count as")->check(CLI::IsMember({"occupied", "free"}))->capture_default_str();
+  app.add_option("--unknown", *unknown, "Never-observed cells count as")
+      ->check(CLI::IsMember({"occupied", "free"}))
+      ->capture_default_str();
   app.add_option("--seed", *seed, "OMPL random seed")->capture_default_str();
   app.add_option("--json", *json, "Also write the result as JSON to this file");
   return [=]() -> int {
@@ -44,10 +51,12 @@ Command addPlanCommand(CLI::App& app) {
       q.simplify = !*noSimplify;
       q.from = baselines::Vec3((*from)[0], (*from)[1], (*from)[2]);
       q.to = baselines::Vec3((*to)[0], (*to)[1], (*to)[2]);
-      if (!q.from.allFinite() || !q.to.allFinite()) throw std::invalid_argument("--from/--to: expected finite coordinates");
+      if (!q.from.allFinite() || !q.to.allFinite())
+        throw std::invalid_argument("--from/--to: expected finite coordinates");
       for (const auto& p : *params) {
         const auto eq = p.find('=');
-        if (eq == std::string::npos || eq == 0) throw std::invalid_argument("--param: expected NAME=VALUE, got '" + p + "'");
+        if (eq == std::string::npos || eq == 0)
+          throw std::invalid_argument("--param: expected NAME=VALUE, got '" + p + "'");
         q.params[p.substr(0, eq)] = p.substr(eq + 1);
       }
       const auto world = mapping::OccupancyWorld::load(*map, mapping::parseUnknownPolicy(*unknown));
@@ -64,14 +73,20 @@ Command addPlanCommand(CLI::App& app) {
       };
       if (r.status.rfind("invalid start", 0) == 0) throw std::invalid_argument(where("--from"));
       if (r.status.rfind("invalid goal", 0) == 0) throw std::invalid_argument(where("--to"));
-      std::cout << std::fixed << std::setprecision(3) << "vmcs plan: " << q.planner << " on " << *map << ": " << r.status
-                << "\n  planning " << r.planningTime << " s, simplification " << r.simplificationTime << " s";
+      std::cout << std::fixed << std::setprecision(3) << "vmcs plan: " << q.planner << " on " << *map << ": "
+                << r.status << "\n  planning " << r.planningTime << " s, simplification " << r.simplificationTime
+                << " s";
       if (r.solved) std::cout << ", length " << r.length << " m, " << r.waypoints.size() << " waypoints";
       std::cout << "\n" << std::defaultfloat;
       if (!json->empty()) {
-        nlohmann::json j{{"planner", q.planner}, {"map", *map}, {"solved", r.solved}, {"status", r.status},
-                         {"planning_time_s", r.planningTime}, {"simplification_time_s", r.simplificationTime},
-                         {"path_length_m", r.length}, {"time_budget_s", q.timeBudget}};
+        nlohmann::json j{{"planner", q.planner},
+                         {"map", *map},
+                         {"solved", r.solved},
+                         {"status", r.status},
+                         {"planning_time_s", r.planningTime},
+                         {"simplification_time_s", r.simplificationTime},
+                         {"path_length_m", r.length},
+                         {"time_budget_s", q.timeBudget}};
         nlohmann::json wps = nlohmann::json::array();
         for (const auto& w : r.waypoints) wps.push_back({w.x(), w.y(), w.z()});
         j["waypoints_m"] = wps;

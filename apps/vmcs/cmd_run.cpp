@@ -47,14 +47,16 @@ struct ScenarioFlags {
     app.add_option("--seed", seed, "Random seed (seed); same seed, same outputs");
     app.add_option("-d,--duration", duration, "Simulated time limit in s (time.timeout_s)");
     app.add_option("--scheme", scheme, "Control scheme (scheme): " + schemeList());
-    app.add_option("--schedule", schedule, "Target schedule (mission.schedule)")->check(CLI::IsMember({"batch", "continuous"}));
+    app.add_option("--schedule", schedule, "Target schedule (mission.schedule)")
+        ->check(CLI::IsMember({"batch", "continuous"}));
     app.add_option("--interval", interval, "Seconds between targets for --schedule continuous (mission.interval_s)");
     app.add_option("--completion", completion, "Completion rule (mission.completion)")
         ->check(CLI::IsMember({"delivered", "targets_empty"}));
     app.add_option("--mapping", mappings, "Extra non-movement mapping(s) besides move (vmcs.mappings)")
         ->check(CLI::IsMember({"tx_power"}));
     app.add_option("--map", map, "OctoMap world (.bt/.ot) instead of open space (world.map)");
-    app.add_option("--unknown", unknown, "Never-observed cells count as (world.unknown)")->check(CLI::IsMember({"occupied", "free"}));
+    app.add_option("--unknown", unknown, "Never-observed cells count as (world.unknown)")
+        ->check(CLI::IsMember({"occupied", "free"}));
   }
 
   static std::string schemeList() { return swarm::SchemeRegistry::global().names(); }
@@ -80,7 +82,8 @@ struct ScenarioFlags {
     } catch (const std::invalid_argument& e) {
       throw swarm::ScenarioError(origin + ": " + e.what());
     }
-    if (!swarm::SchemeRegistry::global().contains(s.scheme)) throw swarm::ScenarioError(origin + ": scheme: expected one of " + schemeList() + ", got '" + s.scheme + "'");
+    if (!swarm::SchemeRegistry::global().contains(s.scheme))
+      throw swarm::ScenarioError(origin + ": scheme: expected one of " + schemeList() + ", got '" + s.scheme + "'");
     return s;
   }
 };
@@ -156,7 +159,8 @@ Command addRunCommand(CLI::App& app) {
   auto recordRate = std::make_shared<double>(10.0);
   flags->add(app);
   app.add_flag("--record", *record,
-               "Also write a recording for 'vmcs render' and 'vmcs replay' (recording.json, recording.bin, obstacles.bin; docs/recording.md)");
+               "Also write a recording for 'vmcs render' and 'vmcs replay' (recording.json, recording.bin, "
+               "obstacles.bin; docs/recording.md)");
   app.add_option("--record-rate", *recordRate, "Recording frames per simulated second (Hz; rounded to whole steps)")
       ->capture_default_str();
   app.add_option("-o,--output", *output, "Output folder (replaced if it holds a previous run)")->capture_default_str();
@@ -196,7 +200,9 @@ Command addRunCommand(CLI::App& app) {
       out.commit();
       if (!*quiet) {
         printSummary(sim.summary(), env->describe(), *output);
-        if (recorder) std::cout << "  recording: " << recorder->frames() << " frames at " << fmt(*recordRate, 1) << " Hz ('vmcs render " << *output << "', 'vmcs replay " << *output << "')\n";
+        if (recorder)
+          std::cout << "  recording: " << recorder->frames() << " frames at " << fmt(*recordRate, 1)
+                    << " Hz ('vmcs render " << *output << "', 'vmcs replay " << *output << "')\n";
       }
       return 0;
     });
@@ -208,7 +214,8 @@ Command addScenarioCommand(CLI::App& app) {
   auto reference = std::make_shared<bool>(false);
   flags->add(app);
   app.add_flag("--reference", *reference,
-               "Print the reference of every scenario key (Markdown: type, unit, default, allowed values; docs/scenario-reference.md)");
+               "Print the reference of every scenario key (Markdown: type, unit, default, allowed values; "
+               "docs/scenario-reference.md)");
   return [=]() -> int {
     try {
       if (*reference) {

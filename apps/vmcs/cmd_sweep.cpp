@@ -24,11 +24,16 @@ Command addSweepCommand(CLI::App& app) {
   auto db = std::make_shared<std::string>();
   auto list = std::make_shared<bool>(false);
   opts->threads = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
-  app.add_option("experiment", *file, "Experiment YAML (base scenario, parameters, schemes, seeds)")->required()->check(CLI::ExistingFile);
+  app.add_option("experiment", *file, "Experiment YAML (base scenario, parameters, schemes, seeds)")
+      ->required()
+      ->check(CLI::ExistingFile);
   app.add_option("-o,--output", *out, "Results: one JSON line per run, appended as runs finish")->capture_default_str();
-  app.add_option("-j,--threads", opts->threads, "Parallel runs (results do not depend on it)")->capture_default_str()->check(CLI::Range(1, 1024));
+  app.add_option("-j,--threads", opts->threads, "Parallel runs (results do not depend on it)")
+      ->capture_default_str()
+      ->check(CLI::Range(1, 1024));
   app.add_flag("--resume", opts->resume, "Continue an interrupted sweep: skip runs already in --output");
-  app.add_option("--shard", *shard, "Run only shard I of N (I/N, 0-based): run r belongs to shard r mod N")->capture_default_str();
+  app.add_option("--shard", *shard, "Run only shard I of N (I/N, 0-based): run r belongs to shard r mod N")
+      ->capture_default_str();
   app.add_flag("-q,--quiet", *quiet, "No progress bar");
   app.add_option("--db", *db, "Also write all rows of --output to an SQLite file in OMPL's benchmark-database layout");
   app.add_flag("--list", *list, "Print the runs (one JSON line each: run, scheme, seed, params) without running them");
@@ -49,8 +54,9 @@ Command addSweepCommand(CLI::App& app) {
         for (const experiments::SweepRun& r : experiments::enumerateRuns(e)) {
           nlohmann::json params = nlohmann::json::object();
           for (const auto& [k, v] : r.params) params[k] = v;
-          std::cout << nlohmann::json{{"run", r.index}, {"scheme", r.scheme}, {"seed", r.seed}, {"params", params}}.dump()
-                    << "\n";
+          std::cout
+              << nlohmann::json{{"run", r.index}, {"scheme", r.scheme}, {"seed", r.seed}, {"params", params}}.dump()
+              << "\n";
         }
         return 0;
       }
@@ -60,9 +66,9 @@ Command addSweepCommand(CLI::App& app) {
           const double eta = done > 0 ? elapsed / static_cast<double>(done) * static_cast<double>(all - done) : 0.0;
           const int width = 30;
           const int filled = all > 0 ? static_cast<int>(width * done / all) : width;
-          std::cerr << "\r  [" << std::string(static_cast<std::size_t>(filled), '#') << std::string(static_cast<std::size_t>(width - filled), '.')
-                    << "] " << done << "/" << all << "  " << std::fixed << std::setprecision(0) << elapsed << " s, ETA " << eta
-                    << " s   " << std::flush;
+          std::cerr << "\r  [" << std::string(static_cast<std::size_t>(filled), '#')
+                    << std::string(static_cast<std::size_t>(width - filled), '.') << "] " << done << "/" << all << "  "
+                    << std::fixed << std::setprecision(0) << elapsed << " s, ETA " << eta << " s   " << std::flush;
         };
         std::cerr << "vmcs sweep: " << e.name << ": " << total << " runs in all, shard " << *shard << ", "
                   << opts->threads << " threads -> " << *out << "\n";
@@ -82,7 +88,9 @@ Command addSweepCommand(CLI::App& app) {
 Command addDbCommand(CLI::App& app) {
   auto parts = std::make_shared<std::vector<std::string>>();
   auto out = std::make_shared<std::string>();
-  app.add_option("results", *parts, "JSON-lines result files of vmcs sweep (e.g. all shards)")->required()->check(CLI::ExistingFile);
+  app.add_option("results", *parts, "JSON-lines result files of vmcs sweep (e.g. all shards)")
+      ->required()
+      ->check(CLI::ExistingFile);
   app.add_option("-o,--output", *out, "SQLite file to write (OMPL benchmark-database layout)")->required();
   return [=]() -> int {
     return reportErrors("db", [&]() -> int {

@@ -65,8 +65,10 @@ std::string base64(const std::vector<std::uint8_t>& bytes) {
 /// The output's folder must exist and be writable; returns a temporary path beside @p out.
 fs::path stagingFileFor(const fs::path& out) {
   const fs::path dir = fs::absolute(out).parent_path();
-  if (!fs::is_directory(dir)) throw swarm::OutputError(out.string() + ": output folder " + dir.string() + " does not exist");
-  if (::access(dir.c_str(), W_OK) != 0) throw swarm::OutputError(out.string() + ": output folder " + dir.string() + " is not writable");
+  if (!fs::is_directory(dir))
+    throw swarm::OutputError(out.string() + ": output folder " + dir.string() + " does not exist");
+  if (::access(dir.c_str(), W_OK) != 0)
+    throw swarm::OutputError(out.string() + ": output folder " + dir.string() + " is not writable");
   return dir / ("." + out.filename().string() + ".partial-" + std::to_string(::getpid()));
 }
 
@@ -76,7 +78,8 @@ int runProcess(const std::vector<std::string>& argv) {
   args.push_back(nullptr);
   pid_t pid = 0;
   if (posix_spawnp(&pid, args[0], nullptr, nullptr, args.data(), environ) != 0) {
-    throw std::runtime_error(argv[0] + ": cannot start (Debian's python3 with python3-matplotlib is needed; set VMCS_PYTHON)");
+    throw std::runtime_error(argv[0] +
+                             ": cannot start (Debian's python3 with python3-matplotlib is needed; set VMCS_PYTHON)");
   }
   int status = 0;
   if (::waitpid(pid, &status, 0) < 0) throw std::runtime_error("waitpid failed");
@@ -104,17 +107,24 @@ Command addRenderCommand(CLI::App& app) {
   app.add_option("run_dir", o->runDir, "Run folder written by 'vmcs run --record'")->required();
   app.add_option("-o,--output", o->output, "Output file: .png for a still, .mp4 with --video")->required();
   app.add_option("--time", o->time, "Simulated time of the still in s (default: the last frame)");
-  app.add_option("--view", o->view, "3d (perspective, obstacles as voxels) or top (plan view, obstacles shaded by height)")
+  app.add_option("--view", o->view,
+                 "3d (perspective, obstacles as voxels) or top (plan view, obstacles shaded by height)")
       ->check(CLI::IsMember({"3d", "top"}))
       ->capture_default_str();
-  app.add_option("--trail", o->trail, "Trajectory window before the frame, s")->check(CLI::Range(0.0, 1e9))->capture_default_str();
+  app.add_option("--trail", o->trail, "Trajectory window before the frame, s")
+      ->check(CLI::Range(0.0, 1e9))
+      ->capture_default_str();
   app.add_option("--width", o->width, "Image width, pixels")->check(CLI::Range(64, 8000))->capture_default_str();
   app.add_option("--height", o->height, "Image height, pixels")->check(CLI::Range(64, 8000))->capture_default_str();
-  app.add_option("--dpi", o->dpi, "Resolution for text and line widths")->check(CLI::Range(20, 1200))->capture_default_str();
+  app.add_option("--dpi", o->dpi, "Resolution for text and line widths")
+      ->check(CLI::Range(20, 1200))
+      ->capture_default_str();
   app.add_flag("--no-labels", o->noLabels, "Leave out the 'id:load' labels of the UVs");
   app.add_flag("--video", o->video, "Write an MP4 video (ffmpeg, H.264) of the mission instead of a still");
   app.add_option("--fps", o->fps, "Video frames per second")->check(CLI::Range(0.1, 240.0))->capture_default_str();
-  app.add_option("--speed", o->speed, "Video: simulated seconds per video second")->check(CLI::Range(1e-3, 1e6))->capture_default_str();
+  app.add_option("--speed", o->speed, "Video: simulated seconds per video second")
+      ->check(CLI::Range(1e-3, 1e6))
+      ->capture_default_str();
   app.add_option("--start", o->start, "Video start, simulated s (default: first frame)");
   app.add_option("--end", o->end, "Video end, simulated s (default: last frame)");
   app.add_flag("--progress", o->progress, "Video: frame counter on stderr");
@@ -130,16 +140,26 @@ Command addRenderCommand(CLI::App& app) {
       }
       const std::string ext = fs::path(o->output).extension().string();
       if (o->video ? ext != ".mp4" : ext != ".png") {
-        throw swarm::OutputError("--output: expected a file name ending in " + std::string(o->video ? ".mp4 (with --video)" : ".png") +
-                                 ", got '" + o->output + "'");
+        throw swarm::OutputError("--output: expected a file name ending in " +
+                                 std::string(o->video ? ".mp4 (with --video)" : ".png") + ", got '" + o->output + "'");
       }
       (void)stagingFileFor(o->output);
       const char* py = std::getenv("VMCS_PYTHON");
       std::vector<std::string> argv = {py != nullptr && *py != '\0' ? py : "/usr/bin/python3",
                                        dataFile("python/vmcs_render.py", "renderer").string(),
-                                       o->runDir, "-o", o->output, "--view", o->view, "--trail", num(o->trail),
-                                       "--width", std::to_string(o->width), "--height", std::to_string(o->height),
-                                       "--dpi", std::to_string(o->dpi)};
+                                       o->runDir,
+                                       "-o",
+                                       o->output,
+                                       "--view",
+                                       o->view,
+                                       "--trail",
+                                       num(o->trail),
+                                       "--width",
+                                       std::to_string(o->width),
+                                       "--height",
+                                       std::to_string(o->height),
+                                       "--dpi",
+                                       std::to_string(o->dpi)};
       if (o->time) argv.insert(argv.end(), {"--time", num(*o->time)});
       if (o->noLabels) argv.emplace_back("--no-labels");
       if (o->video) argv.insert(argv.end(), {"--video", "--fps", num(o->fps), "--speed", num(o->speed)});
@@ -158,7 +178,8 @@ Command addReplayCommand(CLI::App& app) {
   };
   auto o = std::make_shared<Opts>();
   app.add_option("run_dir", o->runDir, "Run folder written by 'vmcs run --record'")->required();
-  app.add_option("-o,--output", o->output, "The page to write (one self-contained HTML file; works offline)")->capture_default_str();
+  app.add_option("-o,--output", o->output, "The page to write (one self-contained HTML file; works offline)")
+      ->capture_default_str();
   app.add_option("--max-frames", o->maxFrames,
                  "Keep at most this many frames, evenly spaced (0 = all); bounds the page size of long runs")
       ->capture_default_str();
@@ -170,7 +191,8 @@ Command addReplayCommand(CLI::App& app) {
       const std::string tpl = readText(dataFile("replay/replay.html", "replay page template"));
       const std::string js = readText(dataFile("replay/replay-viewer.js", "replay viewer bundle (three.js)"));
       const std::size_t before = rec.frames.size();
-      if (o->maxFrames > 0 && o->maxFrames < 2) throw swarm::RecordingError("--max-frames: expected 0 (all) or at least 2");
+      if (o->maxFrames > 0 && o->maxFrames < 2)
+        throw swarm::RecordingError("--max-frames: expected 0 (all) or at least 2");
       const auto frames = o->maxFrames == 0 ? rec.frames : swarm::thinFrames(rec.frames, o->maxFrames);
       std::vector<std::uint8_t> fb, ob;
       swarm::encodeFrames(frames, fb);
@@ -183,12 +205,14 @@ Command addReplayCommand(CLI::App& app) {
       nlohmann::json header = rec.header;
       header["frames"] = frames.size();
       header["frames_recorded"] = before;
-      const std::string title = o->title.empty() ? "vmcs replay: " + header.value("scheme", std::string("?")) + ", seed " +
-                                                       header["seed"].dump() + " (" + o->runDir + ")"
+      const std::string title = o->title.empty() ? "vmcs replay: " + header.value("scheme", std::string("?")) +
+                                                       ", seed " + header["seed"].dump() + " (" + o->runDir + ")"
                                                  : o->title;
-      nlohmann::json payload = {{"header", header}, {"frames_b64", base64(fb)}, {"obstacles_b64", base64(ob)}, {"title", title}};
+      nlohmann::json payload = {
+          {"header", header}, {"frames_b64", base64(fb)}, {"obstacles_b64", base64(ob)}, {"title", title}};
       std::string data = payload.dump();
-      for (std::size_t p = data.find("</"); p != std::string::npos; p = data.find("</", p + 2)) data.replace(p, 2, "<\\/");
+      for (std::size_t p = data.find("</"); p != std::string::npos; p = data.find("</", p + 2))
+        data.replace(p, 2, "<\\/");
       std::string page = tpl;
       auto fill = [&](const std::string& key, const std::string& value) {
         const auto p = page.find(key);
@@ -196,7 +220,8 @@ Command addReplayCommand(CLI::App& app) {
         page.replace(p, key.size(), value);
       };
       std::string jsSafe = js;
-      for (std::size_t p = jsSafe.find("</script"); p != std::string::npos; p = jsSafe.find("</script", p + 2)) jsSafe.replace(p, 2, "<\\/");
+      for (std::size_t p = jsSafe.find("</script"); p != std::string::npos; p = jsSafe.find("</script", p + 2))
+        jsSafe.replace(p, 2, "<\\/");
       std::string titleHtml;
       for (char c : title) titleHtml += c == '<' ? "&lt;" : c == '>' ? "&gt;" : c == '&' ? "&amp;" : std::string(1, c);
       fill("@VMCS_TITLE@", titleHtml);

@@ -8,8 +8,9 @@
 
 int main(int argc, char** argv) {
   vmcs::baselines::registerSchemes();  // before the commands list the schemes in --help
-  CLI::App app{"vmcs - APF-based decentralized swarm control of unmanned vehicles (VMCS)\n"
-               "Runs the paper's multi-UV collection mission and reports its metrics."};
+  CLI::App app{
+      "vmcs - APF-based decentralized swarm control of unmanned vehicles (VMCS)\n"
+      "Runs the paper's multi-UV collection mission and reports its metrics."};
   app.set_version_flag("--version", std::string("vmcs 0.1.0"));
   app.require_subcommand(1);
   std::map<CLI::App*, vmcs::app::Command> commands;
@@ -25,7 +26,8 @@ int main(int argc, char** argv) {
   add("plan", "One OMPL path query through a map (exit 0 solved, 1 not solved, 2 bad input)", addPlanCommand);
   add("sweep", "Many missions over a parameter grid: parallel, resumable, shardable, JSON lines", addSweepCommand);
   add("db", "Write sweep results (JSON lines, e.g. merged shards) as an OMPL-layout SQLite database", addDbCommand);
-  add("render", "Still (PNG) or video (MP4) of a recorded run, headless: 3d or top view (matplotlib)", addRenderCommand);
+  add("render", "Still (PNG) or video (MP4) of a recorded run, headless: 3d or top view (matplotlib)",
+      addRenderCommand);
   add("replay", "Interactive 3D replay of a recorded run as one offline HTML page (three.js)", addReplayCommand);
   try {
     app.parse(argc, argv);

@@ -13,27 +13,34 @@ void RoutePlanningOptions::describe(swarm::SettingList& l) {
   l.text("planner", planner, "scheme centralized-ompl: OMPL planner (vmcs plan --help lists them)")
       .real("time_budget_s", timeBudget, "s", SettingRange::closed(1e-3, 60.0), "planning time per route")
       .boolean("simplify", simplify, "shortcut and smooth each path")
-      .boolean("planning_time_as_delay", planningTimeAsDelay, "planning time adds to the command delay (wall clock: not reproducible)")
+      .boolean("planning_time_as_delay", planningTimeAsDelay,
+               "planning time adds to the command delay (wall clock: not reproducible)")
       .textMap("params", params, "planner parameters by OMPL name");
 }
-
 
 using swarm::Vec3;
 
 const char* toString(CentralTask t) {
   switch (t) {
-    case CentralTask::Idle: return "idle";
-    case CentralTask::ToTarget: return "to_target";
-    case CentralTask::Return: return "return";
-    case CentralTask::Relay: return "relay";
-    case CentralTask::Hold: return "hold";
+    case CentralTask::Idle:
+      return "idle";
+    case CentralTask::ToTarget:
+      return "to_target";
+    case CentralTask::Return:
+      return "return";
+    case CentralTask::Relay:
+      return "relay";
+    case CentralTask::Hold:
+      return "hold";
   }
   return "?";
 }
 
 CentralizedController::CentralizedController(const swarm::Scenario& s, RouteOptions routes)
     : routes_(std::move(routes)),
-      maxSpeed_(s.uvs.maxSpeed), oneHop_(baselines::oneHopDelay(s)), capacity_(s.uvs.capacity),
+      maxSpeed_(s.uvs.maxSpeed),
+      oneHop_(baselines::oneHopDelay(s)),
+      capacity_(s.uvs.capacity),
       rng_(swarm::makeStream(s.seed, swarm::streams::kController)) {}
 
 CentralizedController::~CentralizedController() = default;
@@ -90,7 +97,8 @@ void CentralizedController::decide(const swarm::StepContext& ctx, std::span<swar
   };
 
   // Commands that arrive now take effect.
-  std::stable_sort(pending_.begin(), pending_.end(), [](const Command& a, const Command& b) { return a.arrival < b.arrival; });
+  std::stable_sort(pending_.begin(), pending_.end(),
+                   [](const Command& a, const Command& b) { return a.arrival < b.arrival; });
   std::size_t done = 0;
   for (; done < pending_.size() && pending_[done].arrival <= t + 1e-12; ++done) {
     const Command& c = pending_[done];
@@ -152,7 +160,9 @@ void CentralizedController::decide(const swarm::StepContext& ctx, std::span<swar
       Uv& r = uvs_[static_cast<std::size_t>(u.relayedBy)];
       const bool serving = (r.task == CentralTask::Relay && r.relayFor == static_cast<int>(i)) ||
                            r.pendingRelayFor == static_cast<int>(i);
-      if (serving && (r.commandPending || (w.uvPositions[static_cast<std::size_t>(u.relayedBy)] - r.goal).norm() > 1e-6)) continue;
+      if (serving &&
+          (r.commandPending || (w.uvPositions[static_cast<std::size_t>(u.relayedBy)] - r.goal).norm() > 1e-6))
+        continue;
       if (!serving) u.relayedBy = -1;
     }
     // Midway to the station, or 0.9 D_n toward it when midway would still be out of range
@@ -232,7 +242,8 @@ Vec3 CentralizedController::routeVelocity(std::size_t i, const Vec3& position, c
     const Vec3 a = position, b = r.waypoints[r.next];
     const double len = (b - a).norm();
     const int n = std::max(1, static_cast<int>(std::ceil(len / (0.5 * routes_.mapResolution))));
-    for (int k = 1; k <= n && !blocked; ++k) blocked = !planner_->valid(a + (b - a) * (static_cast<double>(k) / n), routes_.bodyRadius);
+    for (int k = 1; k <= n && !blocked; ++k)
+      blocked = !planner_->valid(a + (b - a) * (static_cast<double>(k) / n), routes_.bodyRadius);
   }
   if (newGoal || blocked || (r.waypoints.empty() && t >= r.retryAt)) {
     r.goal = goal;

@@ -51,8 +51,10 @@ void DelayOptions::describe(swarm::SettingList& l) {
   using swarm::SettingRange;
   l.choice("model", model, kDelayModelNames, "centralized command delay t_onehop: none, fixed or bianchi (802.11 DCF)")
       .real("one_hop_s", fixedOneHop, "s", SettingRange::nonNegative(), "t_onehop for model fixed")
-      .integer("contenders", contenders, "", SettingRange::closed(0, 1000000), "stations on the channel; 0 = UVs + station")
-      .integer("cw_min", bianchi.cwMin, "slots", SettingRange::closed(1, 1 << 20), "W, minimum contention window (Bianchi 2000, Table II)")
+      .integer("contenders", contenders, "", SettingRange::closed(0, 1000000),
+               "stations on the channel; 0 = UVs + station")
+      .integer("cw_min", bianchi.cwMin, "slots", SettingRange::closed(1, 1 << 20),
+               "W, minimum contention window (Bianchi 2000, Table II)")
       .integer("max_backoff_stage", bianchi.maxBackoffStage, "", SettingRange::closed(0, 16), "m: CW_max = 2^m W")
       .real("slot_s", bianchi.slot, "s", SettingRange::positive(), "sigma, slot time")
       .real("sifs_s", bianchi.sifs, "s", SettingRange::nonNegative(), "SIFS")
@@ -64,9 +66,12 @@ void DelayOptions::describe(swarm::SettingList& l) {
 double oneHopDelay(const swarm::Scenario& s) {
   const DelayOptions& d = s.options<DelayOptions>();
   switch (d.model) {
-    case DelayModel::None: return 0.0;
-    case DelayModel::Fixed: return d.fixedOneHop;
-    case DelayModel::Bianchi: break;
+    case DelayModel::None:
+      return 0.0;
+    case DelayModel::Fixed:
+      return d.fixedOneHop;
+    case DelayModel::Bianchi:
+      break;
   }
   const int n = d.contenders > 0 ? d.contenders : s.uvs.count + 1;
   return solveBianchi(n, d.bianchi).oneHopDelay;

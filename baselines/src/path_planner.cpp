@@ -77,13 +77,15 @@ bool PathPlanner::valid(const Vec3& p, double radius) {
   }
   const mapping::Aabb b = env_.bounds();
   const Vec3 r = Vec3::Constant(radius);
-  if (!p.allFinite() || ((p - r).array() < b.min.array()).any() || ((p + r).array() > b.max.array()).any()) return false;
+  if (!p.allFinite() || ((p - r).array() < b.min.array()).any() || ((p + r).array() > b.max.array()).any())
+    return false;
   return !checker_->collides(p);
 }
 
 PlanResult PathPlanner::plan(const PlanRequest& q) {
   PlanResult out;
-  if (!(q.timeBudget > 0.0) || !std::isfinite(q.timeBudget)) throw std::invalid_argument("time: expected a budget > 0 s");
+  if (!(q.timeBudget > 0.0) || !std::isfinite(q.timeBudget))
+    throw std::invalid_argument("time: expected a budget > 0 s");
   if (!valid(q.from, q.bodyRadius)) {
     out.status = "invalid start (outside the map or in collision)";
     return out;
@@ -112,7 +114,8 @@ PlanResult PathPlanner::plan(const PlanRequest& q) {
   const double radius = q.bodyRadius;
   ss.setStateValidityChecker([this, radius](const ob::State* s) { return valid(toVec(s), radius); });
   // Validity along edges every resolutionFactor x map resolution, as a fraction of the extent.
-  ss.getSpaceInformation()->setStateValidityCheckingResolution(q.resolutionFactor * resolution_ / space->getMaximumExtent());
+  ss.getSpaceInformation()->setStateValidityCheckingResolution(q.resolutionFactor * resolution_ /
+                                                               space->getMaximumExtent());
   ob::ScopedState<> start(space), goal(space);
   for (int k = 0; k < 3; ++k) {
     start[static_cast<unsigned>(k)] = q.from[k];
@@ -121,8 +124,10 @@ PlanResult PathPlanner::plan(const PlanRequest& q) {
   ss.setStartAndGoalStates(start, goal);  // before setup(): OMPL 1.5 crashes on setup without a goal
   auto planner = makePlanner(q.planner, ss.getSpaceInformation());
   for (const auto& [k, v] : q.params) {
-    if (!planner->params().hasParam(k)) throw std::invalid_argument("planner parameter '" + k + "' is not one of " + q.planner + "'s");
-    if (!planner->params().setParam(k, v)) throw std::invalid_argument("planner parameter '" + k + "': bad value '" + v + "'");
+    if (!planner->params().hasParam(k))
+      throw std::invalid_argument("planner parameter '" + k + "' is not one of " + q.planner + "'s");
+    if (!planner->params().setParam(k, v))
+      throw std::invalid_argument("planner parameter '" + k + "': bad value '" + v + "'");
   }
   ss.setPlanner(planner);
   ss.setup();
@@ -142,7 +147,8 @@ PlanResult PathPlanner::plan(const PlanRequest& q) {
   out.solved = true;
   out.status = "solved";
   out.length = path.length();
-  for (std::size_t i = 0; i < path.getStateCount(); ++i) out.waypoints.push_back(toVec(path.getState(static_cast<unsigned>(i))));
+  for (std::size_t i = 0; i < path.getStateCount(); ++i)
+    out.waypoints.push_back(toVec(path.getState(static_cast<unsigned>(i))));
   return out;
 }
 

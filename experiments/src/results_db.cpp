@@ -31,7 +31,8 @@ std::vector<nlohmann::json> readResultRows(const std::vector<std::string>& paths
         throw mapping::InputError(p + ": line " + std::to_string(line) + ": expected a JSON result row");
       }
       if (!rows.back().contains("run") || !rows.back().contains("scheme"))
-        throw mapping::InputError(p + ": line " + std::to_string(line) + ": expected a vmcs sweep row (run, scheme, ...)");
+        throw mapping::InputError(p + ": line " + std::to_string(line) +
+                                  ": expected a vmcs sweep row (run, scheme, ...)");
     }
   }
   return rows;
@@ -55,14 +56,19 @@ class Db {
   /// Prepared insert with values bound from JSON (null, bool, number, string).
   long long insert(const std::string& sql, const std::vector<nlohmann::json>& values) {
     sqlite3_stmt* st = nullptr;
-    if (sqlite3_prepare_v2(db_, sql.c_str(), -1, &st, nullptr) != SQLITE_OK) throw std::runtime_error(std::string("sqlite: ") + sqlite3_errmsg(db_));
+    if (sqlite3_prepare_v2(db_, sql.c_str(), -1, &st, nullptr) != SQLITE_OK)
+      throw std::runtime_error(std::string("sqlite: ") + sqlite3_errmsg(db_));
     for (std::size_t k = 0; k < values.size(); ++k) {
       const auto& v = values[k];
       const int i = static_cast<int>(k) + 1;
-      if (v.is_null()) sqlite3_bind_null(st, i);
-      else if (v.is_boolean()) sqlite3_bind_int(st, i, v.get<bool>() ? 1 : 0);
-      else if (v.is_number_integer()) sqlite3_bind_int64(st, i, v.get<long long>());
-      else if (v.is_number()) sqlite3_bind_double(st, i, v.get<double>());
+      if (v.is_null())
+        sqlite3_bind_null(st, i);
+      else if (v.is_boolean())
+        sqlite3_bind_int(st, i, v.get<bool>() ? 1 : 0);
+      else if (v.is_number_integer())
+        sqlite3_bind_int64(st, i, v.get<long long>());
+      else if (v.is_number())
+        sqlite3_bind_double(st, i, v.get<double>());
       else {
         const std::string s = v.is_string() ? v.get<std::string>() : v.dump();
         sqlite3_bind_text(st, i, s.c_str(), -1, SQLITE_TRANSIENT);
@@ -85,13 +91,28 @@ std::string column(const std::string& key) {
 }
 
 // Run properties: our metrics with OMPL's column types (REAL, INTEGER, BOOLEAN, ENUM).
-const std::vector<std::pair<std::string, std::string>> kRunColumns = {
-    {"time", "REAL"}, {"solved", "BOOLEAN"}, {"simplification_time", "REAL"}, {"status", "ENUM"},
-    {"memory", "REAL"}, {"seed", "INTEGER"}, {"num_uvs", "INTEGER"}, {"num_targets", "INTEGER"},
-    {"completion_time", "REAL"}, {"targets_empty_time", "REAL"}, {"total_load", "REAL"},
-    {"delivered_load", "REAL"}, {"min_uv_distance", "REAL"}, {"connectivity_fraction", "REAL"},
-    {"jain_fairness", "REAL"}, {"sim_time", "REAL"}, {"wall_time", "REAL"}, {"cpu_time", "REAL"}, {"collisions", "INTEGER"},
-    {"min_obstacle_clearance", "REAL"}, {"mean_distance_flown", "REAL"}, {"topology_changes", "INTEGER"}};
+const std::vector<std::pair<std::string, std::string>> kRunColumns = {{"time", "REAL"},
+                                                                      {"solved", "BOOLEAN"},
+                                                                      {"simplification_time", "REAL"},
+                                                                      {"status", "ENUM"},
+                                                                      {"memory", "REAL"},
+                                                                      {"seed", "INTEGER"},
+                                                                      {"num_uvs", "INTEGER"},
+                                                                      {"num_targets", "INTEGER"},
+                                                                      {"completion_time", "REAL"},
+                                                                      {"targets_empty_time", "REAL"},
+                                                                      {"total_load", "REAL"},
+                                                                      {"delivered_load", "REAL"},
+                                                                      {"min_uv_distance", "REAL"},
+                                                                      {"connectivity_fraction", "REAL"},
+                                                                      {"jain_fairness", "REAL"},
+                                                                      {"sim_time", "REAL"},
+                                                                      {"wall_time", "REAL"},
+                                                                      {"cpu_time", "REAL"},
+                                                                      {"collisions", "INTEGER"},
+                                                                      {"min_obstacle_clearance", "REAL"},
+                                                                      {"mean_distance_flown", "REAL"},
+                                                                      {"topology_changes", "INTEGER"}};
 const std::vector<std::string> kStatus = {"completed", "timeout", "duration"};
 }  // namespace
 
@@ -142,7 +163,8 @@ void writeResultsDb(const std::vector<nlohmann::json>& rows, const std::string& 
     // One experiment per (experiment name, parameter combination).
     std::map<std::string, std::vector<const nlohmann::json*>> groups;
     for (const auto& r : rows) {
-      const std::string key = r.value("experiment", std::string("vmcs")) + " " + (r.contains("params") ? r["params"].dump() : "{}");
+      const std::string key =
+          r.value("experiment", std::string("vmcs")) + " " + (r.contains("params") ? r["params"].dump() : "{}");
       groups[key].push_back(&r);
     }
     for (const auto& [key, members] : groups) {
@@ -154,13 +176,24 @@ void writeResultsDb(const std::vector<nlohmann::json>& rows, const std::string& 
         ++perScheme[(*r)["scheme"].get<std::string>()];
       }
       const auto& first = *members.front();
-      std::string sql = "INSERT INTO experiments (name, totaltime, timelimit, memorylimit, runcount, version, hostname, cpuinfo, date, seed, setup";
-      std::vector<nlohmann::json> vals{key, total, limit, 0.0, perScheme.begin()->second, "vmcs 0.1.0", host, nullptr, date,
+      std::string sql =
+          "INSERT INTO experiments (name, totaltime, timelimit, memorylimit, runcount, version, hostname, cpuinfo, "
+          "date, seed, setup";
+      std::vector<nlohmann::json> vals{key,
+                                       total,
+                                       limit,
+                                       0.0,
+                                       perScheme.begin()->second,
+                                       "vmcs 0.1.0",
+                                       host,
+                                       nullptr,
+                                       date,
                                        std::to_string(first.value("experiment_seed", 0ULL)),
                                        first.contains("params") ? first["params"].dump() : "{}"};
       for (const auto& k : paramKeys) {
         sql += ", " + column(k);
-        vals.push_back(first.contains("params") && first["params"].contains(k) ? first["params"][k] : nlohmann::json(nullptr));
+        vals.push_back(first.contains("params") && first["params"].contains(k) ? first["params"][k]
+                                                                               : nlohmann::json(nullptr));
       }
       std::string qs;
       for (std::size_t k = 0; k < vals.size(); ++k) qs += (k ? ",?" : "?");
@@ -169,7 +202,8 @@ void writeResultsDb(const std::vector<nlohmann::json>& rows, const std::string& 
     }
     for (const auto& r : rows) {
       const std::string scheme = r["scheme"].get<std::string>();
-      if (!plannerIds.count(scheme)) plannerIds[scheme] = db.insert("INSERT INTO plannerConfigs VALUES (?,?,?)", {nullptr, scheme, ""});
+      if (!plannerIds.count(scheme))
+        plannerIds[scheme] = db.insert("INSERT INTO plannerConfigs VALUES (?,?,?)", {nullptr, scheme, ""});
     }
     for (const auto& [key, members] : groups) {
       for (const auto* r : members) {
@@ -177,14 +211,32 @@ void writeResultsDb(const std::vector<nlohmann::json>& rows, const std::string& 
         const auto num = [&](const char* f) { return r->contains(f) ? (*r)[f] : nlohmann::json(nullptr); };
         const std::string reason = r->value("end_reason", std::string("timeout"));
         long long status = 1;
-        for (std::size_t k = 0; k < kStatus.size(); ++k) if (kStatus[k] == reason) status = static_cast<long long>(k);
-        std::vector<nlohmann::json> vals{experimentIds[key], plannerIds[(*r)["scheme"].get<std::string>()],
-                                         done ? num("completion_time_s") : num("sim_time_s"), done, 0.0, status, 0.0,
-                                         num("seed"), num("num_uvs"), num("num_targets"), num("completion_time_s"),
-                                         num("targets_empty_time_s"), num("total_load"), num("delivered_load"),
-                                         num("min_uv_distance_m"), num("connectivity_fraction"), num("jain_fairness"),
-                                         num("sim_time_s"), num("wall_time_s"), num("cpu_time_s"), num("collisions"),
-                                         num("min_obstacle_clearance_m"), num("mean_distance_flown_m"), num("topology_changes")};
+        for (std::size_t k = 0; k < kStatus.size(); ++k)
+          if (kStatus[k] == reason) status = static_cast<long long>(k);
+        std::vector<nlohmann::json> vals{experimentIds[key],
+                                         plannerIds[(*r)["scheme"].get<std::string>()],
+                                         done ? num("completion_time_s") : num("sim_time_s"),
+                                         done,
+                                         0.0,
+                                         status,
+                                         0.0,
+                                         num("seed"),
+                                         num("num_uvs"),
+                                         num("num_targets"),
+                                         num("completion_time_s"),
+                                         num("targets_empty_time_s"),
+                                         num("total_load"),
+                                         num("delivered_load"),
+                                         num("min_uv_distance_m"),
+                                         num("connectivity_fraction"),
+                                         num("jain_fairness"),
+                                         num("sim_time_s"),
+                                         num("wall_time_s"),
+                                         num("cpu_time_s"),
+                                         num("collisions"),
+                                         num("min_obstacle_clearance_m"),
+                                         num("mean_distance_flown_m"),
+                                         num("topology_changes")};
         std::string cols = "experimentid, plannerid", qs = "?,?";
         for (const auto& [name, type] : kRunColumns) {
           cols += ", " + name;
@@ -194,16 +246,21 @@ void writeResultsDb(const std::vector<nlohmann::json>& rows, const std::string& 
       }
     }
     // The views OMPL's script creates (ranking by success, then time + simplification).
-    const std::string s0 = "SELECT plannerid, plannerConfigs.name AS plannerName, experimentid, solved, "
-                           "time + simplification_time AS total_time FROM plannerConfigs INNER JOIN experiments INNER JOIN runs "
-                           "ON plannerConfigs.id=runs.plannerid AND experiments.id=runs.experimentid";
-    db.exec("CREATE VIEW bestPlannerConfigsPerExperiment AS SELECT plannerid, experimentid, MIN(avg_solved) AS avg_solved, "
-            "avg_total_time FROM (SELECT plannerid, plannerName, experimentid, AVG(solved) AS avg_solved, "
-            "AVG(total_time) AS avg_total_time FROM (" + s0 + ") GROUP BY plannerid, experimentid) "
-            "GROUP BY plannerName, experimentid ORDER BY avg_solved DESC, avg_total_time ASC");
-    db.exec("CREATE VIEW bestPlannerConfigs AS SELECT plannerid, MIN(avg_solved) AS avg_solved, avg_total_time FROM "
-            "(SELECT plannerid, plannerName, AVG(solved) AS avg_solved, AVG(total_time) AS avg_total_time FROM (" + s0 +
-            ") GROUP BY plannerid) GROUP BY plannerName ORDER BY avg_solved DESC, avg_total_time ASC");
+    const std::string s0 =
+        "SELECT plannerid, plannerConfigs.name AS plannerName, experimentid, solved, "
+        "time + simplification_time AS total_time FROM plannerConfigs INNER JOIN experiments INNER JOIN runs "
+        "ON plannerConfigs.id=runs.plannerid AND experiments.id=runs.experimentid";
+    db.exec(
+        "CREATE VIEW bestPlannerConfigsPerExperiment AS SELECT plannerid, experimentid, MIN(avg_solved) AS avg_solved, "
+        "avg_total_time FROM (SELECT plannerid, plannerName, experimentid, AVG(solved) AS avg_solved, "
+        "AVG(total_time) AS avg_total_time FROM (" +
+        s0 +
+        ") GROUP BY plannerid, experimentid) "
+        "GROUP BY plannerName, experimentid ORDER BY avg_solved DESC, avg_total_time ASC");
+    db.exec(
+        "CREATE VIEW bestPlannerConfigs AS SELECT plannerid, MIN(avg_solved) AS avg_solved, avg_total_time FROM "
+        "(SELECT plannerid, plannerName, AVG(solved) AS avg_solved, AVG(total_time) AS avg_total_time FROM (" +
+        s0 + ") GROUP BY plannerid) GROUP BY plannerName ORDER BY avg_solved DESC, avg_total_time ASC");
     db.exec("COMMIT");
   }
   fs::rename(tmp, dbPath, ec);

@@ -52,9 +52,13 @@ Experiment loadExperiment(const std::string& path) {
   const std::set<std::string> allowed{"name", "seed", "seeds", "base", "scenario", "schemes", "parameters"};
   for (const auto& kv : root) {
     const std::string k = kv.first.as<std::string>();
-    if (!allowed.count(k)) throw mapping::InputError(path + ": " + k + ": unknown key (expected name, seed, seeds, base, scenario, schemes, parameters)");
+    if (!allowed.count(k))
+      throw mapping::InputError(path + ": " + k +
+                                ": unknown key (expected name, seed, seeds, base, scenario, schemes, parameters)");
   }
-  auto fail = [&](const std::string& f, const std::string& what) { throw mapping::InputError(path + ": " + f + ": expected " + what); };
+  auto fail = [&](const std::string& f, const std::string& what) {
+    throw mapping::InputError(path + ": " + f + ": expected " + what);
+  };
   e.name = root["name"] ? root["name"].as<std::string>() : fs::path(path).stem().string();
   try {
     if (root["seed"]) e.seed = root["seed"].as<std::uint64_t>();
@@ -115,7 +119,8 @@ std::vector<SweepRun> enumerateRuns(const Experiment& e) {
   long long r = 0;
   while (true) {
     std::vector<std::pair<std::string, std::string>> params;
-    for (std::size_t k = 0; k < e.parameters.size(); ++k) params.emplace_back(e.parameters[k].first, e.parameters[k].second[idx[k]]);
+    for (std::size_t k = 0; k < e.parameters.size(); ++k)
+      params.emplace_back(e.parameters[k].first, e.parameters[k].second[idx[k]]);
     for (const auto& scheme : e.schemes) {
       for (int s = 0; s < e.seeds; ++s) {
         SweepRun run;
@@ -229,7 +234,9 @@ long long runSweep(const Experiment& e, const std::string& jsonlPath, const Swee
         std::lock_guard<std::mutex> lock(m);
         out << line << std::flush;  // one whole line per run, as it finishes
         const long long f = ++finished;
-        if (o.progress) o.progress(f, static_cast<long long>(todo.size()), std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
+        if (o.progress)
+          o.progress(f, static_cast<long long>(todo.size()),
+                     std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
       } catch (...) {
         std::lock_guard<std::mutex> lock(m);
         if (!failure) failure = std::current_exception();

@@ -9,8 +9,7 @@ namespace vmcs::mapping {
 bool Environment::isFree(const Vec3& p, double radius) const {
   const Aabb b = bounds();
   const Vec3 r = Vec3::Constant(radius);
-  return (p.array() - r.array() >= b.min.array()).all() &&
-         (p.array() + r.array() <= b.max.array()).all();
+  return (p.array() - r.array() >= b.min.array()).all() && (p.array() + r.array() <= b.max.array()).all();
 }
 
 std::optional<RayHit> Environment::castRay(const Vec3& /*origin*/, const Vec3& /*direction*/,
@@ -55,8 +54,7 @@ OpenSpace::OpenSpace(const Vec3& size) {
 
 std::string OpenSpace::describe() const {
   std::ostringstream os;
-  os << "open space " << bounds_.max.x() << " x " << bounds_.max.y() << " x " << bounds_.max.z()
-     << " m";
+  os << "open space " << bounds_.max.x() << " x " << bounds_.max.y() << " x " << bounds_.max.z() << " m";
   return os.str();
 }
 

@@ -15,9 +15,12 @@ namespace vmcs::mapping {
 
 const char* toString(WorldKind k) {
   switch (k) {
-    case WorldKind::Forest: return "forest";
-    case WorldKind::Urban: return "urban";
-    case WorldKind::Boxes: return "boxes";
+    case WorldKind::Forest:
+      return "forest";
+    case WorldKind::Urban:
+      return "urban";
+    case WorldKind::Boxes:
+      return "boxes";
   }
   return "?";
 }
@@ -36,7 +39,8 @@ struct Grid {
   double res;
   std::vector<std::uint8_t> occ;
   [[nodiscard]] std::size_t at(int i, int j, int k) const {
-    return (static_cast<std::size_t>(k) * static_cast<std::size_t>(ny) + static_cast<std::size_t>(j)) * static_cast<std::size_t>(nx) +
+    return (static_cast<std::size_t>(k) * static_cast<std::size_t>(ny) + static_cast<std::size_t>(j)) *
+               static_cast<std::size_t>(nx) +
            static_cast<std::size_t>(i);
   }
   [[nodiscard]] Vec3 centre(int i, int j, int k) const { return (Vec3(i, j, k) + Vec3::Constant(0.5)) * res; }
@@ -46,9 +50,12 @@ struct Grid {
 /// solid's bounding box) as occupied.
 template <class Inside>
 void paint(Grid& g, const Vec3& lo, const Vec3& hi, Inside inside) {
-  const int i0 = std::max(0, static_cast<int>(std::floor(lo.x() / g.res))), i1 = std::min(g.nx - 1, static_cast<int>(std::ceil(hi.x() / g.res)));
-  const int j0 = std::max(0, static_cast<int>(std::floor(lo.y() / g.res))), j1 = std::min(g.ny - 1, static_cast<int>(std::ceil(hi.y() / g.res)));
-  const int k0 = std::max(0, static_cast<int>(std::floor(lo.z() / g.res))), k1 = std::min(g.nz - 1, static_cast<int>(std::ceil(hi.z() / g.res)));
+  const int i0 = std::max(0, static_cast<int>(std::floor(lo.x() / g.res))),
+            i1 = std::min(g.nx - 1, static_cast<int>(std::ceil(hi.x() / g.res)));
+  const int j0 = std::max(0, static_cast<int>(std::floor(lo.y() / g.res))),
+            j1 = std::min(g.ny - 1, static_cast<int>(std::ceil(hi.y() / g.res)));
+  const int k0 = std::max(0, static_cast<int>(std::floor(lo.z() / g.res))),
+            k1 = std::min(g.nz - 1, static_cast<int>(std::ceil(hi.z() / g.res)));
   for (int k = k0; k <= k1; ++k)
     for (int j = j0; j <= j1; ++j)
       for (int i = i0; i <= i1; ++i)
@@ -58,17 +65,25 @@ void paint(Grid& g, const Vec3& lo, const Vec3& hi, Inside inside) {
 }  // namespace
 
 std::unique_ptr<octomap::OcTree> generateWorld(const GeneratorOptions& o) {
-  if (!(o.density > 0.0 && o.density <= 0.5)) throw std::invalid_argument("density: expected a value in (0, 0.5], got " + std::to_string(o.density));
-  if (!(o.resolution >= 0.05 && o.resolution <= 5.0)) throw std::invalid_argument("resolution: expected a value in [0.05, 5] m, got " + std::to_string(o.resolution));
+  if (!(o.density > 0.0 && o.density <= 0.5))
+    throw std::invalid_argument("density: expected a value in (0, 0.5], got " + std::to_string(o.density));
+  if (!(o.resolution >= 0.05 && o.resolution <= 5.0))
+    throw std::invalid_argument("resolution: expected a value in [0.05, 5] m, got " + std::to_string(o.resolution));
   if (!o.size.allFinite() || (o.size.array() < 4.0 * o.resolution).any() || (o.size.array() > 2000.0).any())
     throw std::invalid_argument("size: expected every side in [4 resolution, 2000] m");
-  Grid g{static_cast<int>(std::lround(o.size.x() / o.resolution)), static_cast<int>(std::lround(o.size.y() / o.resolution)),
-         static_cast<int>(std::lround(o.size.z() / o.resolution)), o.resolution, {}};
-  const std::size_t total = static_cast<std::size_t>(g.nx) * static_cast<std::size_t>(g.ny) * static_cast<std::size_t>(g.nz);
-  if (total > 100'000'000) throw std::invalid_argument("size/resolution: expected at most 1e8 voxels, got " + std::to_string(total));
+  Grid g{static_cast<int>(std::lround(o.size.x() / o.resolution)),
+         static_cast<int>(std::lround(o.size.y() / o.resolution)),
+         static_cast<int>(std::lround(o.size.z() / o.resolution)),
+         o.resolution,
+         {}};
+  const std::size_t total =
+      static_cast<std::size_t>(g.nx) * static_cast<std::size_t>(g.ny) * static_cast<std::size_t>(g.nz);
+  if (total > 100'000'000)
+    throw std::invalid_argument("size/resolution: expected at most 1e8 voxels, got " + std::to_string(total));
   g.occ.assign(total, 0);
 
-  std::seed_seq seq{static_cast<std::uint32_t>(o.seed), static_cast<std::uint32_t>(o.seed >> 32), static_cast<std::uint32_t>(o.kind), 0x6d6170u};
+  std::seed_seq seq{static_cast<std::uint32_t>(o.seed), static_cast<std::uint32_t>(o.seed >> 32),
+                    static_cast<std::uint32_t>(o.kind), 0x6d6170u};
   std::mt19937_64 rng(seq);
   auto U = [&](double a, double b) { return std::uniform_real_distribution<double>(a, b)(rng); };
   const Vec3 centre = 0.5 * o.size;
@@ -108,7 +123,8 @@ std::unique_ptr<octomap::OcTree> generateWorld(const GeneratorOptions& o) {
         const Vec3 s(U(2, 10), U(2, 10), U(2, 10));
         const Vec3 lo(U(0, W - s.x()), U(0, L - s.y()), U(0, std::max(0.0, H - s.z())));
         const Vec3 hi = lo + s;
-        paint(g, lo, hi, [&](const Vec3& p) { return (p.array() >= lo.array()).all() && (p.array() <= hi.array()).all(); });
+        paint(g, lo, hi,
+              [&](const Vec3& p) { return (p.array() >= lo.array()).all() && (p.array() <= hi.array()).all(); });
       }
       break;
     }
@@ -128,8 +144,9 @@ std::unique_ptr<octomap::OcTree> generateWorld(const GeneratorOptions& o) {
       for (int i = 0; i < g.nx; ++i) {
         const Vec3 c = g.centre(i, j, k);
         const bool occ = g.occ[g.at(i, j, k)] != 0;
-        tree->updateNode(octomap::point3d(static_cast<float>(c.x()), static_cast<float>(c.y()), static_cast<float>(c.z())),
-                         occ ? tree->getClampingThresMaxLog() : tree->getClampingThresMinLog(), true);
+        tree->updateNode(
+            octomap::point3d(static_cast<float>(c.x()), static_cast<float>(c.y()), static_cast<float>(c.z())),
+            occ ? tree->getClampingThresMaxLog() : tree->getClampingThresMinLog(), true);
       }
     }
   }

@@ -6,8 +6,8 @@
 #include <unistd.h>
 
 #include <algorithm>
-#include <cstdio>
 #include <cmath>
+#include <cstdio>
 #include <cstring>
 #include <fstream>
 #include <iostream>
@@ -58,7 +58,8 @@ Header parseHeader(const std::string& bytes, const std::string& path) {
   } else if (line.rfind("# Octomap OcTree file", 0) == 0) {
     h.binary = false;
   } else {
-    throw MapError(path + ": not an OctoMap file (expected a '# Octomap OcTree' header, got '" + line.substr(0, 60) + "')");
+    throw MapError(path + ": not an OctoMap file (expected a '# Octomap OcTree' header, got '" + line.substr(0, 60) +
+                   "')");
   }
   bool haveRes = false, haveSize = false;
   while (true) {
@@ -101,7 +102,10 @@ class StreamValidator {
 
   std::size_t run() {
     nodes_ = 1;
-    if (binary_) binaryNode(0); else fullNode(0);
+    if (binary_)
+      binaryNode(0);
+    else
+      fullNode(0);
     return nodes_;
   }
   [[nodiscard]] std::size_t consumed() const { return pos_; }
@@ -281,7 +285,8 @@ void OccupancyWorld::buildGrid() {
   nx_ = std::max(1, static_cast<int>(n.x()));
   ny_ = std::max(1, static_cast<int>(n.y()));
   nz_ = std::max(1, static_cast<int>(n.z()));
-  const std::size_t total = static_cast<std::size_t>(nx_) * static_cast<std::size_t>(ny_) * static_cast<std::size_t>(nz_);
+  const std::size_t total =
+      static_cast<std::size_t>(nx_) * static_cast<std::size_t>(ny_) * static_cast<std::size_t>(nz_);
   if (total > kMaxGridCells) {
     throw MapError(info_.file + ": map too large for the query grid (" + std::to_string(total) +
                    " cells at its resolution; at most " + std::to_string(kMaxGridCells) + ")");
@@ -353,7 +358,8 @@ void edt1d(const std::vector<float>& f, std::vector<float>& d, std::vector<int>&
     while (z[static_cast<std::size_t>(k) + 1] < static_cast<float>(q)) ++k;
     const int p = v[static_cast<std::size_t>(k)];
     const float dq = static_cast<float>(q - p);
-    d[static_cast<std::size_t>(q)] = f[static_cast<std::size_t>(p)] == inf ? inf : dq * dq + f[static_cast<std::size_t>(p)];
+    d[static_cast<std::size_t>(q)] =
+        f[static_cast<std::size_t>(p)] == inf ? inf : dq * dq + f[static_cast<std::size_t>(p)];
   }
 }
 }  // namespace
@@ -370,7 +376,8 @@ void OccupancyWorld::buildClearance() {
   }
   const int dims[3] = {nx_, ny_, nz_};
   const int maxDim = std::max({nx_, ny_, nz_});
-  std::vector<float> f(static_cast<std::size_t>(maxDim)), d(static_cast<std::size_t>(maxDim)), z(static_cast<std::size_t>(maxDim) + 1);
+  std::vector<float> f(static_cast<std::size_t>(maxDim)), d(static_cast<std::size_t>(maxDim)),
+      z(static_cast<std::size_t>(maxDim) + 1);
   std::vector<int> v(static_cast<std::size_t>(maxDim));
   for (int axis = 0; axis < 3; ++axis) {
     const int n = dims[axis];
@@ -423,9 +430,12 @@ template <class Pred>
 bool OccupancyWorld::sphereTouches(const Vec3& p, double radius, Pred pred) const {
   const Vec3 lo = (p - Vec3::Constant(radius) - origin_) / res_;
   const Vec3 hi = (p + Vec3::Constant(radius) - origin_) / res_;
-  const int i0 = std::max(0, static_cast<int>(std::floor(lo.x()))), i1 = std::min(nx_ - 1, static_cast<int>(std::floor(hi.x())));
-  const int j0 = std::max(0, static_cast<int>(std::floor(lo.y()))), j1 = std::min(ny_ - 1, static_cast<int>(std::floor(hi.y())));
-  const int k0 = std::max(0, static_cast<int>(std::floor(lo.z()))), k1 = std::min(nz_ - 1, static_cast<int>(std::floor(hi.z())));
+  const int i0 = std::max(0, static_cast<int>(std::floor(lo.x()))),
+            i1 = std::min(nx_ - 1, static_cast<int>(std::floor(hi.x())));
+  const int j0 = std::max(0, static_cast<int>(std::floor(lo.y()))),
+            j1 = std::min(ny_ - 1, static_cast<int>(std::floor(hi.y())));
+  const int k0 = std::max(0, static_cast<int>(std::floor(lo.z()))),
+            k1 = std::min(nz_ - 1, static_cast<int>(std::floor(hi.z())));
   const double r2 = radius * radius;
   for (int k = k0; k <= k1; ++k) {
     for (int j = j0; j <= j1; ++j) {
@@ -515,7 +525,8 @@ std::optional<RayHit> OccupancyWorld::castRay(const Vec3& origin, const Vec3& di
 }
 
 std::optional<RayHit> OccupancyWorld::castRayOctomap(const Vec3& origin, const Vec3& dir, double maxRange) const {
-  const octomap::point3d o(static_cast<float>(origin.x()), static_cast<float>(origin.y()), static_cast<float>(origin.z()));
+  const octomap::point3d o(static_cast<float>(origin.x()), static_cast<float>(origin.y()),
+                           static_cast<float>(origin.z()));
   const octomap::point3d d(static_cast<float>(dir.x()), static_cast<float>(dir.y()), static_cast<float>(dir.z()));
   octomap::point3d end;
   const bool ignoreUnknown = unknown_ == UnknownPolicy::Free;

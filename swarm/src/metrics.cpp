@@ -133,7 +133,11 @@ void CollisionMetrics::contribute(RunSummary& s) const {
 }
 
 LoadMetrics::LoadMetrics(std::vector<std::pair<std::string, std::string>> channels, std::size_t numUvs, double dt)
-    : handled_(numUvs, 0.0), dt_(dt), levelSums_(channels.size(), 0.0), channels_(std::move(channels)), numUvs_(numUvs) {}
+    : handled_(numUvs, 0.0),
+      dt_(dt),
+      levelSums_(channels.size(), 0.0),
+      channels_(std::move(channels)),
+      numUvs_(numUvs) {}
 
 void LoadMetrics::onDecided(const Simulator& sim, double /*t*/) {
   const auto& ops = sim.operations();

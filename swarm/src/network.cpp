@@ -38,8 +38,8 @@ void computeTrueHops(std::span<const int> gatewayNeighbors, std::span<const std:
   }
 }
 
-void computeTrueHops(std::span<const Vec3> positions, const SpatialIndex& index, const Vec3& gateway,
-                     double range, std::vector<int>& hops) {
+void computeTrueHops(std::span<const Vec3> positions, const SpatialIndex& index, const Vec3& gateway, double range,
+                     std::vector<int>& hops) {
   std::vector<std::pair<int, double>> nb;
   std::vector<int> gw, adjacency;
   std::vector<std::size_t> offsets{0};

@@ -10,8 +10,7 @@ Vec3 collisionTerm(const Vec3& self, const Vec3& obstacle, const PotentialOption
   return collisionTermFromOffset(away, away.squaredNorm(), o);
 }
 
-Vec3 collisionPotential(const Vec3& self, std::span<const WeightedPoint> obstacles,
-                        const PotentialOptions& o) {
+Vec3 collisionPotential(const Vec3& self, std::span<const WeightedPoint> obstacles, const PotentialOptions& o) {
   Vec3 sum = Vec3::Zero();
   for (const WeightedPoint& p : obstacles) {
     sum += p.weight * collisionTerm(self, p.position, o);
@@ -28,13 +27,11 @@ Vec3 missionTerm(const Vec3& self, const Vec3& target, const PotentialOptions& o
   return (o.missionRange - d) * (toward / d);
 }
 
-Vec3 stationPotential(const Vec3& self, const Vec3& station, double load,
-                      const PotentialOptions& o) {
+Vec3 stationPotential(const Vec3& self, const Vec3& station, double load, const PotentialOptions& o) {
   return stationPotential(self, station, load, o.capacity, o);
 }
 
-Vec3 stationPotential(const Vec3& self, const Vec3& station, double load, double capacity,
-                      const PotentialOptions& o) {
+Vec3 stationPotential(const Vec3& self, const Vec3& station, double load, double capacity, const PotentialOptions& o) {
   const double threshold = o.thresholdFraction * capacity;
   if (load <= threshold) return Vec3::Zero();  // below C_thresh: no norm needed
   const Vec3 toward = station - self;
@@ -44,8 +41,8 @@ Vec3 stationPotential(const Vec3& self, const Vec3& station, double load, double
   return std::expm1(excess) * (toward / d);
 }
 
-Vec3 missionPotential(const Vec3& self, std::span<const Vec3> targets, const Vec3& station,
-                      double load, const PotentialOptions& o) {
+Vec3 missionPotential(const Vec3& self, std::span<const Vec3> targets, const Vec3& station, double load,
+                      const PotentialOptions& o) {
   // Targets first, then eq. 6: the order the VMCS agent sums in, so the two agree bit for
   // bit (tests/swarm/test_vmcs_agent.cpp).
   Vec3 sum = Vec3::Zero();

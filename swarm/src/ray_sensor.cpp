@@ -42,7 +42,10 @@ RayPattern makeRayPattern(const RaySensorOptions& o) {
 
 RaySensor::RaySensor(const mapping::Environment& env, RaySensorOptions options, double range, int numUvs,
                      std::uint64_t seed)
-    : env_(env), options_(std::move(options)), range_(range), pattern_(makeRayPattern(options_)),
+    : env_(env),
+      options_(std::move(options)),
+      range_(range),
+      pattern_(makeRayPattern(options_)),
       period_(1.0 / options_.rateHz) {
   if (!(range_ > 0.0)) throw std::invalid_argument("sensor.range_m: expected > 0");
   const auto n = static_cast<std::size_t>(numUvs);
@@ -97,7 +100,8 @@ void RaySensorOptions::describe(SettingList& l) {
       .integer("horizontal_rays", horizontalRays, "", SettingRange::closed(1, 100000), "grid: rays per elevation ring")
       .integer("vertical_rays", verticalRays, "", SettingRange::closed(1, 100000),
                "grid: elevation rings; sphere: total rays = horizontal x vertical")
-      .real("fov_horizontal_deg", fovHorizontalDeg, "deg", SettingRange::closed(1e-6, 360.0), "grid: horizontal field of view")
+      .real("fov_horizontal_deg", fovHorizontalDeg, "deg", SettingRange::closed(1e-6, 360.0),
+            "grid: horizontal field of view")
       .real("fov_vertical_deg", fovVerticalDeg, "deg", SettingRange::closed(0.0, 180.0), "grid: vertical field of view")
       .real("range_m", range, "m", SettingRange::nonNegative(), "maximum range; 0 = D_c (vmcs.collision_range_m)")
       .real("rate_hz", rateHz, "Hz", SettingRange::closed(1e-3, 1e4), "scans per second per UV")

@@ -96,7 +96,8 @@ RecordingWriter::RecordingWriter(const fs::path& dir, const Simulator& sim, cons
     : dir_(dir) {
   const Scenario& s = sim.scenario();
   if (!(interval > 0.0) || !std::isfinite(interval)) {
-    throw std::invalid_argument("record interval: expected a positive number of seconds, got " + std::to_string(interval));
+    throw std::invalid_argument("record interval: expected a positive number of seconds, got " +
+                                std::to_string(interval));
   }
   every_ = std::max<long long>(1, std::llround(interval / s.time.dt));
   if (s.uvs.count > std::numeric_limits<std::int16_t>::max()) {
@@ -114,7 +115,8 @@ RecordingWriter::RecordingWriter(const fs::path& dir, const Simulator& sim, cons
   put(ob, static_cast<std::uint32_t>(vox.cells.size()));
   for (const auto& c : vox.cells) {
     for (int a : c) {
-      if (a < 0 || a > std::numeric_limits<std::uint16_t>::max()) throw std::invalid_argument("map grid too large to record");
+      if (a < 0 || a > std::numeric_limits<std::uint16_t>::max())
+        throw std::invalid_argument("map grid too large to record");
       put(ob, static_cast<std::uint16_t>(a));
     }
   }
@@ -138,12 +140,16 @@ RecordingWriter::RecordingWriter(const fs::path& dir, const Simulator& sim, cons
       {"pickup_distance_m", s.mission.pickupDistance},
       {"station_distance_m", s.mission.stationDistance},
       {"load_range", nlohmann::json::array({s.mission.loadMin, s.mission.loadMax})},
-      {"world", {{"min_m", vec(box.min)}, {"max_m", vec(box.max)}, {"map", s.world.map},
-                 {"description", env.describe()}}},
+      {"world",
+       {{"min_m", vec(box.min)}, {"max_m", vec(box.max)}, {"map", s.world.map}, {"description", env.describe()}}},
       {"gateway_m", vec(box.min + s.gatewayPosition())},
       {"station_m", vec(box.min + s.stationPosition())},
-      {"obstacles", {{"file", kRecordingObstaclesFile}, {"resolution_m", vox.resolution}, {"origin_m", vec(vox.origin)},
-                     {"count", vox.cells.size()}, {"cells", "surface"}}},
+      {"obstacles",
+       {{"file", kRecordingObstaclesFile},
+        {"resolution_m", vox.resolution},
+        {"origin_m", vec(vox.origin)},
+        {"count", vox.cells.size()},
+        {"cells", "surface"}}},
       {"frames_file", kRecordingFramesFile},
   };
 }
@@ -222,10 +228,11 @@ void RecordingWriter::finish(const Simulator& sim) {
   header_["num_targets"] = sim.targets().size();
   header_["completed"] = sum.completed;
   header_["completion_time_s"] = sum.completionTime ? nlohmann::json(*sum.completionTime) : nlohmann::json(nullptr);
-  header_["frame_layout"] = {
-      {"frame_header_bytes", kFrameHeaderBytes}, {"uv_record_bytes", kUvBytes},
-      {"spawn_record_bytes", kSpawnBytes},        {"update_record_bytes", kUpdateBytes},
-      {"spec", "docs/recording.md"}};
+  header_["frame_layout"] = {{"frame_header_bytes", kFrameHeaderBytes},
+                             {"uv_record_bytes", kUvBytes},
+                             {"spawn_record_bytes", kSpawnBytes},
+                             {"update_record_bytes", kUpdateBytes},
+                             {"spec", "docs/recording.md"}};
   const fs::path p = dir_ / kRecordingHeaderFile;
   std::ofstream f(p, std::ios::trunc);
   f << header_.dump(2) << "\n";
@@ -252,9 +259,11 @@ Recording readRecording(const fs::path& dir) {
     if (!h.is_object() || !h.contains(key)) throw RecordingError(hp.string() + ": missing field '" + key + "'");
     return h.at(key);
   };
-  if (need("format") != kRecordingFormat) throw RecordingError(hp.string() + ": format: expected '" + std::string(kRecordingFormat) + "'");
+  if (need("format") != kRecordingFormat)
+    throw RecordingError(hp.string() + ": format: expected '" + std::string(kRecordingFormat) + "'");
   if (!need("version").is_number_integer() || need("version").get<int>() != kRecordingVersion) {
-    throw RecordingError(hp.string() + ": version: expected " + std::to_string(kRecordingVersion) + ", got " + need("version").dump());
+    throw RecordingError(hp.string() + ": version: expected " + std::to_string(kRecordingVersion) + ", got " +
+                         need("version").dump());
   }
   const auto& nuvJ = need("num_uvs");
   const auto& nfJ = need("frames");
@@ -313,8 +322,8 @@ Recording readRecording(const fs::path& dir) {
       p += kUvBytes;
     }
     for (std::uint32_t k = 0; k < ns; ++k) {
-      RecordedSpawn s{get<std::uint32_t>(p), get<float>(p + 4), get<float>(p + 8), get<float>(p + 12),
-                      get<float>(p + 16), get<float>(p + 20)};
+      RecordedSpawn s{get<std::uint32_t>(p), get<float>(p + 4),  get<float>(p + 8),
+                      get<float>(p + 12),    get<float>(p + 16), get<float>(p + 20)};
       if (s.id >= ntargets || spawned[s.id]) fail("target spawned twice or id out of range");
       finite(s.x, "target position");
       finite(s.y, "target position");
@@ -341,9 +350,12 @@ Recording readRecording(const fs::path& dir) {
 
   const fs::path op = dir / kRecordingObstaclesFile;
   const std::vector<std::uint8_t> o = readAll(op);
-  if (o.size() < 8 || get<std::uint32_t>(o.data()) != kObstacleMagic) throw RecordingError(op.string() + ": expected an obstacle file (VMOB)");
+  if (o.size() < 8 || get<std::uint32_t>(o.data()) != kObstacleMagic)
+    throw RecordingError(op.string() + ": expected an obstacle file (VMOB)");
   const auto count = get<std::uint32_t>(o.data() + 4);
-  if (o.size() != 8 + 6ull * count) throw RecordingError(op.string() + ": expected " + std::to_string(8 + 6ull * count) + " bytes, found " + std::to_string(o.size()));
+  if (o.size() != 8 + 6ull * count)
+    throw RecordingError(op.string() + ": expected " + std::to_string(8 + 6ull * count) + " bytes, found " +
+                         std::to_string(o.size()));
   const auto& ob = need("obstacles");
   rec.obstacles.resolution = ob.value("resolution_m", 0.0);
   if (ob.contains("origin_m") && ob["origin_m"].is_array() && ob["origin_m"].size() == 3) {
@@ -351,7 +363,8 @@ Recording readRecording(const fs::path& dir) {
   }
   rec.obstacles.cells.resize(count);
   for (std::uint32_t k = 0; k < count; ++k) {
-    for (int a = 0; a < 3; ++a) rec.obstacles.cells[k][static_cast<std::size_t>(a)] = get<std::uint16_t>(o.data() + 8 + 6 * k + 2 * a);
+    for (int a = 0; a < 3; ++a)
+      rec.obstacles.cells[k][static_cast<std::size_t>(a)] = get<std::uint16_t>(o.data() + 8 + 6 * k + 2 * a);
   }
   return rec;
 }
@@ -369,14 +382,17 @@ std::vector<RecordedFrame> thinFrames(const std::vector<RecordedFrame>& frames, 
     const RecordedFrame& f = frames[i];
     spawns.insert(spawns.end(), f.spawns.begin(), f.spawns.end());
     for (const auto& u : f.updates) updates[u.id] = u.remaining;
-    for (std::size_t k = 0; k < flags.size(); ++k) flags[k] = static_cast<std::uint8_t>(flags[k] | (f.uvs[k].flags & (kFlagObstacleCollision | kFlagUvContact)));
-    const auto keepAt = static_cast<std::size_t>(std::llround(static_cast<double>(next) * span / static_cast<double>(maxFrames - 1)));
+    for (std::size_t k = 0; k < flags.size(); ++k)
+      flags[k] = static_cast<std::uint8_t>(flags[k] | (f.uvs[k].flags & (kFlagObstacleCollision | kFlagUvContact)));
+    const auto keepAt =
+        static_cast<std::size_t>(std::llround(static_cast<double>(next) * span / static_cast<double>(maxFrames - 1)));
     if (i < keepAt) continue;
     RecordedFrame k = f;
     k.spawns = std::move(spawns);
     k.updates.clear();
     for (const auto& [id, r] : updates) k.updates.push_back({id, r});
-    for (std::size_t u = 0; u < flags.size(); ++u) k.uvs[u].flags = static_cast<std::uint8_t>((k.uvs[u].flags & kFlagConnected) | flags[u]);
+    for (std::size_t u = 0; u < flags.size(); ++u)
+      k.uvs[u].flags = static_cast<std::uint8_t>((k.uvs[u].flags & kFlagConnected) | flags[u]);
     out.push_back(std::move(k));
     spawns.clear();
     updates.clear();

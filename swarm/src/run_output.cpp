@@ -4,11 +4,11 @@
 
 #include <nlohmann/json.hpp>
 
+#include <unistd.h>
 #include <cmath>
 #include <cstdio>
 #include <fstream>
 #include <random>
-#include <unistd.h>
 
 namespace vmcs::swarm {
 
@@ -44,10 +44,13 @@ StagedDirectory::StagedDirectory(fs::path target) : target_(std::move(target)) {
   std::error_code ec;
   if (target_.empty()) throw OutputError("output folder: expected a path, got an empty string");
   if (fs::exists(target_, ec)) {
-    if (!fs::is_directory(target_, ec)) throw OutputError(target_.string() + ": output folder exists and is not a folder");
+    if (!fs::is_directory(target_, ec))
+      throw OutputError(target_.string() + ": output folder exists and is not a folder");
     const bool empty = fs::is_empty(target_, ec);
     if (!empty && !fs::exists(target_ / "summary.json", ec)) {
-      throw OutputError(target_.string() + ": output folder exists and does not hold a previous vmcs run (no summary.json); refusing to replace it");
+      throw OutputError(
+          target_.string() +
+          ": output folder exists and does not hold a previous vmcs run (no summary.json); refusing to replace it");
     }
   }
   fs::path parent = fs::absolute(target_, ec).parent_path();
@@ -191,8 +194,8 @@ void writeRunOutputs(const Simulator& sim, const fs::path& dir) {
     auto f = openOut(p);
     f << "target,spawn_time_s,x_m,y_m,z_m,initial_load,remaining_load,emptied_time_s\n";
     for (const TargetState& t : sim.targets()) {
-      f << t.id << ',' << t.spawnTime << ',' << t.position.x() << ',' << t.position.y() << ',' << t.position.z()
-        << ',' << t.initialLoad << ',' << t.remaining << ',';
+      f << t.id << ',' << t.spawnTime << ',' << t.position.x() << ',' << t.position.y() << ',' << t.position.z() << ','
+        << t.initialLoad << ',' << t.remaining << ',';
       if (t.emptiedTime) f << *t.emptiedTime;
       f << '\n';
     }

@@ -15,8 +15,8 @@ std::string num(double v) {
 void requireInside(const char* field, const Vec3& p, const Vec3& size) {
   if (!p.allFinite() || (p.array() < 0.0).any() || (p.array() > size.array()).any()) {
     std::ostringstream os;
-    os << field << ": expected a point inside the world box [0, " << size.x() << "] x [0, " << size.y()
-       << "] x [0, " << size.z() << "] m, got [" << p.x() << ", " << p.y() << ", " << p.z() << "]";
+    os << field << ": expected a point inside the world box [0, " << size.x() << "] x [0, " << size.y() << "] x [0, "
+       << size.z() << "] m, got [" << p.x() << ", " << p.y() << ", " << p.z() << "]";
     throw std::invalid_argument(os.str());
   }
 }
@@ -50,16 +50,21 @@ void UvOptions::describe(SettingList& l) {
 }
 
 void MissionOptions::describe(SettingList& l) {
-  l.choice("schedule", schedule, kTargetScheduleNames, "batch: |M| targets at spawn_time_s; continuous: one every interval_s")
+  l.choice("schedule", schedule, kTargetScheduleNames,
+           "batch: |M| targets at spawn_time_s; continuous: one every interval_s")
       .integer("targets", targetCount, "", SettingRange::closed(1, 100000), "|M| (batch)")
       .real("interval_s", interval, "s", SettingRange::positive(), "between targets (continuous)")
       .real("load_min", loadMin, "load units", SettingRange::positive(), "R_k ~ U(load_min, load_max)")
       .real("load_max", loadMax, "load units", SettingRange::positive(), "upper end of the target load")
       .real("spawn_time_s", spawnTime, "s", SettingRange::nonNegative(), "targets appear from this time on")
-      .real("pickup_distance_m", pickupDistance, "m", SettingRange::positive(), "a UV this close to a target loads from it")
-      .real("transfer_rate", transferRate, "load units/s", SettingRange::positive(), "loading rate at a target (Sec. V)")
-      .real("station_distance_m", stationDistance, "m", SettingRange::positive(), "a UV this close to the station unloads at once")
-      .real("target_margin_m", targetMargin, "m", SettingRange::nonNegative(), "targets are drawn this far inside the box")
+      .real("pickup_distance_m", pickupDistance, "m", SettingRange::positive(),
+            "a UV this close to a target loads from it")
+      .real("transfer_rate", transferRate, "load units/s", SettingRange::positive(),
+            "loading rate at a target (Sec. V)")
+      .real("station_distance_m", stationDistance, "m", SettingRange::positive(),
+            "a UV this close to the station unloads at once")
+      .real("target_margin_m", targetMargin, "m", SettingRange::nonNegative(),
+            "targets are drawn this far inside the box")
       .real("target_broadcast_range_m", targetBroadcastRange, "m", SettingRange::positive(),
             "UVs hear a target within this range", "unlimited")
       .choice("completion", completion, kCompletionRuleNames, "when the mission counts as completed")
@@ -103,20 +108,27 @@ void Scenario::validate() const {
   checkSettings(l);
   // Relations between fields.
   if (2.0 * uvs.bodyRadius >= world.size.minCoeff())
-    throw std::invalid_argument("uvs.body_radius_m: expected less than half the smallest world side, got " + num(uvs.bodyRadius));
+    throw std::invalid_argument("uvs.body_radius_m: expected less than half the smallest world side, got " +
+                                num(uvs.bodyRadius));
   if (mission.loadMax < mission.loadMin)
-    throw std::invalid_argument("mission.load_max: expected >= mission.load_min (" + num(mission.loadMin) + "), got " + num(mission.loadMax));
+    throw std::invalid_argument("mission.load_max: expected >= mission.load_min (" + num(mission.loadMin) + "), got " +
+                                num(mission.loadMax));
   if (2.0 * mission.targetMargin >= world.size.minCoeff())
-    throw std::invalid_argument("mission.target_margin_m: expected less than half the smallest world side, got " + num(mission.targetMargin));
+    throw std::invalid_argument("mission.target_margin_m: expected less than half the smallest world side, got " +
+                                num(mission.targetMargin));
   if (mission.gateway) requireInside("mission.gateway_m", *mission.gateway, world.size);
   if (mission.station) requireInside("mission.station_m", *mission.station, world.size);
-  if (time.timeout / time.dt > 1e9) throw std::invalid_argument("time.timeout_s: expected at most 1e9 steps, got " + num(time.timeout / time.dt));
+  if (time.timeout / time.dt > 1e9)
+    throw std::invalid_argument("time.timeout_s: expected at most 1e9 steps, got " + num(time.timeout / time.dt));
   if (mission.spawnTime >= time.timeout)
-    throw std::invalid_argument("mission.spawn_time_s: expected less than time.timeout_s (" + num(time.timeout) + "), got " + num(mission.spawnTime));
+    throw std::invalid_argument("mission.spawn_time_s: expected less than time.timeout_s (" + num(time.timeout) +
+                                "), got " + num(mission.spawnTime));
   if (time.sampleInterval < time.dt * (1 - 1e-9))
-    throw std::invalid_argument("time.sample_interval_s: expected >= time.step_s (" + num(time.dt) + "), got " + num(time.sampleInterval));
+    throw std::invalid_argument("time.sample_interval_s: expected >= time.step_s (" + num(time.dt) + "), got " +
+                                num(time.sampleInterval));
   if (time.uvSampleInterval < time.dt * (1 - 1e-9))
-    throw std::invalid_argument("time.uv_sample_interval_s: expected >= time.step_s (" + num(time.dt) + "), got " + num(time.uvSampleInterval));
+    throw std::invalid_argument("time.uv_sample_interval_s: expected >= time.step_s (" + num(time.dt) + "), got " +
+                                num(time.uvSampleInterval));
   schemeOptions.validate(*this);
 }
 

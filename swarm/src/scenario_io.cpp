@@ -37,7 +37,8 @@ void setScenarioKey(Scenario& s, const std::string& key, const std::string& yaml
   SettingList settings;
   s.describe(settings);
   const Setting* setting = settings.find(key);
-  if (setting == nullptr) throw ScenarioError(origin + ": " + key + ": unknown key (docs/scenario-reference.md lists the keys)");
+  if (setting == nullptr)
+    throw ScenarioError(origin + ": " + key + ": unknown key (docs/scenario-reference.md lists the keys)");
   try {
     readSetting(loadYaml(yamlValue, origin), *setting, origin);
   } catch (const mapping::InputError& e) {
@@ -91,7 +92,8 @@ std::string scenarioReference() {
   for (const auto& spec : SchemeRegistry::global().all()) {
     if (spec.options.empty()) continue;
     os << " " << spec.name << " reads";
-    for (std::size_t k = 0; k < spec.options.size(); ++k) os << (k ? ", " : " ") << "`" << spec.options[k].section << "`";
+    for (std::size_t k = 0; k < spec.options.size(); ++k)
+      os << (k ? ", " : " ") << "`" << spec.options[k].section << "`";
     os << ";";
   }
   os << " the others ignore them.\n\n" << settingsReference(settings);

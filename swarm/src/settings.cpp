@@ -47,15 +47,24 @@ std::string describeNode(const YAML::Node& n) {
 
 std::string kindName(const Setting& s) {
   switch (s.kind) {
-    case SettingKind::Real: return "number";
-    case SettingKind::Integer: return "integer";
-    case SettingKind::Boolean: return "boolean";
-    case SettingKind::Text: return "text";
-    case SettingKind::Choice: return "choice";
-    case SettingKind::Point: return "[x, y, z]";
-    case SettingKind::OptionalPoint: return "[x, y, z] or word";
-    case SettingKind::ChoiceList: return "list of choices";
-    case SettingKind::TextMap: return "mapping";
+    case SettingKind::Real:
+      return "number";
+    case SettingKind::Integer:
+      return "integer";
+    case SettingKind::Boolean:
+      return "boolean";
+    case SettingKind::Text:
+      return "text";
+    case SettingKind::Choice:
+      return "choice";
+    case SettingKind::Point:
+      return "[x, y, z]";
+    case SettingKind::OptionalPoint:
+      return "[x, y, z] or word";
+    case SettingKind::ChoiceList:
+      return "list of choices";
+    case SettingKind::TextMap:
+      return "mapping";
   }
   return "?";
 }
@@ -68,14 +77,22 @@ std::string expected(const Setting& s) {
       if (!s.word.empty()) e += " or '" + s.word + "'";
       return e;
     }
-    case SettingKind::Integer: return s.range.expected(true);
-    case SettingKind::Boolean: return "true or false";
-    case SettingKind::Text: return s.nullable ? "a text (or ~ for none)" : "a non-empty text";
-    case SettingKind::Choice: return "one of " + join(s.choices, " or ");
-    case SettingKind::Point: return "a list of 3 numbers [x, y, z]";
-    case SettingKind::OptionalPoint: return "'" + s.word + "' or a list of 3 numbers [x, y, z]";
-    case SettingKind::ChoiceList: return "a list of names from [" + join(s.choices, ", ") + "]";
-    case SettingKind::TextMap: return "a mapping of names to scalar values";
+    case SettingKind::Integer:
+      return s.range.expected(true);
+    case SettingKind::Boolean:
+      return "true or false";
+    case SettingKind::Text:
+      return s.nullable ? "a text (or ~ for none)" : "a non-empty text";
+    case SettingKind::Choice:
+      return "one of " + join(s.choices, " or ");
+    case SettingKind::Point:
+      return "a list of 3 numbers [x, y, z]";
+    case SettingKind::OptionalPoint:
+      return "'" + s.word + "' or a list of 3 numbers [x, y, z]";
+    case SettingKind::ChoiceList:
+      return "a list of names from [" + join(s.choices, ", ") + "]";
+    case SettingKind::TextMap:
+      return "a mapping of names to scalar values";
   }
   return "?";
 }
@@ -159,16 +176,20 @@ void readOne(const YAML::Node& n, const Setting& s, const std::string& origin) {
           }
           *t = v;
         } else if constexpr (std::is_same_v<T, std::optional<Vec3>*>) {
-          if (n.IsScalar() && n.Scalar() == s.word) t->reset();
-          else if (n.IsSequence()) *t = readPoint(n, s, origin);
-          else failRead(origin, s.key, expected(s), got);
+          if (n.IsScalar() && n.Scalar() == s.word)
+            t->reset();
+          else if (n.IsSequence())
+            *t = readPoint(n, s, origin);
+          else
+            failRead(origin, s.key, expected(s), got);
         } else if constexpr (std::is_same_v<T, std::vector<std::string>*>) {
           if (!n.IsSequence()) failRead(origin, s.key, expected(s), got);
           std::vector<std::string> out;
           for (std::size_t k = 0; k < n.size(); ++k) {
             const YAML::Node e = n[k];
             if (!e.IsScalar() || std::find(s.choices.begin(), s.choices.end(), e.Scalar()) == s.choices.end())
-              failRead(origin, s.key + "[" + std::to_string(k) + "]", "one of " + join(s.choices, " or "), describeNode(e));
+              failRead(origin, s.key + "[" + std::to_string(k) + "]", "one of " + join(s.choices, " or "),
+                       describeNode(e));
             out.push_back(e.Scalar());
           }
           *t = out;
@@ -191,8 +212,8 @@ void readOne(const YAML::Node& n, const Setting& s, const std::string& origin) {
 void readLevel(const YAML::Node& node, const std::string& path, const SettingList& list, const std::string& origin) {
   if (node.IsNull()) return;  // "section:" with every key commented out
   if (!node.IsMap())
-    throw mapping::InputError(origin + ": " + (path.empty() ? "(top level)" : path) + ": expected a mapping of keys, got " +
-                              describeNode(node));
+    throw mapping::InputError(origin + ": " + (path.empty() ? "(top level)" : path) +
+                              ": expected a mapping of keys, got " + describeNode(node));
   const std::string prefix = path.empty() ? "" : path + ".";
   for (const auto& kv : node) {
     const std::string key = prefix + kv.first.as<std::string>();
@@ -235,20 +256,27 @@ void emitValue(YAML::Emitter& e, const Setting& s) {
       [&](auto&& t) {
         using T = std::decay_t<decltype(t)>;
         if constexpr (std::is_same_v<T, double*>) {
-          if (std::isinf(*t) && *t > 0 && !s.word.empty()) e << s.word;
-          else e << exact(*t);
+          if (std::isinf(*t) && *t > 0 && !s.word.empty())
+            e << s.word;
+          else
+            e << exact(*t);
         } else if constexpr (std::is_same_v<T, int*> || std::is_same_v<T, std::uint64_t*> || std::is_same_v<T, bool*>) {
           e << *t;
         } else if constexpr (std::is_same_v<T, std::string*>) {
-          if (s.nullable && t->empty()) e << YAML::Null;
-          else e << *t;
+          if (s.nullable && t->empty())
+            e << YAML::Null;
+          else
+            e << *t;
         } else if constexpr (std::is_same_v<T, ChoiceBinding>) {
           e << t.get();
         } else if constexpr (std::is_same_v<T, Vec3*>) {
           e << YAML::Flow << YAML::BeginSeq << exact(t->x()) << exact(t->y()) << exact(t->z()) << YAML::EndSeq;
         } else if constexpr (std::is_same_v<T, std::optional<Vec3>*>) {
-          if (*t) e << YAML::Flow << YAML::BeginSeq << exact((*t)->x()) << exact((*t)->y()) << exact((*t)->z()) << YAML::EndSeq;
-          else e << s.word;
+          if (*t)
+            e << YAML::Flow << YAML::BeginSeq << exact((*t)->x()) << exact((*t)->y()) << exact((*t)->z())
+              << YAML::EndSeq;
+          else
+            e << s.word;
         } else if constexpr (std::is_same_v<T, std::vector<std::string>*>) {
           e << YAML::Flow << YAML::BeginSeq;
           for (const auto& w : *t) e << w;
@@ -280,7 +308,8 @@ void emitTree(YAML::Emitter& e, const Tree& t) {
     if (child.leaf != nullptr) {
       emitValue(e, *child.leaf);
       // A comment after a block mapping would land inside it: text maps carry none.
-      if (child.leaf->kind != SettingKind::TextMap && !child.leaf->doc.empty()) e << YAML::Comment(comment(*child.leaf));
+      if (child.leaf->kind != SettingKind::TextMap && !child.leaf->doc.empty())
+        e << YAML::Comment(comment(*child.leaf));
     } else {
       emitTree(e, child);
     }
@@ -309,7 +338,8 @@ SettingList SettingList::section(const std::string& name) const {
 }
 
 SettingList& SettingList::add(const std::string& key, SettingKind kind, std::string unit, SettingRange range,
-                              std::string doc, std::vector<std::string> choices, std::string word, SettingTarget target) {
+                              std::string doc, std::vector<std::string> choices, std::string word,
+                              SettingTarget target) {
   Setting s;
   s.key = prefix_ + key;
   if (find(s.key) != nullptr) throw std::logic_error("setting declared twice: " + s.key);
@@ -328,7 +358,8 @@ SettingList& SettingList::real(const std::string& key, double& v, std::string un
                                std::string infinityWord) {
   return add(key, SettingKind::Real, std::move(unit), range, std::move(doc), {}, std::move(infinityWord), &v);
 }
-SettingList& SettingList::integer(const std::string& key, int& v, std::string unit, SettingRange range, std::string doc) {
+SettingList& SettingList::integer(const std::string& key, int& v, std::string unit, SettingRange range,
+                                  std::string doc) {
   return add(key, SettingKind::Integer, std::move(unit), range, std::move(doc), {}, "", &v);
 }
 SettingList& SettingList::integer(const std::string& key, std::uint64_t& v, std::string unit, SettingRange range,
@@ -465,8 +496,12 @@ std::string settingsReference(const SettingList& list) {
     switch (s.kind) {
       case SettingKind::Real:
       case SettingKind::Integer:
-      case SettingKind::Point: allowed = s.range.expected(s.kind == SettingKind::Integer); break;
-      default: allowed = expected(s); break;
+      case SettingKind::Point:
+        allowed = s.range.expected(s.kind == SettingKind::Integer);
+        break;
+      default:
+        allowed = expected(s);
+        break;
     }
     if (s.kind == SettingKind::Real && !s.word.empty()) allowed += ", or `" + s.word + "` (unlimited)";
     os << "| `" << s.key << "` | " << kindName(s) << " | " << cell(s.unit) << " | `" << cell(settingText(s)) << "` | "

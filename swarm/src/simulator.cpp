@@ -1,9 +1,9 @@
 #include "vmcs/swarm/simulator.hpp"
 
-#include "vmcs/swarm/network.hpp"
-#include "vmcs/swarm/vmcs_controller.hpp"
 #include "vmcs/mapping/occupancy_world.hpp"
+#include "vmcs/swarm/network.hpp"
 #include "vmcs/swarm/ray_sensor.hpp"
+#include "vmcs/swarm/vmcs_controller.hpp"
 
 #include <algorithm>
 #include <chrono>
@@ -37,8 +37,7 @@ double jainIndex(std::span<const double> x) {
   return s * s / (static_cast<double>(x.size()) * s2);
 }
 
-Simulator::Simulator(Scenario scenario, const mapping::Environment& env, Controller& controller,
-                     ObstacleSensor* sensor)
+Simulator::Simulator(Scenario scenario, const mapping::Environment& env, Controller& controller, ObstacleSensor* sensor)
     : scenario_(std::move(scenario)),
       env_(env),
       controller_(controller),
@@ -135,9 +134,10 @@ void Simulator::placeUvs() {
       placed = true;
     }
     if (!placed) {
-      throw std::invalid_argument("uvs.start_radius_m: expected room for " + std::to_string(uvs_.size()) +
-                                  " UVs spaced uvs.start_spacing_m apart, world.placement_clearance_m from obstacles, within " +
-                                  std::to_string(r) + " m of the gateway; could not place UV " + std::to_string(i));
+      throw std::invalid_argument(
+          "uvs.start_radius_m: expected room for " + std::to_string(uvs_.size()) +
+          " UVs spaced uvs.start_spacing_m apart, world.placement_clearance_m from obstacles, within " +
+          std::to_string(r) + " m of the gateway; could not place UV " + std::to_string(i));
     }
   }
 }
@@ -207,7 +207,8 @@ void Simulator::refreshActiveTargets() {
     targetIndex_.build(pts);
     targetsDirty_ = false;
   } else {
-    for (std::size_t a = 0; a < activeTargets_.size(); ++a) activeTargets_[a].remaining = targets_[activeTargetIndex_[a]].remaining;
+    for (std::size_t a = 0; a < activeTargets_.size(); ++a)
+      activeTargets_[a].remaining = targets_[activeTargetIndex_[a]].remaining;
   }
 }
 
@@ -462,7 +463,8 @@ RunSummary Simulator::summary() const {
   s.allDeliveredTime = allDeliveredTime_;
   s.completed = done_ && endReason_ == "completed";
   if (s.completed) {
-    s.completionTime = scenario_.mission.completion == CompletionRule::Delivered ? allDeliveredTime_ : targetsEmptyTime_;
+    s.completionTime =
+        scenario_.mission.completion == CompletionRule::Delivered ? allDeliveredTime_ : targetsEmptyTime_;
   }
   s.endReason = done_ ? endReason_ : "running";
   const LoadLedger l = ledger();

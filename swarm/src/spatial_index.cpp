@@ -17,7 +17,9 @@ struct Cloud {
     return (*pts)[i][static_cast<Eigen::Index>(dim)];
   }
   template <class B>
-  bool kdtree_get_bbox(B& /*bb*/) const { return false; }
+  bool kdtree_get_bbox(B& /*bb*/) const {
+    return false;
+  }
 };
 
 /// Appends neighbour @p j at squared distance @p d2 when d2 < r2, without branching (about
@@ -45,15 +47,14 @@ struct ListWriter {
     return d;
   }
 };
-using KdTree = nanoflann::KDTreeSingleIndexAdaptor<nanoflann::L2_Simple_Adaptor<double, Cloud>, Cloud, 3,
-                                                   std::uint32_t>;
+using KdTree =
+    nanoflann::KDTreeSingleIndexAdaptor<nanoflann::L2_Simple_Adaptor<double, Cloud>, Cloud, 3, std::uint32_t>;
 }  // namespace
 
 struct SpatialIndex::Tree {
   Cloud cloud;
   KdTree kd;
-  explicit Tree(const std::vector<Vec3>* p)
-      : cloud{p}, kd(3, cloud, nanoflann::KDTreeSingleIndexAdaptorParams(10)) {}
+  explicit Tree(const std::vector<Vec3>* p) : cloud{p}, kd(3, cloud, nanoflann::KDTreeSingleIndexAdaptorParams(10)) {}
 };
 
 SpatialIndex::SpatialIndex() = default;
@@ -117,7 +118,8 @@ void NeighborList::rebuild(std::span<const Vec3> positions) {
   const double maxCells = 8.0 * static_cast<double>(n) + 64.0;
   while (((extent / cell).array().floor() + 1.0).prod() > maxCells) cell *= 2.0;
   std::array<long long, 3> dims{};
-  for (int a = 0; a < 3; ++a) dims[static_cast<std::size_t>(a)] = static_cast<long long>(std::floor(extent[a] / cell)) + 1;
+  for (int a = 0; a < 3; ++a)
+    dims[static_cast<std::size_t>(a)] = static_cast<long long>(std::floor(extent[a] / cell)) + 1;
   auto cellCoord = [&](const Vec3& p, int a) {
     return std::min(static_cast<long long>((p[a] - lo[a]) / cell), dims[static_cast<std::size_t>(a)] - 1);
   };

@@ -25,8 +25,7 @@ TopologyEvent updateTopology(const TopologyInput& in, TopologyState& state, cons
     return TopologyEvent::None;  // line 4
   }
   // Lines 5-8, tried with probability p so the swarm can leave the star topology.
-  if (in.uniformDraw < o.gatewayReconnectProbability &&
-      (in.gateway - in.position).norm() < in.commRange) {
+  if (in.uniformDraw < o.gatewayReconnectProbability && (in.gateway - in.position).norm() < in.commRange) {
     HopSet g;
     g.push(kGatewayNode);
     const bool changed = !(state.nextHops == g) || state.hopCount != 1;

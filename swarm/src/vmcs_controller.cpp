@@ -16,15 +16,18 @@ void VmcsOptions::describe(SettingList& l) {
       .real("gain_collision", p.gainCollision, "", SettingRange::nonNegative(), "G_c (eq. 2)")
       .real("gain_mission", p.gainMission, "", SettingRange::nonNegative(), "G_m (eq. 2)")
       .real("gain_network", p.gainNetwork, "", SettingRange::nonNegative(), "G_n (eq. 2)")
-      .real("load_threshold_fraction", p.thresholdFraction, "", SettingRange::closed(0.0, 1.0), "C_thresh / C_max (eq. 6)")
+      .real("load_threshold_fraction", p.thresholdFraction, "", SettingRange::closed(0.0, 1.0),
+            "C_thresh / C_max (eq. 6)")
       .real("station_exponent_cap", p.stationExponentCap, "", SettingRange::closed(0.0, 700.0),
             "cap of C_i - C_thresh inside exp() in eq. 6")
       .real("collision_min_distance_m", p.collisionMinDistance, "m", SettingRange::positive(),
             "eq. 3 is evaluated at least at this distance (log diverges at 0)")
-      .integer("max_next_hops", topology.maxNextHops, "", SettingRange::closed(1, kMaxNextHopsCapacity), "|H| limit (Sec. IV-C)")
+      .integer("max_next_hops", topology.maxNextHops, "", SettingRange::closed(1, kMaxNextHopsCapacity),
+               "|H| limit (Sec. IV-C)")
       .real("gateway_reconnect_probability", topology.gatewayReconnectProbability, "", SettingRange::closed(0.0, 1.0),
             "chance per loop to run Alg. 1 lines 5-8")
-      .integer("max_hop_count", topology.maxHopCount, "", SettingRange::closed(2, 1000000), "cap of c (no route believed)")
+      .integer("max_hop_count", topology.maxHopCount, "", SettingRange::closed(2, 1000000),
+               "cap of c (no route believed)")
       .real("strain_ratio", topology.strainRatio, "", SettingRange::closed(0.0, 10.0), "kappa in Alg. 1 line 4")
       .boolean("return_when_idle", returnWhenIdle, "loaded UVs that know of no target head home")
       .boolean("full_ignores_targets", fullIgnoresTargets, "a full UV is not attracted by targets")
@@ -42,8 +45,9 @@ void VmcsOptions::validate(const Scenario& s) const {
     return os.str();
   };
   if (collisionRangeFraction == 0.0 && potentials.collisionRange > s.network.commRange)
-    throw std::invalid_argument("vmcs.collision_range_m: expected at most network.range_m (" + num(s.network.commRange) +
-                                ": UVs only hear UVs in radio range), got " + num(potentials.collisionRange));
+    throw std::invalid_argument("vmcs.collision_range_m: expected at most network.range_m (" +
+                                num(s.network.commRange) + ": UVs only hear UVs in radio range), got " +
+                                num(potentials.collisionRange));
   if (txPower.maxDbm < txPower.minDbm)
     throw std::invalid_argument("vmcs.tx_power.max_dbm: expected a finite value >= vmcs.tx_power.min_dbm, got " +
                                 num(txPower.maxDbm));
@@ -161,7 +165,8 @@ VmcsController::VmcsController(VmcsOptions options) : options_(std::move(options
   mappings_.push_back(makeMapping("move", options_));
   for (const std::string& name : options_.extraMappings) {
     auto m = makeMapping(name, options_);
-    if (m->movesVehicle()) throw std::invalid_argument("mapping '" + name + "' moves the vehicle; only one move mapping is allowed");
+    if (m->movesVehicle())
+      throw std::invalid_argument("mapping '" + name + "' moves the vehicle; only one move mapping is allowed");
     mappings_.push_back(std::move(m));
   }
 }

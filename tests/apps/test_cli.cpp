@@ -237,8 +237,8 @@ TEST(CliMap, GenerateThenRunOnIt) {
   const Result g = run("map generate forest --seed 3 --density 0.02 --size 40,40,20 --clear-radius 8 -o " + map);
   ASSERT_EQ(g.status, 0) << g.out;
   EXPECT_LT(fs::file_size(map), 2u * 1024u * 1024u);
-  const Result again = run("map generate forest --seed 3 --density 0.02 --size 40,40,20 --clear-radius 8 -o " +
-                           (d / "g.bt").string());
+  const Result again =
+      run("map generate forest --seed 3 --density 0.02 --size 40,40,20 --clear-radius 8 -o " + (d / "g.bt").string());
   ASSERT_EQ(again.status, 0);
   std::ifstream a(map, std::ios::binary), b(d / "g.bt", std::ios::binary);
   EXPECT_EQ(std::string(std::istreambuf_iterator<char>(a), {}), std::string(std::istreambuf_iterator<char>(b), {}));
@@ -302,12 +302,14 @@ TEST(CliDocs, ScenarioReferenceMatchesTheDeclarations) {
 TEST(Cli, ContinuousScheduleBeyondTheThroughputBoundWarns) {
   // 20 UVs of capacity 100 carry about 440 load units/s; the schedule brings 600 (Fig. 11).
   const fs::path d = scratch("bound");
-  const std::string base = "uvs: {count: 20, capacity: 100}\nmission: {schedule: continuous, interval_s: 0.5, pickup_distance_m: 2, "
-                           "station_distance_m: 2}\ntime: {timeout_s: 3}\n";
+  const std::string base =
+      "uvs: {count: 20, capacity: 100}\nmission: {schedule: continuous, interval_s: 0.5, pickup_distance_m: 2, "
+      "station_distance_m: 2}\ntime: {timeout_s: 3}\n";
   write(d / "tight.yaml", base);
   const Result tight = run("run " + (d / "tight.yaml").string() + " -o " + (d / "t").string());
   ASSERT_EQ(tight.status, 0) << tight.out;
-  EXPECT_NE(tight.out.find("warning: targets bring 600 load units/s but 20 UVs can deliver at most about"), std::string::npos)
+  EXPECT_NE(tight.out.find("warning: targets bring 600 load units/s but 20 UVs can deliver at most about"),
+            std::string::npos)
       << tight.out;
   EXPECT_NE(tight.out.find("arrivals 600 load units/s, round-trip bound of the swarm"), std::string::npos) << tight.out;
   const Result quiet = run("run " + (d / "tight.yaml").string() + " -q -o " + (d / "q").string());
@@ -316,7 +318,8 @@ TEST(Cli, ContinuousScheduleBeyondTheThroughputBoundWarns) {
   const auto j = nlohmann::json::parse(f);
   EXPECT_EQ(j["arrival_rate_ups"].get<double>(), 600.0);
   EXPECT_LT(j["throughput_bound_ups"].get<double>(), 600.0);
-  write(d / "roomy.yaml", "uvs: {count: 20, capacity: 2000}\nmission: {schedule: continuous, interval_s: 0.5}\ntime: {timeout_s: 3}\n");
+  write(d / "roomy.yaml",
+        "uvs: {count: 20, capacity: 2000}\nmission: {schedule: continuous, interval_s: 0.5}\ntime: {timeout_s: 3}\n");
   const Result roomy = run("run " + (d / "roomy.yaml").string() + " -o " + (d / "r").string());
   ASSERT_EQ(roomy.status, 0) << roomy.out;
   EXPECT_EQ(roomy.out.find("warning"), std::string::npos) << roomy.out;
@@ -341,7 +344,9 @@ TEST(Cli, SummaryShowsContactsAndDiagnostics) {
 
 TEST(CliSweep, ListPrintsTheRunsAndTheirSeedsWithoutRunning) {
   const fs::path d = scratch("list");
-  write(d / "e.yaml", "name: e\nseed: 3\nseeds: 2\nschemes: [vmcs]\nscenario: {time: {timeout_s: 3}}\nparameters:\n  uvs.count: [2, 3]\n");
+  write(d / "e.yaml",
+        "name: e\nseed: 3\nseeds: 2\nschemes: [vmcs]\nscenario: {time: {timeout_s: 3}}\nparameters:\n  uvs.count: [2, "
+        "3]\n");
   const Result l = run("sweep " + (d / "e.yaml").string() + " --list");
   ASSERT_EQ(l.status, 0) << l.out;
   std::vector<nlohmann::json> listed;

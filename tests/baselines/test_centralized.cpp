@@ -106,7 +106,7 @@ TEST(Centralized, AssignsEachUvItsNearestTargetAfterTheDelay) {
   auto s = fixedDelay(4, 0.05);
   baselines::CentralizedController c(s);
   c.reset({4, 1, 0.01});
-  m.step(c);  // commands issued at t = 0
+  m.step(c);                                                                       // commands issued at t = 0
   for (int i = 0; i < 4; ++i) EXPECT_EQ(c.task(i), baselines::CentralTask::Idle);  // still in flight
   while (m.t < 0.05 - 1e-9) m.step(c);
   m.step(c);  // t = 0.05: 1-hop commands have arrived
@@ -127,7 +127,7 @@ TEST(Centralized, FullUvReturnsWithoutDelayAndIsReassignedAfterUnloading) {
   c.reset({1, 1, 0.01});
   m.step(c);
   EXPECT_EQ(c.task(0), baselines::CentralTask::Return);  // at once, no 0.5 s delay
-  m.load = {0.0};  // unloaded at the station
+  m.load = {0.0};                                        // unloaded at the station
   m.step(c);
   EXPECT_EQ(c.task(0), baselines::CentralTask::Idle);
   for (int k = 0; k < 60; ++k) m.step(c);
@@ -154,7 +154,7 @@ TEST(Centralized, ARelayRestoresALostRoute) {
   EXPECT_TRUE(relayed) << "no relay was sent";  // no idle UV: the random pick took UV 1
   EXPECT_TRUE(restored) << "the route was not restored";
   EXPECT_LT((m.pos[0] - Vec3(45, 0, 0)).norm(), 1e-6);  // UV 0 reached its target
-  EXPECT_EQ(m.hops[0], 2);                               // through the relay
+  EXPECT_EQ(m.hops[0], 2);                              // through the relay
   EXPECT_EQ(c.relayFor(1), 0);
-  EXPECT_LT((m.pos[1] - Vec3(15, 0, 0)).norm(), 0.5);    // midway between the station and the held UV
+  EXPECT_LT((m.pos[1] - Vec3(15, 0, 0)).norm(), 0.5);  // midway between the station and the held UV
 }

@@ -25,7 +25,8 @@ int collisionsAlong(const mapping::Environment& env, const std::vector<Vec3>& wp
   for (std::size_t k = 1; k < wps.size(); ++k) {
     const double len = (wps[k] - wps[k - 1]).norm();
     const int n = std::max(1, static_cast<int>(std::ceil(len / step)));
-    for (int j = 0; j <= n; ++j) hits += checker->collides(wps[k - 1] + (wps[k] - wps[k - 1]) * (static_cast<double>(j) / n));
+    for (int j = 0; j <= n; ++j)
+      hits += checker->collides(wps[k - 1] + (wps[k] - wps[k - 1]) * (static_cast<double>(j) / n));
   }
   return hits;
 }
@@ -81,7 +82,8 @@ TEST(PathPlanner, UnreachableGoalEndsWithinTheBudget) {
       for (double z = 0.25; z < 6; z += 0.5) {
         const bool shell = x > 6 && x < 9.5 && y > 6 && y < 9.5 && z > 1 && z < 4.5;
         const bool pocket = x > 6.5 && x < 9 && y > 6.5 && y < 9 && z > 1.5 && z < 4;
-        tree->updateNode(octomap::point3d(static_cast<float>(x), static_cast<float>(y), static_cast<float>(z)), shell && !pocket, true);
+        tree->updateNode(octomap::point3d(static_cast<float>(x), static_cast<float>(y), static_cast<float>(z)),
+                         shell && !pocket, true);
       }
   tree->updateInnerOccupancy();
   const mapping::OccupancyWorld w(tree, mapping::UnknownPolicy::Occupied, "sealed");

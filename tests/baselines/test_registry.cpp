@@ -66,7 +66,8 @@ TEST(Registry, SchemeOptionsLiveInTheirOwnSections) {
   (void)registry();
   // The centralized schemes' blocks are read from a file once they are registered...
   const swarm::Scenario s = swarm::parseScenario(
-      "scheme: centralized\nnetwork: {range_m: 35, delay: {model: fixed, one_hop_s: 0.04}}\nroutes: {planner: PRM}\n", "s.yaml");
+      "scheme: centralized\nnetwork: {range_m: 35, delay: {model: fixed, one_hop_s: 0.04}}\nroutes: {planner: PRM}\n",
+      "s.yaml");
   EXPECT_EQ(s.options<baselines::DelayOptions>().model, baselines::DelayModel::Fixed);
   EXPECT_EQ(baselines::oneHopDelay(s), 0.04);
   EXPECT_EQ(s.options<baselines::RoutePlanningOptions>().planner, "PRM");
@@ -76,7 +77,8 @@ TEST(Registry, SchemeOptionsLiveInTheirOwnSections) {
     (void)swarm::parseScenario("routes: {time_budget_s: 1000}\n", "s.yaml");
     FAIL();
   } catch (const swarm::ScenarioError& e) {
-    EXPECT_NE(std::string(e.what()).find("routes.time_budget_s: expected a number in [0.001, 60]"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("routes.time_budget_s: expected a number in [0.001, 60]"), std::string::npos)
+        << e.what();
   }
 }
 

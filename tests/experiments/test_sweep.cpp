@@ -1,7 +1,7 @@
 // Sweeps: fixed run order and seeds, thread-count independence, resume, shards.
+#include "vmcs/baselines/registry.hpp"
 #include "vmcs/experiments/results_db.hpp"
 #include "vmcs/experiments/sweep.hpp"
-#include "vmcs/baselines/registry.hpp"
 #include "vmcs/swarm/schemes.hpp"
 
 #include <sqlite3.h>
@@ -31,9 +31,10 @@ fs::path dir() {
 }
 fs::path experiment(const std::string& extra = "") {
   const fs::path p = dir() / "exp.yaml";
-  std::ofstream(p) << "name: t\nseed: 3\nseeds: 2\nscenario:\n  time:\n    timeout_s: 6\n  uvs:\n    count: 5\n"
-                      "schemes: [vmcs, centralized]\nparameters:\n  network.range_m: [20, 30]\n  mission.targets: [2, 3]\n"
-                   << extra;
+  std::ofstream(p)
+      << "name: t\nseed: 3\nseeds: 2\nscenario:\n  time:\n    timeout_s: 6\n  uvs:\n    count: 5\n"
+         "schemes: [vmcs, centralized]\nparameters:\n  network.range_m: [20, 30]\n  mission.targets: [2, 3]\n"
+      << extra;
   return p;
 }
 /// Runs the whole sweep @p e on @p threads threads into a fresh file @p out; returns the runs done.
@@ -173,13 +174,15 @@ TEST(ResultsDb, OmplBenchmarkLayout) {
     sqlite3_finalize(st);
     return v;
   };
-  EXPECT_EQ(scalar("SELECT count(*) FROM experiments"), 4);  // 2 ranges x 2 target counts
+  EXPECT_EQ(scalar("SELECT count(*) FROM experiments"), 4);     // 2 ranges x 2 target counts
   EXPECT_EQ(scalar("SELECT count(*) FROM plannerConfigs"), 2);  // the schemes
   EXPECT_EQ(scalar("SELECT count(*) FROM runs"), 16);
   EXPECT_EQ(scalar("SELECT runcount FROM experiments LIMIT 1"), 2);
   EXPECT_EQ(scalar("SELECT count(*) FROM experiments WHERE network_range_m = 30"), 2);
   EXPECT_EQ(scalar("SELECT count(*) FROM enums WHERE name = 'status'"), 3);
-  EXPECT_GE(scalar("SELECT count(*) FROM runs WHERE time IS NOT NULL AND solved IS NOT NULL AND simplification_time = 0"), 16);
+  EXPECT_GE(
+      scalar("SELECT count(*) FROM runs WHERE time IS NOT NULL AND solved IS NOT NULL AND simplification_time = 0"),
+      16);
   EXPECT_EQ(scalar("SELECT count(*) FROM bestPlannerConfigs"), 2);
   EXPECT_EQ(scalar("SELECT count(*) FROM bestPlannerConfigsPerExperiment"), 8);
   EXPECT_EQ(scalar("SELECT count(*) FROM progress"), 0);
@@ -187,7 +190,8 @@ TEST(ResultsDb, OmplBenchmarkLayout) {
   EXPECT_EQ(scalar("SELECT count(*) FROM runs WHERE cpu_time > 0 AND cpu_time <= wall_time + 0.002"), 16);
   // Every run row references its experiment and planner.
   EXPECT_EQ(scalar("SELECT count(*) FROM runs INNER JOIN experiments ON runs.experimentid = experiments.id "
-                   "INNER JOIN plannerConfigs ON runs.plannerid = plannerConfigs.id"), 16);
+                   "INNER JOIN plannerConfigs ON runs.plannerid = plannerConfigs.id"),
+            16);
   sqlite3_close(h);
 }
 
@@ -215,11 +219,13 @@ class DriftController final : public swarm::Controller {
 }  // namespace
 
 TEST(Sweep, SchemeRegisteredByUserCodeRunsWithItsOwnOptions) {
-  swarm::SchemeRegistry::global().addIfAbsent(
-      {"drift", "test scheme: every UV drifts along +x", {swarm::optionBlock<DriftOptions>()},
-       [](const swarm::Scenario& s, const mapping::Environment&) {
-         return std::make_unique<DriftController>(s.options<DriftOptions>().speed);
-       }});
+  swarm::SchemeRegistry::global().addIfAbsent({"drift",
+                                               "test scheme: every UV drifts along +x",
+                                               {swarm::optionBlock<DriftOptions>()},
+                                               [](const swarm::Scenario& s, const mapping::Environment&) {
+                                                 return std::make_unique<DriftController>(
+                                                     s.options<DriftOptions>().speed);
+                                               }});
   const fs::path p = dir() / "drift.yaml";
   std::ofstream(p) << "name: drift\nseeds: 1\nscenario: {time: {timeout_s: 3}, uvs: {count: 3}}\n"
                       "schemes: [drift, vmcs]\nparameters:\n  drift.speed_mps: [0, 2]\n";
@@ -242,6 +248,7 @@ TEST(Sweep, SchemeRegisteredByUserCodeRunsWithItsOwnOptions) {
     (void)experiments::loadExperiment(p.string());
     FAIL();
   } catch (const mapping::InputError& ex) {
-    EXPECT_NE(std::string(ex.what()).find("drift.speed_mps: expected a finite number >= 0"), std::string::npos) << ex.what();
+    EXPECT_NE(std::string(ex.what()).find("drift.speed_mps: expected a finite number >= 0"), std::string::npos)
+        << ex.what();
   }
 }

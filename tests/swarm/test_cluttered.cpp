@@ -51,9 +51,9 @@ TEST(RaySensor, DoublingTheRayCountLeavesTheRepulsionAboutTheSame) {
   const OccupancyWorld w(vmcs::testing::blockWorld(false), UnknownPolicy::Occupied, "block");
   for (const Vec3& p : {Vec3(2.5, 5.0, 2.0), Vec3(3.0, 3.0, 3.0), Vec3(5.0, 2.2, 4.8)}) {
     for (const char* pattern : {"sphere", "grid"}) {
-      const Vec3 f1 = sensedRepulsion(w, p, 32, 8, pattern);     // 256 rays
-      const Vec3 f2 = sensedRepulsion(w, p, 64, 8, pattern);     // 512
-      const Vec3 f4 = sensedRepulsion(w, p, 64, 16, pattern);    // 1024
+      const Vec3 f1 = sensedRepulsion(w, p, 32, 8, pattern);   // 256 rays
+      const Vec3 f2 = sensedRepulsion(w, p, 64, 8, pattern);   // 512
+      const Vec3 f4 = sensedRepulsion(w, p, 64, 16, pattern);  // 1024
       ASSERT_GT(f4.norm(), 0.0);
       EXPECT_NEAR(f2.norm() / f4.norm(), 1.0, 0.15) << pattern << " at " << p.transpose();
       EXPECT_NEAR(f1.norm() / f4.norm(), 1.0, 0.15) << pattern << " at " << p.transpose();

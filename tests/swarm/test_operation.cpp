@@ -8,10 +8,10 @@ using namespace vmcs::swarm;
 
 TEST(Eq1Move, SpeedIsMinOfMagnitudeAndVmax) {
   const MoveOptions o{20.0, 1e-9};
-  EXPECT_TRUE(moveVelocity(Vec3(3, 4, 0), o).isApprox(Vec3(3, 4, 0)));          // |A| = 5 < 20
-  EXPECT_TRUE(moveVelocity(Vec3(30, 40, 0), o).isApprox(Vec3(12, 16, 0)));      // capped to 20 m/s
+  EXPECT_TRUE(moveVelocity(Vec3(3, 4, 0), o).isApprox(Vec3(3, 4, 0)));      // |A| = 5 < 20
+  EXPECT_TRUE(moveVelocity(Vec3(30, 40, 0), o).isApprox(Vec3(12, 16, 0)));  // capped to 20 m/s
   EXPECT_NEAR(moveVelocity(Vec3(1e9, -1e9, 5), o).norm(), 20.0, 1e-9);
-  EXPECT_EQ(moveVelocity(Vec3::Zero(), o), Vec3::Zero());                        // no direction: hold
+  EXPECT_EQ(moveVelocity(Vec3::Zero(), o), Vec3::Zero());  // no direction: hold
 }
 
 TEST(Eq1Move, MappingWritesVelocityOnly) {
@@ -26,7 +26,7 @@ TEST(Eq1Move, MappingWritesVelocityOnly) {
 TEST(TxPowerMapping, LevelFollowsMagnitude) {
   const TxPowerOptions o{0.0, 20.0, 20.0};
   EXPECT_DOUBLE_EQ(txPowerLevel(Vec3::Zero(), o), 0.0);
-  EXPECT_DOUBLE_EQ(txPowerLevel(Vec3(6, 8, 0), o), 10.0);  // |A| = 10: half way
+  EXPECT_DOUBLE_EQ(txPowerLevel(Vec3(6, 8, 0), o), 10.0);    // |A| = 10: half way
   EXPECT_DOUBLE_EQ(txPowerLevel(Vec3(0, 0, 300), o), 20.0);  // saturated
   TxPowerMapping m(o);
   Operation op;

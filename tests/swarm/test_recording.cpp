@@ -111,7 +111,8 @@ TEST(Recording, RoundTripMatchesTheSimulatorSeries) {
       EXPECT_EQ(fr.uvs[i].believedHops, u.believedHops);
       EXPECT_EQ((fr.uvs[i].flags & kFlagConnected) != 0, u.trueHops > 0);
       for (int k = 0; k < 2; ++k) {
-        const std::int16_t want = k < u.nextHops.size ? static_cast<std::int16_t>(u.nextHops.ids[static_cast<std::size_t>(k)]) : kNoHop;
+        const std::int16_t want =
+            k < u.nextHops.size ? static_cast<std::int16_t>(u.nextHops.ids[static_cast<std::size_t>(k)]) : kNoHop;
         EXPECT_EQ(fr.uvs[i].nextHops[k], want);
       }
     }
@@ -159,7 +160,8 @@ TEST(Recording, DoesNotChangeTheRun) {
 
 TEST(Recording, ObstaclesAndCollisionsAreRecorded) {
   // UVs start beside a block and fly into it: the collision flags and counters must show it.
-  const vmcs::mapping::OccupancyWorld env(vmcs::testing::blockWorld(false), vmcs::mapping::UnknownPolicy::Occupied, "block");
+  const vmcs::mapping::OccupancyWorld env(vmcs::testing::blockWorld(false), vmcs::mapping::UnknownPolicy::Occupied,
+                                          "block");
   Scenario s;
   s.world.size = env.bounds().size();
   s.uvs.count = 3;

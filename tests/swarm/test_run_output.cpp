@@ -12,7 +12,8 @@ namespace fs = std::filesystem;
 
 namespace {
 fs::path tempDir(const std::string& name) {
-  const fs::path p = fs::temp_directory_path() / ("vmcs_test_" + name + "_" + std::to_string(::testing::UnitTest::GetInstance()->random_seed()));
+  const fs::path p = fs::temp_directory_path() /
+                     ("vmcs_test_" + name + "_" + std::to_string(::testing::UnitTest::GetInstance()->random_seed()));
   fs::remove_all(p);
   return p;
 }
@@ -25,9 +26,9 @@ TEST(RunOutput, SummaryHasTheContractFields) {
   Simulator sim(s, env, c);
   sim.run();
   const nlohmann::json j = summaryJson(sim.summary());
-  for (const char* k : {"scheme", "seed", "num_uvs", "num_targets", "completed", "completion_time_s", "total_load",
-                        "delivered_load", "min_uv_distance_m", "connectivity_fraction", "jain_fairness", "sim_time_s",
-                        "wall_time_s", "cpu_time_s"}) {
+  for (const char* k :
+       {"scheme", "seed", "num_uvs", "num_targets", "completed", "completion_time_s", "total_load", "delivered_load",
+        "min_uv_distance_m", "connectivity_fraction", "jain_fairness", "sim_time_s", "wall_time_s", "cpu_time_s"}) {
     EXPECT_TRUE(j.contains(k)) << k;
   }
   // The loop's thread CPU time: positive, and no more than its wall time (plus clock granularity).

@@ -60,8 +60,10 @@ TEST(ScenarioIo, UnknownKeyNamesTheKey) {
 TEST(ScenarioIo, WrongTypeNamesTheField) {
   EXPECT_NE(errorOf("uvs:\n  count: many\n").find("uvs.count: expected an integer"), std::string::npos);
   EXPECT_NE(errorOf("uvs:\n  count: 3.5\n").find("uvs.count: expected an integer"), std::string::npos);
-  EXPECT_NE(errorOf("network:\n  range_m: [1, 2]\n").find("network.range_m: expected a finite number > 0, got a list"), std::string::npos);
-  EXPECT_NE(errorOf("world:\n  size_m: [1, 2]\n").find("world.size_m: expected a list of 3 numbers"), std::string::npos);
+  EXPECT_NE(errorOf("network:\n  range_m: [1, 2]\n").find("network.range_m: expected a finite number > 0, got a list"),
+            std::string::npos);
+  EXPECT_NE(errorOf("world:\n  size_m: [1, 2]\n").find("world.size_m: expected a list of 3 numbers"),
+            std::string::npos);
   EXPECT_NE(errorOf("uvs: 5\n").find("uvs: expected a mapping"), std::string::npos);
   EXPECT_NE(errorOf("vmcs:\n  return_when_idle: maybe\n").find("vmcs.return_when_idle: expected true or false"),
             std::string::npos);
@@ -69,7 +71,8 @@ TEST(ScenarioIo, WrongTypeNamesTheField) {
 }
 
 TEST(ScenarioIo, NanAndInfinityAreRejected) {
-  EXPECT_NE(errorOf("network:\n  range_m: .nan\n").find("network.range_m: expected a finite number"), std::string::npos);
+  EXPECT_NE(errorOf("network:\n  range_m: .nan\n").find("network.range_m: expected a finite number"),
+            std::string::npos);
   EXPECT_NE(errorOf("time:\n  step_s: .inf\n").find("time.step_s: expected a number in (0, 1]"), std::string::npos);
 }
 
@@ -77,13 +80,17 @@ TEST(ScenarioIo, OutOfRangeValuesNameTheField) {
   EXPECT_NE(errorOf("uvs:\n  count: 0\n").find("uvs.count"), std::string::npos);
   EXPECT_NE(errorOf("uvs:\n  count: -4\n").find("uvs.count"), std::string::npos);
   EXPECT_NE(errorOf("mission:\n  targets: 0\n").find("mission.targets"), std::string::npos);
-  EXPECT_NE(errorOf("network:\n  range_m: -1\n").find("network.range_m: expected a finite number > 0"), std::string::npos);
-  EXPECT_NE(errorOf("vmcs:\n  load_threshold_fraction: 1.5\n").find("vmcs.load_threshold_fraction: expected a number in [0, 1]"),
+  EXPECT_NE(errorOf("network:\n  range_m: -1\n").find("network.range_m: expected a finite number > 0"),
+            std::string::npos);
+  EXPECT_NE(errorOf("vmcs:\n  load_threshold_fraction: 1.5\n")
+                .find("vmcs.load_threshold_fraction: expected a number in [0, 1]"),
             std::string::npos);
   EXPECT_NE(errorOf("mission:\n  load_min: 500\n  load_max: 100\n").find("mission.load_max"), std::string::npos);
-  EXPECT_NE(errorOf("mission:\n  gateway_m: [500, 1, 1]\n").find("mission.gateway_m: expected a point inside"), std::string::npos);
+  EXPECT_NE(errorOf("mission:\n  gateway_m: [500, 1, 1]\n").find("mission.gateway_m: expected a point inside"),
+            std::string::npos);
   EXPECT_NE(errorOf("vmcs:\n  collision_range_m: 40\n").find("vmcs.collision_range_m"), std::string::npos);
-  EXPECT_NE(errorOf("time:\n  step_s: 0.01\n  sample_interval_s: 0.001\n").find("time.sample_interval_s"), std::string::npos);
+  EXPECT_NE(errorOf("time:\n  step_s: 0.01\n  sample_interval_s: 0.001\n").find("time.sample_interval_s"),
+            std::string::npos);
 }
 
 TEST(ScenarioIo, SyntaxErrorNamesTheFileAndLine) {
@@ -110,6 +117,8 @@ TEST(ScenarioIo, CollisionRangeCanFollowTheCommRange) {
   // Off (0): D_c is collision_range_m whatever the range.
   const Scenario off = parseScenario("network: {range_m: 40}\nvmcs: {collision_range_m: 7}\n", "s.yaml");
   EXPECT_DOUBLE_EQ(vmcsOptionsFor(off).potentials.collisionRange, 7.0);
-  EXPECT_NE(errorOf("vmcs: {collision_range_per_comm_range: 1.5}\n").find("vmcs.collision_range_per_comm_range: expected a number in [0, 1], got 1.5"),
-            std::string::npos) << errorOf("vmcs: {collision_range_per_comm_range: 1.5}\n");
+  EXPECT_NE(errorOf("vmcs: {collision_range_per_comm_range: 1.5}\n")
+                .find("vmcs.collision_range_per_comm_range: expected a number in [0, 1], got 1.5"),
+            std::string::npos)
+      << errorOf("vmcs: {collision_range_per_comm_range: 1.5}\n");
 }

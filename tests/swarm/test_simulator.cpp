@@ -73,7 +73,8 @@ TEST(Simulator, SameSeedSameRunDifferentSeedDifferentRun) {
     Simulator sim(s, env, c);
     sim.run();
     std::vector<double> trace;
-    for (const UvSample& u : sim.uvSeries()) trace.insert(trace.end(), {u.position.x(), u.position.y(), u.position.z(), u.load});
+    for (const UvSample& u : sim.uvSeries())
+      trace.insert(trace.end(), {u.position.x(), u.position.y(), u.position.z(), u.load});
     return std::make_pair(sim.summary(), trace);
   };
   const auto a = runOnce(5), b = runOnce(5), c = runOnce(6);

@@ -122,8 +122,10 @@ TEST(NeighborList, BothModesAgreeAndSwitchWithTheSize) {
     ASSERT_EQ(dense.ids().size(), lists.ids().size()) << n;
     for (std::size_t i = 0; i < n; ++i) {
       std::vector<std::pair<int, double>> a, b;
-      for (std::size_t k = dense.offsets()[i]; k < dense.offsets()[i + 1]; ++k) a.emplace_back(dense.ids()[k], dense.squaredDistances()[k]);
-      for (std::size_t k = lists.offsets()[i]; k < lists.offsets()[i + 1]; ++k) b.emplace_back(lists.ids()[k], lists.squaredDistances()[k]);
+      for (std::size_t k = dense.offsets()[i]; k < dense.offsets()[i + 1]; ++k)
+        a.emplace_back(dense.ids()[k], dense.squaredDistances()[k]);
+      for (std::size_t k = lists.offsets()[i]; k < lists.offsets()[i + 1]; ++k)
+        b.emplace_back(lists.ids()[k], lists.squaredDistances()[k]);
       std::sort(b.begin(), b.end());
       EXPECT_EQ(a, b) << "n " << n << " point " << i;
       EXPECT_EQ(dense.nearestDistances()[i], lists.nearestDistances()[i]);

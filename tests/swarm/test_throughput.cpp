@@ -1,7 +1,7 @@
 // The throughput bound (throughput.hpp) and the run diagnostics (stalls, full UVs).
 #include "vmcs/swarm/simulator.hpp"
-#include "vmcs/swarm/vmcs_controller.hpp"
 #include "vmcs/swarm/throughput.hpp"
+#include "vmcs/swarm/vmcs_controller.hpp"
 
 #include <gtest/gtest.h>
 

@@ -111,10 +111,9 @@ TEST(Algorithm1, GatewayReconnectWithProbability) {
 }
 
 TEST(Algorithm1, AtMostTwoNextHopsBestFirst) {
-  const std::vector<NeighborBroadcast> nb{
-      uv(4, Vec3(40, 5, 0), 2, {9}),  uv(5, Vec3(45, 0, 0), 1, {kGatewayNode}),
-      uv(6, Vec3(30, 0, 0), 1, {kGatewayNode}), uv(7, Vec3(41, 0, 0), 3, {4}),
-      uv(8, Vec3(90, 0, 0), 1, {kGatewayNode})};  // 8 is out of range (50 m)
+  const std::vector<NeighborBroadcast> nb{uv(4, Vec3(40, 5, 0), 2, {9}), uv(5, Vec3(45, 0, 0), 1, {kGatewayNode}),
+                                          uv(6, Vec3(30, 0, 0), 1, {kGatewayNode}), uv(7, Vec3(41, 0, 0), 3, {4}),
+                                          uv(8, Vec3(90, 0, 0), 1, {kGatewayNode})};  // 8 is out of range (50 m)
   TopologyState s;
   s.hopCount = 3;
   const auto ev = updateTopology(strained(2, Vec3(40, 0, 0), nb, 0.5), s, literal());
@@ -141,7 +140,7 @@ TEST(Algorithm1, RefreshFollowsTheHopsBroadcastCount) {
   s.hopCount = 2;
   TopologyInput in = strained(2, Vec3(40, 0, 0), nb, 0.5);
   refreshHopCount(in, s, o);
-  EXPECT_EQ(s.hopCount, 4);  // c_1 + 1
+  EXPECT_EQ(s.hopCount, 4);         // c_1 + 1
   nb[0].position = Vec3(80, 0, 0);  // the hop moved out of range: no route believed
   in.neighbors = nb;
   refreshHopCount(in, s, o);

@@ -35,7 +35,8 @@ Case randomCase(std::mt19937_64& rng, const VmcsOptions& o) {
   const Vec3 self = Vec3(50, 50, 25) + randomPoint(rng, 5.0);
   for (int k = nNb(rng); k > 0; --k) {  // heard UVs: within D_n, some within D_c
     Vec3 q;
-    do q = self + randomPoint(rng, p.commRange); while ((q - self).norm() >= p.commRange);
+    do q = self + randomPoint(rng, p.commRange);
+    while ((q - self).norm() >= p.commRange);
     NeighborBroadcast b;
     b.id = static_cast<UvId>(c.neighbors.size() + 1);
     b.position = q;

@@ -57,11 +57,11 @@ struct RoutePlanningOptions {
 struct RouteOptions {
   const mapping::Environment* env = nullptr;  ///< set: plan every route through this world with OMPL
   std::string planner = "RRTConnect";
-  double timeBudget = 0.2;       ///< s per route
-  double bodyRadius = 0.5;       ///< m
-  double mapResolution = 0.5;    ///< m, for the edge-check step
+  double timeBudget = 0.2;     ///< s per route
+  double bodyRadius = 0.5;     ///< m
+  double mapResolution = 0.5;  ///< m, for the edge-check step
   bool simplify = true;
-  bool planningTimeAsDelay = false;  ///< add the station's planning time to the command delay
+  bool planningTimeAsDelay = false;           ///< add the station's planning time to the command delay
   std::map<std::string, std::string> params;  ///< planner parameters by OMPL name
 };
 
@@ -86,10 +86,10 @@ class CentralizedController final : public swarm::Controller {
  private:
   struct Uv {
     CentralTask task = CentralTask::Idle;
-    int target = -1;           // TargetId for ToTarget / Hold
+    int target = -1;  // TargetId for ToTarget / Hold
     swarm::Vec3 goal = swarm::Vec3::Zero();
-    int relayFor = -1;         // Relay: the held UV it serves
-    int relayedBy = -1;        // Hold: the UV sent to relay for it
+    int relayFor = -1;   // Relay: the held UV it serves
+    int relayedBy = -1;  // Hold: the UV sent to relay for it
     bool commandPending = false;
     int pendingRelayFor = -1;  // a relay command for this UV is on its way
   };

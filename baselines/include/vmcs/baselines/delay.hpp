@@ -16,27 +16,27 @@ namespace vmcs::baselines {
 /// the FHSS parameter set of Bianchi's own evaluation (G. Bianchi, "Performance Analysis
 /// of the IEEE 802.11 Distributed Coordination Function", IEEE JSAC 18(3), 2000, Table II).
 struct BianchiParams {
-  int cwMin = 32;                 ///< W, minimum contention window, slots
-  int maxBackoffStage = 3;        ///< m: CW_max = 2^m W
-  double slot = 50e-6;            ///< sigma, s
-  double sifs = 28e-6;            ///< s
-  double difs = 128e-6;           ///< s
-  double propagation = 1e-6;      ///< delta, s
-  double bitRate = 1e6;           ///< channel bit rate, bit/s
-  double payloadBits = 8184;      ///< E[P], bits
+  int cwMin = 32;             ///< W, minimum contention window, slots
+  int maxBackoffStage = 3;    ///< m: CW_max = 2^m W
+  double slot = 50e-6;        ///< sigma, s
+  double sifs = 28e-6;        ///< s
+  double difs = 128e-6;       ///< s
+  double propagation = 1e-6;  ///< delta, s
+  double bitRate = 1e6;       ///< channel bit rate, bit/s
+  double payloadBits = 8184;  ///< E[P], bits
   double macHeaderBits = 272;
   double phyHeaderBits = 128;
-  double ackBits = 112;           ///< plus a PHY header
+  double ackBits = 112;  ///< plus a PHY header
 };
 
 /// The solution of Bianchi's model for @p n saturated stations.
 struct BianchiResult {
-  double tau = 0.0;           ///< probability a station transmits in a slot
-  double p = 0.0;             ///< conditional collision probability
-  double successTime = 0.0;   ///< T_s, s
-  double collisionTime = 0.0; ///< T_c, s
-  double meanSlot = 0.0;      ///< expected duration of a generic slot, s
-  double throughput = 0.0;    ///< normalised system throughput S
+  double tau = 0.0;            ///< probability a station transmits in a slot
+  double p = 0.0;              ///< conditional collision probability
+  double successTime = 0.0;    ///< T_s, s
+  double collisionTime = 0.0;  ///< T_c, s
+  double meanSlot = 0.0;       ///< expected duration of a generic slot, s
+  double throughput = 0.0;     ///< normalised system throughput S
   /// Mean time between two successful transmissions of one station (its mean service
   /// time under saturation), s: n E[slot] / (P_tr P_s). Used as the one-hop delay.
   double oneHopDelay = 0.0;
@@ -59,9 +59,9 @@ inline constexpr std::array<std::pair<DelayModel, const char*>, 3> kDelayModelNa
 struct DelayOptions {
   static constexpr const char* kSection = "network.delay";
   DelayModel model = DelayModel::Bianchi;  ///< how t_onehop is obtained
-  double fixedOneHop = 0.01;  ///< t_onehop for DelayModel::Fixed, s
-  int contenders = 0;         ///< stations contending for the channel in Bianchi's model; 0 = UVs + station
-  BianchiParams bianchi;      ///< 802.11 DCF parameters (Bianchi 2000, Table II)
+  double fixedOneHop = 0.01;               ///< t_onehop for DelayModel::Fixed, s
+  int contenders = 0;     ///< stations contending for the channel in Bianchi's model; 0 = UVs + station
+  BianchiParams bianchi;  ///< 802.11 DCF parameters (Bianchi 2000, Table II)
   void describe(swarm::SettingList& l);
 };
 

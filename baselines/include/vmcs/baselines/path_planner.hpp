@@ -30,12 +30,12 @@ struct PlanRequest {
 };
 
 struct PlanResult {
-  bool solved = false;            ///< an exact solution was found
-  std::string status;             ///< "solved", "invalid start", "invalid goal", "no solution within the time budget", ...
-  double planningTime = 0.0;      ///< s
-  double simplificationTime = 0.0;///< s
-  double length = 0.0;            ///< m, of the returned path
-  std::vector<Vec3> waypoints;    ///< m, from start to goal
+  bool solved = false;        ///< an exact solution was found
+  std::string status;         ///< "solved", "invalid start", "invalid goal", "no solution within the time budget", ...
+  double planningTime = 0.0;  ///< s
+  double simplificationTime = 0.0;  ///< s
+  double length = 0.0;              ///< m, of the returned path
+  std::vector<Vec3> waypoints;      ///< m, from start to goal
 };
 
 /// Planner names accepted by PathPlanner::plan.

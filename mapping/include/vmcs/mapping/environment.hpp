@@ -81,8 +81,7 @@ class Environment {
 
   /// First obstacle surface along the ray @p origin + s * @p direction, 0 < s <= @p maxRange.
   /// @p direction must be a unit vector. Default: nothing is ever hit.
-  [[nodiscard]] virtual std::optional<RayHit> castRay(const Vec3& origin, const Vec3& direction,
-                                                      double maxRange) const;
+  [[nodiscard]] virtual std::optional<RayHit> castRay(const Vec3& origin, const Vec3& direction, double maxRange) const;
 
   /// Distance (m) from @p p to the nearest obstacle surface (0 inside one).
   /// Default: +inf (no obstacles).

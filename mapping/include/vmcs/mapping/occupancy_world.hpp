@@ -38,14 +38,14 @@ enum class UnknownPolicy : std::uint8_t { Occupied, Free };
 /// Statistics of a loaded map (`vmcs map info`).
 struct MapInfo {
   std::string file;
-  std::string treeType;      ///< "OcTree"
-  double resolution = 0.0;   ///< m (finest voxel edge)
-  Aabb bounds;               ///< metric bounding box of all known leaves, world frame, m
-  std::size_t nodes = 0;     ///< tree nodes (inner + leaves)
+  std::string treeType;     ///< "OcTree"
+  double resolution = 0.0;  ///< m (finest voxel edge)
+  Aabb bounds;              ///< metric bounding box of all known leaves, world frame, m
+  std::size_t nodes = 0;    ///< tree nodes (inner + leaves)
   std::size_t leaves = 0;
-  double occupiedVolume = 0.0;  ///< m^3
-  double freeVolume = 0.0;      ///< m^3
-  double unknownVolume = 0.0;   ///< m^3 inside `bounds` neither occupied nor free
+  double occupiedVolume = 0.0;      ///< m^3
+  double freeVolume = 0.0;          ///< m^3
+  double unknownVolume = 0.0;       ///< m^3 inside `bounds` neither occupied nor free
   double occupancyThreshold = 0.5;  ///< probability above which a cell is occupied
 };
 
@@ -91,7 +91,9 @@ class OccupancyWorld final : public Environment {
   [[nodiscard]] bool touchesUnknown(const Vec3& p, double radius) const;
   /// The grid state of the cell containing @p p (Unknown outside the grid).
   [[nodiscard]] Cell cellAt(const Vec3& p) const;
-  [[nodiscard]] bool blocks(Cell c) const { return c == Cell::Occupied || (c == Cell::Unknown && unknown_ == UnknownPolicy::Occupied); }
+  [[nodiscard]] bool blocks(Cell c) const {
+    return c == Cell::Occupied || (c == Cell::Unknown && unknown_ == UnknownPolicy::Occupied);
+  }
 
   /// The same ray through OctoMap's own castRay (the reference the grid is tested
   /// against): ignoreUnknown per the policy, maxRange honoured, surface point from
@@ -108,7 +110,8 @@ class OccupancyWorld final : public Environment {
   void buildClearance();
   [[nodiscard]] std::size_t index(int i, int j, int k) const {
     return (static_cast<std::size_t>(k) * static_cast<std::size_t>(ny_) + static_cast<std::size_t>(j)) *
-               static_cast<std::size_t>(nx_) + static_cast<std::size_t>(i);
+               static_cast<std::size_t>(nx_) +
+           static_cast<std::size_t>(i);
   }
   [[nodiscard]] bool blockedCell(int i, int j, int k) const;
   template <class Pred>
@@ -122,7 +125,7 @@ class OccupancyWorld final : public Environment {
   int nx_ = 0, ny_ = 0, nz_ = 0;
   std::vector<Cell> cells_;
   std::vector<std::uint8_t> blocked_;  // 1 where blocks(cells_) under the policy
-  std::vector<float> clearance_;  // m, per cell centre
+  std::vector<float> clearance_;       // m, per cell centre
 };
 
 /// While alive, silences OctoMap's progress messages (it prints to stdout and, through

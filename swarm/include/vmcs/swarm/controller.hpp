@@ -14,23 +14,23 @@ namespace vmcs::swarm {
 /// Ground truth a central station could gather over the network. Only centralized
 /// schemes may read it; VMCS agents never see it (they get Observation only).
 struct WorldView {
-  double time = 0.0;                       ///< s
-  std::span<const Vec3> uvPositions;       ///< m, index = UvId
-  std::span<const double> uvLoads;         ///< load units, index = UvId
-  std::span<const int> uvTrueHops;         ///< hops to the gateway over the real graph, -1 = no route
-  std::span<const TargetBroadcast> targets;///< targets with remaining load
+  double time = 0.0;                         ///< s
+  std::span<const Vec3> uvPositions;         ///< m, index = UvId
+  std::span<const double> uvLoads;           ///< load units, index = UvId
+  std::span<const int> uvTrueHops;           ///< hops to the gateway over the real graph, -1 = no route
+  std::span<const TargetBroadcast> targets;  ///< targets with remaining load
   Vec3 gateway = Vec3::Zero();
   Vec3 station = Vec3::Zero();
-  double capacity = 0.0;                   ///< C_max
-  double commRange = 0.0;                  ///< D_n, m
+  double capacity = 0.0;   ///< C_max
+  double commRange = 0.0;  ///< D_n, m
 };
 
 /// Everything a controller gets each control step.
 struct StepContext {
-  double time = 0.0;                         ///< s
-  double dt = 0.01;                          ///< tau, s
-  std::span<const Observation> observations; ///< one per UV, index = UvId
-  const WorldView* world = nullptr;          ///< ground truth (centralized schemes only)
+  double time = 0.0;                          ///< s
+  double dt = 0.01;                           ///< tau, s
+  std::span<const Observation> observations;  ///< one per UV, index = UvId
+  const WorldView* world = nullptr;           ///< ground truth (centralized schemes only)
 };
 
 /// Facts fixed for a whole mission, given to Controller::reset().
@@ -57,9 +57,7 @@ class Controller {
   /// Scheme name ("vmcs", ...).
   [[nodiscard]] virtual std::string name() const { return "controller"; }
   /// Names and units of the non-movement levels written into Operation::levels.
-  [[nodiscard]] virtual std::vector<std::pair<std::string, std::string>> levelChannels() const {
-    return {};
-  }
+  [[nodiscard]] virtual std::vector<std::pair<std::string, std::string>> levelChannels() const { return {}; }
 };
 
 }  // namespace vmcs::swarm

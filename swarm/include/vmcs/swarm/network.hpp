@@ -19,7 +19,7 @@ void computeTrueHops(std::span<const int> gatewayNeighbors, std::span<const std:
 
 /// The same over the unit-disk graph of radius @p range (m) on @p positions, using
 /// neighbour queries on @p index (built over @p positions): a link iff distance < range.
-void computeTrueHops(std::span<const Vec3> positions, const SpatialIndex& index, const Vec3& gateway,
-                     double range, std::vector<int>& hops);
+void computeTrueHops(std::span<const Vec3> positions, const SpatialIndex& index, const Vec3& gateway, double range,
+                     std::vector<int>& hops);
 
 }  // namespace vmcs::swarm

@@ -20,7 +20,7 @@ struct TargetBroadcast {
 
 /// One UV's view of the world at one control step.
 struct Observation {
-  double time = 0.0;             ///< simulated time, s
+  double time = 0.0;  ///< simulated time, s
   UvId self = 0;
   Vec3 position = Vec3::Zero();  ///< own position P_i, m
   double load = 0.0;             ///< own load C_i, load units

@@ -67,9 +67,9 @@ class MoveMapping final : public OperationMapping {
 /// P = P_min + (P_max - P_min) * min(|A| / A_sat, 1), in dBm. Same decomposition as the
 /// move mapping: magnitude of A -> level of an operation.
 struct TxPowerOptions {
-  double minDbm = 0.0;      ///< P_min, dBm, at |A| = 0
-  double maxDbm = 20.0;     ///< P_max, dBm, at |A| >= A_sat (20 dBm = 100 mW, a common Wi-Fi limit)
-  double saturation = 20.0; ///< A_sat, APF units (default: the |A| at which the move mapping saturates)
+  double minDbm = 0.0;       ///< P_min, dBm, at |A| = 0
+  double maxDbm = 20.0;      ///< P_max, dBm, at |A| >= A_sat (20 dBm = 100 mW, a common Wi-Fi limit)
+  double saturation = 20.0;  ///< A_sat, APF units (default: the |A| at which the move mapping saturates)
 };
 
 /// Pure function form of the transmit-power mapping, dBm.

@@ -63,20 +63,18 @@ struct PotentialOptions {
 /// Eq. 6 as the project reads it: F_s = (exp(min(C_i - C_thresh, cap)) - 1) * unit(P_s - P_i)
 /// when C_i > C_thresh, else zero (the text: "applies when the load reaches above
 /// C_thresh"). @p load in load units.
-[[nodiscard]] Vec3 stationPotential(const Vec3& self, const Vec3& station, double load,
-                                    const PotentialOptions& o);
+[[nodiscard]] Vec3 stationPotential(const Vec3& self, const Vec3& station, double load, const PotentialOptions& o);
 /// stationPotential() with C_max = @p capacity (load units) instead of o.capacity.
 [[nodiscard]] Vec3 stationPotential(const Vec3& self, const Vec3& station, double load, double capacity,
                                     const PotentialOptions& o);
 
 /// Eq. 7: F_m = sum over targets in M_i of f_m + F_s. @p targets are the positions of
 /// targets with remaining load (R_k != 0); those beyond D_m contribute nothing.
-[[nodiscard]] Vec3 missionPotential(const Vec3& self, std::span<const Vec3> targets,
-                                    const Vec3& station, double load, const PotentialOptions& o);
+[[nodiscard]] Vec3 missionPotential(const Vec3& self, std::span<const Vec3> targets, const Vec3& station, double load,
+                                    const PotentialOptions& o);
 
 /// Eq. 8: F_n = sum over next hops h of exp(|P_h - P_i| - D_n) * unit(P_h - P_i).
-[[nodiscard]] Vec3 networkPotential(const Vec3& self, std::span<const Vec3> nextHops,
-                                    const PotentialOptions& o);
+[[nodiscard]] Vec3 networkPotential(const Vec3& self, std::span<const Vec3> nextHops, const PotentialOptions& o);
 
 /// The three potentials of one UV, before gains.
 struct PotentialSet {

@@ -16,15 +16,16 @@ namespace vmcs::swarm {
 /// Sensor parameters. The sensor frame is aligned with the world frame (the paper's
 /// UVs have no heading); azimuth 0 = +x, elevation 0 = horizontal.
 struct RaySensorOptions {
-  bool enabled = true;            ///< sense obstacles at all (only worlds with obstacles are sensed)
-  std::string pattern = "sphere"; ///< "sphere": Fibonacci sphere (full 4 pi, the default: UVs move in 3D); "grid": azimuth x elevation grid
-  int horizontalRays = 16;        ///< grid: rays per elevation ring
-  int verticalRays = 4;           ///< grid: elevation rings; sphere: total rays = horizontal x vertical
-  double fovHorizontalDeg = 360.0;///< grid: horizontal field of view, deg, centred on +x
-  double fovVerticalDeg = 90.0;   ///< grid: vertical field of view, deg, centred on the horizon
-  double range = 0.0;             ///< maximum range, m; 0 = D_c (vmcs.collision_range_m)
-  double rateHz = 20.0;           ///< scans per second per UV (independent of the control step)
-  double noiseStd = 0.0;          ///< Gaussian range noise, m (standard deviation)
+  bool enabled = true;              ///< sense obstacles at all (only worlds with obstacles are sensed)
+  std::string pattern = "sphere";   ///< "sphere": Fibonacci sphere (full 4 pi, the default: UVs move in 3D); "grid":
+                                    ///< azimuth x elevation grid
+  int horizontalRays = 16;          ///< grid: rays per elevation ring
+  int verticalRays = 4;             ///< grid: elevation rings; sphere: total rays = horizontal x vertical
+  double fovHorizontalDeg = 360.0;  ///< grid: horizontal field of view, deg, centred on +x
+  double fovVerticalDeg = 90.0;     ///< grid: vertical field of view, deg, centred on the horizon
+  double range = 0.0;               ///< maximum range, m; 0 = D_c (vmcs.collision_range_m)
+  double rateHz = 20.0;             ///< scans per second per UV (independent of the control step)
+  double noiseStd = 0.0;            ///< Gaussian range noise, m (standard deviation)
   /// The summed weight of all rays: a surface filling the whole field of view weighs as
   /// much as this many point obstacles (UVs), whatever the ray count.
   double referenceRays = 64.0;
@@ -59,10 +60,10 @@ class RaySensor final : public ObstacleSensor {
   double range_;
   RayPattern pattern_;
   double period_;
-  std::vector<double> nextScan_;               // s, per UV
+  std::vector<double> nextScan_;                  // s, per UV
   std::vector<std::vector<WeightedPoint>> hits_;  // last scan's hits, per UV
-  std::vector<Rng> noise_;                     // per-UV noise stream
-  std::vector<long long> raysCast_;            // per UV: sense() for different UVs may run in parallel
+  std::vector<Rng> noise_;                        // per-UV noise stream
+  std::vector<long long> raysCast_;               // per UV: sense() for different UVs may run in parallel
 };
 
 }  // namespace vmcs::swarm

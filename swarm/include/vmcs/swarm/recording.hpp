@@ -44,12 +44,12 @@ enum RecordFlags : std::uint8_t {
 
 /// One UV in one frame.
 struct RecordedUv {
-  float x = 0, y = 0, z = 0;   ///< position, world frame, m
-  float load = 0;              ///< C_i, load units
-  std::int16_t believedHops = 0;  ///< c as broadcast (topology control's belief)
-  std::int16_t trueHops = -1;     ///< hops to the gateway in the real graph, -1 = no route
+  float x = 0, y = 0, z = 0;                    ///< position, world frame, m
+  float load = 0;                               ///< C_i, load units
+  std::int16_t believedHops = 0;                ///< c as broadcast (topology control's belief)
+  std::int16_t trueHops = -1;                   ///< hops to the gateway in the real graph, -1 = no route
   std::int16_t nextHops[2] = {kNoHop, kNoHop};  ///< H: UV ids, -1 = gateway, -2 = empty slot
-  std::uint8_t flags = 0;      ///< RecordFlags
+  std::uint8_t flags = 0;                       ///< RecordFlags
 };
 
 /// A target appearing (first frame at or after its spawn).

@@ -23,19 +23,19 @@ struct LoadLedger {
 
 /// One row of timeseries.csv.
 struct TimeSample {
-  double time = 0.0;                ///< s
-  LoadLedger load;                  ///< load units
-  int activeTargets = 0;            ///< targets with R_k > 0
-  double connectedFraction = 0.0;   ///< UVs with a route to the gateway / N
-  double minUvDistance = 0.0;       ///< min over UVs of the distance to the nearest other UV, m
-  double meanTrueHops = 0.0;        ///< mean real hop count over connected UVs
-  double meanSpeed = 0.0;           ///< m/s
-  int topologyChanges = 0;          ///< next-hop-set changes since the previous row
+  double time = 0.0;               ///< s
+  LoadLedger load;                 ///< load units
+  int activeTargets = 0;           ///< targets with R_k > 0
+  double connectedFraction = 0.0;  ///< UVs with a route to the gateway / N
+  double minUvDistance = 0.0;      ///< min over UVs of the distance to the nearest other UV, m
+  double meanTrueHops = 0.0;       ///< mean real hop count over connected UVs
+  double meanSpeed = 0.0;          ///< m/s
+  int topologyChanges = 0;         ///< next-hop-set changes since the previous row
 };
 
 /// One row of uvs.csv (per UV).
 struct UvSample {
-  double time = 0.0;       ///< s
+  double time = 0.0;  ///< s
   UvId uv = 0;
   Vec3 position = Vec3::Zero();
   double load = 0.0;
@@ -61,26 +61,27 @@ struct RunSummary {
   std::string completionRule;
   std::string endReason;  ///< "completed" | "timeout" | "duration"
   double totalLoad = 0.0, deliveredLoad = 0.0, carriedLoad = 0.0, remainingLoad = 0.0;
-  double minUvDistance = 0.0;            ///< m, over the whole run
+  double minUvDistance = 0.0;                     ///< m, over the whole run
   std::optional<double> minUvDistanceAfterSpawn;  ///< m, from the first target spawn on
-  double connectivityFraction = 0.0;     ///< connected UV-steps / all UV-steps
-  double jainFairness = 0.0;             ///< Jain's index over per-UV collected load
-  double simTime = 0.0, wallTime = 0.0;  ///< s
+  double connectivityFraction = 0.0;              ///< connected UV-steps / all UV-steps
+  double jainFairness = 0.0;                      ///< Jain's index over per-UV collected load
+  double simTime = 0.0, wallTime = 0.0;           ///< s
   /// s: CPU time of the thread that ran the loop. Unlike wallTime it does not count time
   /// spent waiting (for the CPU, or for another run's OMPL query in a parallel sweep).
   double cpuTime = 0.0;
   long long steps = 0;
   long long topologyChanges = 0;
-  double meanDistanceFlown = 0.0;        ///< m per UV
-  double meanNeighbors = 0.0;            ///< UVs within radio range of a UV, mean over UV-steps
+  double meanDistanceFlown = 0.0;  ///< m per UV
+  double meanNeighbors = 0.0;      ///< UVs within radio range of a UV, mean over UV-steps
   std::vector<double> perUvCollected, perUvDelivered;
   std::vector<std::pair<std::string, double>> meanLevels;  ///< per channel "name_unit", mean over UV-steps
-  long long collisions = 0;               ///< UV-obstacle collision events (a UV entering collision)
-  long long collisionUvSteps = 0;         ///< UV-steps spent in collision
-  std::optional<double> firstCollisionTime;  ///< s
-  std::optional<double> minObstacleClearance;  ///< m, body surface to obstacle surface (0 in collision); null without obstacles
-  long long uvContacts = 0;               ///< UV-UV contact events (two bodies overlapping)
-  long long raysCast = 0;                 ///< sensor rays cast
+  long long collisions = 0;                                ///< UV-obstacle collision events (a UV entering collision)
+  long long collisionUvSteps = 0;                          ///< UV-steps spent in collision
+  std::optional<double> firstCollisionTime;                ///< s
+  std::optional<double>
+      minObstacleClearance;  ///< m, body surface to obstacle surface (0 in collision); null without obstacles
+  long long uvContacts = 0;  ///< UV-UV contact events (two bodies overlapping)
+  long long raysCast = 0;    ///< sensor rays cast
   /// UV-steps in which a UV stalled: applied speed below kStallSpeed while some target
   /// had load left, and it neither loaded nor unloaded in that step (an APF equilibrium
   /// or a UV held by its scheme).

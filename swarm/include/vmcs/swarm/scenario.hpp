@@ -23,7 +23,8 @@ namespace vmcs::swarm {
 enum class BoundaryMode : std::uint8_t {
   Clamp,  ///< a move that would leave the box stops at its wall (the UV slides along it)
 };
-inline constexpr std::array<std::pair<BoundaryMode, const char*>, 1> kBoundaryModeNames{{{BoundaryMode::Clamp, "clamp"}}};
+inline constexpr std::array<std::pair<BoundaryMode, const char*>, 1> kBoundaryModeNames{
+    {{BoundaryMode::Clamp, "clamp"}}};
 
 /// When a mission counts as completed.
 enum class CompletionRule : std::uint8_t {
@@ -56,31 +57,31 @@ struct WorldOptions {
 };
 
 struct UvOptions {
-  int count = 10;              ///< |N|, number of UVs
-  double maxSpeed = 20.0;      ///< V_max, m/s: the simulator never moves a UV faster
-  double capacity = 1720.0;    ///< C_max, load units
-  double startRadius = 13.1;   ///< UVs start uniformly in a ball of this radius around the gateway, m
-  double startSpacing = 1.0;   ///< minimum distance between start positions, m
-  double bodyRadius = 0.5;     ///< UV body radius, m (kept inside the world box)
+  int count = 10;             ///< |N|, number of UVs
+  double maxSpeed = 20.0;     ///< V_max, m/s: the simulator never moves a UV faster
+  double capacity = 1720.0;   ///< C_max, load units
+  double startRadius = 13.1;  ///< UVs start uniformly in a ball of this radius around the gateway, m
+  double startSpacing = 1.0;  ///< minimum distance between start positions, m
+  double bodyRadius = 0.5;    ///< UV body radius, m (kept inside the world box)
   void describe(SettingList& l);
 };
 
 struct MissionOptions {
   TargetSchedule schedule = TargetSchedule::Batch;
-  int targetCount = 5;           ///< |M| for Batch
-  double interval = 0.5;         ///< s between targets for Continuous
-  double loadMin = 100.0;        ///< R_k ~ U(loadMin, loadMax), load units
+  int targetCount = 5;     ///< |M| for Batch
+  double interval = 0.5;   ///< s between targets for Continuous
+  double loadMin = 100.0;  ///< R_k ~ U(loadMin, loadMax), load units
   double loadMax = 500.0;
-  double spawnTime = 2.0;        ///< s after start when targets appear
-  double pickupDistance = 11.7;  ///< m: a UV this close to a target loads from it
-  double transferRate = 100.0;   ///< load units/s (Sec. V)
-  double stationDistance = 6.75; ///< m: a UV this close to the station unloads at once
-  double targetMargin = 2.0;     ///< m: targets are sampled this far inside the world box
+  double spawnTime = 2.0;         ///< s after start when targets appear
+  double pickupDistance = 11.7;   ///< m: a UV this close to a target loads from it
+  double transferRate = 100.0;    ///< load units/s (Sec. V)
+  double stationDistance = 6.75;  ///< m: a UV this close to the station unloads at once
+  double targetMargin = 2.0;      ///< m: targets are sampled this far inside the world box
   /// m: a UV hears a target's broadcast within this distance (+inf: everywhere).
   double targetBroadcastRange = std::numeric_limits<double>::infinity();
   CompletionRule completion = CompletionRule::Delivered;
-  std::optional<Vec3> gateway;   ///< m; default: the centre of the world box
-  std::optional<Vec3> station;   ///< m; default: at the gateway
+  std::optional<Vec3> gateway;  ///< m; default: the centre of the world box
+  std::optional<Vec3> station;  ///< m; default: at the gateway
   void describe(SettingList& l);
 };
 
@@ -90,33 +91,37 @@ struct NetworkOptions {
 };
 
 struct TimeOptions {
-  double dt = 0.01;              ///< tau, s: control and simulation step (Sec. V: 10 ms)
-  double timeout = 60.0;         ///< s: a run stops here (Sec. V: 60 s)
-  double sampleInterval = 0.1;   ///< s between rows of timeseries.csv
-  double uvSampleInterval = 0.1; ///< s between rows (per UV) of uvs.csv
+  double dt = 0.01;               ///< tau, s: control and simulation step (Sec. V: 10 ms)
+  double timeout = 60.0;          ///< s: a run stops here (Sec. V: 60 s)
+  double sampleInterval = 0.1;    ///< s between rows of timeseries.csv
+  double uvSampleInterval = 0.1;  ///< s between rows (per UV) of uvs.csv
   void describe(SettingList& l);
 };
 
 /// A whole run.
 struct Scenario {
-  std::uint64_t seed = 1;      ///< every random draw derives from this
-  std::string scheme = "vmcs"; ///< control scheme name (SchemeRegistry; `vmcs run --help` lists them)
+  std::uint64_t seed = 1;       ///< every random draw derives from this
+  std::string scheme = "vmcs";  ///< control scheme name (SchemeRegistry; `vmcs run --help` lists them)
   WorldOptions world;
   UvOptions uvs;
   MissionOptions mission;
   NetworkOptions network;
   TimeOptions time;
-  RaySensorOptions sensor;     ///< obstacle sensing (worlds with obstacles only)
+  RaySensorOptions sensor;  ///< obstacle sensing (worlds with obstacles only)
   /// The schemes' own options (VMCS gains, the centralized delay model, OMPL routes),
   /// one block per section; see options().
   OptionBlocks schemeOptions;
 
   /// The options block of type T (T::kSection), made with its defaults if absent.
   template <class T>
-  [[nodiscard]] T& options() { return schemeOptions.get<T>(); }
+  [[nodiscard]] T& options() {
+    return schemeOptions.get<T>();
+  }
   /// The options block of type T, or T's defaults if the scenario has none.
   template <class T>
-  [[nodiscard]] const T& options() const { return schemeOptions.get<T>(); }
+  [[nodiscard]] const T& options() const {
+    return schemeOptions.get<T>();
+  }
 
   /// Declares every setting of the scenario (core fields, then each options block) bound
   /// to this object.

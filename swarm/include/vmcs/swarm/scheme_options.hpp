@@ -19,9 +19,9 @@
 #include <functional>
 #include <memory>
 #include <stdexcept>
-#include <typeinfo>
 #include <string>
 #include <typeindex>
+#include <typeinfo>
 #include <utility>
 #include <vector>
 
@@ -115,7 +115,8 @@ class OptionBlocks {
   SchemeOptions* add(const std::string& section, std::unique_ptr<SchemeOptions> b);
   template <class T>
   static T& cast(SchemeOptions& b) {
-    if (b.type() != typeid(T)) throw std::logic_error(std::string("options section ") + T::kSection + " holds another type");
+    if (b.type() != typeid(T))
+      throw std::logic_error(std::string("options section ") + T::kSection + " holds another type");
     return static_cast<SchemeOptionsOf<T>&>(b).value;
   }
   std::vector<std::pair<std::string, std::unique_ptr<SchemeOptions>>> blocks_;

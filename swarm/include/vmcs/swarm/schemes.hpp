@@ -27,8 +27,8 @@ using ControllerFactory =
 
 /// One registered scheme.
 struct SchemeSpec {
-  std::string name;         ///< as given to --scheme / scenario `scheme:`
-  std::string description;  ///< one line for --help and docs
+  std::string name;                      ///< as given to --scheme / scenario `scheme:`
+  std::string description;               ///< one line for --help and docs
   std::vector<OptionBlockSpec> options;  ///< the scenario sections it reads (its own options)
   ControllerFactory make;
 };

@@ -52,12 +52,14 @@ struct SettingRange {
 
   [[nodiscard]] static SettingRange any() { return {}; }
   [[nodiscard]] static SettingRange positive() { return {0.0, std::numeric_limits<double>::infinity(), true, false}; }
-  [[nodiscard]] static SettingRange nonNegative() { return {0.0, std::numeric_limits<double>::infinity(), false, false}; }
-  [[nodiscard]] static SettingRange closed(double lo, double hi) { return {lo, hi, false, false}; }
-  [[nodiscard]] static SettingRange atLeast(double lo) { return {lo, std::numeric_limits<double>::infinity(), false, false}; }
-  [[nodiscard]] bool contains(double v) const {
-    return (loOpen ? v > lo : v >= lo) && (hiOpen ? v < hi : v <= hi);
+  [[nodiscard]] static SettingRange nonNegative() {
+    return {0.0, std::numeric_limits<double>::infinity(), false, false};
   }
+  [[nodiscard]] static SettingRange closed(double lo, double hi) { return {lo, hi, false, false}; }
+  [[nodiscard]] static SettingRange atLeast(double lo) {
+    return {lo, std::numeric_limits<double>::infinity(), false, false};
+  }
+  [[nodiscard]] bool contains(double v) const { return (loOpen ? v > lo : v >= lo) && (hiOpen ? v < hi : v <= hi); }
   /// "a finite number > 0", "an integer in [1, 100000]", ...
   [[nodiscard]] std::string expected(bool integer) const;
 };
@@ -74,14 +76,14 @@ using SettingTarget = std::variant<double*, int*, std::uint64_t*, bool*, std::st
 
 /// One setting: what the file says, what it means, and where it is stored.
 struct Setting {
-  std::string key;   ///< full dotted key, "mission.pickup_distance_m"
+  std::string key;  ///< full dotted key, "mission.pickup_distance_m"
   SettingKind kind = SettingKind::Real;
   std::string unit;  ///< "m", "s", "m/s", "load units", "" (dimensionless)
   std::string doc;   ///< one line
   SettingRange range;
   std::vector<std::string> choices;  ///< Choice and ChoiceList words
-  std::string word;  ///< Real: text for +inf ("unlimited"); OptionalPoint: text for unset ("center")
-  bool nullable = false;  ///< Text: `~` / empty allowed (else a non-empty string is required)
+  std::string word;                  ///< Real: text for +inf ("unlimited"); OptionalPoint: text for unset ("center")
+  bool nullable = false;             ///< Text: `~` / empty allowed (else a non-empty string is required)
   SettingTarget target;
 };
 

@@ -31,10 +31,10 @@ struct UvState {
 /// Ground-truth state of one target.
 struct TargetState {
   TargetId id = 0;
-  Vec3 position = Vec3::Zero();  ///< m
-  double initialLoad = 0.0;      ///< load units
-  double remaining = 0.0;        ///< R_k, load units
-  double spawnTime = 0.0;        ///< s
+  Vec3 position = Vec3::Zero();       ///< m
+  double initialLoad = 0.0;           ///< load units
+  double remaining = 0.0;             ///< R_k, load units
+  double spawnTime = 0.0;             ///< s
   std::optional<double> emptiedTime;  ///< s, when R_k reached 0
 };
 
@@ -113,7 +113,7 @@ class Simulator {
 
   std::vector<UvState> uvs_;
   std::vector<TargetState> targets_;
-  int plannedTargets_ = 0;       // batch: count; continuous: -1 (until timeout)
+  int plannedTargets_ = 0;  // batch: count; continuous: -1 (until timeout)
   double nextSpawnTime_ = 0.0;
   long long stepIndex_ = 0;
   bool done_ = false;

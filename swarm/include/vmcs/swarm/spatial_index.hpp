@@ -79,8 +79,8 @@ class NeighborList {
 
   double range_, skin_;
   std::size_t denseUpTo_;
-  std::vector<double> xs_, ys_, zs_, pair2_;  // dense mode: coordinates, upper triangle of d^2
-  std::vector<Vec3> anchor_;  // positions at the last rebuild
+  std::vector<double> xs_, ys_, zs_, pair2_;                    // dense mode: coordinates, upper triangle of d^2
+  std::vector<Vec3> anchor_;                                    // positions at the last rebuild
   std::vector<std::size_t> cellStart_, cellOf_, scratchCells_;  // cell grid of the last rebuild
   std::vector<int> order_;
   std::vector<std::size_t> candOffsets_;

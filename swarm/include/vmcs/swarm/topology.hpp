@@ -26,9 +26,7 @@ struct HopSet {
     }
     return false;
   }
-  [[nodiscard]] std::span<const std::int32_t> view() const {
-    return {ids.data(), static_cast<std::size_t>(size)};
-  }
+  [[nodiscard]] std::span<const std::int32_t> view() const { return {ids.data(), static_cast<std::size_t>(size)}; }
   void clear() { size = 0; }
   void push(std::int32_t id) { ids[static_cast<std::size_t>(size++)] = id; }
   friend bool operator==(const HopSet& a, const HopSet& b) {
@@ -42,14 +40,18 @@ struct HopSet {
 
 /// One UV's topology state: H and c (the gateway counts as c = 0).
 struct TopologyState {
-  HopSet nextHops = [] { HopSet h; h.push(kGatewayNode); return h; }();  ///< H, initially {g}
+  HopSet nextHops = [] {
+    HopSet h;
+    h.push(kGatewayNode);
+    return h;
+  }();               ///< H, initially {g}
   int hopCount = 1;  ///< c, initially 1
 };
 
 struct TopologyOptions {
-  int maxNextHops = 2;                       ///< |H| limit (Sec. IV-C: 2)
-  double gatewayReconnectProbability = 0.05; ///< chance per loop to run lines 5-8 (Sec. IV-C: 5%)
-  int maxHopCount = 64;                      ///< c is capped here ("no route believed"); breaks count-to-infinity in stale loops
+  int maxNextHops = 2;                        ///< |H| limit (Sec. IV-C: 2)
+  double gatewayReconnectProbability = 0.05;  ///< chance per loop to run lines 5-8 (Sec. IV-C: 5%)
+  int maxHopCount = 64;  ///< c is capped here ("no route believed"); breaks count-to-infinity in stale loops
   /// kappa in the line-4 test |F_n| > kappa (|F_m| + |F_c|). 1 is the paper's literal test,
   /// which never holds at a force balance (docs/model.md, "Line 4 at equilibrium").
   double strainRatio = 0.804;
@@ -69,7 +71,7 @@ class NeighborView {
  public:
   NeighborView() = default;
   NeighborView(std::span<const NeighborBroadcast> contiguous) : all_(contiguous) {}  // NOLINT: implicit by design
-  NeighborView(const std::vector<NeighborBroadcast>& v) : all_(v) {}              // NOLINT
+  NeighborView(const std::vector<NeighborBroadcast>& v) : all_(v) {}                 // NOLINT
   /// The simulator's layout: @p all holds every UV's broadcast at index = UvId, @p ids the
   /// neighbours (UVs strictly closer than @p range to @p owner, never @p ownerId) and
   /// @p squaredDistances (optional, m^2) their |P_k - owner|^2 as squaredNorm() computes it.
@@ -141,12 +143,12 @@ struct TopologyInput {
   UvId self = 0;
   Vec3 position = Vec3::Zero();
   Vec3 gateway = Vec3::Zero();
-  double commRange = 30.0;  ///< D_n, m
+  double commRange = 30.0;          ///< D_n, m
   double networkMagnitude = 0.0;    ///< G_n |F_n|
   double missionMagnitude = 0.0;    ///< G_m |F_m|
   double collisionMagnitude = 0.0;  ///< G_c |F_c|
-  NeighborView neighbors;  ///< UVs heard this loop (any distance)
-  double uniformDraw = 1.0;  ///< U(0,1) draw for the gateway-reconnect chance
+  NeighborView neighbors;           ///< UVs heard this loop (any distance)
+  double uniformDraw = 1.0;         ///< U(0,1) draw for the gateway-reconnect chance
 };
 
 enum class TopologyEvent : std::uint8_t { None, ReconnectedToGateway, ChangedNextHops };

@@ -38,13 +38,13 @@ using Rng = std::mt19937_64;
 
 /// Stream ids (second argument of makeStream).
 namespace streams {
-inline constexpr std::uint64_t kPlacement = 1;  ///< UV start positions
-inline constexpr std::uint64_t kTargets = 2;    ///< target positions and loads
-inline constexpr std::uint64_t kUvDecision = 3; ///< per-UV decision draws (substream = UvId)
-inline constexpr std::uint64_t kController = 4; ///< a centralized controller's draws
-inline constexpr std::uint64_t kSensor = 5;     ///< per-UV sensor noise (substream = UvId)
-inline constexpr std::uint64_t kPlanner = 6;    ///< OMPL seed of each planning query (substream = query index)
-inline constexpr std::uint64_t kBenchRays = 77;   ///< vmcs bench --sensing: ray origins and directions
+inline constexpr std::uint64_t kPlacement = 1;      ///< UV start positions
+inline constexpr std::uint64_t kTargets = 2;        ///< target positions and loads
+inline constexpr std::uint64_t kUvDecision = 3;     ///< per-UV decision draws (substream = UvId)
+inline constexpr std::uint64_t kController = 4;     ///< a centralized controller's draws
+inline constexpr std::uint64_t kSensor = 5;         ///< per-UV sensor noise (substream = UvId)
+inline constexpr std::uint64_t kPlanner = 6;        ///< OMPL seed of each planning query (substream = query index)
+inline constexpr std::uint64_t kBenchRays = 77;     ///< vmcs bench --sensing: ray origins and directions
 inline constexpr std::uint64_t kBenchQueries = 91;  ///< vmcs bench --planning: query endpoints
 inline constexpr std::uint64_t kSweepRuns = 0x5377656570ULL;  ///< sweep run seeds ("Sweep"; substream = run number)
 }  // namespace streams

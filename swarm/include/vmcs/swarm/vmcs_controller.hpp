@@ -54,8 +54,8 @@ struct VmcsOptions {
 /// of its next hops) and sees the world only through Observation.
 class VmcsAgent {
  public:
-  VmcsAgent(UvId id, const VmcsOptions* options,
-            const std::vector<std::unique_ptr<OperationMapping>>* mappings, Rng rng);
+  VmcsAgent(UvId id, const VmcsOptions* options, const std::vector<std::unique_ptr<OperationMapping>>* mappings,
+            Rng rng);
 
   /// One control loop: potentials, Algorithm 1, then every mapping into @p op.
   void decide(const Observation& obs, Operation& op);
