@@ -144,6 +144,7 @@ int benchPlanning(const std::vector<std::string>& maps, int queries, double budg
       while (!planner.valid(p, 0.5));
       return p;
     };
+    qs.reserve(static_cast<std::size_t>(queries));
     for (int k = 0; k < queries; ++k) qs.emplace_back(sample(), sample());
     for (const std::string& name : baselines::plannerNames()) {
       std::vector<double> times, lengths;

@@ -39,7 +39,7 @@ fs::path dataDir() {
 }
 
 fs::path dataFile(const std::string& name, const char* what) {
-  const fs::path p = dataDir() / name;
+  fs::path p = dataDir() / name;
   if (!fs::exists(p)) {
     throw std::runtime_error(p.string() + ": " + what + " not found (build the project, or set VMCS_DATA_DIR)");
   }
@@ -74,6 +74,7 @@ fs::path stagingFileFor(const fs::path& out) {
 
 int runProcess(const std::vector<std::string>& argv) {
   std::vector<char*> args;
+  args.reserve(argv.size() + 1);
   for (const auto& a : argv) args.push_back(const_cast<char*>(a.c_str()));
   args.push_back(nullptr);
   pid_t pid = 0;

@@ -121,10 +121,9 @@ void CentralizedController::decide(const swarm::StepContext& ctx, std::span<swar
     if (load >= capacity_ * (1.0 - 1e-12) && u.task != CentralTask::Return) {
       u.task = CentralTask::Return;  // full: home to unload
       u.goal = w.station;
-    } else if (u.task == CentralTask::Return && load <= 0.0) {
-      u.task = CentralTask::Idle;  // unloaded: wait for the next assignment
-    } else if (u.task == CentralTask::ToTarget && targetRemaining(u.target) <= 0.0) {
-      u.task = CentralTask::Idle;
+    } else if ((u.task == CentralTask::Return && load <= 0.0) ||
+               (u.task == CentralTask::ToTarget && targetRemaining(u.target) <= 0.0)) {
+      u.task = CentralTask::Idle;  // unloaded, or its target emptied: wait for the next assignment
     } else if (u.task == CentralTask::ToTarget && !connected) {
       u.task = CentralTask::Hold;  // lost the route: hold position (its relay, if any, is moved below)
       u.goal = w.uvPositions[i];
@@ -239,7 +238,8 @@ Vec3 CentralizedController::routeVelocity(std::size_t i, const Vec3& position, c
   // The next leg is re-checked every step: a blocked leg (or a new goal) means a new plan.
   bool blocked = false;
   if (!newGoal && r.next < r.waypoints.size()) {
-    const Vec3 a = position, b = r.waypoints[r.next];
+    const Vec3& a = position;
+    const Vec3 b = r.waypoints[r.next];
     const double len = (b - a).norm();
     const int n = std::max(1, static_cast<int>(std::ceil(len / (0.5 * routes_.mapResolution))));
     for (int k = 1; k <= n && !blocked; ++k)

@@ -228,8 +228,8 @@ std::unique_ptr<octomap::OcTree> readTree(const std::string& path, Header* heade
     std::unique_ptr<octomap::AbstractOcTree> t(octomap::AbstractOcTree::read(in));
     auto* ot = dynamic_cast<octomap::OcTree*>(t.get());
     if (ot == nullptr) throw MapError(path + ": OctoMap could not read this tree as an OcTree");
-    t.release();
     tree.reset(ot);
+    (void)t.release();  // now owned by tree
   }
   if (tree->size() == 0) throw MapError(path + ": the map holds no nodes");
   if (headerOut != nullptr) *headerOut = h;

@@ -364,7 +364,8 @@ Recording readRecording(const fs::path& dir) {
   rec.obstacles.cells.resize(count);
   for (std::uint32_t k = 0; k < count; ++k) {
     for (int a = 0; a < 3; ++a)
-      rec.obstacles.cells[k][static_cast<std::size_t>(a)] = get<std::uint16_t>(o.data() + 8 + 6 * k + 2 * a);
+      rec.obstacles.cells[k][static_cast<std::size_t>(a)] =
+          get<std::uint16_t>(o.data() + 8 + 6 * std::size_t{k} + 2 * static_cast<std::size_t>(a));
   }
   return rec;
 }

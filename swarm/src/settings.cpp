@@ -241,13 +241,15 @@ void readLevel(const YAML::Node& node, const std::string& path, const SettingLis
 
 /// Nested sections in first-declared order, for writing.
 struct Tree {
-  std::vector<std::pair<std::string, Tree>> children;
+  std::vector<std::string> names;  // children, in first-declared order
+  std::vector<Tree> children;      // children[k] is called names[k]
   const Setting* leaf = nullptr;
   Tree& child(const std::string& name) {
-    for (auto& [n, t] : children)
-      if (n == name) return t;
-    children.emplace_back(name, Tree{});
-    return children.back().second;
+    for (std::size_t k = 0; k < names.size(); ++k)
+      if (names[k] == name) return children[k];
+    names.push_back(name);
+    children.emplace_back();
+    return children.back();
   }
 };
 
@@ -303,8 +305,9 @@ std::string comment(const Setting& s) {
 
 void emitTree(YAML::Emitter& e, const Tree& t) {
   e << YAML::BeginMap;
-  for (const auto& [name, child] : t.children) {
-    e << YAML::Key << name << YAML::Value;
+  for (std::size_t k = 0; k < t.children.size(); ++k) {
+    const Tree& child = t.children[k];
+    e << YAML::Key << t.names[k] << YAML::Value;
     if (child.leaf != nullptr) {
       emitValue(e, *child.leaf);
       // A comment after a block mapping would land inside it: text maps carry none.
@@ -320,7 +323,7 @@ void emitTree(YAML::Emitter& e, const Tree& t) {
 }  // namespace
 
 std::string SettingRange::expected(bool integer) const {
-  const std::string what = integer ? "an integer" : "a finite number";
+  std::string what = integer ? "an integer" : "a finite number";
   auto n = [&](double v) { return integer ? std::to_string(static_cast<long long>(v)) : exact(v); };
   const bool hasLo = std::isfinite(lo), hasHi = std::isfinite(hi);
   if (hasLo && hasHi)
@@ -486,7 +489,7 @@ std::string writeSettings(const SettingList& list, const std::string& headerComm
 std::string settingsReference(const SettingList& list) {
   std::ostringstream os;
   os << "| key | type | unit | default | allowed | meaning |\n|---|---|---|---|---|---|\n";
-  auto cell = [](std::string t) {
+  auto cell = [](const std::string& t) {
     std::string out;
     for (char c : t) out += c == '|' ? std::string("\\|") : std::string(1, c);
     return out;

@@ -140,7 +140,7 @@ void NeighborList::rebuild(std::span<const Vec3> positions) {
   }
   const double reach2 = reach * reach;
   for (std::size_t i = 0; i < n; ++i) {
-    const Vec3 p = positions[i];
+    const Vec3& p = positions[i];
     const long long cx = cellCoord(p, 0), cy = cellCoord(p, 1), cz = cellCoord(p, 2);
     for (long long z = std::max(cz - 1, 0LL); z <= std::min(cz + 1, dims[2] - 1); ++z) {
       for (long long y = std::max(cy - 1, 0LL); y <= std::min(cy + 1, dims[1] - 1); ++y) {

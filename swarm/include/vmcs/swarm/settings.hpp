@@ -108,6 +108,7 @@ class SettingList {
   SettingList& choice(const std::string& key, E& v, const std::array<std::pair<E, const char*>, N>& names,
                       std::string doc) {
     std::vector<std::string> words;
+    words.reserve(N);
     for (const auto& [value, word] : names) words.emplace_back(word);
     ChoiceBinding b{[&v, names] {
                       for (const auto& [value, word] : names)
