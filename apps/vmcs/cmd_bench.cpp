@@ -215,8 +215,17 @@ Command addBenchCommand(CLI::App& app) {
       ->capture_default_str()
       ->check(CLI::Range(1, 1000));
   app.add_option("--seed", *seed, "Scenario seed")->capture_default_str();
+  auto scheme = std::make_shared<std::string>("vmcs");
+  app.add_option("--scheme", *scheme,
+                 "Scheme to time in the swarm-size benchmark: " + swarm::SchemeRegistry::global().names())
+      ->capture_default_str();
   app.add_option("--json", *json, "Also write the results as JSON to this file");
   return [=]() -> int {
+    if (!swarm::SchemeRegistry::global().contains(*scheme)) {
+      std::cerr << "vmcs bench: error: --scheme: expected one of " << swarm::SchemeRegistry::global().names()
+                << ", got '" << *scheme << "'\n";
+      return kExitBadInput;
+    }
     if (*planning) {
       nlohmann::json out;
       try {
@@ -239,7 +248,7 @@ Command addBenchCommand(CLI::App& app) {
       if (!json->empty()) std::ofstream(*json) << out.dump(2) << "\n";
       return 0;
     }
-    std::cout << "vmcs bench: VMCS in open space at constant UV density (50 UVs per 100x100x50 m), "
+    std::cout << "vmcs bench: " << *scheme << " in open space at constant UV density (50 UVs per 100x100x50 m), "
               << "a target every 2 s x 20/N, " << *simTime
               << " s simulated per size, 10 ms steps, one thread, median of " << *repeat
               << (*repeat == 1 ? " run\n" : " runs\n");
@@ -250,7 +259,8 @@ Command addBenchCommand(CLI::App& app) {
     nlohmann::json out = nlohmann::json::array();
     double prevN = 0, prevCost = 0;
     for (int n : *sizes) {
-      const swarm::Scenario s = benchScenario(n, *seed, *simTime);
+      swarm::Scenario s = benchScenario(n, *seed, *simTime);
+      s.scheme = *scheme;
       const auto env = std::make_shared<const mapping::OpenSpace>(s.world.size);
       // The same seeded simulation each time, so the runs differ only in the machine's noise.
       std::vector<double> walls;
@@ -284,7 +294,8 @@ Command addBenchCommand(CLI::App& app) {
       else
         std::cout << slope;
       std::cout << std::setw(12) << std::setprecision(1) << nb << "\n" << std::defaultfloat;
-      out.push_back({{"num_uvs", n},
+      out.push_back({{"scheme", *scheme},
+                     {"num_uvs", n},
                      {"steps", steps},
                      {"sim_time_s", simulated},
                      {"repeats", *repeat},

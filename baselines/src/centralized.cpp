@@ -252,17 +252,17 @@ Vec3 CentralizedController::routeVelocity(std::size_t i, const Vec3& position, c
     PlanRequest q;
     q.from = position;
     q.to = goal;
-    q.planner = routes_.planner;
-    q.timeBudget = routes_.timeBudget;
+    q.planner = routes_.planning.planner;
+    q.timeBudget = routes_.planning.timeBudget;
     q.bodyRadius = routes_.bodyRadius;
-    q.simplify = routes_.simplify;
-    q.params = routes_.params;
+    q.simplify = routes_.planning.simplify;
+    q.params = routes_.planning.params;
     const PlanResult res = planner_->plan(q);
     ++routesPlanned_;
     if (res.solved) {
       r.waypoints = res.waypoints;
       r.next = 1;
-      r.startAt = routes_.planningTimeAsDelay ? t + res.planningTime + res.simplificationTime : t;
+      r.startAt = routes_.planning.planningTimeAsDelay ? t + res.planningTime + res.simplificationTime : t;
     } else {
       ++routesFailed_;
       r.retryAt = t + 1.0;  // hold and try again in a second

@@ -12,14 +12,9 @@ std::unique_ptr<swarm::Controller> makeCentralized(const swarm::Scenario& s, con
 }
 
 std::unique_ptr<swarm::Controller> makeCentralizedOmpl(const swarm::Scenario& s, const mapping::Environment& env) {
-  const RoutePlanningOptions& o = s.options<RoutePlanningOptions>();
   RouteOptions r;
   r.env = &env;
-  r.planner = o.planner;
-  r.timeBudget = o.timeBudget;
-  r.simplify = o.simplify;
-  r.planningTimeAsDelay = o.planningTimeAsDelay;
-  r.params = o.params;
+  r.planning = s.options<RoutePlanningOptions>();
   const double cell = env.resolution();
   r.mapResolution = cell > 0.0 ? cell : 0.5;
   // Routes are planned for a body inflated by a quarter cell: validity is sampled every

@@ -86,18 +86,16 @@ void TimeOptions::describe(SettingList& l) {
 void Scenario::describe(SettingList& l) {
   l.integer("seed", seed, "", SettingRange::atLeast(0), "every random draw derives from this")
       .text("scheme", scheme, "control scheme (vmcs run --help lists them)");
-  SettingList w = l.section("world");
-  world.describe(w);
-  SettingList u = l.section("uvs");
-  uvs.describe(u);
-  SettingList m = l.section("mission");
-  mission.describe(m);
-  SettingList n = l.section("network");
-  network.describe(n);
-  SettingList t = l.section("time");
-  time.describe(t);
-  SettingList se = l.section("sensor");
-  sensor.describe(se);
+  auto under = [&l](const char* section, auto& options) {
+    SettingList sub = l.section(section);
+    options.describe(sub);
+  };
+  under("world", world);
+  under("uvs", uvs);
+  under("mission", mission);
+  under("network", network);
+  under("time", time);
+  under("sensor", sensor);
   schemeOptions.describe(l);
 }
 

@@ -1,6 +1,7 @@
 // Sensing and missions in OctoMap worlds.
 #include "../mapping/map_fixtures.hpp"
 #include "vmcs/mapping/occupancy_world.hpp"
+#include "vmcs/swarm/mission.hpp"
 #include "vmcs/swarm/potentials.hpp"
 #include "vmcs/swarm/ray_sensor.hpp"
 #include "vmcs/swarm/scenario_io.hpp"
@@ -157,12 +158,7 @@ TEST(ClutteredMission, ShippedWorldsNoObstacleCollisionsOver20Seeds) {
     for (std::uint64_t seed = 1; seed <= 20; ++seed) {
       Scenario s = loadScenario(file);
       s.seed = seed;
-      const auto env = makeEnvironment(s);
-      VmcsController c(vmcsOptionsFor(s));
-      auto sensor = makeSensor(s, *env, true);
-      Simulator sim(s, *env, c, sensor.get());
-      sim.run();
-      const RunSummary r = sim.summary();
+      const RunSummary r = runMission(s);
       EXPECT_EQ(r.collisions, 0) << name << " seed " << seed;
       ASSERT_TRUE(r.minObstacleClearance.has_value());
       EXPECT_GT(*r.minObstacleClearance, 0.0) << name << " seed " << seed;

@@ -205,18 +205,25 @@ class Recorder final : public Controller {
   VmcsController inner_;
   UvId watched_;
 };
+
+/// 12 UVs in open space for @p timeout s, UV 5's observations and decisions recorded.
+std::unique_ptr<Recorder> recordMission(Scenario& s, double timeout) {
+  s.uvs.count = 12;
+  s.time.timeout = timeout;
+  const OpenSpace env(s.world.size);
+  auto rec = std::make_unique<Recorder>(vmcsOptionsFor(s), 5);
+  Simulator sim(s, env, *rec);
+  sim.run();
+  return rec;
+}
 }  // namespace
 
 TEST(Decentralization, OwnObservationsAloneReproduceEveryDecision) {
   Scenario s = defaults(11);
-  s.uvs.count = 12;
   s.mission.targetCount = 6;
-  s.time.timeout = 12.0;
+  const auto recorded = recordMission(s, 12.0);
+  const Recorder& rec = *recorded;
   const UvId watched = 5;
-  const OpenSpace env(s.world.size);
-  Recorder rec(vmcsOptionsFor(s), watched);
-  Simulator sim(s, env, rec);
-  sim.run();
   ASSERT_GT(rec.seen.size(), 1000u);
   std::size_t withNeighbors = 0, withTargets = 0;
   for (const auto& c : rec.seen) {
@@ -248,13 +255,9 @@ TEST(Decentralization, OwnObservationsAloneReproduceEveryDecision) {
 
 TEST(Decentralization, DecisionChangesWithWhatTheObservationHolds) {
   Scenario s = defaults(11);
-  s.uvs.count = 12;
-  s.time.timeout = 6.0;
+  const auto recorded = recordMission(s, 6.0);
+  const Recorder& rec = *recorded;
   const UvId watched = 5;
-  const OpenSpace env(s.world.size);
-  Recorder rec(vmcsOptionsFor(s), watched);
-  Simulator sim(s, env, rec);
-  sim.run();
   // At each step where the UV heard a neighbour inside D_c, moving that neighbour changes
   // the decision (eq. 3); at least one such step exists.
   const double dc = vmcsOptionsFor(s).potentials.collisionRange;

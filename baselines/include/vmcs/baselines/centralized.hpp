@@ -56,13 +56,9 @@ struct RoutePlanningOptions {
 /// How commanded routes are flown: straight lines (the paper) or OMPL-planned paths.
 struct RouteOptions {
   const mapping::Environment* env = nullptr;  ///< set: plan every route through this world with OMPL
-  std::string planner = "RRTConnect";
-  double timeBudget = 0.2;     ///< s per route
-  double bodyRadius = 0.5;     ///< m
-  double mapResolution = 0.5;  ///< m, for the edge-check step
-  bool simplify = true;
-  bool planningTimeAsDelay = false;           ///< add the station's planning time to the command delay
-  std::map<std::string, std::string> params;  ///< planner parameters by OMPL name
+  RoutePlanningOptions planning;              ///< planner, budget, simplification, parameters
+  double bodyRadius = 0.5;                    ///< m
+  double mapResolution = 0.5;                 ///< m, for the edge-check step
 };
 
 class CentralizedController final : public swarm::Controller {
