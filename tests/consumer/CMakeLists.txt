@@ -6,13 +6,14 @@ add_test(NAME consumer.find_package
     -DSOURCE_DIR=${CMAKE_CURRENT_SOURCE_DIR}/project
     -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/work
     -DCONFIG=$<CONFIG>
+    -DCONSUMER_SANITIZE=${VMCS_SANITIZE}
     -P ${CMAKE_CURRENT_SOURCE_DIR}/run_consumer.cmake)
 set_tests_properties(consumer.find_package PROPERTIES TIMEOUT 600 RUN_SERIAL TRUE)
 
 # The same with clang and no LTO: the installed static libraries are usable by a consumer
 # that cannot read GCC's LTO bytecode (they are built with -ffat-lto-objects).
 find_program(VMCS_CLANGXX clang++)
-if(VMCS_CLANGXX)
+if(VMCS_CLANGXX AND NOT VMCS_SANITIZE)  # GCC's sanitizer runtimes are not clang's
   add_test(NAME consumer.find_package_clang_no_lto
     COMMAND ${CMAKE_COMMAND}
       -DBUILD_DIR=${CMAKE_BINARY_DIR}
