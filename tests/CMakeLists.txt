@@ -28,7 +28,7 @@ endif()
 # Golden outputs: the shipped scenarios and a small sweep must write exactly what they
 # wrote when tests/golden/outputs.json was made (refactors must not change results).
 # Regenerate with scripts/golden_outputs.py --write when a change is meant to alter them.
-if(TARGET vmcs AND NOT VMCS_SANITIZE)
+if(TARGET vmcs)
   add_test(NAME golden.outputs
     COMMAND ${VMCS_SCRIPTS_PYTHON} ${PROJECT_SOURCE_DIR}/scripts/golden_outputs.py
             --vmcs $<TARGET_FILE:vmcs> --check ${PROJECT_SOURCE_DIR}/tests/golden/outputs.json)
