@@ -18,6 +18,7 @@
 #include <filesystem>
 #include <iomanip>
 #include <iostream>
+#include <limits>
 #include <memory>
 #include <optional>
 #include <sstream>
@@ -33,7 +34,7 @@ struct ScenarioFlags {
   std::string file;
   std::optional<int> uvs, targets;
   std::optional<double> commRange, duration, interval;
-  std::optional<std::uint64_t> seed;
+  std::optional<std::string> seed;  // parsed here: CLI11 wraps "-1" and saturates 2^64 silently
   std::optional<std::string> scheme, schedule, completion;
   std::vector<std::string> mappings;
   std::optional<std::string> map, unknown;
@@ -44,7 +45,14 @@ struct ScenarioFlags {
     app.add_option("-n,--uvs", uvs, "Number of UVs |N| (uvs.count)");
     app.add_option("-m,--targets", targets, "Number of targets |M| for a batch mission (mission.targets)");
     app.add_option("-w,--comm-range", commRange, "Communication range D_n = W_max in m (network.range_m)");
-    app.add_option("--seed", seed, "Random seed (seed); same seed, same outputs");
+    app.add_option("--seed", seed, "Random seed (seed), 0 to 2^63 - 1; same seed, same outputs")
+        ->check(
+            [](const std::string& text) -> std::string {
+              long long v = 0;
+              if (swarm::parseDecimal(text, v) && v >= 0) return {};
+              return "expected a decimal integer in [0, 9223372036854775807], got '" + text + "'";
+            },
+            "INT in [0, 2^63-1]");
     app.add_option("-d,--duration", duration, "Simulated time limit in s (time.timeout_s)");
     app.add_option("--scheme", scheme, "Control scheme (scheme): " + schemeList());
     app.add_option("--schedule", schedule, "Target schedule (mission.schedule)")
@@ -69,7 +77,11 @@ struct ScenarioFlags {
     if (uvs) s.uvs.count = *uvs;
     if (targets) s.mission.targetCount = *targets;
     if (commRange) s.network.commRange = *commRange;
-    if (seed) s.seed = *seed;
+    if (seed) {
+      long long v = 0;
+      (void)swarm::parseDecimal(*seed, v);  // checked when the flag was parsed
+      s.seed = static_cast<std::uint64_t>(v);
+    }
     if (duration) s.time.timeout = *duration;
     if (scheme) s.scheme = *scheme;
     if (schedule) swarm::setScenarioKey(s, "mission.schedule", *schedule, "--schedule");
@@ -133,6 +145,14 @@ void printSummary(const swarm::RunSummary& s, const std::string& world, const st
   std::cout << "  outputs: " << out << "/ (summary.json, timeseries.csv, uvs.csv, targets.csv, scenario.yaml)\n";
 }
 
+/// Stops a run between steps when SIGINT or SIGTERM arrived (see catchStopSignals()).
+class StopOnSignal final : public swarm::StepObserver {
+ public:
+  void onStepped(const swarm::Simulator& /*sim*/, double /*tAfter*/) override {
+    if (const int sig = stopRequested(); sig != 0) throw Interrupted(sig);
+  }
+};
+
 /// A continuous schedule that brings more load than the swarm can carry piles up targets
 /// for any controller (docs/model.md, "Throughput bound"): say so before a long run.
 void warnIfInfeasible(const swarm::Simulator& sim) {
@@ -170,6 +190,9 @@ Command addRunCommand(CLI::App& app) {
     return reportErrors("run", [&]() -> int {
       swarm::Mission mission(flags->resolve());
       swarm::Simulator& sim = mission.simulator();
+      StopOnSignal stopOnSignal;
+      catchStopSignals();
+      sim.addObserver(stopOnSignal);
       const Scenario& s = mission.scenario();
       const mapping::Environment* env = &mission.environment();
       swarm::StagedDirectory out(*output);

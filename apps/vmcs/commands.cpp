@@ -1,5 +1,7 @@
 #include "commands.hpp"
 
+#include <csignal>
+
 #include "vmcs/mapping/environment.hpp"
 
 #include <iostream>
@@ -7,9 +9,32 @@
 
 namespace vmcs::app {
 
+namespace {
+volatile std::sig_atomic_t gStopSignal = 0;
+extern "C" void recordStopSignal(int signal) { gStopSignal = signal; }
+}  // namespace
+
+Interrupted::Interrupted(int signal)
+    : std::runtime_error(std::string("interrupted by ") + (signal == SIGINT ? "SIGINT" : "SIGTERM") +
+                         "; nothing was written"),
+      signal_(signal) {}
+
+void catchStopSignals() {
+  struct sigaction sa {};
+  sa.sa_handler = recordStopSignal;
+  sigemptyset(&sa.sa_mask);
+  sigaction(SIGINT, &sa, nullptr);
+  sigaction(SIGTERM, &sa, nullptr);
+}
+
+int stopRequested() { return static_cast<int>(gStopSignal); }
+
 int reportErrors(const char* name, const std::function<int()>& body) {
   try {
     return body();
+  } catch (const Interrupted& e) {  // the stack has unwound: staging folders are gone
+    std::cerr << "vmcs " << name << ": " << e.what() << "\n";
+    return 128 + e.signal();
   } catch (const mapping::InputError& e) {  // a scenario, map, recording or output folder
     std::cerr << "vmcs " << name << ": error: " << e.what() << "\n";
     return kExitBadInput;

@@ -5,6 +5,7 @@
 #include <CLI/CLI.hpp>
 
 #include <functional>
+#include <stdexcept>
 
 namespace vmcs::app {
 
@@ -22,6 +23,22 @@ Command addReplayCommand(CLI::App& app);
 
 /// Exit status for bad input (a wrong flag, file or value).
 inline constexpr int kExitBadInput = 2;
+
+/// Thrown when SIGINT or SIGTERM asked a command to stop; reportErrors() turns it into
+/// exit status 128 + signal (130, 143) after the stack has unwound (staging folders removed).
+class Interrupted : public std::runtime_error {
+ public:
+  explicit Interrupted(int signal);
+  [[nodiscard]] int signal() const { return signal_; }
+
+ private:
+  int signal_;
+};
+
+/// Installs SIGINT and SIGTERM handlers that only record the signal; stopRequested()
+/// then returns it (0 = none). For long commands that can stop between steps.
+void catchStopSignals();
+[[nodiscard]] int stopRequested();
 
 /// Runs a subcommand's @p body and turns what it throws into the exit status: bad input
 /// (mapping::InputError, std::invalid_argument) prints "vmcs NAME: error: ..." and gives 2,

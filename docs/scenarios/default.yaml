@@ -1,5 +1,5 @@
 # vmcs scenario; units in the key names (_m metres, _s seconds, _mps m/s) or in [ ]
-seed: 1  # every random draw derives from this
+seed: 1  # every random draw derives from this (at most 2^63 - 1)
 scheme: vmcs  # control scheme (vmcs run --help lists them)
 world:
   size_m: [100, 100, 50]  # box extent x, y, z (a map sets it to the map's extent)

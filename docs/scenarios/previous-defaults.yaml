@@ -1,6 +1,6 @@
 # The parameter set vmcs used before the calibration study (docs/calibration.md): kept so the
 # reproduction can show the difference (scripts/reproduce.sh runs the paper's experiments on both).
-seed: 1  # every random draw derives from this
+seed: 1  # every random draw derives from this (at most 2^63 - 1)
 scheme: vmcs  # control scheme (vmcs run --help lists them)
 world:
   size_m: [100, 100, 50]  # box extent x, y, z (a map sets it to the map's extent)

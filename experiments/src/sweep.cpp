@@ -11,6 +11,8 @@
 #include <chrono>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
+#include <limits>
 #include <mutex>
 #include <set>
 #include <sstream>
@@ -40,42 +42,57 @@ Experiment loadExperiment(const std::string& path) {
   Experiment e;
   e.origin = path;
   e.baseDir = fs::path(path).parent_path().string();
-  YAML::Node root;
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw mapping::InputError(path + ": cannot open experiment file");
+  const std::string text((std::istreambuf_iterator<char>(in)), {});
+  std::vector<YAML::Node> docs;
   try {
-    root = YAML::LoadFile(path);
-  } catch (const YAML::BadFile&) {
-    throw mapping::InputError(path + ": cannot open experiment file");
+    docs = YAML::LoadAll(text);
   } catch (const YAML::Exception& ex) {
     throw mapping::InputError(path + ": not valid YAML (line " + std::to_string(ex.mark.line + 1) + "): " + ex.msg);
   }
-  if (!root.IsMap()) throw mapping::InputError(path + ": expected a mapping of experiment keys");
-  const std::set<std::string> allowed{"name", "seed", "seeds", "base", "scenario", "schemes", "parameters"};
-  for (const auto& kv : root) {
-    const std::string k = kv.first.as<std::string>();
-    if (!allowed.count(k))
-      throw mapping::InputError(path + ": " + k +
-                                ": unknown key (expected name, seed, seeds, base, scenario, schemes, parameters)");
-  }
+  if (docs.size() != 1 || !docs.front().IsMap())
+    throw mapping::InputError(path + ": expected one YAML document, a mapping of experiment keys");
+  const YAML::Node root = docs.front();
   auto fail = [&](const std::string& f, const std::string& what) {
     throw mapping::InputError(path + ": " + f + ": expected " + what);
   };
-  e.name = root["name"] ? root["name"].as<std::string>() : fs::path(path).stem().string();
-  try {
-    if (root["seed"]) e.seed = root["seed"].as<std::uint64_t>();
-    if (root["seeds"]) e.seeds = root["seeds"].as<int>();
-  } catch (const YAML::Exception&) {
-    fail("seed/seeds", "non-negative integers");
+  // Every value read through these, so a wrong shape names its field (never a bare conversion error).
+  auto scalar = [&](const YAML::Node& n, const std::string& field, const std::string& what) {
+    if (!n.IsScalar() || n.Scalar().empty())
+      fail(field, what + ", got " + (n.IsSequence() ? "a list" : n.IsMap() ? "a mapping" : "nothing"));
+    return n.Scalar();
+  };
+  auto integer = [&](const YAML::Node& n, const std::string& field, long long lo, long long hi) {
+    const std::string what = "an integer in [" + std::to_string(lo) + ", " + std::to_string(hi) + "]";
+    long long v = 0;
+    const std::string t = scalar(n, field, what);
+    if (!swarm::parseDecimal(t, v) || v < lo || v > hi) fail(field, what + ", got '" + t + "'");
+    return v;
+  };
+  const std::set<std::string> allowed{"name", "seed", "seeds", "base", "scenario", "schemes", "parameters"};
+  std::set<std::string> seen;
+  for (const auto& kv : root) {
+    const std::string k = scalar(kv.first, "(top level)", "key names");
+    if (!allowed.count(k))
+      throw mapping::InputError(path + ": " + k +
+                                ": unknown key (expected name, seed, seeds, base, scenario, schemes, parameters)");
+    if (!seen.insert(k).second)
+      fail(k, "one value, got the key twice (again at line " + std::to_string(kv.first.Mark().line + 1) + ")");
   }
-  if (e.seeds < 1 || e.seeds > 1000000) fail("seeds", "an integer in [1, 1000000]");
+  e.name = root["name"] ? scalar(root["name"], "name", "a name") : fs::path(path).stem().string();
+  if (root["seed"])
+    e.seed = static_cast<std::uint64_t>(integer(root["seed"], "seed", 0, std::numeric_limits<std::int64_t>::max()));
+  if (root["seeds"]) e.seeds = static_cast<int>(integer(root["seeds"], "seeds", 1, 1000000));
   swarm::SchemeRegistry::global().addOptionBlocks(e.base);
   try {
     if (const auto b = root["base"]) {
-      const fs::path bp = fs::path(e.baseDir) / b.as<std::string>();
-      std::ifstream in(bp, std::ios::binary);
-      if (!in) fail("base", "a readable scenario file (" + bp.string() + ")");
-      const std::string text((std::istreambuf_iterator<char>(in)), {});
+      const fs::path bp = fs::path(e.baseDir) / scalar(b, "base", "a scenario file name");
+      std::ifstream baseIn(bp, std::ios::binary);
+      if (!baseIn) fail("base", "a readable scenario file (" + bp.string() + ")");
+      const std::string baseText((std::istreambuf_iterator<char>(baseIn)), {});
       const std::string before = e.base.world.map;
-      swarm::readScenarioOver(e.base, text, bp.string());
+      swarm::readScenarioOver(e.base, baseText, bp.string());
       resolveMap(e.base, before, bp.parent_path());
     }
     if (const auto sc = root["scenario"]) {
@@ -90,7 +107,7 @@ Experiment loadExperiment(const std::string& path) {
   if (const auto sc = root["schemes"]) {
     if (!sc.IsSequence() || sc.size() == 0) fail("schemes", "a non-empty list of scheme names");
     e.schemes.clear();
-    for (const auto& n : sc) e.schemes.push_back(n.as<std::string>());
+    for (const auto& n : sc) e.schemes.push_back(scalar(n, "schemes", "scheme names"));
   }
   for (const auto& name : e.schemes) {
     if (!swarm::SchemeRegistry::global().contains(name))
@@ -98,8 +115,10 @@ Experiment loadExperiment(const std::string& path) {
   }
   if (const auto ps = root["parameters"]) {
     if (!ps.IsMap()) fail("parameters", "a mapping of scenario keys to lists of values");
+    std::set<std::string> keys;
     for (const auto& kv : ps) {
-      const std::string key = kv.first.as<std::string>();
+      const std::string key = scalar(kv.first, "parameters", "scenario keys as names");
+      if (!keys.insert(key).second) fail("parameters." + key, "one list of values, got the key twice");
       if (!kv.second.IsSequence() || kv.second.size() == 0) fail("parameters." + key, "a non-empty list of values");
       std::vector<std::string> values;
       for (const auto& v : kv.second) values.push_back(scalarText(v));

@@ -40,22 +40,56 @@ std::string hopsString(const HopSet& h) {
 }
 }  // namespace
 
-StagedDirectory::StagedDirectory(fs::path target) : target_(std::move(target)) {
+namespace {
+/// The folder a user named, spelled one way: absolute, normalised, no trailing separator
+/// ("out/", "./out", "." and "out/../out" all name the same folder).
+fs::path normalisedFolder(const fs::path& p) {
   std::error_code ec;
-  if (target_.empty()) throw OutputError("output folder: expected a path, got an empty string");
-  if (fs::exists(target_, ec)) {
-    if (!fs::is_directory(target_, ec))
-      throw OutputError(target_.string() + ": output folder exists and is not a folder");
-    const bool empty = fs::is_empty(target_, ec);
-    if (!empty && !fs::exists(target_ / "summary.json", ec)) {
+  fs::path a = fs::absolute(p, ec).lexically_normal();
+  if (!a.has_filename() && a.has_parent_path() && a != a.root_path()) a = a.parent_path();
+  return a;
+}
+}  // namespace
+
+/// Throws unless @p target is absent, empty, or a run folder of this tool (marker, and
+/// nothing but files vmcs run writes). @p spelled is the path as the user gave it.
+static void checkReplaceable(const fs::path& target, const std::string& spelled) {
+  std::error_code ec;
+  if (!fs::exists(target, ec)) return;
+  if (!fs::is_directory(target, ec)) throw OutputError(spelled + ": output folder exists and is not a folder");
+  if (fs::is_empty(target, ec)) return;
+  // Replace only what this tool wrote: a folder with our marker holding nothing else.
+  if (!fs::exists(target / kRunMarker, ec)) {
+    throw OutputError(spelled + ": output folder exists and is not a vmcs run folder (no " + std::string(kRunMarker) +
+                      "); refusing to replace it: choose an empty or new folder");
+  }
+  for (const auto& entry : fs::directory_iterator(target, ec)) {
+    const std::string name = entry.path().filename().string();
+    if (!isRunFolderEntry(name) || entry.is_symlink(ec) || !entry.is_regular_file(ec)) {
       throw OutputError(
-          target_.string() +
-          ": output folder exists and does not hold a previous vmcs run (no summary.json); refusing to replace it");
+          spelled + ": output folder holds '" + name +
+          "', which vmcs run did not write; refusing to replace it (move it away or choose another folder)");
     }
   }
-  fs::path parent = fs::absolute(target_, ec).parent_path();
+}
+
+bool isRunFolderEntry(const std::string& name) {
+  for (const char* known : kRunFolderFiles)
+    if (name == known) return true;
+  return false;
+}
+
+StagedDirectory::StagedDirectory(fs::path target) {
+  std::error_code ec;
+  if (target.empty()) throw OutputError("output folder: expected a path, got an empty string");
+  const std::string spelled = target.string();
+  target_ = normalisedFolder(target);
+  if (target_ == target_.root_path())
+    throw OutputError(spelled + ": expected an output folder, got the file-system root");
+  checkReplaceable(target_, spelled);
+  const fs::path parent = target_.parent_path();
   fs::create_directories(parent, ec);
-  if (ec) throw OutputError(target_.string() + ": cannot create output folder (" + ec.message() + ")");
+  if (ec) throw OutputError(spelled + ": cannot create output folder (" + ec.message() + ")");
   std::random_device rd;  // only names the temporary folder; never touches results
   // Appended piece by piece: GCC 12 reports a false -Wrestrict on "." + string (GCC bug 105329).
   std::string name(1, '.');
@@ -66,7 +100,10 @@ StagedDirectory::StagedDirectory(fs::path target) : target_(std::move(target)) {
   name += std::to_string(rd() % 100000);
   staging_ = parent / name;
   fs::create_directory(staging_, ec);
-  if (ec) throw OutputError(target_.string() + ": cannot write output folder (" + ec.message() + ")");
+  if (ec) throw OutputError(spelled + ": cannot write output folder (" + ec.message() + ")");
+  std::ofstream marker(staging_ / kRunMarker, std::ios::binary);
+  marker << "{\"written_by\": \"vmcs run\", \"format\": 1}\n";
+  if (!marker.flush()) throw OutputError(spelled + ": cannot write output folder (disk full?)");
 }
 
 StagedDirectory::~StagedDirectory() {
@@ -78,6 +115,7 @@ StagedDirectory::~StagedDirectory() {
 
 void StagedDirectory::commit() {
   std::error_code ec;
+  checkReplaceable(target_, target_.string());  // again: the folder may have changed during the run
   fs::path old;
   if (fs::exists(target_, ec)) {
     old = staging_.string() + ".old";

@@ -1,6 +1,7 @@
 #include "vmcs/swarm/scenario.hpp"
 
 #include <cmath>
+#include <limits>
 #include <sstream>
 #include <stdexcept>
 
@@ -84,7 +85,7 @@ void TimeOptions::describe(SettingList& l) {
 }
 
 void Scenario::describe(SettingList& l) {
-  l.integer("seed", seed, "", SettingRange::atLeast(0), "every random draw derives from this")
+  l.integer("seed", seed, "", SettingRange::atLeast(0), "every random draw derives from this (at most 2^63 - 1)")
       .text("scheme", scheme, "control scheme (vmcs run --help lists them)");
   auto under = [&l](const char* section, auto& options) {
     SettingList sub = l.section(section);
@@ -104,6 +105,9 @@ void Scenario::validate() const {
   // describe() binds to members; checkSettings only reads through the bindings.
   const_cast<Scenario&>(*this).describe(l);
   checkSettings(l);
+  // The seed range of flags and files (a written scenario always reads back).
+  if (seed > static_cast<std::uint64_t>(std::numeric_limits<std::int64_t>::max()))
+    throw std::invalid_argument("seed: expected an integer in [0, 9223372036854775807], got " + std::to_string(seed));
   // Relations between fields.
   if (2.0 * uvs.bodyRadius >= world.size.minCoeff())
     throw std::invalid_argument("uvs.body_radius_m: expected less than half the smallest world side, got " +

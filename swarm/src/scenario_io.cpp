@@ -11,12 +11,18 @@
 namespace vmcs::swarm {
 
 namespace {
+/// The one YAML document in @p text (a second document is refused: it would be ignored).
 YAML::Node loadYaml(const std::string& text, const std::string& origin) {
+  std::vector<YAML::Node> docs;
   try {
-    return YAML::Load(text);
+    docs = YAML::LoadAll(text);
   } catch (const YAML::Exception& e) {
     throw ScenarioError(origin + ": not valid YAML (line " + std::to_string(e.mark.line + 1) + "): " + e.msg);
   }
+  if (docs.size() > 1)
+    throw ScenarioError(origin + ": expected one YAML document, got " + std::to_string(docs.size()) +
+                        " (a second one starts at line " + std::to_string(docs[1].Mark().line + 1) + ")");
+  return docs.empty() ? YAML::Node() : docs.front();
 }
 }  // namespace
 

@@ -97,6 +97,9 @@ std::string expected(const Setting& s) {
   return "?";
 }
 
+/// "line N": where @p n starts in its file (1-based).
+std::string lineOf(const YAML::Node& n) { return "line " + std::to_string(n.Mark().line + 1); }
+
 [[noreturn]] void failRead(const std::string& origin, const std::string& key, const std::string& what,
                            const std::string& got) {
   throw mapping::InputError(origin + ": " + key + ": expected " + what + ", got " + got);
@@ -138,13 +141,8 @@ void readOne(const YAML::Node& n, const Setting& s, const std::string& origin) {
           if (!s.range.contains(v)) failRead(origin, s.key, expected(s), n.Scalar());
           *t = v;
         } else if constexpr (std::is_same_v<T, int*> || std::is_same_v<T, std::uint64_t*>) {
-          if (!n.IsScalar()) failRead(origin, s.key, expected(s), got);
           long long v = 0;
-          try {
-            v = n.as<long long>();
-          } catch (const YAML::Exception&) {
-            failRead(origin, s.key, expected(s), got);
-          }
+          if (!n.IsScalar() || !parseDecimal(n.Scalar(), v)) failRead(origin, s.key, expected(s), got);
           if (!s.range.contains(static_cast<double>(v))) failRead(origin, s.key, expected(s), n.Scalar());
           *t = static_cast<std::remove_pointer_t<T>>(v);
         } else if constexpr (std::is_same_v<T, bool*>) {
@@ -200,7 +198,9 @@ void readOne(const YAML::Node& n, const Setting& s, const std::string& origin) {
           }
           if (!n.IsMap()) failRead(origin, s.key, expected(s), got);
           for (const auto& kv : n) {
-            const std::string name = kv.first.as<std::string>();
+            if (!kv.first.IsScalar())
+              failRead(origin, s.key, "parameter names as keys", describeNode(kv.first) + " at " + lineOf(kv.first));
+            const std::string name = kv.first.Scalar();
             if (!kv.second.IsScalar()) failRead(origin, s.key + "." + name, "a scalar value", describeNode(kv.second));
             (*t)[name] = kv.second.Scalar();
           }
@@ -215,8 +215,14 @@ void readLevel(const YAML::Node& node, const std::string& path, const SettingLis
     throw mapping::InputError(origin + ": " + (path.empty() ? "(top level)" : path) +
                               ": expected a mapping of keys, got " + describeNode(node));
   const std::string prefix = path.empty() ? "" : path + ".";
+  std::set<std::string> seen;
   for (const auto& kv : node) {
-    const std::string key = prefix + kv.first.as<std::string>();
+    if (!kv.first.IsScalar())
+      throw mapping::InputError(origin + ": " + (path.empty() ? "(top level)" : path) + ": expected key names, got " +
+                                describeNode(kv.first) + " as a key (" + lineOf(kv.first) + ")");
+    const std::string key = prefix + kv.first.Scalar();
+    if (!seen.insert(key).second)
+      throw mapping::InputError(origin + ": " + key + ": given twice (again at " + lineOf(kv.first) + "); keep one");
     if (const Setting* s = list.find(key)) {
       readOne(kv.second, *s, origin);
       continue;
@@ -321,6 +327,16 @@ void emitTree(YAML::Emitter& e, const Tree& t) {
 }
 
 }  // namespace
+
+// "010" is ten, not YAML 1.1's octal eight.
+bool parseDecimal(const std::string& text, long long& out) {
+  const char* b = text.data();
+  const char* e = b + text.size();
+  if (b != e && *b == '+') ++b;
+  if (b == e) return false;
+  const auto r = std::from_chars(b, e, out);
+  return r.ec == std::errc() && r.ptr == e;
+}
 
 std::string SettingRange::expected(bool integer) const {
   std::string what = integer ? "an integer" : "a finite number";

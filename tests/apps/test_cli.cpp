@@ -7,6 +7,7 @@
 #include <unistd.h>
 
 #include <array>
+#include <csignal>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -23,8 +24,10 @@ struct Result {
   std::string out;  // stdout + stderr
 };
 
-Result run(const std::string& args) {
-  const std::string cmd = std::string(VMCS_EXE) + " " + args + " 2>&1";
+/// Runs vmcs with @p args (in folder @p cwd when given); stdout and stderr together.
+Result run(const std::string& args, const fs::path& cwd = {}) {
+  const std::string cmd =
+      (cwd.empty() ? std::string() : "cd '" + cwd.string() + "' && ") + std::string(VMCS_EXE) + " " + args + " 2>&1";
   Result r;
   FILE* p = ::popen(cmd.c_str(), "r");
   if (p == nullptr) return r;
@@ -164,6 +167,81 @@ TEST(Cli, UnwritableOrForeignOutputFolderExitsTwo) {
   EXPECT_EQ(f.status, 2) << f.out;
   EXPECT_TRUE(fs::exists(d / "mine" / "notes.txt"));
   EXPECT_TRUE(onlyHolds(d, {"not-a-folder", "mine"}));
+  fs::remove_all(d);
+}
+
+// Issue 17: a folder is replaced only if vmcs run wrote it (marker, and nothing else in
+// it); a summary.json alone no longer makes a folder replaceable. Each case failed before.
+TEST(Cli, OutputFolderIsReplacedOnlyIfThisToolWroteIt) {
+  const fs::path d = scratch("never_destroy");
+  // A folder that merely holds a summary.json (and the user's files): refused, untouched.
+  fs::create_directories(d / "theirs");
+  write(d / "theirs" / "summary.json", "{}");
+  write(d / "theirs" / "thesis.tex", "keep");
+  const Result a = run("run -q -d 3 -o " + (d / "theirs").string());
+  EXPECT_EQ(a.status, 2) << a.out;
+  EXPECT_NE(a.out.find("not a vmcs run folder"), std::string::npos) << a.out;
+  EXPECT_TRUE(fs::exists(d / "theirs" / "thesis.tex"));
+  // A real run folder is replaced...
+  ASSERT_EQ(run("run -q -d 3 -o " + (d / "run").string()).status, 0);
+  EXPECT_TRUE(fs::exists(d / "run" / ".vmcs-run"));
+  EXPECT_EQ(run("run -q -d 3 --seed 2 -o " + (d / "run").string()).status, 0);
+  // ...but not once the user put something of theirs in it.
+  write(d / "run" / "notes.txt", "keep");
+  const Result b = run("run -q -d 3 -o " + (d / "run").string());
+  EXPECT_EQ(b.status, 2) << b.out;
+  EXPECT_NE(b.out.find("'notes.txt'"), std::string::npos) << b.out;
+  EXPECT_TRUE(fs::exists(d / "run" / "notes.txt"));
+  EXPECT_TRUE(fs::exists(d / "run" / "summary.json"));
+  EXPECT_TRUE(onlyHolds(d, {"theirs", "run"}));  // no staging folder left behind
+  fs::remove_all(d);
+}
+
+TEST(Cli, OutputPathSpellingsNameOneFolder) {
+  const fs::path d = scratch("spellings");
+  // Trailing slash: a new folder, then a previous run, both work (both failed after the run before).
+  ASSERT_EQ(run("run -q -d 3 -o " + (d / "new").string() + "/").status, 0);
+  EXPECT_TRUE(fs::exists(d / "new" / "summary.json"));
+  EXPECT_EQ(run("run -q -d 3 -o " + (d / "new").string() + "/.").status, 0);
+  EXPECT_EQ(run("run -q -d 3 -o " + (d / "new").string() + "/../new/").status, 0);
+  // "." is the working folder: it holds other things, so it is refused before simulating.
+  write(d / "keep.txt", "x");
+  const Result r = run("run -q -o .", d);  // refused at once (before the run), nothing moved or made
+  EXPECT_EQ(r.status, 2) << r.out;
+  EXPECT_TRUE(onlyHolds(d, {"new", "keep.txt"}));
+  fs::remove_all(d);
+}
+
+TEST(Cli, SignalsEndARunCleanly) {
+  const fs::path d = scratch("signals");
+  for (const auto& [sig, status] : {std::pair{SIGINT, 130}, std::pair{SIGTERM, 143}}) {
+    // A long continuous run in the background, stopped by the signal after it started.
+    const std::string cmd = "(" + std::string(VMCS_EXE) + " run -q docs/scenarios/robustness-1h.yaml -n 40 -o " +
+                            (d / "o").string() + " & pid=$!; sleep 1; kill -" + std::to_string(sig) +
+                            " $pid; wait $pid; echo status=$?) 2>&1";
+    FILE* p = ::popen(("cd " + std::string(VMCS_SOURCE_DIR) + " && " + cmd).c_str(), "r");
+    ASSERT_NE(p, nullptr);
+    std::string out;
+    std::array<char, 512> buf{};
+    while (std::fgets(buf.data(), static_cast<int>(buf.size()), p) != nullptr) out += buf.data();
+    ::pclose(p);
+    EXPECT_NE(out.find("status=" + std::to_string(status)), std::string::npos) << out;
+    EXPECT_NE(out.find("interrupted"), std::string::npos) << out;
+    EXPECT_TRUE(onlyHolds(d, {})) << "staging folder left behind";
+  }
+  fs::remove_all(d);
+}
+
+TEST(Cli, SeedsOutOfRangeAreRefusedNotWrapped) {
+  // Both became 2^64 - 1 before, and that run's own scenario.yaml was then rejected.
+  for (const char* seed : {"-1", "18446744073709551616", "9223372036854775808"}) {
+    const Result r = run(std::string("scenario --seed ") + seed);
+    EXPECT_EQ(r.status, 2) << seed << ": " << r.out;
+    EXPECT_NE(r.out.find("--seed"), std::string::npos) << r.out;
+  }
+  const fs::path d = scratch("seed_rerun");
+  ASSERT_EQ(run("run -q -d 3 --seed 9223372036854775807 -o " + (d / "a").string()).status, 0);
+  EXPECT_EQ(run("run -q " + (d / "a" / "scenario.yaml").string() + " -o " + (d / "b").string()).status, 0);
   fs::remove_all(d);
 }
 

@@ -156,6 +156,13 @@ TEST(Sweep, BadExperimentsNameTheField) {
   EXPECT_NE(err("schemes: [telepathy]\n").find("schemes"), std::string::npos);
   EXPECT_NE(err("parameters:\n  network.range_m: [30, -1]\n").find("network.range_m"), std::string::npos);
   EXPECT_NE(err("parameters:\n  uvs.colour: [1]\n").find("uvs.colour: unknown key"), std::string::npos);
+  // Issue 17: an empty parameter key crashed (segfault); duplicate keys and bad shapes name the field.
+  EXPECT_NE(err("parameters:\n  \"\": [1]\n").find("parameters: expected scenario keys as names"), std::string::npos);
+  EXPECT_NE(err("seeds: 2\nseeds: 3\n").find("seeds: expected one value, got the key twice"), std::string::npos);
+  EXPECT_NE(err("seeds: [2]\n").find("seeds: expected an integer in [1, 1000000], got a list"), std::string::npos);
+  EXPECT_NE(err("seed: -4\n").find("seed: expected an integer in [0, 9223372036854775807], got '-4'"),
+            std::string::npos);
+  EXPECT_NE(err("schemes: [[vmcs]]\n").find("schemes: expected scheme names, got a list"), std::string::npos);
 }
 
 TEST(ResultsDb, OmplBenchmarkLayout) {

@@ -82,16 +82,45 @@ TEST(RunOutput, RefusesToReplaceAForeignFolder) {
 TEST(RunOutput, ReplacesAPreviousRun) {
   const fs::path dir = tempDir("previous");
   fs::create_directories(dir);
+  std::ofstream(dir / kRunMarker) << "{}";
   std::ofstream(dir / "summary.json") << "{\"old\": true}";
-  std::ofstream(dir / "stale.csv") << "x";
+  std::ofstream(dir / "recording.bin") << "x";  // ours, from an earlier --record run
   {
     StagedDirectory out(dir);
     std::ofstream(out.path() / "summary.json") << "{\"new\": true}";
     out.commit();
   }
-  EXPECT_FALSE(fs::exists(dir / "stale.csv"));
+  EXPECT_FALSE(fs::exists(dir / "recording.bin"));
+  EXPECT_TRUE(fs::exists(dir / kRunMarker));
   std::ifstream f(dir / "summary.json");
   std::string body((std::istreambuf_iterator<char>(f)), {});
   EXPECT_NE(body.find("new"), std::string::npos);
+  fs::remove_all(dir);
+}
+
+// Issue 17: a summary.json alone made a folder "a previous run", and every other file in it
+// was deleted with it. Now only folders this tool wrote are replaced.
+TEST(RunOutput, NeverDeletesWhatItDidNotWrite) {
+  const fs::path dir = tempDir("foreign");
+  fs::create_directories(dir);
+  std::ofstream(dir / "summary.json") << "{}";
+  std::ofstream(dir / "data.csv") << "precious";
+  EXPECT_THROW(StagedDirectory{dir}, OutputError);  // no marker
+  std::ofstream(dir / kRunMarker) << "{}";
+  EXPECT_THROW(StagedDirectory{dir}, OutputError);  // marker, but data.csv is not ours
+  EXPECT_TRUE(fs::exists(dir / "data.csv"));
+  // A file appearing during the run is caught at commit, before anything is replaced.
+  fs::remove(dir / "data.csv");
+  {
+    StagedDirectory out(dir);
+    std::ofstream(dir / "added-meanwhile.txt") << "keep";
+    EXPECT_THROW(out.commit(), OutputError);
+  }
+  EXPECT_TRUE(fs::exists(dir / "added-meanwhile.txt"));
+  for (const auto& e : fs::directory_iterator(dir.parent_path())) {
+    const std::string name = e.path().filename().string();
+    EXPECT_FALSE(name.find(dir.filename().string()) != std::string::npos && name.find(".partial") != std::string::npos)
+        << "staging folder left behind: " << e.path();
+  }
   fs::remove_all(dir);
 }

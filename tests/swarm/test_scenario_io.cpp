@@ -122,3 +122,37 @@ TEST(ScenarioIo, CollisionRangeCanFollowTheCommRange) {
             std::string::npos)
       << errorOf("vmcs: {collision_range_per_comm_range: 1.5}\n");
 }
+
+// Issue 17, strict YAML: each of these was accepted silently (or failed without a field) before.
+TEST(ScenarioIo, DuplicateKeysAreRefusedWithTheLine) {
+  const auto e = errorOf("uvs:\n  count: 5\n  count: 7\n");
+  EXPECT_NE(e.find("s.yaml: uvs.count: given twice (again at line 3)"), std::string::npos) << e;
+  EXPECT_NE(errorOf("uvs: {count: 5}\nuvs: {count: 7}\n").find("uvs: given twice"), std::string::npos);
+}
+
+TEST(ScenarioIo, ASecondDocumentIsRefused) {
+  const auto e = errorOf("uvs: {count: 5}\n---\nuvs: {count: 7}\n");
+  EXPECT_NE(e.find("s.yaml: expected one YAML document, got 2"), std::string::npos) << e;
+}
+
+TEST(ScenarioIo, NonScalarKeysNameTheSection) {
+  const auto e = errorOf("[a, b]: 1\n");
+  EXPECT_NE(e.find("s.yaml: (top level): expected key names, got a list as a key (line 1)"), std::string::npos) << e;
+  EXPECT_NE(errorOf("uvs:\n  {a: 1}: 2\n").find("uvs: expected key names"), std::string::npos);
+}
+
+TEST(ScenarioIo, IntegersAreDecimal) {
+  EXPECT_EQ(parseScenario("uvs: {count: 010}\n", "s.yaml").uvs.count, 10);  // not octal 8
+  EXPECT_NE(errorOf("uvs: {count: 0x10}\n").find("uvs.count: expected an integer"), std::string::npos);
+  EXPECT_NE(errorOf("uvs: {count: 5.0}\n").find("uvs.count: expected an integer"), std::string::npos);
+  EXPECT_NE(errorOf("seed: 9223372036854775808\n").find("seed: expected an integer"), std::string::npos);
+  EXPECT_EQ(parseScenario("seed: 9223372036854775807\n", "s.yaml").seed, 9223372036854775807ULL);
+}
+
+TEST(ScenarioIo, AWrittenScenarioAlwaysReadsBack) {
+  Scenario s;
+  s.seed = 9223372036854775807ULL;  // the largest seed flags and files accept
+  EXPECT_EQ(parseScenario(dumpScenario(s), "dump").seed, s.seed);
+  s.seed = 9223372036854775808ULL;  // one more cannot be written: refused as a value
+  EXPECT_THROW(s.validate(), std::invalid_argument);
+}

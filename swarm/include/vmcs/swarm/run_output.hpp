@@ -7,6 +7,7 @@
 
 #include <nlohmann/json.hpp>  // summaryJson() returns one: callers need the whole type
 
+#include <array>
 #include <filesystem>
 #include <stdexcept>
 #include <string>
@@ -19,9 +20,20 @@ class OutputError : public mapping::InputError {
   using mapping::InputError::InputError;
 };
 
+/// The file every run folder holds, so a later run recognises a folder it may replace.
+inline constexpr const char* kRunMarker = ".vmcs-run";
+/// Every file `vmcs run` writes into a run folder (docs/outputs.md, docs/recording.md).
+inline constexpr std::array<const char*, 9> kRunFolderFiles{".vmcs-run",      "summary.json",  "timeseries.csv",
+                                                            "uvs.csv",        "targets.csv",   "scenario.yaml",
+                                                            "recording.json", "recording.bin", "obstacles.bin"};
+/// Whether @p name is one of kRunFolderFiles.
+[[nodiscard]] bool isRunFolderEntry(const std::string& name);
+
 /// Writes into a hidden staging folder beside @p target and renames it into place on
-/// commit(), so a failed or interrupted run leaves no partial output. An existing
-/// @p target is replaced only if it is empty or holds a previous run (summary.json).
+/// commit(), so a failed or interrupted run leaves no partial output. The target is
+/// normalised first ("out/", "./out" and "out" are one folder). An existing target is
+/// replaced only if it is empty, or holds the run marker and nothing but files vmcs run
+/// writes; anything else is refused before any work, never deleted.
 class StagedDirectory {
  public:
   explicit StagedDirectory(std::filesystem::path target);

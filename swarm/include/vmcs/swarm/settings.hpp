@@ -139,6 +139,10 @@ class SettingList {
   std::string prefix_;
 };
 
+/// Parses a decimal integer and nothing else ("010" is ten, "0x10", "5.0" and "" are not
+/// integers); false when @p text is not one or does not fit.
+[[nodiscard]] bool parseDecimal(const std::string& text, long long& out);
+
 /// The text a setting's current value is written as ("11.7", "[1, 2, 3]", "unlimited").
 [[nodiscard]] std::string settingText(const Setting& s);
 
