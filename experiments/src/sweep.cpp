@@ -7,10 +7,18 @@
 
 #include <yaml-cpp/yaml.h>
 
+#include <fcntl.h>
+#include <sys/file.h>
+#include <unistd.h>
+
+#include <array>
 #include <atomic>
+#include <cerrno>
 #include <chrono>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <iomanip>
 #include <iterator>
 #include <limits>
 #include <mutex>
@@ -31,6 +39,49 @@ std::string scalarText(const YAML::Node& n) {
 }  // namespace
 
 namespace {
+/// FNV-1a, 64 bits, as 16 hex digits: a stable fingerprint of text (not a secure hash).
+std::string fingerprintOf(const std::string& text) {
+  std::uint64_t h = 14695981039346656037ULL;
+  for (const unsigned char c : text) {
+    h ^= c;
+    h *= 1099511628211ULL;
+  }
+  std::ostringstream os;
+  os << std::hex << std::setw(16) << std::setfill('0') << h;
+  return os.str();
+}
+
+/// An exclusive lock on a sweep's output, held while it lives (flock on PATH.lock, whose
+/// text names the holder).
+class OutputLock {
+ public:
+  explicit OutputLock(const std::string& jsonlPath) : path_(jsonlPath + ".lock") {
+    fd_ = ::open(path_.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
+    if (fd_ < 0)
+      throw mapping::InputError(path_ + ": cannot create the sweep's lock file (" + std::strerror(errno) + ")");
+    if (::flock(fd_, LOCK_EX | LOCK_NB) != 0) {
+      std::string holder(256, '\0');
+      const ssize_t n = ::pread(fd_, holder.data(), holder.size(), 0);
+      holder.resize(n > 0 ? static_cast<std::size_t>(n) : 0);
+      ::close(fd_);
+      throw mapping::InputError(jsonlPath + ": another vmcs sweep is writing it (" +
+                                (holder.empty() ? std::string("holder unknown") : holder) +
+                                "); wait for it to finish, or choose another output file");
+    }
+    std::array<char, 256> host{};
+    ::gethostname(host.data(), host.size() - 1);
+    const std::string me = "pid " + std::to_string(::getpid()) + " on " + host.data();
+    if (::ftruncate(fd_, 0) == 0) (void)!::pwrite(fd_, me.data(), me.size(), 0);
+  }
+  OutputLock(const OutputLock&) = delete;
+  OutputLock& operator=(const OutputLock&) = delete;
+  ~OutputLock() { ::close(fd_); }  // releases the lock; the small .lock file stays (another sweep may have it open)
+
+ private:
+  std::string path_;
+  int fd_ = -1;
+};
+
 /// A map path given in a file is relative to that file's folder.
 void resolveMap(swarm::Scenario& s, const std::string& before, const fs::path& dir) {
   if (s.world.map != before && !s.world.map.empty() && fs::path(s.world.map).is_relative())
@@ -125,6 +176,18 @@ Experiment loadExperiment(const std::string& path) {
       e.parameters.emplace_back(key, values);
     }
   }
+  {
+    std::ostringstream id;
+    id << kResultsVersion << '\n' << e.name << '\n' << e.seed << '\n' << e.seeds << '\n';
+    for (const auto& sc : e.schemes) id << sc << ',';
+    id << '\n' << swarm::dumpScenario(e.base);
+    for (const auto& [key, values] : e.parameters) {
+      id << key << ':';
+      for (const auto& v : values) id << v << ',';
+      id << '\n';
+    }
+    e.fingerprint = fingerprintOf(id.str());
+  }
   // Every combination must make a valid scenario: check them all now, not mid-sweep.
   for (const SweepRun& r : enumerateRuns(e)) {
     if (r.index % e.seeds == 0) (void)scenarioFor(e, r);  // once per combination and scheme
@@ -193,6 +256,7 @@ nlohmann::json executeRun(const Experiment& e, const SweepRun& run) {
   j["run"] = run.index;
   j["experiment"] = e.name;
   j["experiment_seed"] = e.seed;
+  j["experiment_fingerprint"] = e.fingerprint;
   nlohmann::json p = nlohmann::json::object();
   for (const auto& [k, v] : run.params) {
     const std::string text = YAML::Load(v).as<std::string>();
@@ -210,6 +274,7 @@ nlohmann::json executeRun(const Experiment& e, const SweepRun& run) {
 
 long long runSweep(const Experiment& e, const std::string& jsonlPath, const SweepOptions& o) {
   const auto all = enumerateRuns(e);
+  const OutputLock outputLock(jsonlPath);  // before reading: two resumes must not both run everything
   std::set<long long> done;
   if (o.resume && fs::exists(jsonlPath)) {
     std::ifstream in(jsonlPath, std::ios::binary);
@@ -221,7 +286,18 @@ long long runSweep(const Experiment& e, const std::string& jsonlPath, const Swee
     for (std::string line; std::getline(ss, line);) {
       try {
         const auto j = nlohmann::json::parse(line);
-        if (j.value("experiment", "") == e.name) done.insert(j.at("run").get<long long>());
+        if (j.value("experiment", "") != e.name) continue;
+        const std::string was = j.value("experiment_fingerprint", "none");
+        if (was != e.fingerprint) {
+          throw mapping::InputError(jsonlPath + ": holds runs of experiment '" + e.name +
+                                    "' made from another experiment file, base scenario or vmcs version "
+                                    "(fingerprint " +
+                                    was + ", now " + e.fingerprint +
+                                    "); --resume does not mix them: choose another output file");
+        }
+        done.insert(j.at("run").get<long long>());
+      } catch (const mapping::InputError&) {
+        throw;
       } catch (const std::exception&) {
         throw mapping::InputError(jsonlPath + ": not a results file of this tool (a line is not JSON)");
       }

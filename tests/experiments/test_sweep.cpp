@@ -7,6 +7,10 @@
 #include <sqlite3.h>
 #include "vmcs/mapping/environment.hpp"
 
+#include <fcntl.h>
+#include <sys/file.h>
+#include <unistd.h>
+
 #include <gtest/gtest.h>
 
 #include <filesystem>
@@ -258,4 +262,57 @@ TEST(Sweep, SchemeRegisteredByUserCodeRunsWithItsOwnOptions) {
     EXPECT_NE(std::string(ex.what()).find("drift.speed_mps: expected a finite number >= 0"), std::string::npos)
         << ex.what();
   }
+}
+
+// Issue 17: two sweeps on one output file both ran everything and wrote every run twice.
+TEST(Sweep, ASecondWriterIsRefusedNamingTheFirst) {
+  const auto e = experiments::loadExperiment(experiment().string());
+  const fs::path out = dir() / "locked.jsonl";
+  fs::remove(out);
+  // Another sweep holds the output (here: this process through another open file).
+  const int fd = ::open((out.string() + ".lock").c_str(), O_RDWR | O_CREAT, 0644);
+  ASSERT_GE(fd, 0);
+  ASSERT_EQ(::flock(fd, LOCK_EX | LOCK_NB), 0);
+  const std::string holder = "pid 4242 on elsewhere";
+  ASSERT_EQ(::pwrite(fd, holder.data(), holder.size(), 0), static_cast<ssize_t>(holder.size()));
+  for (const bool resume : {false, true}) {
+    experiments::SweepOptions o;
+    o.resume = resume;
+    try {
+      (void)experiments::runSweep(e, out.string(), o);
+      FAIL() << "a second writer ran";
+    } catch (const mapping::InputError& ex) {
+      EXPECT_NE(std::string(ex.what()).find("another vmcs sweep is writing it (pid 4242 on elsewhere)"),
+                std::string::npos)
+          << ex.what();
+    }
+  }
+  EXPECT_FALSE(fs::exists(out) && fs::file_size(out) > 0);  // nothing written
+  ::close(fd);                                              // the first sweep ends: now it runs
+  EXPECT_EQ(sweepFresh(e, out, 2), 16);
+}
+
+// Issue 17: --resume after the experiment changed kept the stale results ("0 runs done now").
+TEST(Sweep, ResumeRefusesResultsOfAChangedExperiment) {
+  const auto e = experiments::loadExperiment(experiment().string());
+  const fs::path out = dir() / "changed.jsonl";
+  ASSERT_EQ(sweepFresh(e, out, 2), 16);
+  EXPECT_EQ(rows(out).at(0)["experiment_fingerprint"], e.fingerprint);
+  // Same name, another timeout: a different experiment.
+  std::ofstream(dir() / "exp2.yaml")
+      << "name: t\nseed: 3\nseeds: 2\nscenario:\n  time:\n    timeout_s: 7\n  uvs:\n    count: 5\n"
+         "schemes: [vmcs, centralized]\nparameters:\n  network.range_m: [20, 30]\n"
+         "  mission.targets: [2, 3]\n";
+  const auto changed = experiments::loadExperiment((dir() / "exp2.yaml").string());
+  EXPECT_NE(changed.fingerprint, e.fingerprint);
+  experiments::SweepOptions o;
+  o.resume = true;
+  try {
+    (void)experiments::runSweep(changed, out.string(), o);
+    FAIL() << "stale results were resumed";
+  } catch (const mapping::InputError& ex) {
+    EXPECT_NE(std::string(ex.what()).find("--resume does not mix them"), std::string::npos) << ex.what();
+  }
+  // The unchanged experiment resumes as before (nothing left to do).
+  EXPECT_EQ(experiments::runSweep(e, out.string(), o), 0);
 }

@@ -32,7 +32,15 @@ struct Experiment {
   std::string baseDir;   ///< folder of the experiment file (relative maps)
   std::vector<std::string> schemes{"vmcs"};
   std::vector<std::pair<std::string, std::vector<std::string>>> parameters;  ///< key -> values (YAML scalars)
+  /// 16 hex digits over everything that decides the results (name, seeds, schemes, the
+  /// resolved base scenario, parameters, kResultsVersion). Written into every row; a
+  /// --resume refuses rows of the same experiment name with another fingerprint.
+  std::string fingerprint;
 };
+
+/// The version of what runs compute. Bump it when a change alters results (the golden
+/// outputs, tests/golden, are regenerated for it), so old results are never resumed into new.
+inline constexpr const char* kResultsVersion = "vmcs-results-1";
 
 /// One run of a sweep.
 struct SweepRun {
@@ -67,7 +75,8 @@ struct SweepOptions {
 };
 
 /// Runs the sweep, appending one JSON line per finished run to @p jsonlPath. Returns the
-/// number of runs executed now.
+/// number of runs executed now. Holds an exclusive lock (@p jsonlPath + ".lock", which
+/// names the holder) for the whole sweep: a second writer is refused, naming the first.
 long long runSweep(const Experiment& e, const std::string& jsonlPath, const SweepOptions& o);
 
 }  // namespace vmcs::experiments
