@@ -16,8 +16,9 @@ function(vmcs_add_module name)
   cmake_parse_arguments(M "" "" "SOURCES;PUBLIC_DEPS;PRIVATE_DEPS" ${ARGN})
   add_library(vmcs_${name} ${M_SOURCES})
   add_library(vmcs::${name} ALIAS vmcs_${name})
+  # Installed shared libraries find each other beside themselves.
   set_target_properties(vmcs_${name} PROPERTIES EXPORT_NAME ${name} OUTPUT_NAME vmcs_${name}
-    POSITION_INDEPENDENT_CODE ON)
+    POSITION_INDEPENDENT_CODE ON INSTALL_RPATH "$ORIGIN")
   target_compile_features(vmcs_${name} PUBLIC cxx_std_20)
   target_include_directories(vmcs_${name} PUBLIC
     $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>

@@ -14,6 +14,9 @@ if(TARGET vmcs)
     COMMAND ${VMCS_TEST_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/render/test_render.py
             $<TARGET_FILE:vmcs> ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/render)
   set_tests_properties(render.stills_video_reader PROPERTIES TIMEOUT 300)
+  if(NOT VMCS_BUILD_REPLAY)  # no replay page was built: its cases are skipped, not failed
+    set_tests_properties(render.stills_video_reader PROPERTIES ENVIRONMENT "VMCS_TEST_NO_REPLAY=1")
+  endif()
   if(VMCS_BUILD_REPLAY)
     add_test(NAME replay.headless_chromium
       COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/replay/run_browser_test.sh

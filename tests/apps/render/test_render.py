@@ -202,6 +202,7 @@ class BadInput(unittest.TestCase):
             f.write(b"junk")
         self.expect_bad(["render", bad, "-o", out], ["obstacles.bin"], out)
 
+    @unittest.skipIf(NO_REPLAY, "the replay page is not built (-DVMCS_BUILD_REPLAY=OFF)")
     def test_replay(self):
         out = os.path.join(SCRATCH, "bad.html")
         bad = os.path.join(SCRATCH, "corrupt-replay")
@@ -217,6 +218,10 @@ class BadInput(unittest.TestCase):
         self.assertFalse(os.path.exists(os.path.join(SCRATCH, "r0")))
 
 
+NO_REPLAY = os.environ.get("VMCS_TEST_NO_REPLAY") == "1"  # configured with -DVMCS_BUILD_REPLAY=OFF
+
+
+@unittest.skipIf(NO_REPLAY, "the replay page is not built (-DVMCS_BUILD_REPLAY=OFF)")
 class Replay(unittest.TestCase):
     def test_page_is_self_contained_and_thinned(self):
         out = os.path.join(SCRATCH, "open.html")
