@@ -22,6 +22,8 @@ VMCS, SRC, SCRATCH = sys.argv[1:4]
 sys.path.insert(0, os.path.join(SRC, "apps", "render"))
 import vmcs_recording as vr  # noqa: E402
 
+NO_REPLAY = os.environ.get("VMCS_TEST_NO_REPLAY") == "1"  # configured with -DVMCS_BUILD_REPLAY=OFF
+
 RUN = os.path.join(SCRATCH, "forest-run")
 OPEN = os.path.join(SCRATCH, "open-run")
 
@@ -216,9 +218,6 @@ class BadInput(unittest.TestCase):
         self.expect_bad(["run", "--record", "--record-rate", "0", "-o", os.path.join(SCRATCH, "r0")], ["--record-rate"])
         self.expect_bad(["run", "--record", "--record-rate", "1000", "-o", os.path.join(SCRATCH, "r1")], ["--record-rate"])
         self.assertFalse(os.path.exists(os.path.join(SCRATCH, "r0")))
-
-
-NO_REPLAY = os.environ.get("VMCS_TEST_NO_REPLAY") == "1"  # configured with -DVMCS_BUILD_REPLAY=OFF
 
 
 @unittest.skipIf(NO_REPLAY, "the replay page is not built (-DVMCS_BUILD_REPLAY=OFF)")
