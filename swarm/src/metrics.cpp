@@ -22,11 +22,13 @@ int countChanges(std::vector<TopologyState>& prev, const std::vector<TopologySta
 }
 }  // namespace
 
-SeriesRecorder::SeriesRecorder(long long sampleEvery, long long uvSampleEvery)
-    : sampleEvery_(std::max<long long>(1, sampleEvery)), uvSampleEvery_(std::max<long long>(1, uvSampleEvery)) {}
+SeriesRecorder::SeriesRecorder(long long sampleEvery, long long uvSampleEvery, const NetworkMetrics& network)
+    : sampleEvery_(std::max<long long>(1, sampleEvery)),
+      uvSampleEvery_(std::max<long long>(1, uvSampleEvery)),
+      network_(&network) {}
 
 void SeriesRecorder::onDecided(const Simulator& sim, double t) {
-  changesSinceSample_ += countChanges(prev_, sim.broadcasts());
+  changesSinceSample_ += network_->changesLastStep();
   const auto& uvs = sim.uvs();
   const auto& hops = sim.trueHops();
   const auto& nearest = sim.nearestUvDistances();
@@ -92,7 +94,8 @@ void NetworkMetrics::onDecided(const Simulator& sim, double /*t*/) {
     inContact_[i] = contact;
     if (spawned) minUvDistanceAfterSpawn_ = std::min(minUvDistanceAfterSpawn_.value_or(kInf), nearest[i]);
   }
-  topologyChanges_ += countChanges(prev_, sim.broadcasts());
+  changesLastStep_ = countChanges(prev_, sim.broadcasts());
+  topologyChanges_ += changesLastStep_;
   uvSteps_ += static_cast<long long>(n);
   neighborEntries_ += sim.neighborEntries();
 }

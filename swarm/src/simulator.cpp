@@ -88,9 +88,10 @@ Simulator::Simulator(Scenario scenario, const mapping::Environment& env, Control
   nearest_.assign(n, kInf);
   colliding_.assign(n, false);
   inContact_.assign(n, false);
-  series_ = std::make_unique<SeriesRecorder>(std::llround(scenario_.time.sampleInterval / scenario_.time.dt),
-                                             std::llround(scenario_.time.uvSampleInterval / scenario_.time.dt));
   networkMetrics_ = std::make_unique<NetworkMetrics>();
+  series_ = std::make_unique<SeriesRecorder>(std::llround(scenario_.time.sampleInterval / scenario_.time.dt),
+                                             std::llround(scenario_.time.uvSampleInterval / scenario_.time.dt),
+                                             *networkMetrics_);
   collisionMetrics_ = std::make_unique<CollisionMetrics>();
   loadMetrics_ = std::make_unique<LoadMetrics>(controller_.levelChannels(), n, scenario_.time.dt);
 }
@@ -365,8 +366,8 @@ void Simulator::step() {
   ctx.world = &world;
   controller_.decide(ctx, ops_);
 
+  networkMetrics_->onDecided(*this, t);  // before the series: it reads this step's next-hop changes
   series_->onDecided(*this, t);
-  networkMetrics_->onDecided(*this, t);
   loadMetrics_->onDecided(*this, t);
   for (StepObserver* o : observers_) o->onDecided(*this, t);
 

@@ -31,17 +31,20 @@ class StepObserver {
   virtual void contribute(RunSummary& /*summary*/) const {}
 };
 
-/// Rows of timeseries.csv and uvs.csv, every sampleEvery / uvSampleEvery steps.
+class NetworkMetrics;
+
+/// Rows of timeseries.csv and uvs.csv, every sampleEvery / uvSampleEvery steps. Next-hop
+/// changes per row come from @p network, which must observe each step before this one.
 class SeriesRecorder final : public StepObserver {
  public:
-  SeriesRecorder(long long sampleEvery, long long uvSampleEvery);
+  SeriesRecorder(long long sampleEvery, long long uvSampleEvery, const NetworkMetrics& network);
   void onDecided(const Simulator& sim, double t) override;
   [[nodiscard]] const std::vector<TimeSample>& timeSeries() const { return timeSeries_; }
   [[nodiscard]] const std::vector<UvSample>& uvSeries() const { return uvSeries_; }
 
  private:
   long long sampleEvery_, uvSampleEvery_;
-  std::vector<TopologyState> prev_;
+  const NetworkMetrics* network_;
   int changesSinceSample_ = 0;
   std::vector<TimeSample> timeSeries_;
   std::vector<UvSample> uvSeries_;
@@ -54,8 +57,11 @@ class NetworkMetrics final : public StepObserver {
   void contribute(RunSummary& s) const override;
   /// UV-UV contact events so far (pairs: each contact is seen by both UVs).
   [[nodiscard]] long long contactEvents() const { return contacts_ / 2; }
+  /// UVs whose next-hop set changed in the step observed last.
+  [[nodiscard]] int changesLastStep() const { return changesLastStep_; }
 
  private:
+  int changesLastStep_ = 0;
   std::vector<TopologyState> prev_;
   std::vector<bool> inContact_;
   long long connectedUvSteps_ = 0, uvSteps_ = 0, neighborEntries_ = 0, topologyChanges_ = 0, contacts_ = 0;
