@@ -79,7 +79,7 @@ bool isRunFolderEntry(const std::string& name) {
   return false;
 }
 
-StagedDirectory::StagedDirectory(fs::path target) {
+StagedDirectory::StagedDirectory(const fs::path& target) {
   std::error_code ec;
   if (target.empty()) throw OutputError("output folder: expected a path, got an empty string");
   const std::string spelled = target.string();

@@ -36,7 +36,7 @@ inline constexpr std::array<const char*, 9> kRunFolderFiles{".vmcs-run",      "s
 /// writes; anything else is refused before any work, never deleted.
 class StagedDirectory {
  public:
-  explicit StagedDirectory(std::filesystem::path target);
+  explicit StagedDirectory(const std::filesystem::path& target);
   ~StagedDirectory();
   StagedDirectory(const StagedDirectory&) = delete;
   StagedDirectory& operator=(const StagedDirectory&) = delete;
