@@ -83,15 +83,14 @@ void NetworkMetrics::onDecided(const Simulator& sim, double /*t*/) {
   const auto& hops = sim.trueHops();
   const auto& nearest = sim.nearestUvDistances();
   const std::size_t n = hops.size();
-  const double contactDistance = 2.0 * sim.scenario().uvs.bodyRadius;
+  const auto& contact = sim.inContact();  // the simulator's contact state at t
   const bool spawned = !sim.targets().empty();
-  inContact_.resize(n, false);
+  wasInContact_.resize(n, false);
   for (std::size_t i = 0; i < n; ++i) {
     if (hops[i] > 0) ++connectedUvSteps_;
     minUvDistance_ = std::min(minUvDistance_, nearest[i]);
-    const bool contact = nearest[i] < contactDistance;
-    if (contact && !inContact_[i]) ++contacts_;
-    inContact_[i] = contact;
+    if (contact[i] && !wasInContact_[i]) ++contacts_;
+    wasInContact_[i] = contact[i];
     if (spawned) minUvDistanceAfterSpawn_ = std::min(minUvDistanceAfterSpawn_.value_or(kInf), nearest[i]);
   }
   changesLastStep_ = countChanges(prev_, sim.broadcasts());
@@ -136,11 +135,7 @@ void CollisionMetrics::contribute(RunSummary& s) const {
 }
 
 LoadMetrics::LoadMetrics(std::vector<std::pair<std::string, std::string>> channels, std::size_t numUvs, double dt)
-    : handled_(numUvs, 0.0),
-      dt_(dt),
-      levelSums_(channels.size(), 0.0),
-      channels_(std::move(channels)),
-      numUvs_(numUvs) {}
+    : handled_(numUvs, 0.0), dt_(dt), levelSums_(channels.size(), 0.0), channels_(std::move(channels)) {}
 
 void LoadMetrics::onDecided(const Simulator& sim, double /*t*/) {
   const auto& ops = sim.operations();
@@ -169,7 +164,7 @@ void LoadMetrics::contribute(RunSummary& s) const {
   s.stalledUvSteps = stalledUvSteps_;
   s.fullNotUnloadingUvSeconds = static_cast<double>(fullUvSteps_) * dt_;
   for (std::size_t c = 0; c < channels_.size(); ++c) {
-    const double denom = static_cast<double>(levelSamples_) * static_cast<double>(numUvs_);
+    const double denom = static_cast<double>(levelSamples_) * static_cast<double>(handled_.size());
     s.meanLevels.emplace_back(channels_[c].first + "_" + channels_[c].second, denom > 0 ? levelSums_[c] / denom : 0.0);
   }
 }

@@ -24,13 +24,19 @@ YAML::Node loadYaml(const std::string& text, const std::string& origin) {
                         " (a second one starts at line " + std::to_string(docs[1].Mark().line + 1) + ")");
   return docs.empty() ? YAML::Node() : docs.front();
 }
+
+/// Every setting of @p s, the blocks of every registered scheme included (added if absent).
+SettingList settingsOf(Scenario& s) {
+  SchemeRegistry::global().addOptionBlocks(s);
+  SettingList settings;
+  s.describe(settings);
+  return settings;
+}
 }  // namespace
 
 void readScenarioOver(Scenario& s, const std::string& yamlText, const std::string& origin) {
   const YAML::Node root = loadYaml(yamlText, origin);
-  SchemeRegistry::global().addOptionBlocks(s);
-  SettingList settings;
-  s.describe(settings);
+  const SettingList settings = settingsOf(s);
   try {
     readSettings(root, settings, origin);
   } catch (const mapping::InputError& e) {
@@ -39,9 +45,7 @@ void readScenarioOver(Scenario& s, const std::string& yamlText, const std::strin
 }
 
 void setScenarioKey(Scenario& s, const std::string& key, const std::string& yamlValue, const std::string& origin) {
-  SchemeRegistry::global().addOptionBlocks(s);
-  SettingList settings;
-  s.describe(settings);
+  const SettingList settings = settingsOf(s);
   const Setting* setting = settings.find(key);
   if (setting == nullptr)
     throw ScenarioError(origin + ": " + key + ": unknown key (docs/scenario-reference.md lists the keys)");
@@ -78,17 +82,13 @@ Scenario loadScenario(const std::string& path) {
 
 std::string dumpScenario(const Scenario& scenario) {
   Scenario s = scenario;
-  SchemeRegistry::global().addOptionBlocks(s);
-  SettingList settings;
-  s.describe(settings);
+  const SettingList settings = settingsOf(s);
   return writeSettings(settings, "vmcs scenario; units in the key names (_m metres, _s seconds, _mps m/s) or in [ ]");
 }
 
 std::string scenarioReference() {
   Scenario s;
-  SchemeRegistry::global().addOptionBlocks(s);
-  SettingList settings;
-  s.describe(settings);
+  const SettingList settings = settingsOf(s);
   std::ostringstream os;
   os << "# Scenario reference\n\n"
      << "Every key of a scenario file, generated from the declarations in the code by\n"

@@ -63,7 +63,7 @@ class NetworkMetrics final : public StepObserver {
  private:
   int changesLastStep_ = 0;
   std::vector<TopologyState> prev_;
-  std::vector<bool> inContact_;
+  std::vector<bool> wasInContact_;  // contact state of the previous step (events are rising edges)
   long long connectedUvSteps_ = 0, uvSteps_ = 0, neighborEntries_ = 0, topologyChanges_ = 0, contacts_ = 0;
   double minUvDistance_ = std::numeric_limits<double>::infinity();
   std::optional<double> minUvDistanceAfterSpawn_;
@@ -93,12 +93,11 @@ class LoadMetrics final : public StepObserver {
   void contribute(RunSummary& s) const override;
 
  private:
-  std::vector<double> handled_;  // collected + delivered of each UV at the end of the last step
+  std::vector<double> handled_;  // collected + delivered of each UV at the end of the last step (one per UV)
   long long stalledUvSteps_ = 0, fullUvSteps_ = 0, levelSamples_ = 0;
   double dt_ = 0.0;
   std::vector<double> levelSums_;
   std::vector<std::pair<std::string, std::string>> channels_;
-  std::size_t numUvs_ = 0;
 };
 
 }  // namespace vmcs::swarm
