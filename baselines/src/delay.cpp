@@ -50,17 +50,17 @@ const char* toString(DelayModel d) {
 void DelayOptions::describe(swarm::SettingList& l) {
   using swarm::SettingRange;
   l.choice("model", model, kDelayModelNames, "centralized command delay t_onehop: none, fixed or bianchi (802.11 DCF)")
-      .real("one_hop_s", fixedOneHop, "s", SettingRange::nonNegative(), "t_onehop for model fixed")
+      .real("one_hop_s", fixedOneHop, "s", SettingRange::closed(0.0, 3600.0), "t_onehop for model fixed")
       .integer("contenders", contenders, "", SettingRange::closed(0, 1000000),
                "stations on the channel; 0 = UVs + station")
       .integer("cw_min", bianchi.cwMin, "slots", SettingRange::closed(1, 1 << 20),
                "W, minimum contention window (Bianchi 2000, Table II)")
       .integer("max_backoff_stage", bianchi.maxBackoffStage, "", SettingRange::closed(0, 16), "m: CW_max = 2^m W")
-      .real("slot_s", bianchi.slot, "s", SettingRange::positive(), "sigma, slot time")
-      .real("sifs_s", bianchi.sifs, "s", SettingRange::nonNegative(), "SIFS")
-      .real("difs_s", bianchi.difs, "s", SettingRange::nonNegative(), "DIFS")
-      .real("bit_rate_bps", bianchi.bitRate, "bit/s", SettingRange::positive(), "channel bit rate")
-      .real("payload_bits", bianchi.payloadBits, "bits", SettingRange::positive(), "E[P], payload per frame");
+      .real("slot_s", bianchi.slot, "s", SettingRange::upTo(1.0), "sigma, slot time")
+      .real("sifs_s", bianchi.sifs, "s", SettingRange::closed(0.0, 1.0), "SIFS")
+      .real("difs_s", bianchi.difs, "s", SettingRange::closed(0.0, 1.0), "DIFS")
+      .real("bit_rate_bps", bianchi.bitRate, "bit/s", SettingRange::closed(1.0, 1e12), "channel bit rate")
+      .real("payload_bits", bianchi.payloadBits, "bits", SettingRange::closed(1.0, 1e9), "E[P], payload per frame");
 }
 
 double oneHopDelay(const swarm::Scenario& s) {

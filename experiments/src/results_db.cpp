@@ -1,6 +1,7 @@
 #include "vmcs/experiments/results_db.hpp"
 
 #include "vmcs/mapping/environment.hpp"
+#include "vmcs/mapping/input_file.hpp"
 
 #include <sqlite3.h>
 #include <unistd.h>
@@ -19,6 +20,7 @@ namespace fs = std::filesystem;
 std::vector<nlohmann::json> readResultRows(const std::vector<std::string>& paths) {
   std::vector<nlohmann::json> rows;
   for (const auto& p : paths) {
+    mapping::checkInputFile(p, mapping::kMaxResultsFileBytes, "a JSONL file written by 'vmcs sweep'");
     std::ifstream f(p);
     if (!f) throw mapping::InputError(p + ": cannot open results file");
     int line = 0;

@@ -1,5 +1,7 @@
 #include "vmcs/experiments/sweep.hpp"
 
+#include "vmcs/mapping/input_file.hpp"
+#include "vmcs/swarm/limits.hpp"
 #include "vmcs/swarm/mission.hpp"
 #include "vmcs/swarm/run_output.hpp"
 #include "vmcs/swarm/scenario_io.hpp"
@@ -93,9 +95,7 @@ Experiment loadExperiment(const std::string& path) {
   Experiment e;
   e.origin = path;
   e.baseDir = fs::path(path).parent_path().string();
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw mapping::InputError(path + ": cannot open experiment file");
-  const std::string text((std::istreambuf_iterator<char>(in)), {});
+  const std::string text = mapping::readInputFile(path, mapping::kMaxTextInputBytes, "a readable YAML experiment file");
   std::vector<YAML::Node> docs;
   try {
     docs = YAML::LoadAll(text);
@@ -139,9 +139,12 @@ Experiment loadExperiment(const std::string& path) {
   try {
     if (const auto b = root["base"]) {
       const fs::path bp = fs::path(e.baseDir) / scalar(b, "base", "a scenario file name");
-      std::ifstream baseIn(bp, std::ios::binary);
-      if (!baseIn) fail("base", "a readable scenario file (" + bp.string() + ")");
-      const std::string baseText((std::istreambuf_iterator<char>(baseIn)), {});
+      std::string baseText;
+      try {
+        baseText = mapping::readInputFile(bp.string(), mapping::kMaxTextInputBytes, "a readable YAML scenario file");
+      } catch (const mapping::InputError& ex) {
+        fail("base", std::string("a readable scenario file (") + ex.what() + ")");
+      }
       const std::string before = e.base.world.map;
       swarm::readScenarioOver(e.base, baseText, bp.string());
       resolveMap(e.base, before, bp.parent_path());
@@ -187,6 +190,21 @@ Experiment loadExperiment(const std::string& path) {
       id << '\n';
     }
     e.fingerprint = fingerprintOf(id.str());
+  }
+  {
+    // Counted before anything is listed (64-bit, saturating): 10^6 seeds x 1000 combinations
+    // must be refused at once, not after minutes of enumeration.
+    std::int64_t runs = std::int64_t{e.seeds} * static_cast<std::int64_t>(e.schemes.size());
+    double approx = static_cast<double>(runs);  // for the message only
+    for (const auto& [key, values] : e.parameters) {
+      const auto n = static_cast<std::int64_t>(values.size());
+      approx *= static_cast<double>(n);
+      runs = runs > swarm::limits::kMaxRunsPerExperiment / n ? swarm::limits::kMaxRunsPerExperiment + 1 : runs * n;
+    }
+    if (runs > swarm::limits::kMaxRunsPerExperiment)
+      fail("seeds", "at most " + std::to_string(swarm::limits::kMaxRunsPerExperiment) +
+                        " runs (seeds x schemes x parameter combinations), got " + mapping::formatNumber(approx) +
+                        "; split the experiment or use fewer seeds");
   }
   // Every combination must make a valid scenario: check them all now, not mid-sweep.
   for (const SweepRun& r : enumerateRuns(e)) {
@@ -277,8 +295,8 @@ long long runSweep(const Experiment& e, const std::string& jsonlPath, const Swee
   const OutputLock outputLock(jsonlPath);  // before reading: two resumes must not both run everything
   std::set<long long> done;
   if (o.resume && fs::exists(jsonlPath)) {
-    std::ifstream in(jsonlPath, std::ios::binary);
-    std::string text((std::istreambuf_iterator<char>(in)), {});
+    std::string text =
+        mapping::readInputFile(jsonlPath, mapping::kMaxResultsFileBytes, "the JSONL results of an earlier sweep");
     const std::size_t end = text.rfind('\n');
     const std::size_t keep = end == std::string::npos ? 0 : end + 1;
     if (keep != text.size()) fs::resize_file(jsonlPath, keep);  // drop a line cut by an interruption

@@ -6,6 +6,12 @@
 
 namespace vmcs::mapping {
 
+std::string formatNumber(double v) {
+  std::ostringstream os;
+  os << v;
+  return os.str();
+}
+
 bool Environment::isFree(const Vec3& p, double radius) const {
   const Aabb b = bounds();
   const Vec3 r = Vec3::Constant(radius);

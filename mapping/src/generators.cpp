@@ -66,9 +66,9 @@ void paint(Grid& g, const Vec3& lo, const Vec3& hi, Inside inside) {
 
 std::unique_ptr<octomap::OcTree> generateWorld(const GeneratorOptions& o) {
   if (!(o.density > 0.0 && o.density <= 0.5))
-    throw std::invalid_argument("density: expected a value in (0, 0.5], got " + std::to_string(o.density));
+    throw std::invalid_argument("density: expected a value in (0, 0.5], got " + formatNumber(o.density));
   if (!(o.resolution >= 0.05 && o.resolution <= 5.0))
-    throw std::invalid_argument("resolution: expected a value in [0.05, 5] m, got " + std::to_string(o.resolution));
+    throw std::invalid_argument("resolution: expected a value in [0.05, 5] m, got " + formatNumber(o.resolution));
   if (!o.size.allFinite() || (o.size.array() < 4.0 * o.resolution).any() || (o.size.array() > 2000.0).any())
     throw std::invalid_argument("size: expected every side in [4 resolution, 2000] m");
   Grid g{static_cast<int>(std::lround(o.size.x() / o.resolution)),

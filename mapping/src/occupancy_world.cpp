@@ -1,5 +1,7 @@
 #include "vmcs/mapping/occupancy_world.hpp"
 
+#include "vmcs/mapping/input_file.hpp"
+
 #include <octomap/OcTree.h>
 
 #include <fcntl.h>
@@ -20,7 +22,6 @@ namespace vmcs::mapping {
 namespace {
 
 constexpr int kMaxTreeDepth = 16;
-constexpr std::size_t kMaxGridCells = 400'000'000;  // 400 MB of cell bytes
 
 /// The parsed header of an OctoMap file.
 struct Header {
@@ -32,11 +33,11 @@ struct Header {
 };
 
 std::string readAll(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw MapError(path + ": cannot open map file (expected a readable OctoMap .bt or .ot file)");
-  std::ostringstream os;
-  os << in.rdbuf();
-  return os.str();
+  try {
+    return readInputFile(path, kMaxMapFileBytes, "a readable OctoMap .bt or .ot file");
+  } catch (const InputError& e) {
+    throw MapError(e.what());
+  }
 }
 
 Header parseHeader(const std::string& bytes, const std::string& path) {
@@ -287,9 +288,16 @@ void OccupancyWorld::buildGrid() {
   nz_ = std::max(1, static_cast<int>(n.z()));
   const std::size_t total =
       static_cast<std::size_t>(nx_) * static_cast<std::size_t>(ny_) * static_cast<std::size_t>(nz_);
-  if (total > kMaxGridCells) {
-    throw MapError(info_.file + ": map too large for the query grid (" + std::to_string(total) +
-                   " cells at its resolution; at most " + std::to_string(kMaxGridCells) + ")");
+  // Estimated before anything is allocated: a file of a few hundred bytes can declare
+  // two leaves kilometres apart.
+  const std::uint64_t bytes = static_cast<std::uint64_t>(total) * kGridBytesPerCell;
+  if (bytes > kMaxGridBytes) {
+    throw MapError(info_.file + ": the query grid would need " + std::to_string(bytes >> 20) + " MiB (" +
+                   std::to_string(nx_) + " x " + std::to_string(ny_) + " x " + std::to_string(nz_) + " cells of " +
+                   std::to_string(kGridBytesPerCell) + " B at " + formatNumber(res_) + " m), more than the " +
+                   std::to_string(kMaxGridBytes >> 20) +
+                   " MiB allowed; expected a map whose known leaves span at most " +
+                   std::to_string(kMaxGridBytes / kGridBytesPerCell) + " cells");
   }
   info_.bounds = Aabb{lo, lo + Vec3(nx_, ny_, nz_) * res_};
   cells_.assign(total, Cell::Unknown);

@@ -1,11 +1,16 @@
 #include "vmcs/swarm/operation.hpp"
 
 #include <algorithm>
+#include <cmath>
 
 namespace vmcs::swarm {
 
 Vec3 moveVelocity(const Vec3& a, const MoveOptions& o) {
-  const double mag = a.norm();
+  double mag = a.norm();
+  // |A| beyond ~1.3e154 overflows the squared norm although every component is finite (eq. 8
+  // grows as exp(d - D_n) for a far hop): the UV would stop, a / inf being zero. Only then is
+  // the scaled norm taken, so every other step keeps its bits.
+  if (std::isinf(mag) && a.allFinite()) mag = a.stableNorm();
   if (!(mag > o.deadband)) {
     return Vec3::Zero();
   }

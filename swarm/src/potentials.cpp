@@ -65,6 +65,13 @@ Vec3 networkPotential(const Vec3& self, std::span<const Vec3> nextHops, const Po
   return sum;
 }
 
+double potentialBound(const PotentialOptions& o, double obstacleWeight, double targets, int hops) {
+  const double collision = obstacleWeight * std::max(0.0, -std::log(o.collisionMinDistance / o.collisionRange));
+  const double mission = targets * o.missionRange + std::expm1(o.stationExponentCap);
+  const double network = static_cast<double>(hops) * std::exp(700.0);
+  return o.gainCollision * collision + o.gainMission * mission + o.gainNetwork * network;
+}
+
 Vec3 totalPotential(const PotentialSet& f, const PotentialOptions& o) {
   return o.gainCollision * f.collision + o.gainMission * f.mission + o.gainNetwork * f.network;
 }

@@ -1,5 +1,7 @@
 #include "vmcs/swarm/recording.hpp"
 
+#include "vmcs/mapping/input_file.hpp"
+
 #include <algorithm>
 #include <bit>
 #include <cmath>
@@ -46,9 +48,13 @@ std::int16_t hopSlot(const HopSet& h, int k) {
 nlohmann::json vec(const Vec3& v) { return nlohmann::json::array({v.x(), v.y(), v.z()}); }
 
 std::vector<std::uint8_t> readAll(const fs::path& p) {
-  std::ifstream f(p, std::ios::binary);
-  if (!f) throw RecordingError(p.string() + ": cannot read (expected a file written by 'vmcs run --record')");
-  return {std::istreambuf_iterator<char>(f), std::istreambuf_iterator<char>()};
+  try {
+    const std::string bytes =
+        mapping::readInputFile(p.string(), mapping::kMaxRecordingFileBytes, "a file written by 'vmcs run --record'");
+    return {bytes.begin(), bytes.end()};
+  } catch (const mapping::InputError& e) {
+    throw RecordingError(e.what());
+  }
 }
 
 }  // namespace
@@ -247,9 +253,15 @@ Recording readRecording(const fs::path& dir) {
     throw RecordingError(hp.string() + ": no recording here (expected a run folder written by 'vmcs run --record')");
   }
   {
-    std::ifstream f(hp);
+    std::string text;
     try {
-      rec.header = nlohmann::json::parse(f);
+      text = mapping::readInputFile(hp.string(), mapping::kMaxTextInputBytes,
+                                    "a recording header written by 'vmcs run --record'");
+    } catch (const mapping::InputError& e) {
+      throw RecordingError(e.what());
+    }
+    try {
+      rec.header = nlohmann::json::parse(text);
     } catch (const nlohmann::json::exception& e) {
       throw RecordingError(hp.string() + ": expected JSON (" + std::string(e.what()) + ")");
     }

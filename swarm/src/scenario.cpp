@@ -2,17 +2,15 @@
 
 #include <cmath>
 #include <limits>
+#include "vmcs/swarm/limits.hpp"
+
 #include <sstream>
 #include <stdexcept>
 
 namespace vmcs::swarm {
 
 namespace {
-std::string num(double v) {
-  std::ostringstream os;
-  os << v;
-  return os.str();
-}
+std::string num(double v) { return mapping::formatNumber(v); }
 void requireInside(const char* field, const Vec3& p, const Vec3& size) {
   if (!p.allFinite() || (p.array() < 0.0).any() || (p.array() > size.array()).any()) {
     std::ostringstream os;
@@ -33,40 +31,44 @@ const char* nameOf(const std::array<std::pair<E, const char*>, N>& names, E v) {
 }  // namespace
 
 void WorldOptions::describe(SettingList& l) {
-  l.point("size_m", size, "m", SettingRange::positive(), "box extent x, y, z (a map sets it to the map's extent)")
+  l.point("size_m", size, "m", SettingRange::upTo(limits::kMaxLength),
+          "box extent x, y, z (a map sets it to the map's extent)")
       .choice("boundary", boundary, kBoundaryModeNames, "a move leaving the box stops at its wall")
       .text("map", map, "OctoMap .bt/.ot, relative to the scenario file; ~ = open space", true)
       .choice("unknown", unknownIsOccupied, kUnknownNames, "never-observed map cells count as")
-      .real("placement_clearance_m", placementClearance, "m", SettingRange::nonNegative(),
+      .real("placement_clearance_m", placementClearance, "m", SettingRange::closed(0.0, limits::kMaxLength),
             "gateway, station, starts and targets this far from obstacles (beyond the body radius)");
 }
 
 void UvOptions::describe(SettingList& l) {
-  l.integer("count", count, "", SettingRange::closed(1, 100000), "|N|, number of UVs")
-      .real("max_speed_mps", maxSpeed, "m/s", SettingRange::positive(), "V_max: no UV moves faster")
-      .real("capacity", capacity, "load units", SettingRange::positive(), "C_max")
-      .real("start_radius_m", startRadius, "m", SettingRange::positive(), "UVs start in this ball around the gateway")
-      .real("start_spacing_m", startSpacing, "m", SettingRange::nonNegative(), "minimum start distance between UVs")
-      .real("body_radius_m", bodyRadius, "m", SettingRange::nonNegative(), "UV body radius (collisions, clearance)");
+  l.integer("count", count, "", SettingRange::closed(1, limits::kMaxUvs), "|N|, number of UVs")
+      .real("max_speed_mps", maxSpeed, "m/s", SettingRange::upTo(limits::kMaxSpeed), "V_max: no UV moves faster")
+      .real("capacity", capacity, "load units", SettingRange::upTo(limits::kMaxLoad), "C_max")
+      .real("start_radius_m", startRadius, "m", SettingRange::upTo(limits::kMaxLength),
+            "UVs start in this ball around the gateway")
+      .real("start_spacing_m", startSpacing, "m", SettingRange::closed(0.0, limits::kMaxLength),
+            "minimum start distance between UVs")
+      .real("body_radius_m", bodyRadius, "m", SettingRange::closed(0.0, limits::kMaxLength),
+            "UV body radius (collisions, clearance)");
 }
 
 void MissionOptions::describe(SettingList& l) {
   l.choice("schedule", schedule, kTargetScheduleNames,
            "batch: |M| targets at spawn_time_s; continuous: one every interval_s")
-      .integer("targets", targetCount, "", SettingRange::closed(1, 100000), "|M| (batch)")
+      .integer("targets", targetCount, "", SettingRange::closed(1, limits::kMaxTargets), "|M| (batch)")
       .real("interval_s", interval, "s", SettingRange::positive(), "between targets (continuous)")
-      .real("load_min", loadMin, "load units", SettingRange::positive(), "R_k ~ U(load_min, load_max)")
-      .real("load_max", loadMax, "load units", SettingRange::positive(), "upper end of the target load")
+      .real("load_min", loadMin, "load units", SettingRange::upTo(limits::kMaxLoad), "R_k ~ U(load_min, load_max)")
+      .real("load_max", loadMax, "load units", SettingRange::upTo(limits::kMaxLoad), "upper end of the target load")
       .real("spawn_time_s", spawnTime, "s", SettingRange::nonNegative(), "targets appear from this time on")
-      .real("pickup_distance_m", pickupDistance, "m", SettingRange::positive(),
+      .real("pickup_distance_m", pickupDistance, "m", SettingRange::upTo(limits::kMaxLength),
             "a UV this close to a target loads from it")
-      .real("transfer_rate", transferRate, "load units/s", SettingRange::positive(),
+      .real("transfer_rate", transferRate, "load units/s", SettingRange::upTo(limits::kMaxLoad),
             "loading rate at a target (Sec. V)")
-      .real("station_distance_m", stationDistance, "m", SettingRange::positive(),
+      .real("station_distance_m", stationDistance, "m", SettingRange::upTo(limits::kMaxLength),
             "a UV this close to the station unloads at once")
-      .real("target_margin_m", targetMargin, "m", SettingRange::nonNegative(),
+      .real("target_margin_m", targetMargin, "m", SettingRange::closed(0.0, limits::kMaxLength),
             "targets are drawn this far inside the box")
-      .real("target_broadcast_range_m", targetBroadcastRange, "m", SettingRange::positive(),
+      .real("target_broadcast_range_m", targetBroadcastRange, "m", SettingRange::upTo(limits::kMaxLength),
             "UVs hear a target within this range", "unlimited")
       .choice("completion", completion, kCompletionRuleNames, "when the mission counts as completed")
       .optionalPoint("gateway_m", gateway, "m", "center", "gateway position; center = the box centre")
@@ -74,7 +76,8 @@ void MissionOptions::describe(SettingList& l) {
 }
 
 void NetworkOptions::describe(SettingList& l) {
-  l.real("range_m", commRange, "m", SettingRange::positive(), "D_n = W_max: two nodes are linked iff closer");
+  l.real("range_m", commRange, "m", SettingRange::upTo(limits::kMaxLength),
+         "D_n = W_max: two nodes are linked iff closer");
 }
 
 void TimeOptions::describe(SettingList& l) {
@@ -120,8 +123,9 @@ void Scenario::validate() const {
                                 num(mission.targetMargin));
   if (mission.gateway) requireInside("mission.gateway_m", *mission.gateway, world.size);
   if (mission.station) requireInside("mission.station_m", *mission.station, world.size);
-  if (time.timeout / time.dt > 1e9)
-    throw std::invalid_argument("time.timeout_s: expected at most 1e9 steps, got " + num(time.timeout / time.dt));
+  if (time.timeout / time.dt > limits::kMaxSteps)
+    throw std::invalid_argument("time.timeout_s: expected at most " + num(limits::kMaxSteps) +
+                                " steps of time.step_s, got " + num(time.timeout / time.dt));
   if (mission.spawnTime >= time.timeout)
     throw std::invalid_argument("mission.spawn_time_s: expected less than time.timeout_s (" + num(time.timeout) +
                                 "), got " + num(mission.spawnTime));
@@ -131,7 +135,39 @@ void Scenario::validate() const {
   if (time.uvSampleInterval < time.dt * (1 - 1e-9))
     throw std::invalid_argument("time.uv_sample_interval_s: expected >= time.step_s (" + num(time.dt) + "), got " +
                                 num(time.uvSampleInterval));
+  // Counts and products, in 64-bit arithmetic (limits.hpp): what would exhaust memory or run
+  // for ever is refused here, not discovered mid-run.
+  const std::int64_t rays = std::int64_t{sensor.horizontalRays} * std::int64_t{sensor.verticalRays};
+  if (rays > limits::kMaxRaysPerScan)
+    throw std::invalid_argument("sensor.horizontal_rays: expected horizontal_rays x vertical_rays at most " +
+                                std::to_string(limits::kMaxRaysPerScan) + " rays per scan, got " +
+                                std::to_string(rays));
+  if (sensor.enabled && std::int64_t{uvs.count} * rays > limits::kMaxUvRays)
+    throw std::invalid_argument("sensor.horizontal_rays: expected uvs.count x rays per scan at most " +
+                                std::to_string(limits::kMaxUvRays) + ", got " + std::to_string(uvs.count) + " x " +
+                                std::to_string(rays));
+  const std::int64_t targets = targetsInRun();
+  if (targets > limits::kMaxTargets) {
+    throw std::invalid_argument(
+        "mission.interval_s: expected at most " + std::to_string(limits::kMaxTargets) +
+        " targets in a run ((time.timeout_s - mission.spawn_time_s) / mission.interval_s + 1), got " +
+        (targets == std::numeric_limits<std::int64_t>::max() ? std::string("more than 2^63")
+                                                             : std::to_string(targets)) +
+        "; raise mission.interval_s to at least " +
+        num((time.timeout - mission.spawnTime) / static_cast<double>(limits::kMaxTargets - 1)));
+  }
+  if (std::int64_t{uvs.count} * targets > limits::kMaxUvTargetPairs)
+    throw std::invalid_argument("uvs.count: expected uvs.count x targets in a run at most " +
+                                std::to_string(limits::kMaxUvTargetPairs) + ", got " + std::to_string(uvs.count) +
+                                " x " + std::to_string(targets));
   schemeOptions.validate(*this);
+}
+
+std::int64_t Scenario::targetsInRun() const {
+  if (mission.schedule == TargetSchedule::Batch) return mission.targetCount;
+  const double n = std::floor((time.timeout - mission.spawnTime) / mission.interval) + 1.0;
+  if (!(n < 9.2e18)) return std::numeric_limits<std::int64_t>::max();
+  return static_cast<std::int64_t>(n);
 }
 
 Vec3 Scenario::gatewayPosition() const { return mission.gateway.value_or(0.5 * world.size); }

@@ -1,5 +1,6 @@
 #include "vmcs/swarm/scenario_io.hpp"
 
+#include "vmcs/mapping/input_file.hpp"
 #include "vmcs/swarm/schemes.hpp"
 
 #include <yaml-cpp/yaml.h>
@@ -68,11 +69,13 @@ Scenario parseScenario(const std::string& yamlText, const std::string& origin) {
 }
 
 Scenario loadScenario(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw ScenarioError(path + ": cannot open scenario file (expected a readable YAML file)");
-  std::ostringstream text;
-  text << in.rdbuf();
-  Scenario s = parseScenario(text.str(), path);
+  std::string text;
+  try {
+    text = mapping::readInputFile(path, mapping::kMaxTextInputBytes, "a readable YAML scenario file");
+  } catch (const mapping::InputError& e) {
+    throw ScenarioError(e.what());
+  }
+  Scenario s = parseScenario(text, path);
   // A map named in a scenario file is relative to that file's folder.
   if (!s.world.map.empty() && std::filesystem::path(s.world.map).is_relative()) {
     s.world.map = (std::filesystem::path(path).parent_path() / s.world.map).lexically_normal().string();

@@ -38,10 +38,24 @@ std::string pointText(const Vec3& p) {
   return out;
 }
 
+/// A value as the file wrote it, cut to a readable length (a 300-digit number stays one line).
+std::string clipped(const std::string& text) {
+  constexpr std::size_t kMax = 40;
+  return text.size() <= kMax ? text : text.substr(0, kMax) + "... (" + std::to_string(text.size()) + " characters)";
+}
+
 std::string describeNode(const YAML::Node& n) {
   if (!n.IsDefined() || n.IsNull()) return "nothing";
-  if (n.IsScalar()) return "'" + n.Scalar() + "'";
-  if (n.IsSequence()) return "a list";
+  if (n.IsScalar()) return "'" + clipped(n.Scalar()) + "'";
+  if (n.IsSequence()) {
+    // A short list of scalars is shown as written: "[1e300, 1e300, 1e300]".
+    std::string out;
+    for (const auto& item : n) {
+      if (!item.IsScalar() || n.size() > 8) return "a list";
+      out += (out.empty() ? "" : ", ") + clipped(item.Scalar());
+    }
+    return "[" + out + "]";
+  }
   return "a mapping";
 }
 
@@ -138,12 +152,12 @@ void readOne(const YAML::Node& n, const Setting& s, const std::string& origin) {
             return;
           }
           const double v = readNumber(n, origin, s.key, expected(s));
-          if (!s.range.contains(v)) failRead(origin, s.key, expected(s), n.Scalar());
+          if (!s.range.contains(v)) failRead(origin, s.key, expected(s), clipped(n.Scalar()));
           *t = v;
         } else if constexpr (std::is_same_v<T, int*> || std::is_same_v<T, std::uint64_t*>) {
           long long v = 0;
           if (!n.IsScalar() || !parseDecimal(n.Scalar(), v)) failRead(origin, s.key, expected(s), got);
-          if (!s.range.contains(static_cast<double>(v))) failRead(origin, s.key, expected(s), n.Scalar());
+          if (!s.range.contains(static_cast<double>(v))) failRead(origin, s.key, expected(s), clipped(n.Scalar()));
           *t = static_cast<std::remove_pointer_t<T>>(v);
         } else if constexpr (std::is_same_v<T, bool*>) {
           if (!n.IsScalar()) failRead(origin, s.key, expected(s), got);

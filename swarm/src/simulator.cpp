@@ -138,7 +138,7 @@ void Simulator::placeUvs() {
       throw std::invalid_argument(
           "uvs.start_radius_m: expected room for " + std::to_string(uvs_.size()) +
           " UVs spaced uvs.start_spacing_m apart, world.placement_clearance_m from obstacles, within " +
-          std::to_string(r) + " m of the gateway; could not place UV " + std::to_string(i));
+          mapping::formatNumber(r) + " m of the gateway; could not place UV " + std::to_string(i));
     }
   }
 }

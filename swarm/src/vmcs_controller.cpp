@@ -2,6 +2,8 @@
 
 #include "vmcs/swarm/scenario.hpp"
 
+#include "vmcs/swarm/limits.hpp"
+
 #include <sstream>
 #include <stdexcept>
 
@@ -9,18 +11,18 @@ namespace vmcs::swarm {
 
 void VmcsOptions::describe(SettingList& l) {
   PotentialOptions& p = potentials;
-  l.real("collision_range_m", p.collisionRange, "m", SettingRange::positive(), "D_c (eq. 3)")
+  l.real("collision_range_m", p.collisionRange, "m", SettingRange::upTo(limits::kMaxLength), "D_c (eq. 3)")
       .real("collision_range_per_comm_range", collisionRangeFraction, "", SettingRange::closed(0.0, 1.0),
             "> 0: D_c = this x network.range_m instead of collision_range_m")
-      .real("mission_range_m", p.missionRange, "m", SettingRange::positive(), "D_m (eq. 5)")
-      .real("gain_collision", p.gainCollision, "", SettingRange::nonNegative(), "G_c (eq. 2)")
-      .real("gain_mission", p.gainMission, "", SettingRange::nonNegative(), "G_m (eq. 2)")
-      .real("gain_network", p.gainNetwork, "", SettingRange::nonNegative(), "G_n (eq. 2)")
+      .real("mission_range_m", p.missionRange, "m", SettingRange::upTo(limits::kMaxLength), "D_m (eq. 5)")
+      .real("gain_collision", p.gainCollision, "", SettingRange::closed(0.0, limits::kMaxGain), "G_c (eq. 2)")
+      .real("gain_mission", p.gainMission, "", SettingRange::closed(0.0, limits::kMaxGain), "G_m (eq. 2)")
+      .real("gain_network", p.gainNetwork, "", SettingRange::closed(0.0, limits::kMaxGain), "G_n (eq. 2)")
       .real("load_threshold_fraction", p.thresholdFraction, "", SettingRange::closed(0.0, 1.0),
             "C_thresh / C_max (eq. 6)")
       .real("station_exponent_cap", p.stationExponentCap, "", SettingRange::closed(0.0, 700.0),
             "cap of C_i - C_thresh inside exp() in eq. 6")
-      .real("collision_min_distance_m", p.collisionMinDistance, "m", SettingRange::positive(),
+      .real("collision_min_distance_m", p.collisionMinDistance, "m", SettingRange::upTo(limits::kMaxLength),
             "eq. 3 is evaluated at least at this distance (log diverges at 0)")
       .integer("max_next_hops", topology.maxNextHops, "", SettingRange::closed(1, kMaxNextHopsCapacity),
                "|H| limit (Sec. IV-C)")
@@ -33,9 +35,9 @@ void VmcsOptions::describe(SettingList& l) {
       .boolean("full_ignores_targets", fullIgnoresTargets, "a full UV is not attracted by targets")
       .choiceList("mappings", extraMappings, {"tx_power"}, "non-movement mappings besides move");
   SettingList tp = l.section("tx_power");
-  tp.real("min_dbm", txPower.minDbm, "dBm", SettingRange::any(), "P_min at |A| = 0")
-      .real("max_dbm", txPower.maxDbm, "dBm", SettingRange::any(), "P_max at |A| >= saturation")
-      .real("saturation", txPower.saturation, "", SettingRange::positive(), "|A| giving max_dbm");
+  tp.real("min_dbm", txPower.minDbm, "dBm", SettingRange::closed(-1000.0, 1000.0), "P_min at |A| = 0")
+      .real("max_dbm", txPower.maxDbm, "dBm", SettingRange::closed(-1000.0, 1000.0), "P_max at |A| >= saturation")
+      .real("saturation", txPower.saturation, "", SettingRange::upTo(limits::kMaxPotential), "|A| giving max_dbm");
 }
 
 void VmcsOptions::validate(const Scenario& s) const {
@@ -48,6 +50,20 @@ void VmcsOptions::validate(const Scenario& s) const {
     throw std::invalid_argument("vmcs.collision_range_m: expected at most network.range_m (" +
                                 num(s.network.commRange) + ": UVs only hear UVs in radio range), got " +
                                 num(potentials.collisionRange));
+  {
+    // Every sum the agent forms stays finite (limits.hpp).
+    const VmcsOptions o = vmcsOptionsFor(s);
+    const double obstacles = static_cast<double>(s.uvs.count - 1) + (s.sensor.enabled ? s.sensor.referenceRays : 0.0);
+    const double bound =
+        potentialBound(o.potentials, obstacles, static_cast<double>(s.targetsInRun()), o.topology.maxNextHops);
+    if (!(bound <= limits::kMaxPotential))
+      throw std::invalid_argument(
+          "vmcs.gain_network: expected gains small enough that |A| (eq. 2) stays below " + num(limits::kMaxPotential) +
+          " (G_n x vmcs.max_next_hops x e^700 + G_m x (targets x D_m + e^cap) + G_c x obstacle weight x log(D_c / "
+          "d_min)), got a bound of " +
+          num(bound) + " with G_c " + num(o.potentials.gainCollision) + ", G_m " + num(o.potentials.gainMission) +
+          ", G_n " + num(o.potentials.gainNetwork));
+  }
   if (txPower.maxDbm < txPower.minDbm)
     throw std::invalid_argument("vmcs.tx_power.max_dbm: expected a finite value >= vmcs.tx_power.min_dbm, got " +
                                 num(txPower.maxDbm));

@@ -118,8 +118,8 @@ TEST(Cli, BadInputExitsTwoNamingTheFieldAndWritesNothing) {
   const Case cases[] = {
       {"uvs:\n  count: 0\n", "uvs.count"},
       {"uvs:\n  colour: red\n", "uvs.colour: unknown key"},
-      {"network:\n  range_m: .nan\n", "network.range_m: expected a finite number"},
-      {"network:\n  range_m: thirty\n", "network.range_m: expected a finite number > 0, got 'thirty'"},
+      {"network:\n  range_m: .nan\n", "network.range_m: expected a number in (0, 1e+06], got '.nan'"},
+      {"network:\n  range_m: thirty\n", "network.range_m: expected a number in (0, 1e+06], got 'thirty'"},
       {"mission:\n  targets: -3\n", "mission.targets"},
       {"vmcs:\n  gateway_reconnect_probability: 2\n", "vmcs.gateway_reconnect_probability"},
       {"scheme: telepathy\n", "scheme: expected one of"},
@@ -242,6 +242,21 @@ TEST(Cli, SeedsOutOfRangeAreRefusedNotWrapped) {
   const fs::path d = scratch("seed_rerun");
   ASSERT_EQ(run("run -q -d 3 --seed 9223372036854775807 -o " + (d / "a").string()).status, 0);
   EXPECT_EQ(run("run -q " + (d / "a" / "scenario.yaml").string() + " -o " + (d / "b").string()).status, 0);
+  fs::remove_all(d);
+}
+
+TEST(Cli, SpecialFilesAreRefusedNotRead) {
+  // Before: /dev/zero as a map read until memory ran out, and a FIFO hung every reader.
+  const fs::path d = scratch("special");
+  const fs::path fifo = d / "in.fifo";
+  ASSERT_EQ(::mkfifo(fifo.c_str(), 0600), 0);
+  const std::vector<std::string> cmds{"map info /dev/zero",     "map info " + fifo.string(), "run -q " + fifo.string(),
+                                      "run -q --map /dev/zero", "sweep " + fifo.string(),    "map info " + d.string()};
+  for (const std::string& cmd : cmds) {
+    const Result r = run(cmd);
+    EXPECT_EQ(r.status, 2) << cmd << ": " << r.out;
+    EXPECT_NE(r.out.find("not a regular file"), std::string::npos) << cmd << ": " << r.out;
+  }
   fs::remove_all(d);
 }
 

@@ -11,6 +11,8 @@
 #include <sys/file.h>
 #include <unistd.h>
 
+#include <sys/stat.h>
+
 #include <gtest/gtest.h>
 
 #include <filesystem>
@@ -167,6 +169,23 @@ TEST(Sweep, BadExperimentsNameTheField) {
   EXPECT_NE(err("seed: -4\n").find("seed: expected an integer in [0, 9223372036854775807], got '-4'"),
             std::string::npos);
   EXPECT_NE(err("schemes: [[vmcs]]\n").find("schemes: expected scheme names, got a list"), std::string::npos);
+  // Issue 17: 10^6 seeds x 200 combinations listed its runs for minutes; now refused at once.
+  EXPECT_NE(err("seeds: 1000000\nparameters:\n  uvs.count: [1, 2, 3, 4, 5, 6, 7, 8, 9, 10]\n"
+                "  network.range_m: [10, 20, 30, 40, 50, 60, 70, 80, 90, 100]\n  mission.targets: [1, 2]\n")
+                .find("seeds: expected at most 1000000 runs (seeds x schemes x parameter combinations), got 2e+08"),
+            std::string::npos);
+  EXPECT_EQ(err("seeds: 1000\nparameters:\n  uvs.count: [1, 2]\n"), "");
+  // A FIFO as experiment file is refused, not waited on.
+  const fs::path fifo = dir() / "exp.fifo";
+  fs::remove(fifo);
+  ASSERT_EQ(::mkfifo(fifo.c_str(), 0600), 0);
+  try {
+    (void)experiments::loadExperiment(fifo.string());
+    ADD_FAILURE() << "a FIFO was read as an experiment";
+  } catch (const mapping::InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("a FIFO, not a regular file"), std::string::npos) << e.what();
+  }
+  fs::remove(fifo);
 }
 
 TEST(ResultsDb, OmplBenchmarkLayout) {

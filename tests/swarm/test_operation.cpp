@@ -46,3 +46,13 @@ TEST(Mappings, ControllerChainsMoveAndTxPower) {
   EXPECT_EQ(c.levelChannels()[0].first, "tx_power");
   EXPECT_THROW((void)makeMapping("fan", o), std::invalid_argument);
 }
+
+TEST(Eq1Move, AHugeButFiniteAttractionStillMovesAtFullSpeed) {
+  // Eq. 8 for a hop ~400 m beyond range gives |A| ~ 1e173: the plain norm overflows to
+  // infinity, and the UV used to stop (a / inf = 0).
+  const MoveOptions o{20.0, 1e-9};
+  const Vec3 v = moveVelocity(Vec3(3e173, 4e173, 0.0), o);
+  EXPECT_NEAR(v.norm(), 20.0, 1e-12);
+  EXPECT_NEAR(v.x(), 12.0, 1e-12);
+  EXPECT_NEAR(v.y(), 16.0, 1e-12);
+}

@@ -149,3 +149,45 @@ TEST(Eq2Total, GainsWeightEachPotential) {
   f.network = Vec3(0, 0, 1);
   expectNear(totalPotential(f, opts()), Vec3(2, 3, 5));
 }
+
+// The bound validation uses (limits.hpp) holds for every state: random UVs, obstacles at any
+// distance (inside d_min too), targets, a full load and next hops far beyond range.
+TEST(PotentialBound, BoundsTheTotalInEveryState) {
+  std::mt19937_64 rng(7);
+  std::uniform_real_distribution<double> u(-200.0, 200.0), w(0.0, 2.0);
+  PotentialOptions o = opts();
+  o.collisionMinDistance = 1e-3;
+  for (int trial = 0; trial < 2000; ++trial) {
+    const Vec3 self(u(rng), u(rng), u(rng));
+    std::vector<WeightedPoint> obstacles;
+    double weight = 0.0;
+    for (int k = 0; k < 20; ++k) {
+      const double scale = (k % 3 == 0) ? 1e-4 : 0.05;  // some inside d_min
+      obstacles.push_back({self + scale * Vec3(u(rng), u(rng), u(rng)), w(rng)});
+      weight += obstacles.back().weight;
+    }
+    std::vector<Vec3> targets;
+    for (int k = 0; k < 8; ++k) targets.push_back(self + 0.3 * Vec3(u(rng), u(rng), u(rng)));
+    const std::vector<Vec3> hops{self + 10.0 * Vec3(u(rng), u(rng), u(rng)), self + Vec3(1, 0, 0)};
+    PotentialSet f;
+    f.collision = collisionPotential(self, obstacles, o);
+    f.mission = missionPotential(self, targets, Vec3::Zero(), o.capacity, o);
+    f.network = networkPotential(self, hops, o);
+    const Vec3 a = totalPotential(f, o);
+    ASSERT_TRUE(a.allFinite());
+    // stableNorm: |A| near the bound overflows the plain squared norm.
+    EXPECT_LE(a.stableNorm(), potentialBound(o, weight, static_cast<double>(targets.size()), 2) * (1 + 1e-12));
+  }
+}
+
+TEST(PotentialBound, AtTheLimitTheSumStaysFinite) {
+  // The largest G_n validation accepts with two hops, and both hops as far as eq. 8's cap reaches.
+  PotentialOptions o = opts();
+  o.gainNetwork = 1e308 / (2.0 * std::exp(700.0)) * 0.999;
+  ASSERT_LE(potentialBound(o, 0.0, 0.0, 2), 1e308);
+  const Vec3 self = Vec3::Zero();
+  const std::vector<Vec3> hops{Vec3(1e6, 0, 0), Vec3(1e6, 1.0, 0)};
+  PotentialSet f;
+  f.network = networkPotential(self, hops, o);
+  EXPECT_TRUE(totalPotential(f, o).allFinite());
+}

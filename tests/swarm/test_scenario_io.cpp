@@ -1,8 +1,15 @@
 // Scenario YAML: round trip and every kind of bad input naming its field.
+#include "vmcs/mapping/input_file.hpp"
+#include "vmcs/mapping/occupancy_world.hpp"
+#include "vmcs/swarm/limits.hpp"
 #include "vmcs/swarm/scenario_io.hpp"
 #include "vmcs/swarm/vmcs_controller.hpp"
 
 #include <gtest/gtest.h>
+
+#include <algorithm>
+#include <fstream>
+#include <map>
 
 using namespace vmcs::swarm;
 
@@ -60,8 +67,9 @@ TEST(ScenarioIo, UnknownKeyNamesTheKey) {
 TEST(ScenarioIo, WrongTypeNamesTheField) {
   EXPECT_NE(errorOf("uvs:\n  count: many\n").find("uvs.count: expected an integer"), std::string::npos);
   EXPECT_NE(errorOf("uvs:\n  count: 3.5\n").find("uvs.count: expected an integer"), std::string::npos);
-  EXPECT_NE(errorOf("network:\n  range_m: [1, 2]\n").find("network.range_m: expected a finite number > 0, got a list"),
-            std::string::npos);
+  EXPECT_NE(
+      errorOf("network:\n  range_m: [1, 2]\n").find("network.range_m: expected a number in (0, 1e+06], got [1, 2]"),
+      std::string::npos);
   EXPECT_NE(errorOf("world:\n  size_m: [1, 2]\n").find("world.size_m: expected a list of 3 numbers"),
             std::string::npos);
   EXPECT_NE(errorOf("uvs: 5\n").find("uvs: expected a mapping"), std::string::npos);
@@ -71,7 +79,7 @@ TEST(ScenarioIo, WrongTypeNamesTheField) {
 }
 
 TEST(ScenarioIo, NanAndInfinityAreRejected) {
-  EXPECT_NE(errorOf("network:\n  range_m: .nan\n").find("network.range_m: expected a finite number"),
+  EXPECT_NE(errorOf("network:\n  range_m: .nan\n").find("network.range_m: expected a number in (0, 1e+06], got '.nan'"),
             std::string::npos);
   EXPECT_NE(errorOf("time:\n  step_s: .inf\n").find("time.step_s: expected a number in (0, 1]"), std::string::npos);
 }
@@ -80,7 +88,7 @@ TEST(ScenarioIo, OutOfRangeValuesNameTheField) {
   EXPECT_NE(errorOf("uvs:\n  count: 0\n").find("uvs.count"), std::string::npos);
   EXPECT_NE(errorOf("uvs:\n  count: -4\n").find("uvs.count"), std::string::npos);
   EXPECT_NE(errorOf("mission:\n  targets: 0\n").find("mission.targets"), std::string::npos);
-  EXPECT_NE(errorOf("network:\n  range_m: -1\n").find("network.range_m: expected a finite number > 0"),
+  EXPECT_NE(errorOf("network:\n  range_m: -1\n").find("network.range_m: expected a number in (0, 1e+06]"),
             std::string::npos);
   EXPECT_NE(errorOf("vmcs:\n  load_threshold_fraction: 1.5\n")
                 .find("vmcs.load_threshold_fraction: expected a number in [0, 1]"),
@@ -137,7 +145,7 @@ TEST(ScenarioIo, ASecondDocumentIsRefused) {
 
 TEST(ScenarioIo, NonScalarKeysNameTheSection) {
   const auto e = errorOf("[a, b]: 1\n");
-  EXPECT_NE(e.find("s.yaml: (top level): expected key names, got a list as a key (line 1)"), std::string::npos) << e;
+  EXPECT_NE(e.find("s.yaml: (top level): expected key names, got [a, b] as a key (line 1)"), std::string::npos) << e;
   EXPECT_NE(errorOf("uvs:\n  {a: 1}: 2\n").find("uvs: expected key names"), std::string::npos);
 }
 
@@ -155,4 +163,94 @@ TEST(ScenarioIo, AWrittenScenarioAlwaysReadsBack) {
   EXPECT_EQ(parseScenario(dumpScenario(s), "dump").seed, s.seed);
   s.seed = 9223372036854775808ULL;  // one more cannot be written: refused as a value
   EXPECT_THROW(s.validate(), std::invalid_argument);
+}
+
+// limits.hpp: every count and product that could exhaust memory, run for ever or overflow is
+// refused at validation with the bound in the message (each of these ran or crashed before).
+TEST(ScenarioLimits, CountsAndProductsAreRefusedWithTheBound) {
+  EXPECT_NE(
+      errorOf("sensor:\n  horizontal_rays: 100000\n").find("sensor.horizontal_rays: expected an integer in [1, 4096]"),
+      std::string::npos);
+  EXPECT_NE(errorOf("sensor:\n  horizontal_rays: 1000\n  vertical_rays: 1000\n")
+                .find("at most 65536 rays per scan, got 1000000"),
+            std::string::npos);
+  EXPECT_NE(errorOf("uvs:\n  count: 20000\nsensor:\n  horizontal_rays: 100\n  vertical_rays: 10\n")
+                .find("uvs.count x rays per scan at most 10000000, got 20000 x 1000"),
+            std::string::npos);
+  const std::string spawn = errorOf("mission:\n  schedule: continuous\n  interval_s: 1e-6\n");
+  EXPECT_NE(spawn.find("mission.interval_s: expected at most 100000 targets in a run"), std::string::npos) << spawn;
+  EXPECT_NE(spawn.find("raise mission.interval_s to at least"), std::string::npos) << spawn;
+  EXPECT_NE(errorOf("mission:\n  schedule: continuous\n  interval_s: 1e-300\n").find("got more than 2^63"),
+            std::string::npos);
+  EXPECT_NE(errorOf("uvs:\n  count: 1000\nmission:\n  targets: 100000\n")
+                .find("uvs.count: expected uvs.count x targets in a run at most 10000000, got 1000 x 100000"),
+            std::string::npos);
+  EXPECT_NE(errorOf("time:\n  step_s: 1e-9\n").find("time.timeout_s: expected at most 1e+09 steps"), std::string::npos);
+  // At the bounds, still accepted.
+  EXPECT_EQ(errorOf("uvs:\n  count: 100\nmission:\n  targets: 100000\n"), "");
+  EXPECT_EQ(errorOf("sensor:\n  pattern: grid\n  horizontal_rays: 4096\n  vertical_rays: 16\n"), "");
+}
+
+TEST(ScenarioLimits, MagnitudesThatWouldOverflowAreInputErrors) {
+  EXPECT_NE(errorOf("vmcs:\n  gain_collision: 1e308\n").find("vmcs.gain_collision: expected a number in [0, 1e+09]"),
+            std::string::npos);
+  EXPECT_NE(errorOf("mission:\n  load_min: 1e308\n  load_max: 1e308\n")
+                .find("mission.load_min: expected a number in (0, 1e+12]"),
+            std::string::npos);
+  EXPECT_NE(errorOf("uvs:\n  max_speed_mps: 1e300\n").find("uvs.max_speed_mps"), std::string::npos);
+  EXPECT_NE(errorOf("world:\n  size_m: [1e300, 2, 3]\n")
+                .find("world.size_m: expected components a number in (0, 1e+06], got [1e300, 2, 3]"),
+            std::string::npos);
+  // Eq. 8's exp(700) cap times G_n: a bound past 1e308 would turn |A| infinite.
+  const std::string gn = errorOf("vmcs:\n  gain_network: 5000\n");
+  EXPECT_NE(gn.find("vmcs.gain_network: expected gains small enough that |A| (eq. 2) stays below 1e+308"),
+            std::string::npos)
+      << gn;
+  EXPECT_EQ(errorOf("vmcs:\n  gain_network: 70\n"), "");  // the previous defaults still run
+}
+
+TEST(ScenarioLimits, LongValuesAreCutInMessages) {
+  const std::string e = errorOf("uvs:\n  capacity: 1" + std::string(300, '0') + "\n");
+  EXPECT_NE(e.find("uvs.capacity: expected a number in (0, 1e+12], got 1000000000"), std::string::npos) << e;
+  EXPECT_NE(e.find("(301 characters)"), std::string::npos) << e;
+  EXPECT_LT(e.size(), 200U) << e;
+}
+
+TEST(ScenarioLimits, TheDocumentedLimitsAreTheEnforcedOnes) {
+  // docs/reliability.md lists each bound as "| `kName` | value |"; they must be these numbers.
+  std::ifstream f(std::string(VMCS_SOURCE_DIR) + "/docs/reliability.md");
+  ASSERT_TRUE(f) << "docs/reliability.md";
+  std::map<std::string, double> documented;
+  for (std::string line; std::getline(f, line);) {
+    const auto a = line.find("| `k");
+    if (a != 0) continue;
+    const auto b = line.find('`', a + 3);
+    const auto c = line.find('|', b);
+    const auto d = line.find('|', c + 1);
+    if (b == std::string::npos || c == std::string::npos || d == std::string::npos) continue;
+    std::string value = line.substr(c + 1, d - c - 1);
+    value.erase(std::remove(value.begin(), value.end(), ' '), value.end());
+    documented[line.substr(a + 3, b - a - 3)] = std::stod(value);
+  }
+  const std::map<std::string, double> enforced{
+      {"kMaxLength", limits::kMaxLength},
+      {"kMaxSpeed", limits::kMaxSpeed},
+      {"kMaxLoad", limits::kMaxLoad},
+      {"kMaxGain", limits::kMaxGain},
+      {"kMaxSteps", limits::kMaxSteps},
+      {"kMaxUvs", static_cast<double>(limits::kMaxUvs)},
+      {"kMaxTargets", static_cast<double>(limits::kMaxTargets)},
+      {"kMaxUvTargetPairs", static_cast<double>(limits::kMaxUvTargetPairs)},
+      {"kMaxRaysPerAxis", static_cast<double>(limits::kMaxRaysPerAxis)},
+      {"kMaxRaysPerScan", static_cast<double>(limits::kMaxRaysPerScan)},
+      {"kMaxUvRays", static_cast<double>(limits::kMaxUvRays)},
+      {"kMaxRunsPerExperiment", static_cast<double>(limits::kMaxRunsPerExperiment)},
+      {"kMaxPotential", limits::kMaxPotential},
+      {"kMaxMapFileBytes", static_cast<double>(vmcs::mapping::kMaxMapFileBytes)},
+      {"kMaxTextInputBytes", static_cast<double>(vmcs::mapping::kMaxTextInputBytes)},
+      {"kMaxResultsFileBytes", static_cast<double>(vmcs::mapping::kMaxResultsFileBytes)},
+      {"kMaxRecordingFileBytes", static_cast<double>(vmcs::mapping::kMaxRecordingFileBytes)},
+      {"kMaxGridBytes", static_cast<double>(vmcs::mapping::kMaxGridBytes)},
+  };
+  EXPECT_EQ(documented, enforced);
 }

@@ -21,6 +21,10 @@ class InputError : public std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
+/// A number for a message: shortest form at 6 significant digits ("13.1", "1e+300"), never
+/// printf's fixed "13.100000" nor hundreds of digits.
+[[nodiscard]] std::string formatNumber(double v);
+
 /// A point or displacement in the world frame (x east, y north, z up), metres.
 using Vec3 = Eigen::Vector3d;
 

@@ -49,6 +49,12 @@ struct MapInfo {
   double occupancyThreshold = 0.5;  ///< probability above which a cell is occupied
 };
 
+/// Memory of the dense query grid per cell: state, blocked flag, clearance (float).
+inline constexpr std::uint64_t kGridBytesPerCell = 6;
+/// A map whose grid would need more than this is refused before allocation (1 GiB;
+/// docs/reliability.md). The grid spans the known leaves' bounding box at the finest resolution.
+inline constexpr std::uint64_t kMaxGridBytes = 1ULL << 30;
+
 /// Cell states of the dense grid.
 enum class Cell : std::uint8_t { Free = 0, Occupied = 1, Unknown = 2 };
 

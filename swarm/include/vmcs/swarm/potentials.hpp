@@ -53,6 +53,14 @@ struct PotentialOptions {
   return -std::log(dEval / o.collisionRange) * (away / d);
 }
 
+/// Upper bound of |A| (eq. 2) over every state a scenario allows: obstacles of total weight
+/// @p obstacleWeight (UVs + the ray pattern's reference weight), @p targets targets in
+/// range, @p hops next hops. Per term: eq. 3 is at most -log(d_min / D_c) per unit weight,
+/// eq. 5 at most D_m per target, eq. 6 at most expm1(cap), eq. 8 at most exp(700) per hop.
+/// Validation refuses a scenario whose bound is not finite or above limits::kMaxPotential,
+/// so no sum of potentials can overflow to infinity or NaN.
+[[nodiscard]] double potentialBound(const PotentialOptions& o, double obstacleWeight, double targets, int hops);
+
 /// Eq. 4: F_c = sum_j w_j f_c(o_j) over obstacle points (sensed surfaces and UVs).
 [[nodiscard]] Vec3 collisionPotential(const Vec3& self, std::span<const WeightedPoint> obstacles,
                                       const PotentialOptions& o);

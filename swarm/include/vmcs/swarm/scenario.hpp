@@ -128,6 +128,9 @@ struct Scenario {
   void describe(SettingList& l);
   /// Throws std::invalid_argument("field: expected ..., got ...") on the first invalid value.
   void validate() const;
+  /// Targets a run can spawn: |M| for a batch; for a continuous schedule one every
+  /// interval_s from spawn_time_s to the timeout (INT64_MAX when that does not fit).
+  [[nodiscard]] std::int64_t targetsInRun() const;
   [[nodiscard]] Vec3 gatewayPosition() const;
   [[nodiscard]] Vec3 stationPosition() const;
 };

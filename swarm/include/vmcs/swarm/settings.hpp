@@ -56,6 +56,8 @@ struct SettingRange {
     return {0.0, std::numeric_limits<double>::infinity(), false, false};
   }
   [[nodiscard]] static SettingRange closed(double lo, double hi) { return {lo, hi, false, false}; }
+  /// (0, hi]
+  [[nodiscard]] static SettingRange upTo(double hi) { return {0.0, hi, true, false}; }
   [[nodiscard]] static SettingRange atLeast(double lo) {
     return {lo, std::numeric_limits<double>::infinity(), false, false};
   }
