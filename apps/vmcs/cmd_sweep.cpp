@@ -60,6 +60,7 @@ Command addSweepCommand(CLI::App& app) {
         }
         return 0;
       }
+      if (!db->empty()) experiments::checkResultsDbTarget(*db);  // before the sweep, not after it
       const auto total = experiments::enumerateRuns(e).size();
       if (!*quiet) {
         opts->progress = [](long long done, long long all, double elapsed) {

@@ -6,6 +6,7 @@
 #include <sqlite3.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cctype>
 #include <ctime>
 #include <filesystem>
@@ -17,9 +18,30 @@ namespace vmcs::experiments {
 
 namespace fs = std::filesystem;
 
+namespace {
+/// The fields that differ between two executions of the same run (machine, load, clock).
+nlohmann::json withoutTiming(nlohmann::json row) {
+  for (const char* f : {"wall_time_s", "cpu_time_s", "real_time_factor"}) row.erase(f);
+  return row;
+}
+}  // namespace
+
 std::vector<nlohmann::json> readResultRows(const std::vector<std::string>& paths) {
   std::vector<nlohmann::json> rows;
+  // Run identity: (experiment, its fingerprint, run index). A run met twice is kept once if
+  // both rows agree (a shard merged twice, a copy), and refused if they differ.
+  struct Seen {
+    std::string where;
+    std::size_t row;
+  };
+  std::map<std::string, Seen> seen;
+  std::map<std::string, std::string> fingerprintOf;  // experiment name -> fingerprint, first seen
+  std::set<std::string> files;
   for (const auto& p : paths) {
+    std::error_code ec;
+    const std::string canonical = fs::weakly_canonical(p, ec).string();
+    if (!files.insert(ec ? p : canonical).second)
+      throw mapping::InputError(p + ": given twice; expected each results file once");
     mapping::checkInputFile(p, mapping::kMaxResultsFileBytes, "a JSONL file written by 'vmcs sweep'");
     std::ifstream f(p);
     if (!f) throw mapping::InputError(p + ": cannot open results file");
@@ -27,14 +49,36 @@ std::vector<nlohmann::json> readResultRows(const std::vector<std::string>& paths
     for (std::string text; std::getline(f, text);) {
       ++line;
       if (text.empty()) continue;
+      const std::string where = p + ": line " + std::to_string(line);
+      nlohmann::json row;
       try {
-        rows.push_back(nlohmann::json::parse(text));
+        row = nlohmann::json::parse(text);
       } catch (const std::exception&) {
-        throw mapping::InputError(p + ": line " + std::to_string(line) + ": expected a JSON result row");
+        throw mapping::InputError(where + ": expected a JSON result row");
       }
-      if (!rows.back().contains("run") || !rows.back().contains("scheme"))
-        throw mapping::InputError(p + ": line " + std::to_string(line) +
-                                  ": expected a vmcs sweep row (run, scheme, ...)");
+      if (!row.is_object() || !row.contains("run") || !row["run"].is_number_integer() || !row.contains("scheme") ||
+          !row["scheme"].is_string())
+        throw mapping::InputError(where + ": expected a vmcs sweep row (run, scheme, ...)");
+      if (row.contains("params") && !row["params"].is_object())
+        throw mapping::InputError(where + ": params: expected an object of scenario keys");
+      const std::string name = row.value("experiment", std::string("vmcs"));
+      const std::string fp = row.value("experiment_fingerprint", std::string("none"));
+      const auto [known, fresh] = fingerprintOf.emplace(name, fp);
+      if (!fresh && known->second != fp)
+        throw mapping::InputError(where + ": experiment '" + name + "' with fingerprint " + fp +
+                                  ", but earlier rows have " + known->second +
+                                  "; expected results of one version of each experiment (rerun the changed one)");
+      const std::string id = name + "\n" + fp + "\n" + std::to_string(row["run"].get<long long>());
+      const auto it = seen.find(id);
+      if (it != seen.end()) {
+        if (withoutTiming(rows[it->second.row]) != withoutTiming(row))
+          throw mapping::InputError(where + ": run " + std::to_string(row["run"].get<long long>()) + " of '" + name +
+                                    "' differs from the same run at " + it->second.where +
+                                    "; expected one result per run");
+        continue;  // the same result again: counted once
+      }
+      seen.emplace(id, Seen{where, rows.size()});
+      rows.push_back(std::move(row));
     }
   }
   return rows;
@@ -86,10 +130,39 @@ class Db {
   sqlite3* db_ = nullptr;
 };
 
+/// SQLite identifier, quoted (a column name is never SQL text).
+std::string quoted(const std::string& name) {
+  std::string q = "\"";
+  for (char ch : name) q += ch == '"' ? std::string("\"\"") : std::string(1, ch);
+  return q + "\"";
+}
+
+/// The experiments-table column of a parameter key: dots become underscores
+/// (network.range_m -> network_range_m), as Planner Arena shows them.
 std::string column(const std::string& key) {
   std::string c;
-  for (char ch : key) c += (std::isalnum(static_cast<unsigned char>(ch)) ? ch : '_');
+  for (char ch : key) c += (ch == '.' ? '_' : ch);
   return c;
+}
+
+/// Marks a database this tool wrote (PRAGMA application_id), so `vmcs db -o FILE` replaces
+/// only its own files: "vmcs" in ASCII.
+constexpr int kApplicationId = 0x766D6373;
+
+/// What is at @p path: nothing, a database vmcs wrote, or something else (refused).
+bool isOurDatabase(const std::string& path) {
+  sqlite3* db = nullptr;
+  if (sqlite3_open_v2(path.c_str(), &db, SQLITE_OPEN_READONLY, nullptr) != SQLITE_OK) {
+    sqlite3_close(db);
+    return false;
+  }
+  sqlite3_stmt* st = nullptr;
+  int id = 0;
+  if (sqlite3_prepare_v2(db, "PRAGMA application_id", -1, &st, nullptr) == SQLITE_OK && sqlite3_step(st) == SQLITE_ROW)
+    id = sqlite3_column_int(st, 0);
+  sqlite3_finalize(st);
+  sqlite3_close(db);
+  return id == kApplicationId;
 }
 
 // Run properties: our metrics with OMPL's column types (REAL, INTEGER, BOOLEAN, ENUM).
@@ -118,12 +191,88 @@ const std::vector<std::pair<std::string, std::string>> kRunColumns = {{"time", "
 const std::vector<std::string> kStatus = {"completed", "timeout", "duration"};
 }  // namespace
 
-void writeResultsDb(const std::vector<nlohmann::json>& rows, const std::string& dbPath) {
-  const fs::path tmp = dbPath + ".partial";
+namespace {
+/// Removes the staging file unless the build reached its rename.
+class StagedFile {
+ public:
+  explicit StagedFile(fs::path p) : path_(std::move(p)) {}
+  ~StagedFile() {
+    if (!done_) {
+      std::error_code ec;
+      fs::remove(path_, ec);
+      fs::remove(path_.string() + "-journal", ec);
+    }
+  }
+  StagedFile(const StagedFile&) = delete;
+  StagedFile& operator=(const StagedFile&) = delete;
+  [[nodiscard]] const fs::path& path() const { return path_; }
+  void done() { done_ = true; }
+
+ private:
+  fs::path path_;
+  bool done_ = false;
+};
+
+/// Parameter keys as they reach SQL: scenario keys only (letters, digits, '_', '.'), none that
+/// would repeat a fixed column of `experiments` or another key once dots become underscores.
+std::vector<std::string> checkedParamKeys(const std::vector<nlohmann::json>& rows) {
+  static const std::set<std::string> fixed{"id",      "name",     "totaltime", "timelimit", "memorylimit", "runcount",
+                                           "version", "hostname", "cpuinfo",   "date",      "seed",        "setup"};
+  std::set<std::string> keys;
+  for (const auto& r : rows) {
+    if (r.contains("params"))
+      for (const auto& [k, v] : r["params"].items()) keys.insert(k);
+  }
+  std::map<std::string, std::string> byColumn;
+  for (const auto& k : keys) {
+    const bool ok = !k.empty() && k.size() <= 200 && std::all_of(k.begin(), k.end(), [](char ch) {
+      return std::isalnum(static_cast<unsigned char>(ch)) || ch == '_' || ch == '.';
+    });
+    if (!ok)
+      throw mapping::InputError("params: key '" + k.substr(0, 60) +
+                                "': expected a scenario key (letters, digits, '_' and '.', at most 200)");
+    const std::string c = column(k);
+    if (fixed.count(c) != 0)
+      throw mapping::InputError("params: key '" + k + "': expected a name other than the experiments columns");
+    const auto [it, fresh] = byColumn.emplace(c, k);
+    if (!fresh)
+      throw mapping::InputError("params: keys '" + it->second + "' and '" + k + "' both become column '" + c +
+                                "'; expected distinct names");
+  }
+  return {keys.begin(), keys.end()};
+}
+}  // namespace
+
+void checkResultsDbTarget(const std::string& dbPath) {
+  const fs::path target(dbPath);
+  if (target.filename().empty() || target.filename() == "." || target.filename() == "..")
+    throw mapping::InputError(dbPath + ": expected a file name for the database");
   std::error_code ec;
-  fs::remove(tmp, ec);
+  const auto st = fs::symlink_status(target, ec);
+  if (!ec && fs::exists(st)) {
+    if (!fs::is_regular_file(st) || !isOurDatabase(dbPath))
+      throw mapping::InputError(dbPath +
+                                ": exists and is not a database 'vmcs db' wrote; expected a new file name "
+                                "(nothing was changed)");
+  }
+  const fs::path folder = target.parent_path().empty() ? fs::path(".") : target.parent_path();
+  if (!fs::is_directory(folder, ec))
+    throw mapping::InputError(dbPath + ": folder " + folder.string() + " does not exist");
+}
+
+void writeResultsDb(const std::vector<nlohmann::json>& rows, const std::string& dbPath) {
+  const std::vector<std::string> paramKeys = checkedParamKeys(rows);
+  checkResultsDbTarget(dbPath);
+  const fs::path target(dbPath);
+  const fs::path folder = target.parent_path().empty() ? fs::path(".") : target.parent_path();
+  std::error_code ec;
+  // Built beside the target under a hidden name, then renamed: readers see the old file or
+  // the whole new one, and a failure leaves nothing behind.
+  StagedFile staged(folder / ("." + target.filename().string() + ".partial-" + std::to_string(::getpid())));
+  fs::remove(staged.path(), ec);
   {
-    Db db(tmp.string());
+    Db db(staged.path().string());
+    db.exec("PRAGMA application_id = " + std::to_string(kApplicationId));
     db.exec("PRAGMA FOREIGN_KEYS = ON");
     db.exec(R"(CREATE TABLE experiments
         (id INTEGER PRIMARY KEY AUTOINCREMENT, name VARCHAR(512),
@@ -145,14 +294,8 @@ void writeResultsDb(const std::vector<nlohmann::json>& rows, const std::string& 
     for (std::size_t k = 0; k < kStatus.size(); ++k) {
       db.insert("INSERT INTO enums VALUES (?,?,?)", {"status", static_cast<long long>(k), kStatus[k]});
     }
-    // Parameter columns of the experiments table.
-    std::set<std::string> paramKeys;
-    for (const auto& r : rows) {
-      if (r.contains("params")) {
-        for (const auto& [k, v] : r["params"].items()) paramKeys.insert(k);
-      }
-    }
-    for (const auto& k : paramKeys) db.exec("ALTER TABLE experiments ADD " + column(k) + " REAL");
+    // Parameter columns of the experiments table (checked and quoted: never SQL text).
+    for (const auto& k : paramKeys) db.exec("ALTER TABLE experiments ADD " + quoted(column(k)) + " REAL");
 
     char host[256] = "unknown";
     ::gethostname(host, sizeof host - 1);
@@ -193,7 +336,7 @@ void writeResultsDb(const std::vector<nlohmann::json>& rows, const std::string& 
                                        std::to_string(first.value("experiment_seed", 0ULL)),
                                        first.contains("params") ? first["params"].dump() : "{}"};
       for (const auto& k : paramKeys) {
-        sql += ", " + column(k);
+        sql += ", " + quoted(column(k));
         vals.push_back(first.contains("params") && first["params"].contains(k) ? first["params"][k]
                                                                                : nlohmann::json(nullptr));
       }
@@ -265,8 +408,9 @@ void writeResultsDb(const std::vector<nlohmann::json>& rows, const std::string& 
         s0 + ") GROUP BY plannerid) GROUP BY plannerName ORDER BY avg_solved DESC, avg_total_time ASC");
     db.exec("COMMIT");
   }
-  fs::rename(tmp, dbPath, ec);
+  fs::rename(staged.path(), target, ec);
   if (ec) throw mapping::InputError(dbPath + ": cannot move the database into place (" + ec.message() + ")");
+  staged.done();
 }
 
 }  // namespace vmcs::experiments

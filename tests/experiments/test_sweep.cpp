@@ -225,6 +225,98 @@ TEST(ResultsDb, OmplBenchmarkLayout) {
   sqlite3_close(h);
 }
 
+namespace {
+std::string dbError(const std::vector<std::string>& parts, const fs::path& db) {
+  try {
+    experiments::writeResultsDb(experiments::readResultRows(parts), db.string());
+  } catch (const mapping::InputError& e) {
+    return e.what();
+  }
+  return "";
+}
+std::size_t countFiles(const fs::path& d) {
+  std::size_t n = 0;
+  for ([[maybe_unused]] const auto& entry : fs::directory_iterator(d)) ++n;
+  return n;
+}
+}  // namespace
+
+// Issue 17: `vmcs db` imported a file given twice as twice the runs, left FILE.db.partial
+// on failure, overwrote any file, and made SQL columns of unchecked parameter names.
+TEST(ResultsDb, EachRunIsImportedOnceAndChangedResultsAreRefused) {
+  const auto e = experiments::loadExperiment(experiment().string());
+  const fs::path out = dir() / "once.jsonl", copy = dir() / "once-copy.jsonl", db = dir() / "once.db";
+  fs::remove(db);
+  ASSERT_EQ(sweepFresh(e, out, 2), 16);
+  EXPECT_NE(dbError({out.string(), out.string()}, db).find("given twice"), std::string::npos);
+  EXPECT_NE(dbError({out.string(), (dir() / "." / "once.jsonl").string()}, db).find("given twice"), std::string::npos);
+  // The same rows in a second file (a shard merged twice): each run counted once.
+  fs::copy_file(out, copy, fs::copy_options::overwrite_existing);
+  EXPECT_EQ(experiments::readResultRows({out.string(), copy.string()}).size(), 16U);
+  // A row that differs from its run's first row (not only in timing) is refused with both places.
+  {
+    std::ifstream in(out);
+    std::string first;
+    std::getline(in, first);
+    auto j = nlohmann::json::parse(first);
+    j["delivered_load"] = j["delivered_load"].get<double>() + 1.0;
+    j["wall_time_s"] = 99.0;
+    std::ofstream(copy) << j.dump() << "\n";
+  }
+  const std::string differs = dbError({out.string(), copy.string()}, db);
+  EXPECT_NE(differs.find("differs from the same run at " + out.string() + ": line 1"), std::string::npos) << differs;
+  // A row of another version of the experiment.
+  {
+    std::ifstream in(out);
+    std::string first;
+    std::getline(in, first);
+    auto j = nlohmann::json::parse(first);
+    j["experiment_fingerprint"] = "0000";
+    j["run"] = 999;
+    std::ofstream(copy) << j.dump() << "\n";
+  }
+  EXPECT_NE(dbError({out.string(), copy.string()}, db).find("expected results of one version of each experiment"),
+            std::string::npos);
+  EXPECT_FALSE(fs::exists(db));
+}
+
+TEST(ResultsDb, WritingIsAllOrNothingAndReplacesOnlyItsOwnFiles) {
+  const auto e = experiments::loadExperiment(experiment().string());
+  const fs::path folder = dir() / "dbout";
+  fs::remove_all(folder);
+  fs::create_directories(folder);
+  const fs::path out = dir() / "aon.jsonl", db = folder / "r.db";
+  ASSERT_EQ(sweepFresh(e, out, 2), 16);
+  const auto rows = experiments::readResultRows({out.string()});
+  experiments::writeResultsDb(rows, db.string());
+  experiments::writeResultsDb(rows, db.string());  // its own file: replaced
+  EXPECT_EQ(countFiles(folder), 1U);
+  // A file the tool did not write is refused, untouched.
+  const fs::path mine = folder / "notes.db";
+  std::ofstream(mine) << "my notes";
+  const std::string foreign = dbError({out.string()}, mine);
+  EXPECT_NE(foreign.find("exists and is not a database 'vmcs db' wrote"), std::string::npos) << foreign;
+  std::ifstream in(mine);
+  EXPECT_EQ(std::string(std::istreambuf_iterator<char>(in), {}), "my notes");
+  // A parameter key that is not a scenario key is refused before anything is written.
+  auto bad = rows;
+  bad.front()["params"]["x\"); DROP TABLE runs; --"] = 1;
+  const std::string sql = [&] {
+    try {
+      experiments::writeResultsDb(bad, (folder / "bad.db").string());
+    } catch (const mapping::InputError& ex) {
+      return std::string(ex.what());
+    }
+    return std::string();
+  }();
+  EXPECT_NE(sql.find("expected a scenario key"), std::string::npos) << sql;
+  auto clash = rows;
+  clash.front()["params"]["network_range_m"] = 1;  // becomes the same column as network.range_m
+  EXPECT_THROW(experiments::writeResultsDb(clash, (folder / "clash.db").string()), mapping::InputError);
+  EXPECT_EQ(countFiles(folder), 2U);  // r.db and notes.db, nothing else
+  fs::remove_all(folder);
+}
+
 // A scheme written outside the library (here: in the test) is one options struct, one
 // controller and one registry row; it then runs in a sweep with its own options swept.
 namespace {

@@ -58,13 +58,10 @@ TEST(InputFile, DevicesAndFoldersAreRefusedWithoutReading) {
 TEST(InputFile, AnOversizedFileIsRefusedBeforeItIsRead) {
   // A sparse file: 2 GiB on paper, nothing on disk; reading it would take 2 GiB of memory.
   const fs::path p = scratchDir() / "huge.bt";
-  {
-    std::ofstream(p, std::ios::binary) << "# Octomap OcTree binary file\n";
-  }
+  { std::ofstream(p, std::ios::binary) << "# Octomap OcTree binary file\n"; }
   fs::resize_file(p, 2ULL << 30);
   const std::string e = errorOf(p.string(), kMaxMapFileBytes);
-  EXPECT_NE(e.find("2147483648 bytes, more than the 1073741824 bytes allowed for a test file"), std::string::npos)
-      << e;
+  EXPECT_NE(e.find("2147483648 bytes, more than the 1073741824 bytes allowed for a test file"), std::string::npos) << e;
   try {
     (void)OccupancyWorld::load(p.string());
     ADD_FAILURE() << "an oversized map loaded";

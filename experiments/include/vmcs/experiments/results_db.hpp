@@ -16,10 +16,19 @@ namespace vmcs::experiments {
 /// per parameter, each scheme a "planner", each run a row of `runs` with `time`
 /// (completion time, or the simulated time when not completed), `solved` (completed),
 /// `simplification_time` (0) and our metrics as run properties. All or nothing: the file
-/// is built under a temporary name and renamed. Throws mapping::InputError.
+/// is built under a hidden name beside it and renamed; a failure leaves nothing. An existing
+/// @p dbPath is replaced only if this function wrote it (PRAGMA application_id 'vmcs').
+/// Parameter keys must be scenario keys ([A-Za-z0-9_.]) that stay distinct as columns.
+/// Throws mapping::InputError.
 void writeResultsDb(const std::vector<nlohmann::json>& rows, const std::string& dbPath);
 
-/// Reads JSON-lines result files (one or more shards).
+/// Throws mapping::InputError unless writeResultsDb could write @p dbPath (checked before a
+/// sweep, so a refused database does not cost the sweep).
+void checkResultsDbTarget(const std::string& dbPath);
+
+/// Reads JSON-lines result files (one or more shards). A run (experiment, fingerprint, run
+/// index) met twice is kept once when both rows agree but for timing, and refused when they
+/// differ; rows of two versions of one experiment, and a file given twice, are refused.
 [[nodiscard]] std::vector<nlohmann::json> readResultRows(const std::vector<std::string>& jsonlPaths);
 
 }  // namespace vmcs::experiments

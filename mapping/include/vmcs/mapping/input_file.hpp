@@ -10,10 +10,10 @@
 namespace vmcs::mapping {
 
 /// Largest file each kind of input may be (bytes). docs/reliability.md lists them.
-inline constexpr std::uint64_t kMaxMapFileBytes = 1ULL << 30;        ///< 1 GiB: an OctoMap .bt/.ot
-inline constexpr std::uint64_t kMaxTextInputBytes = 16ULL << 20;     ///< 16 MiB: a scenario or experiment
-inline constexpr std::uint64_t kMaxResultsFileBytes = 16ULL << 30;   ///< 16 GiB: sweep rows (JSONL)
-inline constexpr std::uint64_t kMaxRecordingFileBytes = 16ULL << 30; ///< 16 GiB: a recording's frames
+inline constexpr std::uint64_t kMaxMapFileBytes = 1ULL << 30;         ///< 1 GiB: an OctoMap .bt/.ot
+inline constexpr std::uint64_t kMaxTextInputBytes = 16ULL << 20;      ///< 16 MiB: a scenario or experiment
+inline constexpr std::uint64_t kMaxResultsFileBytes = 16ULL << 30;    ///< 16 GiB: sweep rows (JSONL)
+inline constexpr std::uint64_t kMaxRecordingFileBytes = 16ULL << 30;  ///< 16 GiB: a recording's frames
 
 /// Throws InputError ("PATH: cannot open WHAT", "PATH: not a regular file (a FIFO); expected
 /// WHAT", "PATH: N bytes; at most M for WHAT") unless @p path is a readable regular file of

@@ -9,13 +9,13 @@
 
 namespace vmcs::swarm::limits {
 
-inline constexpr double kMaxLength = 1e6;         ///< m: world sides, ranges, distances, radii
-inline constexpr double kMaxSpeed = 1e4;          ///< m/s: V_max
-inline constexpr double kMaxLoad = 1e12;          ///< load units (target loads, capacity) and load units/s
-inline constexpr double kMaxGain = 1e9;           ///< G_c, G_m, G_n (eq. 2)
-inline constexpr double kMaxSteps = 1e9;          ///< time.timeout_s / time.step_s
-inline constexpr std::int64_t kMaxUvs = 100'000;  ///< uvs.count
-inline constexpr std::int64_t kMaxTargets = 100'000;  ///< targets in one run (batch: |M|; continuous: spawned)
+inline constexpr double kMaxLength = 1e6;                      ///< m: world sides, ranges, distances, radii
+inline constexpr double kMaxSpeed = 1e4;                       ///< m/s: V_max
+inline constexpr double kMaxLoad = 1e12;                       ///< load units (target loads, capacity) and load units/s
+inline constexpr double kMaxGain = 1e9;                        ///< G_c, G_m, G_n (eq. 2)
+inline constexpr double kMaxSteps = 1e9;                       ///< time.timeout_s / time.step_s
+inline constexpr std::int64_t kMaxUvs = 100'000;               ///< uvs.count
+inline constexpr std::int64_t kMaxTargets = 100'000;           ///< targets in one run (batch: |M|; continuous: spawned)
 inline constexpr std::int64_t kMaxUvTargetPairs = 10'000'000;  ///< UVs x targets: work of one step
 inline constexpr std::int64_t kMaxRaysPerAxis = 4'096;         ///< sensor.horizontal_rays, sensor.vertical_rays
 inline constexpr std::int64_t kMaxRaysPerScan = 65'536;        ///< horizontal x vertical
