@@ -7,7 +7,20 @@ option(VMCS_BUILD_APPS "Build the vmcs command-line tool" ON)
 option(VMCS_WARNINGS_AS_ERRORS "Treat compiler warnings on vmcs targets as errors" OFF)
 option(VMCS_ENABLE_LTO "Link-time optimisation in optimised builds (inlines the potentials into the agent loop)" ON)
 option(BUILD_SHARED_LIBS "Build the vmcs libraries as shared libraries (default: static)" OFF)
-set(VMCS_SANITIZE "" CACHE STRING "Build everything with these sanitizers, e.g. address,undefined (empty: none)")
+set(VMCS_SANITIZE "" CACHE STRING
+    "Build everything with these sanitizers: address,undefined or thread (empty: none)")
+option(VMCS_FUZZ "Build the libFuzzer harnesses in fuzz/ (clang only; implies VMCS_SANITIZE=address,undefined if unset)" OFF)
+
+if(VMCS_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+    message(FATAL_ERROR "VMCS_FUZZ needs clang (libFuzzer): configure with -DCMAKE_CXX_COMPILER=clang++")
+  endif()
+  if(NOT VMCS_SANITIZE)
+    set(VMCS_SANITIZE "address,undefined" CACHE STRING "" FORCE)
+  endif()
+  # Coverage feedback in every library the harnesses reach.
+  add_compile_options(-fsanitize=fuzzer-no-link)
+endif()
 
 if(VMCS_SANITIZE)
   # Whole program, tests included, so the runtime sees every allocation; LTO off (it hides frames).
@@ -54,6 +67,9 @@ endif()
 if(VMCS_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)
+endif()
+if(VMCS_FUZZ)
+  add_subdirectory(fuzz)
 endif()
 
 # ---- install / export: find_package(vmcs) gives vmcs::mapping, vmcs::swarm, vmcs::baselines, vmcs::experiments

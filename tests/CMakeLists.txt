@@ -25,6 +25,14 @@ if(VMCS_BUILD_APPS)
   set_tests_properties(experiments.reduced_pipeline PROPERTIES TIMEOUT 600)
 endif()
 
+# Sweeps on a real batch engine: a single-node Slurm brought up on loopback, a job array of
+# shards, one killed and resumed (tests/slurm/slurm_sweep.sh; skipped, saying why, where
+# Slurm cannot start).
+if(VMCS_BUILD_APPS AND NOT VMCS_SANITIZE)
+  add_test(NAME slurm.sweep_job_array COMMAND bash ${PROJECT_SOURCE_DIR}/tests/slurm/slurm_sweep.sh $<TARGET_FILE:vmcs>)
+  set_tests_properties(slurm.sweep_job_array PROPERTIES TIMEOUT 600 SKIP_RETURN_CODE 77 RUN_SERIAL TRUE)
+endif()
+
 # Golden outputs: the shipped scenarios and a small sweep must write exactly what they
 # wrote when tests/golden/outputs.json was made (refactors must not change results).
 # Regenerate with scripts/golden_outputs.py --write when a change is meant to alter them.

@@ -23,6 +23,17 @@ namespace vmcs::app {
 
 namespace {
 
+/// A point of the unit cube, one draw per statement (argument order is unspecified: GCC
+/// evaluates right to left, clang left to right). z, y, x is GCC's order, kept so the
+/// benchmark's rays stay the same.
+template <class Dist, class Gen>
+mapping::Vec3 uniformPoint(Dist& u, Gen& rng) {
+  const double z = u(rng);
+  const double y = u(rng);
+  const double x = u(rng);
+  return {x, y, z};
+}
+
 /// The paper's robustness mission (Sec. V-E) at a quarter of its rate (a new target
 /// every 2 s per 20 UVs) scaled to @p n UVs at the density of 50 UVs in the paper's
 /// 100 x 100 x 50 m world: every length of the world grows with (n / 50)^(1/3), UVs start
@@ -74,9 +85,9 @@ int benchSensing(const std::string& map, double simTime, std::uint64_t seed, int
   std::vector<std::pair<mapping::Vec3, mapping::Vec3>> rays;
   const auto b = env->bounds();
   while (rays.size() < 200000) {
-    const mapping::Vec3 o = b.min + b.size().cwiseProduct(mapping::Vec3(u(rng), u(rng), u(rng)));
+    const mapping::Vec3 o = b.min + b.size().cwiseProduct(uniformPoint(u, rng));
     if (!env->isFree(o, 0.0)) continue;
-    rays.emplace_back(o, mapping::Vec3(u(rng) - 0.5, u(rng) - 0.5, u(rng) - 0.5).normalized());
+    rays.emplace_back(o, (uniformPoint(u, rng) - mapping::Vec3::Constant(0.5)).normalized());
   }
   auto timeRays = [&](auto&& cast) {
     const auto t0 = std::chrono::steady_clock::now();
@@ -140,7 +151,7 @@ int benchPlanning(const std::vector<std::string>& maps, int queries, double budg
     std::vector<std::pair<mapping::Vec3, mapping::Vec3>> qs;
     auto sample = [&] {
       mapping::Vec3 p;
-      do p = b.min + b.size().cwiseProduct(mapping::Vec3(u(rng), u(rng), u(rng)));
+      do p = b.min + b.size().cwiseProduct(uniformPoint(u, rng));
       while (!planner.valid(p, 0.5));
       return p;
     };

@@ -92,10 +92,14 @@ void resolveMap(swarm::Scenario& s, const std::string& before, const fs::path& d
 }  // namespace
 
 Experiment loadExperiment(const std::string& path) {
+  return parseExperiment(mapping::readInputFile(path, mapping::kMaxTextInputBytes, "a readable YAML experiment file"),
+                         path);
+}
+
+Experiment parseExperiment(const std::string& text, const std::string& path) {
   Experiment e;
   e.origin = path;
   e.baseDir = fs::path(path).parent_path().string();
-  const std::string text = mapping::readInputFile(path, mapping::kMaxTextInputBytes, "a readable YAML experiment file");
   std::vector<YAML::Node> docs;
   try {
     docs = YAML::LoadAll(text);

@@ -120,8 +120,16 @@ std::unique_ptr<octomap::OcTree> generateWorld(const GeneratorOptions& o) {
       const double meanVol = 6.0 * 6.0 * 6.0;
       const int n = std::max(1, static_cast<int>(std::lround(o.density * W * L * H / meanVol)));
       for (int b = 0; b < n; ++b) {
-        const Vec3 s(U(2, 10), U(2, 10), U(2, 10));
-        const Vec3 lo(U(0, W - s.x()), U(0, L - s.y()), U(0, std::max(0.0, H - s.z())));
+        // One draw per statement: argument order is unspecified (GCC right to left, clang
+        // left to right). z, y, x is GCC's order, kept so the shipped maps stay the same.
+        const double sz = U(2, 10);
+        const double sy = U(2, 10);
+        const double sx = U(2, 10);
+        const Vec3 s(sx, sy, sz);
+        const double lz = U(0, std::max(0.0, H - s.z()));
+        const double ly = U(0, L - s.y());
+        const double lx = U(0, W - s.x());
+        const Vec3 lo(lx, ly, lz);
         const Vec3 hi = lo + s;
         paint(g, lo, hi,
               [&](const Vec3& p) { return (p.array() >= lo.array()).all() && (p.array() <= hi.array()).all(); });

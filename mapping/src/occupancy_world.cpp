@@ -208,8 +208,8 @@ QuietOctomap::~QuietOctomap() {
 
 namespace {
 
-std::unique_ptr<octomap::OcTree> readTree(const std::string& path, Header* headerOut = nullptr) {
-  const std::string bytes = readAll(path);
+std::unique_ptr<octomap::OcTree> readTree(const std::string& bytes, const std::string& path,
+                                          Header* headerOut = nullptr) {
   const Header h = parseHeader(bytes, path);
   StreamValidator v(bytes, h.dataOffset, h.binary);
   const std::size_t n = v.run();
@@ -248,26 +248,29 @@ UnknownPolicy parseUnknownPolicy(const std::string& s) {
 }
 
 std::unique_ptr<OccupancyWorld> OccupancyWorld::load(const std::string& path, UnknownPolicy unknown) {
-  auto tree = readTree(path);
-  std::string name = path;
-  auto w = std::make_unique<OccupancyWorld>(std::move(tree), unknown, name);
-  return w;
+  return fromBytes(readAll(path), path, unknown);
 }
 
-OccupancyWorld::OccupancyWorld(std::shared_ptr<octomap::OcTree> tree, UnknownPolicy unknown, std::string name)
+std::unique_ptr<OccupancyWorld> OccupancyWorld::fromBytes(const std::string& bytes, const std::string& name,
+                                                          UnknownPolicy unknown, std::uint64_t maxGridBytes) {
+  return std::make_unique<OccupancyWorld>(readTree(bytes, name), unknown, name, maxGridBytes);
+}
+
+OccupancyWorld::OccupancyWorld(std::shared_ptr<octomap::OcTree> tree, UnknownPolicy unknown, std::string name,
+                               std::uint64_t maxGridBytes)
     : tree_(std::move(tree)), unknown_(unknown) {
   info_.file = std::move(name);
   info_.treeType = "OcTree";
   info_.resolution = tree_->getResolution();
   info_.nodes = tree_->size();
   info_.occupancyThreshold = tree_->getOccupancyThres();
-  buildGrid();
+  buildGrid(maxGridBytes);
   buildClearance();
 }
 
 OccupancyWorld::~OccupancyWorld() = default;
 
-void OccupancyWorld::buildGrid() {
+void OccupancyWorld::buildGrid(std::uint64_t maxGridBytes) {
   res_ = tree_->getResolution();
   Vec3 lo = Vec3::Constant(std::numeric_limits<double>::infinity());
   Vec3 hi = -lo;
@@ -291,13 +294,13 @@ void OccupancyWorld::buildGrid() {
   // Estimated before anything is allocated: a file of a few hundred bytes can declare
   // two leaves kilometres apart.
   const std::uint64_t bytes = static_cast<std::uint64_t>(total) * kGridBytesPerCell;
-  if (bytes > kMaxGridBytes) {
+  if (bytes > maxGridBytes) {
     throw MapError(info_.file + ": the query grid would need " + std::to_string(bytes >> 20) + " MiB (" +
                    std::to_string(nx_) + " x " + std::to_string(ny_) + " x " + std::to_string(nz_) + " cells of " +
                    std::to_string(kGridBytesPerCell) + " B at " + formatNumber(res_) + " m), more than the " +
-                   std::to_string(kMaxGridBytes >> 20) +
+                   std::to_string(maxGridBytes >> 20) +
                    " MiB allowed; expected a map whose known leaves span at most " +
-                   std::to_string(kMaxGridBytes / kGridBytesPerCell) + " cells");
+                   std::to_string(maxGridBytes / kGridBytesPerCell) + " cells");
   }
   info_.bounds = Aabb{lo, lo + Vec3(nx_, ny_, nz_) * res_};
   cells_.assign(total, Cell::Unknown);

@@ -124,7 +124,13 @@ void Simulator::placeUvs() {
   for (std::size_t i = 0; i < uvs_.size(); ++i) {
     bool placed = false;
     for (int attempt = 0; attempt < kMaxPlacementTries && !placed; ++attempt) {
-      const Vec3 offset(u(rng), u(rng), u(rng));
+      // One draw per statement: the order of a function's arguments is unspecified (GCC evaluates
+      // them right to left, clang left to right), so Vec3(u(rng), u(rng), u(rng)) gave each
+      // compiler other positions. z, y, x is the order GCC used, kept so results stay the same.
+      const double oz = u(rng);
+      const double oy = u(rng);
+      const double ox = u(rng);
+      const Vec3 offset(ox, oy, oz);
       if (offset.squaredNorm() > 1.0) continue;  // uniform in the ball by rejection
       const Vec3 p = gateway_ + r * offset;
       if (!env_.isFree(p, body)) continue;
@@ -153,7 +159,11 @@ TargetState Simulator::drawTarget(double t) {
   tg.id = static_cast<TargetId>(targets_.size());
   tg.spawnTime = t;
   for (int attempt = 0; attempt < kMaxPlacementTries; ++attempt) {
-    const Vec3 p(ux(targetRng_), uy(targetRng_), uz(targetRng_));
+    // One draw per statement, z first (see placeUvs).
+    const double pz = uz(targetRng_);
+    const double py = uy(targetRng_);
+    const double px = ux(targetRng_);
+    const Vec3 p(px, py, pz);
     if (env_.isFree(p, scenario_.uvs.bodyRadius + scenario_.world.placementClearance)) {
       tg.position = p;
       tg.initialLoad = tg.remaining = load(targetRng_);

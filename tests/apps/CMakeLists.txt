@@ -2,6 +2,7 @@ if(TARGET vmcs)
   add_executable(test_cli test_cli.cpp)
   target_link_libraries(test_cli PRIVATE GTest::gtest_main nlohmann_json::nlohmann_json)
   target_compile_definitions(test_cli PRIVATE VMCS_EXE="$<TARGET_FILE:vmcs>" VMCS_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  target_compile_features(test_cli PRIVATE cxx_std_20)  # the libraries it does not link would bring it
   add_dependencies(test_cli vmcs)
   vmcs_set_warnings(test_cli)
   gtest_discover_tests(test_cli TEST_PREFIX "cli." ${VMCS_SANITIZER_TEST_PROPERTIES})

@@ -52,6 +52,9 @@ struct SweepRun {
 
 /// Reads and checks an experiment file; throws mapping::InputError naming the field.
 [[nodiscard]] Experiment loadExperiment(const std::string& path);
+/// loadExperiment on text already read; @p path names it in messages and locates `base`
+/// and relative maps (for tests and the fuzzer).
+[[nodiscard]] Experiment parseExperiment(const std::string& text, const std::string& path);
 
 /// All runs, in a fixed order (parameters in file order, then scheme, then seed).
 /// Run r's scenario seed is derived from (experiment seed, r) only, so results do not

@@ -65,8 +65,15 @@ class OccupancyWorld final : public Environment {
   /// Loads @p path (.bt binary or .ot full OcTree). Throws MapError for a missing,
   /// unreadable, truncated or corrupt file, or an .ot of another tree type.
   static std::unique_ptr<OccupancyWorld> load(const std::string& path, UnknownPolicy unknown = UnknownPolicy::Occupied);
+  /// load() on the bytes of a map file already read; @p name stands for the file in messages
+  /// (for the fuzzer and tests). The same checks, the same errors.
+  /// @p maxGridBytes lowers the grid cap (the fuzzer keeps each input fast with it).
+  static std::unique_ptr<OccupancyWorld> fromBytes(const std::string& bytes, const std::string& name,
+                                                   UnknownPolicy unknown = UnknownPolicy::Occupied,
+                                                   std::uint64_t maxGridBytes = kMaxGridBytes);
   /// Takes ownership of an in-memory tree (for generators and tests).
-  OccupancyWorld(std::shared_ptr<octomap::OcTree> tree, UnknownPolicy unknown, std::string name = "map");
+  OccupancyWorld(std::shared_ptr<octomap::OcTree> tree, UnknownPolicy unknown, std::string name = "map",
+                 std::uint64_t maxGridBytes = kMaxGridBytes);
   ~OccupancyWorld() override;
 
   /// The map's known bounding box (the flyable world).
@@ -112,7 +119,7 @@ class OccupancyWorld final : public Environment {
   [[nodiscard]] std::array<int, 3> gridDims() const { return {nx_, ny_, nz_}; }
 
  private:
-  void buildGrid();
+  void buildGrid(std::uint64_t maxGridBytes);
   void buildClearance();
   [[nodiscard]] std::size_t index(int i, int j, int k) const {
     return (static_cast<std::size_t>(k) * static_cast<std::size_t>(ny_) + static_cast<std::size_t>(j)) *

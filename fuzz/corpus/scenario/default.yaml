@@ -1,0 +1,87 @@
+# vmcs scenario; units in the key names (_m metres, _s seconds, _mps m/s) or in [ ]
+seed: 1  # every random draw derives from this (at most 2^63 - 1)
+scheme: vmcs  # control scheme (vmcs run --help lists them)
+world:
+  size_m: [100, 100, 50]  # box extent x, y, z (a map sets it to the map's extent)
+  boundary: clamp  # a move leaving the box stops at its wall
+  map: ~  # OctoMap .bt/.ot, relative to the scenario file; ~ = open space
+  unknown: occupied  # never-observed map cells count as
+  placement_clearance_m: 1  # gateway, station, starts and targets this far from obstacles (beyond the body radius)
+uvs:
+  count: 10  # |N|, number of UVs
+  max_speed_mps: 20  # V_max: no UV moves faster
+  capacity: 1720  # C_max [load units]
+  start_radius_m: 13.1  # UVs start in this ball around the gateway
+  start_spacing_m: 1  # minimum start distance between UVs
+  body_radius_m: 0.5  # UV body radius (collisions, clearance)
+mission:
+  schedule: batch  # batch: |M| targets at spawn_time_s; continuous: one every interval_s
+  targets: 5  # |M| (batch)
+  interval_s: 0.5  # between targets (continuous)
+  load_min: 100  # R_k ~ U(load_min, load_max) [load units]
+  load_max: 500  # upper end of the target load [load units]
+  spawn_time_s: 2  # targets appear from this time on
+  pickup_distance_m: 11.7  # a UV this close to a target loads from it
+  transfer_rate: 100  # loading rate at a target (Sec. V) [load units/s]
+  station_distance_m: 6.75  # a UV this close to the station unloads at once
+  target_margin_m: 2  # targets are drawn this far inside the box
+  target_broadcast_range_m: unlimited  # UVs hear a target within this range
+  completion: delivered  # when the mission counts as completed
+  gateway_m: center  # gateway position; center = the box centre
+  station_m: gateway  # unloading station; gateway = at the gateway
+network:
+  range_m: 30  # D_n = W_max: two nodes are linked iff closer
+  delay:
+    model: bianchi  # centralized command delay t_onehop: none, fixed or bianchi (802.11 DCF)
+    one_hop_s: 0.01  # t_onehop for model fixed
+    contenders: 0  # stations on the channel; 0 = UVs + station
+    cw_min: 32  # W, minimum contention window (Bianchi 2000, Table II) [slots]
+    max_backoff_stage: 3  # m: CW_max = 2^m W
+    slot_s: 5e-05  # sigma, slot time
+    sifs_s: 2.8e-05  # SIFS
+    difs_s: 0.000128  # DIFS
+    bit_rate_bps: 1e+06  # channel bit rate
+    payload_bits: 8184  # E[P], payload per frame
+time:
+  step_s: 0.01  # tau: control and simulation step
+  timeout_s: 60  # a run stops here
+  sample_interval_s: 0.1  # between timeseries.csv rows
+  uv_sample_interval_s: 0.1  # between uvs.csv rows
+sensor:
+  enabled: true  # ray-cast obstacle sensing (worlds with obstacles only)
+  pattern: sphere  # sphere: Fibonacci sphere; grid: azimuth x elevation
+  horizontal_rays: 16  # grid: rays per elevation ring
+  vertical_rays: 4  # grid: elevation rings; sphere: total rays = horizontal x vertical
+  fov_horizontal_deg: 360  # grid: horizontal field of view
+  fov_vertical_deg: 90  # grid: vertical field of view
+  range_m: 0  # maximum range; 0 = D_c (vmcs.collision_range_m)
+  rate_hz: 20  # scans per second per UV
+  noise_std_m: 0  # Gaussian range noise (standard deviation)
+  reference_rays: 64  # total hit weight of a surface filling the view (ray-count normalisation)
+vmcs:
+  collision_range_m: 16.2  # D_c (eq. 3)
+  collision_range_per_comm_range: 0  # > 0: D_c = this x network.range_m instead of collision_range_m
+  mission_range_m: 60.3  # D_m (eq. 5)
+  gain_collision: 160  # G_c (eq. 2)
+  gain_mission: 1.59  # G_m (eq. 2)
+  gain_network: 10.4  # G_n (eq. 2)
+  load_threshold_fraction: 0.925  # C_thresh / C_max (eq. 6)
+  station_exponent_cap: 6.18  # cap of C_i - C_thresh inside exp() in eq. 6
+  collision_min_distance_m: 0.001  # eq. 3 is evaluated at least at this distance (log diverges at 0)
+  max_next_hops: 2  # |H| limit (Sec. IV-C)
+  gateway_reconnect_probability: 0.05  # chance per loop to run Alg. 1 lines 5-8
+  max_hop_count: 64  # cap of c (no route believed)
+  strain_ratio: 0.804  # kappa in Alg. 1 line 4
+  return_when_idle: true  # loaded UVs that know of no target head home
+  full_ignores_targets: true  # a full UV is not attracted by targets
+  mappings: []  # non-movement mappings besides move
+  tx_power:
+    min_dbm: 0  # P_min at |A| = 0
+    max_dbm: 20  # P_max at |A| >= saturation
+    saturation: 20  # |A| giving max_dbm
+routes:
+  planner: RRTConnect  # scheme centralized-ompl: OMPL planner (vmcs plan --help lists them)
+  time_budget_s: 0.2  # planning time per route
+  simplify: true  # shortcut and smooth each path
+  planning_time_as_delay: false  # planning time adds to the command delay (wall clock: not reproducible)
+  params: {}

@@ -1,0 +1,3 @@
+seed: 010
+uvs:
+  count: 0x10

@@ -1,0 +1,66 @@
+#!/usr/bin/env bash
+# The sanitizer and fuzz jobs CI runs after the main suite (.ci/run), also runnable by hand.
+# Usage: scripts/ci-sanitizers.sh [--fuzz-seconds N] [--skip asan|fuzz|tsan]...
+#   1. asan: clang with ASan + UBSan (+ libFuzzer coverage) in build-fuzz; the whole ctest
+#      suite but the toolchain checks the main build already made (lint.*, consumer.*), and
+#      each fuzzer's seed corpus replayed (fuzz.*.corpus)
+#   2. fuzz: each libFuzzer harness for N seconds (default 30) from its seed corpus
+#   3. tsan: GCC with ThreadSanitizer in build-tsan; the sweep tests and a 2-thread sweep of
+#      all three schemes (tests/tsan/sweep.yaml)
+# Exits non-zero on the first failing job. Times per job are printed.
+set -euo pipefail
+root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
+jobs="${VMCS_JOBS:-$(nproc)}"
+fuzz_seconds=30
+skip=" "
+while [[ $# -gt 0 ]]; do
+  case "$1" in
+    --fuzz-seconds) fuzz_seconds="$2"; shift 2 ;;
+    --skip) skip+="$2 "; shift 2 ;;
+    -h|--help) sed -n '2,10p' "$0"; exit 0 ;;
+    *) echo "ci-sanitizers.sh: unknown argument '$1' (see --help)" >&2; exit 2 ;;
+  esac
+done
+stamp() { echo "ci-sanitizers: $1 ($(( $(date +%s) - t0 )) s)"; }
+
+if [[ "$skip" != *" asan "* ]]; then
+  t0=$(date +%s)
+  cmake -S "$root" -B "$root/build-fuzz" -DCMAKE_CXX_COMPILER=clang++ -DVMCS_FUZZ=ON \
+    -DCMAKE_BUILD_TYPE=RelWithDebInfo >/dev/null
+  cmake --build "$root/build-fuzz" -j "$jobs" >/dev/null
+  ctest --test-dir "$root/build-fuzz" --output-on-failure -j2 -E '^(lint|consumer)\.'
+  stamp "ASan+UBSan suite passed"
+fi
+if [[ "$skip" != *" fuzz "* ]]; then
+  t0=$(date +%s)
+  bash "$root/scripts/fuzz.sh" -t "$fuzz_seconds" -b "$root/build-fuzz"
+  stamp "fuzzers ran ${fuzz_seconds} s each without a finding"
+fi
+if [[ "$skip" != *" tsan "* ]]; then
+  t0=$(date +%s)
+  cmake -S "$root" -B "$root/build-tsan" -DVMCS_SANITIZE=thread -DCMAKE_BUILD_TYPE=RelWithDebInfo >/dev/null
+  cmake --build "$root/build-tsan" -j "$jobs" --target vmcs test_experiments >/dev/null
+  export TSAN_OPTIONS="halt_on_error=1 second_deadlock_stack=1 suppressions=$root/tests/tsan.supp"
+  "$root/build-tsan/bin/test_experiments" --gtest_filter='Sweep.*' --gtest_brief=1
+  out="$(mktemp -d)"
+  "$root/build-tsan/bin/vmcs" sweep "$root/tests/tsan/sweep.yaml" --threads 2 -q -o "$out/tsan.jsonl"
+  "$root/build-tsan/bin/vmcs" sweep "$root/tests/tsan/sweep.yaml" --threads 1 -q -o "$out/one.jsonl"
+  # The same results whatever the thread count (wall and CPU times aside).
+  /usr/bin/python3 - "$out/tsan.jsonl" "$out/one.jsonl" <<'PY'
+import json, sys
+def rows(p):
+    out = {}
+    for line in open(p):
+        r = json.loads(line)
+        for k in ("wall_time_s", "cpu_time_s", "real_time_factor"):
+            r.pop(k, None)
+        out[r["run"]] = r
+    return out
+a, b = rows(sys.argv[1]), rows(sys.argv[2])
+if a != b:
+    sys.exit("ci-sanitizers: the 2-thread TSan sweep differs from the 1-thread one")
+print(f"ci-sanitizers: {len(a)} runs, equal at 1 and 2 threads")
+PY
+  rm -rf "$out"
+  stamp "TSan found nothing in a parallel sweep"
+fi

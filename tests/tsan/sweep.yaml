@@ -1,0 +1,13 @@
+# ThreadSanitizer's parallel sweep (scripts/ci-sanitizers.sh): every scheme, open space and a
+# cluttered map, small enough for an instrumented build (TSan runs 5-15x slower).
+name: tsan
+seed: 5
+seeds: 2
+base: ../../docs/scenarios/default.yaml
+scenario:
+  uvs: {count: 6}
+  mission: {targets: 3}
+  time: {timeout_s: 8}
+schemes: [vmcs, centralized, centralized-ompl]
+parameters:
+  world.map: [~, ../../maps/forest.bt]
