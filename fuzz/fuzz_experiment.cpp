@@ -14,7 +14,6 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     const auto e =
         vmcs::experiments::parseExperiment(vmcs::fuzz::text(data, size), (vmcs::fuzz::scratch() / "e.yaml").string());
     if (e.seeds <= 1000) (void)vmcs::experiments::enumerateRuns(e);
-  } catch (const vmcs::mapping::InputError&) {
-  }
+  } catch (const vmcs::mapping::InputError&) {}
   return 0;
 }

@@ -13,7 +13,6 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     (void)w->castRay(b.min, (b.max - b.min).normalized(), (b.max - b.min).norm());
     (void)w->clearance(mid);
     (void)w->isFree(mid, 0.5);
-  } catch (const vmcs::mapping::InputError&) {
-  }
+  } catch (const vmcs::mapping::InputError&) {}
   return 0;
 }

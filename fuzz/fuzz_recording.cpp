@@ -21,7 +21,6 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   if (b != std::string::npos) vmcs::fuzz::writeFile(dir / vmcs::swarm::kRecordingObstaclesFile, all.substr(b + 2));
   try {
     (void)vmcs::swarm::readRecording(dir);
-  } catch (const vmcs::mapping::InputError&) {
-  }
+  } catch (const vmcs::mapping::InputError&) {}
   return 0;
 }

@@ -12,7 +12,6 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   vmcs::fuzz::writeFile(rows, vmcs::fuzz::text(data, size));
   try {
     vmcs::experiments::writeResultsDb(vmcs::experiments::readResultRows({rows.string()}), db.string());
-  } catch (const vmcs::mapping::InputError&) {
-  }
+  } catch (const vmcs::mapping::InputError&) {}
   return 0;
 }

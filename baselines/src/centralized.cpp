@@ -3,6 +3,7 @@
 #include "vmcs/baselines/path_planner.hpp"
 
 #include <algorithm>
+#include <cmath>
 #include <limits>
 #include <stdexcept>
 
@@ -41,7 +42,9 @@ CentralizedController::CentralizedController(const swarm::Scenario& s, RouteOpti
       maxSpeed_(s.uvs.maxSpeed),
       oneHop_(baselines::oneHopDelay(s)),
       capacity_(s.uvs.capacity),
-      rng_(swarm::makeStream(s.seed, swarm::streams::kController)) {}
+      rng_(swarm::makeStream(s.seed, swarm::streams::kController)),
+      commandLoss_(s.faults.commandLoss),
+      lossRng_(swarm::makeStream(s.seed, swarm::streams::kCommandLoss)) {}
 
 CentralizedController::~CentralizedController() = default;
 
@@ -53,7 +56,9 @@ void CentralizedController::reset(const swarm::MissionInfo& info) {
   }
   pending_.clear();
   rng_ = swarm::makeStream(info.seed, swarm::streams::kController);
+  lossRng_ = swarm::makeStream(info.seed, swarm::streams::kCommandLoss);
   commandsSent_ = 0;
+  commandsLost_ = 0;
 }
 
 int CentralizedController::nearestTarget(const swarm::WorldView& w, const Vec3& from) const {
@@ -73,7 +78,11 @@ void CentralizedController::send(const swarm::WorldView& w, int uv, CentralTask 
                                  int relayFor) {
   const int hops = w.uvTrueHops[static_cast<std::size_t>(uv)];
   if (hops < 0) return;  // no route: the command cannot reach it; tried again next step
-  pending_.push_back({w.time + commandDelay(oneHop_, hops), uv, task, target, goal, relayFor});
+  bool lost = false;
+  if (commandLoss_ > 0.0) {  // it crosses `hops` links, each losing it with commandLoss_
+    lost = std::uniform_real_distribution<double>(0.0, 1.0)(lossRng_) >= std::pow(1.0 - commandLoss_, hops);
+  }
+  pending_.push_back({w.time + commandDelay(oneHop_, hops), uv, task, target, goal, relayFor, lost});
   uvs_[static_cast<std::size_t>(uv)].commandPending = true;
   uvs_[static_cast<std::size_t>(uv)].pendingRelayFor = task == CentralTask::Relay ? relayFor : -1;
   ++commandsSent_;
@@ -105,6 +114,10 @@ void CentralizedController::decide(const swarm::StepContext& ctx, std::span<swar
     Uv& u = uvs_[static_cast<std::size_t>(c.uv)];
     u.commandPending = false;
     u.pendingRelayFor = -1;
+    if (c.lost) {
+      ++commandsLost_;
+      continue;  // never arrived: the UV keeps its task, and the station decides again
+    }
     if (u.task == CentralTask::Return || u.task == CentralTask::Hold) continue;  // its own rules win
     u.task = c.task;
     u.target = c.target;
@@ -116,6 +129,10 @@ void CentralizedController::decide(const swarm::StepContext& ctx, std::span<swar
   // The UVs' own rules (no network delay: Sec. V-A).
   for (std::size_t i = 0; i < uvs_.size(); ++i) {
     Uv& u = uvs_[i];
+    if (!w.uvFailed.empty() && w.uvFailed[i] != 0) {  // failed: the station stops counting on it
+      u = Uv{};
+      continue;
+    }
     const double load = w.uvLoads[i];
     const bool connected = w.uvTrueHops[i] > 0;
     if (load >= capacity_ * (1.0 - 1e-12) && u.task != CentralTask::Return) {

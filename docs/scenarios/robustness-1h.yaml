@@ -58,6 +58,12 @@ sensor:
   rate_hz: 20  # scans per second per UV
   noise_std_m: 0  # Gaussian range noise (standard deviation)
   reference_rays: 64  # total hit weight of a surface filling the view (ray-count normalisation)
+faults:
+  uv_failure_rate_per_s: 0  # each working UV fails at this rate (exponential lifetimes); a failed UV stops for good
+  failures_at_s: {}
+  broadcast_loss: 0  # probability that a neighbour misses one broadcast (per receiver, sender and step)
+  command_loss: 0  # probability that a station command is lost on one hop (centralized schemes)
+  position_error_std_m: 0  # error of each UV's own position estimate per axis, drawn each step
 vmcs:
   collision_range_m: 16.2  # D_c (eq. 3)
   collision_range_per_comm_range: 0  # > 0: D_c = this x network.range_m instead of collision_range_m

@@ -150,8 +150,10 @@ void LoadMetrics::onStepped(const Simulator& sim, double /*tAfter*/) {
   // Targets live during this step's transfer (the active set is refreshed next step).
   const bool liveTargets = !sim.activeTargets().empty();
   const double cap = sim.scenario().uvs.capacity;
+  const auto& failed = sim.failed();
   for (std::size_t i = 0; i < uvs.size(); ++i) {
     const UvState& u = uvs[i];
+    if (!failed.empty() && failed[i] != 0) continue;  // a failed UV is down, not stalled
     const double handled = u.collected + u.delivered;
     const bool moved = handled != handled_[i];
     handled_[i] = handled;

@@ -147,6 +147,10 @@ nlohmann::json summaryJson(const RunSummary& s) {
   j["delivered_load"] = s.deliveredLoad;
   j["carried_load"] = s.carriedLoad;
   j["remaining_load"] = s.remainingLoad;
+  j["lost_load"] = s.lostLoad;
+  j["failed_uvs"] = s.failedUvs;
+  j["broadcasts_lost"] = s.broadcastsLost;
+  j["commands_lost"] = s.commandsLost;
   j["min_uv_distance_m"] = finiteOrNull(s.minUvDistance);
   j["min_uv_distance_after_spawn_m"] = optNum(s.minUvDistanceAfterSpawn);
   j["connectivity_fraction"] = s.connectivityFraction;

@@ -100,6 +100,7 @@ void Scenario::describe(SettingList& l) {
   under("network", network);
   under("time", time);
   under("sensor", sensor);
+  under("faults", faults);
   schemeOptions.describe(l);
 }
 
@@ -160,6 +161,7 @@ void Scenario::validate() const {
     throw std::invalid_argument("uvs.count: expected uvs.count x targets in a run at most " +
                                 std::to_string(limits::kMaxUvTargetPairs) + ", got " + std::to_string(uvs.count) +
                                 " x " + std::to_string(targets));
+  (void)faults.scheduledFailures(uvs.count);  // ids and times named in faults.failures_at_s
   schemeOptions.validate(*this);
 }
 

@@ -94,6 +94,69 @@ Simulator::Simulator(Scenario scenario, const mapping::Environment& env, Control
                                              *networkMetrics_);
   collisionMetrics_ = std::make_unique<CollisionMetrics>();
   loadMetrics_ = std::make_unique<LoadMetrics>(controller_.levelChannels(), n, scenario_.time.dt);
+
+  faultsOn_ = scenario_.faults.any();
+  if (faultsOn_) {
+    failed_.assign(n, 0);
+    scheduled_ = scenario_.faults.scheduledFailures(scenario_.uvs.count);
+    believed_.resize(n);
+    for (std::size_t i = 0; i < n; ++i) {
+      failureRng_.push_back(makeStream(scenario_.seed, streams::kFailures, i));
+      lossRng_.push_back(makeStream(scenario_.seed, streams::kBroadcastLoss, i));
+      positionRng_.push_back(makeStream(scenario_.seed, streams::kPositionError, i));
+    }
+  }
+}
+
+void Simulator::failDue(double t) {
+  auto fail = [&](std::size_t i) {
+    if (failed_[i] != 0) return;
+    failed_[i] = 1;
+    ++failedCount_;
+    lostLoad_ += uvs_[i].load;  // accounted, never silently vanished (ledger().lost)
+    uvs_[i].load = 0.0;
+    uvs_[i].velocity = Vec3::Zero();
+  };
+  while (nextScheduled_ < scheduled_.size() && scheduled_[nextScheduled_].first <= t + 1e-9)
+    fail(static_cast<std::size_t>(scheduled_[nextScheduled_++].second));
+  const double rate = scenario_.faults.failureRate;
+  if (rate > 0.0) {
+    const double p = -std::expm1(-rate * scenario_.time.dt);  // 1 - exp(-rate tau)
+    std::uniform_real_distribution<double> u(0.0, 1.0);
+    for (std::size_t i = 0; i < uvs_.size(); ++i) {
+      if (failed_[i] == 0 && u(failureRng_[i]) < p) fail(i);
+    }
+  }
+}
+
+void Simulator::filterForFaults(std::span<const std::size_t> offs, std::span<const int> ids,
+                                std::span<const double> dist2) {
+  const std::size_t n = uvs_.size();
+  // The real graph without failed UVs (they relay nothing), then what each UV heard of it.
+  graphOffsets_.assign(n + 1, 0);
+  graphIds_.clear();
+  heardOffsets_.assign(n + 1, 0);
+  heardIds_.clear();
+  heardDist2_.clear();
+  const double loss = scenario_.faults.broadcastLoss;
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  for (std::size_t i = 0; i < n; ++i) {
+    if (failed_[i] == 0) {
+      for (std::size_t k = offs[i]; k < offs[i + 1]; ++k) {
+        const int j = ids[k];
+        if (failed_[static_cast<std::size_t>(j)] != 0) continue;
+        graphIds_.push_back(j);
+        if (loss > 0.0 && u(lossRng_[i]) < loss) {
+          ++broadcastsLost_;
+          continue;
+        }
+        heardIds_.push_back(j);
+        heardDist2_.push_back(dist2[k]);
+      }
+    }
+    graphOffsets_[i + 1] = graphIds_.size();
+    heardOffsets_[i + 1] = heardIds_.size();
+  }
 }
 
 long long Simulator::neighborEntries() const { return static_cast<long long>(neighbors_.ids().size()); }
@@ -199,6 +262,7 @@ LoadLedger Simulator::ledger() const {
     l.carried += u.load;
     l.delivered += u.delivered;
   }
+  l.lost = lostLoad_;
   return l;
 }
 
@@ -232,6 +296,20 @@ void Simulator::observe(double t) {
     positions_[i] = uvs_[i].position;
     loads_[i] = uvs_[i].load;
   }
+  if (faultsOn_) {
+    // Position error: what each UV believes of itself (and broadcasts, and reports).
+    const double sd = scenario_.faults.positionErrorStd;
+    std::normal_distribution<double> e(0.0, sd > 0.0 ? sd : 1.0);
+    for (std::size_t i = 0; i < n; ++i) {
+      believed_[i] = positions_[i];
+      if (sd > 0.0 && failed_[i] == 0) {
+        const double ex = e(positionRng_[i]);  // one draw per statement: a fixed order
+        const double ey = e(positionRng_[i]);
+        const double ez = e(positionRng_[i]);
+        believed_[i] += Vec3(ex, ey, ez);
+      }
+    }
+  }
   for (std::size_t i = 0; i < n; ++i) broadcast_[i] = controller_.broadcastState(static_cast<UvId>(i));
   refreshActiveTargets();
 
@@ -243,8 +321,10 @@ void Simulator::observe(double t) {
   const auto nearest = neighbors_.nearestDistances();
   neighborFlat_.resize(n);  // what each UV broadcasts this step; observations index into it
   for (std::size_t j = 0; j < n; ++j) {
-    neighborFlat_[j] = {static_cast<UvId>(j), positions_[j], broadcast_[j].hopCount, broadcast_[j].nextHops};
+    neighborFlat_[j] = {static_cast<UvId>(j), faultsOn_ ? believed_[j] : positions_[j], broadcast_[j].hopCount,
+                        broadcast_[j].nextHops};
   }
+  if (faultsOn_) filterForFaults(offs, ids, dist2);
   bool isolated = false;
   for (std::size_t i = 0; i < n; ++i) {
     nearest_[i] = nearest[i];
@@ -259,9 +339,13 @@ void Simulator::observe(double t) {
   gatewayNeighbors_.clear();
   const double range2 = range * range;
   for (std::size_t i = 0; i < n; ++i) {
-    if ((positions_[i] - gateway_).squaredNorm() < range2) gatewayNeighbors_.push_back(static_cast<int>(i));
+    if ((positions_[i] - gateway_).squaredNorm() < range2 && !(faultsOn_ && failed_[i] != 0))
+      gatewayNeighbors_.push_back(static_cast<int>(i));
   }
-  computeTrueHops(gatewayNeighbors_, offs, ids, trueHops_);
+  if (faultsOn_)
+    computeTrueHops(gatewayNeighbors_, graphOffsets_, graphIds_, trueHops_);
+  else
+    computeTrueHops(gatewayNeighbors_, offs, ids, trueHops_);
 
   const double targetRange = scenario_.mission.targetBroadcastRange;
   const bool everywhere = !std::isfinite(targetRange);
@@ -285,17 +369,34 @@ void Simulator::observe(double t) {
 
   for (std::size_t i = 0; i < n; ++i) {
     obstacles_[i].clear();
-    if (sensor_ != nullptr) sensor_->sense(static_cast<UvId>(i), positions_[i], t, obstacles_[i]);
+    const bool down = faultsOn_ && failed_[i] != 0;
+    if (sensor_ != nullptr && !down) sensor_->sense(static_cast<UvId>(i), positions_[i], t, obstacles_[i]);
     Observation& o = observations_[i];
     o.time = t;
     o.self = static_cast<UvId>(i);
     o.position = positions_[i];
+    if (faultsOn_) {
+      // Hits are measured from the body, so they sit where the UV believes they are.
+      const Vec3 shift = believed_[i] - positions_[i];
+      for (WeightedPoint& w : obstacles_[i]) w.position += shift;
+      o.position = believed_[i];
+    }
     o.load = uvs_[i].load;
     o.capacity = scenario_.uvs.capacity;
     o.gateway = gateway_;
     o.station = station_;
-    o.neighbors = NeighborView(neighborFlat_, ids.subspan(offs[i], offs[i + 1] - offs[i]), static_cast<UvId>(i),
-                               positions_[i], range, dist2.subspan(offs[i], offs[i + 1] - offs[i]));
+    if (faultsOn_) {
+      const std::span<const int> heard(heardIds_.data() + heardOffsets_[i], heardOffsets_[i + 1] - heardOffsets_[i]);
+      // With position error the broadcast positions are beliefs: distances come from them.
+      const std::span<const double> d2 =
+          scenario_.faults.positionErrorStd > 0.0
+              ? std::span<const double>()
+              : std::span<const double>(heardDist2_.data() + heardOffsets_[i], heard.size());
+      o.neighbors = NeighborView(neighborFlat_, heard, static_cast<UvId>(i), o.position, range, d2, true);
+    } else {
+      o.neighbors = NeighborView(neighborFlat_, ids.subspan(offs[i], offs[i + 1] - offs[i]), static_cast<UvId>(i),
+                                 positions_[i], range, dist2.subspan(offs[i], offs[i + 1] - offs[i]));
+    }
     o.targets = everywhere ? std::span<const TargetBroadcast>(activeTargets_)
                            : std::span<const TargetBroadcast>(targetFlat_.data() + targetOffset_[i],
                                                               targetOffset_[i + 1] - targetOffset_[i]);
@@ -312,6 +413,7 @@ void Simulator::transferLoads(double tAfter) {
   const double pickQuery = scenario_.mission.pickupDistance * (1.0 + 1e-12);
   for (std::size_t i = 0; i < uvs_.size(); ++i) {
     UvState& u = uvs_[i];
+    if (faultsOn_ && failed_[i] != 0) continue;  // a failed UV neither unloads nor loads
     if (u.load > 0.0 && (u.position - station_).squaredNorm() <= stationR2) {
       u.delivered += u.load;
       u.load = 0.0;
@@ -354,6 +456,7 @@ void Simulator::step() {
   const std::size_t n = uvs_.size();
 
   spawnDueTargets(t);
+  if (faultsOn_) failDue(t);
   observe(t);
 
   // Contact state at time t: bodies overlap (the metrics count the events).
@@ -364,6 +467,10 @@ void Simulator::step() {
   world.uvPositions = positions_;
   world.uvLoads = loads_;
   world.uvTrueHops = trueHops_;
+  if (faultsOn_) {
+    world.uvPositions = believed_;  // the station knows what the UVs report
+    world.uvFailed = failed_;
+  }
   world.targets = activeTargets_;
   world.gateway = gateway_;
   world.station = station_;
@@ -387,6 +494,7 @@ void Simulator::step() {
   const Vec3 hi = box_.max - Vec3::Constant(scenario_.uvs.bodyRadius);
   for (std::size_t i = 0; i < n; ++i) {
     Vec3 v = ops_[i].velocity;
+    if (faultsOn_ && failed_[i] != 0) v = Vec3::Zero();  // failed: stays where it stopped
     if (!v.allFinite()) {
       throw std::runtime_error("controller '" + controller_.name() + "' commanded a non-finite velocity to UV " +
                                std::to_string(i) + " at t = " + std::to_string(t) + " s");
@@ -483,6 +591,10 @@ RunSummary Simulator::summary() const {
   s.deliveredLoad = l.delivered;
   s.carriedLoad = l.carried;
   s.remainingLoad = l.remaining;
+  s.lostLoad = l.lost;
+  s.failedUvs = failedCount_;
+  s.broadcastsLost = broadcastsLost_;
+  s.commandsLost = controller_.commandsLost();
   s.simTime = time();
   s.wallTime = wallTime_;
   s.cpuTime = cpuTime_;

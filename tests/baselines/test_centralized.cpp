@@ -158,3 +158,55 @@ TEST(Centralized, ARelayRestoresALostRoute) {
   EXPECT_EQ(c.relayFor(1), 0);
   EXPECT_LT((m.pos[1] - Vec3(15, 0, 0)).norm(), 0.5);  // midway between the station and the held UV
 }
+
+// faults.command_loss: a command crossing h hops arrives with probability (1 - p)^h; a lost
+// one changes nothing, and the station sends again once it sees no effect.
+TEST(Centralized, LostCommandsChangeNothingAndAreSentAgain) {
+  MiniWorld m;
+  m.pos = {Vec3(5, 0, 0), Vec3(-5, 0, 0)};
+  m.load.assign(2, 0.0);
+  m.targets = {{0, Vec3(20, 0, 0), 300}};
+  auto s = fixedDelay(2, 0.05);
+  s.faults.commandLoss = 1.0;  // every command lost
+  baselines::CentralizedController lossy(s);
+  lossy.reset({2, 1, 0.01});
+  for (int k = 0; k < 50; ++k) m.step(lossy);
+  EXPECT_EQ(lossy.task(0), baselines::CentralTask::Idle);     // nothing ever arrived
+  EXPECT_GT(lossy.commandsSent(), 2);                         // sent again after each loss
+  EXPECT_EQ(lossy.commandsLost(), lossy.commandsSent() - 2);  // the last two are still in flight
+
+  MiniWorld m2;
+  m2.pos = {Vec3(5, 0, 0), Vec3(-5, 0, 0)};
+  m2.load.assign(2, 0.0);
+  m2.targets = m.targets;
+  s.faults.commandLoss = 0.5;
+  baselines::CentralizedController half(s);
+  half.reset({2, 1, 0.01});
+  for (int k = 0; k < 400 && half.task(0) != baselines::CentralTask::ToTarget; ++k) m2.step(half);
+  EXPECT_EQ(half.task(0), baselines::CentralTask::ToTarget);  // it gets through in the end
+}
+
+TEST(Centralized, AFailedUvIsNeitherCommandedNorARelay) {
+  MiniWorld m;
+  m.pos = {Vec3(5, 0, 0), Vec3(-5, 0, 0)};
+  m.load.assign(2, 0.0);
+  m.targets = {{0, Vec3(20, 0, 0), 300}};
+  auto s = fixedDelay(2, 0.0);
+  baselines::CentralizedController c(s);
+  c.reset({2, 1, 0.01});
+  const std::vector<std::uint8_t> failed{1, 0};
+  for (int k = 0; k < 5; ++k) {
+    swarm::WorldView w = m.view();
+    w.uvFailed = failed;
+    swarm::StepContext ctx;
+    ctx.time = m.t;
+    ctx.dt = m.dt;
+    ctx.world = &w;
+    std::vector<swarm::Operation> ops(2);
+    c.decide(ctx, ops);
+    EXPECT_EQ(ops[0].velocity, Vec3::Zero());
+    m.t += m.dt;
+  }
+  EXPECT_EQ(c.task(0), baselines::CentralTask::Idle);
+  EXPECT_EQ(c.task(1), baselines::CentralTask::ToTarget);
+}

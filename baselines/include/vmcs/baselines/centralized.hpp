@@ -78,6 +78,7 @@ class CentralizedController final : public swarm::Controller {
   [[nodiscard]] int relayedBy(swarm::UvId id) const { return uvs_.at(static_cast<std::size_t>(id)).relayedBy; }
   [[nodiscard]] double oneHopDelay() const { return oneHop_; }
   [[nodiscard]] long long commandsSent() const { return commandsSent_; }
+  [[nodiscard]] long long commandsLost() const override { return commandsLost_; }
 
  private:
   struct Uv {
@@ -96,6 +97,7 @@ class CentralizedController final : public swarm::Controller {
     int target;
     swarm::Vec3 goal;
     int relayFor;
+    bool lost = false;  ///< faults.command_loss: it never arrives (the station resends once it sees no effect)
   };
   void send(const swarm::WorldView& w, int uv, CentralTask task, int target, const swarm::Vec3& goal, int relayFor);
   [[nodiscard]] int nearestTarget(const swarm::WorldView& w, const swarm::Vec3& from) const;
@@ -120,7 +122,9 @@ class CentralizedController final : public swarm::Controller {
   std::vector<Uv> uvs_;
   std::vector<Command> pending_;
   swarm::Rng rng_;
-  long long commandsSent_ = 0;
+  long long commandsSent_ = 0, commandsLost_ = 0;
+  double commandLoss_ = 0.0;  // faults.command_loss, per hop
+  swarm::Rng lossRng_;
 };
 
 }  // namespace vmcs::baselines

@@ -14,10 +14,12 @@ namespace vmcs::swarm {
 /// Ground truth a central station could gather over the network. Only centralized
 /// schemes may read it; VMCS agents never see it (they get Observation only).
 struct WorldView {
-  double time = 0.0;                         ///< s
-  std::span<const Vec3> uvPositions;         ///< m, index = UvId
-  std::span<const double> uvLoads;           ///< load units, index = UvId
-  std::span<const int> uvTrueHops;           ///< hops to the gateway over the real graph, -1 = no route
+  double time = 0.0;                  ///< s
+  std::span<const Vec3> uvPositions;  ///< m, index = UvId
+  std::span<const double> uvLoads;    ///< load units, index = UvId
+  std::span<const int> uvTrueHops;    ///< hops to the gateway over the real graph, -1 = no route
+  /// 1 for a UV that has failed (the station hears no more of it); empty: none failed.
+  std::span<const std::uint8_t> uvFailed;
   std::span<const TargetBroadcast> targets;  ///< targets with remaining load
   Vec3 gateway = Vec3::Zero();
   Vec3 station = Vec3::Zero();
@@ -54,6 +56,8 @@ class Controller {
   virtual void reset(const MissionInfo& /*info*/) {}
   /// What UV @p id broadcasts of its topology (H and c). Default: a star on the gateway.
   [[nodiscard]] virtual TopologyState broadcastState(UvId /*id*/) const { return {}; }
+  /// Station commands lost on the way (faults.command_loss); 0 for schemes without commands.
+  [[nodiscard]] virtual long long commandsLost() const { return 0; }
   /// Scheme name ("vmcs", ...).
   [[nodiscard]] virtual std::string name() const { return "controller"; }
   /// Names and units of the non-movement levels written into Operation::levels.

@@ -19,6 +19,7 @@ struct LoadLedger {
   double remaining = 0.0;
   double carried = 0.0;
   double delivered = 0.0;
+  double lost = 0.0;  ///< carried by UVs when they failed (faults); never delivered
 };
 
 /// One row of timeseries.csv.
@@ -91,6 +92,11 @@ struct RunSummary {
   /// Continuous schedules only (else unset): the load units/s the targets bring, and the
   /// round-trip bound of what the swarm can deliver (throughput.hpp).
   std::optional<double> arrivalRate, throughputBound;
+  /// Faults (faults.hpp): UVs that failed, the load they carried then (lost, never
+  /// delivered), broadcasts a neighbour missed, station commands lost on the way.
+  int failedUvs = 0;
+  double lostLoad = 0.0;
+  long long broadcastsLost = 0, commandsLost = 0;
 };
 
 /// m/s: a UV moving slower than this while targets are live counts as stalled (one

@@ -6,6 +6,7 @@
 /// range, doc); reading, writing, checking and docs/scenario-reference.md follow from it.
 /// A scheme's own options are blocks the scheme declares (scheme_options.hpp).
 
+#include "vmcs/swarm/faults.hpp"
 #include "vmcs/swarm/ray_sensor.hpp"
 #include "vmcs/swarm/scheme_options.hpp"
 #include "vmcs/swarm/settings.hpp"
@@ -108,6 +109,7 @@ struct Scenario {
   NetworkOptions network;
   TimeOptions time;
   RaySensorOptions sensor;  ///< obstacle sensing (worlds with obstacles only)
+  FaultOptions faults;      ///< injected faults (none by default)
   /// The schemes' own options (VMCS gains, the centralized delay model, OMPL routes),
   /// one block per section; see options().
   OptionBlocks schemeOptions;

@@ -86,6 +86,11 @@ class Simulator {
   [[nodiscard]] const std::optional<ThroughputBound>& throughputBound() const { return throughputBound_; }
   /// Cumulative UV-obstacle collision events and UV-UV contact events (pairs).
   [[nodiscard]] long long collisionEvents() const { return collisionMetrics_->collisionEvents(); }
+  /// Per UV: 1 once it has failed (faults.hpp); empty when no fault is configured.
+  [[nodiscard]] const std::vector<std::uint8_t>& failed() const { return failed_; }
+  /// Fault counts so far: UVs failed, broadcasts lost (one per receiver and sender).
+  [[nodiscard]] int failedUvs() const { return failedCount_; }
+  [[nodiscard]] long long broadcastsLost() const { return broadcastsLost_; }
   /// (Each contact is seen by both UVs: nearest-neighbour pairs.)
   [[nodiscard]] long long contactEvents() const { return networkMetrics_->contactEvents(); }
   /// Adds an observer (it must outlive the simulator); observers run after the standard
@@ -102,6 +107,8 @@ class Simulator {
   void refreshActiveTargets();
   void transferLoads(double tAfter);
   void finishIfDone(double tAfter);
+  void failDue(double t);
+  void filterForFaults(std::span<const std::size_t> offs, std::span<const int> ids, std::span<const double> dist2);
 
   Scenario scenario_;
   const mapping::Environment& env_;
@@ -140,6 +147,20 @@ class Simulator {
   std::vector<Observation> observations_;
   std::vector<Operation> ops_;
   std::vector<std::pair<int, double>> nbScratch_;
+
+  // faults (faults.hpp): all empty when none is configured, and no fault path runs
+  bool faultsOn_ = false;
+  std::vector<std::uint8_t> failed_;                // 1 once a UV has failed
+  std::vector<std::pair<double, UvId>> scheduled_;  // faults.failures_at_s, by time
+  std::size_t nextScheduled_ = 0;
+  std::vector<Rng> failureRng_, lossRng_, positionRng_;  // per UV
+  std::vector<Vec3> believed_;                           // what each UV believes of its position, m
+  std::vector<std::size_t> graphOffsets_, heardOffsets_;
+  std::vector<int> graphIds_, heardIds_;  // real links without failed UVs; what each UV heard
+  std::vector<double> heardDist2_;
+  double lostLoad_ = 0.0;
+  int failedCount_ = 0;
+  long long broadcastsLost_ = 0;
 
   // metrics: the standard observers (metrics.hpp), then the ones added
   std::unique_ptr<SeriesRecorder> series_;

@@ -75,12 +75,15 @@ class NeighborView {
   /// The simulator's layout: @p all holds every UV's broadcast at index = UvId, @p ids the
   /// neighbours (UVs strictly closer than @p range to @p owner, never @p ownerId) and
   /// @p squaredDistances (optional, m^2) their |P_k - owner|^2 as squaredNorm() computes it.
+  /// @p heardOnly: @p ids is a subset of the UVs in range (faults: lost broadcasts, failed
+  /// UVs), so find() searches it instead of testing the range.
   NeighborView(std::span<const NeighborBroadcast> all, std::span<const int> ids, UvId ownerId, const Vec3& owner,
-               double range, std::span<const double> squaredDistances = {})
+               double range, std::span<const double> squaredDistances = {}, bool heardOnly = false)
       : all_(all),
         ids_(ids),
         dist2_(squaredDistances),
         indexed_(true),
+        heardOnly_(heardOnly),
         ownerId_(ownerId),
         owner_(owner),
         range2_(range * range) {}
@@ -98,6 +101,12 @@ class NeighborView {
   /// The broadcast of neighbour @p id, or nullptr if @p id is not a neighbour. O(1) in the
   /// simulator's layout (the same strict range test that built the list), a scan otherwise.
   [[nodiscard]] const NeighborBroadcast* find(std::int32_t id) const {
+    if (indexed_ && heardOnly_) {
+      for (const int k : ids_) {
+        if (k == id) return &all_[static_cast<std::size_t>(k)];
+      }
+      return nullptr;
+    }
     if (indexed_) {
       if (id < 0 || static_cast<std::size_t>(id) >= all_.size() || id == ownerId_) return nullptr;
       const NeighborBroadcast& b = all_[static_cast<std::size_t>(id)];
@@ -133,6 +142,7 @@ class NeighborView {
   std::span<const int> ids_;
   std::span<const double> dist2_;
   bool indexed_ = false;
+  bool heardOnly_ = false;
   UvId ownerId_ = -1;
   Vec3 owner_ = Vec3::Zero();
   double range2_ = 0.0;

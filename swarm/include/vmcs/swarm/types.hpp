@@ -44,6 +44,10 @@ inline constexpr std::uint64_t kUvDecision = 3;     ///< per-UV decision draws (
 inline constexpr std::uint64_t kController = 4;     ///< a centralized controller's draws
 inline constexpr std::uint64_t kSensor = 5;         ///< per-UV sensor noise (substream = UvId)
 inline constexpr std::uint64_t kPlanner = 6;        ///< OMPL seed of each planning query (substream = query index)
+inline constexpr std::uint64_t kFailures = 7;       ///< faults: UV failure draws (substream = UvId)
+inline constexpr std::uint64_t kBroadcastLoss = 8;  ///< faults: lost broadcasts (substream = receiving UvId)
+inline constexpr std::uint64_t kPositionError = 9;  ///< faults: position error (substream = UvId)
+inline constexpr std::uint64_t kCommandLoss = 10;   ///< faults: lost station commands
 inline constexpr std::uint64_t kBenchRays = 77;     ///< vmcs bench --sensing: ray origins and directions
 inline constexpr std::uint64_t kBenchQueries = 91;  ///< vmcs bench --planning: query endpoints
 inline constexpr std::uint64_t kSweepRuns = 0x5377656570ULL;  ///< sweep run seeds ("Sweep"; substream = run number)
