@@ -43,7 +43,7 @@ CentralizedController::CentralizedController(const swarm::Scenario& s, RouteOpti
       oneHop_(baselines::oneHopDelay(s)),
       capacity_(s.uvs.capacity),
       rng_(swarm::makeStream(s.seed, swarm::streams::kController)),
-      commandLoss_(s.faults.commandLoss),
+      commandLoss_(s.faults.messageLoss),
       lossRng_(swarm::makeStream(s.seed, swarm::streams::kCommandLoss)) {}
 
 CentralizedController::~CentralizedController() = default;

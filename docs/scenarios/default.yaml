@@ -61,8 +61,7 @@ sensor:
 faults:
   uv_failure_rate_per_s: 0  # each working UV fails at this rate (exponential lifetimes); a failed UV stops for good
   failures_at_s: {}
-  broadcast_loss: 0  # probability that a neighbour misses one broadcast (per receiver, sender and step)
-  command_loss: 0  # probability that a station command is lost on one hop (centralized schemes)
+  message_loss: 0  # probability that a message is lost on one link: a broadcast one neighbour misses, a command on one hop
   position_error_std_m: 0  # error of each UV's own position estimate per axis, drawn each step
 vmcs:
   collision_range_m: 16.2  # D_c (eq. 3)

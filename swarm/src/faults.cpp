@@ -12,10 +12,8 @@ void FaultOptions::describe(SettingList& l) {
   l.real("uv_failure_rate_per_s", failureRate, "1/s", SettingRange::closed(0.0, 1e3),
          "each working UV fails at this rate (exponential lifetimes); a failed UV stops for good")
       .textMap("failures_at_s", failuresAt, "UV id: time (s) at which it fails, e.g. {3: 12.5}")
-      .real("broadcast_loss", broadcastLoss, "", SettingRange::closed(0.0, 1.0),
-            "probability that a neighbour misses one broadcast (per receiver, sender and step)")
-      .real("command_loss", commandLoss, "", SettingRange::closed(0.0, 1.0),
-            "probability that a station command is lost on one hop (centralized schemes)")
+      .real("message_loss", messageLoss, "", SettingRange::closed(0.0, 1.0),
+            "probability that a message is lost on one link: a broadcast one neighbour misses, a command on one hop")
       .real("position_error_std_m", positionErrorStd, "m", SettingRange::closed(0.0, limits::kMaxLength),
             "error of each UV's own position estimate per axis, drawn each step");
 }

@@ -138,7 +138,7 @@ void Simulator::filterForFaults(std::span<const std::size_t> offs, std::span<con
   heardOffsets_.assign(n + 1, 0);
   heardIds_.clear();
   heardDist2_.clear();
-  const double loss = scenario_.faults.broadcastLoss;
+  const double loss = scenario_.faults.messageLoss;
   std::uniform_real_distribution<double> u(0.0, 1.0);
   for (std::size_t i = 0; i < n; ++i) {
     if (failed_[i] == 0) {

@@ -159,7 +159,7 @@ TEST(Centralized, ARelayRestoresALostRoute) {
   EXPECT_LT((m.pos[1] - Vec3(15, 0, 0)).norm(), 0.5);  // midway between the station and the held UV
 }
 
-// faults.command_loss: a command crossing h hops arrives with probability (1 - p)^h; a lost
+// faults.message_loss: a command crossing h hops arrives with probability (1 - p)^h; a lost
 // one changes nothing, and the station sends again once it sees no effect.
 TEST(Centralized, LostCommandsChangeNothingAndAreSentAgain) {
   MiniWorld m;
@@ -167,7 +167,7 @@ TEST(Centralized, LostCommandsChangeNothingAndAreSentAgain) {
   m.load.assign(2, 0.0);
   m.targets = {{0, Vec3(20, 0, 0), 300}};
   auto s = fixedDelay(2, 0.05);
-  s.faults.commandLoss = 1.0;  // every command lost
+  s.faults.messageLoss = 1.0;  // every command lost
   baselines::CentralizedController lossy(s);
   lossy.reset({2, 1, 0.01});
   for (int k = 0; k < 50; ++k) m.step(lossy);
@@ -179,7 +179,7 @@ TEST(Centralized, LostCommandsChangeNothingAndAreSentAgain) {
   m2.pos = {Vec3(5, 0, 0), Vec3(-5, 0, 0)};
   m2.load.assign(2, 0.0);
   m2.targets = m.targets;
-  s.faults.commandLoss = 0.5;
+  s.faults.messageLoss = 0.5;
   baselines::CentralizedController half(s);
   half.reset({2, 1, 0.01});
   for (int k = 0; k < 400 && half.task(0) != baselines::CentralTask::ToTarget; ++k) m2.step(half);

@@ -58,7 +58,7 @@ TEST(Faults, NobodyHearsAFailedUvAndEachBroadcastIsLostAtTheGivenRate) {
   s.seed = 9;
   s.uvs.count = 20;
   s.faults.failuresAt = {{"3", "0"}};
-  s.faults.broadcastLoss = 0.3;
+  s.faults.messageLoss = 0.3;
   s.time.timeout = 10.0;
   const OpenSpace env(s.world.size);
   long long heard = 0, inRange = 0;
@@ -162,7 +162,7 @@ TEST(Faults, BadFailureListsNameTheField) {
             std::string::npos);
   EXPECT_NE(err("faults:\n  failures_at_s: {2: soon}\n").find("faults.failures_at_s.2: expected a time >= 0 s"),
             std::string::npos);
-  EXPECT_NE(err("faults:\n  broadcast_loss: 1.5\n").find("faults.broadcast_loss: expected a number in [0, 1]"),
+  EXPECT_NE(err("faults:\n  message_loss: 1.5\n").find("faults.message_loss: expected a number in [0, 1]"),
             std::string::npos);
   EXPECT_EQ(err("faults:\n  failures_at_s: {2: 4.5}\n  uv_failure_rate_per_s: 0.01\n"), "");
 }

@@ -97,7 +97,7 @@ class CentralizedController final : public swarm::Controller {
     int target;
     swarm::Vec3 goal;
     int relayFor;
-    bool lost = false;  ///< faults.command_loss: it never arrives (the station resends once it sees no effect)
+    bool lost = false;  ///< faults.message_loss: it never arrives (the station resends once it sees no effect)
   };
   void send(const swarm::WorldView& w, int uv, CentralTask task, int target, const swarm::Vec3& goal, int relayFor);
   [[nodiscard]] int nearestTarget(const swarm::WorldView& w, const swarm::Vec3& from) const;
@@ -123,7 +123,7 @@ class CentralizedController final : public swarm::Controller {
   std::vector<Command> pending_;
   swarm::Rng rng_;
   long long commandsSent_ = 0, commandsLost_ = 0;
-  double commandLoss_ = 0.0;  // faults.command_loss, per hop
+  double commandLoss_ = 0.0;  // faults.message_loss, per hop
   swarm::Rng lossRng_;
 };
 

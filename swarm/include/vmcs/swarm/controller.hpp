@@ -56,7 +56,7 @@ class Controller {
   virtual void reset(const MissionInfo& /*info*/) {}
   /// What UV @p id broadcasts of its topology (H and c). Default: a star on the gateway.
   [[nodiscard]] virtual TopologyState broadcastState(UvId /*id*/) const { return {}; }
-  /// Station commands lost on the way (faults.command_loss); 0 for schemes without commands.
+  /// Station commands lost on the way (faults.message_loss); 0 for schemes without commands.
   [[nodiscard]] virtual long long commandsLost() const { return 0; }
   /// Scheme name ("vmcs", ...).
   [[nodiscard]] virtual std::string name() const { return "controller"; }

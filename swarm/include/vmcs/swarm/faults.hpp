@@ -22,12 +22,11 @@ struct FaultOptions {
   double failureRate = 0.0;
   /// Failures at given times: UV id -> time (s), as text ("3": "12.5").
   std::map<std::string, std::string> failuresAt;
-  /// Probability that one broadcast (a UV's position and topology state, as one neighbour
-  /// hears it in one step) is lost; independent per receiver, sender and step.
-  double broadcastLoss = 0.0;
-  /// Probability that a station command is lost on one hop; a command crossing h hops
-  /// arrives with probability (1 - p)^h (centralized schemes).
-  double commandLoss = 0.0;
+  /// Probability that one message is lost on one link, for every scheme's messages: a UV's
+  /// broadcast (position and topology state) as one neighbour hears it in one step
+  /// (independent per receiver, sender and step), and a station command on each hop it
+  /// crosses (a command crossing h hops arrives with probability (1 - p)^h).
+  double messageLoss = 0.0;
   /// Standard deviation of the error of what a UV believes (and broadcasts, and reports to
   /// the station) of its own position, per axis, drawn anew each step, m.
   double positionErrorStd = 0.0;
@@ -38,8 +37,7 @@ struct FaultOptions {
   [[nodiscard]] std::vector<std::pair<double, UvId>> scheduledFailures(int numUvs) const;
   /// True when any fault is configured (otherwise the simulator skips every fault path).
   [[nodiscard]] bool any() const {
-    return failureRate > 0.0 || !failuresAt.empty() || broadcastLoss > 0.0 || commandLoss > 0.0 ||
-           positionErrorStd > 0.0;
+    return failureRate > 0.0 || !failuresAt.empty() || messageLoss > 0.0 || positionErrorStd > 0.0;
   }
 };
 
