@@ -22,12 +22,14 @@ import numpy as np  # noqa: E402
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 import vmcs_claims as vc  # noqa: E402
+import vmcs_faults as vf  # noqa: E402
 import vmcs_stats as vs  # noqa: E402
 from vmcs_claims import fmt, fmt_ci, fmt_level, fmt_p, load_jsonl  # noqa: E402
 
 COLOURS = ["#4c72b0", "#dd8452", "#55a868", "#c44e52", "#8172b2", "#937860"]
 SCHEME_COLOURS = {"vmcs": COLOURS[0], "centralized": COLOURS[1], "centralized-ompl": COLOURS[2]}
 VERDICT = {"holds": "**holds**", "does not hold": "**does not hold**", "untestable": "**untestable**"}
+VERDICT_PLAIN = {"holds": "holds", "does not hold": "does not hold", "untestable": "untestable"}
 SWEEP_FIGURES = {
     "fig9": ("number of UVs |N|", "Fig. 9: VMCS vs the centralized scheme"),
     "fig10a": ("communication range W_max (m)", "Fig. 10a: communication range"),
@@ -462,6 +464,87 @@ def cluttered_section(data, figs):
             "everything in its way. The planner costs about an order of magnitude more compute per decision.", ""]
 
 
+def faults_section(data, figs):
+    """Beyond the paper: missions under faults (nothing without DATA/faults-*.jsonl)."""
+    claims = vf.evaluate(data)
+    if all(c["verdict"] == "untestable" and not c["table"] for c in claims):
+        return []
+    fig, axes = plt.subplots(2, 2, figsize=(10.0, 7.0), sharex="col")
+    for col, c in enumerate(claims):
+        s = c.get("summary") or vf.summary(data, c["id"])
+        if s is None:
+            for ax in axes[:, col]:
+                no_data(ax, c["data"])
+            continue
+        for sc in vf.SCHEMES:
+            rows = [r for r in s["rows"] if r["scheme"] == sc]
+            if not rows:
+                continue
+            x = [r["level"] for r in rows]
+            kw = {"color": SCHEME_COLOURS[sc], "marker": "o", "capsize": 3, "label": sc}
+            axes[0, col].errorbar(x, [r["rmst"] for r in rows],
+                                  yerr=[[r["rmst"] - (r["rmst_lo"] if r["rmst_lo"] is not None else r["rmst"]) for r in rows],
+                                        [(r["rmst_hi"] if r["rmst_hi"] is not None else r["rmst"]) - r["rmst"] for r in rows]],
+                                  **kw)
+            axes[1, col].errorbar(x, [100 * r["delivered"] for r in rows],
+                                  yerr=[[100 * (r["delivered"] - (r["delivered_lo"] if r["delivered_lo"] is not None else r["delivered"])) for r in rows],
+                                        [100 * ((r["delivered_hi"] if r["delivered_hi"] is not None else r["delivered"]) - r["delivered"]) for r in rows]],
+                                  **kw)
+        axes[0, col].set_ylabel(f"mission time, RMST to {s['tau']:.0f} s (s)")
+        axes[0, col].set_title(f"{c['id']}: {VERDICT_PLAIN.get(c['verdict'], c['verdict'])}")
+        axes[1, col].set_ylabel("spawned load delivered (%)")
+        axes[1, col].set_xlabel(s["label"])
+        axes[0, col].legend(fontsize=8)
+    fig.suptitle("Faults in open space: completion and delivered load (95 % intervals)")
+    fig.tight_layout()
+    fig.savefig(os.path.join(figs, "faults.png"), dpi=120)
+    plt.close(fig)
+    out = ["## Beyond the paper: faults", "",
+           "Scheme by scheme as UVs fail and messages are lost (`docs/experiments/faults-failures.yaml`, "
+           "`faults-loss.yaml`: open space, the paper's world, 20 seeds per level, the default mission run until "
+           "the load is home; the fault model is docs/model.md, \"Faults\"). The cluttered worlds are left out: "
+           "there even the fault-free missions mostly time out once the load must be home (forest, 20 seeds: "
+           "VMCS 5, centralized 3, centralized-ompl 6 completed), so faults could not slow them down measurably; "
+           "in open space centralized-ompl flies the centralized scheme's straight lines. A mission completes when every target is empty "
+           "and every working UV has unloaded; the rest are censored at the timeout. The verdict rule is in "
+           "`scripts/vmcs_faults.py`: the RMST increase from the fault-free level to the highest one must be "
+           "smaller for VMCS than for the centralized scheme, with the 95 % interval of the difference below 0.", "",
+           "![faults](results/faults.png)", "",
+           md_table(claims, [("id", lambda c: f"`{c['id']}`"), ("claim", lambda c: c["claim"]),
+                             ("verdict", verdict_cell), ("statistic", lambda c: c["statistic"] or "—")]), ""]
+    for c in claims:
+        if not c["table"]:
+            continue
+        out += [f"### {c['id']}", "", md_table(c["table"], [
+            ("level", lambda r: fmt_level(r["level"])), ("scheme", lambda r: r["scheme"]),
+            ("completed", lambda r: f"{r['completed']}/{r['runs']}"),
+            ("RMST (s)", lambda r: fmt_ci(r["rmst"], r["rmst_lo"], r["rmst_hi"])),
+            ("delivered (%)", lambda r: fmt_ci(100 * r["delivered"], None if r["delivered_lo"] is None else 100 * r["delivered_lo"],
+                                               None if r["delivered_hi"] is None else 100 * r["delivered_hi"])),
+            ("lost with failed UVs (%)", lambda r: fmt(100 * r["lost"], 1)),
+            ("failed UVs", lambda r: fmt(r["failed_uvs"], 1)),
+            ("UV contacts", lambda r: str(r["uv_contacts"])),
+            ("closest UVs (m)", lambda r: fmt(r["min_uv_distance"], 2))]), ""]
+        lo, hi = c["table"][0]["level"], c["table"][-1]["level"]
+        cell = {(r["level"], r["scheme"]): r for r in c["table"]}
+        said = []
+        for sc in ("vmcs", "centralized"):
+            a, b = cell.get((lo, sc)), cell.get((hi, sc))
+            if a and b:
+                said.append(f"{sc}: delivered {fmt(100 * a['delivered'], 0)} % -> {fmt(100 * b['delivered'], 0)} %, "
+                            f"lost with failed UVs {fmt(100 * b['lost'], 0)} %, UV contacts {a['uv_contacts']} -> "
+                            f"{b['uv_contacts']} (closest {fmt(a['min_uv_distance'], 2)} -> {fmt(b['min_uv_distance'], 2)} m)")
+        out += [f"From {fmt_level(lo)} to {fmt_level(hi)}: " + "; ".join(said) + ".", ""]
+    out += ["What the numbers show. A mission here completes when the *working* UVs have brought their load "
+            "home, so a failure can end a mission sooner: the load a failed UV carried is lost, not awaited "
+            "(`lost with failed UVs`), and the delivered share is the cost to read beside the time. VMCS "
+            "hears a neighbour only through its broadcasts, and eq. 3's repulsion between UVs comes from them: "
+            "as messages are lost the swarm keeps its pace but its UVs come closer and touch (`UV contacts`), "
+            "while the centralized scheme waits for commands that do not arrive. The verdicts compare "
+            "completion times only.", ""]
+    return out
+
+
 def summary_table(claims, prev_claims):
     cols = [("id", lambda c: f"`{c['id']}`"), ("claim", lambda c: c["claim"]), ("verdict", verdict_cell),
             ("statistic", lambda c: c["statistic"] or "—")]
@@ -515,6 +598,7 @@ def main():
     report += fig8_section(a.data, prev, claims, prev_claims, figs)
     report += robustness_sections(a.data, prev, claims, prev_claims, figs)
     report += cluttered_section(a.data, figs)
+    report += faults_section(a.data, figs)
 
     with open(os.path.join(a.out, "results.md"), "w") as f:
         f.write("\n".join(report) + "\n")

@@ -85,6 +85,8 @@ else
   echo "reproduce.sh: ../shared/maps/ecmrv4_withfree.ot not found: skipping the real-map comparison" >&2
 fi
 for f in $experiments; do sweep "$f" "$work"; done
+echo "reproduce.sh: faults" >&2
+for f in faults-failures faults-loss; do sweep "$f" "$work"; done
 
 note=""
 study="$root/docs/calibration/study.db"
