@@ -183,7 +183,9 @@ def load_jsonl(path):
                 print(f"vmcs_claims: {path}: skipping a cut last line", file=sys.stderr)
                 continue
             raise
-    return rows
+    # Sweeps write rows in the order runs finish (thread timing): sort by run so every
+    # statistic, the bootstrap's resampling included, sees the same order on every machine.
+    return sorted(rows, key=lambda r: (str(r.get("experiment", "")), r.get("run", 0)))
 
 
 def read_csv_columns(path, columns):

@@ -44,7 +44,8 @@ def _rows(path):
     if not os.path.exists(path):
         return None
     with open(path) as f:
-        return [json.loads(line) for line in f if line.strip()]
+        rows = [json.loads(line) for line in f if line.strip()]
+    return sorted(rows, key=lambda r: r.get("run", 0))  # the order runs finished in is not data
 
 
 def survival(row):

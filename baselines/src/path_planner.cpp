@@ -126,8 +126,17 @@ PlanResult PathPlanner::plan(const PlanRequest& q) {
   for (const auto& [k, v] : q.params) {
     if (!planner->params().hasParam(k))
       throw std::invalid_argument("planner parameter '" + k + "' is not one of " + q.planner + "'s");
-    if (!planner->params().setParam(k, v))
-      throw std::invalid_argument("planner parameter '" + k + "': bad value '" + v + "'");
+    bool ok = false;
+    try {
+      ok = planner->params().setParam(k, v);
+    } catch (const std::exception&) {  // OMPL throws, not returns false, for a number it cannot read
+      ok = false;
+    }
+    if (!ok) {
+      const std::string range = planner->params().getParam(k)->getRangeSuggestion();
+      throw std::invalid_argument("planner parameter '" + k + "': expected a value " +
+                                  (range.empty() ? std::string("OMPL accepts") : "in " + range) + ", got '" + v + "'");
+    }
   }
   ss.setPlanner(planner);
   ss.setup();

@@ -100,15 +100,8 @@ Experiment parseExperiment(const std::string& text, const std::string& path) {
   Experiment e;
   e.origin = path;
   e.baseDir = fs::path(path).parent_path().string();
-  std::vector<YAML::Node> docs;
-  try {
-    docs = YAML::LoadAll(text);
-  } catch (const YAML::Exception& ex) {
-    throw mapping::InputError(path + ": not valid YAML (line " + std::to_string(ex.mark.line + 1) + "): " + ex.msg);
-  }
-  if (docs.size() != 1 || !docs.front().IsMap())
-    throw mapping::InputError(path + ": expected one YAML document, a mapping of experiment keys");
-  const YAML::Node root = docs.front();
+  const YAML::Node root = swarm::loadOneYamlDocument(text, path);
+  if (!root.IsMap()) throw mapping::InputError(path + ": expected one YAML document, a mapping of experiment keys");
   auto fail = [&](const std::string& f, const std::string& what) {
     throw mapping::InputError(path + ": " + f + ": expected " + what);
   };

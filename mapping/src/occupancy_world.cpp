@@ -80,8 +80,10 @@ Header parseHeader(const std::string& bytes, const std::string& path) {
       haveSize = true;
     } else if (key == "res") {
       ls >> h.res;
-      if (!ls || !std::isfinite(h.res) || h.res <= 0.0 || h.res > 1000.0)
-        throw MapError(path + ": header 'res': expected a resolution in (0, 1000] m, got '" + line + "'");
+      // 0.1 mm to 1 km: below, the tree's extent (2^16 cells) is under 7 m and the numbers are noise.
+      if (!ls || !std::isfinite(h.res) || h.res < 1e-4 || h.res > 1000.0)
+        throw MapError(path + ": header 'res': expected a resolution in [0.0001, 1000] m, got '" + line.substr(0, 60) +
+                       "'");
       haveRes = true;
     } else {
       throw MapError(path + ": corrupt header: unexpected line '" + line.substr(0, 60) + "'");

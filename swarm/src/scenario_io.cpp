@@ -14,16 +14,11 @@ namespace vmcs::swarm {
 namespace {
 /// The one YAML document in @p text (a second document is refused: it would be ignored).
 YAML::Node loadYaml(const std::string& text, const std::string& origin) {
-  std::vector<YAML::Node> docs;
   try {
-    docs = YAML::LoadAll(text);
-  } catch (const YAML::Exception& e) {
-    throw ScenarioError(origin + ": not valid YAML (line " + std::to_string(e.mark.line + 1) + "): " + e.msg);
+    return loadOneYamlDocument(text, origin);
+  } catch (const mapping::InputError& e) {
+    throw ScenarioError(e.what());
   }
-  if (docs.size() > 1)
-    throw ScenarioError(origin + ": expected one YAML document, got " + std::to_string(docs.size()) +
-                        " (a second one starts at line " + std::to_string(docs[1].Mark().line + 1) + ")");
-  return docs.empty() ? YAML::Node() : docs.front();
 }
 
 /// Every setting of @p s, the blocks of every registered scheme included (added if absent).

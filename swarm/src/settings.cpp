@@ -1,5 +1,6 @@
 #include "vmcs/swarm/settings.hpp"
 
+#include <yaml-cpp/eventhandler.h>
 #include <yaml-cpp/yaml.h>
 
 #include <algorithm>
@@ -350,6 +351,51 @@ bool parseDecimal(const std::string& text, long long& out) {
   if (b == e) return false;
   const auto r = std::from_chars(b, e, out);
   return r.ec == std::errc() && r.ptr == e;
+}
+
+namespace {
+/// Counts documents and where each starts; builds nothing.
+class DocumentStarts final : public YAML::EventHandler {
+ public:
+  std::vector<YAML::Mark> starts;
+  void OnDocumentStart(const YAML::Mark& m) override { starts.push_back(m); }
+  void OnDocumentEnd() override {}
+  void OnNull(const YAML::Mark& /*m*/, YAML::anchor_t /*a*/) override {}
+  void OnAlias(const YAML::Mark& /*m*/, YAML::anchor_t /*a*/) override {}
+  void OnScalar(const YAML::Mark& /*m*/, const std::string& /*tag*/, YAML::anchor_t /*a*/,
+                const std::string& /*value*/) override {}
+  void OnSequenceStart(const YAML::Mark& /*m*/, const std::string& /*tag*/, YAML::anchor_t /*a*/,
+                       YAML::EmitterStyle::value /*style*/) override {}
+  void OnSequenceEnd() override {}
+  void OnMapStart(const YAML::Mark& /*m*/, const std::string& /*tag*/, YAML::anchor_t /*a*/,
+                  YAML::EmitterStyle::value /*style*/) override {}
+  void OnMapEnd() override {}
+};
+}  // namespace
+
+YAML::Node loadOneYamlDocument(const std::string& text, const std::string& origin) {
+  auto invalid = [&](const YAML::Mark& m, const std::string& msg) {
+    return mapping::InputError(origin + ": not valid YAML (line " + std::to_string(m.line + 1) + "): " + msg);
+  };
+  try {
+    // First count the documents, at most two, with a loop that stops where the parser
+    // stops advancing (the case YAML::LoadAll never leaves).
+    std::stringstream in(text);
+    YAML::Parser parser(in);
+    DocumentStarts docs;
+    while (docs.starts.size() < 2 && parser.HandleNextDocument(docs)) {
+      const std::size_t n = docs.starts.size();
+      if (n >= 2 && docs.starts[n - 1].pos == docs.starts[n - 2].pos)
+        throw invalid(docs.starts[n - 1],
+                      "the parser cannot read past column " + std::to_string(docs.starts[n - 1].column + 1));
+    }
+    if (docs.starts.size() > 1)
+      throw mapping::InputError(origin + ": expected one YAML document, got more (a second one starts at line " +
+                                std::to_string(docs.starts[1].line + 1) + ")");
+    return YAML::Load(text);
+  } catch (const YAML::Exception& e) {
+    throw invalid(e.mark, e.msg);
+  }
 }
 
 std::string SettingRange::expected(bool integer) const {

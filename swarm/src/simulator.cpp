@@ -55,11 +55,11 @@ Simulator::Simulator(Scenario scenario, const mapping::Environment& env, Control
   station_ = box_.min + scenario_.stationPosition();
   const double keepOut = scenario_.uvs.bodyRadius + scenario_.world.placementClearance;
   if (!env_.isFree(gateway_, keepOut))
-    throw std::invalid_argument("mission.gateway_m: expected a point at least " + std::to_string(keepOut) +
+    throw std::invalid_argument("mission.gateway_m: expected a point at least " + mapping::formatNumber(keepOut) +
                                 " m from obstacles and the world boundary, got " + fmtPoint(gateway_ - box_.min) +
                                 " (in or too close to an obstacle; set mission.gateway_m)");
   if (!env_.isFree(station_, keepOut))
-    throw std::invalid_argument("mission.station_m: expected a point at least " + std::to_string(keepOut) +
+    throw std::invalid_argument("mission.station_m: expected a point at least " + mapping::formatNumber(keepOut) +
                                 " m from obstacles and the world boundary, got " + fmtPoint(station_ - box_.min) +
                                 " (in or too close to an obstacle; set mission.station_m)");
   bodyChecker_ = env_.makeBodyChecker(std::max(scenario_.uvs.bodyRadius, 1e-3));
@@ -497,7 +497,7 @@ void Simulator::step() {
     if (faultsOn_ && failed_[i] != 0) v = Vec3::Zero();  // failed: stays where it stopped
     if (!v.allFinite()) {
       throw std::runtime_error("controller '" + controller_.name() + "' commanded a non-finite velocity to UV " +
-                               std::to_string(i) + " at t = " + std::to_string(t) + " s");
+                               std::to_string(i) + " at t = " + mapping::formatNumber(t) + " s");
     }
     const double speed = v.norm();
     if (speed > vmax) v *= vmax / speed;

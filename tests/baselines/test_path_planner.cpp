@@ -57,6 +57,17 @@ TEST(PathPlanner, EveryPlannerByNameSolvesAnEasyQuery) {
   bad.planner = "RRTConnect";
   bad.params["no_such_param"] = "1";
   EXPECT_THROW((void)p.plan(bad), std::invalid_argument);
+  // Issue 17: a value OMPL cannot read made it throw its own exception (exit 1, "Failed
+  // converting string to real number"); now it is an input error naming the parameter.
+  bad.params.clear();
+  bad.params["range"] = "abc";
+  try {
+    (void)p.plan(bad);
+    ADD_FAILURE() << "a bad planner parameter value was accepted";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("planner parameter 'range': expected a value"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("got 'abc'"), std::string::npos) << e.what();
+  }
 }
 
 TEST(PathPlanner, InvalidStartAndGoalAreReportedAtOnce) {

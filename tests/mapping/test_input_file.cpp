@@ -91,6 +91,20 @@ TEST(MapLimits, AGridTooLargeIsRefusedBeforeAllocationWithItsSize) {
   fs::remove(p);
 }
 
+TEST(MapLimits, AnAbsurdResolutionIsRefusedFromTheHeader) {
+  // Issue 17: res 1e-300 gave a zero-size world and "-nan%" in map info.
+  const std::string bytes =
+      std::string("# Octomap OcTree binary file\nid OcTree\nsize 1\nres 1e-300\ndata\n") + std::string(2, '\0');
+  try {
+    (void)OccupancyWorld::fromBytes(bytes, "tiny.bt");
+    ADD_FAILURE() << "a 1e-300 m resolution was accepted";
+  } catch (const MapError& e) {
+    EXPECT_NE(std::string(e.what()).find("tiny.bt: header 'res': expected a resolution in [0.0001, 1000] m"),
+              std::string::npos)
+        << e.what();
+  }
+}
+
 TEST(MapLimits, NumbersInMessagesAreShortNotFixedPoint) {
   EXPECT_EQ(formatNumber(13.1), "13.1");
   EXPECT_EQ(formatNumber(1e300), "1e+300");

@@ -140,7 +140,17 @@ TEST(ScenarioIo, DuplicateKeysAreRefusedWithTheLine) {
 
 TEST(ScenarioIo, ASecondDocumentIsRefused) {
   const auto e = errorOf("uvs: {count: 5}\n---\nuvs: {count: 7}\n");
-  EXPECT_NE(e.find("s.yaml: expected one YAML document, got 2"), std::string::npos) << e;
+  EXPECT_NE(e.find("s.yaml: expected one YAML document, got more (a second one starts at line"), std::string::npos)
+      << e;
+}
+
+TEST(ScenarioIo, InputTheParserCannotAdvanceThroughIsRefusedNotLoopedOn) {
+  // Found by fuzz_scenario: yaml-cpp 0.7's LoadAll repeats an empty document for ever on
+  // ",/" (and ","), allocating until memory runs out; the CLI hung on a 2-byte file.
+  for (const char* text : {",/", ",", "a: 1\n,\n"}) {
+    const std::string e = errorOf(text);
+    EXPECT_NE(e.find("s.yaml: not valid YAML"), std::string::npos) << text << ": " << e;
+  }
 }
 
 TEST(ScenarioIo, NonScalarKeysNameTheSection) {

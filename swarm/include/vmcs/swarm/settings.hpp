@@ -157,6 +157,14 @@ void checkSettings(const SettingList& list);
 /// "@p origin: key: expected ..., got ...".
 void readSettings(const YAML::Node& root, const SettingList& list, const std::string& origin);
 
+/// The one YAML document of @p text (empty text: a null node). Throws mapping::InputError
+/// "ORIGIN: not valid YAML (line N): ..." for a syntax error or input the parser cannot
+/// advance through, and "ORIGIN: expected one YAML document, got 2 (a second one starts at
+/// line N)". Unlike YAML::LoadAll it cannot loop for ever: yaml-cpp 0.7 (Debian 12) yields
+/// empty documents without consuming input for text such as ",/" (yaml-cpp issue 1040,
+/// fixed upstream by PR 1319), and LoadAll collects them until memory runs out.
+[[nodiscard]] YAML::Node loadOneYamlDocument(const std::string& text, const std::string& origin);
+
 /// Reads one value into @p s (same rules and messages as readSettings()).
 void readSetting(const YAML::Node& value, const Setting& s, const std::string& origin);
 
