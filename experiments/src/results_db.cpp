@@ -19,6 +19,44 @@ namespace vmcs::experiments {
 namespace fs = std::filesystem;
 
 namespace {
+enum class FieldType { String, Boolean, Count, Number };
+const char* fieldTypeName(FieldType t) {
+  switch (t) {
+    case FieldType::String:
+      return "a string";
+    case FieldType::Boolean:
+      return "true or false";
+    case FieldType::Count:
+      return "a non-negative integer";
+    case FieldType::Number:
+      return "a number or null";
+  }
+  return "?";
+}
+/// Row fields writeResultsDb reads and the types it needs.
+const std::vector<std::pair<std::string, FieldType>> kRowFieldTypes = {{"experiment", FieldType::String},
+                                                                       {"experiment_fingerprint", FieldType::String},
+                                                                       {"experiment_seed", FieldType::Count},
+                                                                       {"completed", FieldType::Boolean},
+                                                                       {"end_reason", FieldType::String},
+                                                                       {"wall_time_s", FieldType::Number},
+                                                                       {"sim_time_s", FieldType::Number},
+                                                                       {"cpu_time_s", FieldType::Number},
+                                                                       {"completion_time_s", FieldType::Number},
+                                                                       {"targets_empty_time_s", FieldType::Number},
+                                                                       {"total_load", FieldType::Number},
+                                                                       {"delivered_load", FieldType::Number},
+                                                                       {"min_uv_distance_m", FieldType::Number},
+                                                                       {"connectivity_fraction", FieldType::Number},
+                                                                       {"jain_fairness", FieldType::Number},
+                                                                       {"min_obstacle_clearance_m", FieldType::Number},
+                                                                       {"mean_distance_flown_m", FieldType::Number},
+                                                                       {"seed", FieldType::Count},
+                                                                       {"num_uvs", FieldType::Count},
+                                                                       {"num_targets", FieldType::Count},
+                                                                       {"collisions", FieldType::Count},
+                                                                       {"topology_changes", FieldType::Count}};
+
 /// The fields that differ between two executions of the same run (machine, load, clock).
 nlohmann::json withoutTiming(nlohmann::json row) {
   for (const char* f : {"wall_time_s", "cpu_time_s", "real_time_factor"}) row.erase(f);
@@ -61,6 +99,19 @@ std::vector<nlohmann::json> readResultRows(const std::vector<std::string>& paths
         throw mapping::InputError(where + ": expected a vmcs sweep row (run, scheme, ...)");
       if (row.contains("params") && !row["params"].is_object())
         throw mapping::InputError(where + ": params: expected an object of scenario keys");
+      // The fields the database reads, with their types (found by fuzz_results: a number
+      // where a string belongs escaped as nlohmann's type_error, exit 1).
+      for (const auto& [field, type] : kRowFieldTypes) {
+        if (!row.contains(field)) continue;
+        const nlohmann::json& v = row[field];
+        const bool ok = type == FieldType::String    ? v.is_string()
+                        : type == FieldType::Boolean ? v.is_boolean()
+                        : type == FieldType::Count   ? v.is_number_unsigned() || (v.is_number_integer() && v >= 0)
+                                                     : v.is_number() || v.is_null();
+        if (!ok)
+          throw mapping::InputError(where + ": " + field + ": expected " + fieldTypeName(type) + ", got " +
+                                    std::string(v.type_name()));
+      }
       const std::string name = row.value("experiment", std::string("vmcs"));
       const std::string fp = row.value("experiment_fingerprint", std::string("none"));
       const auto [known, fresh] = fingerprintOf.emplace(name, fp);

@@ -427,3 +427,23 @@ TEST(Sweep, ResumeRefusesResultsOfAChangedExperiment) {
   // The unchanged experiment resumes as before (nothing left to do).
   EXPECT_EQ(experiments::runSweep(e, out.string(), o), 0);
 }
+
+// Found by fuzz_results: a row whose field has another type (here a numeric fingerprint)
+// escaped as nlohmann's type_error (exit 1); now an input error naming the line and field.
+TEST(ResultsDb, ARowFieldOfTheWrongTypeNamesTheLineAndField) {
+  const fs::path rows = dir() / "typed.jsonl";
+  std::ofstream(rows) << R"({"run": 1, "scheme": "vmcs", "experiment_fingerprint": 314761249404})"
+                      << "\n";
+  try {
+    (void)experiments::readResultRows({rows.string()});
+    ADD_FAILURE() << "a numeric fingerprint was accepted";
+  } catch (const mapping::InputError& e) {
+    EXPECT_NE(
+        std::string(e.what()).find(rows.string() + ": line 1: experiment_fingerprint: expected a string, got number"),
+        std::string::npos)
+        << e.what();
+  }
+  std::ofstream(rows) << R"({"run": 1, "scheme": "vmcs", "wall_time_s": "slow"})"
+                      << "\n";
+  EXPECT_THROW((void)experiments::readResultRows({rows.string()}), mapping::InputError);
+}
