@@ -1,8 +1,9 @@
 # libFuzzer harnesses (VMCS_FUZZ=ON, clang only). Each is a target fuzz_NAME with a seed
 # corpus in fuzz/corpus/NAME; `scripts/fuzz.sh` runs them for a bounded time, and ctest
 # replays each seed corpus (fuzz.NAME.corpus) as a regression test.
-set(VMCS_FUZZERS map scenario experiment recording results)
+set(VMCS_FUZZERS map cloud scenario experiment recording results)
 set(fuzz_deps_map vmcs::mapping)
+set(fuzz_deps_cloud vmcs::mapping octomap)
 set(fuzz_deps_scenario vmcs::baselines)
 set(fuzz_deps_experiment vmcs::experiments vmcs::baselines)
 set(fuzz_deps_recording vmcs::swarm)

@@ -22,7 +22,7 @@ while [[ $# -gt 0 ]]; do
     *) names+=("$1"); shift ;;
   esac
 done
-[[ ${#names[@]} -gt 0 ]] || names=(map scenario experiment recording results)
+[[ ${#names[@]} -gt 0 ]] || names=(map cloud scenario experiment recording results)
 if ! [[ "$seconds" =~ ^[0-9]+$ ]] || [[ "$seconds" -lt 1 ]]; then
   echo "fuzz.sh: -t: expected a whole number of seconds >= 1, got '$seconds'" >&2; exit 2
 fi

@@ -1,14 +1,16 @@
-// vmcs map info / vmcs map generate.
+// vmcs map info / vmcs map generate / vmcs map convert.
 #include "commands.hpp"
 
 #include "vmcs/mapping/generators.hpp"
 #include "vmcs/mapping/occupancy_world.hpp"
+#include "vmcs/mapping/point_cloud.hpp"
 
 #include <octomap/OcTree.h>
 
 #include <nlohmann/json.hpp>
 
 #include <chrono>
+#include <filesystem>
 #include <iomanip>
 #include <iostream>
 
@@ -20,6 +22,8 @@ void printInfo(const mapping::OccupancyWorld& w, bool json) {
   const auto dims = w.gridDims();
   if (json) {
     nlohmann::json j{{"file", i.file},
+                     {"name", std::filesystem::path(i.file).stem().string()},
+                     {"frame", "map"},  // runs on the map use its frame as the world frame
                      {"tree_type", i.treeType},
                      {"resolution_m", i.resolution},
                      {"bounds_min_m", {i.bounds.min.x(), i.bounds.min.y(), i.bounds.min.z()}},
@@ -38,6 +42,8 @@ void printInfo(const mapping::OccupancyWorld& w, bool json) {
   const double box = s.prod();
   std::cout << std::fixed << std::setprecision(3);
   std::cout << i.file << ": OctoMap " << i.treeType << ", resolution " << i.resolution << " m\n";
+  std::cout << "  name     " << std::filesystem::path(i.file).stem().string()
+            << "; frame: the map's own (runs on it use it as the world frame, x y z in m)\n";
   std::cout << "  bounds   [" << i.bounds.min.x() << ", " << i.bounds.min.y() << ", " << i.bounds.min.z() << "] to ["
             << i.bounds.max.x() << ", " << i.bounds.max.y() << ", " << i.bounds.max.z() << "] m (" << s.x() << " x "
             << s.y() << " x " << s.z() << " m)\n";
@@ -71,11 +77,68 @@ Command addMapCommand(CLI::App& app) {
       ->capture_default_str();
   gen->add_option("--resolution", opts->resolution, "Voxel edge, m")->capture_default_str();
   gen->add_option("--size", *size, "World extent x,y,z in m")->delimiter(',')->expected(3)->capture_default_str();
+  auto origin = std::make_shared<std::vector<double>>(std::vector<double>{0, 0, 0});
+  auto centered = std::make_shared<bool>(false);
+  gen->add_option("--origin", *origin, "Lower corner of the world box x,y,z in m (a multiple of the resolution)")
+      ->delimiter(',')
+      ->expected(3)
+      ->capture_default_str();
+  gen->add_flag("--centered", *centered,
+                "Centre the world on the map frame's origin (negative coordinates; overrides --origin)");
   gen->add_option("--clear-radius", opts->clearRadius, "Free ball around the world centre, m")->capture_default_str();
   gen->add_option("-o,--output", *out, "Output .bt file")->required();
 
+  CLI::App* conv = app.add_subcommand(
+      "convert", "Convert a point cloud (.ply, .pcd, .xyz) to an OctoMap .bt with OctoMap's own insertion");
+  auto cloudIn = std::make_shared<std::string>();
+  auto convOut = std::make_shared<std::string>();
+  auto convRes = std::make_shared<double>(0.1);
+  auto sensor = std::make_shared<std::vector<double>>();
+  auto maxRange = std::make_shared<double>(-1.0);
+  conv->add_option("input", *cloudIn, "Point cloud: .ply (ascii/binary), .pcd (ascii/binary) or .xyz")->required();
+  conv->add_option("-o,--output", *convOut, "Output .bt file")->required();
+  conv->add_option("--resolution", *convRes, "Voxel edge, m")->capture_default_str();
+  conv->add_option("--sensor-origin", *sensor,
+                   "Where the sensor stood, x,y,z in m: cells along each ray become free (insertPointCloud); "
+                   "without it only the points' cells are marked occupied")
+      ->delimiter(',')
+      ->expected(3);
+  conv->add_option("--max-range", *maxRange, "With --sensor-origin: rays are cut at this range, m (-1 = unlimited)")
+      ->capture_default_str();
+
   return [=]() -> int {
     return reportErrors("map", [&]() -> int {
+      if (conv->parsed()) {
+        if (convOut->size() < 3 || convOut->substr(convOut->size() - 3) != ".bt") {
+          std::cerr << "vmcs map convert: error: --output: expected a file name ending in .bt, got '" << *convOut
+                    << "'\n";
+          return kExitBadInput;
+        }
+        const auto t0 = std::chrono::steady_clock::now();
+        const mapping::PointCloud cloud = mapping::readPointCloud(*cloudIn);
+        mapping::CloudInsertion how;
+        how.resolution = *convRes;
+        how.maxRange = *maxRange;
+        if (!sensor->empty()) how.sensorOrigin = mapping::Vec3((*sensor)[0], (*sensor)[1], (*sensor)[2]);
+        std::unique_ptr<octomap::OcTree> tree;
+        try {
+          tree = mapping::cloudToOctree(cloud, how);
+        } catch (const std::invalid_argument& e) {
+          throw mapping::InputError(*cloudIn + ": " + e.what());
+        }
+        mapping::writeBinaryTree(*tree, *convOut);
+        const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+        std::cout << "vmcs map convert: " << *cloudIn << " (" << cloud.format << ", " << cloud.points.size()
+                  << " points) -> " << *convOut << " at " << mapping::formatNumber(how.resolution) << " m, "
+                  << (how.sensorOrigin ? "rays from " + mapping::formatPoint(*how.sensorOrigin)
+                                       : std::string("points only (no sensor origin: free space stays unknown)"))
+                  << ", " << tree->size() << " nodes, " << std::fixed << std::setprecision(2) << s << " s\n";
+        if (cloud.viewpoint && !how.sensorOrigin)
+          std::cout << "  note: the .pcd gives VIEWPOINT " << mapping::formatPoint(*cloud.viewpoint)
+                    << "; --sensor-origin " << cloud.viewpoint->x() << "," << cloud.viewpoint->y() << ","
+                    << cloud.viewpoint->z() << " would mark the space it saw free\n";
+        return 0;
+      }
       if (info->parsed()) {
         const auto w = mapping::OccupancyWorld::load(*file);
         printInfo(*w, *json);
@@ -83,6 +146,9 @@ Command addMapCommand(CLI::App& app) {
       }
       opts->kind = mapping::parseWorldKind(*kind);
       opts->size = mapping::Vec3((*size)[0], (*size)[1], (*size)[2]);
+      opts->origin = mapping::Vec3((*origin)[0], (*origin)[1], (*origin)[2]);
+      if (*centered)  // half the size, rounded to whole voxels so the lattice stays aligned
+        opts->origin = -((0.5 * opts->size / opts->resolution).array().round() * opts->resolution).matrix();
       if (out->size() < 3 || out->substr(out->size() - 3) != ".bt") {
         std::cerr << "vmcs map generate: error: --output: expected a file name ending in .bt, got '" << *out << "'\n";
         return kExitBadInput;

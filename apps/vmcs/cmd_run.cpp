@@ -71,7 +71,8 @@ struct ScenarioFlags {
 
   /// Loads the file (or default) and applies the overrides; throws ScenarioError.
   [[nodiscard]] Scenario resolve() const {
-    Scenario s = file.empty() ? swarm::parseScenario("", "default scenario") : swarm::loadScenario(file);
+    // Validated once the flags are applied (--map changes the world box the file's points are in).
+    Scenario s = file.empty() ? swarm::parseScenario("", "default scenario") : swarm::readScenarioFile(file);
     if (map) s.world.map = *map;  // relative to the working directory
     if (unknown) s.world.unknownIsOccupied = *unknown == "occupied";
     if (uvs) s.uvs.count = *uvs;
@@ -196,7 +197,11 @@ Command addRunCommand(CLI::App& app) {
       const Scenario& s = mission.scenario();
       const mapping::Environment* env = &mission.environment();
       swarm::StagedDirectory out(*output);
-      if (!*quiet) warnIfInfeasible(sim);
+      if (!*quiet) {
+        // Decisions taken to fit defaults to the map (also at the top of scenario.yaml).
+        for (const std::string& line : s.fitted) std::cerr << "vmcs run: fitted to the map: " << line << "\n";
+        warnIfInfeasible(sim);
+      }
       std::unique_ptr<swarm::RecordingWriter> recorder;
       if (*record) {
         if (!(*recordRate > 0.0) || !std::isfinite(*recordRate) || *recordRate * s.time.dt > 1.0 + 1e-9) {
@@ -245,7 +250,16 @@ Command addScenarioCommand(CLI::App& app) {
         std::cout << swarm::scenarioReference();
         return 0;
       }
-      std::cout << swarm::dumpScenario(flags->resolve());
+      Scenario s = flags->resolve();
+      // With a map: the scenario as a run would use it (fitted, world.bounds_m set).
+      if (!s.world.map.empty()) {
+        try {
+          (void)swarm::makeEnvironment(s);
+        } catch (const std::invalid_argument& e) {
+          throw swarm::ScenarioError(std::string(e.what()) + " (in the world of map " + s.world.map + ")");
+        }
+      }
+      std::cout << swarm::dumpScenario(s);
       return 0;
     } catch (const std::exception& e) {
       std::cerr << "vmcs scenario: error: " << e.what() << "\n";

@@ -3,9 +3,10 @@
 seed: 1  # every random draw derives from this (at most 2^63 - 1)
 scheme: vmcs  # control scheme (vmcs run --help lists them)
 world:
-  size_m: [100, 100, 50]  # box extent x, y, z (a map sets it to the map's extent)
+  size_m: [100, 100, 50]  # box extent x, y, z of open space, [0, size_m] (with bounds_m or a map: their extent)
+  bounds_m: auto  # world box corners, world frame; auto = the map's known bounds ([0, size_m] in open space)
   boundary: clamp  # a move leaving the box stops at its wall
-  map: ~  # OctoMap .bt/.ot, relative to the scenario file; ~ = open space
+  map: ~  # OctoMap .bt/.ot, relative to the scenario file; ~ = open space; positions are in its frame
   unknown: occupied  # never-observed map cells count as
   placement_clearance_m: 1  # gateway, station, starts and targets this far from obstacles (beyond the body radius)
 uvs:

@@ -50,6 +50,18 @@ std::string Environment::describe() const {
   return os.str();
 }
 
+std::string formatPoint(const Vec3& p) {
+  // Appended piece by piece: GCC 12 reports a false -Wrestrict on "[" + string (GCC bug 105329).
+  std::string out(1, '[');
+  out += formatNumber(p.x());
+  out += ", ";
+  out += formatNumber(p.y());
+  out += ", ";
+  out += formatNumber(p.z());
+  out += ']';
+  return out;
+}
+
 OpenSpace::OpenSpace(const Vec3& size) {
   if (!(size.array() > 0.0).all() || !size.allFinite()) {
     throw std::invalid_argument("OpenSpace: size must be finite and positive on every axis");
@@ -58,9 +70,17 @@ OpenSpace::OpenSpace(const Vec3& size) {
   bounds_.max = size;
 }
 
+OpenSpace::OpenSpace(const Aabb& box) : bounds_(box) {
+  if (!box.min.allFinite() || !box.max.allFinite() || !(box.min.array() < box.max.array()).all())
+    throw std::invalid_argument("OpenSpace: the box must be finite with min < max on every axis");
+}
+
 std::string OpenSpace::describe() const {
   std::ostringstream os;
-  os << "open space " << bounds_.max.x() << " x " << bounds_.max.y() << " x " << bounds_.max.z() << " m";
+  const Vec3 s = bounds_.size();
+  os << "open space " << s.x() << " x " << s.y() << " x " << s.z() << " m";
+  if (!bounds_.min.isZero())
+    os << " from [" << bounds_.min.x() << ", " << bounds_.min.y() << ", " << bounds_.min.z() << "]";
   return os.str();
 }
 

@@ -71,6 +71,13 @@ std::unique_ptr<octomap::OcTree> generateWorld(const GeneratorOptions& o) {
     throw std::invalid_argument("resolution: expected a value in [0.05, 5] m, got " + formatNumber(o.resolution));
   if (!o.size.allFinite() || (o.size.array() < 4.0 * o.resolution).any() || (o.size.array() > 2000.0).any())
     throw std::invalid_argument("size: expected every side in [4 resolution, 2000] m");
+  const Vec3 cells = o.origin / o.resolution;
+  if (!o.origin.allFinite() || (cells.array() - cells.array().round()).abs().maxCoeff() > 1e-6 ||
+      o.origin.cwiseAbs().maxCoeff() > 1e5)
+    throw std::invalid_argument(
+        "origin: expected a corner on the voxel lattice (each component a multiple of the "
+        "resolution " +
+        formatNumber(o.resolution) + " m, at most 1e5 m), got " + formatPoint(o.origin));
   Grid g{static_cast<int>(std::lround(o.size.x() / o.resolution)),
          static_cast<int>(std::lround(o.size.y() / o.resolution)),
          static_cast<int>(std::lround(o.size.z() / o.resolution)),
@@ -146,11 +153,12 @@ std::unique_ptr<octomap::OcTree> generateWorld(const GeneratorOptions& o) {
 
   auto tree = std::make_unique<octomap::OcTree>(o.resolution);
   // Cell centres at (i + 0.5) res line up with OctoMap's voxel centres when the box
-  // starts at a multiple of the resolution (it starts at 0).
+  // starts at a multiple of the resolution (the origin is checked to be one). The world is
+  // built in [0, size] and moved to [origin, origin + size].
   for (int k = 0; k < g.nz; ++k) {
     for (int j = 0; j < g.ny; ++j) {
       for (int i = 0; i < g.nx; ++i) {
-        const Vec3 c = g.centre(i, j, k);
+        const Vec3 c = o.origin + g.centre(i, j, k);
         const bool occ = g.occ[g.at(i, j, k)] != 0;
         tree->updateNode(
             octomap::point3d(static_cast<float>(c.x()), static_cast<float>(c.y()), static_cast<float>(c.z())),

@@ -249,30 +249,32 @@ UnknownPolicy parseUnknownPolicy(const std::string& s) {
   throw std::invalid_argument("expected 'occupied' or 'free', got '" + s + "'");
 }
 
-std::unique_ptr<OccupancyWorld> OccupancyWorld::load(const std::string& path, UnknownPolicy unknown) {
-  return fromBytes(readAll(path), path, unknown);
+std::unique_ptr<OccupancyWorld> OccupancyWorld::load(const std::string& path, UnknownPolicy unknown,
+                                                     const std::optional<Aabb>& box) {
+  return fromBytes(readAll(path), path, unknown, kMaxGridBytes, box);
 }
 
 std::unique_ptr<OccupancyWorld> OccupancyWorld::fromBytes(const std::string& bytes, const std::string& name,
-                                                          UnknownPolicy unknown, std::uint64_t maxGridBytes) {
-  return std::make_unique<OccupancyWorld>(readTree(bytes, name), unknown, name, maxGridBytes);
+                                                          UnknownPolicy unknown, std::uint64_t maxGridBytes,
+                                                          const std::optional<Aabb>& box) {
+  return std::make_unique<OccupancyWorld>(readTree(bytes, name), unknown, name, maxGridBytes, box);
 }
 
 OccupancyWorld::OccupancyWorld(std::shared_ptr<octomap::OcTree> tree, UnknownPolicy unknown, std::string name,
-                               std::uint64_t maxGridBytes)
+                               std::uint64_t maxGridBytes, const std::optional<Aabb>& box)
     : tree_(std::move(tree)), unknown_(unknown) {
   info_.file = std::move(name);
   info_.treeType = "OcTree";
   info_.resolution = tree_->getResolution();
   info_.nodes = tree_->size();
   info_.occupancyThreshold = tree_->getOccupancyThres();
-  buildGrid(maxGridBytes);
+  buildGrid(maxGridBytes, box);
   buildClearance();
 }
 
 OccupancyWorld::~OccupancyWorld() = default;
 
-void OccupancyWorld::buildGrid(std::uint64_t maxGridBytes) {
+void OccupancyWorld::buildGrid(std::uint64_t maxGridBytes, const std::optional<Aabb>& box) {
   res_ = tree_->getResolution();
   Vec3 lo = Vec3::Constant(std::numeric_limits<double>::infinity());
   Vec3 hi = -lo;
@@ -286,8 +288,25 @@ void OccupancyWorld::buildGrid(std::uint64_t maxGridBytes) {
   }
   if (leaves == 0) throw MapError(info_.file + ": the map has no leaves (nothing known)");
   info_.leaves = leaves;
-  origin_ = lo;
+  const Vec3 nKnown = ((hi - lo) / res_).array().round().max(1.0);
+  info_.bounds = Aabb{lo, lo + nKnown * res_};
+  if (box && !(box->min.allFinite() && box->max.allFinite() && (box->min.array() < box->max.array()).all()))
+    throw MapError(info_.file + ": expected a world box with min < max on every axis");
+  box_ = box.value_or(info_.bounds);
+  // The grid covers the world box, snapped outwards to the map's voxel lattice (voxel faces
+  // lie at the known box's corner plus whole cells), so cells line up with the tree's.
+  constexpr double kSnap = 1e-6;
+  origin_ = lo + ((box_.min - lo) / res_ + Vec3::Constant(kSnap)).array().floor().matrix() * res_;
+  const Vec3 gridHi = lo + ((box_.max - lo) / res_ - Vec3::Constant(kSnap)).array().ceil().matrix() * res_;
+  hi = gridHi;
+  lo = origin_;
   const Vec3 n = ((hi - lo) / res_).array().round();
+  if (n.prod() * static_cast<double>(kGridBytesPerCell) > static_cast<double>(maxGridBytes))
+    throw MapError(info_.file + ": the query grid would need " +
+                   formatNumber(n.prod() * kGridBytesPerCell / 1048576.0) + " MiB (" + formatNumber(n.x()) + " x " +
+                   formatNumber(n.y()) + " x " + formatNumber(n.z()) + " cells at " + formatNumber(res_) +
+                   " m), more than the " + std::to_string(maxGridBytes >> 20) +
+                   " MiB allowed; expected a smaller world box (world.bounds_m) or map");
   nx_ = std::max(1, static_cast<int>(n.x()));
   ny_ = std::max(1, static_cast<int>(n.y()));
   nz_ = std::max(1, static_cast<int>(n.z()));
@@ -304,7 +323,6 @@ void OccupancyWorld::buildGrid(std::uint64_t maxGridBytes) {
                    " MiB allowed; expected a map whose known leaves span at most " +
                    std::to_string(maxGridBytes / kGridBytesPerCell) + " cells");
   }
-  info_.bounds = Aabb{lo, lo + Vec3(nx_, ny_, nz_) * res_};
   cells_.assign(total, Cell::Unknown);
   double occVol = 0.0, freeVol = 0.0;
   for (auto it = tree_->begin_leafs(), end = tree_->end_leafs(); it != end; ++it) {
@@ -475,7 +493,7 @@ bool OccupancyWorld::touchesUnknown(const Vec3& p, double radius) const {
 
 std::optional<RayHit> OccupancyWorld::castRay(const Vec3& origin, const Vec3& dir, double maxRange) const {
   // Clip the ray to the grid box (slab method).
-  const Vec3 bmin = origin_, bmax = info_.bounds.max;
+  const Vec3 bmin = origin_, bmax = origin_ + Vec3(nx_, ny_, nz_) * res_;
   double t0 = 0.0, t1 = maxRange;
   for (int a = 0; a < 3; ++a) {
     if (std::abs(dir[a]) < 1e-300) {
@@ -550,7 +568,7 @@ std::optional<RayHit> OccupancyWorld::castRayOctomap(const Vec3& origin, const V
     // if that cell is inside the map's known box (beyond it is outside the world).
     const Vec3 e(end.x(), end.y(), end.z());
     const bool atRange = (e - origin).norm() > maxRange;
-    hit = !atRange && tree_->search(end) == nullptr && info_.bounds.contains(e);
+    hit = !atRange && tree_->search(end) == nullptr && Aabb{origin_, origin_ + Vec3(nx_, ny_, nz_) * res_}.contains(e);
   }
   if (!hit) return std::nullopt;
   octomap::point3d surface;
@@ -586,9 +604,9 @@ VoxelSet OccupancyWorld::surfaceVoxels() const {
 
 std::string OccupancyWorld::describe() const {
   std::ostringstream os;
-  const Vec3 s = info_.bounds.size();
-  os << "map " << info_.file << " (" << s.x() << " x " << s.y() << " x " << s.z() << " m at " << res_
-     << " m, unknown = " << toString(unknown_) << ")";
+  const Vec3 s = box_.size();
+  os << "map " << info_.file << " (" << s.x() << " x " << s.y() << " x " << s.z() << " m from [" << box_.min.x() << ", "
+     << box_.min.y() << ", " << box_.min.z() << "] at " << res_ << " m, unknown = " << toString(unknown_) << ")";
   return os.str();
 }
 

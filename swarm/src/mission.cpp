@@ -9,7 +9,8 @@ Mission::Mission(Scenario scenario, std::shared_ptr<const mapping::Environment> 
     try {
       env_ = makeEnvironment(scenario);  // with a map, sets world.size to its extent
     } catch (const std::invalid_argument& e) {
-      throw ScenarioError(scenario.world.map + ": " + e.what());
+      // A field the map makes invalid is the scenario's: named first, the map after it.
+      throw ScenarioError(std::string(e.what()) + " (in the world of map " + scenario.world.map + ")");
     }
   } else {
     env_ = std::move(env);

@@ -11,11 +11,12 @@ namespace vmcs::swarm {
 
 namespace {
 std::string num(double v) { return mapping::formatNumber(v); }
-void requireInside(const char* field, const Vec3& p, const Vec3& size) {
-  if (!p.allFinite() || (p.array() < 0.0).any() || (p.array() > size.array()).any()) {
+void requireInside(const char* field, const Vec3& p, const mapping::Aabb& box) {
+  if (!p.allFinite() || !box.contains(p)) {
     std::ostringstream os;
-    os << field << ": expected a point inside the world box [0, " << size.x() << "] x [0, " << size.y() << "] x [0, "
-       << size.z() << "] m, got [" << p.x() << ", " << p.y() << ", " << p.z() << "]";
+    os << field << ": expected a point inside the world box [" << num(box.min.x()) << ", " << num(box.max.x())
+       << "] x [" << num(box.min.y()) << ", " << num(box.max.y()) << "] x [" << num(box.min.z()) << ", "
+       << num(box.max.z()) << "] m (world frame), got " << mapping::formatPoint(p);
     throw std::invalid_argument(os.str());
   }
 }
@@ -32,9 +33,12 @@ const char* nameOf(const std::array<std::pair<E, const char*>, N>& names, E v) {
 
 void WorldOptions::describe(SettingList& l) {
   l.point("size_m", size, "m", SettingRange::upTo(limits::kMaxLength),
-          "box extent x, y, z (a map sets it to the map's extent)")
+          "box extent x, y, z of open space, [0, size_m] (with bounds_m or a map: their extent)")
+      .optionalBox("bounds_m", bounds, "m", "auto",
+                   "world box corners, world frame; auto = the map's known bounds ([0, size_m] in open space)")
       .choice("boundary", boundary, kBoundaryModeNames, "a move leaving the box stops at its wall")
-      .text("map", map, "OctoMap .bt/.ot, relative to the scenario file; ~ = open space", true)
+      .text("map", map, "OctoMap .bt/.ot, relative to the scenario file; ~ = open space; positions are in its frame",
+            true)
       .choice("unknown", unknownIsOccupied, kUnknownNames, "never-observed map cells count as")
       .real("placement_clearance_m", placementClearance, "m", SettingRange::closed(0.0, limits::kMaxLength),
             "gateway, station, starts and targets this far from obstacles (beyond the body radius)");
@@ -113,17 +117,26 @@ void Scenario::validate() const {
   if (seed > static_cast<std::uint64_t>(std::numeric_limits<std::int64_t>::max()))
     throw std::invalid_argument("seed: expected an integer in [0, 9223372036854775807], got " + std::to_string(seed));
   // Relations between fields.
-  if (2.0 * uvs.bodyRadius >= world.size.minCoeff())
-    throw std::invalid_argument("uvs.body_radius_m: expected less than half the smallest world side, got " +
-                                num(uvs.bodyRadius));
+  const mapping::Aabb b = box();
+  if (world.bounds && ((b.size() - world.size).array().abs() > 1e-9 * b.size().array().max(1.0)).any())
+    throw std::invalid_argument("world.size_m: expected the extent of world.bounds_m " +
+                                mapping::formatPoint(b.size()) + " (or leave one of them out), got " +
+                                mapping::formatPoint(world.size));
   if (mission.loadMax < mission.loadMin)
     throw std::invalid_argument("mission.load_max: expected >= mission.load_min (" + num(mission.loadMin) + "), got " +
                                 num(mission.loadMax));
-  if (2.0 * mission.targetMargin >= world.size.minCoeff())
-    throw std::invalid_argument("mission.target_margin_m: expected less than half the smallest world side, got " +
-                                num(mission.targetMargin));
-  if (mission.gateway) requireInside("mission.gateway_m", *mission.gateway, world.size);
-  if (mission.station) requireInside("mission.station_m", *mission.station, world.size);
+  // With a map, the box is known (and defaults fitted to it) only once the map is loaded.
+  if (world.map.empty() || worldFitted) {
+    const double side = b.size().minCoeff();
+    if (2.0 * uvs.bodyRadius >= side)
+      throw std::invalid_argument("uvs.body_radius_m: expected less than half the smallest world side (" +
+                                  num(0.5 * side) + " m), got " + num(uvs.bodyRadius));
+    if (2.0 * mission.targetMargin >= side)
+      throw std::invalid_argument("mission.target_margin_m: expected less than half the smallest world side (" +
+                                  num(0.5 * side) + " m), got " + num(mission.targetMargin));
+    if (mission.gateway) requireInside("mission.gateway_m", *mission.gateway, b);
+    if (mission.station) requireInside("mission.station_m", *mission.station, b);
+  }
   if (time.timeout / time.dt > limits::kMaxSteps)
     throw std::invalid_argument("time.timeout_s: expected at most " + num(limits::kMaxSteps) +
                                 " steps of time.step_s, got " + num(time.timeout / time.dt));
@@ -172,7 +185,12 @@ std::int64_t Scenario::targetsInRun() const {
   return static_cast<std::int64_t>(n);
 }
 
-Vec3 Scenario::gatewayPosition() const { return mission.gateway.value_or(0.5 * world.size); }
+mapping::Aabb Scenario::box() const { return world.bounds.value_or(mapping::Aabb{Vec3::Zero(), world.size}); }
+void Scenario::setBox(const mapping::Aabb& b) {
+  world.bounds = b;
+  world.size = b.size();
+}
+Vec3 Scenario::gatewayPosition() const { return mission.gateway.value_or(box().center()); }
 Vec3 Scenario::stationPosition() const { return mission.station.value_or(gatewayPosition()); }
 
 const char* toString(CompletionRule r) { return nameOf(kCompletionRuleNames, r); }

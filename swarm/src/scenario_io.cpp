@@ -38,6 +38,19 @@ void readScenarioOver(Scenario& s, const std::string& yamlText, const std::strin
   } catch (const mapping::InputError& e) {
     throw ScenarioError(e.what());
   }
+  // world.size_m follows world.bounds_m; a file giving both must give them alike.
+  if (s.world.bounds) {
+    const Vec3 extent = s.world.bounds->size();
+    const YAML::Node world = root.IsMap() ? root["world"] : YAML::Node();
+    if (world.IsMap() && world["size_m"] &&
+        ((extent - s.world.size).array().abs() > 1e-9 * extent.array().max(1.0)).any())
+      throw ScenarioError(origin + ": world.size_m: expected the extent of world.bounds_m [" +
+                          mapping::formatNumber(extent.x()) + ", " + mapping::formatNumber(extent.y()) + ", " +
+                          mapping::formatNumber(extent.z()) + "] or no size_m, got [" +
+                          mapping::formatNumber(s.world.size.x()) + ", " + mapping::formatNumber(s.world.size.y()) +
+                          ", " + mapping::formatNumber(s.world.size.z()) + "]");
+    s.world.size = extent;
+  }
 }
 
 void setScenarioKey(Scenario& s, const std::string& key, const std::string& yamlValue, const std::string& origin) {
@@ -50,6 +63,7 @@ void setScenarioKey(Scenario& s, const std::string& key, const std::string& yaml
   } catch (const mapping::InputError& e) {
     throw ScenarioError(e.what());
   }
+  if (key == "world.bounds_m" && s.world.bounds) s.world.size = s.world.bounds->size();
 }
 
 Scenario parseScenario(const std::string& yamlText, const std::string& origin) {
@@ -63,14 +77,15 @@ Scenario parseScenario(const std::string& yamlText, const std::string& origin) {
   return s;
 }
 
-Scenario loadScenario(const std::string& path) {
+Scenario readScenarioFile(const std::string& path) {
   std::string text;
   try {
     text = mapping::readInputFile(path, mapping::kMaxTextInputBytes, "a readable YAML scenario file");
   } catch (const mapping::InputError& e) {
     throw ScenarioError(e.what());
   }
-  Scenario s = parseScenario(text, path);
+  Scenario s;
+  readScenarioOver(s, text, path);
   // A map named in a scenario file is relative to that file's folder.
   if (!s.world.map.empty() && std::filesystem::path(s.world.map).is_relative()) {
     s.world.map = (std::filesystem::path(path).parent_path() / s.world.map).lexically_normal().string();
@@ -78,10 +93,25 @@ Scenario loadScenario(const std::string& path) {
   return s;
 }
 
+Scenario loadScenario(const std::string& path) {
+  Scenario s = readScenarioFile(path);
+  try {
+    s.validate();
+  } catch (const std::invalid_argument& e) {
+    throw ScenarioError(path + ": " + e.what());
+  }
+  return s;
+}
+
 std::string dumpScenario(const Scenario& scenario) {
   Scenario s = scenario;
   const SettingList settings = settingsOf(s);
-  return writeSettings(settings, "vmcs scenario; units in the key names (_m metres, _s seconds, _mps m/s) or in [ ]");
+  std::string header = "vmcs scenario; units in the key names (_m metres, _s seconds, _mps m/s) or in [ ]";
+  if (!scenario.fitted.empty()) {
+    header += "\nfitted to the map " + scenario.world.map + ":";
+    for (const std::string& line : scenario.fitted) header += "\n  " + line;
+  }
+  return writeSettings(settings, header);
 }
 
 std::string scenarioReference() {

@@ -1,4 +1,5 @@
 #include "vmcs/swarm/settings.hpp"
+#include "vmcs/swarm/limits.hpp"
 
 #include <yaml-cpp/eventhandler.h>
 #include <yaml-cpp/yaml.h>
@@ -76,6 +77,8 @@ std::string kindName(const Setting& s) {
       return "[x, y, z]";
     case SettingKind::OptionalPoint:
       return "[x, y, z] or word";
+    case SettingKind::OptionalBox:
+      return "[[min], [max]] or word";
     case SettingKind::ChoiceList:
       return "list of choices";
     case SettingKind::TextMap:
@@ -104,6 +107,8 @@ std::string expected(const Setting& s) {
       return "a list of 3 numbers [x, y, z]";
     case SettingKind::OptionalPoint:
       return "'" + s.word + "' or a list of 3 numbers [x, y, z]";
+    case SettingKind::OptionalBox:
+      return "'" + s.word + "' or two corners [[xmin, ymin, zmin], [xmax, ymax, zmax]] with min < max";
     case SettingKind::ChoiceList:
       return "a list of names from [" + join(s.choices, ", ") + "]";
     case SettingKind::TextMap:
@@ -195,6 +200,22 @@ void readOne(const YAML::Node& n, const Setting& s, const std::string& origin) {
             *t = readPoint(n, s, origin);
           else
             failRead(origin, s.key, expected(s), got);
+        } else if constexpr (std::is_same_v<T, std::optional<mapping::Aabb>*>) {
+          if (n.IsScalar() && n.Scalar() == s.word) {
+            t->reset();
+            return;
+          }
+          if (!n.IsSequence() || n.size() != 2 || !n[0].IsSequence() || !n[1].IsSequence())
+            failRead(origin, s.key, expected(s), got);
+          mapping::Aabb b;
+          b.min = readPoint(n[0], s, origin);
+          b.max = readPoint(n[1], s, origin);
+          if (!(b.min.array() < b.max.array()).all()) failRead(origin, s.key, expected(s), got);
+          for (int k = 0; k < 3; ++k)
+            if (std::abs(b.min[k]) > s.range.hi || std::abs(b.max[k]) > s.range.hi)
+              failRead(origin, s.key,
+                       "corners with components in [-" + exact(s.range.hi) + ", " + exact(s.range.hi) + "]", got);
+          *t = b;
         } else if constexpr (std::is_same_v<T, std::vector<std::string>*>) {
           if (!n.IsSequence()) failRead(origin, s.key, expected(s), got);
           std::vector<std::string> out;
@@ -300,6 +321,15 @@ void emitValue(YAML::Emitter& e, const Setting& s) {
               << YAML::EndSeq;
           else
             e << s.word;
+        } else if constexpr (std::is_same_v<T, std::optional<mapping::Aabb>*>) {
+          if (*t) {
+            e << YAML::Flow << YAML::BeginSeq;
+            for (const Vec3* c : {&(*t)->min, &(*t)->max})
+              e << YAML::Flow << YAML::BeginSeq << exact(c->x()) << exact(c->y()) << exact(c->z()) << YAML::EndSeq;
+            e << YAML::EndSeq;
+          } else {
+            e << s.word;
+          }
         } else if constexpr (std::is_same_v<T, std::vector<std::string>*>) {
           e << YAML::Flow << YAML::BeginSeq;
           for (const auto& w : *t) e << w;
@@ -466,6 +496,11 @@ SettingList& SettingList::optionalPoint(const std::string& key, std::optional<Ve
   return add(key, SettingKind::OptionalPoint, std::move(unit), SettingRange::any(), std::move(doc), {},
              std::move(unsetWord), &v);
 }
+SettingList& SettingList::optionalBox(const std::string& key, std::optional<mapping::Aabb>& v, std::string unit,
+                                      std::string unsetWord, std::string doc) {
+  return add(key, SettingKind::OptionalBox, std::move(unit), SettingRange::closed(0.0, limits::kMaxLength),
+             std::move(doc), {}, std::move(unsetWord), &v);
+}
 SettingList& SettingList::choiceList(const std::string& key, std::vector<std::string>& v,
                                      std::vector<std::string> choices, std::string doc) {
   return add(key, SettingKind::ChoiceList, "", SettingRange::any(), std::move(doc), std::move(choices), "", &v);
@@ -499,6 +534,14 @@ std::string settingText(const Setting& s) {
           return pointText(*t);
         } else if constexpr (std::is_same_v<T, std::optional<Vec3>*>) {
           return *t ? pointText(**t) : s.word;
+        } else if constexpr (std::is_same_v<T, std::optional<mapping::Aabb>*>) {
+          if (!*t) return s.word;
+          std::string out(1, '[');
+          out += pointText((*t)->min);
+          out += ", ";
+          out += pointText((*t)->max);
+          out += ']';
+          return out;
         } else if constexpr (std::is_same_v<T, std::vector<std::string>*>) {
           return "[" + join(*t, ", ") + "]";
         } else {
@@ -532,6 +575,11 @@ void checkSettings(const SettingList& list) {
               if (!std::isfinite((*t)[k]) || !s.range.contains((*t)[k])) fail("components " + s.range.expected(false));
           } else if constexpr (std::is_same_v<T, std::optional<Vec3>*>) {
             if (*t && !(*t)->allFinite()) fail(expected(s));
+          } else if constexpr (std::is_same_v<T, std::optional<mapping::Aabb>*>) {
+            if (*t &&
+                (!(*t)->min.allFinite() || !(*t)->max.allFinite() || !((*t)->min.array() < (*t)->max.array()).all() ||
+                 (*t)->min.cwiseAbs().maxCoeff() > s.range.hi || (*t)->max.cwiseAbs().maxCoeff() > s.range.hi))
+              fail(expected(s));
           } else if constexpr (std::is_same_v<T, std::vector<std::string>*>) {
             for (const auto& w : *t)
               if (std::find(s.choices.begin(), s.choices.end(), w) == s.choices.end()) fail(expected(s));

@@ -1,6 +1,7 @@
 #include "vmcs/swarm/simulator.hpp"
 
 #include "vmcs/mapping/occupancy_world.hpp"
+#include "vmcs/swarm/fit.hpp"
 #include "vmcs/swarm/network.hpp"
 #include "vmcs/swarm/ray_sensor.hpp"
 #include "vmcs/swarm/vmcs_controller.hpp"
@@ -46,21 +47,26 @@ Simulator::Simulator(Scenario scenario, const mapping::Environment& env, Control
       neighbors_(std::max(scenario_.network.commRange, 1e-9), std::max(0.05 * scenario_.network.commRange, 1e-6)) {
   scenario_.validate();
   box_ = env_.bounds();
-  const Vec3 envSize = box_.size();
-  if (((envSize - scenario_.world.size).array().abs() > 1e-9 * scenario_.world.size.array().max(1.0)).any()) {
-    throw std::invalid_argument("world.size_m: expected the environment's extent " + fmtPoint(envSize) + ", got " +
-                                fmtPoint(scenario_.world.size));
+  const mapping::Aabb want = scenario_.box();
+  const double tol = 1e-9 * std::max(1.0, want.size().cwiseAbs().maxCoeff() + want.min.cwiseAbs().maxCoeff());
+  if (((box_.min - want.min).array().abs() > tol).any() || ((box_.max - want.max).array().abs() > tol).any()) {
+    throw std::invalid_argument("world.bounds_m: expected the environment's box [" + fmtPoint(box_.min) + ", " +
+                                fmtPoint(box_.max) + "], got [" + fmtPoint(want.min) + ", " + fmtPoint(want.max) + "]");
   }
-  gateway_ = box_.min + scenario_.gatewayPosition();
-  station_ = box_.min + scenario_.stationPosition();
+  if (!scenario_.worldFitted) {  // the box is known now: check what depends on it
+    scenario_.worldFitted = true;
+    scenario_.validate();
+  }
+  gateway_ = scenario_.gatewayPosition();
+  station_ = scenario_.stationPosition();
   const double keepOut = scenario_.uvs.bodyRadius + scenario_.world.placementClearance;
   if (!env_.isFree(gateway_, keepOut))
     throw std::invalid_argument("mission.gateway_m: expected a point at least " + mapping::formatNumber(keepOut) +
-                                " m from obstacles and the world boundary, got " + fmtPoint(gateway_ - box_.min) +
+                                " m from obstacles and the world boundary, got " + fmtPoint(gateway_) +
                                 " (in or too close to an obstacle; set mission.gateway_m)");
   if (!env_.isFree(station_, keepOut))
     throw std::invalid_argument("mission.station_m: expected a point at least " + mapping::formatNumber(keepOut) +
-                                " m from obstacles and the world boundary, got " + fmtPoint(station_ - box_.min) +
+                                " m from obstacles and the world boundary, got " + fmtPoint(station_) +
                                 " (in or too close to an obstacle; set mission.station_m)");
   bodyChecker_ = env_.makeBodyChecker(std::max(scenario_.uvs.bodyRadius, 1e-3));
 
@@ -164,10 +170,13 @@ long long Simulator::neighborEntries() const { return static_cast<long long>(nei
 Simulator::~Simulator() = default;
 
 std::unique_ptr<mapping::Environment> makeEnvironment(Scenario& s) {
-  if (s.world.map.empty()) return std::make_unique<mapping::OpenSpace>(s.world.size);
+  if (s.world.map.empty()) return std::make_unique<mapping::OpenSpace>(s.box());
   auto w = mapping::OccupancyWorld::load(
-      s.world.map, s.world.unknownIsOccupied ? mapping::UnknownPolicy::Occupied : mapping::UnknownPolicy::Free);
-  s.world.size = w->bounds().size();
+      s.world.map, s.world.unknownIsOccupied ? mapping::UnknownPolicy::Occupied : mapping::UnknownPolicy::Free,
+      s.world.bounds);
+  s.setBox(w->bounds());
+  fitScenarioToWorld(s, *w);
+  s.worldFitted = true;
   s.validate();
   return w;
 }

@@ -8,7 +8,7 @@ namespace vmcs::swarm {
 
 double meanStationTargetDistance(const Scenario& s, const mapping::Environment& env, int cellsPerAxis) {
   const mapping::Aabb box = env.bounds();
-  const Vec3 station = box.min + s.stationPosition();
+  const Vec3 station = s.stationPosition();
   const Vec3 lo = box.min + Vec3::Constant(s.mission.targetMargin);
   const Vec3 hi = box.max - Vec3::Constant(s.mission.targetMargin);
   const int nxy = std::max(2, cellsPerAxis);

@@ -6,6 +6,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <array>
 #include <csignal>
 #include <cstdio>
@@ -346,6 +347,82 @@ TEST(CliMap, GenerateThenRunOnIt) {
   EXPECT_EQ(j["collisions"], 0);
   EXPECT_TRUE(j["min_obstacle_clearance_m"].is_number());
   EXPECT_GT(j["rays_cast"].get<long long>(), 0);
+  fs::remove_all(d);
+}
+
+TEST(CliMap, AMapAloneRunsInItsOwnFrameAndTheFittedScenarioIsPrinted) {
+  const fs::path d = scratch("frame");
+  const std::string map = (d / "c.bt").string();
+  ASSERT_EQ(run("map generate forest --centered --size 60,60,20 -o " + map).status, 0);
+  const Result info = run("map info " + map);
+  EXPECT_NE(info.out.find("bounds   [-30.000, -30.000, -10.000] to [30.000, 30.000, 10.000] m"), std::string::npos)
+      << info.out;
+  const Result r = run("run --map " + map + " -n 5 -o " + (d / "out").string());
+  ASSERT_EQ(r.status, 0) << r.out;
+  EXPECT_NE(r.out.find("from [-30, -30, -10]"), std::string::npos) << r.out;
+  std::ifstream sc(d / "out" / "scenario.yaml");
+  const std::string yaml((std::istreambuf_iterator<char>(sc)), {});
+  EXPECT_NE(yaml.find("bounds_m: [[-30, -30, -10], [30, 30, 10]]"), std::string::npos) << yaml;
+  // uvs.csv positions are in the map's frame: some are negative.
+  std::ifstream uvs(d / "out" / "uvs.csv");
+  std::string header, line;
+  std::getline(uvs, header);
+  bool negative = false;
+  while (std::getline(uvs, line) && !negative) negative = line.find(",-") != std::string::npos;
+  EXPECT_TRUE(negative);
+  const std::string real = std::string(VMCS_SOURCE_DIR) + "/../shared/maps/ecmrv4_withfree.ot";
+  if (fs::exists(real)) {
+    const Result rr = run("run --map " + real + " -o " + (d / "real").string());
+    ASSERT_EQ(rr.status, 0) << rr.out;
+    EXPECT_NE(rr.out.find("vmcs run: fitted to the map: mission.gateway_m"), std::string::npos) << rr.out;
+    const Result s = run("scenario --map " + real);
+    ASSERT_EQ(s.status, 0) << s.out;
+    EXPECT_NE(s.out.find("# fitted to the map"), std::string::npos) << s.out;
+    write(d / "fitted.yaml", s.out);
+    const Result again = run("run " + (d / "fitted.yaml").string() + " -o " + (d / "again").string());
+    ASSERT_EQ(again.status, 0) << again.out;
+    EXPECT_EQ(again.out.find("fitted to the map"), std::string::npos) << again.out;  // nothing left to fit
+    write(d / "margin.yaml", "mission:\n  target_margin_m: 1.5\n");
+    const Result bad = run("run " + (d / "margin.yaml").string() + " --map " + real + " -o " + (d / "bad").string());
+    EXPECT_EQ(bad.status, 2) << bad.out;
+    EXPECT_NE(bad.out.find("mission.target_margin_m: expected less than 1 m"), std::string::npos) << bad.out;
+    EXPECT_FALSE(fs::exists(d / "bad"));
+  }
+  fs::remove_all(d);
+}
+
+TEST(CliMap, ConvertAPointCloudAndRefuseBadOnes) {
+  const fs::path d = scratch("convert");
+  std::ostringstream cloud;
+  for (int i = -20; i <= 20; ++i)
+    for (int k = 0; k <= 10; ++k) cloud << "5 " << i * 0.25 << " " << k * 0.25 << "\n";  // a wall at x = 5
+  write(d / "wall.xyz", cloud.str());
+  const Result r = run("map convert " + (d / "wall.xyz").string() + " -o " + (d / "wall.bt").string() +
+                       " --resolution 0.25 --sensor-origin 0,0,1");
+  ASSERT_EQ(r.status, 0) << r.out;
+  EXPECT_NE(r.out.find("(xyz, 451 points)"), std::string::npos) << r.out;
+  const Result info = run("map info --json " + (d / "wall.bt").string());
+  ASSERT_EQ(info.status, 0) << info.out;
+  const auto j = nlohmann::json::parse(info.out);
+  EXPECT_EQ(j["name"], "wall");
+  EXPECT_EQ(j["frame"], "map");
+  EXPECT_DOUBLE_EQ(j["resolution_m"].get<double>(), 0.25);
+  EXPECT_GT(j["free_volume_m3"].get<double>(), 0.0);  // the rays' cells
+  // Bad clouds: one line naming the file, exit 2, no output written.
+  write(d / "nan.pcd", "FIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nPOINTS 2\nDATA ascii\n1 2 3\nnan nan nan\n");
+  write(d / "cut.ply",
+        "ply\nformat binary_little_endian 1.0\nelement vertex 10\nproperty float x\n"
+        "property float y\nproperty float z\nend_header\nabc");
+  write(d / "empty.xyz", "");
+  for (const char* bad : {"nan.pcd", "cut.ply", "empty.xyz", "none.ply"}) {
+    const Result b = run("map convert " + (d / bad).string() + " -o " + (d / "out.bt").string());
+    EXPECT_EQ(b.status, 2) << bad << ": " << b.out;
+    EXPECT_NE(b.out.find(bad), std::string::npos) << b.out;
+    EXPECT_EQ(std::count(b.out.begin(), b.out.end(), '\n'), 1) << b.out;
+    EXPECT_FALSE(fs::exists(d / "out.bt")) << bad;
+  }
+  EXPECT_EQ(run("map convert " + (d / "wall.xyz").string() + " -o " + (d / "w.bt").string() + " --resolution 0").status,
+            2);
   fs::remove_all(d);
 }
 

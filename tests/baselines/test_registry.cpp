@@ -3,10 +3,17 @@
 #include "vmcs/baselines/centralized.hpp"
 #include "vmcs/baselines/registry.hpp"
 #include "vmcs/mapping/environment.hpp"
+#include "vmcs/mapping/generators.hpp"
 #include "vmcs/swarm/mission.hpp"
 #include "vmcs/swarm/scenario_io.hpp"
 
+#include <octomap/OcTree.h>
+
 #include <gtest/gtest.h>
+
+#include <filesystem>
+
+#include <unistd.h>
 
 using namespace vmcs;
 
@@ -97,4 +104,31 @@ TEST(Registry, PlannedSchemeHasNoObstacleCollisionsInTheShippedWorlds) {
       EXPECT_GT(r.deliveredLoad + r.carriedLoad, 0.0) << name << " seed " << seed;
     }
   }
+}
+
+// A map centred on its origin (negative coordinates) runs a 5-UV mission from the map
+// alone with every scheme; VMCS and the OMPL-planned scheme touch no obstacle.
+TEST(Registry, EverySchemeRunsInAMapCentredOnItsOrigin) {
+  const std::filesystem::path file =
+      std::filesystem::temp_directory_path() / ("vmcs_centred_" + std::to_string(::getpid()) + ".bt");
+  mapping::GeneratorOptions o;
+  o.size = mapping::Vec3(60, 60, 20);
+  o.origin = mapping::Vec3(-30, -30, -10);  // what `vmcs map generate forest --centered --size 60,60,20` writes
+  mapping::writeBinaryTree(*mapping::generateWorld(o), file.string());
+  for (const auto& spec : registry().all()) {
+    swarm::Scenario s;
+    s.world.map = file.string();
+    s.uvs.count = 5;
+    s.scheme = spec.name;
+    swarm::Mission m(s, nullptr, registry());
+    EXPECT_TRUE(m.environment().bounds().min.isApprox(mapping::Vec3(-30, -30, -10))) << spec.name;
+    const swarm::RunSummary r = m.run();
+    EXPECT_GT(r.steps, 0) << spec.name;
+    EXPECT_GT(r.totalLoad, 0.0) << spec.name;  // targets were placed (in the map's frame)
+    if (spec.name == "vmcs" || spec.name == "centralized-ompl") {
+      EXPECT_EQ(r.collisions, 0) << spec.name;
+    }
+  }
+  std::error_code ec;
+  std::filesystem::remove(file, ec);
 }

@@ -1,5 +1,6 @@
 find_package(octomap REQUIRED)
-add_executable(test_mapping test_environment.cpp test_input_file.cpp test_occupancy_world.cpp test_generators.cpp test_collision.cpp)
+add_executable(test_mapping test_environment.cpp test_input_file.cpp test_occupancy_world.cpp test_generators.cpp test_collision.cpp
+  test_point_cloud.cpp)
 target_link_libraries(test_mapping PRIVATE vmcs::mapping octomap GTest::gtest_main)
 target_compile_definitions(test_mapping PRIVATE VMCS_SHARED_MAPS="${PROJECT_SOURCE_DIR}/../shared/maps")
 vmcs_set_warnings(test_mapping)

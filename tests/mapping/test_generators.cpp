@@ -71,3 +71,25 @@ TEST(Generators, RejectsBadOptions) {
   EXPECT_THROW((void)generateWorld(o), std::invalid_argument);
   EXPECT_THROW((void)parseWorldKind("jungle"), std::invalid_argument);
 }
+
+TEST(Generators, AnOriginMovesTheSameWorld) {
+  GeneratorOptions o = small(WorldKind::Forest, 5, 0.1);
+  auto a = generateWorld(o);
+  o.origin = Vec3(-20, -20, -10);
+  auto b = generateWorld(o);
+  const OccupancyWorld wa(std::shared_ptr<octomap::OcTree>(a.release()), UnknownPolicy::Occupied, "a");
+  const OccupancyWorld wb(std::shared_ptr<octomap::OcTree>(b.release()), UnknownPolicy::Occupied, "b");
+  EXPECT_TRUE(wb.bounds().min.isApprox(Vec3(-20, -20, -10)));
+  EXPECT_TRUE(wb.bounds().max.isApprox(Vec3(20, 20, 10)));
+  int occupied = 0;
+  for (double x = 0.25; x < 40; x += 0.5)
+    for (double y = 0.25; y < 40; y += 0.5)
+      for (double z = 0.25; z < 20; z += 2.0) {
+        const Cell c = wa.cellAt(Vec3(x, y, z));
+        ASSERT_EQ(c, wb.cellAt(Vec3(x - 20, y - 20, z - 10))) << x << " " << y << " " << z;
+        occupied += c == Cell::Occupied ? 1 : 0;
+      }
+  EXPECT_GT(occupied, 0);
+  o.origin = Vec3(0.3, 0, 0);  // off the voxel lattice
+  EXPECT_THROW((void)generateWorld(o), std::invalid_argument);
+}

@@ -157,6 +157,10 @@ TEST(Loading, TruncatedAndCorruptFilesAreReportedNotCrashed) {
   std::string badRes = bytes;
   badRes.replace(badRes.find("res 0.125"), 9, "res -1.00");
   EXPECT_NE(loadError(scratch("res.ot", badRes)).find("'res'"), std::string::npos);
+  std::string zeroRes = bytes;
+  zeroRes.replace(zeroRes.find("res 0.125"), 9, "res 0.000");
+  EXPECT_NE(loadError(scratch("zero.ot", zeroRes)).find("'res'"), std::string::npos)
+      << loadError(scratch("zero.ot", zeroRes));
   // Random bytes in the body.
   std::string noise = bytes;
   std::mt19937 rng(5);
@@ -182,4 +186,74 @@ TEST(Loading, BinaryRoundTripAndTruncation) {
   EXPECT_NEAR(w->info().bounds.size().x(), 10.0, 1e-9);
   EXPECT_GT(w->info().unknownVolume, 0.0);
   EXPECT_NE(loadError(scratch("cut.bt", bytes.substr(0, bytes.size() - 10))).find("truncated"), std::string::npos);
+  // A well-formed map that knows nothing.
+  const octomap::OcTree empty(0.5);
+  std::ostringstream es;
+  ASSERT_TRUE(empty.writeBinaryConst(es));
+  const std::string e = loadError(scratch("empty-tree.bt", es.str()));
+  EXPECT_NE(e.find("empty-tree.bt"), std::string::npos) << e;
+  EXPECT_FALSE(e.empty());
+}
+
+// The world frame is the map's own: a map centred on its origin keeps its negative
+// coordinates, and a world box crops or extends it (cells beyond the map are unknown).
+TEST(MapFrame, ACentredMapKeepsItsNegativeCoordinates) {
+  const OccupancyWorld w(vmcs::testing::blockWorld(false, -5, -5, -3), UnknownPolicy::Occupied, "centred");
+  EXPECT_TRUE(w.bounds().min.isApprox(Vec3(-5, -5, -3)));
+  EXPECT_TRUE(w.bounds().max.isApprox(Vec3(5, 5, 3)));
+  EXPECT_EQ(w.cellAt(Vec3(0.1, 0.1, -1.0)), Cell::Occupied);  // the block, moved
+  EXPECT_EQ(w.cellAt(Vec3(3.0, 3.0, 0.0)), Cell::Free);
+  EXPECT_FALSE(w.isFree(Vec3(1.2, 0.0, -1.0), 0.5));
+  EXPECT_TRUE(w.isFree(Vec3(-3.0, -3.0, 0.0), 0.5));
+  const auto hit = w.castRay(Vec3(-4.0, 0.0, -1.0), Vec3(1, 0, 0), 10.0);
+  ASSERT_TRUE(hit.has_value());
+  EXPECT_NEAR(hit->point.x(), -1.0, 1e-9);
+  EXPECT_NEAR(w.clearance(Vec3(-3.0, 0.0, -1.0)), 2.0, w.resolution());
+}
+
+TEST(MapFrame, DdaMatchesOctomapInACentredMap) {
+  for (auto policy : {UnknownPolicy::Occupied, UnknownPolicy::Free}) {
+    const OccupancyWorld w(vmcs::testing::blockWorld(true, -5, -5, -3), policy, "centred");
+    expectRaysAgree(w, 5000, 20.0, 21);
+  }
+}
+
+TEST(MapFrame, AWorldBoxCropsTheMap) {
+  const Aabb crop{Vec3(-3, -3, -3), Vec3(3, 3, 2)};
+  const OccupancyWorld w(vmcs::testing::blockWorld(false, -5, -5, -3), UnknownPolicy::Occupied, "cropped",
+                         kMaxGridBytes, crop);
+  EXPECT_TRUE(w.bounds().min.isApprox(crop.min));
+  EXPECT_TRUE(w.bounds().max.isApprox(crop.max));
+  EXPECT_TRUE(w.info().bounds.min.isApprox(Vec3(-5, -5, -3)));  // map info keeps the map's own box
+  EXPECT_EQ(w.gridDims()[0], 12);
+  EXPECT_FALSE(w.isFree(Vec3(-3.5, 0.0, 0.0), 0.1));  // outside the world box
+  EXPECT_EQ(w.cellAt(Vec3(0.1, 0.1, -1.0)), Cell::Occupied);
+  expectRaysAgree(w, 2000, 20.0, 22);
+}
+
+TEST(MapFrame, AWorldBoxBeyondTheMapIsUnknownThere) {
+  const Aabb big{Vec3(-7, -5, -3), Vec3(5, 5, 3)};
+  const OccupancyWorld occ(vmcs::testing::blockWorld(false, -5, -5, -3), UnknownPolicy::Occupied, "extended",
+                           kMaxGridBytes, big);
+  const OccupancyWorld fre(vmcs::testing::blockWorld(false, -5, -5, -3), UnknownPolicy::Free, "extended", kMaxGridBytes,
+                           big);
+  EXPECT_EQ(occ.cellAt(Vec3(-6.0, 0.0, 0.0)), Cell::Unknown);
+  EXPECT_FALSE(occ.isFree(Vec3(-6.0, 0.0, 0.0), 0.2));
+  EXPECT_TRUE(fre.isFree(Vec3(-6.0, 0.0, 0.0), 0.2));
+  const auto hit = occ.castRay(Vec3(-4.0, 0.0, 0.0), Vec3(-1, 0, 0), 10.0);
+  ASSERT_TRUE(hit.has_value());  // the unknown strip beyond the map blocks under "occupied"
+  EXPECT_NEAR(hit->point.x(), -5.0, 1e-9);
+  EXPECT_FALSE(fre.castRay(Vec3(-4.0, 0.0, 0.0), Vec3(-1, 0, 0), 10.0).has_value());
+  for (auto* w : {&occ, &fre}) expectRaysAgree(*w, 2000, 20.0, 23);
+}
+
+TEST(MapFrame, AWorldBoxTooLargeForTheGridIsRefusedBeforeAllocation) {
+  const Aabb huge{Vec3(-1e5, -1e5, -1e5), Vec3(1e5, 1e5, 1e5)};
+  try {
+    (void)OccupancyWorld(vmcs::testing::blockWorld(false), UnknownPolicy::Occupied, "huge", kMaxGridBytes, huge);
+    FAIL() << "expected MapError";
+  } catch (const MapError& e) {
+    EXPECT_NE(std::string(e.what()).find("expected a smaller world box (world.bounds_m)"), std::string::npos)
+        << e.what();
+  }
 }

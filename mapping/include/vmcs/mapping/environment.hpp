@@ -28,6 +28,9 @@ class InputError : public std::runtime_error {
 /// A point or displacement in the world frame (x east, y north, z up), metres.
 using Vec3 = Eigen::Vector3d;
 
+/// A point for a message: "[x, y, z]" with formatNumber components.
+[[nodiscard]] std::string formatPoint(const Vec3& p);
+
 /// Axis-aligned box in the world frame, metres.
 struct Aabb {
   Vec3 min = Vec3::Zero();  ///< lower corner, m
@@ -112,6 +115,8 @@ class OpenSpace final : public Environment {
  public:
   /// @param size extent along x, y, z in m; the box spans [0, size].
   explicit OpenSpace(const Vec3& size = Vec3(100.0, 100.0, 50.0));
+  /// An empty world spanning @p box (world frame, m).
+  explicit OpenSpace(const Aabb& box);
   [[nodiscard]] Aabb bounds() const override { return bounds_; }
   [[nodiscard]] std::string describe() const override;
 

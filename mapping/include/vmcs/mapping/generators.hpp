@@ -32,8 +32,10 @@ struct GeneratorOptions {
   /// Forest and urban: fraction of the ground area covered by trunks / building
   /// footprints; boxes: fraction of the volume filled. In (0, 0.5].
   double density = 0.05;
-  Vec3 size = Vec3(100.0, 100.0, 50.0);  ///< world box [0, size], m
-  double resolution = 0.5;               ///< voxel edge, m
+  Vec3 size = Vec3(100.0, 100.0, 50.0);  ///< world extent, m
+  /// Lower corner of the world box [origin, origin + size], m (a multiple of the resolution).
+  Vec3 origin = Vec3::Zero();
+  double resolution = 0.5;  ///< voxel edge, m
   /// A ball of this radius (m) around the world centre is kept free, so the default
   /// gateway and start area of a mission are in free space.
   double clearRadius = 12.0;

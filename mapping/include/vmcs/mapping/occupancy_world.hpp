@@ -10,6 +10,7 @@
 #include <array>
 #include <cstdint>
 #include <memory>
+#include <optional>
 #include <stdexcept>
 #include <streambuf>
 #include <string>
@@ -64,20 +65,24 @@ class OccupancyWorld final : public Environment {
  public:
   /// Loads @p path (.bt binary or .ot full OcTree). Throws MapError for a missing,
   /// unreadable, truncated or corrupt file, or an .ot of another tree type.
-  static std::unique_ptr<OccupancyWorld> load(const std::string& path, UnknownPolicy unknown = UnknownPolicy::Occupied);
+  /// @p box: the world box (world frame = the map's frame, m) to crop or extend the map to;
+  /// cells of it the map does not cover are unknown. Default: the map's known bounds.
+  static std::unique_ptr<OccupancyWorld> load(const std::string& path, UnknownPolicy unknown = UnknownPolicy::Occupied,
+                                              const std::optional<Aabb>& box = std::nullopt);
   /// load() on the bytes of a map file already read; @p name stands for the file in messages
   /// (for the fuzzer and tests). The same checks, the same errors.
   /// @p maxGridBytes lowers the grid cap (the fuzzer keeps each input fast with it).
   static std::unique_ptr<OccupancyWorld> fromBytes(const std::string& bytes, const std::string& name,
                                                    UnknownPolicy unknown = UnknownPolicy::Occupied,
-                                                   std::uint64_t maxGridBytes = kMaxGridBytes);
+                                                   std::uint64_t maxGridBytes = kMaxGridBytes,
+                                                   const std::optional<Aabb>& box = std::nullopt);
   /// Takes ownership of an in-memory tree (for generators and tests).
   OccupancyWorld(std::shared_ptr<octomap::OcTree> tree, UnknownPolicy unknown, std::string name = "map",
-                 std::uint64_t maxGridBytes = kMaxGridBytes);
+                 std::uint64_t maxGridBytes = kMaxGridBytes, const std::optional<Aabb>& box = std::nullopt);
   ~OccupancyWorld() override;
 
-  /// The map's known bounding box (the flyable world).
-  [[nodiscard]] Aabb bounds() const override { return info_.bounds; }
+  /// The flyable world: the box given at load, else the map's known bounding box (info().bounds).
+  [[nodiscard]] Aabb bounds() const override { return box_; }
   /// True when no occupied (or, per policy, unknown) cell overlaps the sphere and the
   /// sphere is inside bounds().
   [[nodiscard]] bool isFree(const Vec3& p, double radius) const override;
@@ -113,13 +118,13 @@ class OccupancyWorld final : public Environment {
   /// getRayIntersection. Slower; not used by the simulator.
   [[nodiscard]] std::optional<RayHit> castRayOctomap(const Vec3& origin, const Vec3& direction, double maxRange) const;
 
-  /// Grid geometry (for tests and renderers).
+  /// Grid geometry (for tests and renderers): the world box snapped out to the map's voxel lattice.
   [[nodiscard]] double resolution() const override { return res_; }
   [[nodiscard]] const Vec3& gridOrigin() const { return origin_; }
   [[nodiscard]] std::array<int, 3> gridDims() const { return {nx_, ny_, nz_}; }
 
  private:
-  void buildGrid(std::uint64_t maxGridBytes);
+  void buildGrid(std::uint64_t maxGridBytes, const std::optional<Aabb>& box);
   void buildClearance();
   [[nodiscard]] std::size_t index(int i, int j, int k) const {
     return (static_cast<std::size_t>(k) * static_cast<std::size_t>(ny_) + static_cast<std::size_t>(j)) *
@@ -133,6 +138,7 @@ class OccupancyWorld final : public Environment {
   std::shared_ptr<octomap::OcTree> tree_;
   UnknownPolicy unknown_;
   MapInfo info_;
+  Aabb box_;  // world box, m
   double res_ = 1.0;
   Vec3 origin_ = Vec3::Zero();  // corner of cell (0,0,0), m
   int nx_ = 0, ny_ = 0, nz_ = 0;

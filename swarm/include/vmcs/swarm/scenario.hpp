@@ -17,6 +17,7 @@
 #include <map>
 #include <optional>
 #include <string>
+#include <vector>
 
 namespace vmcs::swarm {
 
@@ -43,12 +44,18 @@ enum class TargetSchedule : std::uint8_t {
 inline constexpr std::array<std::pair<TargetSchedule, const char*>, 2> kTargetScheduleNames{
     {{TargetSchedule::Batch, "batch"}, {TargetSchedule::Continuous, "continuous"}}};
 
+/// The world frame is the map's own frame (open space: the box [0, size]). Every position
+/// in a scenario, its outputs, recordings, renders and replays is in that frame, m.
 struct WorldOptions {
-  Vec3 size = Vec3(100.0, 100.0, 50.0);  ///< box extent x, y, z, m (the box spans [0, size]); a map sets it
+  /// Box extent x, y, z, m: open space without `bounds` spans [0, size]; with `bounds` (or a
+  /// map) it is bounds' extent, kept in step by Scenario::setBox().
+  Vec3 size = Vec3(100.0, 100.0, 50.0);
+  /// The world box, world frame, m; unset = the map's known bounds, or [0, size] in open
+  /// space. With a map it crops the map or extends it (cells beyond the map are unknown).
+  std::optional<mapping::Aabb> bounds;
   BoundaryMode boundary = BoundaryMode::Clamp;
   /// OctoMap file (.bt/.ot); empty = open space. A relative path is read relative to the
-  /// scenario file's folder. With a map, the world box is the map's known bounding box
-  /// and every position in the scenario is relative to its lower corner.
+  /// scenario file's folder. Positions are in the map's frame.
   std::string map;
   bool unknownIsOccupied = true;  ///< how never-observed cells count: occupied (default) or free
   /// Gateway, station, UV starts and targets are placed at least this far (m) from any
@@ -81,8 +88,8 @@ struct MissionOptions {
   /// m: a UV hears a target's broadcast within this distance (+inf: everywhere).
   double targetBroadcastRange = std::numeric_limits<double>::infinity();
   CompletionRule completion = CompletionRule::Delivered;
-  std::optional<Vec3> gateway;  ///< m; default: the centre of the world box
-  std::optional<Vec3> station;  ///< m; default: at the gateway
+  std::optional<Vec3> gateway;  ///< world frame, m; default: the centre of the world box (a map: fitted)
+  std::optional<Vec3> station;  ///< world frame, m; default: at the gateway
   void describe(SettingList& l);
 };
 
@@ -110,6 +117,12 @@ struct Scenario {
   TimeOptions time;
   RaySensorOptions sensor;  ///< obstacle sensing (worlds with obstacles only)
   FaultOptions faults;      ///< injected faults (none by default)
+  /// Decisions taken when the scenario was fitted to its map (fit.hpp), one line each; not a
+  /// setting: written as comments at the top of scenario.yaml.
+  std::vector<std::string> fitted;
+  /// True once the world box is known and the scenario fitted to it (makeEnvironment). With
+  /// a map and before that, validate() leaves out what depends on the box.
+  bool worldFitted = false;
   /// The schemes' own options (VMCS gains, the centralized delay model, OMPL routes),
   /// one block per section; see options().
   OptionBlocks schemeOptions;
@@ -133,6 +146,11 @@ struct Scenario {
   /// Targets a run can spawn: |M| for a batch; for a continuous schedule one every
   /// interval_s from spawn_time_s to the timeout (INT64_MAX when that does not fit).
   [[nodiscard]] std::int64_t targetsInRun() const;
+  /// The world box, world frame, m: world.bounds, or [0, world.size].
+  [[nodiscard]] mapping::Aabb box() const;
+  /// Sets world.bounds to @p b and world.size to its extent.
+  void setBox(const mapping::Aabb& b);
+  /// Gateway, world frame, m: mission.gateway_m, or the box centre.
   [[nodiscard]] Vec3 gatewayPosition() const;
   [[nodiscard]] Vec3 stationPosition() const;
 };

@@ -28,6 +28,11 @@ void readScenarioOver(Scenario& s, const std::string& yamlText, const std::strin
 /// parameters), without validating. Throws ScenarioError for an unknown key or a bad value.
 void setScenarioKey(Scenario& s, const std::string& key, const std::string& yamlValue, const std::string& origin);
 
+/// Reads the scenario file @p path over the defaults without validating it (flags applied
+/// afterwards may change what is valid, e.g. a map changes the world box); a relative
+/// world.map is made relative to the file's folder. Throws ScenarioError for unreadable
+/// files, bad YAML and bad values of single keys.
+[[nodiscard]] Scenario readScenarioFile(const std::string& path);
 /// Reads and parses the file at @p path; a relative world.map is made relative to the
 /// file's folder.
 [[nodiscard]] Scenario loadScenario(const std::string& path);

@@ -39,6 +39,7 @@ enum class SettingKind : std::uint8_t {
   Choice,         ///< one word of `choices`
   Point,          ///< [x, y, z]
   OptionalPoint,  ///< [x, y, z], or the setting's `word` = unset
+  OptionalBox,    ///< [[xmin, ymin, zmin], [xmax, ymax, zmax]], or the setting's `word` = unset
   ChoiceList,     ///< a list of words of `choices`
   TextMap,        ///< a mapping of names to scalars
 };
@@ -74,7 +75,8 @@ struct ChoiceBinding {
 
 /// Where a setting's value lives.
 using SettingTarget = std::variant<double*, int*, std::uint64_t*, bool*, std::string*, Vec3*, std::optional<Vec3>*,
-                                   std::vector<std::string>*, std::map<std::string, std::string>*, ChoiceBinding>;
+                                   std::optional<mapping::Aabb>*, std::vector<std::string>*,
+                                   std::map<std::string, std::string>*, ChoiceBinding>;
 
 /// One setting: what the file says, what it means, and where it is stored.
 struct Setting {
@@ -124,6 +126,9 @@ class SettingList {
     return add(key, SettingKind::Choice, "", SettingRange::any(), std::move(doc), std::move(words), "", std::move(b));
   }
   SettingList& point(const std::string& key, Vec3& v, std::string unit, SettingRange component, std::string doc);
+  /// An axis-aligned box written as its two corners; @p unsetWord stands for none.
+  SettingList& optionalBox(const std::string& key, std::optional<mapping::Aabb>& v, std::string unit,
+                           std::string unsetWord, std::string doc);
   SettingList& optionalPoint(const std::string& key, std::optional<Vec3>& v, std::string unit, std::string unsetWord,
                              std::string doc);
   SettingList& choiceList(const std::string& key, std::vector<std::string>& v, std::vector<std::string> choices,

@@ -57,6 +57,9 @@ class Simulator {
   [[nodiscard]] double time() const { return static_cast<double>(stepIndex_) * scenario_.time.dt; }
   [[nodiscard]] const Scenario& scenario() const { return scenario_; }
   [[nodiscard]] const std::vector<UvState>& uvs() const { return uvs_; }
+  /// Gateway and station positions, world frame, m.
+  [[nodiscard]] const Vec3& gateway() const { return gateway_; }
+  [[nodiscard]] const Vec3& station() const { return station_; }
   [[nodiscard]] const std::vector<TargetState>& targets() const { return targets_; }
   [[nodiscard]] LoadLedger ledger() const;
   [[nodiscard]] const std::vector<int>& trueHops() const { return trueHops_; }
@@ -176,9 +179,10 @@ class Simulator {
   std::optional<ThroughputBound> throughputBound_;  // continuous schedules, computed once
 };
 
-/// The world a scenario asks for: open space of world.size, or the OctoMap world.map
-/// (then world.size becomes the map's extent). Throws mapping::MapError for a bad map
-/// and std::invalid_argument for values the map makes invalid.
+/// The world a scenario asks for: open space spanning Scenario::box(), or the OctoMap
+/// world.map cropped or extended to world.bounds_m (then world.bounds_m becomes the world's
+/// box and the scenario is fitted to the map, fit.hpp). Throws mapping::MapError for a bad
+/// map and std::invalid_argument for values the map makes invalid.
 [[nodiscard]] std::unique_ptr<mapping::Environment> makeEnvironment(Scenario& s);
 
 /// The sensor a scenario asks for in @p env (nullptr when sensing is off or the world

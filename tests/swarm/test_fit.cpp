@@ -1,0 +1,177 @@
+// The world frame and fitting a scenario to its map: `vmcs run --map FILE` alone must run.
+#include "../mapping/map_fixtures.hpp"
+#include "vmcs/mapping/generators.hpp"
+#include "vmcs/mapping/occupancy_world.hpp"
+#include "vmcs/swarm/fit.hpp"
+#include "vmcs/swarm/mission.hpp"
+#include "vmcs/swarm/scenario_io.hpp"
+#include "vmcs/swarm/simulator.hpp"
+
+#include <octomap/OcTree.h>
+
+#include <gtest/gtest.h>
+
+#include <filesystem>
+
+#include <unistd.h>
+
+using namespace vmcs::swarm;
+using vmcs::mapping::Aabb;
+using vmcs::mapping::OccupancyWorld;
+using vmcs::mapping::UnknownPolicy;
+namespace fs = std::filesystem;
+
+namespace {
+const std::string kRealMap = std::string(VMCS_SOURCE_DIR) + "/../shared/maps/ecmrv4_withfree.ot";
+
+std::string errorOf(Scenario s) {
+  try {
+    (void)makeEnvironment(s);
+  } catch (const std::invalid_argument& e) {
+    return e.what();
+  }
+  return "";
+}
+
+/// A generated forest centred on the map frame's origin (negative coordinates), written once.
+/// A generated forest centred on the map frame's origin (negative coordinates), written once
+/// and removed when the tests end.
+std::string centredForest() {
+  struct File {
+    fs::path path = fs::temp_directory_path() / ("vmcs_centred_forest_" + std::to_string(::getpid()) + ".bt");
+    File() {
+      vmcs::mapping::GeneratorOptions o;
+      o.size = Vec3(60, 60, 20);
+      o.origin = Vec3(-30, -30, -10);
+      o.clearRadius = 8.0;
+      vmcs::mapping::writeBinaryTree(*vmcs::mapping::generateWorld(o), path.string());
+    }
+    File(const File&) = delete;
+    File& operator=(const File&) = delete;
+    ~File() {
+      std::error_code ec;
+      fs::remove(path, ec);
+    }
+  };
+  static const File file;
+  return file.path.string();
+}
+}  // namespace
+
+TEST(WorldFrame, BoundsReadAndWriteBackAndDriveTheSize) {
+  Scenario s = parseScenario("world:\n  bounds_m: [[-10, -20, -5], [10, 20, 5]]\n", "t");
+  ASSERT_TRUE(s.world.bounds.has_value());
+  EXPECT_TRUE(s.world.size.isApprox(Vec3(20, 40, 10)));
+  EXPECT_TRUE(s.gatewayPosition().isApprox(Vec3::Zero()));  // the box centre, in the world frame
+  const Scenario back = parseScenario(dumpScenario(s), "dump");
+  ASSERT_TRUE(back.world.bounds.has_value());
+  EXPECT_EQ(back.world.bounds->min, s.world.bounds->min);
+  EXPECT_EQ(back.world.bounds->max, s.world.bounds->max);
+  const auto env = makeEnvironment(s);
+  EXPECT_TRUE(env->bounds().min.isApprox(Vec3(-10, -20, -5)));
+  const RunSummary r = runMission(s);
+  EXPECT_GT(r.steps, 0);
+}
+
+TEST(WorldFrame, BadBoundsAreRefusedNamingTheField) {
+  auto err = [](const std::string& yaml) {
+    try {
+      (void)parseScenario(yaml, "t");
+    } catch (const ScenarioError& e) {
+      return std::string(e.what());
+    }
+    return std::string();
+  };
+  EXPECT_NE(
+      err("world:\n  bounds_m: [[0, 0, 0], [0, 1, 1]]\n").find("t: world.bounds_m: expected 'auto' or two corners"),
+      std::string::npos);
+  EXPECT_NE(err("world:\n  bounds_m: [1, 2, 3]\n").find("world.bounds_m: expected"), std::string::npos);
+  EXPECT_NE(err("world:\n  bounds_m: [[0, 0, 0], [1e300, 1, 1]]\n").find("world.bounds_m: expected"),
+            std::string::npos);
+  EXPECT_NE(err("world:\n  size_m: [1, 2, 3]\n  bounds_m: [[0, 0, 0], [5, 5, 5]]\n")
+                .find("world.size_m: expected the extent of world.bounds_m [5, 5, 5]"),
+            std::string::npos);
+  EXPECT_NE(err("world:\n  bounds_m: [[-10, -10, -10], [10, 10, 10]]\nmission:\n  gateway_m: [15, 0, 0]\n")
+                .find("mission.gateway_m: expected a point inside the world box [-10, 10]"),
+            std::string::npos);
+}
+
+TEST(WorldFrame, PositionsInAMapAreInItsOwnFrame) {
+  Scenario s;
+  s.world.map = centredForest();
+  s.uvs.count = 5;
+  s.mission.gateway = Vec3(-2, 3, 1);
+  Mission m(s);
+  EXPECT_TRUE(m.environment().bounds().min.isApprox(Vec3(-30, -30, -10)));
+  EXPECT_TRUE(m.simulator().gateway().isApprox(Vec3(-2, 3, 1)));
+  for (const UvState& u : m.simulator().uvs()) EXPECT_LE((u.position - Vec3(-2, 3, 1)).norm(), s.uvs.startRadius);
+  EXPECT_TRUE(m.scenario().fitted.empty());  // a scenario that fits is left as it is
+}
+
+TEST(Fit, TheShippedScenariosFitTheShippedMapsUnchanged) {
+  for (const char* map : {"forest", "urban", "boxes"}) {
+    Scenario s;
+    s.world.map = std::string(VMCS_SOURCE_DIR) + "/maps/" + map + ".bt";
+    const Scenario before = s;
+    (void)makeEnvironment(s);
+    EXPECT_TRUE(s.fitted.empty()) << map << ": " << (s.fitted.empty() ? "" : s.fitted.front());
+    EXPECT_EQ(s.world.placementClearance, before.world.placementClearance);
+    EXPECT_FALSE(s.mission.gateway.has_value());
+  }
+}
+
+TEST(Fit, TheRealIndoorMapRunsFromTheMapAlone) {
+  if (!fs::exists(kRealMap)) GTEST_SKIP() << "real map not found at " << kRealMap << " (../shared/maps absent)";
+  Scenario s;
+  s.world.map = kRealMap;
+  const auto env = makeEnvironment(s);
+  ASSERT_FALSE(s.fitted.empty());
+  ASSERT_TRUE(s.mission.gateway.has_value());
+  EXPECT_TRUE(env->isFree(*s.mission.gateway, s.uvs.bodyRadius + s.world.placementClearance));
+  EXPECT_LT(2.0 * s.mission.targetMargin, env->bounds().size().minCoeff());
+  // The fitted scenario, written and read back, needs no more fitting and gives the same run.
+  Scenario again = parseScenario(dumpScenario(s), "scenario.yaml");
+  (void)makeEnvironment(again);
+  EXPECT_TRUE(again.fitted.empty());
+  Scenario fresh;
+  fresh.world.map = kRealMap;
+  const RunSummary a = runMission(fresh);
+  const RunSummary b = runMission(again);
+  EXPECT_GT(a.steps, 0);
+  EXPECT_EQ(a.steps, b.steps);
+  EXPECT_EQ(a.deliveredLoad, b.deliveredLoad);
+}
+
+TEST(Fit, AValueTheUserSetIsNeverChangedAndRefusedWithWhatWouldWork) {
+  if (!fs::exists(kRealMap)) GTEST_SKIP() << "real map not found at " << kRealMap;
+  Scenario s;
+  s.world.map = kRealMap;
+  s.mission.targetMargin = 1.5;
+  EXPECT_NE(errorOf(s).find("mission.target_margin_m: expected less than 1 m (half the smallest side of the world "
+                            "box; 0.5 would work), got 1.5"),
+            std::string::npos)
+      << errorOf(s);
+  s = Scenario();
+  s.world.map = kRealMap;
+  s.world.placementClearance = 2.0;
+  EXPECT_NE(errorOf(s).find("world.placement_clearance_m: expected at most"), std::string::npos) << errorOf(s);
+  s = Scenario();
+  s.world.map = kRealMap;
+  s.uvs.bodyRadius = 1.5;
+  EXPECT_NE(errorOf(s).find("uvs.body_radius_m: expected less than"), std::string::npos) << errorOf(s);
+}
+
+TEST(Fit, AGatewayInsideAWallMovesToFreeSpaceWithRoom) {
+  // The block world's centre (5, 5, 3) is free, so crop the box to put its centre in the block.
+  Scenario s;
+  s.setBox(Aabb{Vec3(0, 0, 0), Vec3(10, 10, 4)});
+  s.uvs.count = 3;
+  const OccupancyWorld w(vmcs::testing::blockWorld(false), UnknownPolicy::Occupied, "block",
+                         vmcs::mapping::kMaxGridBytes, s.world.bounds);
+  ASSERT_FALSE(w.isFree(w.bounds().center(), 0.1));
+  fitScenarioToWorld(s, w);
+  ASSERT_TRUE(s.mission.gateway.has_value());
+  EXPECT_TRUE(w.isFree(*s.mission.gateway, s.uvs.bodyRadius + s.world.placementClearance));
+  ASSERT_FALSE(s.fitted.empty());
+  EXPECT_EQ(s.fitted.back().rfind("mission.gateway_m: ", 0), 0u) << s.fitted.back();
+}
