@@ -464,6 +464,74 @@ def cluttered_section(data, figs):
             "everything in its way. The planner costs about an order of magnitude more compute per decision.", ""]
 
 
+def links_section(data, figs):
+    """Beyond the paper: radio links that walls block (nothing without DATA/links*.jsonl)."""
+    rows = []
+    for name in ("links.jsonl", "links-real.jsonl"):
+        path = os.path.join(data, name)
+        if os.path.exists(path):
+            rows += load_jsonl(path)
+    if not rows:
+        return []
+    cells = {}
+    for r in rows:
+        world = os.path.basename(str(r["params"].get("world.map", "ecmrv4_withfree.ot (real)")))
+        cells.setdefault((world, r["scheme"], r["params"]["network.link_model"]), []).append(r)
+    lines = ["| world | scheme | links | runs | completed (95 % CI) | RMST over [0, 60 s] (95 % CI) | connectivity (95 % CI) "
+             "| link checks per run | disk vs line of sight: log-rank p |",
+             "|---|---|---|---|---|---|---|---|---|"]
+    worlds = sorted({w for w, _, _ in cells})
+    schemes = sorted({s for _, s, _ in cells})
+    fig, axes = plt.subplots(1, 2, figsize=(9.6, 3.8))
+    for (world, scheme, model), rs in sorted(cells.items()):
+        tv = [vc.survival_of(r) for r in rs]
+        times, events = [t for t, _ in tv], [e for _, e in tv]
+        done = sum(events)
+        p, lo, hi = vs.wilson(done, len(rs))
+        tau = max(r.get("sim_time_s", 60.0) for r in rs) if done < len(rs) else 60.0
+        rm, _, rlo, rhi = vs.rmst(times, events, tau)
+        cm, clo, chi = vs.mean_ci([r["connectivity_fraction"] for r in rs])
+        checks = statistics.mean(r.get("link_checks", 0) for r in rs)
+        lr = ""
+        if model == "line_of_sight" and (world, scheme, "disk") in cells:
+            other = [vc.survival_of(r) for r in cells[(world, scheme, "disk")]]
+            if any(events) or any(e for _, e in other):
+                lr = fmt_p(vs.logrank([t for t, _ in other], [e for _, e in other], times, events)[1])
+        lines.append(f"| {world} | {scheme} | {model} | {len(rs)} | {done} ({100 * lo:.0f}-{100 * hi:.0f} %) "
+                     f"| {rm:.1f} [{rlo:.1f}, {rhi:.1f}] s | {cm:.3f} [{clo if clo is not None else cm:.3f}, "
+                     f"{chi if chi is not None else cm:.3f}] | {checks:.0f} | {lr} |")
+    for ax, what, label in ((axes[0], "done", "missions completed (%)"), (axes[1], "conn", "connectivity (mean)")):
+        k = 0
+        for scheme in schemes:
+            for model in ("disk", "line_of_sight"):
+                vals = []
+                for w in worlds:
+                    rs = cells.get((w, scheme, model), [])
+                    if not rs:
+                        vals.append(float("nan"))
+                    elif what == "done":
+                        vals.append(100.0 * sum(1 for r in rs if vc.survival_of(r)[1]) / len(rs))
+                    else:
+                        vals.append(statistics.mean(r["connectivity_fraction"] for r in rs))
+                ax.bar([i + (k - 1.5) * 0.2 for i in range(len(worlds))], vals, width=0.18,
+                       label=f"{scheme}, {model}")
+                k += 1
+        ax.set_xticks(range(len(worlds)))
+        ax.set_xticklabels([w.replace(" (real)", "") for w in worlds], fontsize=8)
+        ax.set_ylabel(label)
+    axes[0].legend(fontsize=7)
+    fig.suptitle("Radio links: unit disk vs line of sight")
+    fig.tight_layout()
+    fig.savefig(os.path.join(figs, "links.png"), dpi=120)
+    plt.close(fig)
+    return ["## Beyond the paper: radio links that walls block", "", "![links](results/links.png)", "",
+            "The same missions under the paper's unit disk (`network.link_model: disk`) and under line of sight "
+            "(`line_of_sight`: a link also needs a straight line crossing no wall; docs/worlds.md). Connectivity is "
+            "the fraction of UV-steps with a route to the gateway over the real links. Completion counts carry "
+            "Wilson intervals; RMST and the log-rank test treat runs not completed by the timeout as censored.", "",
+            "\n".join(lines), ""]
+
+
 def faults_section(data, figs):
     """Beyond the paper: missions under faults (nothing without DATA/faults-*.jsonl)."""
     claims = vf.evaluate(data)
@@ -598,6 +666,7 @@ def main():
     report += fig8_section(a.data, prev, claims, prev_claims, figs)
     report += robustness_sections(a.data, prev, claims, prev_claims, figs)
     report += cluttered_section(a.data, figs)
+    report += links_section(a.data, figs)
     report += faults_section(a.data, figs)
 
     with open(os.path.join(a.out, "results.md"), "w") as f:

@@ -32,7 +32,11 @@ mission:
   gateway_m: center  # gateway position; center = the box centre
   station_m: gateway  # unloading station; gateway = at the gateway
 network:
-  range_m: 30  # D_n = W_max: two nodes are linked iff closer
+  range_m: 30  # D_n = W_max: two nodes can be linked only if closer
+  link_model: disk  # disk: in range is linked (the paper); line_of_sight: and no wall between; multi_wall: COST 231 loss per wall against the free-space budget at range_m
+  unknown_blocks_radio: false  # never-observed map cells obstruct links too
+  wall_loss_db: 6.9  # multi_wall: loss per wall crossed (COST 231 at 1.8 GHz: 3.4 light, 6.9 heavy) [dB]
+  link_update_interval_s: 0.1  # each pair's link (a segment walk through the map) is recomputed at most this often
   delay:
     model: bianchi  # centralized command delay t_onehop: none, fixed or bianchi (802.11 DCF)
     one_hop_s: 0.01  # t_onehop for model fixed

@@ -50,6 +50,8 @@ std::string Environment::describe() const {
   return os.str();
 }
 
+int Environment::wallsCrossed(const Vec3& /*a*/, const Vec3& /*b*/, bool /*unknownBlocks*/) const { return 0; }
+
 std::string formatPoint(const Vec3& p) {
   // Appended piece by piece: GCC 12 reports a false -Wrestrict on "[" + string (GCC bug 105329).
   std::string out(1, '[');

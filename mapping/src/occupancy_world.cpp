@@ -555,6 +555,73 @@ std::optional<RayHit> OccupancyWorld::castRay(const Vec3& origin, const Vec3& di
   return std::nullopt;
 }
 
+int OccupancyWorld::wallsCrossed(const Vec3& a, const Vec3& b, bool unknownBlocks) const {
+  const Vec3 seg = b - a;
+  const double len = seg.norm();
+  auto blocking = [&](std::size_t c) {
+    return cells_[c] == Cell::Occupied || (unknownBlocks && cells_[c] == Cell::Unknown);
+  };
+  const int dims[3] = {nx_, ny_, nz_};
+  if (!(len > 0.0)) {
+    const Vec3 q = (a - origin_) / res_;
+    int ijk[3];
+    for (int k = 0; k < 3; ++k) {
+      ijk[k] = static_cast<int>(std::floor(q[k]));
+      if (ijk[k] < 0 || ijk[k] >= dims[k]) return 0;
+    }
+    return blocking(index(ijk[0], ijk[1], ijk[2])) ? 1 : 0;
+  }
+  const Vec3 dir = seg / len;
+  // Clip the segment to the grid box (slab method).
+  const Vec3 bmin = origin_, bmax = origin_ + Vec3(nx_, ny_, nz_) * res_;
+  double t0 = 0.0, t1 = len;
+  for (int k = 0; k < 3; ++k) {
+    if (std::abs(dir[k]) < 1e-300) {
+      if (a[k] < bmin[k] || a[k] >= bmax[k]) return 0;
+      continue;
+    }
+    double ta = (bmin[k] - a[k]) / dir[k], tb = (bmax[k] - a[k]) / dir[k];
+    if (ta > tb) std::swap(ta, tb);
+    t0 = std::max(t0, ta);
+    t1 = std::min(t1, tb);
+  }
+  if (t0 > t1) return 0;
+  int idx[3], step[3];
+  double tMax[3], tDelta[3];
+  const Vec3 at = a + t0 * dir;
+  for (int k = 0; k < 3; ++k) {
+    idx[k] = std::clamp(static_cast<int>(std::floor((at[k] - origin_[k]) / res_)), 0, dims[k] - 1);
+    if (dir[k] > 0) {
+      step[k] = 1;
+      tMax[k] = (origin_[k] + (idx[k] + 1) * res_ - a[k]) / dir[k];
+      tDelta[k] = res_ / dir[k];
+    } else if (dir[k] < 0) {
+      step[k] = -1;
+      tMax[k] = (origin_[k] + idx[k] * res_ - a[k]) / dir[k];
+      tDelta[k] = -res_ / dir[k];
+    } else {
+      step[k] = 0;
+      tMax[k] = std::numeric_limits<double>::infinity();
+      tDelta[k] = std::numeric_limits<double>::infinity();
+    }
+  }
+  int walls = 0;
+  bool inWall = false;
+  double t = t0;
+  while (true) {
+    const bool blocked = blocking(index(idx[0], idx[1], idx[2]));
+    if (blocked && !inWall) ++walls;
+    inWall = blocked;
+    const int k = tMax[0] < tMax[1] ? (tMax[0] < tMax[2] ? 0 : 2) : (tMax[1] < tMax[2] ? 1 : 2);
+    t = tMax[k];
+    if (t > t1) break;
+    idx[k] += step[k];
+    if (idx[k] < 0 || idx[k] >= dims[k]) break;
+    tMax[k] += tDelta[k];
+  }
+  return walls;
+}
+
 std::optional<RayHit> OccupancyWorld::castRayOctomap(const Vec3& origin, const Vec3& dir, double maxRange) const {
   const octomap::point3d o(static_cast<float>(origin.x()), static_cast<float>(origin.y()),
                            static_cast<float>(origin.z()));

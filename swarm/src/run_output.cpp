@@ -169,6 +169,7 @@ nlohmann::json summaryJson(const RunSummary& s) {
   j["min_obstacle_clearance_m"] = optNum(s.minObstacleClearance);
   j["uv_contacts"] = s.uvContacts;
   j["rays_cast"] = s.raysCast;
+  j["link_checks"] = s.linkChecks;
   j["stalled_uv_steps"] = s.stalledUvSteps;
   j["full_not_unloading_uv_s"] = s.fullNotUnloadingUvSeconds;
   j["arrival_rate_ups"] = optNum(s.arrivalRate);

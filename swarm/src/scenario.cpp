@@ -81,7 +81,15 @@ void MissionOptions::describe(SettingList& l) {
 
 void NetworkOptions::describe(SettingList& l) {
   l.real("range_m", commRange, "m", SettingRange::upTo(limits::kMaxLength),
-         "D_n = W_max: two nodes are linked iff closer");
+         "D_n = W_max: two nodes can be linked only if closer")
+      .choice("link_model", linkModel, kLinkModelNames,
+              "disk: in range is linked (the paper); line_of_sight: and no wall between; multi_wall: COST 231 "
+              "loss per wall against the free-space budget at range_m")
+      .boolean("unknown_blocks_radio", unknownBlocksRadio, "never-observed map cells obstruct links too")
+      .real("wall_loss_db", wallLossDb, "dB", SettingRange::closed(0.0, 200.0),
+            "multi_wall: loss per wall crossed (COST 231 at 1.8 GHz: 3.4 light, 6.9 heavy)")
+      .real("link_update_interval_s", linkUpdateInterval, "s", SettingRange::positive(),
+            "each pair's link (a segment walk through the map) is recomputed at most this often");
 }
 
 void TimeOptions::describe(SettingList& l) {

@@ -101,6 +101,8 @@ Simulator::Simulator(Scenario scenario, const mapping::Environment& env, Control
   collisionMetrics_ = std::make_unique<CollisionMetrics>();
   loadMetrics_ = std::make_unique<LoadMetrics>(controller_.levelChannels(), n, scenario_.time.dt);
 
+  links_ = std::make_unique<LinkTable>(scenario_.network.linkOptions(), env_, scenario_.uvs.count);
+  gatewayLinked_.assign(n, 1);
   faultsOn_ = scenario_.faults.any();
   if (faultsOn_) {
     failed_.assign(n, 0);
@@ -185,6 +187,12 @@ std::unique_ptr<ObstacleSensor> makeSensor(const Scenario& s, const mapping::Env
   if (!s.sensor.enabled || !worldHasObstacles) return nullptr;
   const double range = s.sensor.range > 0.0 ? s.sensor.range : vmcsOptionsFor(s).potentials.collisionRange;
   return std::make_unique<RaySensor>(env, s.sensor, range, s.uvs.count, s.seed);
+}
+
+void Simulator::setUvPosition(UvId id, const Vec3& p) {
+  const Vec3 lo = box_.min + Vec3::Constant(scenario_.uvs.bodyRadius);
+  const Vec3 hi = box_.max - Vec3::Constant(scenario_.uvs.bodyRadius);
+  uvs_.at(static_cast<std::size_t>(id)).position = p.cwiseMax(lo).cwiseMin(hi);
 }
 
 void Simulator::placeUvs() {
@@ -324,10 +332,30 @@ void Simulator::observe(double t) {
 
   // One neighbour list serves the broadcasts, the nearest-UV metric and the real graph.
   neighbors_.update(positions_);
-  const auto offs = neighbors_.offsets();
-  const auto ids = neighbors_.ids();
-  const auto dist2 = neighbors_.squaredDistances();
+  std::span<const std::size_t> offs = neighbors_.offsets();
+  std::span<const int> ids = neighbors_.ids();
+  std::span<const double> dist2 = neighbors_.squaredDistances();
   const auto nearest = neighbors_.nearestDistances();
+  if (links_->filters()) {
+    // Pairs in range whose link the map obstructs are dropped from everything below: the
+    // real graph, the broadcasts heard, the station's view.
+    links_->beginStep(t);
+    linkOffsets_.assign(n + 1, 0);
+    linkIds_.clear();
+    linkDist2_.clear();
+    for (std::size_t i = 0; i < n; ++i) {
+      for (std::size_t k = offs[i]; k < offs[i + 1]; ++k) {
+        const int j = ids[k];
+        if (!links_->linked(static_cast<int>(i), j, positions_[i], positions_[static_cast<std::size_t>(j)])) continue;
+        linkIds_.push_back(j);
+        linkDist2_.push_back(dist2[k]);
+      }
+      linkOffsets_[i + 1] = linkIds_.size();
+    }
+    offs = linkOffsets_;
+    ids = linkIds_;
+    dist2 = linkDist2_;
+  }
   neighborFlat_.resize(n);  // what each UV broadcasts this step; observations index into it
   for (std::size_t j = 0; j < n; ++j) {
     neighborFlat_[j] = {static_cast<UvId>(j), faultsOn_ ? believed_[j] : positions_[j], broadcast_[j].hopCount,
@@ -348,8 +376,10 @@ void Simulator::observe(double t) {
   gatewayNeighbors_.clear();
   const double range2 = range * range;
   for (std::size_t i = 0; i < n; ++i) {
-    if ((positions_[i] - gateway_).squaredNorm() < range2 && !(faultsOn_ && failed_[i] != 0))
-      gatewayNeighbors_.push_back(static_cast<int>(i));
+    if ((positions_[i] - gateway_).squaredNorm() >= range2) continue;
+    if (links_->filters())
+      gatewayLinked_[i] = links_->linked(static_cast<int>(i), links_->gatewayNode(), positions_[i], gateway_) ? 1 : 0;
+    if (gatewayLinked_[i] != 0 && !(faultsOn_ && failed_[i] != 0)) gatewayNeighbors_.push_back(static_cast<int>(i));
   }
   if (faultsOn_)
     computeTrueHops(gatewayNeighbors_, graphOffsets_, graphIds_, trueHops_);
@@ -393,6 +423,7 @@ void Simulator::observe(double t) {
     o.load = uvs_[i].load;
     o.capacity = scenario_.uvs.capacity;
     o.gateway = gateway_;
+    o.gatewayLinked = gatewayLinked_[i] != 0;
     o.station = station_;
     if (faultsOn_) {
       const std::span<const int> heard(heardIds_.data() + heardOffsets_[i], heardOffsets_[i + 1] - heardOffsets_[i]);
@@ -619,6 +650,7 @@ RunSummary Simulator::summary() const {
     s.throughputBound = throughputBound_->swarm;
   }
   if (sensor_ != nullptr) s.raysCast = sensor_->raysCast();
+  s.linkChecks = links_->checks();
   s.meanDistanceFlown = uvs_.empty() ? 0.0 : flown / static_cast<double>(uvs_.size());
   s.jainFairness = jainIndex(s.perUvCollected);
   networkMetrics_->contribute(s);

@@ -9,7 +9,7 @@ void refreshHopCount(const TopologyInput& in, TopologyState& state, const Topolo
   int best = std::numeric_limits<int>::max();
   for (std::int32_t h : state.nextHops.view()) {
     if (h == kGatewayNode) {
-      if ((in.gateway - in.position).norm() < in.commRange) best = std::min(best, 0);
+      if (in.gatewayLinked && (in.gateway - in.position).norm() < in.commRange) best = std::min(best, 0);
       continue;
     }
     const NeighborBroadcast* n = in.neighbors.find(h);
@@ -25,7 +25,8 @@ TopologyEvent updateTopology(const TopologyInput& in, TopologyState& state, cons
     return TopologyEvent::None;  // line 4
   }
   // Lines 5-8, tried with probability p so the swarm can leave the star topology.
-  if (in.uniformDraw < o.gatewayReconnectProbability && (in.gateway - in.position).norm() < in.commRange) {
+  if (in.uniformDraw < o.gatewayReconnectProbability && in.gatewayLinked &&
+      (in.gateway - in.position).norm() < in.commRange) {
     HopSet g;
     g.push(kGatewayNode);
     const bool changed = !(state.nextHops == g) || state.hopCount != 1;

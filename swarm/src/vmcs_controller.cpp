@@ -154,6 +154,7 @@ void VmcsAgent::decide(const Observation& obs, Operation& op) {
   tin.self = id_;
   tin.position = obs.position;
   tin.gateway = obs.gateway;
+  tin.gatewayLinked = obs.gatewayLinked;
   tin.commRange = po.commRange;
   tin.neighbors = obs.neighbors;
   refreshHopCount(tin, topology_, o.topology);

@@ -257,3 +257,40 @@ TEST(MapFrame, AWorldBoxTooLargeForTheGridIsRefusedBeforeAllocation) {
         << e.what();
   }
 }
+
+// Walls along a segment (radio links): the cell walk against dense sampling of the segment.
+TEST(Walls, TheCellWalkCountsWhatDenseSamplingCounts) {
+  for (const bool unknownBlocks : {false, true}) {
+    const OccupancyWorld w(vmcs::testing::blockWorld(true, -5, -5, -3), UnknownPolicy::Occupied, "block");
+    std::mt19937_64 rng(31);
+    std::uniform_real_distribution<double> u(-6.0, 6.0);
+    int withWalls = 0;
+    for (int r = 0; r < 2000; ++r) {
+      const double ax = u(rng), ay = u(rng), az = u(rng) * 0.5, bx = u(rng), by = u(rng), bz = u(rng) * 0.5;
+      const Vec3 a(ax, ay, az), b(bx, by, bz);
+      // Brute force: 20000 samples along the segment, a wall = a run of blocking samples.
+      int brute = 0;
+      bool in = false;
+      for (int k = 0; k <= 20000; ++k) {
+        const Vec3 p = a + (b - a) * (k / 20000.0);
+        const Cell c = w.bounds().contains(p) ? w.cellAt(p) : Cell::Free;
+        const bool blocking = c == Cell::Occupied || (unknownBlocks && c == Cell::Unknown);
+        if (blocking && !in) ++brute;
+        in = blocking;
+      }
+      const int walls = w.wallsCrossed(a, b, unknownBlocks);
+      // Sampling can miss a corner the segment only grazes: allow that, nothing else.
+      if (walls != brute) {
+        EXPECT_EQ(std::abs(walls - brute), 1) << "segment " << r;
+        continue;
+      }
+      withWalls += walls > 0 ? 1 : 0;
+    }
+    EXPECT_GT(withWalls, 200);
+  }
+  const OccupancyWorld w(vmcs::testing::blockWorld(false, -5, -5, -3), UnknownPolicy::Occupied, "block");
+  EXPECT_EQ(w.wallsCrossed(Vec3(-4, 0, -1), Vec3(4, 0, -1), false), 1);  // through the block
+  EXPECT_EQ(w.wallsCrossed(Vec3(-4, 0, 2), Vec3(4, 0, 2), false), 0);    // above it
+  EXPECT_EQ(w.wallsCrossed(Vec3(0, 0, -1), Vec3(0, 0, -1), false), 1);   // a point inside it
+  EXPECT_EQ(OpenSpace().wallsCrossed(Vec3(1, 1, 1), Vec3(50, 50, 20), true), 0);
+}

@@ -12,7 +12,8 @@ add_executable(test_swarm
   test_throughput.cpp
   test_vmcs_agent.cpp
   test_faults.cpp
-  test_fit.cpp)
+  test_fit.cpp
+  test_links.cpp)
 find_package(octomap REQUIRED)
 target_link_libraries(test_swarm PRIVATE vmcs::swarm octomap GTest::gtest_main)
 target_compile_definitions(test_swarm PRIVATE VMCS_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

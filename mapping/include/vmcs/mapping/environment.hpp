@@ -90,6 +90,11 @@ class Environment {
   /// @p direction must be a unit vector. Default: nothing is ever hit.
   [[nodiscard]] virtual std::optional<RayHit> castRay(const Vec3& origin, const Vec3& direction, double maxRange) const;
 
+  /// Walls the straight segment from @p a to @p b (m) crosses: maximal runs of consecutive
+  /// obstacle cells along it (a radio link's obstructions). @p unknownBlocks: never-observed
+  /// cells count as obstacle cells too (independent of the flight policy). Default: 0.
+  [[nodiscard]] virtual int wallsCrossed(const Vec3& a, const Vec3& b, bool unknownBlocks) const;
+
   /// Distance (m) from @p p to the nearest obstacle surface (0 inside one).
   /// Default: +inf (no obstacles).
   [[nodiscard]] virtual double clearance(const Vec3& p) const;

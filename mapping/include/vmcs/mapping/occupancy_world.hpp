@@ -92,6 +92,10 @@ class OccupancyWorld final : public Environment {
   [[nodiscard]] std::optional<RayHit> castRay(const Vec3& origin, const Vec3& direction,
                                               double maxRange) const override;
   [[nodiscard]] std::string describe() const override;
+  /// Runs of blocking cells (occupied; unknown too if @p unknownBlocks) the segment crosses,
+  /// by a cell-by-cell walk (Amanatides-Woo) over the grid; the parts outside the grid cross
+  /// nothing. An endpoint inside a blocking cell counts that run.
+  [[nodiscard]] int wallsCrossed(const Vec3& a, const Vec3& b, bool unknownBlocks) const override;
   /// Occupied grid cells (never unknown ones) with a face on a non-occupied cell or the grid edge.
   [[nodiscard]] VoxelSet surfaceVoxels() const override;
 

@@ -26,7 +26,10 @@ struct Observation {
   double load = 0.0;             ///< own load C_i, load units
   double capacity = 0.0;         ///< C_max, load units (known a priori)
   Vec3 gateway = Vec3::Zero();   ///< gateway position, m (known a priori)
-  Vec3 station = Vec3::Zero();   ///< station position, m (known a priori)
+  /// Whether the radio link to the gateway is up apart from range (a wall may block it:
+  /// network.link_model); the range is checked by whoever uses it.
+  bool gatewayLinked = true;
+  Vec3 station = Vec3::Zero();  ///< station position, m (known a priori)
   /// Broadcasts of UVs within radio range (D_n) of this UV, never itself.
   NeighborView neighbors;
   /// Broadcasts of targets with remaining load (R_k > 0).

@@ -83,6 +83,7 @@ struct RunSummary {
       minObstacleClearance;  ///< m, body surface to obstacle surface (0 in collision); null without obstacles
   long long uvContacts = 0;  ///< UV-UV contact events (two bodies overlapping)
   long long raysCast = 0;    ///< sensor rays cast
+  long long linkChecks = 0;  ///< segment walks of the link model (network.link_model; 0 for disk)
   /// UV-steps in which a UV stalled: applied speed below kStallSpeed while some target
   /// had load left, and it neither loaded nor unloaded in that step (an APF equilibrium
   /// or a UV held by its scheme).

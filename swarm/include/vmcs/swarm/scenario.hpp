@@ -7,6 +7,7 @@
 /// A scheme's own options are blocks the scheme declares (scheme_options.hpp).
 
 #include "vmcs/swarm/faults.hpp"
+#include "vmcs/swarm/links.hpp"
 #include "vmcs/swarm/ray_sensor.hpp"
 #include "vmcs/swarm/scheme_options.hpp"
 #include "vmcs/swarm/settings.hpp"
@@ -94,7 +95,15 @@ struct MissionOptions {
 };
 
 struct NetworkOptions {
-  double commRange = 30.0;  ///< D_n = W_max, m: two nodes are linked iff closer than this
+  double commRange = 30.0;                ///< D_n = W_max, m: two nodes can be linked only if closer than this
+  LinkModel linkModel = LinkModel::Disk;  ///< what else a link needs in a map (links.hpp)
+  bool unknownBlocksRadio = false;        ///< never-observed cells obstruct links too
+  double wallLossDb = 6.9;                ///< multi_wall: loss per wall, dB (COST 231 heavy wall)
+  double linkUpdateInterval = 0.1;        ///< s: each pair's link is recomputed at most this often
+  /// The link table's options.
+  [[nodiscard]] LinkOptions linkOptions() const {
+    return {linkModel, commRange, unknownBlocksRadio, wallLossDb, linkUpdateInterval};
+  }
   void describe(SettingList& l);
 };
 

@@ -3,6 +3,7 @@
 /// The mission simulator: world, UVs, targets, the real network, metrics.
 
 #include "vmcs/swarm/controller.hpp"
+#include "vmcs/swarm/links.hpp"
 #include "vmcs/swarm/metrics.hpp"
 #include "vmcs/swarm/run_summary.hpp"
 #include "vmcs/swarm/scenario.hpp"
@@ -57,9 +58,16 @@ class Simulator {
   [[nodiscard]] double time() const { return static_cast<double>(stepIndex_) * scenario_.time.dt; }
   [[nodiscard]] const Scenario& scenario() const { return scenario_; }
   [[nodiscard]] const std::vector<UvState>& uvs() const { return uvs_; }
+  /// Moves UV @p id to @p p (world frame, m; kept inside the box), as a scripted event or a
+  /// test's setup; counts as no flight.
+  void setUvPosition(UvId id, const Vec3& p);
+  /// What each UV observed in the last step (index = UvId).
+  [[nodiscard]] const std::vector<Observation>& observations() const { return observations_; }
   /// Gateway and station positions, world frame, m.
   [[nodiscard]] const Vec3& gateway() const { return gateway_; }
   [[nodiscard]] const Vec3& station() const { return station_; }
+  /// Segment walks the link model has made (0 under the disk model).
+  [[nodiscard]] long long linkChecks() const { return links_->checks(); }
   [[nodiscard]] const std::vector<TargetState>& targets() const { return targets_; }
   [[nodiscard]] LoadLedger ledger() const;
   [[nodiscard]] const std::vector<int>& trueHops() const { return trueHops_; }
@@ -150,6 +158,13 @@ class Simulator {
   std::vector<Observation> observations_;
   std::vector<Operation> ops_;
   std::vector<std::pair<int, double>> nbScratch_;
+
+  // radio links the map obstructs (links.hpp); with the disk model nothing is filtered
+  std::unique_ptr<LinkTable> links_;
+  std::vector<std::size_t> linkOffsets_;
+  std::vector<int> linkIds_;
+  std::vector<double> linkDist2_;
+  std::vector<std::uint8_t> gatewayLinked_;  // per UV: the link to the gateway is up (if in range)
 
   // faults (faults.hpp): all empty when none is configured, and no fault path runs
   bool faultsOn_ = false;

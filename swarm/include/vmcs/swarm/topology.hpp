@@ -154,6 +154,7 @@ struct TopologyInput {
   Vec3 position = Vec3::Zero();
   Vec3 gateway = Vec3::Zero();
   double commRange = 30.0;          ///< D_n, m
+  bool gatewayLinked = true;        ///< the link to the gateway is up apart from range (walls)
   double networkMagnitude = 0.0;    ///< G_n |F_n|
   double missionMagnitude = 0.0;    ///< G_m |F_m|
   double collisionMagnitude = 0.0;  ///< G_c |F_c|
