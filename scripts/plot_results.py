@@ -498,8 +498,8 @@ def links_section(data, figs):
             if any(events) or any(e for _, e in other):
                 lr = fmt_p(vs.logrank([t for t, _ in other], [e for _, e in other], times, events)[1])
         lines.append(f"| {world} | {scheme} | {model} | {len(rs)} | {done} ({100 * lo:.0f}-{100 * hi:.0f} %) "
-                     f"| {rm:.1f} [{rlo:.1f}, {rhi:.1f}] s | {cm:.3f} [{clo if clo is not None else cm:.3f}, "
-                     f"{chi if chi is not None else cm:.3f}] | {checks:.0f} | {lr} |")
+                     f"| {rm:.1f} [{rlo:.1f}, {rhi:.1f}] s | {cm:.3f} [{max(0.0, clo if clo is not None else cm):.3f}, "
+                     f"{min(1.0, chi if chi is not None else cm):.3f}] | {checks:.0f} | {lr} |")
     for ax, what, label in ((axes[0], "done", "missions completed (%)"), (axes[1], "conn", "connectivity (mean)")):
         k = 0
         for scheme in schemes:

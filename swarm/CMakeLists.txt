@@ -7,7 +7,7 @@ vmcs_add_module(swarm
     src/vmcs_controller.cpp
     src/spatial_index.cpp
     src/network.cpp
-    src/scenario.cpp src/fit.cpp src/links.cpp
+    src/scenario.cpp src/fit.cpp src/links.cpp src/sensing_map.cpp
     src/scenario_io.cpp
     src/faults.cpp src/simulator.cpp
     src/run_output.cpp

@@ -8,6 +8,10 @@ world:
   map: ~  # OctoMap .bt/.ot, relative to the scenario file; ~ = open space; positions are in its frame
   unknown: occupied  # never-observed map cells count as
   placement_clearance_m: 1  # gateway, station, starts and targets this far from obstacles (beyond the body radius)
+  sensing_map: false  # build occupancy from the UVs' ray scans: a map per UV and the station's (needs a map and sensor)
+  sensing_prior: ~  # map the sensed maps start from (.bt/.ot); ~ = all unknown
+  sensing_resolution_m: 0  # voxel edge of the sensed maps; 0 = the world map's
+  sensing_rate_hz: 2  # scans per second per UV inserted into the sensed maps (at most sensor.rate_hz)
 uvs:
   count: 20  # |N|, number of UVs
   max_speed_mps: 20  # V_max: no UV moves faster

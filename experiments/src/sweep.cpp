@@ -84,11 +84,13 @@ class OutputLock {
   int fd_ = -1;
 };
 
-/// A map path given in a file is relative to that file's folder.
-void resolveMap(swarm::Scenario& s, const std::string& before, const fs::path& dir) {
-  if (s.world.map != before && !s.world.map.empty() && fs::path(s.world.map).is_relative())
-    s.world.map = (dir / s.world.map).lexically_normal().string();
+/// A map path given in a file is relative to that file's folder (world.map, world.sensing_prior).
+void resolveMap(swarm::Scenario& s, const std::pair<std::string, std::string>& before, const fs::path& dir) {
+  for (auto [file, was] : {std::pair{&s.world.map, &before.first}, std::pair{&s.world.sensingPrior, &before.second}})
+    if (*file != *was && !file->empty() && fs::path(*file).is_relative())
+      *file = (dir / *file).lexically_normal().string();
 }
+std::pair<std::string, std::string> mapPaths(const swarm::Scenario& s) { return {s.world.map, s.world.sensingPrior}; }
 }  // namespace
 
 Experiment loadExperiment(const std::string& path) {
@@ -142,13 +144,13 @@ Experiment parseExperiment(const std::string& text, const std::string& path) {
       } catch (const mapping::InputError& ex) {
         fail("base", std::string("a readable scenario file (") + ex.what() + ")");
       }
-      const std::string before = e.base.world.map;
+      const auto before = mapPaths(e.base);
       swarm::readScenarioOver(e.base, baseText, bp.string());
       resolveMap(e.base, before, bp.parent_path());
     }
     if (const auto sc = root["scenario"]) {
       if (!sc.IsMap()) fail("scenario", "a scenario mapping");
-      const std::string before = e.base.world.map;
+      const auto before = mapPaths(e.base);
       swarm::readScenarioOver(e.base, YAML::Dump(sc), path + ": scenario");
       resolveMap(e.base, before, e.baseDir);
     }
@@ -244,7 +246,7 @@ swarm::Scenario scenarioFor(const Experiment& e, const SweepRun& run) {
   const std::string origin = e.origin + " (run " + std::to_string(run.index) + ")";
   swarm::Scenario s = e.base;
   for (const auto& [key, value] : run.params) {
-    const std::string before = s.world.map;
+    const auto before = mapPaths(s);
     swarm::setScenarioKey(s, key, value, origin + ": parameters");
     resolveMap(s, before, e.baseDir);
   }

@@ -256,6 +256,7 @@ PointCloud parsePly(const std::string& b, const std::string& name) {
           need(static_cast<std::size_t>(p.countType.size));
           const double n = readScalar(b.data() + pos, p.countType, big);
           pos += static_cast<std::size_t>(p.countType.size);
+          if (!(n >= 0.0)) fail(name, "element " + e.name + ": a negative list length (corrupt?)");
           const auto bytes = static_cast<std::size_t>(n) * static_cast<std::size_t>(p.type.size);
           need(bytes);
           pos += bytes;

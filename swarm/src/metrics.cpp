@@ -51,6 +51,7 @@ void SeriesRecorder::onDecided(const Simulator& sim, double t) {
       minD = std::min(minD, nearest[i]);
     }
     s.connectedFraction = static_cast<double>(connected) / static_cast<double>(n);
+    if (const SensingMaps* m = sim.sensingMaps()) s.mappedVolume = m->stationVolume();
     s.meanTrueHops = connected > 0 ? hopSum / connected : 0.0;
     s.meanSpeed = speedSum / static_cast<double>(n);
     s.minUvDistance = minD;

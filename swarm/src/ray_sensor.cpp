@@ -61,6 +61,30 @@ RaySensor::RaySensor(const mapping::Environment& env, RaySensorOptions options, 
   }
 }
 
+namespace {
+/// Where the ray from @p p along unit @p d leaves @p box, capped at @p range (m): a ray that
+/// leaves the world sensed nothing beyond it.
+double exitRange(const mapping::Aabb& box, const Vec3& p, const Vec3& d, double range) {
+  double t = range;
+  for (int a = 0; a < 3; ++a) {
+    if (d[a] > 1e-300) t = std::min(t, (box.max[a] - p[a]) / d[a]);
+    if (d[a] < -1e-300) t = std::min(t, (box.min[a] - p[a]) / d[a]);
+  }
+  return std::max(0.0, t);
+}
+}  // namespace
+
+void RaySensor::keepScans(bool on) {
+  keepScans_ = on;
+  scans_.assign(hits_.size(), SensorScan{});
+  fresh_.assign(hits_.size(), 0);
+}
+
+const SensorScan* RaySensor::lastScan(UvId id) const {
+  const auto i = static_cast<std::size_t>(id);
+  return keepScans_ && fresh_[i] != 0 ? &scans_[i] : nullptr;
+}
+
 long long RaySensor::raysCast() const {
   long long total = 0;
   for (const long long c : raysCast_) total += c;
@@ -69,12 +93,25 @@ long long RaySensor::raysCast() const {
 
 void RaySensor::sense(UvId id, const Vec3& position, double time, std::vector<WeightedPoint>& out) {
   const auto i = static_cast<std::size_t>(id);
+  if (keepScans_) fresh_[i] = 0;
   if (time + 1e-12 >= nextScan_[i]) {
     while (nextScan_[i] <= time + 1e-12) nextScan_[i] += period_;
     auto& hits = hits_[i];
     hits.clear();
-    // Far from every obstacle no ray can hit within range: skip the scan.
+    SensorScan* kept = nullptr;
+    if (keepScans_) {
+      kept = &scans_[i];
+      kept->origin = position;
+      kept->range = range_;
+      kept->hits.clear();
+      kept->missEnds.clear();
+      fresh_[i] = 1;
+    }
+    // Far from every obstacle no ray can hit within range: skip the scan (every ray a miss).
     if (env_.clearance(position) > range_ + 1.0) {
+      if (kept != nullptr)
+        for (const Vec3& d : pattern_.directions)
+          kept->missEnds.emplace_back(position + exitRange(env_.bounds(), position, d, range_) * d);
       out.insert(out.end(), hits.begin(), hits.end());
       return;
     }
@@ -83,10 +120,18 @@ void RaySensor::sense(UvId id, const Vec3& position, double time, std::vector<We
       const Vec3& d = pattern_.directions[r];
       const auto hit = env_.castRay(position, d, range_);
       ++raysCast_[i];
-      if (!hit) continue;
+      if (!hit) {
+        if (kept != nullptr) kept->missEnds.emplace_back(position + exitRange(env_.bounds(), position, d, range_) * d);
+        continue;
+      }
       double range = hit->range;
       if (options_.noiseStd > 0.0) range = std::max(0.0, range + noise(noise_[i]));
-      if (range < range_) hits.push_back({position + range * d, pattern_.weights[r]});
+      if (range < range_) {
+        hits.push_back({position + range * d, pattern_.weights[r]});
+        if (kept != nullptr) kept->hits.emplace_back(position + range * d);
+      } else if (kept != nullptr) {
+        kept->missEnds.emplace_back(position + exitRange(env_.bounds(), position, d, range_) * d);
+      }
     }
   }
   out.insert(out.end(), hits_[i].begin(), hits_[i].end());

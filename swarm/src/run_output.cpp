@@ -2,7 +2,9 @@
 
 #include "vmcs/swarm/scenario_io.hpp"
 
+#include <algorithm>
 #include <nlohmann/json.hpp>
+#include <string_view>
 
 #include <unistd.h>
 #include <cmath>
@@ -76,6 +78,13 @@ static void checkReplaceable(const fs::path& target, const std::string& spelled)
 bool isRunFolderEntry(const std::string& name) {
   for (const char* known : kRunFolderFiles)
     if (name == known) return true;
+  if (name == "sensed_station.bt") return true;
+  constexpr std::string_view prefix = "sensed_uv", suffix = ".bt";
+  if (name.size() > prefix.size() + suffix.size() && name.compare(0, prefix.size(), prefix) == 0 &&
+      name.compare(name.size() - suffix.size(), suffix.size(), suffix) == 0) {
+    const std::string digits = name.substr(prefix.size(), name.size() - prefix.size() - suffix.size());
+    return digits.size() <= 6 && std::all_of(digits.begin(), digits.end(), [](char c) { return c >= '0' && c <= '9'; });
+  }
   return false;
 }
 
@@ -170,6 +179,11 @@ nlohmann::json summaryJson(const RunSummary& s) {
   j["uv_contacts"] = s.uvContacts;
   j["rays_cast"] = s.raysCast;
   j["link_checks"] = s.linkChecks;
+  if (s.stationMappedVolume) {  // world.sensing_map
+    j["station_mapped_volume_m3"] = *s.stationMappedVolume;
+    j["sensing_scans"] = s.sensingScans;
+    j["sensing_scans_pending"] = s.sensingScansPending;
+  }
   j["stalled_uv_steps"] = s.stalledUvSteps;
   j["full_not_unloading_uv_s"] = s.fullNotUnloadingUvSeconds;
   j["arrival_rate_ups"] = optNum(s.arrivalRate);
@@ -200,15 +214,21 @@ void writeRunOutputs(const Simulator& sim, const fs::path& dir) {
     const fs::path p = dir / "timeseries.csv";
     auto f = openOut(p);
     f << "time_s,remaining_load,carried_load,delivered_load,spawned_load,active_targets,connected_fraction,"
-         "min_uv_distance_m,mean_true_hops,mean_speed_mps,topology_changes\n";
+         "min_uv_distance_m,mean_true_hops,mean_speed_mps,topology_changes";
+    const bool mapped = sim.sensingMaps() != nullptr;
+    if (mapped) f << ",mapped_volume_m3";  // world.sensing_map only
+    f << '\n';
     for (const TimeSample& s : sim.timeSeries()) {
       f << s.time << ',' << s.load.remaining << ',' << s.load.carried << ',' << s.load.delivered << ','
         << s.load.spawned << ',' << s.activeTargets << ',' << s.connectedFraction << ',';
       if (std::isfinite(s.minUvDistance)) f << s.minUvDistance;
-      f << ',' << s.meanTrueHops << ',' << s.meanSpeed << ',' << s.topologyChanges << '\n';
+      f << ',' << s.meanTrueHops << ',' << s.meanSpeed << ',' << s.topologyChanges;
+      if (mapped) f << ',' << s.mappedVolume.value_or(0.0);
+      f << '\n';
     }
     closeOut(f, p);
   }
+  if (const SensingMaps* m = sim.sensingMaps()) m->write(dir.string());  // the sensed maps, .bt
   {
     const fs::path p = dir / "uvs.csv";
     auto f = openOut(p);

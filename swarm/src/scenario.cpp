@@ -41,7 +41,14 @@ void WorldOptions::describe(SettingList& l) {
             true)
       .choice("unknown", unknownIsOccupied, kUnknownNames, "never-observed map cells count as")
       .real("placement_clearance_m", placementClearance, "m", SettingRange::closed(0.0, limits::kMaxLength),
-            "gateway, station, starts and targets this far from obstacles (beyond the body radius)");
+            "gateway, station, starts and targets this far from obstacles (beyond the body radius)")
+      .boolean("sensing_map", sensingMap,
+               "build occupancy from the UVs' ray scans: a map per UV and the station's (needs a map and sensor)")
+      .text("sensing_prior", sensingPrior, "map the sensed maps start from (.bt/.ot); ~ = all unknown", true)
+      .real("sensing_resolution_m", sensingResolution, "m", SettingRange::closed(0.0, 100.0),
+            "voxel edge of the sensed maps; 0 = the world map's")
+      .real("sensing_rate_hz", sensingRate, "Hz", SettingRange::closed(1e-3, 1e4),
+            "scans per second per UV inserted into the sensed maps (at most sensor.rate_hz)");
 }
 
 void UvOptions::describe(SettingList& l) {

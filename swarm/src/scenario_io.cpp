@@ -87,8 +87,9 @@ Scenario readScenarioFile(const std::string& path) {
   Scenario s;
   readScenarioOver(s, text, path);
   // A map named in a scenario file is relative to that file's folder.
-  if (!s.world.map.empty() && std::filesystem::path(s.world.map).is_relative()) {
-    s.world.map = (std::filesystem::path(path).parent_path() / s.world.map).lexically_normal().string();
+  for (std::string* file : {&s.world.map, &s.world.sensingPrior}) {
+    if (!file->empty() && std::filesystem::path(*file).is_relative())
+      *file = (std::filesystem::path(path).parent_path() / *file).lexically_normal().string();
   }
   return s;
 }

@@ -102,6 +102,23 @@ Simulator::Simulator(Scenario scenario, const mapping::Environment& env, Control
   loadMetrics_ = std::make_unique<LoadMetrics>(controller_.levelChannels(), n, scenario_.time.dt);
 
   links_ = std::make_unique<LinkTable>(scenario_.network.linkOptions(), env_, scenario_.uvs.count);
+  if (scenario_.world.sensingMap) {
+    if (sensor_ == nullptr)
+      throw std::invalid_argument(
+          "world.sensing_map: expected a world with a map (world.map) and sensor.enabled "
+          "true, got open space or sensing off");
+    const double res = scenario_.world.sensingResolution > 0.0 ? scenario_.world.sensingResolution
+                       : env_.resolution() > 0.0               ? env_.resolution()
+                                                               : 0.5;
+    const double range =
+        scenario_.sensor.range > 0.0 ? scenario_.sensor.range : vmcsOptionsFor(scenario_).potentials.collisionRange;
+    if (std::sqrt(3.0) * range / res > 99000.0)  // OctoMap walks a ray into a 100000-key buffer
+      throw std::invalid_argument(
+          "world.sensing_resolution_m: expected at least " + mapping::formatNumber(std::sqrt(3.0) * range / 99000.0) +
+          " m for a sensor range of " + mapping::formatNumber(range) + " m, got " + mapping::formatNumber(res));
+    sensing_ = std::make_unique<SensingMaps>(scenario_.uvs.count, res, scenario_.world.sensingPrior);
+    sensor_->keepScans(true);
+  }
   gatewayLinked_.assign(n, 1);
   faultsOn_ = scenario_.faults.any();
   if (faultsOn_) {
@@ -442,6 +459,15 @@ void Simulator::observe(double t) {
                                                               targetOffset_[i + 1] - targetOffset_[i]);
     o.obstacles = obstacles_[i];
   }
+  if (sensing_) {
+    // What each UV saw goes into its own map, and to the station over the real network.
+    for (std::size_t i = 0; i < n; ++i) {
+      if (faultsOn_ && failed_[i] != 0) continue;
+      if (const SensorScan* scan = sensor_->lastScan(static_cast<UvId>(i)))
+        sensing_->record(static_cast<UvId>(i), *scan, t, scenario_.world.sensingRate);
+    }
+    sensing_->deliver(trueHops_);
+  }
 }
 
 void Simulator::transferLoads(double tAfter) {
@@ -651,6 +677,11 @@ RunSummary Simulator::summary() const {
   }
   if (sensor_ != nullptr) s.raysCast = sensor_->raysCast();
   s.linkChecks = links_->checks();
+  if (sensing_) {
+    s.stationMappedVolume = sensing_->stationVolume();
+    s.sensingScans = sensing_->inserted();
+    s.sensingScansPending = sensing_->pending();
+  }
   s.meanDistanceFlown = uvs_.empty() ? 0.0 : flown / static_cast<double>(uvs_.size());
   s.jainFairness = jainIndex(s.perUvCollected);
   networkMetrics_->contribute(s);

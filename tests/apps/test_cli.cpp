@@ -426,6 +426,26 @@ TEST(CliMap, ConvertAPointCloudAndRefuseBadOnes) {
   fs::remove_all(d);
 }
 
+TEST(CliMap, ASensingRunWritesItsMapsAndCanBeReplaced) {
+  const fs::path d = scratch("sensing");
+  write(d / "s.yaml", "world:\n  map: " + std::string(VMCS_SOURCE_DIR) +
+                          "/maps/forest.bt\n  sensing_map: true\nuvs:\n  count: 3\ntime:\n  timeout_s: 3\n");
+  for (int k = 0; k < 2; ++k) {  // the second run replaces the first (its sensed maps included)
+    const Result r = run("run " + (d / "s.yaml").string() + " -q -o " + (d / "out").string());
+    ASSERT_EQ(r.status, 0) << r.out;
+  }
+  EXPECT_TRUE(fs::exists(d / "out" / "sensed_station.bt"));
+  EXPECT_TRUE(fs::exists(d / "out" / "sensed_uv2.bt"));
+  EXPECT_EQ(run("map info " + (d / "out" / "sensed_uv0.bt").string()).status, 0);
+  std::ifstream ts(d / "out" / "timeseries.csv");
+  std::string header;
+  std::getline(ts, header);
+  EXPECT_NE(header.find(",mapped_volume_m3"), std::string::npos) << header;
+  write(d / "out" / "sensed_uvx.bt", "not ours");
+  EXPECT_EQ(run("run " + (d / "s.yaml").string() + " -q -o " + (d / "out").string()).status, 2);
+  fs::remove_all(d);
+}
+
 TEST(CliPlan, SolvesReportsAndRejectsBadQueries) {
   const fs::path d = scratch("plan");
   const std::string map = std::string(VMCS_SOURCE_DIR) + "/maps/forest.bt";

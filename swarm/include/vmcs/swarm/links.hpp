@@ -39,9 +39,9 @@ inline constexpr std::array<std::pair<LinkModel, const char*>, 3> kLinkModelName
 
 struct LinkOptions {
   LinkModel model = LinkModel::Disk;
-  double commRange = 30.0;     ///< D_n, m
-  bool unknownBlocks = false;  ///< never-observed cells obstruct radio too
-  double wallLossDb = 6.9;     ///< L_w, dB per wall (COST 231 at 1.8 GHz: 3.4 light, 6.9 heavy)
+  double commRange = 30.0;      ///< D_n, m
+  bool unknownBlocks = false;   ///< never-observed cells obstruct radio too
+  double wallLossDb = 6.9;      ///< L_w, dB per wall (COST 231 at 1.8 GHz: 3.4 light, 6.9 heavy)
   double updateInterval = 0.1;  ///< s: a pair's link is recomputed (a segment walk) at most this often
 };
 

@@ -52,6 +52,8 @@ class RaySensor final : public ObstacleSensor {
 
   /// Sum of the per-UV counts (each sense() call touches its own UV's count only).
   [[nodiscard]] long long raysCast() const override;
+  void keepScans(bool on) override;
+  [[nodiscard]] const SensorScan* lastScan(UvId id) const override;
   [[nodiscard]] const RayPattern& pattern() const { return pattern_; }
 
  private:
@@ -63,7 +65,10 @@ class RaySensor final : public ObstacleSensor {
   std::vector<double> nextScan_;                  // s, per UV
   std::vector<std::vector<WeightedPoint>> hits_;  // last scan's hits, per UV
   std::vector<Rng> noise_;                        // per-UV noise stream
-  std::vector<long long> raysCast_;               // per UV: sense() for different UVs may run in parallel
+  bool keepScans_ = false;
+  std::vector<SensorScan> scans_;    // per UV: the last scan, if kept
+  std::vector<std::uint8_t> fresh_;  // per UV: the last sense() made a new scan
+  std::vector<long long> raysCast_;  // per UV: sense() for different UVs may run in parallel
 };
 
 }  // namespace vmcs::swarm

@@ -26,7 +26,8 @@ inline constexpr const char* kRunMarker = ".vmcs-run";
 inline constexpr std::array<const char*, 9> kRunFolderFiles{".vmcs-run",      "summary.json",  "timeseries.csv",
                                                             "uvs.csv",        "targets.csv",   "scenario.yaml",
                                                             "recording.json", "recording.bin", "obstacles.bin"};
-/// Whether @p name is one of kRunFolderFiles.
+/// Whether @p name is one of kRunFolderFiles, or a sensed map a run writes (world.sensing_map:
+/// sensed_station.bt, sensed_uvN.bt).
 [[nodiscard]] bool isRunFolderEntry(const std::string& name);
 
 /// Writes into a hidden staging folder beside @p target and renames it into place on

@@ -24,14 +24,15 @@ struct LoadLedger {
 
 /// One row of timeseries.csv.
 struct TimeSample {
-  double time = 0.0;               ///< s
-  LoadLedger load;                 ///< load units
-  int activeTargets = 0;           ///< targets with R_k > 0
-  double connectedFraction = 0.0;  ///< UVs with a route to the gateway / N
-  double minUvDistance = 0.0;      ///< min over UVs of the distance to the nearest other UV, m
-  double meanTrueHops = 0.0;       ///< mean real hop count over connected UVs
-  double meanSpeed = 0.0;          ///< m/s
-  int topologyChanges = 0;         ///< next-hop-set changes since the previous row
+  double time = 0.0;                   ///< s
+  LoadLedger load;                     ///< load units
+  int activeTargets = 0;               ///< targets with R_k > 0
+  double connectedFraction = 0.0;      ///< UVs with a route to the gateway / N
+  double minUvDistance = 0.0;          ///< min over UVs of the distance to the nearest other UV, m
+  double meanTrueHops = 0.0;           ///< mean real hop count over connected UVs
+  double meanSpeed = 0.0;              ///< m/s
+  int topologyChanges = 0;             ///< next-hop-set changes since the previous row
+  std::optional<double> mappedVolume;  ///< m^3 the station's sensed map knows (world.sensing_map)
 };
 
 /// One row of uvs.csv (per UV).
@@ -84,6 +85,10 @@ struct RunSummary {
   long long uvContacts = 0;  ///< UV-UV contact events (two bodies overlapping)
   long long raysCast = 0;    ///< sensor rays cast
   long long linkChecks = 0;  ///< segment walks of the link model (network.link_model; 0 for disk)
+  /// world.sensing_map: volume the station's map knows at the end (m^3), scans inserted into the
+  /// UVs' maps, and scans still waiting for a route to reach the station.
+  std::optional<double> stationMappedVolume;
+  long long sensingScans = 0, sensingScansPending = 0;
   /// UV-steps in which a UV stalled: applied speed below kStallSpeed while some target
   /// had load left, and it neither loaded nor unloaded in that step (an APF equilibrium
   /// or a UV held by its scheme).

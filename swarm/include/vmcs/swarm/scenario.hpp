@@ -62,6 +62,15 @@ struct WorldOptions {
   /// Gateway, station, UV starts and targets are placed at least this far (m) from any
   /// obstacle, beyond the UV body radius.
   double placementClearance = 1.0;
+  /// Build occupancy from sensing (sensing_map.hpp): each UV's map and the station's.
+  bool sensingMap = false;
+  /// The map every sensed map starts from (.bt/.ot, relative to the scenario file); empty =
+  /// all unknown.
+  std::string sensingPrior;
+  double sensingResolution = 0.0;  ///< m; 0 = the world map's resolution
+  /// Scans per second per UV that go into the sensed maps (the sensor may scan faster for
+  /// F_c; OctoMap's insertion costs about 2 ms per 64-ray scan of 16 m at 0.5 m).
+  double sensingRate = 2.0;
   void describe(SettingList& l);
 };
 

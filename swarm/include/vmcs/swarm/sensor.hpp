@@ -8,6 +8,15 @@
 
 namespace vmcs::swarm {
 
+/// One scan as sensed (for maps built from sensing): where it was taken and where each ray
+/// ended, world frame, m.
+struct SensorScan {
+  Vec3 origin = Vec3::Zero();
+  std::vector<Vec3> hits;      ///< surface points rays hit within range
+  std::vector<Vec3> missEnds;  ///< ends of rays that hit nothing (at range, or where they left the world box)
+  double range = 0.0;          ///< the sensor's range, m
+};
+
 /// Produces the obstacle points one UV senses (fed into F_c, eq. 3-4).
 ///
 /// Required: sense(). Thread-safety rule: sense() may be called concurrently for
@@ -21,6 +30,11 @@ class ObstacleSensor {
   /// Rays cast so far, over all UVs (for reports; not called while sense() runs).
   /// Default: 0, a sensor without rays.
   [[nodiscard]] virtual long long raysCast() const { return 0; }
+  /// Keep each new scan for lastScan() (off by default: it costs the misses' end points).
+  virtual void keepScans(bool /*on*/) {}
+  /// The scan UV @p id made in its last sense() call, or null when that call reused an older
+  /// scan (or scans are not kept). Valid until the next sense() for @p id. Default: null.
+  [[nodiscard]] virtual const SensorScan* lastScan(UvId /*id*/) const { return nullptr; }
 };
 
 }  // namespace vmcs::swarm

@@ -7,6 +7,7 @@
 #include "vmcs/swarm/metrics.hpp"
 #include "vmcs/swarm/run_summary.hpp"
 #include "vmcs/swarm/scenario.hpp"
+#include "vmcs/swarm/sensing_map.hpp"
 #include "vmcs/swarm/sensor.hpp"
 #include "vmcs/swarm/spatial_index.hpp"
 #include "vmcs/swarm/throughput.hpp"
@@ -66,6 +67,8 @@ class Simulator {
   /// Gateway and station positions, world frame, m.
   [[nodiscard]] const Vec3& gateway() const { return gateway_; }
   [[nodiscard]] const Vec3& station() const { return station_; }
+  /// The maps built from sensing (world.sensing_map), or null.
+  [[nodiscard]] const SensingMaps* sensingMaps() const { return sensing_.get(); }
   /// Segment walks the link model has made (0 under the disk model).
   [[nodiscard]] long long linkChecks() const { return links_->checks(); }
   [[nodiscard]] const std::vector<TargetState>& targets() const { return targets_; }
@@ -158,6 +161,9 @@ class Simulator {
   std::vector<Observation> observations_;
   std::vector<Operation> ops_;
   std::vector<std::pair<int, double>> nbScratch_;
+
+  // occupancy from sensing (world.sensing_map); null when off
+  std::unique_ptr<SensingMaps> sensing_;
 
   // radio links the map obstructs (links.hpp); with the disk model nothing is filtered
   std::unique_ptr<LinkTable> links_;

@@ -1,0 +1,110 @@
+#include "vmcs/mapping/sensed_map.hpp"
+
+#include "vmcs/mapping/generators.hpp"
+#include "vmcs/mapping/occupancy_world.hpp"
+
+#include <octomap/OcTree.h>
+
+#include <cmath>
+#include <stdexcept>
+
+namespace vmcs::mapping {
+
+namespace {
+octomap::point3d f(const Vec3& p) {
+  return {static_cast<float>(p.x()), static_cast<float>(p.y()), static_cast<float>(p.z())};
+}
+}  // namespace
+
+SensedMap::SensedMap(double resolution) : tree_(std::make_unique<octomap::OcTree>(resolution)) {
+  if (!(resolution >= 1e-3 && resolution <= 100.0))
+    throw std::invalid_argument("sensed map resolution: expected [0.001, 100] m, got " + formatNumber(resolution));
+}
+
+SensedMap::SensedMap(std::unique_ptr<octomap::OcTree> tree) : tree_(std::move(tree)) {}
+
+SensedMap::~SensedMap() = default;
+
+std::unique_ptr<SensedMap> SensedMap::fromPrior(const std::string& priorPath) {
+  const auto w = OccupancyWorld::load(priorPath, UnknownPolicy::Free);
+  return std::unique_ptr<SensedMap>(new SensedMap(std::make_unique<octomap::OcTree>(w->tree())));
+}
+
+void SensedMap::insertScan(const Vec3& origin, std::span<const Vec3> hits, std::span<const Vec3> missEnds,
+                           double /*range*/) {
+  // OctoMap's update of one scan (as its insertPointCloud does it): the cells along every ray
+  // free, the end cells of hits occupied, each cell updated once per scan and occupied winning.
+  // Misses free their ray up to their end (where the ray left the range or the world box) and
+  // mark no end. Points at the sensor itself are no measurement (and trip OctoMap's float ray
+  // walk: see point_cloud.cpp).
+  const double atSensor = 1e-3 * tree_->getResolution();
+  const octomap::point3d o = f(origin);
+  octomap::KeySet freeCells, occupied;
+  octomap::KeyRay ray;
+  for (const Vec3& surface : hits) {
+    const double d = (surface - origin).norm();
+    if (d < atSensor) continue;
+    // A hit is where the ray enters the obstacle cell's face: the occupied cell is the one just
+    // beyond it, not the free one in front that the face also bounds.
+    const Vec3 h = surface + (surface - origin) * (1e-2 * tree_->getResolution() / d);
+    if (tree_->computeRayKeys(o, f(h), ray)) freeCells.insert(ray.begin(), ray.end());
+    octomap::OcTreeKey k;
+    if (tree_->coordToKeyChecked(f(h), k)) occupied.insert(k);
+  }
+  for (const Vec3& m : missEnds) {
+    if ((m - origin).norm() < atSensor) continue;
+    if (tree_->computeRayKeys(o, f(m), ray)) freeCells.insert(ray.begin(), ray.end());
+  }
+  for (const octomap::OcTreeKey& k : freeCells)
+    if (occupied.find(k) == occupied.end()) tree_->updateNode(k, false, /*lazy_eval=*/true);
+  for (const octomap::OcTreeKey& k : occupied) tree_->updateNode(k, true, /*lazy_eval=*/true);
+  innerStale_ = true;
+}
+
+void SensedMap::updateInner() const {
+  if (!innerStale_) return;
+  tree_->updateInnerOccupancy();
+  innerStale_ = false;
+}
+
+double SensedMap::knownVolume() const {
+  updateInner();
+  double v = 0.0;
+  for (auto it = tree_->begin_leafs(), end = tree_->end_leafs(); it != end; ++it) {
+    const double s = it.getSize();
+    v += s * s * s;
+  }
+  return v;
+}
+
+SensedMap::Agreement SensedMap::agreementWith(const OccupancyWorld& truth, const Aabb& region) const {
+  updateInner();
+  Agreement a;
+  long long agree = 0;
+  const double r = truth.resolution();
+  const Vec3& o = truth.gridOrigin();
+  const auto dims = truth.gridDims();
+  for (int k = 0; k < dims[2]; ++k)
+    for (int j = 0; j < dims[1]; ++j)
+      for (int i = 0; i < dims[0]; ++i) {
+        const Vec3 c = o + (Vec3(i, j, k) + Vec3::Constant(0.5)) * r;
+        if (!region.contains(c)) continue;
+        const Cell t = truth.cellAt(c);
+        if (t == Cell::Unknown) continue;
+        const octomap::OcTreeNode* n = tree_->search(f(c));
+        if (n == nullptr) continue;
+        ++a.cells;
+        agree += (tree_->isNodeOccupied(n) == (t == Cell::Occupied)) ? 1 : 0;
+      }
+  a.fraction = a.cells > 0 ? static_cast<double>(agree) / static_cast<double>(a.cells) : 0.0;
+  return a;
+}
+
+void SensedMap::write(const std::string& path) const {
+  updateInner();
+  writeBinaryTree(*tree_, path);
+}
+
+double SensedMap::resolution() const { return tree_->getResolution(); }
+
+}  // namespace vmcs::mapping

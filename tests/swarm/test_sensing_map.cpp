@@ -1,0 +1,111 @@
+// Occupancy built from sensing: the sensed map converges to the truth over what was seen, and
+// the station only learns what connected UVs reported.
+#include "../mapping/map_fixtures.hpp"
+#include "vmcs/mapping/occupancy_world.hpp"
+#include "vmcs/mapping/sensed_map.hpp"
+#include "vmcs/swarm/mission.hpp"
+#include "vmcs/swarm/ray_sensor.hpp"
+#include "vmcs/swarm/sensing_map.hpp"
+
+#include <octomap/OcTree.h>
+
+#include <gtest/gtest.h>
+
+using namespace vmcs::swarm;
+using vmcs::mapping::OccupancyWorld;
+using vmcs::mapping::SensedMap;
+using vmcs::mapping::UnknownPolicy;
+
+namespace {
+/// A dense scan pattern: 64 x 32 rays of 12 m.
+RaySensor denseSensor(const OccupancyWorld& w) {
+  RaySensorOptions o;
+  o.pattern = "sphere";
+  o.horizontalRays = 64;
+  o.verticalRays = 32;
+  RaySensor s(w, o, 12.0, 1, 1);
+  s.keepScans(true);
+  return s;
+}
+}  // namespace
+
+TEST(SensingMap, ConvergesToTheTruthOverTheObservedVolume) {
+  const OccupancyWorld w(vmcs::testing::blockWorld(false), UnknownPolicy::Occupied, "block");
+  RaySensor sensor = denseSensor(w);
+  SensedMap m(w.resolution());
+  std::vector<WeightedPoint> pts;
+  double t = 0.0;
+  long long previous = 0;
+  // A scan pattern around the block: more scans, more of the truth known, and it agrees.
+  for (const Vec3& p : {Vec3(2, 2, 2), Vec3(8, 2, 2), Vec3(8, 8, 2), Vec3(2, 8, 2), Vec3(5, 2, 5), Vec3(5, 8, 5)}) {
+    pts.clear();
+    sensor.sense(0, p, t, pts);
+    t += 1.0;
+    const SensorScan* scan = sensor.lastScan(0);
+    ASSERT_NE(scan, nullptr);
+    m.insertScan(scan->origin, scan->hits, scan->missEnds, scan->range);
+    const auto a = m.agreementWith(w, w.bounds());
+    EXPECT_GE(a.cells, previous);
+    previous = a.cells;
+  }
+  const auto a = m.agreementWith(w, w.bounds());
+  const long long total = static_cast<long long>(w.gridDims()[0]) * w.gridDims()[1] * w.gridDims()[2];
+  EXPECT_GT(a.cells, total / 2) << "seen " << a.cells << " of " << total;
+  EXPECT_GT(a.fraction, 0.97) << a.cells << " cells";
+  // The block's faces were seen as occupied.
+  const octomap::OcTreeNode* face = m.tree().search(4.25, 5.0, 2.0);
+  ASSERT_NE(face, nullptr);
+  EXPECT_TRUE(m.tree().isNodeOccupied(face));
+  // A scan reused from an earlier step is not handed out again.
+  pts.clear();
+  sensor.sense(0, Vec3(2, 2, 2), t - 0.999, pts);
+  EXPECT_EQ(sensor.lastScan(0), nullptr);
+}
+
+TEST(SensingMap, TheStationLearnsWhatADisconnectedUvSawWhenItReconnects) {
+  const OccupancyWorld w(vmcs::testing::blockWorld(false), UnknownPolicy::Occupied, "block");
+  RaySensor sensor = denseSensor(w);
+  SensingMaps maps(2, w.resolution(), "");
+  std::vector<WeightedPoint> pts;
+  sensor.sense(0, Vec3(2, 2, 2), 0.0, pts);
+  maps.record(0, *sensor.lastScan(0), 0.0, 2.0);
+  const std::vector<int> away{-1, -1}, back{2, -1};
+  maps.deliver(away);
+  EXPECT_EQ(maps.station().knownVolume(), 0.0);
+  EXPECT_GT(maps.uv(0).knownVolume(), 0.0);
+  EXPECT_EQ(maps.pending(), 1);
+  maps.deliver(back);
+  EXPECT_EQ(maps.pending(), 0);
+  EXPECT_DOUBLE_EQ(maps.station().knownVolume(), maps.uv(0).knownVolume());
+  EXPECT_EQ(maps.uv(1).knownVolume(), 0.0);
+  // At most sensing_rate_hz scans per UV go in: one 0.1 s later is skipped at 2 Hz.
+  sensor.sense(0, Vec3(8, 8, 2), 0.1 + 1.0, pts);
+  maps.record(0, *sensor.lastScan(0), 0.1, 2.0);
+  EXPECT_EQ(maps.inserted(), 1);
+}
+
+TEST(SensingMap, AMissionBuildsTheMapsAndWritesThem) {
+  Scenario s;
+  s.world.map = std::string(VMCS_SOURCE_DIR) + "/maps/forest.bt";
+  s.world.sensingMap = true;
+  s.uvs.count = 4;
+  s.time.timeout = 4.0;
+  Mission m(s);
+  const RunSummary r = m.run();
+  ASSERT_TRUE(r.stationMappedVolume.has_value());
+  EXPECT_GT(*r.stationMappedVolume, 1000.0);
+  EXPECT_GT(r.sensingScans, 4 * 4);
+  double last = 0.0;
+  for (const TimeSample& t : m.simulator().timeSeries()) {
+    ASSERT_TRUE(t.mappedVolume.has_value());
+    EXPECT_GE(*t.mappedVolume, last);
+    last = *t.mappedVolume;
+  }
+  const auto& truth = dynamic_cast<const OccupancyWorld&>(m.environment());
+  const auto a = m.simulator().sensingMaps()->station().agreementWith(truth, truth.bounds());
+  EXPECT_GT(a.fraction, 0.97) << a.cells << " cells";
+  // Sensing needs a map and a sensor.
+  Scenario open;
+  open.world.sensingMap = true;
+  EXPECT_THROW((void)Mission(open), std::invalid_argument);
+}
