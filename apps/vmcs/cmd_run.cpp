@@ -140,6 +140,11 @@ void printSummary(const swarm::RunSummary& s, const std::string& world, const st
     std::cout << "  arrivals " << fmt(*s.arrivalRate, 0) << " load units/s, round-trip bound of the swarm "
               << fmt(*s.throughputBound, 0) << " load units/s\n";
   }
+  if (s.linkChecks > 0) std::cout << "  radio links: " << s.linkChecks << " segment walks through the map\n";
+  if (s.stationMappedVolume) {
+    std::cout << "  sensed map: the station knows " << fmt(*s.stationMappedVolume, 0) << " m^3, " << s.sensingScans
+              << " scans mapped, " << s.sensingScansPending << " still waiting for a route (sensed_*.bt)\n";
+  }
   for (const auto& [k, v] : s.meanLevels) std::cout << "  mean " << k << ": " << fmt(v) << "\n";
   std::cout << "  simulated " << fmt(s.simTime) << " s in " << fmt(s.wallTime, 3) << " s wall ("
             << fmt(s.wallTime > 0 ? s.simTime / s.wallTime : 0.0, 0) << "x real time)\n";

@@ -431,8 +431,11 @@ TEST(CliMap, ASensingRunWritesItsMapsAndCanBeReplaced) {
   write(d / "s.yaml", "world:\n  map: " + std::string(VMCS_SOURCE_DIR) +
                           "/maps/forest.bt\n  sensing_map: true\nuvs:\n  count: 3\ntime:\n  timeout_s: 3\n");
   for (int k = 0; k < 2; ++k) {  // the second run replaces the first (its sensed maps included)
-    const Result r = run("run " + (d / "s.yaml").string() + " -q -o " + (d / "out").string());
+    const Result r = run("run " + (d / "s.yaml").string() + (k == 0 ? " -q" : "") + " -o " + (d / "out").string());
     ASSERT_EQ(r.status, 0) << r.out;
+    if (k == 1) {
+      EXPECT_NE(r.out.find("  sensed map: the station knows "), std::string::npos) << r.out;
+    }
   }
   EXPECT_TRUE(fs::exists(d / "out" / "sensed_station.bt"));
   EXPECT_TRUE(fs::exists(d / "out" / "sensed_uv2.bt"));
