@@ -5,6 +5,7 @@
 #include <octomap/OcTree.h>
 
 #include <algorithm>
+#include <array>
 #include <bit>
 #include <charconv>
 #include <cmath>
@@ -85,6 +86,19 @@ void checkFinite(const std::string& name, const Vec3& p, std::size_t index, cons
                    "]; expected finite coordinates (remove invalid points, e.g. a non-dense cloud's NaNs, first)");
 }
 
+/// Point @p index from its three coordinate words, written on line @p line. from_chars reads
+/// "nan" and "inf" too, so those reach checkFinite and are refused as such.
+Vec3 textPoint(const std::string& name, const std::array<std::string_view, 3>& words, std::size_t index, int line) {
+  const std::string at = "line " + std::to_string(line);
+  Vec3 p;
+  for (int a = 0; a < 3; ++a) {
+    const std::string_view w = words[static_cast<std::size_t>(a)];
+    if (!toDouble(w, p[a])) fail(name, at + ": expected a number, got '" + clip(w) + "'");
+  }
+  checkFinite(name, p, index, at);
+  return p;
+}
+
 /// Scalar types of PLY and PCD, as (size, kind) with kind 'i' signed, 'u' unsigned, 'f' float.
 struct Scalar {
   int size = 0;
@@ -140,6 +154,33 @@ std::optional<Scalar> plyType(std::string_view t) {
   for (const auto& [word, s] : kTypes)
     if (t == word) return s;
   return std::nullopt;
+}
+
+/// Where one coordinate sits in a binary row, and as what.
+struct Field {
+  std::size_t offset = 0;
+  Scalar type;
+};
+
+/// @p count fixed-size rows of @p stride bytes from @p pos: x, y, z read from @p axes (of what
+/// the header calls @p noun: "vertices", "points"), each point checked finite.
+std::vector<Vec3> binaryPoints(const std::string& b, const std::string& name, std::size_t pos, std::uint64_t count,
+                               std::size_t stride, const std::array<Field, 3>& axes, bool bigEndian, const char* noun) {
+  if (count > (b.size() - pos) / std::max<std::size_t>(stride, 1))
+    fail(name, "declares " + std::to_string(count) + " " + noun + " of " + std::to_string(stride) +
+                   " bytes but holds " + std::to_string(b.size() - pos) + " bytes of data (truncated?)");
+  std::vector<Vec3> points(static_cast<std::size_t>(count));
+  for (std::size_t i = 0; i < points.size(); ++i) {
+    const char* row = b.data() + pos + i * stride;
+    Vec3 p;
+    for (int a = 0; a < 3; ++a) {
+      const Field& f = axes[static_cast<std::size_t>(a)];
+      p[a] = readScalar(row + f.offset, f.type, bigEndian);
+    }
+    checkFinite(name, p, i, "");
+    points[i] = p;
+  }
+  return points;
 }
 
 struct PlyProperty {
@@ -231,17 +272,8 @@ PointCloud parsePly(const std::string& b, const std::string& name) {
       if (t.size() < vertex->props.size())
         fail(name, "line " + std::to_string(lines.number()) + ": expected " + std::to_string(vertex->props.size()) +
                        " values, got " + std::to_string(t.size()));
-      Vec3 p;
-      for (int a = 0; a < 3; ++a) {
-        double v = 0;
-        if (!toDouble(t[static_cast<std::size_t>(ix[a])], v) && t[static_cast<std::size_t>(ix[a])] != "nan")
-          fail(name, "line " + std::to_string(lines.number()) + ": expected a number, got '" +
-                         clip(t[static_cast<std::size_t>(ix[a])]) + "'");
-        if (t[static_cast<std::size_t>(ix[a])] == "nan") v = std::nan("");
-        p[a] = v;
-      }
-      checkFinite(name, p, i, "line " + std::to_string(lines.number()));
-      c.points.push_back(p);
+      const auto word = [&](int a) { return t[static_cast<std::size_t>(ix[a])]; };
+      c.points.push_back(textPoint(name, {word(0), word(1), word(2)}, i, lines.number()));
     }
     return c;
   }
@@ -275,19 +307,12 @@ PointCloud parsePly(const std::string& b, const std::string& name) {
     offs.push_back(stride);
     stride += static_cast<std::size_t>(p.type.size);
   }
-  if (vertex->count > (b.size() - pos) / std::max<std::size_t>(stride, 1))
-    fail(name, "declares " + std::to_string(vertex->count) + " vertices of " + std::to_string(stride) +
-                   " bytes but holds " + std::to_string(b.size() - pos) + " bytes of data (truncated?)");
-  c.points.resize(static_cast<std::size_t>(vertex->count));
-  for (std::size_t i = 0; i < c.points.size(); ++i) {
-    const char* row = b.data() + pos + i * stride;
-    Vec3 p;
-    for (int a = 0; a < 3; ++a)
-      p[a] = readScalar(row + offs[static_cast<std::size_t>(ix[a])],
-                        vertex->props[static_cast<std::size_t>(ix[a])].type, big);
-    checkFinite(name, p, i, "");
-    c.points[i] = p;
+  std::array<Field, 3> axes;
+  for (int a = 0; a < 3; ++a) {
+    const auto k = static_cast<std::size_t>(ix[a]);
+    axes[static_cast<std::size_t>(a)] = {offs[k], vertex->props[k].type};
   }
+  c.points = binaryPoints(b, name, pos, vertex->count, stride, axes, big, "vertices");
   return c;
 }
 
@@ -380,36 +405,18 @@ PointCloud parsePcd(const std::string& b, const std::string& name) {
       if (t.size() < tokensPerPoint)
         fail(name, "line " + std::to_string(lines.number()) + ": expected " + std::to_string(tokensPerPoint) +
                        " values, got " + std::to_string(t.size()));
-      Vec3 p;
-      for (int a = 0; a < 3; ++a) {
-        const std::string_view tok = t[tokOff[static_cast<std::size_t>(ix[a])]];
-        double v = 0;
-        if (lower(std::string(tok)) == "nan")
-          v = std::nan("");
-        else if (!toDouble(tok, v))
-          fail(name, "line " + std::to_string(lines.number()) + ": expected a number, got '" + clip(tok) + "'");
-        p[a] = v;
-      }
-      checkFinite(name, p, i, "line " + std::to_string(lines.number()));
-      c.points.push_back(p);
+      const auto word = [&](int a) { return t[tokOff[static_cast<std::size_t>(ix[a])]]; };
+      c.points.push_back(textPoint(name, {word(0), word(1), word(2)}, i, lines.number()));
     }
     return c;
   }
   const std::size_t pos = lines.offset();
-  if (points > (b.size() - pos) / std::max<std::size_t>(stride, 1))
-    fail(name, "declares " + std::to_string(points) + " points of " + std::to_string(stride) + " bytes but holds " +
-                   std::to_string(b.size() - pos) + " bytes of data (truncated?)");
-  c.points.resize(static_cast<std::size_t>(points));
-  for (std::size_t i = 0; i < c.points.size(); ++i) {
-    const char* row = b.data() + pos + i * stride;
-    Vec3 p;
-    for (int a = 0; a < 3; ++a) {
-      const auto k = static_cast<std::size_t>(ix[a]);
-      p[a] = readScalar(row + byteOff[k], Scalar{sizes[k], 'f'}, false);
-    }
-    checkFinite(name, p, i, "");
-    c.points[i] = p;
+  std::array<Field, 3> axes;
+  for (int a = 0; a < 3; ++a) {
+    const auto k = static_cast<std::size_t>(ix[a]);
+    axes[static_cast<std::size_t>(a)] = {byteOff[k], Scalar{sizes[k], 'f'}};
   }
+  c.points = binaryPoints(b, name, pos, points, stride, axes, false, "points");
   return c;
 }
 
@@ -421,20 +428,9 @@ PointCloud parseXyz(const std::string& b, const std::string& name) {
   while (lines.next(line)) {
     const auto t = tokens(line, true);
     if (t.empty() || t[0].front() == '#') continue;
-    const std::string at = "line " + std::to_string(lines.number());
-    if (t.size() < 3) fail(name, at + ": expected 'x y z', got '" + clip(line) + "'");
-    Vec3 p;
-    for (int a = 0; a < 3; ++a) {
-      double v = 0;
-      const std::string_view tok = t[static_cast<std::size_t>(a)];
-      if (lower(std::string(tok)) == "nan")
-        v = std::nan("");
-      else if (!toDouble(tok, v))
-        fail(name, at + ": expected a number, got '" + clip(tok) + "'");
-      p[a] = v;
-    }
-    checkFinite(name, p, c.points.size(), at);
-    c.points.push_back(p);
+    if (t.size() < 3)
+      fail(name, "line " + std::to_string(lines.number()) + ": expected 'x y z', got '" + clip(line) + "'");
+    c.points.push_back(textPoint(name, {t[0], t[1], t[2]}, c.points.size(), lines.number()));
   }
   return c;
 }
