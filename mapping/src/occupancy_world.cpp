@@ -491,13 +491,13 @@ bool OccupancyWorld::touchesUnknown(const Vec3& p, double radius) const {
   return sphereTouches(p, radius, [](Cell c) { return c == Cell::Unknown; });
 }
 
-std::optional<RayHit> OccupancyWorld::castRay(const Vec3& origin, const Vec3& dir, double maxRange) const {
-  // Clip the ray to the grid box (slab method).
-  const Vec3 bmin = origin_, bmax = origin_ + Vec3(nx_, ny_, nz_) * res_;
-  double t0 = 0.0, t1 = maxRange;
+namespace {
+/// Clips the ray origin + t dir, t in [t0, t1], to the box [bmin, bmax) (slab method); false
+/// when nothing of it is inside.
+bool clipToBox(const Vec3& origin, const Vec3& dir, const Vec3& bmin, const Vec3& bmax, double& t0, double& t1) {
   for (int a = 0; a < 3; ++a) {
     if (std::abs(dir[a]) < 1e-300) {
-      if (origin[a] < bmin[a] || origin[a] >= bmax[a]) return std::nullopt;
+      if (origin[a] < bmin[a] || origin[a] >= bmax[a]) return false;
       continue;
     }
     double ta = (bmin[a] - origin[a]) / dir[a], tb = (bmax[a] - origin[a]) / dir[a];
@@ -505,31 +505,48 @@ std::optional<RayHit> OccupancyWorld::castRay(const Vec3& origin, const Vec3& di
     t0 = std::max(t0, ta);
     t1 = std::min(t1, tb);
   }
-  if (t0 > t1) return std::nullopt;
+  return t0 <= t1;
+}
+
+/// A cell-by-cell walk (Amanatides-Woo) along a ray over a grid of cells of edge @p res from
+/// @p gridOrigin: the current cell, and the ray parameter at which each axis crosses next.
+struct CellWalk {
   int idx[3], step[3];
   double tMax[3], tDelta[3];
-  const int dims[3] = {nx_, ny_, nz_};
-  // (Re)starts the cell walk at ray parameter t.
-  auto enter = [&](double t) {
+
+  /// (Re)starts the walk at ray parameter @p t (the cell clamped into the grid).
+  void enter(const Vec3& origin, const Vec3& dir, double t, const Vec3& gridOrigin, double res, const int dims[3]) {
     const Vec3 at = origin + t * dir;
     for (int a = 0; a < 3; ++a) {
-      idx[a] = std::clamp(static_cast<int>(std::floor((at[a] - origin_[a]) / res_)), 0, dims[a] - 1);
+      idx[a] = std::clamp(static_cast<int>(std::floor((at[a] - gridOrigin[a]) / res)), 0, dims[a] - 1);
       if (dir[a] > 0) {
         step[a] = 1;
-        tMax[a] = (origin_[a] + (idx[a] + 1) * res_ - origin[a]) / dir[a];
-        tDelta[a] = res_ / dir[a];
+        tMax[a] = (gridOrigin[a] + (idx[a] + 1) * res - origin[a]) / dir[a];
+        tDelta[a] = res / dir[a];
       } else if (dir[a] < 0) {
         step[a] = -1;
-        tMax[a] = (origin_[a] + idx[a] * res_ - origin[a]) / dir[a];
-        tDelta[a] = -res_ / dir[a];
+        tMax[a] = (gridOrigin[a] + idx[a] * res - origin[a]) / dir[a];
+        tDelta[a] = -res / dir[a];
       } else {
         step[a] = 0;
         tMax[a] = std::numeric_limits<double>::infinity();
         tDelta[a] = std::numeric_limits<double>::infinity();
       }
     }
-  };
-  enter(t0);
+  }
+  /// The axis whose cell boundary the ray crosses next.
+  [[nodiscard]] int nextAxis() const {
+    return tMax[0] < tMax[1] ? (tMax[0] < tMax[2] ? 0 : 2) : (tMax[1] < tMax[2] ? 1 : 2);
+  }
+};
+}  // namespace
+
+std::optional<RayHit> OccupancyWorld::castRay(const Vec3& origin, const Vec3& dir, double maxRange) const {
+  double t0 = 0.0, t1 = maxRange;
+  if (!clipToBox(origin, dir, origin_, origin_ + Vec3(nx_, ny_, nz_) * res_, t0, t1)) return std::nullopt;
+  const int dims[3] = {nx_, ny_, nz_};
+  CellWalk w;
+  w.enter(origin, dir, t0, origin_, res_, dims);
   // Empty space is skipped with the clearance field: no blocking cell lies within a
   // cell's clearance (less one cell diagonal, the field's error), so the walk jumps that
   // far and only steps cell by cell near obstacles.
@@ -537,20 +554,20 @@ std::optional<RayHit> OccupancyWorld::castRay(const Vec3& origin, const Vec3& di
   const double jumpIfAbove = margin + 2.0 * res_;
   double t = t0;
   while (t <= t1) {
-    const std::size_t c = index(idx[0], idx[1], idx[2]);
+    const std::size_t c = index(w.idx[0], w.idx[1], w.idx[2]);
     if (blocked_[c] != 0) return RayHit{origin + t * dir, t};
     const double free = static_cast<double>(clearance_[c]);
     if (free > jumpIfAbove) {
       t += free - margin;
       if (t > t1) return std::nullopt;
-      enter(t);
+      w.enter(origin, dir, t, origin_, res_, dims);
       continue;
     }
-    const int a = tMax[0] < tMax[1] ? (tMax[0] < tMax[2] ? 0 : 2) : (tMax[1] < tMax[2] ? 1 : 2);
-    t = tMax[a];
-    idx[a] += step[a];
-    if (idx[a] < 0 || idx[a] >= dims[a]) return std::nullopt;
-    tMax[a] += tDelta[a];
+    const int a = w.nextAxis();
+    t = w.tMax[a];
+    w.idx[a] += w.step[a];
+    if (w.idx[a] < 0 || w.idx[a] >= dims[a]) return std::nullopt;
+    w.tMax[a] += w.tDelta[a];
   }
   return std::nullopt;
 }
@@ -572,52 +589,21 @@ int OccupancyWorld::wallsCrossed(const Vec3& a, const Vec3& b, bool unknownBlock
     return blocking(index(ijk[0], ijk[1], ijk[2])) ? 1 : 0;
   }
   const Vec3 dir = seg / len;
-  // Clip the segment to the grid box (slab method).
-  const Vec3 bmin = origin_, bmax = origin_ + Vec3(nx_, ny_, nz_) * res_;
   double t0 = 0.0, t1 = len;
-  for (int k = 0; k < 3; ++k) {
-    if (std::abs(dir[k]) < 1e-300) {
-      if (a[k] < bmin[k] || a[k] >= bmax[k]) return 0;
-      continue;
-    }
-    double ta = (bmin[k] - a[k]) / dir[k], tb = (bmax[k] - a[k]) / dir[k];
-    if (ta > tb) std::swap(ta, tb);
-    t0 = std::max(t0, ta);
-    t1 = std::min(t1, tb);
-  }
-  if (t0 > t1) return 0;
-  int idx[3], step[3];
-  double tMax[3], tDelta[3];
-  const Vec3 at = a + t0 * dir;
-  for (int k = 0; k < 3; ++k) {
-    idx[k] = std::clamp(static_cast<int>(std::floor((at[k] - origin_[k]) / res_)), 0, dims[k] - 1);
-    if (dir[k] > 0) {
-      step[k] = 1;
-      tMax[k] = (origin_[k] + (idx[k] + 1) * res_ - a[k]) / dir[k];
-      tDelta[k] = res_ / dir[k];
-    } else if (dir[k] < 0) {
-      step[k] = -1;
-      tMax[k] = (origin_[k] + idx[k] * res_ - a[k]) / dir[k];
-      tDelta[k] = -res_ / dir[k];
-    } else {
-      step[k] = 0;
-      tMax[k] = std::numeric_limits<double>::infinity();
-      tDelta[k] = std::numeric_limits<double>::infinity();
-    }
-  }
+  if (!clipToBox(a, dir, origin_, origin_ + Vec3(nx_, ny_, nz_) * res_, t0, t1)) return 0;
+  CellWalk w;
+  w.enter(a, dir, t0, origin_, res_, dims);
   int walls = 0;
   bool inWall = false;
-  double t = t0;
   while (true) {
-    const bool blocked = blocking(index(idx[0], idx[1], idx[2]));
+    const bool blocked = blocking(index(w.idx[0], w.idx[1], w.idx[2]));
     if (blocked && !inWall) ++walls;
     inWall = blocked;
-    const int k = tMax[0] < tMax[1] ? (tMax[0] < tMax[2] ? 0 : 2) : (tMax[1] < tMax[2] ? 1 : 2);
-    t = tMax[k];
-    if (t > t1) break;
-    idx[k] += step[k];
-    if (idx[k] < 0 || idx[k] >= dims[k]) break;
-    tMax[k] += tDelta[k];
+    const int k = w.nextAxis();
+    if (w.tMax[k] > t1) break;
+    w.idx[k] += w.step[k];
+    if (w.idx[k] < 0 || w.idx[k] >= dims[k]) break;
+    w.tMax[k] += w.tDelta[k];
   }
   return walls;
 }
