@@ -257,13 +257,7 @@ Command addScenarioCommand(CLI::App& app) {
       }
       Scenario s = flags->resolve();
       // With a map: the scenario as a run would use it (fitted, world.bounds_m set).
-      if (!s.world.map.empty()) {
-        try {
-          (void)swarm::makeEnvironment(s);
-        } catch (const std::invalid_argument& e) {
-          throw swarm::ScenarioError(std::string(e.what()) + " (in the world of map " + s.world.map + ")");
-        }
-      }
+      if (!s.world.map.empty()) (void)swarm::loadEnvironment(s);
       std::cout << swarm::dumpScenario(s);
       return 0;
     } catch (const std::exception& e) {

@@ -5,22 +5,25 @@
 namespace vmcs::swarm {
 
 Mission::Mission(Scenario scenario, std::shared_ptr<const mapping::Environment> env, const SchemeRegistry& schemes) {
-  if (env == nullptr) {
-    try {
-      env_ = makeEnvironment(scenario);  // with a map, sets world.size to its extent
-    } catch (const std::invalid_argument& e) {
-      // A field the map makes invalid is the scenario's: named first, the map after it.
-      throw ScenarioError(std::string(e.what()) + " (in the world of map " + scenario.world.map + ")");
-    }
-  } else {
+  if (env == nullptr)
+    env_ = loadEnvironment(scenario);  // with a map: the box and the fitted values set
+  else
     env_ = std::move(env);
-  }
   controller_ = schemes.make(scenario, *env_);
   sensor_ = makeSensor(scenario, *env_, !scenario.world.map.empty());
   sim_ = std::make_unique<Simulator>(std::move(scenario), *env_, *controller_, sensor_.get());
 }
 
 Mission::~Mission() = default;
+
+std::unique_ptr<mapping::Environment> loadEnvironment(Scenario& s) {
+  try {
+    return makeEnvironment(s);
+  } catch (const std::invalid_argument& e) {
+    // A field the map makes invalid is the scenario's: named first, the map after it.
+    throw ScenarioError(std::string(e.what()) + " (in the world of map " + s.world.map + ")");
+  }
+}
 
 RunSummary Mission::run(const std::function<void(const Simulator&)>& progress, double progressWallSeconds) {
   sim_->run(progress, progressWallSeconds);

@@ -99,7 +99,9 @@ void RaySensor::sense(UvId id, const Vec3& position, double time, std::vector<We
     auto& hits = hits_[i];
     hits.clear();
     SensorScan* kept = nullptr;
+    mapping::Aabb box;  // where misses end: the world box (read once per scan)
     if (keepScans_) {
+      box = env_.bounds();
       kept = &scans_[i];
       kept->origin = position;
       kept->range = range_;
@@ -111,7 +113,7 @@ void RaySensor::sense(UvId id, const Vec3& position, double time, std::vector<We
     if (env_.clearance(position) > range_ + 1.0) {
       if (kept != nullptr)
         for (const Vec3& d : pattern_.directions)
-          kept->missEnds.emplace_back(position + exitRange(env_.bounds(), position, d, range_) * d);
+          kept->missEnds.emplace_back(position + exitRange(box, position, d, range_) * d);
       out.insert(out.end(), hits.begin(), hits.end());
       return;
     }
@@ -121,7 +123,7 @@ void RaySensor::sense(UvId id, const Vec3& position, double time, std::vector<We
       const auto hit = env_.castRay(position, d, range_);
       ++raysCast_[i];
       if (!hit) {
-        if (kept != nullptr) kept->missEnds.emplace_back(position + exitRange(env_.bounds(), position, d, range_) * d);
+        if (kept != nullptr) kept->missEnds.emplace_back(position + exitRange(box, position, d, range_) * d);
         continue;
       }
       double range = hit->range;
@@ -130,7 +132,7 @@ void RaySensor::sense(UvId id, const Vec3& position, double time, std::vector<We
         hits.push_back({position + range * d, pattern_.weights[r]});
         if (kept != nullptr) kept->hits.emplace_back(position + range * d);
       } else if (kept != nullptr) {
-        kept->missEnds.emplace_back(position + exitRange(env_.bounds(), position, d, range_) * d);
+        kept->missEnds.emplace_back(position + exitRange(box, position, d, range_) * d);
       }
     }
   }

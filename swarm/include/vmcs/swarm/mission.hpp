@@ -46,6 +46,10 @@ class Mission {
   std::unique_ptr<Simulator> sim_;
 };
 
+/// makeEnvironment(@p s) for a user's scenario: a value the map makes invalid is reported as
+/// the scenario's (ScenarioError naming the field first, the map after it).
+[[nodiscard]] std::unique_ptr<mapping::Environment> loadEnvironment(Scenario& s);
+
 /// Builds and runs one mission; the summary of Mission::run().
 [[nodiscard]] RunSummary runMission(const Scenario& scenario, const SchemeRegistry& schemes = SchemeRegistry::global());
 
