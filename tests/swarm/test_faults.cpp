@@ -1,5 +1,6 @@
 // Fault injection (faults.hpp): failed UVs, lost broadcasts, position error, against the
 // ledger, the real graph and what each UV hears.
+#include "scenario_fixtures.hpp"
 #include "vmcs/swarm/scenario_io.hpp"
 #include "vmcs/swarm/simulator.hpp"
 #include "vmcs/swarm/vmcs_controller.hpp"
@@ -150,14 +151,7 @@ TEST(Faults, FailuresFollowTheRateAndRepeatWithTheSeed) {
 }
 
 TEST(Faults, BadFailureListsNameTheField) {
-  auto err = [](const std::string& yaml) {
-    try {
-      (void)parseScenario(yaml, "f.yaml");
-    } catch (const ScenarioError& e) {
-      return std::string(e.what());
-    }
-    return std::string();
-  };
+  auto err = [](const std::string& yaml) { return vmcs::testing::parseError(yaml, "f.yaml"); };
   EXPECT_NE(err("faults:\n  failures_at_s: {12: 3}\n").find("faults.failures_at_s.12: expected a UV id in [0, 9]"),
             std::string::npos);
   EXPECT_NE(err("faults:\n  failures_at_s: {2: soon}\n").find("faults.failures_at_s.2: expected a time >= 0 s"),

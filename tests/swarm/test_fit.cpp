@@ -1,5 +1,6 @@
 // The world frame and fitting a scenario to its map: `vmcs run --map FILE` alone must run.
 #include "../mapping/map_fixtures.hpp"
+#include "scenario_fixtures.hpp"
 #include "vmcs/mapping/generators.hpp"
 #include "vmcs/mapping/occupancy_world.hpp"
 #include "vmcs/swarm/fit.hpp"
@@ -74,14 +75,7 @@ TEST(WorldFrame, BoundsReadAndWriteBackAndDriveTheSize) {
 }
 
 TEST(WorldFrame, BadBoundsAreRefusedNamingTheField) {
-  auto err = [](const std::string& yaml) {
-    try {
-      (void)parseScenario(yaml, "t");
-    } catch (const ScenarioError& e) {
-      return std::string(e.what());
-    }
-    return std::string();
-  };
+  auto err = [](const std::string& yaml) { return vmcs::testing::parseError(yaml, "t"); };
   EXPECT_NE(
       err("world:\n  bounds_m: [[0, 0, 0], [0, 1, 1]]\n").find("t: world.bounds_m: expected 'auto' or two corners"),
       std::string::npos);

@@ -1,4 +1,5 @@
 // Scenario YAML: round trip and every kind of bad input naming its field.
+#include "scenario_fixtures.hpp"
 #include "vmcs/mapping/input_file.hpp"
 #include "vmcs/mapping/occupancy_world.hpp"
 #include "vmcs/swarm/limits.hpp"
@@ -14,14 +15,7 @@
 using namespace vmcs::swarm;
 
 namespace {
-std::string errorOf(const std::string& yaml) {
-  try {
-    (void)parseScenario(yaml, "s.yaml");
-  } catch (const ScenarioError& e) {
-    return e.what();
-  }
-  return "";
-}
+std::string errorOf(const std::string& yaml) { return vmcs::testing::parseError(yaml); }
 }  // namespace
 
 TEST(ScenarioIo, EmptyFileIsTheDefault) {
