@@ -464,6 +464,78 @@ def cluttered_section(data, figs):
             "everything in its way. The planner costs about an order of magnitude more compute per decision.", ""]
 
 
+def escape_section(data, figs):
+    """Beyond the paper: escape from stalls (issue 13). Nothing without DATA/cluttered-escape.jsonl."""
+    path = os.path.join(data, "cluttered-escape.jsonl")
+    if not os.path.exists(path):
+        return []
+    rows = load_jsonl(path)
+    for extra in ("cluttered-escape-real.jsonl", "cluttered.jsonl", "cluttered-real.jsonl"):
+        if os.path.exists(os.path.join(data, extra)):
+            rows += [r for r in load_jsonl(os.path.join(data, extra))
+                     if r["scheme"] != "centralized" and "routes.planner" not in r["params"]]
+    cells = {}
+    for r in rows:
+        world = os.path.basename(str(r["params"].get("world.map", "ecmrv4_withfree.ot (real)")))
+        cells.setdefault((world, r["scheme"]), []).append(r)
+    order = ["vmcs", "vmcs-commit", "vmcs-yield", "vmcs-geodesic", "centralized-ompl"]
+    worlds = sorted({w for w, _ in cells})
+    lines = ["| world | scheme | runs | completed (95 % CI) | RMST over [0, 60 s] (95 % CI) | vs centralized-ompl: "
+             "log-rank p | obstacle collisions | stalls per run | stalled UV-s per run | compute per UV-decision (us) |",
+             "|---|---|---|---|---|---|---|---|---|---|"]
+    best = []
+    fig, ax = plt.subplots(figsize=(7.2, 4.0))
+    for w in worlds:
+        done_by = {}
+        for scheme in order:
+            rs = cells.get((w, scheme), [])
+            if not rs:
+                continue
+            tv = [vc.survival_of(r) for r in rs]
+            times, events = [t for t, _ in tv], [e for _, e in tv]
+            done = sum(events)
+            done_by[scheme] = (done, len(rs), sum(r.get("collisions", 0) for r in rs))
+            _, lo, hi = vs.wilson(done, len(rs))
+            rm, _, rlo, rhi = vs.rmst(times, events, 60.0)
+            lr = ""
+            if scheme != "centralized-ompl" and (w, "centralized-ompl") in cells:
+                other = [vc.survival_of(r) for r in cells[(w, "centralized-ompl")]]
+                if any(events) or any(e for _, e in other):
+                    lr = fmt_p(vs.logrank([t for t, _ in other], [e for _, e in other], times, events)[1])
+            cpu = statistics.mean(r.get("cpu_time_s", r["wall_time_s"]) / max(1, r["steps"] * r["num_uvs"]) * 1e6
+                                  for r in rs)
+            lines.append(f"| {w} | {scheme} | {len(rs)} | {done} ({100 * lo:.0f}-{100 * hi:.0f} %) | {rm:.1f} "
+                         f"[{rlo:.1f}, {rhi:.1f}] | {lr} | {done_by[scheme][2]} | "
+                         f"{statistics.mean(r.get('stalls', 0) for r in rs):.1f} | "
+                         f"{statistics.mean(r.get('stalled_uv_s', 0.0) for r in rs):.1f} | {cpu:.2f} |")
+        vm = {k: v for k, v in done_by.items() if k.startswith("vmcs") and v[2] == 0}
+        if vm and "centralized-ompl" in done_by:
+            top = max(vm, key=lambda k: vm[k][0])
+            ref = done_by["centralized-ompl"]
+            best.append(f"- {w}: best VMCS variant without collisions {top} {vm[top][0]}/{vm[top][1]}, "
+                        f"centralized-ompl {ref[0]}/{ref[1]}: {'holds' if vm[top][0] >= ref[0] else 'does not hold'}.")
+    for si, scheme in enumerate(order):
+        rates = [100.0 * (sum(vc.survival_of(r)[1] for r in cells.get((w, scheme), []))
+                          / max(1, len(cells.get((w, scheme), [])))) for w in worlds]
+        ax.bar([i + (si - 2) * 0.16 for i in range(len(worlds))], rates, width=0.15, label=scheme)
+    ax.set_xticks(range(len(worlds)))
+    ax.set_xticklabels(worlds, fontsize=8)
+    ax.set_ylabel("missions completed within 60 s (%)")
+    ax.set_title("Escape methods in the cluttered worlds")
+    ax.legend(fontsize=7)
+    fig.tight_layout()
+    fig.savefig(os.path.join(figs, "escape.png"), dpi=120)
+    plt.close(fig)
+    return ["## Beyond the paper: escape from stalls", "", "![escape](results/escape.png)", "",
+            "VMCS with an escape method (docs/model.md, \"Escape from stalls\"; docs/experiments/"
+            "cluttered-escape*.yaml, 30 seeds per world) beside plain `vmcs` and `centralized-ompl` of the "
+            "cluttered comparison above. Runs are unpaired (a run's seed comes from its experiment and run "
+            "number). RMST: Kaplan-Meier restricted mean completion time, runs that time out censored at 60 s.", "",
+            "\n".join(lines), "",
+            "Issue 13's criterion (the best VMCS variant completes at least as many missions as centralized-ompl, "
+            "with 0 obstacle collisions):", ""] + best + [""]
+
+
 def links_section(data, figs):
     """Beyond the paper: radio links that walls block (nothing without DATA/links*.jsonl)."""
     rows = []
@@ -760,6 +832,7 @@ def main():
     report += cluttered_section(a.data, figs)
     report += links_section(a.data, figs)
     report += sensed_section(a.data, figs)
+    report += escape_section(a.data, figs)
     report += faults_section(a.data, figs)
 
     with open(os.path.join(a.out, "results.md"), "w") as f:

@@ -78,9 +78,9 @@ if [ "$previous" = 1 ]; then
 fi
 
 echo "reproduce.sh: cluttered worlds" >&2
-experiments="cluttered cluttered-planners cluttered-sensed links"
+experiments="cluttered cluttered-planners cluttered-sensed cluttered-escape links"
 if [ -f "$root/../shared/maps/ecmrv4_withfree.ot" ]; then
-  experiments="$experiments cluttered-real links-real"
+  experiments="$experiments cluttered-real cluttered-escape-real links-real"
 else
   echo "reproduce.sh: ../shared/maps/ecmrv4_withfree.ot not found: skipping the real-map comparison" >&2
 fi

@@ -79,6 +79,7 @@ stall:
 vmcs:
   collision_range_m: 10  # D_c (eq. 3)
   collision_range_per_comm_range: 0  # > 0: D_c = this x network.range_m instead of collision_range_m
+  obstacle_horizon_s: 0.3  # t_o: sensed obstacle points (not UVs) repel within D_o = min(r + t_o x V_max, D_c) (r: body radius) (eq. 3 with D_o); 0 = D_c, the paper's reading (beyond the paper)
   mission_range_m: 70  # D_m (eq. 5)
   gain_collision: 40  # G_c (eq. 2)
   gain_mission: 1  # G_m (eq. 2)
@@ -93,7 +94,7 @@ vmcs:
   return_when_idle: true  # loaded UVs that know of no target head home
   full_ignores_targets: true  # a full UV is not attracted by targets
   mappings: []  # non-movement mappings besides move
-  escape: none  # beyond the paper: none; commit (a stalled UV attends to its nearest target alone until it is empty or out of range); geodesic (eq. 5-6 along shortest paths through the map)
+  escape: none  # beyond the paper: none; commit (a stalled UV attends to its nearest target alone until it is empty or out of range); geodesic (eq. 5-6 along shortest paths through the map); yield (a stalled UV that hears a UV nearer to its nearest target leaves that target to it for one stall window)
   geodesic_cell_m: 1  # escape geodesic: cell edge of the shortest-path grid
   tx_power:
     min_dbm: 0  # P_min at |A| = 0

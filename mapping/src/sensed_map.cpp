@@ -50,12 +50,25 @@ void SensedMap::insertScan(const Vec3& origin, std::span<const Vec3> hits, std::
   for (const Vec3& surface : hits) {
     const double d = (surface - origin).norm();
     if (d < atSensor) continue;
-    // A hit is where the ray enters the obstacle cell's face: the occupied cell is the one just
-    // beyond it, not the free one in front that the face also bounds.
-    const Vec3 h = surface + (surface - origin) * (1e-2 * tree_->getResolution() / d);
-    if (tree_->computeRayKeys(o, f(h), ray)) freeCells.insert(ray.begin(), ray.end());
+    // A hit is where the ray enters the obstacle cell's face: the occupied cell is the one the
+    // ray is in just beyond it, not the free one in front that the face also bounds. Per axis,
+    // a point within a hair of a cell boundary counts as on it, and the cell is the one on the
+    // ray's side. (A fixed nudge along the ray was wrong for a ray entering near an edge: it
+    // can cross the thin sliver of the hit cell into a free neighbour.)
+    const double res = tree_->getResolution();
+    const Vec3 u = (surface - origin) / d;
     octomap::OcTreeKey k;
-    if (tree_->coordToKeyChecked(f(h), k)) occupied.insert(k);
+    bool inside = true;
+    for (int a = 0; a < 3; ++a) {
+      const double x = surface[a] / res;
+      const double cell = u[a] > 0.0 ? std::floor(x + 1e-6) : (u[a] < 0.0 ? std::ceil(x - 1e-6) - 1.0 : std::floor(x));
+      inside = inside && tree_->coordToKeyChecked((cell + 0.5) * res, k[static_cast<unsigned>(a)]);
+    }
+    // The free cells: along the ray to just beyond the surface (the walk stops short of its end
+    // cell; the occupied cell wins where the two meet).
+    const Vec3 h = surface + u * (1e-2 * res);
+    if (tree_->computeRayKeys(o, f(h), ray)) freeCells.insert(ray.begin(), ray.end());
+    if (inside) occupied.insert(k);
   }
   for (const Vec3& m : missEnds) {
     if ((m - origin).norm() < atSensor) continue;

@@ -11,9 +11,12 @@ Vec3 collisionTerm(const Vec3& self, const Vec3& obstacle, const PotentialOption
 }
 
 Vec3 collisionPotential(const Vec3& self, std::span<const WeightedPoint> obstacles, const PotentialOptions& o) {
+  // With D_o = 0 the same arithmetic as collisionTerm() at D_c, bit for bit.
+  const double range = obstacleRange(o);
   Vec3 sum = Vec3::Zero();
   for (const WeightedPoint& p : obstacles) {
-    sum += p.weight * collisionTerm(self, p.position, o);
+    const Vec3 away = self - p.position;
+    sum += p.weight * collisionTermWithin(away, away.squaredNorm(), range, o.collisionMinDistance);
   }
   return sum;
 }

@@ -38,6 +38,9 @@ SchemeRegistry& SchemeRegistry::global() {
     reg->add(vmcsEscapeScheme("geodesic",
                               "VMCS, beyond the paper: eq. 5-6 along shortest paths through the known map "
                               "(docs/model.md, \"Escape from stalls\")"));
+    reg->add(vmcsEscapeScheme("yield",
+                              "VMCS, beyond the paper: a stalled UV leaves its nearest target to a UV nearer to it "
+                              "(docs/model.md, \"Escape from stalls\")"));
     return reg;
   }();
   return *r;

@@ -14,6 +14,10 @@ void VmcsOptions::describe(SettingList& l) {
   l.real("collision_range_m", p.collisionRange, "m", SettingRange::upTo(limits::kMaxLength), "D_c (eq. 3)")
       .real("collision_range_per_comm_range", collisionRangeFraction, "", SettingRange::closed(0.0, 1.0),
             "> 0: D_c = this x network.range_m instead of collision_range_m")
+      .real("obstacle_horizon_s", obstacleHorizon, "s", SettingRange::closed(0.0, 1e6),
+            "t_o: sensed obstacle points (not UVs) repel within D_o = min(r + t_o x V_max, D_c) (r: body radius) (eq. "
+            "3 with D_o); "
+            "0 = D_c, the paper's reading (beyond the paper)")
       .real("mission_range_m", p.missionRange, "m", SettingRange::upTo(limits::kMaxLength), "D_m (eq. 5)")
       .real("gain_collision", p.gainCollision, "", SettingRange::closed(0.0, limits::kMaxGain), "G_c (eq. 2)")
       .real("gain_mission", p.gainMission, "", SettingRange::closed(0.0, limits::kMaxGain), "G_m (eq. 2)")
@@ -34,9 +38,10 @@ void VmcsOptions::describe(SettingList& l) {
       .boolean("return_when_idle", returnWhenIdle, "loaded UVs that know of no target head home")
       .boolean("full_ignores_targets", fullIgnoresTargets, "a full UV is not attracted by targets")
       .choiceList("mappings", extraMappings, {"tx_power"}, "non-movement mappings besides move")
-      .choice("escape", escape, {"none", "commit", "geodesic"},
+      .choice("escape", escape, {"none", "commit", "geodesic", "yield"},
               "beyond the paper: none; commit (a stalled UV attends to its nearest target alone until it is "
-              "empty or out of range); geodesic (eq. 5-6 along shortest paths through the map)")
+              "empty or out of range); geodesic (eq. 5-6 along shortest paths through the map); yield (a stalled "
+              "UV that hears a UV nearer to its nearest target leaves that target to it for one stall window)")
       .real("geodesic_cell_m", geodesicCell, "m", SettingRange::closed(0.05, 100.0),
             "escape geodesic: cell edge of the shortest-path grid");
   SettingList tp = l.section("tx_power");
@@ -80,6 +85,8 @@ VmcsOptions vmcsOptionsFor(const Scenario& s) {
   if (o.collisionRangeFraction > 0.0) o.potentials.collisionRange = o.collisionRangeFraction * s.network.commRange;
   o.potentials.capacity = s.uvs.capacity;
   o.move.maxSpeed = s.uvs.maxSpeed;
+  // D_o from the body surface: the body radius plus t_o at V_max (0: D_c, obstacleRange()).
+  if (o.obstacleHorizon > 0.0) o.potentials.obstacleRange = s.uvs.bodyRadius + o.obstacleHorizon * s.uvs.maxSpeed;
   o.stall = s.stall;
   o.bodyRadius = s.uvs.bodyRadius;
   return o;
@@ -111,6 +118,46 @@ void VmcsAgent::collectHopPositions(const Observation& obs) {
     }
     // A hop out of radio range pulls toward where it was last heard.
     if (hopKnown_[k]) hopPositions_[nHopPositions_++] = hopLastKnown_[k];
+  }
+}
+
+void VmcsAgent::updateYield(const Observation& obs, bool full, double dm2) {
+  // Escape by yielding: two UVs on either side of one target push each other out of its
+  // pickup distance (eq. 3 between them beats eq. 5). Once stalled, the UV that is farther from
+  // its nearest target, and hears a UV nearer to it, leaves the target to that UV for one stall
+  // window, renewed while such a UV is still heard (equal distances: the lower id keeps it).
+  const bool stuck = stall_.update(obs.time, obs.position, obs.load, hasGoal(obs));
+  auto nearerHeard = [&](const TargetBroadcast& t) {
+    const double mine = (t.position - obs.position).squaredNorm();
+    for (std::size_t k = 0; k < obs.neighbors.size(); ++k) {
+      const NeighborBroadcast& n = obs.neighbors[k];
+      const double d2 = (t.position - n.position).squaredNorm();
+      if (d2 < mine || (d2 == mine && n.id < id_)) return true;
+    }
+    return false;
+  };
+  if (yielded_ >= 0 && obs.time >= yieldUntil_) {
+    const TargetBroadcast* kept = nullptr;
+    for (const TargetBroadcast& t : obs.targets)
+      if (static_cast<int>(t.id) == yielded_ && t.remaining > 0.0) kept = &t;
+    if (kept != nullptr && nearerHeard(*kept))
+      yieldUntil_ = obs.time + options_->stall.window;
+    else
+      yielded_ = -1;
+  }
+  if (yielded_ >= 0 || !stuck || full) return;
+  const TargetBroadcast* nearest = nullptr;
+  double best = dm2;
+  for (const TargetBroadcast& t : obs.targets) {
+    const double d2 = (t.position - obs.position).squaredNorm();
+    if (t.remaining > 0.0 && d2 < best) {
+      best = d2;
+      nearest = &t;
+    }
+  }
+  if (nearest != nullptr && nearerHeard(*nearest)) {
+    yielded_ = static_cast<int>(nearest->id);
+    yieldUntil_ = obs.time + options_->stall.window;
   }
 }
 
@@ -173,8 +220,10 @@ void VmcsAgent::decide(const Observation& obs, Operation& op) {
       fm = missionTerm(obs.position, kept->position, po);
     }
   }
+  if (o.escape == "yield") updateYield(obs, full, dm2);
   for (const TargetBroadcast& t : obs.targets) {
     if (full || committed_ >= 0) break;
+    if (static_cast<int>(t.id) == yielded_) continue;
     if (t.remaining > 0.0 && (t.position - obs.position).squaredNorm() < dm2) {
       if (geodesic_ != nullptr) {
         // Eq. 5 along the shortest path; D_m applies to its length (never shorter than the line).
@@ -236,7 +285,7 @@ VmcsController::VmcsController(VmcsOptions options, const mapping::Environment* 
   if (options_.escape == "geodesic") {
     if (env_ == nullptr) throw std::invalid_argument("vmcs.escape: geodesic needs the world (a map) to plan in");
     geodesic_ = std::make_unique<GeodesicAttraction>(*env_, options_.geodesicCell, options_.bodyRadius,
-                                                     options_.potentials.collisionRange);
+                                                     obstacleRange(options_.potentials));
   }
   mappings_.push_back(makeMapping("move", options_));
   for (const std::string& name : options_.extraMappings) {

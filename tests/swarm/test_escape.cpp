@@ -10,6 +10,8 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <array>
 #include <cmath>
 
 #include <memory>
@@ -218,4 +220,78 @@ TEST(Geodesic, NoPathCutsTheCornerOfAThinDiagonalWall) {
   const GeodesicField f(grid, Vec3(0.5, 1.5, 0.5));  // above the diagonal
   EXPECT_FALSE(std::isfinite(f.distance(Vec3(1.5, 0.5, 0.5)))) << "below it, one corner away";
   EXPECT_TRUE(std::isfinite(f.distance(Vec3(0.5, 8.5, 0.5)))) << "on the same side";
+}
+
+namespace {
+/// Two UVs on either side of one target, D_c = 2 m: near the target eq. 5 pulls each with
+/// about G_m D_m = 96 and eq. 3 between them pushes with G_c log(2 / d), so they settle about
+/// 1.1 m apart, each about 0.55 m from the target (outside a 0.5 m pickup distance). Each agent
+/// hears the other's broadcast; the gateway (and station) are 5 m away, linked.
+struct CrowdAtTarget {
+  explicit CrowdAtTarget(const std::string& escape) {
+    o.escape = escape;
+    o.potentials.collisionRange = 2.0;
+    mappings.push_back(makeMapping("move", o));
+    for (UvId i = 0; i < 2; ++i)
+      agents.push_back(std::make_unique<VmcsAgent>(i, &o, &mappings, makeStream(1, streams::kUvDecision, i)));
+    targets = {{0, target, 500.0}};
+  }
+  /// Flies both for @p seconds; returns the smallest distance (m) either reached to the target.
+  double fly(double seconds) {
+    double closest = std::min((p[0] - target).norm(), (p[1] - target).norm());
+    for (long long k = 0; static_cast<double>(k) * dt < seconds - 1e-9; ++k) {
+      const double t = static_cast<double>(steps++) * dt;
+      std::array<Vec3, 2> next = p;
+      for (std::size_t i = 0; i < 2; ++i) {
+        std::vector<NeighborBroadcast> heard(1);
+        heard[0].id = static_cast<UvId>(1 - i);
+        heard[0].position = p[1 - i];
+        Observation obs;
+        obs.self = static_cast<UvId>(i);
+        obs.time = t;
+        obs.position = p[i];
+        obs.capacity = o.potentials.capacity;
+        obs.gateway = target + Vec3(0, 5, 0);
+        obs.gatewayLinked = true;
+        obs.station = obs.gateway;
+        obs.targets = targets;
+        obs.neighbors = heard;
+        Operation op;
+        agents[i]->decide(obs, op);
+        next[i] = p[i] + dt * op.velocity;
+      }
+      p = next;
+      closest = std::min({closest, (p[0] - target).norm(), (p[1] - target).norm()});
+    }
+    return closest;
+  }
+  VmcsOptions o;
+  std::vector<std::unique_ptr<OperationMapping>> mappings;
+  std::vector<std::unique_ptr<VmcsAgent>> agents;
+  std::vector<TargetBroadcast> targets;
+  Vec3 target = Vec3(50, 50, 25);
+  std::array<Vec3, 2> p{Vec3(49, 50, 25), Vec3(51, 50, 25)};  // symmetric about the target
+  long long steps = 0;
+  double dt = 0.01;
+};
+}  // namespace
+
+// The crowd at a target (the trap of the real indoor map): plain VMCS holds both UVs outside
+// a 0.5 m pickup distance for good; with yield the farther one leaves the target to the other
+// once stalled, and the other reaches it.
+TEST(Escape, PlainVmcsHoldsTwoUvsOffOneTargetAndYieldingLetsOneIn) {
+  CrowdAtTarget plain("none");
+  EXPECT_GT(plain.fly(30.0), 0.4);
+  for (const Vec3& q : plain.p) EXPECT_LT((q - plain.target).norm(), 0.75);  // parked next to it, not driven off
+
+  CrowdAtTarget yield("yield");
+  EXPECT_GT(yield.fly(4.5), 0.4);  // the same trap until one stall window has passed
+  EXPECT_EQ(yield.agents[0]->yieldedTarget(), -1);
+  EXPECT_EQ(yield.agents[1]->yieldedTarget(), -1);
+  EXPECT_LT(yield.fly(25.5), 0.1);  // and the yield renewed while the other is nearer
+  // Exactly one yields (at equal distances the lower id keeps the target) and stays off.
+  EXPECT_NE(yield.agents[0]->yieldedTarget() == 0, yield.agents[1]->yieldedTarget() == 0);
+  const std::size_t keeper = yield.agents[0]->yieldedTarget() == 0 ? 1 : 0;
+  EXPECT_LT((yield.p[keeper] - yield.target).norm(), 0.3);  // at it (steps of up to 0.2 m at V_max)
+  EXPECT_GT((yield.p[1 - keeper] - yield.target).norm(), 1.0);
 }

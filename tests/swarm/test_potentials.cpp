@@ -191,3 +191,20 @@ TEST(PotentialBound, AtTheLimitTheSumStaysFinite) {
   f.network = networkPotential(self, hops, o);
   EXPECT_TRUE(totalPotential(f, o).allFinite());
 }
+
+// Sensed obstacle points repel within min(D_o, D_c); UVs (the agent's own sum) keep D_c.
+// D_o = 0 is the paper's reading, bit for bit the eq. 3 terms at D_c.
+TEST(Potentials, ObstaclePointsRepelWithinTheObstacleRange) {
+  PotentialOptions o;
+  o.collisionRange = 10.0;
+  const std::vector<WeightedPoint> pts{{Vec3(3, 0, 0), 1.0}, {Vec3(0, 1, 0), 0.5}};
+  const Vec3 atDc = collisionPotential(Vec3::Zero(), pts, o);
+  const Vec3 sum =
+      collisionTerm(Vec3::Zero(), pts[0].position, o) + 0.5 * collisionTerm(Vec3::Zero(), pts[1].position, o);
+  EXPECT_EQ(atDc, sum);   // the same bits
+  o.obstacleRange = 2.0;  // the point 3 m away no longer repels; the one 1 m away with range 2
+  EXPECT_EQ(collisionPotential(Vec3::Zero(), pts, o), Vec3(0, -0.5 * -std::log(1.0 / 2.0), 0));
+  o.obstacleRange = 50.0;  // never beyond D_c
+  EXPECT_EQ(obstacleRange(o), 10.0);
+  EXPECT_EQ(collisionPotential(Vec3::Zero(), pts, o), atDc);
+}

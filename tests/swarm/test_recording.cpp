@@ -304,7 +304,7 @@ TEST(Recording, TheStationsSensedMapIsRecorded) {
   for (std::size_t k = 0; k < cells.size(); ++k) {
     EXPECT_EQ(rec.sensed[k].x, static_cast<float>(cells[k].centre.x()));
     EXPECT_EQ(rec.sensed[k].time, static_cast<float>(cells[k].firstOccupied));
-    EXPECT_EQ(truth.cellAt(cells[k].centre), vmcs::mapping::Cell::Occupied);
+    EXPECT_EQ(truth.cellAt(cells[k].centre), vmcs::mapping::Cell::Occupied) << cells[k].centre.transpose();
     EXPECT_LE(rec.sensed[k].time, rec.frames.back().time + 1e-6);
   }
   std::ofstream(dir / kRecordingSensedFile) << "VMSN";

@@ -203,3 +203,19 @@ TEST(SensingMap, BuildingTheMapsChangesNoVmcsDecision) {
   for (std::size_t i = 0; i < plain.simulator().uvs().size(); ++i)
     EXPECT_EQ(plain.simulator().uvs()[i].position, mapped.simulator().uvs()[i].position) << "UV " << i;
 }
+
+// A ray that enters a cell a hair from its edge (the hit point on the face, 7e-5 m from the
+// neighbouring cell) marks that cell occupied, not the free neighbour a fixed nudge along the
+// ray would reach (the failure this guards: forest.bt, a cyan cell drawn beside a tree).
+TEST(SensingMap, AHitNearACellEdgeMarksTheCellTheRayEntered) {
+  vmcs::mapping::SensedMap m(0.5);
+  m.trackOccupiedTimes();
+  const Vec3 origin(53.80394816, 62.08428472, 13.85662349);
+  const Vec3 hit(52.00006898, 72.0, 11.0797779);  // on the face y = 72 of cell x in [52, 52.5)
+  m.insertScan(origin, std::vector<Vec3>{hit}, {}, 20.0, 1.0);
+  const auto cells = m.occupiedCells();
+  ASSERT_EQ(cells.size(), 1u);
+  EXPECT_NEAR(cells[0].centre.x(), 52.25, 1e-9);
+  EXPECT_NEAR(cells[0].centre.y(), 72.25, 1e-9);
+  EXPECT_NEAR(cells[0].centre.z(), 11.25, 1e-9);
+}

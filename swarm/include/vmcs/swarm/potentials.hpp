@@ -25,7 +25,10 @@ struct WeightedPoint {
 /// Parameters of the potentials. Defaults are the project's choices where the paper is
 /// silent (docs/model.md lists each with its reason).
 struct PotentialOptions {
-  double collisionRange = 16.2;      ///< D_c, m: obstacles/UVs closer than this repel (eq. 3)
+  double collisionRange = 16.2;  ///< D_c, m: obstacles/UVs closer than this repel (eq. 3)
+  /// D_o, m: sensed obstacle points (not UVs) closer than min(D_o, D_c) repel, eq. 3 with that
+  /// range for D_c; 0 = D_c. Beyond the paper, whose only obstacles are UVs (docs/model.md, "Obstacle range").
+  double obstacleRange = 0.0;
   double missionRange = 60.3;        ///< D_m, m: targets closer than this attract (eq. 5)
   double commRange = 30.0;           ///< D_n = W_max, m: communication range (eq. 8)
   double gainCollision = 160.0;      ///< G_c, dimensionless (eq. 2)
@@ -46,11 +49,20 @@ struct PotentialOptions {
 /// Eq. 3 as collisionTerm() computes it, for @p away = P_i - P_o (m) whose squared length
 /// @p d2 (m^2, = away.squaredNorm()) the caller already has: the VMCS agent gets it from the
 /// neighbour list, so the pairs beyond D_c cost one comparison. Bit-identical to collisionTerm().
-[[nodiscard]] inline Vec3 collisionTermFromOffset(const Vec3& away, double d2, const PotentialOptions& o) {
-  if (d2 <= 0.0 || d2 >= o.collisionRange * o.collisionRange) return Vec3::Zero();
+[[nodiscard]] inline Vec3 collisionTermWithin(const Vec3& away, double d2, double range, double minDistance) {
+  if (d2 <= 0.0 || d2 >= range * range) return Vec3::Zero();
   const double d = std::sqrt(d2);
-  const double dEval = std::max(d, o.collisionMinDistance);
-  return -std::log(dEval / o.collisionRange) * (away / d);
+  const double dEval = std::max(d, minDistance);
+  return -std::log(dEval / range) * (away / d);
+}
+[[nodiscard]] inline Vec3 collisionTermFromOffset(const Vec3& away, double d2, const PotentialOptions& o) {
+  return collisionTermWithin(away, d2, o.collisionRange, o.collisionMinDistance);
+}
+
+/// The range eq. 3 uses for sensed obstacle points: min(D_o, D_c), or D_c when D_o is 0 (m).
+/// Never above D_c, so potentialBound() holds.
+[[nodiscard]] inline double obstacleRange(const PotentialOptions& o) {
+  return o.obstacleRange > 0.0 ? std::min(o.obstacleRange, o.collisionRange) : o.collisionRange;
 }
 
 /// Upper bound of |A| (eq. 2) over every state a scenario allows: obstacles of total weight
@@ -61,7 +73,9 @@ struct PotentialOptions {
 /// so no sum of potentials can overflow to infinity or NaN.
 [[nodiscard]] double potentialBound(const PotentialOptions& o, double obstacleWeight, double targets, int hops);
 
-/// Eq. 4: F_c = sum_j w_j f_c(o_j) over obstacle points (sensed surfaces and UVs).
+/// Eq. 4: F_c = sum_j w_j f_c(o_j) over sensed obstacle points, each term eq. 3 with range
+/// obstacleRange(@p o) (D_c when D_o is 0, the paper's reading). The agent adds the UVs'
+/// terms (range D_c) to this sum.
 [[nodiscard]] Vec3 collisionPotential(const Vec3& self, std::span<const WeightedPoint> obstacles,
                                       const PotentialOptions& o);
 

@@ -32,6 +32,10 @@ struct VmcsOptions {
   /// D_c = fraction * D_n, so the swarm's spacing scales with the radio range
   /// (docs/calibration.md: the paper's explanation of Fig. 10a needs it).
   double collisionRangeFraction = 0.0;
+  /// t_o, s: sensed obstacle points repel within D_o = min(r + t_o x V_max, D_c) (r: body radius) (vmcsOptionsFor()
+  /// sets potentials.obstacleRange); 0: within D_c, the paper's reading. Beyond the paper;
+  /// 0.3 s calibrated on the cluttered worlds (docs/calibration/notes.md, "Obstacle horizon").
+  double obstacleHorizon = 0.3;
   /// A UV that knows of no target with remaining load (M_i empty) and carries load
   /// treats itself as full in eq. 6 and heads home, so carried load is delivered
   /// (docs/model.md, "Idle return"). Off = the paper's eq. 6 alone.
@@ -78,11 +82,14 @@ class VmcsAgent {
   [[nodiscard]] TopologyEvent lastEvent() const { return lastEvent_; }
   /// With vmcs.escape commit: the target it attends to alone (-1: none, the plain eq. 7 sum).
   [[nodiscard]] int committedTarget() const { return committed_; }
+  /// With vmcs.escape yield: the target it leaves to a nearer UV for now (-1: none).
+  [[nodiscard]] int yieldedTarget() const { return yielded_; }
   /// With vmcs.escape geodesic: the shortest-path attraction it uses (owned by the controller).
   void setGeodesic(GeodesicAttraction* g) { geodesic_ = g; }
 
  private:
   void collectHopPositions(const Observation& obs);
+  void updateYield(const Observation& obs, bool full, double dm2);
   [[nodiscard]] std::span<const Vec3> hopPositions() const { return {hopPositions_.data(), nHopPositions_}; }
 
   UvId id_;
@@ -100,6 +107,8 @@ class VmcsAgent {
   StallDetector stall_;                     // vmcs.escape != none
   int committed_ = -1;                      // vmcs.escape commit: the target attended to alone
   GeodesicAttraction* geodesic_ = nullptr;  // vmcs.escape geodesic
+  int yielded_ = -1;                        // vmcs.escape yield: the target left to a nearer UV
+  double yieldUntil_ = 0.0;                 // s, until then
 };
 
 /// The VMCS scheme over a whole swarm: calls each agent with its own observation.
