@@ -455,13 +455,16 @@ def cluttered_section(data, figs):
             "collision checks; route planning included for centralized-ompl; not the time a run waits for another "
             "run's OMPL query in the parallel sweep).", "",
             "Where each wins (VMCS / centralized / centralized-ompl):", ""] + disc + ["",
-            "APF (VMCS) never collides and keeps the swarm connected (its network potential), but it has no "
-            "global view: a target behind an obstacle, or several targets pulling from different sides, make "
-            "local minima of eq. 3 + eq. 5, and those missions time out. The sampled planner finds a way "
-            "around every obstacle and is fastest where it completes, but the centralized assignment sends "
-            "the whole clustered swarm the same way and loses the route (low connectivity; the relay rule "
-            "cannot help when no connected UV is left). Straight-line centralized control collides with "
-            "everything in its way. The planner costs about an order of magnitude more compute per decision.", ""]
+            "VMCS runs with the obstacle horizon (docs/model.md, \"Obstacle horizon\"): sensed obstacles repel "
+            "within D_o = min(r + t_o V_max, D_c), 6.5 m for these UVs, 0.8 m on the real map. With the paper's "
+            "D_c = 16.2 m for walls and trees too (t_o = 0) every surface in sight outweighs the mission pull "
+            "and most cluttered missions time out (docs/calibration.md, \"Obstacle horizon\", 21 of 80 "
+            "calibration runs). What is left for plain VMCS is local minima of eq. 3 + eq. 5 (a target behind a "
+            "wall) and, on the real map, two UVs pushing each other off one target; the escape methods below "
+            "address those. The sampled planner finds a way around every obstacle, but the centralized "
+            "assignment sends the whole clustered swarm the same way and loses the route (low connectivity; "
+            "the relay rule cannot help when no connected UV is left). Straight-line centralized control "
+            "collides with everything in its way.", ""]
 
 
 def escape_section(data, figs):
