@@ -536,7 +536,21 @@ def escape_section(data, figs):
             "number). RMST: Kaplan-Meier restricted mean completion time, runs that time out censored at 60 s.", "",
             "\n".join(lines), "",
             "Issue 13's criterion (the best VMCS variant completes at least as many missions as centralized-ompl, "
-            "with 0 obstacle collisions):", ""] + best + [""]
+            "with 0 obstacle collisions):", ""] + best + [""] + trap_pictures(figs)
+
+
+def trap_pictures(figs):
+    """The trap and its escape rendered by scripts/reproduce.sh (nothing when the stills are missing)."""
+    if not all(os.path.exists(os.path.join(figs, f"trap-{s}.png")) for s in ("vmcs", "vmcs-yield")):
+        return []
+    return ["A trap and its escape: the real-map mission of seed 1 (`vmcs run maps/real-indoor.yaml --seed 1 "
+            "--completion targets_empty --record`, then `vmcs render --view top`). With plain VMCS (left, "
+            "the last frame) three UVs crowd round one target, about 1 m from it, and push each other (the walls "
+            "beside it too) out of its 0.5 m pickup "
+            "distance until the timeout; with `--scheme vmcs-yield` (right, the frame the mission "
+            "completed) the UVs farther from it leave it to the nearest one once stalled.", "",
+            "| vmcs | vmcs-yield |", "|---|---|",
+            "| ![trap](results/trap-vmcs.png) | ![escape](results/trap-vmcs-yield.png) |", ""]
 
 
 def links_section(data, figs):
@@ -738,8 +752,9 @@ def faults_section(data, figs):
            "Scheme by scheme as UVs fail and messages are lost (`docs/experiments/faults-failures.yaml`, "
            "`faults-loss.yaml`: open space, the paper's world, 20 seeds per level, the default mission run until "
            "the load is home; the fault model is docs/model.md, \"Faults\"). The cluttered worlds are left out: "
-           "there even the fault-free missions mostly time out once the load must be home (forest, 20 seeds: "
-           "VMCS 5, centralized 3, centralized-ompl 6 completed), so faults could not slow them down measurably; "
+           "there the fault-free baselines mostly time out once the load must be home (forest, 20 seeds of "
+           "experiment seed 401: VMCS 19, centralized 3, centralized-ompl 7 completed), so faults could not "
+           "slow them down measurably; "
            "in open space centralized-ompl flies the centralized scheme's straight lines. A mission completes when every target is empty "
            "and every working UV has unloaded; the rest are censored at the timeout. The verdict rule is in "
            "`scripts/vmcs_faults.py`: the RMST increase from the fault-free level to the highest one must be "

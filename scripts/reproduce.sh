@@ -85,6 +85,16 @@ else
   echo "reproduce.sh: ../shared/maps/ecmrv4_withfree.ot not found: skipping the real-map comparison" >&2
 fi
 for f in $experiments; do sweep "$f" "$work"; done
+if [ -f "$root/../shared/maps/ecmrv4_withfree.ot" ]; then
+  # A trap and its escape (docs/results.md): the real-map mission of seed 1 with plain VMCS,
+  # whose UVs crowd round one target, and with vmcs-yield.
+  for scheme in vmcs vmcs-yield; do
+    "$vmcs" run "$root/maps/real-indoor.yaml" --seed 1 --scheme "$scheme" --completion targets_empty --record -q \
+      -o "$work/trap-$scheme"
+    "$vmcs" render "$work/trap-$scheme" --view top --trail 60 --width 1000 --height 820 \
+      -o "$out/results/trap-$scheme.png" > /dev/null
+  done
+fi
 echo "reproduce.sh: faults" >&2
 for f in faults-failures faults-loss; do sweep "$f" "$work"; done
 
