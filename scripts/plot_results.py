@@ -494,17 +494,9 @@ def escape_section(data, figs):
             rs = cells.get((w, scheme), [])
             if not rs:
                 continue
-            tv = [vc.survival_of(r) for r in rs]
-            times, events = [t for t, _ in tv], [e for _, e in tv]
-            done = sum(events)
+            ref = cells.get((w, "centralized-ompl")) if scheme != "centralized-ompl" else None
+            done, lo, hi, rm, rlo, rhi, lr = survival_cells(rs, ref)
             done_by[scheme] = (done, len(rs), sum(r.get("collisions", 0) for r in rs))
-            _, lo, hi = vs.wilson(done, len(rs))
-            rm, _, rlo, rhi = vs.rmst(times, events, 60.0)
-            lr = ""
-            if scheme != "centralized-ompl" and (w, "centralized-ompl") in cells:
-                other = [vc.survival_of(r) for r in cells[(w, "centralized-ompl")]]
-                if any(events) or any(e for _, e in other):
-                    lr = fmt_p(vs.logrank([t for t, _ in other], [e for _, e in other], times, events)[1])
             cpu = statistics.mean(r.get("cpu_time_s", r["wall_time_s"]) / max(1, r["steps"] * r["num_uvs"]) * 1e6
                                   for r in rs)
             lines.append(f"| {w} | {scheme} | {len(rs)} | {done} ({100 * lo:.0f}-{100 * hi:.0f} %) | {rm:.1f} "
@@ -573,19 +565,12 @@ def links_section(data, figs):
     schemes = sorted({s for _, s, _ in cells})
     fig, axes = plt.subplots(1, 2, figsize=(9.6, 3.8))
     for (world, scheme, model), rs in sorted(cells.items()):
-        tv = [vc.survival_of(r) for r in rs]
-        times, events = [t for t, _ in tv], [e for _, e in tv]
-        done = sum(events)
-        p, lo, hi = vs.wilson(done, len(rs))
-        tau = max(r.get("sim_time_s", 60.0) for r in rs) if done < len(rs) else 60.0
-        rm, _, rlo, rhi = vs.rmst(times, events, tau)
+        completed = sum(1 for r in rs if vc.survival_of(r)[1])
+        tau = max(r.get("sim_time_s", 60.0) for r in rs) if completed < len(rs) else 60.0
+        ref = cells.get((world, scheme, "disk")) if model == "line_of_sight" else None
+        done, lo, hi, rm, rlo, rhi, lr = survival_cells(rs, ref, tau)
         cm, clo, chi = vs.mean_ci([r["connectivity_fraction"] for r in rs])
         checks = statistics.mean(r.get("link_checks", 0) for r in rs)
-        lr = ""
-        if model == "line_of_sight" and (world, scheme, "disk") in cells:
-            other = [vc.survival_of(r) for r in cells[(world, scheme, "disk")]]
-            if any(events) or any(e for _, e in other):
-                lr = fmt_p(vs.logrank([t for t, _ in other], [e for _, e in other], times, events)[1])
         lines.append(f"| {world} | {scheme} | {model} | {len(rs)} | {done} ({100 * lo:.0f}-{100 * hi:.0f} %) "
                      f"| {rm:.1f} [{rlo:.1f}, {rhi:.1f}] s | {cm:.3f} [{max(0.0, clo if clo is not None else cm):.3f}, "
                      f"{min(1.0, chi if chi is not None else cm):.3f}] | {checks:.0f} | {lr} |")
@@ -621,6 +606,24 @@ def links_section(data, figs):
             "\n".join(lines), ""]
 
 
+def survival_cells(rs, ref, tau=60.0):
+    """Completion statistics of runs @p rs against the reference runs @p ref (None: no test):
+    completed, its Wilson 95 % interval (lo, hi), the KM RMST over [0, tau] with its interval
+    (rm, rlo, rhi), and the log-rank p against @p ref as text ("" when untested or no run on
+    either side completed)."""
+    tv = [vc.survival_of(r) for r in rs]
+    times, events = [t for t, _ in tv], [e for _, e in tv]
+    done = sum(events)
+    _, lo, hi = vs.wilson(done, len(rs))
+    rm, _, rlo, rhi = vs.rmst(times, events, tau)
+    lr = ""
+    if ref is not None:
+        other = [vc.survival_of(r) for r in ref]
+        if any(events) or any(e for _, e in other):
+            lr = fmt_p(vs.logrank([t for t, _ in other], [e for _, e in other], times, events)[1])
+    return done, lo, hi, rm, rlo, rhi, lr
+
+
 def sensed_section(data, figs):
     """Beyond the paper: the OMPL scheme planning on the station's sensed map (nothing without
     DATA/cluttered-sensed.jsonl); the truth-planned arm is DATA/cluttered.jsonl's centralized-ompl."""
@@ -648,16 +651,7 @@ def sensed_section(data, figs):
             rs = cells.get((w, arm), [])
             if not rs:
                 continue
-            tv = [vc.survival_of(r) for r in rs]
-            times, events = [t for t, _ in tv], [e for _, e in tv]
-            done = sum(events)
-            _, lo, hi = vs.wilson(done, len(rs))
-            rm, _, rlo, rhi = vs.rmst(times, events, 60.0)
-            lr = ""
-            if arm != "truth" and (w, "truth") in cells:
-                other = [vc.survival_of(r) for r in cells[(w, "truth")]]
-                if any(events) or any(e for _, e in other):
-                    lr = fmt_p(vs.logrank([t for t, _ in other], [e for _, e in other], times, events)[1])
+            done, lo, hi, rm, rlo, rhi, lr = survival_cells(rs, cells.get((w, "truth")) if arm != "truth" else None)
             col = sum(r.get("collisions", 0) for r in rs)
             conn = statistics.mean(r["connectivity_fraction"] for r in rs)
             load = statistics.mean(r["delivered_load"] for r in rs)

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstdlib>
 #include <functional>
 #include <iterator>
 #include <limits>
@@ -11,6 +12,21 @@
 #include <utility>
 
 namespace vmcs::swarm {
+
+namespace {
+/// Whether a move from cell @p c by (@p dx, @p dy, @p dz) (each -1, 0 or 1) cuts no blocked
+/// corner: a diagonal move needs every other cell of its sub-cube free. The wavefront and its
+/// descent both step by it, so no path squeezes through a thin wall's corner.
+bool cornerClear(const FreeGrid& g, const std::array<int, 3>& c, int dx, int dy, int dz) {
+  if (std::abs(dx) + std::abs(dy) + std::abs(dz) <= 1) return true;
+  for (int m = 1; m < 7; ++m) {
+    const int ox = (m & 1) ? dx : 0, oy = (m & 2) ? dy : 0, oz = (m & 4) ? dz : 0;
+    if ((ox == dx && oy == dy && oz == dz) || (ox == 0 && oy == 0 && oz == 0)) continue;
+    if (!g.free(g.index({c[0] + ox, c[1] + oy, c[2] + oz}))) return false;
+  }
+  return true;
+}
+}  // namespace
 
 FreeGrid::FreeGrid(const mapping::Environment& env, double cell, double bodyRadius, double repulsionRange)
     : cell_(cell) {
@@ -97,14 +113,7 @@ GeodesicField::GeodesicField(std::shared_ptr<const FreeGrid> grid, const Vec3& g
           if (a < 0 || b < 0 || c < 0 || a >= dims[0] || b >= dims[1] || c >= dims[2]) continue;
           const std::size_t q = g.index({a, b, c});
           if (!g.free(q)) continue;
-          // A diagonal move needs every cell of its sub-cube free: no cutting a thin wall's corner.
-          bool clear = true;
-          for (int m = 1; m < 7 && clear && n > 1; ++m) {
-            const int ox = (m & 1) ? dx : 0, oy = (m & 2) ? dy : 0, oz = (m & 4) ? dz : 0;
-            if ((ox == dx && oy == dy && oz == dz) || (ox == 0 && oy == 0 && oz == 0)) continue;
-            clear = g.free(g.index({x + ox, j + oy, k + oz}));
-          }
-          if (!clear) continue;
+          if (!cornerClear(g, {x, j, k}, dx, dy, dz)) continue;
           const double nd = d + step[n] * 0.5 * static_cast<double>(g.cost(i) + g.cost(q));
           if (static_cast<float>(nd) < dist_[q]) {
             dist_[q] = static_cast<float>(nd);
@@ -129,13 +138,7 @@ GeodesicField::Step GeodesicField::best(const Vec3& p) const {
         if (n[0] < 0 || n[1] < 0 || n[2] < 0 || n[0] >= dims[0] || n[1] >= dims[1] || n[2] >= dims[2]) continue;
         const double f = dist_[g.index(n)];
         if (!std::isfinite(f)) continue;
-        bool clear = true;  // as in the wavefront: no step through a blocked corner
-        for (int m = 1; m < 7 && clear && std::abs(dx) + std::abs(dy) + std::abs(dz) > 1; ++m) {
-          const int ox = (m & 1) ? dx : 0, oy = (m & 2) ? dy : 0, oz = (m & 4) ? dz : 0;
-          if ((ox == dx && oy == dy && oz == dz) || (ox == 0 && oy == 0 && oz == 0)) continue;
-          clear = g.free(g.index({c[0] + ox, c[1] + oy, c[2] + oz}));
-        }
-        if (!clear) continue;
+        if (!cornerClear(g, c, dx, dy, dz)) continue;  // as in the wavefront
         const Vec3 centre = g.centre(n);
         const double leg = (centre - p).norm();
         const double d = f + leg * g.cost(g.index(n));

@@ -9,15 +9,31 @@
 
 namespace vmcs::swarm {
 
+namespace {
+/// The nearest target of M_i (remaining load, closer than D_m: @p dm2 = D_m^2) from @p obs's
+/// position; ties go to the first heard; nullptr when M_i is empty. Both commit and yield pick by it.
+const TargetBroadcast* nearestTarget(const Observation& obs, double dm2) {
+  const TargetBroadcast* nearest = nullptr;
+  double best = dm2;
+  for (const TargetBroadcast& t : obs.targets) {
+    const double d2 = (t.position - obs.position).squaredNorm();
+    if (t.remaining > 0.0 && d2 < best) {
+      best = d2;
+      nearest = &t;
+    }
+  }
+  return nearest;
+}
+}  // namespace
+
 void VmcsOptions::describe(SettingList& l) {
   PotentialOptions& p = potentials;
   l.real("collision_range_m", p.collisionRange, "m", SettingRange::upTo(limits::kMaxLength), "D_c (eq. 3)")
       .real("collision_range_per_comm_range", collisionRangeFraction, "", SettingRange::closed(0.0, 1.0),
             "> 0: D_c = this x network.range_m instead of collision_range_m")
       .real("obstacle_horizon_s", obstacleHorizon, "s", SettingRange::closed(0.0, 1e6),
-            "t_o: sensed obstacle points (not UVs) repel within D_o = min(r + t_o x V_max, D_c) (r: body radius) (eq. "
-            "3 with D_o); "
-            "0 = D_c, the paper's reading (beyond the paper)")
+            "t_o: sensed obstacle points (not UVs) repel within D_o = min(r + t_o x V_max, D_c) (r: body radius) "
+            "(eq. 3 with D_o); 0 = D_c, the paper's reading (beyond the paper)")
       .real("mission_range_m", p.missionRange, "m", SettingRange::upTo(limits::kMaxLength), "D_m (eq. 5)")
       .real("gain_collision", p.gainCollision, "", SettingRange::closed(0.0, limits::kMaxGain), "G_c (eq. 2)")
       .real("gain_mission", p.gainMission, "", SettingRange::closed(0.0, limits::kMaxGain), "G_m (eq. 2)")
@@ -146,15 +162,7 @@ void VmcsAgent::updateYield(const Observation& obs, bool full, double dm2) {
       yielded_ = -1;
   }
   if (yielded_ >= 0 || !stuck || full) return;
-  const TargetBroadcast* nearest = nullptr;
-  double best = dm2;
-  for (const TargetBroadcast& t : obs.targets) {
-    const double d2 = (t.position - obs.position).squaredNorm();
-    if (t.remaining > 0.0 && d2 < best) {
-      best = d2;
-      nearest = &t;
-    }
-  }
+  const TargetBroadcast* nearest = nearestTarget(obs, dm2);
   if (nearest != nullptr && nearerHeard(*nearest)) {
     yielded_ = static_cast<int>(nearest->id);
     yieldUntil_ = obs.time + options_->stall.window;
@@ -205,14 +213,7 @@ void VmcsAgent::decide(const Observation& obs, Operation& op) {
     }
     if (kept == nullptr) committed_ = -1;
     if (kept == nullptr && stuck && !full) {
-      double best = dm2;
-      for (const TargetBroadcast& t : obs.targets) {
-        const double d2 = (t.position - obs.position).squaredNorm();
-        if (t.remaining > 0.0 && d2 < best) {  // ties: the first heard
-          best = d2;
-          kept = &t;
-        }
-      }
+      kept = nearestTarget(obs, dm2);
       if (kept != nullptr) committed_ = static_cast<int>(kept->id);
     }
     if (kept != nullptr) {

@@ -27,7 +27,7 @@ struct WeightedPoint {
 struct PotentialOptions {
   double collisionRange = 16.2;  ///< D_c, m: obstacles/UVs closer than this repel (eq. 3)
   /// D_o, m: sensed obstacle points (not UVs) closer than min(D_o, D_c) repel, eq. 3 with that
-  /// range for D_c; 0 = D_c. Beyond the paper, whose only obstacles are UVs (docs/model.md, "Obstacle range").
+  /// range for D_c; 0 = D_c. Beyond the paper, whose only obstacles are UVs (docs/model.md, "Obstacle horizon").
   double obstacleRange = 0.0;
   double missionRange = 60.3;        ///< D_m, m: targets closer than this attract (eq. 5)
   double commRange = 30.0;           ///< D_n = W_max, m: communication range (eq. 8)
