@@ -477,17 +477,22 @@ def escape_section(data, figs):
         if os.path.exists(os.path.join(data, extra)):
             rows += [r for r in load_jsonl(os.path.join(data, extra))
                      if r["scheme"] != "centralized" and "routes.planner" not in r["params"]]
+    for extra in ("cluttered-escape-sensed.jsonl", "cluttered-escape-sensed-real.jsonl"):  # UVs map for themselves
+        if os.path.exists(os.path.join(data, extra)):
+            rows += [dict(r, scheme=r["scheme"] + " (sensed)") for r in load_jsonl(os.path.join(data, extra))]
     cells = {}
     for r in rows:
         world = os.path.basename(str(r["params"].get("world.map", "ecmrv4_withfree.ot (real)")))
         cells.setdefault((world, r["scheme"]), []).append(r)
-    order = ["vmcs", "vmcs-commit", "vmcs-yield", "vmcs-geodesic", "centralized-ompl"]
+    order = ["vmcs", "vmcs-commit", "vmcs-yield", "vmcs-geodesic", "vmcs-geodesic-yield", "vmcs (sensed)",
+             "vmcs-geodesic (sensed)", "vmcs-geodesic-yield (sensed)", "centralized-ompl"]
+    budget_us = 20.0  # issue 13: compute per UV-decision of the best variant
     worlds = sorted({w for w, _ in cells})
     lines = ["| world | scheme | runs | completed (95 % CI) | RMST over [0, 60 s] (95 % CI) | vs centralized-ompl: "
              "log-rank p | obstacle collisions | stalls per run | stalled UV-s per run | compute per UV-decision (us) |",
              "|---|---|---|---|---|---|---|---|---|---|"]
     best = []
-    fig, ax = plt.subplots(figsize=(7.2, 4.0))
+    fig, ax = plt.subplots(figsize=(8.4, 4.4))
     for w in worlds:
         done_by = {}
         for scheme in order:
@@ -496,23 +501,25 @@ def escape_section(data, figs):
                 continue
             ref = cells.get((w, "centralized-ompl")) if scheme != "centralized-ompl" else None
             done, lo, hi, rm, rlo, rhi, lr = survival_cells(rs, ref)
-            done_by[scheme] = (done, len(rs), sum(r.get("collisions", 0) for r in rs))
             cpu = statistics.mean(r.get("cpu_time_s", r["wall_time_s"]) / max(1, r["steps"] * r["num_uvs"]) * 1e6
                                   for r in rs)
+            done_by[scheme] = (done, len(rs), sum(r.get("collisions", 0) for r in rs), cpu)
             lines.append(f"| {w} | {scheme} | {len(rs)} | {done} ({100 * lo:.0f}-{100 * hi:.0f} %) | {rm:.1f} "
                          f"[{rlo:.1f}, {rhi:.1f}] | {lr} | {done_by[scheme][2]} | "
                          f"{statistics.mean(r.get('stalls', 0) for r in rs):.1f} | "
                          f"{statistics.mean(r.get('stalled_uv_s', 0.0) for r in rs):.1f} | {cpu:.2f} |")
-        vm = {k: v for k, v in done_by.items() if k.startswith("vmcs") and v[2] == 0}
+        vm = {k: v for k, v in done_by.items() if k.startswith("vmcs") and v[2] == 0 and v[3] <= budget_us}
         if vm and "centralized-ompl" in done_by:
-            top = max(vm, key=lambda k: vm[k][0])
+            top = max(vm, key=lambda k: (vm[k][0], -vm[k][3]))  # ties: the cheaper
             ref = done_by["centralized-ompl"]
-            best.append(f"- {w}: best VMCS variant without collisions {top} {vm[top][0]}/{vm[top][1]}, "
-                        f"centralized-ompl {ref[0]}/{ref[1]}: {'holds' if vm[top][0] >= ref[0] else 'does not hold'}.")
+            best.append(f"- {w}: best VMCS variant without collisions within {budget_us:g} us per decision: {top} "
+                        f"{vm[top][0]}/{vm[top][1]} ({vm[top][3]:.1f} us), centralized-ompl {ref[0]}/{ref[1]} "
+                        f"({ref[3]:.1f} us): {'holds' if vm[top][0] >= ref[0] else 'does not hold'}.")
     for si, scheme in enumerate(order):
         rates = [100.0 * (sum(vc.survival_of(r)[1] for r in cells.get((w, scheme), []))
                           / max(1, len(cells.get((w, scheme), [])))) for w in worlds]
-        ax.bar([i + (si - 2) * 0.16 for i in range(len(worlds))], rates, width=0.15, label=scheme)
+        ax.bar([i + (si - (len(order) - 1) / 2) * 0.095 for i in range(len(worlds))], rates, width=0.09,
+               label=scheme)
     ax.set_xticks(range(len(worlds)))
     ax.set_xticklabels(worlds, fontsize=8)
     ax.set_ylabel("missions completed within 60 s (%)")
@@ -525,10 +532,64 @@ def escape_section(data, figs):
             "VMCS with an escape method (docs/model.md, \"Escape from stalls\"; docs/experiments/"
             "cluttered-escape*.yaml, 30 seeds per world) beside plain `vmcs` and `centralized-ompl` of the "
             "cluttered comparison above. Runs are unpaired (a run's seed comes from its experiment and run "
-            "number). RMST: Kaplan-Meier restricted mean completion time, runs that time out censored at 60 s.", "",
+            "number). RMST: Kaplan-Meier restricted mean completion time, runs that time out censored at 60 s. "
+            "What a UV may know: `commit` and `yield` only what the paper's UV hears; `vmcs-geodesic` the "
+            "scenario's map (a known environment), or, marked (sensed), only its own sensed map "
+            "(docs/experiments/cluttered-escape-sensed*.yaml, `world.sensing_map: true`: each UV's OctoMap "
+            "of its own scans, cells it has not seen counted free), with plain `vmcs` under the same sensing for "
+            "the cost of mapping. Compute per UV-decision is the run's CPU time over UV-decisions: with sensed "
+            "maps it includes inserting the scans.", "",
             "\n".join(lines), "",
             "Issue 13's criterion (the best VMCS variant completes at least as many missions as centralized-ompl, "
-            "with 0 obstacle collisions):", ""] + best + [""] + trap_pictures(figs)
+            f"with 0 obstacle collisions and at most {budget_us:g} us of compute per UV-decision):", ""] + best + [""] + trap_pictures(figs)
+
+
+def open_batch_section(data, figs):
+    """Beyond the paper: the open-space trap of many targets (issue 13; nothing without
+    DATA/open-batch.jsonl): |M| = 20 and 40 at once, every escape against plain vmcs."""
+    path = os.path.join(data, "open-batch.jsonl")
+    if not os.path.exists(path):
+        return []
+    cells = {}
+    for r in load_jsonl(path):
+        cells.setdefault((int(r["params"]["mission.targets"]), r["scheme"]), []).append(r)
+    order = ["vmcs", "vmcs-commit", "vmcs-yield", "centralized"]
+    sizes = sorted({m for m, _ in cells})
+    lines = ["| targets | scheme | runs | completed (95 % CI) | RMST over [0, 60 s] (95 % CI) | vs vmcs: log-rank p | "
+             "collected (%) | stalls per run | stalled UV-s per run |", "|---|---|---|---|---|---|---|---|---|"]
+    fig, ax = plt.subplots(figsize=(6.4, 3.6))
+    for m in sizes:
+        for scheme in order:
+            rs = cells.get((m, scheme), [])
+            if not rs:
+                continue
+            ref = cells.get((m, "vmcs")) if scheme != "vmcs" else None
+            done, lo, hi, rm, rlo, rhi, lr = survival_cells(rs, ref)
+            collected = statistics.mean(100.0 * (1.0 - r["remaining_load"] / r["total_load"]) if r["total_load"]
+                                        else 0.0 for r in rs)
+            lines.append(f"| {m} | {scheme} | {len(rs)} | {done} ({100 * lo:.0f}-{100 * hi:.0f} %) | {rm:.1f} "
+                         f"[{rlo:.1f}, {rhi:.1f}] | {lr} | {collected:.1f} | "
+                         f"{statistics.mean(r.get('stalls', 0) for r in rs):.1f} | "
+                         f"{statistics.mean(r.get('stalled_uv_s', 0.0) for r in rs):.1f} |")
+    for si, scheme in enumerate(order):
+        rates = [100.0 * sum(vc.survival_of(r)[1] for r in cells.get((m, scheme), []))
+                 / max(1, len(cells.get((m, scheme), []))) for m in sizes]
+        ax.bar([i + (si - 1.5) * 0.2 for i in range(len(sizes))], rates, width=0.18, label=scheme)
+    ax.set_xticks(range(len(sizes)))
+    ax.set_xticklabels([f"|M| = {m}" for m in sizes])
+    ax.set_ylabel("missions completed within 60 s (%)")
+    ax.set_title("Many targets at once, open space")
+    ax.legend(fontsize=7)
+    fig.tight_layout()
+    fig.savefig(os.path.join(figs, "open-batch.png"), dpi=120)
+    plt.close(fig)
+    return ["### Open space, many targets at once", "", "![open batch](results/open-batch.png)", "",
+            "The default mission (10 UVs, open space) with |M| = 20 and 40 targets appearing at once, until every "
+            "target is empty (docs/experiments/open-batch.yaml, 30 seeds per size; collected: the share of the "
+            "targets' load picked up). Here several targets pull "
+            "from different sides, the trap `commit` is for; `vmcs-geodesic` is plain `vmcs` in open space "
+            "(every goal in view) and is left out. Log-rank against plain `vmcs`, unpaired runs.", "",
+            "\n".join(lines), ""]
 
 
 def trap_pictures(figs):
@@ -845,6 +906,7 @@ def main():
     report += links_section(a.data, figs)
     report += sensed_section(a.data, figs)
     report += escape_section(a.data, figs)
+    report += open_batch_section(a.data, figs)
     report += faults_section(a.data, figs)
 
     with open(os.path.join(a.out, "results.md"), "w") as f:

@@ -22,6 +22,13 @@ while [ $# -gt 0 ]; do
   esac
 done
 [ -x "$vmcs" ] || { echo "reproduce.sh: build first (scripts/setup.sh)" >&2; exit 2; }
+# Run a copy, so a rebuild while this runs cannot pull the binary from under it; the copy
+# finds the renderer where the original would (share/vmcs beside its bin/).
+bin_dir="$(mktemp -d)"
+trap 'rm -rf "$bin_dir"' EXIT
+cp "$vmcs" "$bin_dir/vmcs"
+export VMCS_DATA_DIR="${VMCS_DATA_DIR:-$(dirname "$vmcs")/../share/vmcs}"
+vmcs="$bin_dir/vmcs"
 work="$out/results/data"
 rm -rf "$work"; mkdir -p "$work"
 start=$(date +%s)
@@ -78,9 +85,9 @@ if [ "$previous" = 1 ]; then
 fi
 
 echo "reproduce.sh: cluttered worlds" >&2
-experiments="cluttered cluttered-planners cluttered-sensed cluttered-escape links"
+experiments="cluttered cluttered-planners cluttered-sensed cluttered-escape cluttered-escape-sensed links open-batch"
 if [ -f "$root/../shared/maps/ecmrv4_withfree.ot" ]; then
-  experiments="$experiments cluttered-real cluttered-escape-real links-real"
+  experiments="$experiments cluttered-real cluttered-escape-real cluttered-escape-sensed-real links-real"
 else
   echo "reproduce.sh: ../shared/maps/ecmrv4_withfree.ot not found: skipping the real-map comparison" >&2
 fi

@@ -1,7 +1,7 @@
 # Calibration of vmcs.obstacle_horizon_s (t_o: sensed obstacles repel within D_o = min(r + t_o V_max, D_c) (r: body radius)),
 # a parameter the paper does not have (its only obstacles are UVs), so its figures do not
 # constrain it: chosen on the shipped cluttered worlds, seeds disjoint from every reported
-# experiment (docs/calibration/notes.md, "Obstacle horizon"; scripts/calibrate_obstacles.sh).
+# experiment (docs/calibration/notes.md, "Obstacle horizon"; scripts/calibrate_beyond.py).
 name: calibration-obstacle-horizon
 seed: 9301
 seeds: 20

@@ -5,4 +5,4 @@ seeds: 30
 base: ../../maps/real-indoor.yaml
 scenario:
   mission: {completion: targets_empty}
-schemes: [vmcs-commit, vmcs-yield, vmcs-geodesic]
+schemes: [vmcs-commit, vmcs-yield, vmcs-geodesic, vmcs-geodesic-yield]

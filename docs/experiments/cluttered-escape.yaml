@@ -7,6 +7,6 @@ seeds: 30
 base: ../scenarios/default.yaml
 scenario:
   mission: {completion: targets_empty}
-schemes: [vmcs-commit, vmcs-yield, vmcs-geodesic]
+schemes: [vmcs-commit, vmcs-yield, vmcs-geodesic, vmcs-geodesic-yield]
 parameters:
   world.map: [../../maps/forest.bt, ../../maps/urban.bt, ../../maps/boxes.bt]

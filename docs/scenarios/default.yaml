@@ -93,8 +93,10 @@ vmcs:
   return_when_idle: true  # loaded UVs that know of no target head home
   full_ignores_targets: true  # a full UV is not attracted by targets
   mappings: []  # non-movement mappings besides move
-  escape: none  # beyond the paper: none; commit (a stalled UV attends to its nearest target alone until it is empty or out of range); geodesic (eq. 5-6 along shortest paths through the map); yield (a stalled UV that hears a UV nearer to its nearest target leaves that target to it for one stall window)
-  geodesic_cell_m: 1  # escape geodesic: cell edge of the shortest-path grid
+  escape: none  # beyond the paper, methods to combine (none = the paper): commit (a stalled UV attends to its nearest target alone until it is empty or out of range); geodesic (eq. 5-6 along shortest paths through the map); yield (a stalled UV that hears a UV nearer to its nearest target leaves that target to it for one stall window)
+  geodesic_cell_m: 0  # escape geodesic: cell edge of the shortest-path grid; 0 = geodesic_cell_radii x uvs.body_radius_m
+  geodesic_refresh_s: 1  # escape geodesic with world.sensing_map: a UV remakes its grid and fields from its own sensed map at most this often, when the map has changed
+  geodesic_cell_radii: 3  # escape geodesic with geodesic_cell_m 0: the cell edge in body radii
   tx_power:
     min_dbm: 0  # P_min at |A| = 0
     max_dbm: 20  # P_max at |A| >= saturation

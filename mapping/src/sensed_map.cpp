@@ -135,6 +135,32 @@ void SensedMap::updateInner() const {
   innerStale_ = false;
 }
 
+std::vector<Aabb> SensedMap::occupiedBoxes() const {
+  updateInner();
+  std::vector<Aabb> out;
+  for (auto it = tree_->begin_leafs(), end = tree_->end_leafs(); it != end; ++it) {
+    if (!tree_->isNodeOccupied(*it)) continue;
+    const double h = 0.5 * it.getSize();
+    const Vec3 c(it.getX(), it.getY(), it.getZ());
+    out.push_back({c - Vec3::Constant(h), c + Vec3::Constant(h)});
+  }
+  return out;
+}
+
+bool SensedMap::segmentClear(const Vec3& a, const Vec3& b) const {
+  const Vec3 d = b - a;
+  const double len = d.norm();
+  if (!(len > 0.0)) return true;
+  updateInner();
+  octomap::point3d end;
+  // Unknown cells are traversed (ignoreUnknownCells), so only an occupied cell on the way
+  // blocks; an origin inside an occupied cell counts as blocked (OctoMap returns true at once).
+  return !tree_->castRay(
+      octomap::point3d(static_cast<float>(a.x()), static_cast<float>(a.y()), static_cast<float>(a.z())),
+      octomap::point3d(static_cast<float>(d.x()), static_cast<float>(d.y()), static_cast<float>(d.z())), end, true,
+      len);
+}
+
 double SensedMap::knownVolume() const {
   updateInner();
   double v = 0.0;

@@ -28,21 +28,24 @@ bool cornerClear(const FreeGrid& g, const std::array<int, 3>& c, int dx, int dy,
 }
 }  // namespace
 
-FreeGrid::FreeGrid(const mapping::Environment& env, double cell, double bodyRadius, double repulsionRange)
-    : cell_(cell) {
-  if (!(cell > 0.0) || !std::isfinite(cell))
+void FreeGrid::size(const mapping::Aabb& b) {
+  if (!(cell_ > 0.0) || !std::isfinite(cell_))
     throw std::invalid_argument("geodesic cell: expected a positive edge in m");
-  const mapping::Aabb b = env.bounds();
   origin_ = b.min;
   double total = 1.0;
   for (int a = 0; a < 3; ++a) {
-    dims_[static_cast<std::size_t>(a)] = std::max(1, static_cast<int>(std::ceil((b.max[a] - b.min[a]) / cell - 1e-9)));
+    dims_[static_cast<std::size_t>(a)] = std::max(1, static_cast<int>(std::ceil((b.max[a] - b.min[a]) / cell_ - 1e-9)));
     total *= dims_[static_cast<std::size_t>(a)];
   }
   if (total > static_cast<double>(1U << 27))
     throw std::invalid_argument("geodesic cell: expected at most 2^27 cells over the world box, got " +
                                 std::to_string(static_cast<long long>(total)) + " (use larger cells)");
   free_.assign(static_cast<std::size_t>(total), 0);
+}
+
+FreeGrid::FreeGrid(const mapping::Environment& env, double cell, double bodyRadius, double repulsionRange)
+    : cell_(cell) {
+  size(env.bounds());
   if (repulsionRange > 0.0) cost_.assign(free_.size(), 1.0F);
   for (int k = 0; k < dims_[2]; ++k)
     for (int j = 0; j < dims_[1]; ++j)
@@ -55,6 +58,44 @@ FreeGrid::FreeGrid(const mapping::Environment& env, double cell, double bodyRadi
           if (clear < repulsionRange) cost_[at] = static_cast<float>(1.0 + std::log(repulsionRange / clear));
         }
       }
+}
+
+FreeGrid::FreeGrid(const mapping::Aabb& box, std::span<const mapping::Aabb> occupied, double cell, double bodyRadius,
+                   double repulsionRange)
+    : cell_(cell) {
+  size(box);
+  std::fill(free_.begin(), free_.end(), std::uint8_t{1});
+  const double reach = std::max(bodyRadius, repulsionRange);
+  std::vector<float> clear(repulsionRange > 0.0 ? free_.size() : 0, std::numeric_limits<float>::infinity());
+  for (const mapping::Aabb& o : occupied) {
+    std::array<int, 3> lo{}, hi{};
+    bool inside = true;
+    for (int a = 0; a < 3; ++a) {
+      const auto ua = static_cast<std::size_t>(a);
+      // Cells whose centre (origin + (i + 0.5) cell) lies within reach of the box on this axis.
+      lo[ua] = std::max(0, static_cast<int>(std::ceil((o.min[a] - reach - origin_[a]) / cell_ - 0.5)));
+      hi[ua] = std::min(dims_[ua] - 1, static_cast<int>(std::floor((o.max[a] + reach - origin_[a]) / cell_ - 0.5)));
+      inside = inside && lo[ua] <= hi[ua];
+    }
+    if (!inside) continue;
+    for (int k = lo[2]; k <= hi[2]; ++k)
+      for (int j = lo[1]; j <= hi[1]; ++j)
+        for (int i = lo[0]; i <= hi[0]; ++i) {
+          const std::array<int, 3> c{i, j, k};
+          const Vec3 p = centre(c);
+          const double d = (p - p.cwiseMax(o.min).cwiseMin(o.max)).norm();  // to the box (0 inside)
+          const std::size_t at = index(c);
+          if (d < bodyRadius) free_[at] = 0;
+          if (!clear.empty() && d < clear[at]) clear[at] = static_cast<float>(d);
+        }
+  }
+  if (repulsionRange > 0.0) {
+    cost_.assign(free_.size(), 1.0F);
+    for (std::size_t at = 0; at < free_.size(); ++at) {
+      const double c = std::max(static_cast<double>(clear[at]), 1e-3);
+      if (free_[at] != 0 && c < repulsionRange) cost_[at] = static_cast<float>(1.0 + std::log(repulsionRange / c));
+    }
+  }
 }
 
 std::array<int, 3> FreeGrid::cellOf(const Vec3& p) const {
@@ -162,26 +203,48 @@ Vec3 GeodesicField::direction(const Vec3& p) const {
 
 GeodesicAttraction::GeodesicAttraction(const mapping::Environment& env, double cell, double bodyRadius,
                                        double repulsionRange)
-    : env_(env), cell_(cell), bodyRadius_(bodyRadius), repulsionRange_(repulsionRange) {}
+    : env_(&env), box_(env.bounds()), cell_(cell), bodyRadius_(bodyRadius), repulsionRange_(repulsionRange) {}
 
-GeodesicAttraction::Pull GeodesicAttraction::toward(std::uint64_t key, const Vec3& goal, const Vec3& p) {
+GeodesicAttraction::GeodesicAttraction(const mapping::SensedMap& map, const mapping::Aabb& box, double cell,
+                                       double bodyRadius, double repulsionRange, double refresh)
+    : map_(&map), box_(box), cell_(cell), bodyRadius_(bodyRadius), repulsionRange_(repulsionRange), refresh_(refresh) {}
+
+GeodesicAttraction::Pull GeodesicAttraction::toward(std::uint64_t key, const Vec3& goal, const Vec3& p, double time) {
   Pull out;
   const Vec3 to = goal - p;
   out.distance = to.norm();
   if (out.distance <= 0.0) return out;
   // In view: the paper's straight line (in open space always, so nothing is ever built there).
-  if (!env_.castRay(p, to / out.distance, out.distance).has_value()) {
+  const bool inView =
+      env_ != nullptr ? !env_->castRay(p, to / out.distance, out.distance).has_value() : map_->segmentClear(p, goal);
+  if (inView) {
     out.direction = to / out.distance;
     return out;
   }
   out.straight = false;
   const auto t0 = std::chrono::steady_clock::now();
-  if (!grid_) grid_ = std::make_shared<const FreeGrid>(env_, cell_, bodyRadius_, repulsionRange_);
+  // A sensed map that has changed is made anew, at most every refresh_ s: its fields with it.
+  if (map_ != nullptr && grid_ && map_->revision() != revision_ && time >= nextRemake_) {
+    grid_.reset();
+    fields_.clear();
+  }
+  if (!grid_) {
+    if (env_ != nullptr) {
+      grid_ = std::make_shared<const FreeGrid>(*env_, cell_, bodyRadius_, repulsionRange_);
+    } else {
+      const std::vector<mapping::Aabb> occupied = map_->occupiedBoxes();
+      grid_ = std::make_shared<const FreeGrid>(box_, occupied, cell_, bodyRadius_, repulsionRange_);
+      revision_ = map_->revision();
+      nextRemake_ = time + refresh_;
+    }
+    ++gridsMade_;
+  }
   auto it = std::find_if(fields_.begin(), fields_.end(), [&](const auto& f) { return f.first == key; });
   if (it == fields_.end() || !(it->second->goal() - goal).isZero(0.0)) {
     if (it != fields_.end()) fields_.erase(it);  // a goal that moved (never for targets): made anew
     fields_.emplace_back(key, std::make_unique<GeodesicField>(grid_, goal));
     it = std::prev(fields_.end());
+    ++fieldsMade_;
   }
   buildSeconds_ += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   out.distance = it->second->distance(p);

@@ -61,6 +61,20 @@ std::vector<std::uint8_t> readAll(const fs::path& p) {
 
 }  // namespace
 
+/// The record count of a counted file @p b (read from @p path): a u32 @p magic, a u32 count,
+/// then count records of @p recordBytes each (obstacles.bin, sensed.bin). Throws
+/// RecordingError naming the file when the magic or the size does not match.
+std::uint32_t countedRecords(const std::vector<std::uint8_t>& b, const fs::path& path, std::uint32_t magic,
+                             const std::string& what, std::size_t recordBytes) {
+  if (b.size() < 8 || get<std::uint32_t>(b.data()) != magic) throw RecordingError(path.string() + ": expected " + what);
+  const auto count = get<std::uint32_t>(b.data() + 4);
+  const std::uint64_t want = 8 + std::uint64_t{recordBytes} * count;
+  if (b.size() != want)
+    throw RecordingError(path.string() + ": expected " + std::to_string(want) + " bytes, found " +
+                         std::to_string(b.size()));
+  return count;
+}
+
 void encodeFrame(const RecordedFrame& f, std::vector<std::uint8_t>& b) {
   put(b, kFrameMagic);
   put(b, f.time);
@@ -389,12 +403,7 @@ Recording readRecording(const fs::path& dir) {
 
   const fs::path op = dir / kRecordingObstaclesFile;
   const std::vector<std::uint8_t> o = readAll(op);
-  if (o.size() < 8 || get<std::uint32_t>(o.data()) != kObstacleMagic)
-    throw RecordingError(op.string() + ": expected an obstacle file (VMOB)");
-  const auto count = get<std::uint32_t>(o.data() + 4);
-  if (o.size() != 8 + 6ull * count)
-    throw RecordingError(op.string() + ": expected " + std::to_string(8 + 6ull * count) + " bytes, found " +
-                         std::to_string(o.size()));
+  const std::uint32_t count = countedRecords(o, op, kObstacleMagic, "an obstacle file (VMOB)", 6);
   const auto& ob = need("obstacles");
   rec.obstacles.resolution = ob.value("resolution_m", 0.0);
   if (ob.contains("origin_m") && ob["origin_m"].is_array() && ob["origin_m"].size() == 3) {
@@ -411,12 +420,7 @@ Recording readRecording(const fs::path& dir) {
     const auto& sh = rec.header["sensed"];
     const fs::path sp = dir / kRecordingSensedFile;
     const std::vector<std::uint8_t> sb = readAll(sp);
-    if (sb.size() < 8 || get<std::uint32_t>(sb.data()) != kSensedMagic)
-      throw RecordingError(sp.string() + ": expected a sensed-map file (VMSN)");
-    const auto n = get<std::uint32_t>(sb.data() + 4);
-    if (sb.size() != 8 + kSensedCellBytes * n)
-      throw RecordingError(sp.string() + ": expected " + std::to_string(8 + kSensedCellBytes * n) + " bytes, found " +
-                           std::to_string(sb.size()));
+    const std::uint32_t n = countedRecords(sb, sp, kSensedMagic, "a sensed-map file (VMSN)", kSensedCellBytes);
     rec.sensedResolution = sh.value("resolution_m", 0.0);
     if (!(rec.sensedResolution > 0.0) || !std::isfinite(rec.sensedResolution))
       throw RecordingError(hp.string() + ": sensed.resolution_m: expected a positive cell edge");

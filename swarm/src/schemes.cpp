@@ -15,9 +15,12 @@ SchemeSpec vmcsScheme() {
             return std::make_unique<VmcsController>(vmcsOptionsFor(s), &env);
           }};
 }
-/// VMCS with an escape method (vmcs.escape) set by the scheme's name.
-SchemeSpec vmcsEscapeScheme(const std::string& escape, const std::string& doc) {
-  return {"vmcs-" + escape,
+/// VMCS with escape methods (vmcs.escape) set by the scheme's name, "vmcs-" and the methods
+/// in their canonical order (VmcsOptions::escapeName()).
+SchemeSpec vmcsEscapeScheme(const std::vector<std::string>& escape, const std::string& doc) {
+  VmcsOptions named;
+  named.escape = escape;
+  return {"vmcs-" + named.escapeName(),
           doc,
           {optionBlock<VmcsOptions>()},
           [escape](const Scenario& s, const mapping::Environment& env) {
@@ -32,15 +35,18 @@ SchemeRegistry& SchemeRegistry::global() {
   static SchemeRegistry* r = [] {
     auto* reg = new SchemeRegistry();  // never destroyed: usable until the process ends
     reg->add(vmcsScheme());
-    reg->add(vmcsEscapeScheme("commit",
+    reg->add(vmcsEscapeScheme({"commit"},
                               "VMCS, beyond the paper: a stalled UV commits to its nearest target until it is empty "
                               "(docs/model.md, \"Escape from stalls\")"));
-    reg->add(vmcsEscapeScheme("geodesic",
+    reg->add(vmcsEscapeScheme({"geodesic"},
                               "VMCS, beyond the paper: eq. 5-6 along shortest paths through the known map "
                               "(docs/model.md, \"Escape from stalls\")"));
-    reg->add(vmcsEscapeScheme("yield",
+    reg->add(vmcsEscapeScheme({"yield"},
                               "VMCS, beyond the paper: a stalled UV leaves its nearest target to a UV nearer to it "
                               "(docs/model.md, \"Escape from stalls\")"));
+    reg->add(vmcsEscapeScheme({"geodesic", "yield"},
+                              "VMCS, beyond the paper: geodesic and yield together, shortest-path attraction and a "
+                              "stalled UV leaving its target to a nearer one (docs/model.md, \"Escape from stalls\")"));
     return reg;
   }();
   return *r;

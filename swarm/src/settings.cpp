@@ -110,7 +110,7 @@ std::string expected(const Setting& s) {
     case SettingKind::OptionalBox:
       return "'" + s.word + "' or two corners [[xmin, ymin, zmin], [xmax, ymax, zmax]] with min < max";
     case SettingKind::ChoiceList:
-      return "a list of names from [" + join(s.choices, ", ") + "]";
+      return "a list of names from [" + join(s.choices, ", ") + "]" + (s.word.empty() ? "" : " or '" + s.word + "'");
     case SettingKind::TextMap:
       return "a mapping of names to scalar values";
   }
@@ -217,6 +217,14 @@ void readOne(const YAML::Node& n, const Setting& s, const std::string& origin) {
                        "corners with components in [-" + exact(s.range.hi) + ", " + exact(s.range.hi) + "]", got);
           *t = b;
         } else if constexpr (std::is_same_v<T, std::vector<std::string>*>) {
+          if (n.IsScalar() && !s.word.empty() && n.Scalar() == s.word) {
+            t->clear();
+            return;
+          }
+          if (n.IsScalar() && std::find(s.choices.begin(), s.choices.end(), n.Scalar()) != s.choices.end()) {
+            *t = {n.Scalar()};
+            return;
+          }
           if (!n.IsSequence()) failRead(origin, s.key, expected(s), got);
           std::vector<std::string> out;
           for (std::size_t k = 0; k < n.size(); ++k) {
@@ -331,6 +339,10 @@ void emitValue(YAML::Emitter& e, const Setting& s) {
             e << s.word;
           }
         } else if constexpr (std::is_same_v<T, std::vector<std::string>*>) {
+          if (t->empty() && !s.word.empty()) {
+            e << s.word;
+            return;
+          }
           e << YAML::Flow << YAML::BeginSeq;
           for (const auto& w : *t) e << w;
           e << YAML::EndSeq;
@@ -502,8 +514,9 @@ SettingList& SettingList::optionalBox(const std::string& key, std::optional<mapp
              std::move(doc), {}, std::move(unsetWord), &v);
 }
 SettingList& SettingList::choiceList(const std::string& key, std::vector<std::string>& v,
-                                     std::vector<std::string> choices, std::string doc) {
-  return add(key, SettingKind::ChoiceList, "", SettingRange::any(), std::move(doc), std::move(choices), "", &v);
+                                     std::vector<std::string> choices, std::string doc, std::string emptyWord) {
+  return add(key, SettingKind::ChoiceList, "", SettingRange::any(), std::move(doc), std::move(choices),
+             std::move(emptyWord), &v);
 }
 SettingList& SettingList::textMap(const std::string& key, std::map<std::string, std::string>& v, std::string doc) {
   return add(key, SettingKind::TextMap, "", SettingRange::any(), std::move(doc), {}, "", &v);
@@ -543,6 +556,7 @@ std::string settingText(const Setting& s) {
           out += ']';
           return out;
         } else if constexpr (std::is_same_v<T, std::vector<std::string>*>) {
+          if (t->empty() && !s.word.empty()) return s.word;
           return "[" + join(*t, ", ") + "]";
         } else {
           std::string out;

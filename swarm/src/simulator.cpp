@@ -459,6 +459,7 @@ void Simulator::observe(double t) {
                            : std::span<const TargetBroadcast>(targetFlat_.data() + targetOffset_[i],
                                                               targetOffset_[i + 1] - targetOffset_[i]);
     o.obstacles = obstacles_[i];
+    if (sensing_) o.ownMap = &sensing_->uv(static_cast<UvId>(i));
   }
   if (sensing_) {
     // What each UV saw goes into its own map, and to the station over the real network.

@@ -10,14 +10,18 @@
 namespace vmcs::swarm {
 
 namespace {
+/// The escape methods, in the canonical order of scheme names.
+constexpr const char* kEscapes[] = {"commit", "geodesic", "yield"};
+
 /// The nearest target of M_i (remaining load, closer than D_m: @p dm2 = D_m^2) from @p obs's
-/// position; ties go to the first heard; nullptr when M_i is empty. Both commit and yield pick by it.
-const TargetBroadcast* nearestTarget(const Observation& obs, double dm2) {
+/// position, target @p skip left out; ties go to the first heard; nullptr when M_i is empty. Both
+/// commit and yield pick by it.
+const TargetBroadcast* nearestTarget(const Observation& obs, double dm2, int skip = -1) {
   const TargetBroadcast* nearest = nullptr;
   double best = dm2;
   for (const TargetBroadcast& t : obs.targets) {
     const double d2 = (t.position - obs.position).squaredNorm();
-    if (t.remaining > 0.0 && d2 < best) {
+    if (t.remaining > 0.0 && d2 < best && static_cast<int>(t.id) != skip) {
       best = d2;
       nearest = &t;
     }
@@ -25,6 +29,16 @@ const TargetBroadcast* nearestTarget(const Observation& obs, double dm2) {
   return nearest;
 }
 }  // namespace
+
+std::string VmcsOptions::escapeName() const {
+  std::string out;
+  for (const char* m : kEscapes)
+    if (escapes(m)) {
+      if (!out.empty()) out += '-';
+      out += m;
+    }
+  return out;
+}
 
 void VmcsOptions::describe(SettingList& l) {
   PotentialOptions& p = potentials;
@@ -54,12 +68,19 @@ void VmcsOptions::describe(SettingList& l) {
       .boolean("return_when_idle", returnWhenIdle, "loaded UVs that know of no target head home")
       .boolean("full_ignores_targets", fullIgnoresTargets, "a full UV is not attracted by targets")
       .choiceList("mappings", extraMappings, {"tx_power"}, "non-movement mappings besides move")
-      .choice("escape", escape, {"none", "commit", "geodesic", "yield"},
-              "beyond the paper: none; commit (a stalled UV attends to its nearest target alone until it is "
-              "empty or out of range); geodesic (eq. 5-6 along shortest paths through the map); yield (a stalled "
-              "UV that hears a UV nearer to its nearest target leaves that target to it for one stall window)")
-      .real("geodesic_cell_m", geodesicCell, "m", SettingRange::closed(0.05, 100.0),
-            "escape geodesic: cell edge of the shortest-path grid");
+      .choiceList("escape", escape, {std::begin(kEscapes), std::end(kEscapes)},
+                  "beyond the paper, methods to combine (none = the paper): commit (a stalled UV attends to its "
+                  "nearest target alone until it is empty or out of range); geodesic (eq. 5-6 along shortest paths "
+                  "through the map); yield (a stalled UV that hears a UV nearer to its nearest target leaves that "
+                  "target to it for one stall window)",
+                  "none")
+      .real("geodesic_cell_m", geodesicCell, "m", SettingRange::closed(0.0, 100.0),
+            "escape geodesic: cell edge of the shortest-path grid; 0 = geodesic_cell_radii x uvs.body_radius_m")
+      .real("geodesic_refresh_s", geodesicRefresh, "s", SettingRange::closed(0.0, 1e6),
+            "escape geodesic with world.sensing_map: a UV remakes its grid and fields from its own sensed map at "
+            "most this often, when the map has changed")
+      .real("geodesic_cell_radii", geodesicCellRadii, "", SettingRange::closed(0.1, 1000.0),
+            "escape geodesic with geodesic_cell_m 0: the cell edge in body radii");
   SettingList tp = l.section("tx_power");
   tp.real("min_dbm", txPower.minDbm, "dBm", SettingRange::closed(-1000.0, 1000.0), "P_min at |A| = 0")
       .real("max_dbm", txPower.maxDbm, "dBm", SettingRange::closed(-1000.0, 1000.0), "P_max at |A| >= saturation")
@@ -90,6 +111,11 @@ void VmcsOptions::validate(const Scenario& s) const {
           num(bound) + " with G_c " + num(o.potentials.gainCollision) + ", G_m " + num(o.potentials.gainMission) +
           ", G_n " + num(o.potentials.gainNetwork));
   }
+  for (std::size_t k = 0; k < escape.size(); ++k)
+    if (std::find(escape.begin(), escape.begin() + static_cast<std::ptrdiff_t>(k), escape[k]) !=
+        escape.begin() + static_cast<std::ptrdiff_t>(k))
+      throw std::invalid_argument("vmcs.escape[" + std::to_string(k) + "]: expected each method at most once, got " +
+                                  escape[k] + " twice");
   if (txPower.maxDbm < txPower.minDbm)
     throw std::invalid_argument("vmcs.tx_power.max_dbm: expected a finite value >= vmcs.tx_power.min_dbm, got " +
                                 num(txPower.maxDbm));
@@ -105,6 +131,8 @@ VmcsOptions vmcsOptionsFor(const Scenario& s) {
   if (o.obstacleHorizon > 0.0) o.potentials.obstacleRange = s.uvs.bodyRadius + o.obstacleHorizon * s.uvs.maxSpeed;
   o.stall = s.stall;
   o.bodyRadius = s.uvs.bodyRadius;
+  if (o.geodesicCell == 0.0) o.geodesicCell = o.geodesicCellRadii * o.bodyRadius;
+  o.geodesicOnSensedMap = s.world.sensingMap;
   return o;
 }
 
@@ -137,12 +165,11 @@ void VmcsAgent::collectHopPositions(const Observation& obs) {
   }
 }
 
-void VmcsAgent::updateYield(const Observation& obs, bool full, double dm2) {
+void VmcsAgent::updateYield(const Observation& obs, bool stuck, bool full, double dm2) {
   // Escape by yielding: two UVs on either side of one target push each other out of its
   // pickup distance (eq. 3 between them beats eq. 5). Once stalled, the UV that is farther from
   // its nearest target, and hears a UV nearer to it, leaves the target to that UV for one stall
   // window, renewed while such a UV is still heard (equal distances: the lower id keeps it).
-  const bool stuck = stall_.update(obs.time, obs.position, obs.load, hasGoal(obs));
   auto nearerHeard = [&](const TargetBroadcast& t) {
     const double mine = (t.position - obs.position).squaredNorm();
     for (std::size_t k = 0; k < obs.neighbors.size(); ++k) {
@@ -201,51 +228,65 @@ void VmcsAgent::decide(const Observation& obs, Operation& op) {
   const double dm2 = po.missionRange * po.missionRange;
   // A full UV cannot load (Sec. IV-A), so no target attracts it (docs/model.md, "Full UVs").
   const bool full = o.fullIgnoresTargets && obs.load >= obs.capacity * (1.0 - 1e-12);
-  if (o.escape == "commit") {
+  // The escape methods combine (vmcs.escape): yield filters M_i, commit picks from what is
+  // left, geodesic bends every attraction along the shortest path. One stall detector serves all.
+  const bool commit = o.escapes("commit"), yield = o.escapes("yield");
+  const bool stuck = (commit || yield) && stall_.update(obs.time, obs.position, obs.load, hasGoal(obs));
+  if (yield) updateYield(obs, stuck, full, dm2);
+  if (ownGeodesicWanted_ && !ownGeodesic_) {
+    if (obs.ownMap == nullptr) throw std::logic_error("vmcs.escape geodesic on sensed maps: no map in the observation");
+    ownGeodesic_ = std::make_unique<GeodesicAttraction>(*obs.ownMap, ownGeodesicBox_, o.geodesicCell, o.bodyRadius,
+                                                        obstacleRange(po), o.geodesicRefresh);
+    geodesic_ = ownGeodesic_.get();
+  }
+  // Eq. 5 toward @p t into @p term (false: it does not attract). With geodesic, along the
+  // shortest path, D_m applying to its length (never shorter than the line).
+  auto attraction = [&](const TargetBroadcast& t, Vec3& term) {
+    if (geodesic_ != nullptr) {
+      const GeodesicAttraction::Pull g = geodesic_->toward(t.id, t.position, obs.position, obs.time);
+      if (!g.straight) {
+        if (!(g.distance < po.missionRange)) return false;
+        term = (po.missionRange - g.distance) * g.direction;
+        return true;
+      }
+    }
+    term = missionTerm(obs.position, t.position, po);
+    return true;
+  };
+  Vec3 term;
+  if (commit) {
     // Escape by commitment: once the UV's own detector says it is stuck, the nearest target in
-    // M_i alone attracts it, until that target is empty or leaves D_m (then the plain sum again).
-    const bool stuck = stall_.update(obs.time, obs.position, obs.load, hasGoal(obs));
+    // M_i alone attracts it, until that target is empty or leaves D_m (then the plain sum again),
+    // or (with yield) is left to a nearer UV.
     const TargetBroadcast* kept = nullptr;
     for (const TargetBroadcast& t : obs.targets) {
-      if (static_cast<int>(t.id) == committed_ && t.remaining > 0.0 && !full &&
+      if (static_cast<int>(t.id) == committed_ && static_cast<int>(t.id) != yielded_ && t.remaining > 0.0 && !full &&
           (t.position - obs.position).squaredNorm() < dm2)
         kept = &t;
     }
     if (kept == nullptr) committed_ = -1;
     if (kept == nullptr && stuck && !full) {
-      kept = nearestTarget(obs, dm2);
+      kept = nearestTarget(obs, dm2, yielded_);
       if (kept != nullptr) committed_ = static_cast<int>(kept->id);
     }
-    if (kept != nullptr) {
+    if (kept != nullptr && attraction(*kept, term)) {
       idle = false;
-      fm = missionTerm(obs.position, kept->position, po);
+      fm = term;
     }
   }
-  if (o.escape == "yield") updateYield(obs, full, dm2);
   for (const TargetBroadcast& t : obs.targets) {
     if (full || committed_ >= 0) break;
     if (static_cast<int>(t.id) == yielded_) continue;
-    if (t.remaining > 0.0 && (t.position - obs.position).squaredNorm() < dm2) {
-      if (geodesic_ != nullptr) {
-        // Eq. 5 along the shortest path; D_m applies to its length (never shorter than the line).
-        const GeodesicAttraction::Pull g = geodesic_->toward(t.id, t.position, obs.position);
-        if (g.straight) {
-          idle = false;
-          fm += missionTerm(obs.position, t.position, po);
-        } else if (g.distance < po.missionRange) {
-          idle = false;
-          fm += (po.missionRange - g.distance) * g.direction;
-        }
-        continue;
-      }
+    if (t.remaining > 0.0 && (t.position - obs.position).squaredNorm() < dm2 && attraction(t, term)) {
       idle = false;
-      fm += missionTerm(obs.position, t.position, po);
+      fm += term;
     }
   }
   const double stationLoad = (o.returnWhenIdle && idle && obs.load > 0.0) ? obs.capacity : obs.load;
   Vec3 fs = stationPotential(obs.position, obs.station, stationLoad, obs.capacity, po);
   if (geodesic_ != nullptr && !fs.isZero(0.0)) {  // eq. 6 home along the shortest path
-    const GeodesicAttraction::Pull g = geodesic_->toward(GeodesicAttraction::kStationKey, obs.station, obs.position);
+    const GeodesicAttraction::Pull g =
+        geodesic_->toward(GeodesicAttraction::kStationKey, obs.station, obs.position, obs.time);
     if (!g.straight) fs = fs.norm() * g.direction;
   }
   last_.mission = fm + fs;
@@ -283,7 +324,7 @@ VmcsController::~VmcsController() = default;
 
 VmcsController::VmcsController(VmcsOptions options, const mapping::Environment* env)
     : options_(std::move(options)), env_(env) {
-  if (options_.escape == "geodesic") {
+  if (options_.escapes("geodesic") && !options_.geodesicOnSensedMap) {
     if (env_ == nullptr) throw std::invalid_argument("vmcs.escape: geodesic needs the world (a map) to plan in");
     geodesic_ = std::make_unique<GeodesicAttraction>(*env_, options_.geodesicCell, options_.bodyRadius,
                                                      obstacleRange(options_.potentials));
@@ -304,6 +345,10 @@ void VmcsController::reset(const MissionInfo& info) {
     agents_.emplace_back(i, &options_, &mappings_,
                          makeStream(info.seed, streams::kUvDecision, static_cast<std::uint64_t>(i)));
     agents_.back().setGeodesic(geodesic_.get());
+    if (options_.escapes("geodesic") && options_.geodesicOnSensedMap) {
+      if (env_ == nullptr) throw std::invalid_argument("vmcs.escape: geodesic needs the world box to plan in");
+      agents_.back().useOwnGeodesic(env_->bounds());  // the box is known a priori, the map is sensed
+    }
   }
 }
 
@@ -315,6 +360,17 @@ void VmcsController::decide(const StepContext& ctx, std::span<Operation> ops) {
 
 TopologyState VmcsController::broadcastState(UvId id) const {
   return agents_.at(static_cast<std::size_t>(id)).topology();
+}
+
+std::vector<std::pair<std::string, long long>> VmcsController::counters() const {
+  if (!options_.escapes("geodesic")) return {};
+  long long grids = geodesic_ ? geodesic_->gridsMade() : 0, fields = geodesic_ ? geodesic_->fieldsMade() : 0;
+  for (const VmcsAgent& a : agents_)
+    if (const GeodesicAttraction* g = a.ownGeodesic()) {
+      grids += g->gridsMade();
+      fields += g->fieldsMade();
+    }
+  return {{"geodesic_grids", grids}, {"geodesic_fields", fields}};
 }
 
 std::vector<std::pair<std::string, std::string>> VmcsController::levelChannels() const {

@@ -26,7 +26,7 @@ namespace {
 /// Flies the agent for @p seconds with its own commands; returns where it ends.
 struct TwoTargets {
   explicit TwoTargets(const std::string& escape) {
-    o.escape = escape;
+    if (escape != "none") o.escape = {escape};
     mappings.push_back(makeMapping("move", o));
     agent = std::make_unique<VmcsAgent>(0, &o, &mappings, makeStream(1, streams::kUvDecision, 0));
     targets = {{0, start - Vec3(20, 0, 0), 100.0}, {1, start + Vec3(20, 0, 0), 100.0}};
@@ -105,14 +105,13 @@ std::shared_ptr<octomap::OcTree> cupWorld() {
 /// 55 m away. D_m is 150 m here, so the target attracts wherever the UV is (with the default
 /// 60.3 m the way round the cup is longer than D_m and nothing would pull at the start).
 struct CupRun {
-  CupRun(const mapping::OccupancyWorld& world, const std::string& escape)
+  CupRun(const mapping::OccupancyWorld& world, std::vector<std::string> escape)
       : w(world), sensor(world, RaySensorOptions{}, 16.2, 1, 1) {
-    o.escape = escape;
+    o.escape = std::move(escape);
     o.potentials.capacity = 1720.0;
     o.potentials.missionRange = 150.0;
     mappings.push_back(makeMapping("move", o));
-    if (escape == "geodesic")
-      geo = std::make_unique<GeodesicAttraction>(world, o.geodesicCell, 0.5, o.potentials.collisionRange);
+    if (o.escapes("geodesic")) geo = std::make_unique<GeodesicAttraction>(world, 1.0, 0.5, o.potentials.collisionRange);
     agent = std::make_unique<VmcsAgent>(0, &o, &mappings, makeStream(1, streams::kUvDecision, 0));
     agent->setGeodesic(geo.get());
     targets = {{0, Vec3(70, 30, 10), 100.0}};
@@ -159,14 +158,14 @@ struct CupRun {
 // of the opening, around an arm and to the target, without touching a wall.
 TEST(Escape, PlainVmcsParksInACupAndTheGeodesicAttractionLeadsOut) {
   const mapping::OccupancyWorld world(cupWorld(), mapping::UnknownPolicy::Occupied, "cup");
-  CupRun plain(world, "none");
+  CupRun plain(world, {});
   const double plainClosest = plain.fly(40.0);
   EXPECT_GT(plainClosest, 19.0) << "the bottom (x = 50..51) is 19 m from the target";
   EXPECT_GT(plain.p.x(), 30.0) << "it went in";
   EXPECT_LT(plain.p.x(), 50.0) << "and is still in the cup";
   EXPECT_GT(plain.p.y(), 16.0);
   EXPECT_LT(plain.p.y(), 44.0);
-  CupRun geodesic(world, "geodesic");
+  CupRun geodesic(world, {"geodesic"});
   EXPECT_LT(geodesic.fly(40.0), 2.0);
   EXPECT_EQ(geodesic.collisions, 0);
   EXPECT_GT(geodesic.geo->fields(), 0u);
@@ -228,8 +227,8 @@ namespace {
 /// 1.1 m apart, each about 0.55 m from the target (outside a 0.5 m pickup distance). Each agent
 /// hears the other's broadcast; the gateway (and station) are 5 m away, linked.
 struct CrowdAtTarget {
-  explicit CrowdAtTarget(const std::string& escape) {
-    o.escape = escape;
+  explicit CrowdAtTarget(std::vector<std::string> escape) {
+    o.escape = std::move(escape);
     o.potentials.collisionRange = 2.0;
     mappings.push_back(makeMapping("move", o));
     for (UvId i = 0; i < 2; ++i)
@@ -280,11 +279,11 @@ struct CrowdAtTarget {
 // a 0.5 m pickup distance for good; with yield the farther one leaves the target to the other
 // once stalled, and the other reaches it.
 TEST(Escape, PlainVmcsHoldsTwoUvsOffOneTargetAndYieldingLetsOneIn) {
-  CrowdAtTarget plain("none");
+  CrowdAtTarget plain({});
   EXPECT_GT(plain.fly(30.0), 0.4);
   for (const Vec3& q : plain.p) EXPECT_LT((q - plain.target).norm(), 0.75);  // parked next to it, not driven off
 
-  CrowdAtTarget yield("yield");
+  CrowdAtTarget yield({"yield"});
   EXPECT_GT(yield.fly(4.5), 0.4);  // the same trap until one stall window has passed
   EXPECT_EQ(yield.agents[0]->yieldedTarget(), -1);
   EXPECT_EQ(yield.agents[1]->yieldedTarget(), -1);
@@ -294,4 +293,67 @@ TEST(Escape, PlainVmcsHoldsTwoUvsOffOneTargetAndYieldingLetsOneIn) {
   const std::size_t keeper = yield.agents[0]->yieldedTarget() == 0 ? 1 : 0;
   EXPECT_LT((yield.p[keeper] - yield.target).norm(), 0.3);  // at it (steps of up to 0.2 m at V_max)
   EXPECT_GT((yield.p[1 - keeper] - yield.target).norm(), 1.0);
+}
+
+// The methods combine (vmcs.escape: [geodesic, yield], the scheme vmcs-geodesic-yield): each
+// still gets out of its own trap with the other on. In the cup the geodesic attraction leads
+// out (no UV to yield to); at the crowd (no walls: every target in view, so the geodesic part
+// is the paper's straight line) yielding lets one UV in. Commit alone keeps both UVs on the one
+// target; with yield the farther one leaves it and the other, committed, reaches it.
+TEST(Escape, MethodsCombineAndEachStillEscapesItsTrap) {
+  const mapping::OccupancyWorld world(cupWorld(), mapping::UnknownPolicy::Occupied, "cup");
+  CupRun cup(world, {"geodesic", "yield"});
+  EXPECT_LT(cup.fly(40.0), 2.0);
+  EXPECT_EQ(cup.collisions, 0);
+  CrowdAtTarget both({"geodesic", "yield"});
+  EXPECT_LT(both.fly(30.0), 0.1);
+  CrowdAtTarget commit({"commit"});
+  EXPECT_GT(commit.fly(30.0), 0.4);
+  CrowdAtTarget commitYield({"commit", "yield"});
+  EXPECT_LT(commitYield.fly(30.0), 0.1);
+}
+
+// With world.sensing_map the field is made on what the UV has sensed: nothing sensed, every
+// goal is in view (unknown cells count as free); once a scan has marked a block, the grid made
+// from the map's occupied cells is the analytic one (blocked exactly where a body of radius r
+// at the cell centre would touch the block) and the attraction goes round; a changed map is
+// made anew only once the refresh interval has passed.
+TEST(Geodesic, OnASensedMapTheGridIsTheSensedBlockAndUnknownCellsAreFree) {
+  mapping::SensedMap map(0.5);
+  const mapping::Aabb box{Vec3(0, 0, 0), Vec3(10, 10, 6)};
+  const double r = 0.3;
+  GeodesicAttraction a(map, box, 0.5, r, 0.0, 1.0);
+  const Vec3 from(2, 5, 2), goal(8, 5, 2);
+  EXPECT_TRUE(a.toward(0, goal, from, 0.0).straight);
+  EXPECT_EQ(a.gridsMade(), 0);
+  std::vector<Vec3> hits;  // every voxel of the block x, y in [4, 6], z in [0, 4]
+  for (double x = 4.25; x < 6.0; x += 0.5)
+    for (double y = 4.25; y < 6.0; y += 0.5)
+      for (double z = 0.25; z < 4.0; z += 0.5) hits.emplace_back(x, y, z);
+  map.insertScan(Vec3(1, 5, 2), hits, {}, 20.0, 0.0);
+  const std::vector<mapping::Aabb> occupied = map.occupiedBoxes();
+  const FreeGrid g(box, occupied, 0.5, r);
+  const mapping::Aabb block{Vec3(4, 4, 0), Vec3(6, 6, 4)};
+  long long blocked = 0, wrong = 0;
+  for (int k = 0; k < g.dims()[2]; ++k)
+    for (int j = 0; j < g.dims()[1]; ++j)
+      for (int i = 0; i < g.dims()[0]; ++i) {
+        const Vec3 c = g.centre({i, j, k});
+        const bool touches = (c - c.cwiseMax(block.min).cwiseMin(block.max)).norm() < r;
+        blocked += touches ? 1 : 0;
+        wrong += (g.free(g.index({i, j, k})) == touches) ? 1 : 0;
+      }
+  EXPECT_GT(blocked, 0);
+  EXPECT_EQ(wrong, 0);
+  const GeodesicAttraction::Pull p = a.toward(0, goal, from, 0.5);
+  EXPECT_FALSE(p.straight);
+  EXPECT_GT(p.distance, 2.0 * std::sqrt(5.0) + 2.0 - 0.05) << "round the block, not through it";
+  EXPECT_GT(std::abs(p.direction.y()) + std::abs(p.direction.z()), 0.3) << "toward a side or over the top";
+  EXPECT_EQ(a.gridsMade(), 1);
+  map.insertScan(Vec3(1, 5, 2), std::vector<Vec3>{Vec3(1.25, 8.25, 2.25)}, {}, 20.0, 0.6);  // off the way
+  (void)a.toward(0, goal, from, 0.9);
+  EXPECT_EQ(a.gridsMade(), 1) << "within the refresh interval";
+  (void)a.toward(0, goal, from, 1.6);
+  EXPECT_EQ(a.gridsMade(), 2);
+  EXPECT_EQ(a.fieldsMade(), 2);
 }

@@ -125,6 +125,34 @@ TEST(ScenarioIo, CollisionRangeCanFollowTheCommRange) {
       << errorOf("vmcs: {collision_range_per_comm_range: 1.5}\n");
 }
 
+// vmcs.escape is a list of methods; one name, or the word none (files written when it was a
+// single choice), still reads; the empty list is written as none.
+TEST(ScenarioIo, EscapeMethodsAreAListAndOneNameOrNoneStillReads) {
+  EXPECT_TRUE(parseScenario("", "s.yaml").options<VmcsOptions>().escape.empty());
+  EXPECT_TRUE(parseScenario("vmcs: {escape: none}\n", "s.yaml").options<VmcsOptions>().escape.empty());
+  EXPECT_EQ(parseScenario("vmcs: {escape: yield}\n", "s.yaml").options<VmcsOptions>().escape,
+            std::vector<std::string>{"yield"});
+  const Scenario both = parseScenario("vmcs: {escape: [yield, geodesic]}\n", "s.yaml");
+  const VmcsOptions o = vmcsOptionsFor(both);
+  EXPECT_TRUE(o.escapes("geodesic") && o.escapes("yield") && !o.escapes("commit"));
+  EXPECT_EQ(o.escapeName(), "geodesic-yield");  // canonical order, whatever the file's
+  EXPECT_EQ(dumpScenario(parseScenario(dumpScenario(both), "dump")), dumpScenario(both));
+  EXPECT_NE(dumpScenario(Scenario{}).find("  escape: none"), std::string::npos);
+  EXPECT_NE(errorOf("vmcs: {escape: [yield, yield]}\n")
+                .find("vmcs.escape[1]: expected each method at most once, got yield twice"),
+            std::string::npos)
+      << errorOf("vmcs: {escape: [yield, yield]}\n");
+  EXPECT_NE(errorOf("vmcs: {escape: wander}\n")
+                .find("vmcs.escape: expected a list of names from [commit, geodesic, yield] or 'none', got"),
+            std::string::npos)
+      << errorOf("vmcs: {escape: wander}\n");
+  // The geodesic cell follows the body radius unless given in metres.
+  EXPECT_DOUBLE_EQ(vmcsOptionsFor(parseScenario("uvs: {body_radius_m: 0.2}\n", "s.yaml")).geodesicCell, 0.6);
+  EXPECT_DOUBLE_EQ(
+      vmcsOptionsFor(parseScenario("uvs: {body_radius_m: 0.2}\nvmcs: {geodesic_cell_m: 1.5}\n", "s.yaml")).geodesicCell,
+      1.5);
+}
+
 // Issue 17, strict YAML: each of these was accepted silently (or failed without a field) before.
 TEST(ScenarioIo, DuplicateKeysAreRefusedWithTheLine) {
   const auto e = errorOf("uvs:\n  count: 5\n  count: 7\n");

@@ -59,6 +59,11 @@ class SensedMap {
   /// A copy of the map as a world to plan in: @p box is the world box (m); its cells the map
   /// does not know are unknown, counted per @p unknown. The copy does not change with the map.
   [[nodiscard]] std::unique_ptr<OccupancyWorld> snapshot(UnknownPolicy unknown, const Aabb& box) const;
+  /// The occupied leaves now, as boxes (m, world frame; key order: deterministic).
+  [[nodiscard]] std::vector<Aabb> occupiedBoxes() const;
+  /// Whether the segment from @p a to @p b crosses no occupied cell (cells the map does not
+  /// know count as free: what has not been seen is assumed open). True when a == b.
+  [[nodiscard]] bool segmentClear(const Vec3& a, const Vec3& b) const;
   /// Volume of known (free or occupied) leaves, m^3.
   [[nodiscard]] double knownVolume() const;
   /// Over the cells of @p truth inside @p region (world frame, m) that this map knows: the

@@ -9,6 +9,10 @@
 
 #include <span>
 
+namespace vmcs::mapping {
+class SensedMap;
+}
+
 namespace vmcs::swarm {
 
 /// A target's broadcast: its position and remaining load.
@@ -36,6 +40,9 @@ struct Observation {
   std::span<const TargetBroadcast> targets;
   /// Obstacle surface points sensed within range (empty in open space).
   std::span<const WeightedPoint> obstacles;
+  /// With world.sensing_map: this UV's own sensed map (its scans so far, this step's included);
+  /// null otherwise. Read on the simulation's thread only (SensedMap's rule).
+  const mapping::SensedMap* ownMap = nullptr;
 };
 
 }  // namespace vmcs::swarm

@@ -131,8 +131,11 @@ class SettingList {
                            std::string unsetWord, std::string doc);
   SettingList& optionalPoint(const std::string& key, std::optional<Vec3>& v, std::string unit, std::string unsetWord,
                              std::string doc);
+  /// A list of names from @p choices, written as a flow sequence. Read also as one name (a
+  /// list of it) and, when @p emptyWord is given, as that word (the empty list), so files
+  /// written before a choice became a list still load.
   SettingList& choiceList(const std::string& key, std::vector<std::string>& v, std::vector<std::string> choices,
-                          std::string doc);
+                          std::string doc, std::string emptyWord = "");
   SettingList& textMap(const std::string& key, std::map<std::string, std::string>& v, std::string doc);
 
   [[nodiscard]] const std::vector<Setting>& rows() const { return *rows_; }

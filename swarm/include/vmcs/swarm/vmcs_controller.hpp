@@ -8,11 +8,13 @@
 #include "vmcs/swarm/settings.hpp"
 #include "vmcs/swarm/stall.hpp"
 
+#include <algorithm>
 #include <array>
 #include <cstdint>
 #include <memory>
 #include <span>
 #include <string>
+#include <string_view>
 #include <vector>
 
 namespace vmcs::swarm {
@@ -42,14 +44,33 @@ struct VmcsOptions {
   bool returnWhenIdle = true;
   /// A full UV (C_i = C_max) cannot load, so targets do not attract it (M_i = empty).
   bool fullIgnoresTargets = true;
-  /// Escape from stalls (beyond the paper; docs/model.md, "Escape from stalls"): "none" (the
-  /// paper) or "commit": a UV whose own stall detector fires attends to the nearest target in
-  /// M_i alone until that target is empty or out of D_m (eq. 7 with one target).
-  std::string escape = "none";
+  /// Escape from stalls (beyond the paper; docs/model.md, "Escape from stalls"): the methods
+  /// in use, each at most once; empty = the paper. "commit": a UV whose own stall detector
+  /// fires attends to the nearest target in M_i alone until that target is empty or out of D_m
+  /// (eq. 7 with one target); "geodesic": eq. 5-6 along shortest paths through the map;
+  /// "yield": a stalled UV leaves its nearest target to a UV it hears nearer to it.
+  std::vector<std::string> escape;
+  /// Whether @p method is among escape.
+  [[nodiscard]] bool escapes(std::string_view method) const {
+    return std::find(escape.begin(), escape.end(), method) != escape.end();
+  }
+  /// The escape methods in their canonical order (commit, geodesic, yield) joined by '-'
+  /// ("" for none): the scheme is "vmcs-" followed by it.
+  [[nodiscard]] std::string escapeName() const;
   /// The detector an escape runs (the scenario's stall: block, set by vmcsOptionsFor()).
   StallOptions stall;
-  /// escape geodesic: eq. 5 and eq. 6 along shortest paths on a grid of this cell edge (m).
-  double geodesicCell = 1.0;
+  /// escape geodesic: eq. 5 and eq. 6 along shortest paths on a grid of this cell edge (m);
+  /// 0 = geodesicCellRadii x bodyRadius (vmcsOptionsFor() resolves it).
+  double geodesicCell = 0.0;
+  /// escape geodesic on a sensed map: a UV remakes its grid and fields from its map at most
+  /// this often (s), when the map has changed.
+  double geodesicRefresh = 1.0;
+  /// escape geodesic: on each UV's own sensed map (world.sensing_map, set by vmcsOptionsFor()),
+  /// else on the scenario's world.
+  bool geodesicOnSensedMap = false;
+  /// escape geodesic with geodesicCell 0: the cell edge in body radii (calibrated: docs/calibration.md,
+  /// "Geodesic cell").
+  double geodesicCellRadii = 3.0;
   /// The UV's body radius (m; uvs.body_radius_m, set by vmcsOptionsFor()): geodesic grid cells
   /// are free where such a body fits.
   double bodyRadius = 0.5;
@@ -86,10 +107,18 @@ class VmcsAgent {
   [[nodiscard]] int yieldedTarget() const { return yielded_; }
   /// With vmcs.escape geodesic: the shortest-path attraction it uses (owned by the controller).
   void setGeodesic(GeodesicAttraction* g) { geodesic_ = g; }
+  /// With vmcs.escape geodesic on sensed maps: its own attraction, made on its own map
+  /// (Observation::ownMap) the first time it decides, over the world box @p box.
+  void useOwnGeodesic(const mapping::Aabb& box) {
+    ownGeodesicBox_ = box;
+    ownGeodesicWanted_ = true;
+  }
+  /// Its own attraction (sensed maps), or null.
+  [[nodiscard]] const GeodesicAttraction* ownGeodesic() const { return ownGeodesic_.get(); }
 
  private:
   void collectHopPositions(const Observation& obs);
-  void updateYield(const Observation& obs, bool full, double dm2);
+  void updateYield(const Observation& obs, bool stuck, bool full, double dm2);
   [[nodiscard]] std::span<const Vec3> hopPositions() const { return {hopPositions_.data(), nHopPositions_}; }
 
   UvId id_;
@@ -103,12 +132,15 @@ class VmcsAgent {
   std::array<bool, kMaxNextHopsCapacity> hopKnown_{};
   std::array<Vec3, kMaxNextHopsCapacity> hopPositions_{};  // where eq. 8 pulls this step
   std::size_t nHopPositions_ = 0;
-  std::vector<std::uint32_t> near_;         // neighbours within D_c this step (indices into the view)
-  StallDetector stall_;                     // vmcs.escape != none
-  int committed_ = -1;                      // vmcs.escape commit: the target attended to alone
-  GeodesicAttraction* geodesic_ = nullptr;  // vmcs.escape geodesic
-  int yielded_ = -1;                        // vmcs.escape yield: the target left to a nearer UV
-  double yieldUntil_ = 0.0;                 // s, until then
+  std::vector<std::uint32_t> near_;                  // neighbours within D_c this step (indices into the view)
+  StallDetector stall_;                              // vmcs.escape commit or yield
+  int committed_ = -1;                               // vmcs.escape commit: the target attended to alone
+  GeodesicAttraction* geodesic_ = nullptr;           // vmcs.escape geodesic
+  std::unique_ptr<GeodesicAttraction> ownGeodesic_;  // on its own sensed map
+  mapping::Aabb ownGeodesicBox_;
+  bool ownGeodesicWanted_ = false;
+  int yielded_ = -1;         // vmcs.escape yield: the target left to a nearer UV
+  double yieldUntil_ = 0.0;  // s, until then
 };
 
 /// The VMCS scheme over a whole swarm: calls each agent with its own observation.
@@ -120,11 +152,14 @@ class VmcsController final : public Controller {
   void reset(const MissionInfo& info) override;
   void decide(const StepContext& ctx, std::span<Operation> ops) override;
   [[nodiscard]] TopologyState broadcastState(UvId id) const override;
-  /// "vmcs", or "vmcs-<escape>" with an escape method.
+  /// "vmcs", or "vmcs-<escapes>" with escape methods (VmcsOptions::escapeName()).
   [[nodiscard]] std::string name() const override {
-    return options_.escape == "none" ? "vmcs" : "vmcs-" + options_.escape;
+    const std::string e = options_.escapeName();
+    return e.empty() ? "vmcs" : "vmcs-" + e;
   }
   [[nodiscard]] std::vector<std::pair<std::string, std::string>> levelChannels() const override;
+  /// With vmcs.escape geodesic: geodesic_grids and geodesic_fields made (all UVs).
+  [[nodiscard]] std::vector<std::pair<std::string, long long>> counters() const override;
   [[nodiscard]] const VmcsAgent& agent(UvId id) const { return agents_.at(static_cast<std::size_t>(id)); }
   [[nodiscard]] const VmcsOptions& options() const { return options_; }
 
