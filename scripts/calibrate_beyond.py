@@ -71,6 +71,9 @@ def main():
                 os.remove(out)  # written by this script
             subprocess.run([a.vmcs, "sweep", path, "-o", out, "-q", "-j", str(os.cpu_count() or 1)], check=True,
                            stdout=subprocess.DEVNULL)
+        if not os.path.exists(out):
+            print(f"calibrate_beyond.py: {out}: no JSON lines to reuse (run without --reuse)", file=sys.stderr)
+            return 2
         with open(out) as f:
             rows += [json.loads(line) for line in f if line.strip()]
     cells = collections.defaultdict(list)

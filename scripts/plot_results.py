@@ -532,7 +532,7 @@ def escape_section(data, figs):
             "VMCS with an escape method (docs/model.md, \"Escape from stalls\"; docs/experiments/"
             "cluttered-escape*.yaml, 30 seeds per world) beside plain `vmcs` and `centralized-ompl` of the "
             "cluttered comparison above. Runs are unpaired (a run's seed comes from its experiment and run "
-            "number). RMST: Kaplan-Meier restricted mean completion time, runs that time out censored at 60 s. "
+            "number, so adding a scheme to an experiment renumbers its runs and changes their seeds). RMST: Kaplan-Meier restricted mean completion time, runs that time out censored at 60 s. "
             "What a UV may know: `commit` and `yield` only what the paper's UV hears; `vmcs-geodesic` the "
             "scenario's map (a known environment), or, marked (sensed), only its own sensed map "
             "(docs/experiments/cluttered-escape-sensed*.yaml, `world.sensing_map: true`: each UV's OctoMap "

@@ -1,6 +1,6 @@
 # The geodesic escape on sensed maps on the real indoor map (maps/real-indoor.yaml), 30 seeds.
 name: cluttered-escape-sensed-real
-seed: 315
+seed: 321
 seeds: 30
 base: ../../maps/real-indoor.yaml
 scenario:

@@ -3,7 +3,7 @@
 # its fields on that map (cells it has not seen count as free), not on the scenario's world.
 # Plain vmcs runs beside them with the same sensing, for the cost of mapping alone.
 name: cluttered-escape-sensed
-seed: 313
+seed: 319
 seeds: 30
 base: ../scenarios/default.yaml
 scenario:

@@ -3,7 +3,7 @@
 # parks between targets that pull from different sides (docs/model.md, "Escape from stalls").
 # vmcs-geodesic is plain vmcs in open space (every goal in view) and is left out.
 name: open-batch
-seed: 311
+seed: 317
 seeds: 30
 base: ../scenarios/default.yaml
 scenario:

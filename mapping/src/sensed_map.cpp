@@ -152,13 +152,24 @@ bool SensedMap::segmentClear(const Vec3& a, const Vec3& b) const {
   const double len = d.norm();
   if (!(len > 0.0)) return true;
   updateInner();
+  const double res = tree_->getResolution();
   octomap::point3d end;
   // Unknown cells are traversed (ignoreUnknownCells), so only an occupied cell on the way
   // blocks; an origin inside an occupied cell counts as blocked (OctoMap returns true at once).
-  return !tree_->castRay(
-      octomap::point3d(static_cast<float>(a.x()), static_cast<float>(a.y()), static_cast<float>(a.z())),
-      octomap::point3d(static_cast<float>(d.x()), static_cast<float>(d.y()), static_cast<float>(d.z())), end, true,
-      len);
+  // OctoMap's range limit is measured to cell centres, so cast a cell diagonal further and
+  // keep a hit only when the segment enters that cell before b.
+  if (!tree_->castRay(octomap::point3d(static_cast<float>(a.x()), static_cast<float>(a.y()), static_cast<float>(a.z())),
+                      octomap::point3d(static_cast<float>(d.x()), static_cast<float>(d.y()), static_cast<float>(d.z())),
+                      end, true, len + std::sqrt(3.0) * res))
+    return true;
+  const Vec3 c(end.x(), end.y(), end.z());
+  double enter = 0.0;  // slab test: where the ray from a enters the hit cell's box
+  for (int k = 0; k < 3; ++k) {
+    const double lo = c[k] - 0.5 * res, hi = c[k] + 0.5 * res, u = d[k] / len;
+    if (std::abs(u) < 1e-15) continue;  // parallel to this slab: inside it, or castRay would not hit
+    enter = std::max(enter, std::min((lo - a[k]) / u, (hi - a[k]) / u));
+  }
+  return enter > len;
 }
 
 double SensedMap::knownVolume() const {

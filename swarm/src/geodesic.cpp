@@ -28,24 +28,30 @@ bool cornerClear(const FreeGrid& g, const std::array<int, 3>& c, int dx, int dy,
 }
 }  // namespace
 
-void FreeGrid::size(const mapping::Aabb& b) {
+void FreeGrid::sizeOver(const mapping::Aabb& b) {
   if (!(cell_ > 0.0) || !std::isfinite(cell_))
     throw std::invalid_argument("geodesic cell: expected a positive edge in m");
   origin_ = b.min;
+  std::array<double, 3> n{};
   double total = 1.0;
   for (int a = 0; a < 3; ++a) {
-    dims_[static_cast<std::size_t>(a)] = std::max(1, static_cast<int>(std::ceil((b.max[a] - b.min[a]) / cell_ - 1e-9)));
-    total *= dims_[static_cast<std::size_t>(a)];
+    n[static_cast<std::size_t>(a)] = std::max(1.0, std::ceil((b.max[a] - b.min[a]) / cell_ - 1e-9));
+    total *= n[static_cast<std::size_t>(a)];
   }
-  if (total > static_cast<double>(1U << 27))
-    throw std::invalid_argument("geodesic cell: expected at most 2^27 cells over the world box, got " +
-                                std::to_string(static_cast<long long>(total)) + " (use larger cells)");
+  // Counted in double first: a tiny cell must not overflow the int dimensions.
+  if (!(total <= static_cast<double>(1U << 27)))
+    throw std::invalid_argument(
+        "vmcs.geodesic_cell_m / vmcs.geodesic_cell_radii: expected at most 2^27 cells over "
+        "the world box, got " +
+        std::to_string(static_cast<long long>(std::min(total, 9e18))) + " cells of " + std::to_string(cell_) +
+        " m (use larger cells)");
+  for (std::size_t a = 0; a < 3; ++a) dims_[a] = static_cast<int>(n[a]);
   free_.assign(static_cast<std::size_t>(total), 0);
 }
 
 FreeGrid::FreeGrid(const mapping::Environment& env, double cell, double bodyRadius, double repulsionRange)
     : cell_(cell) {
-  size(env.bounds());
+  sizeOver(env.bounds());
   if (repulsionRange > 0.0) cost_.assign(free_.size(), 1.0F);
   for (int k = 0; k < dims_[2]; ++k)
     for (int j = 0; j < dims_[1]; ++j)
@@ -63,7 +69,7 @@ FreeGrid::FreeGrid(const mapping::Environment& env, double cell, double bodyRadi
 FreeGrid::FreeGrid(const mapping::Aabb& box, std::span<const mapping::Aabb> occupied, double cell, double bodyRadius,
                    double repulsionRange)
     : cell_(cell) {
-  size(box);
+  sizeOver(box);
   std::fill(free_.begin(), free_.end(), std::uint8_t{1});
   const double reach = std::max(bodyRadius, repulsionRange);
   std::vector<float> clear(repulsionRange > 0.0 ? free_.size() : 0, std::numeric_limits<float>::infinity());

@@ -59,8 +59,6 @@ std::vector<std::uint8_t> readAll(const fs::path& p) {
   }
 }
 
-}  // namespace
-
 /// The record count of a counted file @p b (read from @p path): a u32 @p magic, a u32 count,
 /// then count records of @p recordBytes each (obstacles.bin, sensed.bin). Throws
 /// RecordingError naming the file when the magic or the size does not match.
@@ -74,6 +72,7 @@ std::uint32_t countedRecords(const std::vector<std::uint8_t>& b, const fs::path&
                          std::to_string(b.size()));
   return count;
 }
+}  // namespace
 
 void encodeFrame(const RecordedFrame& f, std::vector<std::uint8_t>& b) {
   put(b, kFrameMagic);

@@ -111,6 +111,12 @@ void VmcsOptions::validate(const Scenario& s) const {
           num(bound) + " with G_c " + num(o.potentials.gainCollision) + ", G_m " + num(o.potentials.gainMission) +
           ", G_n " + num(o.potentials.gainNetwork));
   }
+  if (geodesicCell != 0.0 && geodesicCell < 0.05)
+    throw std::invalid_argument("vmcs.geodesic_cell_m: expected 0 (from the body radius) or at least 0.05 m, got " +
+                                num(geodesicCell));
+  if (const VmcsOptions o = vmcsOptionsFor(s); o.escapes("geodesic") && o.geodesicCell < 0.05)
+    throw std::invalid_argument("vmcs.geodesic_cell_radii: expected a cell of at least 0.05 m (x uvs.body_radius_m " +
+                                num(s.uvs.bodyRadius) + "), got " + num(o.geodesicCell) + " m");
   for (std::size_t k = 0; k < escape.size(); ++k)
     if (std::find(escape.begin(), escape.begin() + static_cast<std::ptrdiff_t>(k), escape[k]) !=
         escape.begin() + static_cast<std::ptrdiff_t>(k))
@@ -272,6 +278,8 @@ void VmcsAgent::decide(const Observation& obs, Operation& op) {
     if (kept != nullptr && attraction(*kept, term)) {
       idle = false;
       fm = term;
+    } else if (kept != nullptr) {
+      committed_ = -1;  // with geodesic, a path longer than D_m: nothing to attend to, the plain sum again
     }
   }
   for (const TargetBroadcast& t : obs.targets) {

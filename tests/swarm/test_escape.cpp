@@ -296,10 +296,11 @@ TEST(Escape, PlainVmcsHoldsTwoUvsOffOneTargetAndYieldingLetsOneIn) {
 }
 
 // The methods combine (vmcs.escape: [geodesic, yield], the scheme vmcs-geodesic-yield): each
-// still gets out of its own trap with the other on. In the cup the geodesic attraction leads
-// out (no UV to yield to); at the crowd (no walls: every target in view, so the geodesic part
-// is the paper's straight line) yielding lets one UV in. Commit alone keeps both UVs on the one
-// target; with yield the farther one leaves it and the other, committed, reaches it.
+// still gets out of its own trap with the other listed. In the cup the geodesic attraction
+// leads out (a lone UV: yield never acts there); at the crowd (no walls and no attraction set:
+// the geodesic part is the paper's straight line) yielding still lets one UV in. Commit and
+// yield interact: commit alone keeps both UVs on the one target; with yield the farther one
+// leaves it and the other, committed, reaches it.
 TEST(Escape, MethodsCombineAndEachStillEscapesItsTrap) {
   const mapping::OccupancyWorld world(cupWorld(), mapping::UnknownPolicy::Occupied, "cup");
   CupRun cup(world, {"geodesic", "yield"});

@@ -219,3 +219,17 @@ TEST(SensingMap, AHitNearACellEdgeMarksTheCellTheRayEntered) {
   EXPECT_NEAR(cells[0].centre.y(), 72.25, 1e-9);
   EXPECT_NEAR(cells[0].centre.z(), 11.25, 1e-9);
 }
+
+// The geodesic escape's view test on a sensed map: a segment is blocked only by an occupied
+// cell it enters before its end (OctoMap's range limit counts to cell centres, so a cell just
+// past the end would block and one the end is inside could be missed); unknown cells are free.
+TEST(SensingMap, ASegmentIsBlockedOnlyByAnOccupiedCellItReaches) {
+  vmcs::mapping::SensedMap map(0.5);
+  map.insertScan(Vec3(1.1, 1.2, 1.3), std::vector<Vec3>{Vec3(5.25, 1.25, 1.25)}, {}, 20.0);  // cell x in [5, 5.5]
+  EXPECT_TRUE(map.segmentClear(Vec3(1.1, 1.2, 1.3), Vec3(4.9, 1.2, 1.3))) << "ends 0.1 m before the cell";
+  EXPECT_FALSE(map.segmentClear(Vec3(1.1, 1.2, 1.3), Vec3(5.05, 1.2, 1.3))) << "ends just inside it";
+  EXPECT_FALSE(map.segmentClear(Vec3(1.1, 1.2, 1.3), Vec3(8.0, 1.2, 1.3))) << "crosses it";
+  EXPECT_TRUE(map.segmentClear(Vec3(1.1, 1.2, 1.3), Vec3(8.0, 2.2, 1.3))) << "passes beside it";
+  EXPECT_TRUE(map.segmentClear(Vec3(1.1, 9.2, 1.3), Vec3(8.0, 9.2, 1.3))) << "through unknown cells only";
+  EXPECT_TRUE(map.segmentClear(Vec3(2, 2, 2), Vec3(2, 2, 2)));
+}

@@ -55,7 +55,7 @@ class FreeGrid {
 
  private:
   /// Sets origin_ and dims_ over @p box; throws for a grid over 2^27 cells.
-  void size(const mapping::Aabb& box);
+  void sizeOver(const mapping::Aabb& box);
   double cell_;
   Vec3 origin_;
   std::array<int, 3> dims_{};
