@@ -467,6 +467,24 @@ def cluttered_section(data, figs):
             "collides with everything in its way.", ""]
 
 
+def completion_bars(fig, ax, cells, groups, order, labels, title, path, step, width, fontsize=None):
+    """Bars of the share of runs completed within 60 s per group (x) and scheme (one bar each,
+    @p step apart): cells[(group, scheme)] are the runs. Saves @p fig to @p path and closes it."""
+    for si, scheme in enumerate(order):
+        rates = [100.0 * sum(vc.survival_of(r)[1] for r in cells.get((g, scheme), []))
+                 / max(1, len(cells.get((g, scheme), []))) for g in groups]
+        ax.bar([i + (si - (len(order) - 1) / 2) * step for i in range(len(groups))], rates, width=width,
+               label=scheme)
+    ax.set_xticks(range(len(groups)))
+    ax.set_xticklabels(labels, fontsize=fontsize)
+    ax.set_ylabel("missions completed within 60 s (%)")
+    ax.set_title(title)
+    ax.legend(fontsize=7)
+    fig.tight_layout()
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+
+
 def escape_section(data, figs):
     """Beyond the paper: escape from stalls (issue 13). Nothing without DATA/cluttered-escape.jsonl."""
     path = os.path.join(data, "cluttered-escape.jsonl")
@@ -515,19 +533,8 @@ def escape_section(data, figs):
             best.append(f"- {w}: best VMCS variant without collisions within {budget_us:g} us per decision: {top} "
                         f"{vm[top][0]}/{vm[top][1]} ({vm[top][3]:.1f} us), centralized-ompl {ref[0]}/{ref[1]} "
                         f"({ref[3]:.1f} us): {'holds' if vm[top][0] >= ref[0] else 'does not hold'}.")
-    for si, scheme in enumerate(order):
-        rates = [100.0 * (sum(vc.survival_of(r)[1] for r in cells.get((w, scheme), []))
-                          / max(1, len(cells.get((w, scheme), [])))) for w in worlds]
-        ax.bar([i + (si - (len(order) - 1) / 2) * 0.095 for i in range(len(worlds))], rates, width=0.09,
-               label=scheme)
-    ax.set_xticks(range(len(worlds)))
-    ax.set_xticklabels(worlds, fontsize=8)
-    ax.set_ylabel("missions completed within 60 s (%)")
-    ax.set_title("Escape methods in the cluttered worlds")
-    ax.legend(fontsize=7)
-    fig.tight_layout()
-    fig.savefig(os.path.join(figs, "escape.png"), dpi=120)
-    plt.close(fig)
+    completion_bars(fig, ax, cells, worlds, order, worlds, "Escape methods in the cluttered worlds",
+                    os.path.join(figs, "escape.png"), step=0.095, width=0.09, fontsize=8)
     return ["## Beyond the paper: escape from stalls", "", "![escape](results/escape.png)", "",
             "VMCS with an escape method (docs/model.md, \"Escape from stalls\"; docs/experiments/"
             "cluttered-escape*.yaml, 30 seeds per world) beside plain `vmcs` and `centralized-ompl` of the "
@@ -571,18 +578,8 @@ def open_batch_section(data, figs):
                          f"[{rlo:.1f}, {rhi:.1f}] | {lr} | {collected:.1f} | "
                          f"{statistics.mean(r.get('stalls', 0) for r in rs):.1f} | "
                          f"{statistics.mean(r.get('stalled_uv_s', 0.0) for r in rs):.1f} |")
-    for si, scheme in enumerate(order):
-        rates = [100.0 * sum(vc.survival_of(r)[1] for r in cells.get((m, scheme), []))
-                 / max(1, len(cells.get((m, scheme), []))) for m in sizes]
-        ax.bar([i + (si - 1.5) * 0.2 for i in range(len(sizes))], rates, width=0.18, label=scheme)
-    ax.set_xticks(range(len(sizes)))
-    ax.set_xticklabels([f"|M| = {m}" for m in sizes])
-    ax.set_ylabel("missions completed within 60 s (%)")
-    ax.set_title("Many targets at once, open space")
-    ax.legend(fontsize=7)
-    fig.tight_layout()
-    fig.savefig(os.path.join(figs, "open-batch.png"), dpi=120)
-    plt.close(fig)
+    completion_bars(fig, ax, cells, sizes, order, [f"|M| = {m}" for m in sizes], "Many targets at once, open space",
+                    os.path.join(figs, "open-batch.png"), step=0.2, width=0.18)
     return ["### Open space, many targets at once", "", "![open batch](results/open-batch.png)", "",
             "The default mission (10 UVs, open space) with |M| = 20 and 40 targets appearing at once, until every "
             "target is empty (docs/experiments/open-batch.yaml, 30 seeds per size; collected: the share of the "
