@@ -61,6 +61,7 @@ add_subdirectory(swarm)
 add_subdirectory(baselines)
 add_subdirectory(experiments)
 if(VMCS_BUILD_APPS)
+  add_subdirectory(service)
   add_subdirectory(apps)
 endif()
 

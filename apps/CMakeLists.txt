@@ -2,8 +2,8 @@ find_package(CLI11 REQUIRED)
 find_package(octomap REQUIRED)
 find_package(Boost 1.74 REQUIRED)  # header-only parts (base64 iterators)
 add_executable(vmcs vmcs/main.cpp vmcs/commands.cpp vmcs/cmd_run.cpp vmcs/cmd_bench.cpp vmcs/cmd_map.cpp vmcs/cmd_plan.cpp
-                    vmcs/cmd_sweep.cpp vmcs/cmd_view.cpp)
-target_link_libraries(vmcs PRIVATE vmcs::baselines vmcs::experiments CLI11::CLI11 nlohmann_json::nlohmann_json octomap Boost::headers)
+                    vmcs/cmd_sweep.cpp vmcs/cmd_view.cpp vmcs/cmd_serve.cpp)
+target_link_libraries(vmcs PRIVATE vmcs::service vmcs::baselines vmcs::experiments CLI11::CLI11 nlohmann_json::nlohmann_json octomap Boost::headers)
 vmcs_set_warnings(vmcs)
 set_target_properties(vmcs PROPERTIES INSTALL_RPATH "$ORIGIN/../${CMAKE_INSTALL_LIBDIR}")  # shared-library builds
 install(TARGETS vmcs RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

@@ -3,8 +3,10 @@
 
 #include "vmcs/baselines/path_planner.hpp"
 #include "vmcs/mapping/environment.hpp"
+#include "vmcs/mapping/input_file.hpp"
 #include "vmcs/mapping/occupancy_world.hpp"
 #include "vmcs/mapping/sensed_map.hpp"
+#include "vmcs/service/load_test.hpp"
 #include "vmcs/swarm/mission.hpp"
 #include "vmcs/swarm/vmcs_controller.hpp"
 
@@ -225,7 +227,7 @@ Command addBenchCommand(CLI::App& app) {
   auto budget = std::make_shared<double>(0.5);
   auto queries = std::make_shared<int>(20);
   app.add_flag("--planning", *planning, "Benchmark OMPL single queries on the shipped maps instead");
-  app.add_option("--budget", *budget, "--planning: time budget per query, s")
+  app.add_option("--budget", *budget, "--planning, --service: time budget per query, s")
       ->capture_default_str()
       ->check(CLI::Range(0.001, 60.0));
   app.add_option("--queries", *queries, "--planning: queries per map")
@@ -234,7 +236,7 @@ Command addBenchCommand(CLI::App& app) {
   auto sensing = std::make_shared<bool>(false);
   auto map = std::make_shared<std::string>("maps/forest.bt");
   app.add_flag("--sensing", *sensing, "Benchmark ray-cast sensing in a map instead (rays/s, RTF of 50 UVs)");
-  app.add_option("--map", *map, "Map for --sensing")->capture_default_str();
+  app.add_option("--map", *map, "Map for --sensing and --service")->capture_default_str();
   auto sizes = std::make_shared<std::vector<int>>(std::vector<int>{10, 50, 200, 1000});
   auto simTime = std::make_shared<double>(10.0);
   auto repeat = std::make_shared<int>(3);
@@ -256,7 +258,56 @@ Command addBenchCommand(CLI::App& app) {
                  "Scheme to time in the swarm-size benchmark: " + swarm::SchemeRegistry::global().names())
       ->capture_default_str();
   app.add_option("--json", *json, "Also write the results as JSON to this file");
+  auto svc = std::make_shared<service::LoadOptions>();
+  auto serviceMode = std::make_shared<bool>(false);
+  auto tokenFile = std::make_shared<std::string>();
+  app.add_flag("--service", *serviceMode,
+               "Load-test the planning service instead (loopback; a server in this process unless --port): "
+               "plan latency and throughput from --clients, a PRM batch, an optional --soak (docs/service.md)");
+  app.add_option("--clients", svc->clients, "--service: concurrent keep-alive clients")
+      ->capture_default_str()
+      ->check(CLI::Range(1, 256));
+  app.add_option("--requests", svc->requestsPerClient, "--service: plan requests per client")
+      ->capture_default_str()
+      ->check(CLI::Range(1, 1000000));
+  app.add_option("--planner", svc->planner, "--service: planner of the plan requests")->capture_default_str();
+  app.add_option("--batch", svc->batchQueries, "--service: queries of each PRM batch (0: no batch phase)")
+      ->capture_default_str()
+      ->check(CLI::Range(0, 1000));
+  app.add_option("--batch-roadmaps", svc->batchRoadmaps, "--service: PRM batches, each on a new roadmap")
+      ->capture_default_str()
+      ->check(CLI::Range(1, 100));
+  app.add_option("--soak", svc->soakS, "--service: seconds of mixed good and bad requests after (0: none)")
+      ->capture_default_str()
+      ->check(CLI::Range(0.0, 86400.0));
+  app.add_option("--host", svc->host, "--service: server address (with --port)")->capture_default_str();
+  app.add_option("--port", svc->port, "--service: port of a running 'vmcs serve' (0: start one in this process)")
+      ->capture_default_str()
+      ->check(CLI::Range(0, 65535));
+  app.add_option("--token-file", *tokenFile, "--service: the server's bearer token file");
   return [=]() -> int {
+    if (*serviceMode) {
+      return reportErrors("bench", [&]() -> int {
+        service::LoadOptions o = *svc;
+        o.mapFile = *map;
+        o.seed = *seed;
+        o.budgetS = *budget;
+        if (!tokenFile->empty()) {
+          std::string t = mapping::readInputFile(*tokenFile, 4096, "a file holding a bearer token");
+          while (!t.empty() && std::isspace(static_cast<unsigned char>(t.back())) != 0) t.pop_back();
+          o.token = t;
+        }
+        o.progress = [](const std::string& line) { std::cerr << "vmcs bench --service: " << line << std::endl; };
+        const nlohmann::json out = service::runLoadBenchmark(o);
+        std::cout << out.dump(2) << "\n";
+        if (!json->empty()) {
+          std::ofstream f(*json);
+          if (!f) throw mapping::InputError(*json + ": cannot write file");
+          f << out.dump(2) << "\n";
+        }
+        return 0;
+      });
+    }
     if (!swarm::SchemeRegistry::global().contains(*scheme)) {
       std::cerr << "vmcs bench: error: --scheme: expected one of " << swarm::SchemeRegistry::global().names()
                 << ", got '" << *scheme << "'\n";

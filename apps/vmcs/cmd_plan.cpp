@@ -31,13 +31,13 @@ Command addPlanCommand(CLI::App& app) {
   app.add_option("--planner", req->planner, "OMPL planner: " + names)->capture_default_str();
   app.add_option("--time", req->timeBudget, "Planning time budget, s")
       ->capture_default_str()
-      ->check(CLI::Range(1e-3, 3600.0));
+      ->check(CLI::Range(baselines::kTimeBudgetRange.min, baselines::kTimeBudgetRange.max));
   app.add_option("--radius", req->bodyRadius, "UV body radius, m")
       ->capture_default_str()
-      ->check(CLI::Range(1e-3, 100.0));
+      ->check(CLI::Range(baselines::kBodyRadiusRange.min, baselines::kBodyRadiusRange.max));
   app.add_option("--resolution-factor", req->resolutionFactor, "Edge check step as a fraction of the map resolution")
       ->capture_default_str()
-      ->check(CLI::Range(0.01, 10.0));
+      ->check(CLI::Range(baselines::kResolutionFactorRange.min, baselines::kResolutionFactorRange.max));
   app.add_option("--param", *params, "Planner parameter NAME=VALUE (OMPL's names, e.g. range=5)");
   app.add_flag("--no-simplify", *noSimplify, "Keep the raw planner path");
   app.add_option("--unknown", *unknown, "Never-observed cells count as")
@@ -64,15 +64,10 @@ Command addPlanCommand(CLI::App& app) {
       baselines::PathPlanner planner(*world, world->resolution(), *seed);
       const baselines::PlanResult r = planner.plan(q);
       // A start or goal outside the map or in an obstacle is bad input, not a planning failure.
-      const auto b = world->bounds();
-      auto where = [&](const char* flag) {
-        std::ostringstream os;
-        os << flag << ": expected a point inside the map [" << b.min.transpose() << "] to [" << b.max.transpose()
-           << "] m, at least " << q.bodyRadius << " m (--radius) from obstacles";
-        return os.str();
-      };
-      if (r.status.rfind("invalid start", 0) == 0) throw std::invalid_argument(where("--from"));
-      if (r.status.rfind("invalid goal", 0) == 0) throw std::invalid_argument(where("--to"));
+      if (r.status.rfind("invalid start", 0) == 0)
+        throw std::invalid_argument(baselines::endpointMessage(*world, q.bodyRadius, "--from", "--radius"));
+      if (r.status.rfind("invalid goal", 0) == 0)
+        throw std::invalid_argument(baselines::endpointMessage(*world, q.bodyRadius, "--to", "--radius"));
       std::cout << std::fixed << std::setprecision(3) << "vmcs plan: " << q.planner << " on " << *map << ": "
                 << r.status << "\n  planning " << r.planningTime << " s, simplification " << r.simplificationTime
                 << " s";

@@ -20,6 +20,7 @@ Command addSweepCommand(CLI::App& app);
 Command addDbCommand(CLI::App& app);
 Command addRenderCommand(CLI::App& app);
 Command addReplayCommand(CLI::App& app);
+Command addServeCommand(CLI::App& app);
 
 /// Exit status for bad input (a wrong flag, file or value).
 inline constexpr int kExitBadInput = 2;

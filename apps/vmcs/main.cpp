@@ -28,6 +28,8 @@ int main(int argc, char** argv) {
   add("db", "Write sweep results (JSON lines, e.g. merged shards) as an OMPL-layout SQLite database", addDbCommand);
   add("render", "Still (PNG) or video (MP4) of a recorded run, headless: 3d or top view (matplotlib)",
       addRenderCommand);
+  add("serve", "The planning service: maps kept loaded, plan and mission requests over HTTP/JSON (docs/service.md)",
+      addServeCommand);
   add("replay", "Interactive 3D replay of a recorded run as one offline HTML page (three.js)", addReplayCommand);
   try {
     app.parse(argc, argv);

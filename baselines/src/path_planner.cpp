@@ -17,6 +17,7 @@
 
 #include <chrono>
 #include <mutex>
+#include <sstream>
 #include <stdexcept>
 
 namespace vmcs::baselines {
@@ -26,6 +27,21 @@ namespace og = ompl::geometric;
 
 std::vector<std::string> plannerNames() {
   return {"RRTConnect", "RRT", "RRTstar", "InformedRRTstar", "BITstar", "PRM", "PRMstar", "LazyPRMstar"};
+}
+
+std::string endpointMessage(const mapping::Environment& env, double radius, const std::string& field,
+                            const std::string& radiusField) {
+  const mapping::Aabb b = env.bounds();
+  std::ostringstream os;
+  os << field << ": expected a point inside the map [" << b.min.transpose() << "] to [" << b.max.transpose()
+     << "] m, at least " << radius << " m (" << radiusField << ") from obstacles";
+  return os.str();
+}
+
+bool solvesInParallel(const std::string& planner) { return planner == "RRTConnect"; }
+
+bool keepsRoadmap(const std::string& planner) {
+  return planner == "PRM" || planner == "PRMstar" || planner == "LazyPRMstar";
 }
 
 namespace {
@@ -46,6 +62,86 @@ Vec3 toVec(const ob::State* s) {
   const auto* r = s->as<ob::RealVectorStateSpace::StateType>();
   return {r->values[0], r->values[1], r->values[2]};
 }
+
+/// Sets OMPL planner parameters by name; throws std::invalid_argument naming the one refused.
+void setParams(ob::Planner& planner, const std::string& name, const std::map<std::string, std::string>& params) {
+  for (const auto& [k, v] : params) {
+    if (!planner.params().hasParam(k))
+      throw std::invalid_argument("planner parameter '" + k + "' is not one of " + name + "'s");
+    bool ok = false;
+    try {
+      ok = planner.params().setParam(k, v);
+    } catch (const std::exception&) {  // OMPL throws, not returns false, for a number it cannot read
+      ok = false;
+    }
+    if (!ok) {
+      const std::string range = planner.params().getParam(k)->getRangeSuggestion();
+      throw std::invalid_argument("planner parameter '" + k + "': expected a value " +
+                                  (range.empty() ? std::string("OMPL accepts") : "in " + range) + ", got '" + v + "'");
+    }
+  }
+}
+
+/// The R^3 state space over the environment's box.
+std::shared_ptr<ob::RealVectorStateSpace> boxSpace(const mapping::Aabb& b) {
+  auto space = std::make_shared<ob::RealVectorStateSpace>(3);
+  ob::RealVectorBounds bounds(3);
+  for (int k = 0; k < 3; ++k) {
+    bounds.setLow(static_cast<unsigned>(k), b.min[k]);
+    bounds.setHigh(static_cast<unsigned>(k), b.max[k]);
+  }
+  space->setBounds(bounds);
+  return space;
+}
+
+/// Whether a body of @p radius at @p p is inside @p b and clear of obstacles (@p checker).
+bool bodyValid(const mapping::Aabb& b, mapping::BodyChecker& checker, const Vec3& p, double radius) {
+  const Vec3 r = Vec3::Constant(radius);
+  if (!p.allFinite() || ((p - r).array() < b.min.array()).any() || ((p + r).array() > b.max.array()).any())
+    return false;
+  return !checker.collides(p);
+}
+
+/// Solves the query set up in @p ss and fills @p out (status, times, path).
+void solveInto(og::SimpleSetup& ss, double timeBudget, bool simplify, PlanResult& out) {
+  const ob::PlannerStatus st = ss.solve(timeBudget);
+  out.planningTime = ss.getLastPlanComputationTime();
+  if (st != ob::PlannerStatus::EXACT_SOLUTION) {
+    out.status = st == ob::PlannerStatus::APPROXIMATE_SOLUTION || st == ob::PlannerStatus::TIMEOUT
+                     ? "no solution within the time budget"
+                     : std::string("no solution (") + st.asString() + ")";
+    return;
+  }
+  if (simplify) {
+    ss.simplifySolution(std::max(0.0, timeBudget - out.planningTime));
+    out.simplificationTime = ss.getLastSimplificationTime();
+  }
+  og::PathGeometric& path = ss.getSolutionPath();
+  out.solved = true;
+  out.status = "solved";
+  out.length = path.length();
+  for (std::size_t i = 0; i < path.getStateCount(); ++i)
+    out.waypoints.push_back(toVec(path.getState(static_cast<unsigned>(i))));
+}
+
+/// OMPL's seed generator is reseeded at most once per process without complaint; later
+/// reseeds log an error that is intended here.
+void reseedOmpl(std::uint32_t seed) {
+  const ompl::msg::LogLevel level = ompl::msg::getLogLevel();
+  ompl::msg::setLogLevel(ompl::msg::LOG_NONE);
+  ompl::RNG::setSeed(seed);
+  ompl::msg::setLogLevel(level);
+}
+
+/// A uniform sampler seeded from (query seed, k), never from OMPL's process-wide generator.
+class StreamSeededSampler final : public ob::RealVectorStateSampler {
+ public:
+  StreamSeededSampler(const ob::StateSpace* space, std::uint32_t querySeed, std::uint64_t k)
+      : ob::RealVectorStateSampler(space) {
+    swarm::Rng rng = swarm::makeStream(querySeed, swarm::streams::kPlannerSampler, k);
+    rng_.setLocalSeed(static_cast<std::uint32_t>(rng() % 0xFFFFFFFEULL) + 1U);
+  }
+};
 
 /// OMPL seeds every RNG it makes from one process-wide generator, in the order they are
 /// made. Each query reseeds that generator and makes and uses all of its OMPL objects under
@@ -82,11 +178,7 @@ bool PathPlanner::valid(const Vec3& p, double radius) {
     checker_ = env_->makeBodyChecker(radius);
     checkerRadius_ = radius;
   }
-  const mapping::Aabb b = env_->bounds();
-  const Vec3 r = Vec3::Constant(radius);
-  if (!p.allFinite() || ((p - r).array() < b.min.array()).any() || ((p + r).array() > b.max.array()).any())
-    return false;
-  return !checker_->collides(p);
+  return bodyValid(env_->bounds(), *checker_, p, radius);
 }
 
 PlanResult PathPlanner::plan(const PlanRequest& q) {
@@ -102,21 +194,11 @@ PlanResult PathPlanner::plan(const PlanRequest& q) {
     return out;
   }
   const std::uint32_t querySeed = nextQuerySeed();
-  const std::lock_guard<std::mutex> lock(omplMutex());  // held until every OMPL object below is gone
-  {
-    const ompl::msg::LogLevel level = ompl::msg::getLogLevel();
-    ompl::msg::setLogLevel(ompl::msg::LOG_NONE);  // reseeding after the first RNG logs an error; intended here
-    ompl::RNG::setSeed(querySeed);
-    ompl::msg::setLogLevel(level);
-  }
-  auto space = std::make_shared<ob::RealVectorStateSpace>(3);
-  const mapping::Aabb b = env_->bounds();
-  ob::RealVectorBounds bounds(3);
-  for (int k = 0; k < 3; ++k) {
-    bounds.setLow(static_cast<unsigned>(k), b.min[k]);
-    bounds.setHigh(static_cast<unsigned>(k), b.max[k]);
-  }
-  space->setBounds(bounds);
+  // Held while OMPL objects are made (they draw their seeds from the process-wide generator);
+  // for planners whose solve() makes no RNG of its own it is released before solving.
+  std::unique_lock<std::mutex> lock(omplMutex());
+  reseedOmpl(querySeed);
+  auto space = boxSpace(env_->bounds());
   og::SimpleSetup ss(space);
   const double radius = q.bodyRadius;
   ss.setStateValidityChecker([this, radius](const ob::State* s) { return valid(toVec(s), radius); });
@@ -130,42 +212,104 @@ PlanResult PathPlanner::plan(const PlanRequest& q) {
   }
   ss.setStartAndGoalStates(start, goal);  // before setup(): OMPL 1.5 crashes on setup without a goal
   auto planner = makePlanner(q.planner, ss.getSpaceInformation());
-  for (const auto& [k, v] : q.params) {
-    if (!planner->params().hasParam(k))
-      throw std::invalid_argument("planner parameter '" + k + "' is not one of " + q.planner + "'s");
-    bool ok = false;
-    try {
-      ok = planner->params().setParam(k, v);
-    } catch (const std::exception&) {  // OMPL throws, not returns false, for a number it cannot read
-      ok = false;
-    }
-    if (!ok) {
-      const std::string range = planner->params().getParam(k)->getRangeSuggestion();
-      throw std::invalid_argument("planner parameter '" + k + "': expected a value " +
-                                  (range.empty() ? std::string("OMPL accepts") : "in " + range) + ", got '" + v + "'");
-    }
-  }
+  setParams(*planner, q.planner, q.params);
   ss.setPlanner(planner);
   ss.setup();
-  const ob::PlannerStatus st = ss.solve(q.timeBudget);
-  out.planningTime = ss.getLastPlanComputationTime();
-  if (st != ob::PlannerStatus::EXACT_SOLUTION) {
-    out.status = st == ob::PlannerStatus::APPROXIMATE_SOLUTION || st == ob::PlannerStatus::TIMEOUT
-                     ? "no solution within the time budget"
-                     : std::string("no solution (") + st.asString() + ")";
+  if (solvesInParallel(q.planner)) {
+    // RRTConnect makes one RNG after setup(): its state sampler, at the start of solve(). Made
+    // here, under the lock, it gets the seed it would get there (so results are the same as
+    // when the whole query held the lock); any sampler made later (a path repair during
+    // simplification) is seeded from this query's own stream. Nothing left draws from the
+    // process-wide generator, so solving and simplifying run beside other threads' queries.
+    ob::StateSamplerPtr first = ss.getSpaceInformation()->allocStateSampler();
+    auto made = std::make_shared<std::uint64_t>(0);
+    space->setStateSamplerAllocator([first, made, querySeed](const ob::StateSpace* sp) -> ob::StateSamplerPtr {
+      if ((*made)++ == 0) return first;
+      return std::make_shared<StreamSeededSampler>(sp, querySeed, *made);
+    });
+    lock.unlock();
+  }
+  solveInto(ss, q.timeBudget, q.simplify, out);
+  return out;
+}
+
+struct Roadmap::Impl {
+  const mapping::Environment* env;
+  double radius;
+  std::unique_ptr<mapping::BodyChecker> checker;
+  std::shared_ptr<ob::RealVectorStateSpace> space;
+  std::unique_ptr<og::SimpleSetup> ss;
+  ob::PlannerPtr planner;
+
+  [[nodiscard]] bool valid(const Vec3& p) const { return bodyValid(env->bounds(), *checker, p, radius); }
+};
+
+Roadmap::Roadmap(const mapping::Environment& env, double mapResolution, const std::string& planner, double bodyRadius,
+                 double resolutionFactor, const std::map<std::string, std::string>& params, std::uint64_t seed)
+    : impl_(std::make_unique<Impl>()), planner_(planner) {
+  if (!keepsRoadmap(planner))
+    throw std::invalid_argument("planner: expected PRM, PRMstar or LazyPRMstar for a roadmap, got '" + planner + "'");
+  Impl& m = *impl_;
+  m.env = &env;
+  m.radius = bodyRadius;
+  m.checker = env.makeBodyChecker(bodyRadius);
+  swarm::Rng rng = swarm::makeStream(seed, swarm::streams::kPlanner, 0);
+  const std::lock_guard<std::mutex> lock(omplMutex());
+  reseedOmpl(static_cast<std::uint32_t>(rng() % 0xFFFFFFFEULL) + 1U);
+  m.space = boxSpace(env.bounds());
+  m.ss = std::make_unique<og::SimpleSetup>(m.space);
+  Impl* self = impl_.get();
+  m.ss->setStateValidityChecker([self](const ob::State* s) { return self->valid(toVec(s)); });
+  m.ss->getSpaceInformation()->setStateValidityCheckingResolution(resolutionFactor * mapResolution /
+                                                                  m.space->getMaximumExtent());
+  m.planner = makePlanner(planner, m.ss->getSpaceInformation());
+  setParams(*m.planner, planner, params);
+  m.ss->setPlanner(m.planner);
+}
+
+Roadmap::~Roadmap() {
+  const std::lock_guard<std::mutex> lock(omplMutex());
+  impl_.reset();
+}
+
+PlanResult Roadmap::plan(const Vec3& from, const Vec3& to, double timeBudget, bool simplify) {
+  PlanResult out;
+  if (!(timeBudget > 0.0) || !std::isfinite(timeBudget)) throw std::invalid_argument("time: expected a budget > 0 s");
+  Impl& m = *impl_;
+  if (!m.valid(from)) {
+    out.status = "invalid start (outside the map or in collision)";
     return out;
   }
-  if (q.simplify) {
-    ss.simplifySolution(std::max(0.0, q.timeBudget - out.planningTime));
-    out.simplificationTime = ss.getLastSimplificationTime();
+  if (!m.valid(to)) {
+    out.status = "invalid goal (outside the map or in collision)";
+    return out;
   }
-  og::PathGeometric& path = ss.getSolutionPath();
-  out.solved = true;
-  out.status = "solved";
-  out.length = path.length();
-  for (std::size_t i = 0; i < path.getStateCount(); ++i)
-    out.waypoints.push_back(toVec(path.getState(static_cast<unsigned>(i))));
+  const std::lock_guard<std::mutex> lock(omplMutex());
+  // The query goes, the roadmap stays (OMPL's multi-query use of PRM).
+  if (queries_ > 0) m.planner->clearQuery();
+  m.ss->getProblemDefinition()->clearSolutionPaths();
+  ob::ScopedState<> start(m.space), goal(m.space);
+  for (int k = 0; k < 3; ++k) {
+    start[static_cast<unsigned>(k)] = from[k];
+    goal[static_cast<unsigned>(k)] = to[k];
+  }
+  m.ss->setStartAndGoalStates(start, goal);  // before setup(): OMPL 1.5 crashes on setup without a goal
+  m.ss->setup();
+  ++queries_;
+  solveInto(*m.ss, timeBudget, simplify, out);
   return out;
+}
+
+std::size_t Roadmap::vertices() const {
+  if (const auto* prm = dynamic_cast<const og::PRM*>(impl_->planner.get())) return prm->milestoneCount();
+  if (const auto* lazy = dynamic_cast<const og::LazyPRM*>(impl_->planner.get())) return lazy->milestoneCount();
+  return 0;
+}
+
+std::size_t Roadmap::edges() const {
+  if (const auto* prm = dynamic_cast<const og::PRM*>(impl_->planner.get())) return prm->edgeCount();
+  if (const auto* lazy = dynamic_cast<const og::LazyPRM*>(impl_->planner.get())) return lazy->edgeCount();
+  return 0;
 }
 
 }  // namespace vmcs::baselines

@@ -38,13 +38,35 @@ struct PlanResult {
   std::vector<Vec3> waypoints;      ///< m, from start to goal
 };
 
+/// Accepted ranges of a query's numbers (the CLI's flags and the service's fields).
+struct ValueRange {
+  double min, max;
+  [[nodiscard]] bool contains(double v) const { return v >= min && v <= max; }
+};
+inline constexpr ValueRange kTimeBudgetRange{1e-3, 3600.0};      ///< s
+inline constexpr ValueRange kBodyRadiusRange{1e-3, 100.0};       ///< m
+inline constexpr ValueRange kResolutionFactorRange{0.01, 10.0};  ///< fraction of the map resolution
+
+/// The message for a start (@p field) or goal PathPlanner::plan refused as outside the map or
+/// in an obstacle: "FIELD: expected a point inside the map [min] to [max] m, at least R m
+/// (RADIUSFIELD) from obstacles".
+[[nodiscard]] std::string endpointMessage(const mapping::Environment& env, double radius, const std::string& field,
+                                          const std::string& radiusField);
+
 /// Planner names accepted by PathPlanner::plan.
 [[nodiscard]] std::vector<std::string> plannerNames();
+/// True for planners whose queries solve beside other threads' queries (the rest plan one
+/// at a time process-wide; see PathPlanner).
+[[nodiscard]] bool solvesInParallel(const std::string& planner);
+/// True for the multi-query planners a Roadmap can keep (PRM, PRMstar, LazyPRMstar).
+[[nodiscard]] bool keepsRoadmap(const std::string& planner);
 
 /// Plans in @p env for a body of the request's radius. Never hangs: every query ends
 /// within its time budget (plus simplification). Thread-safety rule: one PathPlanner per
-/// thread; planners in different threads may plan at the same time, but their OMPL work
-/// runs one query at a time process-wide (OMPL's seed generator is process-wide).
+/// thread; planners in different threads may plan at the same time. OMPL's seed generator
+/// is process-wide, so every query makes its OMPL objects under one process-wide lock;
+/// RRTConnect queries (solvesInParallel()) then solve and simplify beside each other, the
+/// other planners hold the lock to the end of the query.
 /// Throws std::invalid_argument for an unknown planner or parameter.
 class PathPlanner {
  public:
@@ -57,6 +79,12 @@ class PathPlanner {
 
   /// Whether a body of @p radius at @p p is valid (inside the box, no collision).
   [[nodiscard]] bool valid(const Vec3& p, double radius);
+  /// The next query is planned as query 0 of a new PathPlanner with @p seed would plan it
+  /// (the body checker is kept: a server reuses one planner per thread and map).
+  void reseed(std::uint64_t seed) {
+    seed_ = seed;
+    queries_ = 0;
+  }
   /// Plans in @p env from now on (a new copy of a changing map), edges checked by its
   /// @p mapResolution (m); the query seeds go on where they were, so replanning never repeats
   /// an earlier query's samples.
@@ -71,6 +99,38 @@ class PathPlanner {
   std::uint64_t queries_ = 0;
   std::unique_ptr<mapping::BodyChecker> checker_;
   double checkerRadius_ = -1.0;
+};
+
+/// A multi-query planner (keepsRoadmap(): PRM, PRMstar, LazyPRMstar) whose roadmap is kept
+/// across queries: the first query grows it from nothing, later ones add their start and
+/// goal and reuse (and grow) what is there. For one (map, body radius, planner, parameters).
+/// Thread-safety rule: one thread at a time per Roadmap (the caller serialises); queries of
+/// different roadmaps plan one at a time process-wide (these planners make RNGs as they go).
+class Roadmap {
+ public:
+  /// @p env must outlive the roadmap. The OMPL objects are seeded from stream
+  /// (seed, streams::kPlanner, 0), so the same seed and the same queries in the same order
+  /// give the same roadmap, up to what the clock decides (PRM grows until a query is solved,
+  /// watched by a second thread; PRMstar uses its whole budget). Throws std::invalid_argument
+  /// for a planner that keeps no roadmap, an unknown parameter or a bad value.
+  Roadmap(const mapping::Environment& env, double mapResolution, const std::string& planner, double bodyRadius,
+          double resolutionFactor, const std::map<std::string, std::string>& params, std::uint64_t seed = 1);
+  ~Roadmap();
+  Roadmap(const Roadmap&) = delete;
+  Roadmap& operator=(const Roadmap&) = delete;
+
+  /// One query on the roadmap (validation and statuses as PathPlanner::plan).
+  [[nodiscard]] PlanResult plan(const Vec3& from, const Vec3& to, double timeBudget, bool simplify = true);
+  [[nodiscard]] std::size_t vertices() const;  ///< milestones in the roadmap
+  [[nodiscard]] std::size_t edges() const;
+  [[nodiscard]] std::size_t queries() const { return queries_; }  ///< queries planned (not refused)
+  [[nodiscard]] const std::string& planner() const { return planner_; }
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+  std::string planner_;
+  std::size_t queries_ = 0;
 };
 
 }  // namespace vmcs::baselines

@@ -48,8 +48,10 @@ inline constexpr std::uint64_t kFailures = 7;       ///< faults: UV failure draw
 inline constexpr std::uint64_t kBroadcastLoss = 8;  ///< faults: lost broadcasts (substream = receiving UvId)
 inline constexpr std::uint64_t kPositionError = 9;  ///< faults: position error (substream = UvId)
 inline constexpr std::uint64_t kCommandLoss = 10;   ///< faults: lost station commands
-inline constexpr std::uint64_t kBenchRays = 77;     ///< vmcs bench --sensing: ray origins and directions
-inline constexpr std::uint64_t kBenchQueries = 91;  ///< vmcs bench --planning: query endpoints
+inline constexpr std::uint64_t kPlannerSampler =
+    11;                                          ///< a query's later OMPL samplers (seed = query seed, substream = k)
+inline constexpr std::uint64_t kBenchRays = 77;  ///< vmcs bench --sensing: ray origins and directions
+inline constexpr std::uint64_t kBenchQueries = 91;            ///< vmcs bench --planning: query endpoints
 inline constexpr std::uint64_t kSweepRuns = 0x5377656570ULL;  ///< sweep run seeds ("Sweep"; substream = run number)
 }  // namespace streams
 

@@ -1,0 +1,90 @@
+// vmcs serve: the planning service over HTTP/JSON (docs/service.md).
+#include "commands.hpp"
+
+#include "vmcs/mapping/environment.hpp"
+#include "vmcs/mapping/input_file.hpp"
+#include "vmcs/service/server.hpp"
+
+#include <chrono>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <thread>
+
+namespace vmcs::app {
+
+Command addServeCommand(CLI::App& app) {
+  auto o = std::make_shared<service::ServerOptions>();
+  auto tokenFile = std::make_shared<std::string>();
+  auto portFile = std::make_shared<std::string>();
+  auto preload = std::make_shared<std::vector<std::string>>();
+  auto mapDir = std::make_shared<std::string>();
+  auto dataDir = std::make_shared<std::string>();
+  app.add_option("--map-dir", *mapDir, "Folder maps are loaded from by name (nothing outside it is read)")->required();
+  app.add_option("--data-dir", *dataDir, "Folder for the missions database (missions.sqlite); created if absent")
+      ->required();
+  app.add_option("--host", o->host, "Address to bind (not loopback: needs --token-file)")->capture_default_str();
+  app.add_option("--port", o->port, "TCP port (0: any free port, see --port-file)")->capture_default_str();
+  app.add_option("--port-file", *portFile, "Write the bound port to this file once listening");
+  app.add_option("--token-file", *tokenFile, "File holding a bearer token every request but /v1/health must carry");
+  app.add_option("--preload", *preload, "Load these maps (names in --map-dir) before serving");
+  app.add_option("--workers", o->workers, "Planning threads (0: one per core)")->capture_default_str();
+  app.add_option("--queue", o->queueCapacity, "Plan requests that may wait for a worker before 503")
+      ->capture_default_str();
+  app.add_option("--mission-runners", o->missionRunners, "Missions run at once")->capture_default_str();
+  app.add_option("--mission-queue", o->missionQueueCapacity, "Missions that may wait before 503")
+      ->capture_default_str();
+  app.add_option("--connections", o->connectionThreads,
+                 "HTTP connections served at once (a keep-alive client holds one)")
+      ->capture_default_str();
+  app.add_option("--max-body-bytes", o->maxBodyBytes, "Largest JSON/YAML request body, bytes")->capture_default_str();
+  app.add_option("--max-upload-bytes", o->maxUploadBytes, "Largest uploaded map, bytes")->capture_default_str();
+  app.add_option("--request-timeout", o->requestTimeoutS, "A plan request unanswered this long gets 504, s")
+      ->capture_default_str();
+  app.add_option("--max-plan-time", o->maxPlanTimeS, "Largest planning budget (time_s) a request may ask, s")
+      ->capture_default_str();
+  app.add_option("--max-batch", o->maxBatchQueries, "Queries in one /v1/plan/batch at most")->capture_default_str();
+  app.add_option("--max-maps", o->maxMaps, "Maps loaded at once at most")->capture_default_str();
+  app.add_option("--max-roadmaps", o->maxRoadmaps, "Roadmaps kept (least recently used dropped first)")
+      ->capture_default_str();
+  return [=]() -> int {
+    return reportErrors("serve", [&]() -> int {
+      service::ServerOptions opt = *o;
+      opt.mapDir = *mapDir;
+      opt.dataDir = *dataDir;
+      if (!tokenFile->empty()) {
+        std::string t = mapping::readInputFile(*tokenFile, 4096, "a file holding a bearer token");
+        while (!t.empty() && (t.back() == '\n' || t.back() == '\r' || t.back() == ' ')) t.pop_back();
+        if (t.empty() || t.find_first_of(" \t\r\n") != std::string::npos)
+          throw mapping::InputError(*tokenFile + ": expected one token (no spaces) on one line");
+        opt.token = t;
+      }
+      if (!std::filesystem::exists(opt.dataDir)) std::filesystem::create_directories(opt.dataDir);
+      catchStopSignals();
+      service::Server server(opt);
+      for (const auto& name : *preload) {
+        std::cerr << "vmcs serve: loading map " << name << std::endl;
+        server.loadMap(name);
+      }
+      server.start();
+      if (!portFile->empty()) {
+        const std::string tmp = *portFile + ".tmp";
+        {
+          std::ofstream f(tmp);
+          f << server.port() << "\n";
+          if (!f) throw mapping::InputError(*portFile + ": cannot write the port file");
+        }
+        std::filesystem::rename(tmp, *portFile);  // readers never see a half-written file
+      }
+      std::cerr << "vmcs serve: listening on http://" << opt.host << ":" << server.port() << " (maps from "
+                << opt.mapDir.string() << ", missions in " << opt.dataDir.string() << ")" << std::endl;
+      while (stopRequested() == 0) std::this_thread::sleep_for(std::chrono::milliseconds(100));
+      std::cerr << "vmcs serve: stopping (requests in flight finish, running missions are interrupted)" << std::endl;
+      server.stop();
+      std::cerr << "vmcs serve: stopped" << std::endl;
+      return 0;
+    });
+  };
+}
+
+}  // namespace vmcs::app

@@ -1,0 +1,158 @@
+#include "vmcs/service/map_store.hpp"
+
+#include <chrono>
+#include <system_error>
+
+namespace vmcs::service {
+
+namespace fs = std::filesystem;
+
+nlohmann::json mapInfoJson(const mapping::OccupancyWorld& w) {
+  const mapping::MapInfo& i = w.info();
+  const auto dims = w.gridDims();
+  return nlohmann::json{{"file", i.file},
+                        {"name", fs::path(i.file).stem().string()},
+                        {"frame", "map"},  // runs on the map use its frame as the world frame
+                        {"tree_type", i.treeType},
+                        {"resolution_m", i.resolution},
+                        {"bounds_min_m", {i.bounds.min.x(), i.bounds.min.y(), i.bounds.min.z()}},
+                        {"bounds_max_m", {i.bounds.max.x(), i.bounds.max.y(), i.bounds.max.z()}},
+                        {"nodes", i.nodes},
+                        {"leaves", i.leaves},
+                        {"occupied_volume_m3", i.occupiedVolume},
+                        {"free_volume_m3", i.freeVolume},
+                        {"unknown_volume_m3", i.unknownVolume},
+                        {"occupancy_threshold", i.occupancyThreshold},
+                        {"grid_cells", {dims[0], dims[1], dims[2]}}};
+}
+
+MapStore::MapStore(fs::path mapDir, int maxMaps) : maxMaps_(maxMaps) {
+  std::error_code ec;
+  dir_ = fs::canonical(mapDir, ec);
+  if (ec || !fs::is_directory(dir_))
+    throw mapping::InputError("--map-dir: expected an existing folder, got '" + mapDir.string() + "'");
+}
+
+void MapStore::checkName(const std::string& name, const std::string& field) const {
+  const bool ok = !name.empty() && name.size() <= 128 && name.find("..") == std::string::npos &&
+                  name.front() != '.' && name.find_first_not_of("ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz"
+                                                                "0123456789_.-") == std::string::npos;
+  if (!ok) {
+    throw RequestError(400, field,
+                       field + ": expected a map name of letters, digits, '_', '-' and '.' (no path), got '" + name +
+                           "'");
+  }
+}
+
+fs::path MapStore::resolve(const std::string& name, const std::string& field) const {
+  checkName(name, field);
+  std::vector<fs::path> candidates;
+  const std::string ext = fs::path(name).extension().string();
+  if (ext == ".bt" || ext == ".ot") {
+    candidates.push_back(dir_ / name);
+  } else {
+    candidates.push_back(dir_ / (name + ".bt"));
+    candidates.push_back(dir_ / (name + ".ot"));
+  }
+  for (const fs::path& c : candidates) {
+    std::error_code ec;
+    if (!fs::exists(c, ec)) continue;
+    const fs::path real = fs::canonical(c, ec);
+    if (ec) continue;
+    // A symlink may point anywhere: what it resolves to must still be inside the folder.
+    const auto rel = real.lexically_relative(dir_);
+    if (rel.empty() || rel.native().rfind("..", 0) == 0 || !fs::is_regular_file(real)) {
+      throw RequestError(400, field, field + ": map '" + name + "' resolves outside the map folder; refused");
+    }
+    return real;
+  }
+  throw RequestError(404, field,
+                     field + ": no map '" + name + "' in the map folder (expected " + candidates.front().string() +
+                         (candidates.size() > 1 ? " or .ot" : "") + "; GET /v1/maps lists loaded maps)");
+}
+
+MapStore::Entry MapStore::load(const std::string& name, mapping::UnknownPolicy unknown) {
+  const fs::path file = resolve(name, "name");
+  const std::string key = fs::path(name).extension() == ".bt" || fs::path(name).extension() == ".ot"
+                              ? fs::path(name).stem().string()
+                              : name;
+  const std::lock_guard<std::mutex> loading(loadMutex_);
+  {
+    const std::lock_guard<std::mutex> lock(mutex_);
+    if (auto it = maps_.find(key); it != maps_.end()) {
+      if (it->second.world->unknownPolicy() == unknown) return it->second;
+      throw RequestError(409, "unknown",
+                         "unknown: map '" + key + "' is loaded with unknown cells " +
+                             mapping::toString(it->second.world->unknownPolicy()) + "; DELETE /v1/maps/" + key +
+                             " first to load it with '" + mapping::toString(unknown) + "'");
+    }
+    if (static_cast<int>(maps_.size()) >= maxMaps_)
+      throw RequestError(409, "name", "name: " + std::to_string(maxMaps_) + " maps are loaded (--max-maps); DELETE one first");
+  }
+  const auto t0 = std::chrono::steady_clock::now();
+  std::shared_ptr<const mapping::OccupancyWorld> world;
+  try {
+    world = mapping::OccupancyWorld::load(file.string(), unknown);
+  } catch (const mapping::InputError& e) {
+    throw RequestError(422, "name", std::string("name: ") + e.what());
+  }
+  Entry e{key, world, "map-dir", std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count()};
+  const std::lock_guard<std::mutex> lock(mutex_);
+  maps_[key] = e;
+  return e;
+}
+
+MapStore::Entry MapStore::upload(const std::string& name, const std::string& bytes, mapping::UnknownPolicy unknown) {
+  checkName(name, "name");
+  const std::lock_guard<std::mutex> loading(loadMutex_);
+  {
+    const std::lock_guard<std::mutex> lock(mutex_);
+    if (maps_.count(name) != 0)
+      throw RequestError(409, "name", "name: a map '" + name + "' is loaded; DELETE /v1/maps/" + name + " first");
+    if (static_cast<int>(maps_.size()) >= maxMaps_)
+      throw RequestError(409, "name", "name: " + std::to_string(maxMaps_) + " maps are loaded (--max-maps); DELETE one first");
+  }
+  const auto t0 = std::chrono::steady_clock::now();
+  std::shared_ptr<const mapping::OccupancyWorld> world;
+  try {
+    world = mapping::OccupancyWorld::fromBytes(bytes, name + " (uploaded)", unknown);
+  } catch (const mapping::InputError& e) {
+    throw RequestError(422, "body", std::string("body: ") + e.what());
+  }
+  Entry e{name, world, "upload", std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count()};
+  const std::lock_guard<std::mutex> lock(mutex_);
+  maps_[name] = e;
+  return e;
+}
+
+MapStore::Entry MapStore::get(const std::string& name, const std::string& field) const {
+  const std::lock_guard<std::mutex> lock(mutex_);
+  auto it = maps_.find(name);
+  if (it == maps_.end()) {
+    std::string loaded;
+    for (const auto& [k, v] : maps_) loaded += (loaded.empty() ? "" : ", ") + k;
+    throw RequestError(404, field,
+                       field + ": no loaded map '" + name + "' (loaded: " + (loaded.empty() ? "none" : loaded) +
+                           "; POST /v1/maps {\"name\": ...} loads one)");
+  }
+  return it->second;
+}
+
+bool MapStore::remove(const std::string& name) {
+  const std::lock_guard<std::mutex> lock(mutex_);
+  return maps_.erase(name) > 0;
+}
+
+std::vector<MapStore::Entry> MapStore::list() const {
+  const std::lock_guard<std::mutex> lock(mutex_);
+  std::vector<Entry> out;
+  for (const auto& [k, v] : maps_) out.push_back(v);
+  return out;
+}
+
+std::size_t MapStore::size() const {
+  const std::lock_guard<std::mutex> lock(mutex_);
+  return maps_.size();
+}
+
+}  // namespace vmcs::service
