@@ -68,7 +68,7 @@ fs::path MapStore::resolve(const std::string& name, const std::string& field) co
   }
   throw RequestError(404, field,
                      field + ": no map '" + name + "' in the map folder (expected " + candidates.front().string() +
-                         (candidates.size() > 1 ? " or .ot" : "") + "; GET /v1/maps lists loaded maps)");
+                         (candidates.size() > 1 ? " or .ot" : "") + ")");
 }
 
 MapStore::Entry MapStore::load(const std::string& name, mapping::UnknownPolicy unknown) {

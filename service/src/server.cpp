@@ -640,7 +640,7 @@ struct Server::Impl {
     });
     http.set_payload_max_length(std::max(opt.maxBodyBytes, opt.maxUploadBytes));
     http.set_keep_alive_max_count(100000);
-    http.set_keep_alive_timeout(5);
+    http.set_keep_alive_timeout(2);  // an idle keep-alive connection holds a thread (and delays a stop) this long
     http.set_tcp_nodelay(true);
     // Debian's cpp-httplib 0.11 listens with a backlog of 5: a burst of new connections beyond
     // it has its SYNs dropped and retried after 1 s. Keep the listening socket's descriptor
