@@ -5,8 +5,8 @@
 #      suite but the toolchain checks the main build already made (lint.*, consumer.*), and
 #      each fuzzer's seed corpus replayed (fuzz.*.corpus)
 #   2. fuzz: each libFuzzer harness for N seconds (default 30) from its seed corpus
-#   3. tsan: GCC with ThreadSanitizer in build-tsan; the sweep tests and a 2-thread sweep of
-#      all three schemes (tests/tsan/sweep.yaml)
+#   3. tsan: GCC with ThreadSanitizer in build-tsan; the sweep tests, the service tests and a
+#      2-thread sweep of all three schemes (tests/tsan/sweep.yaml)
 # Exits non-zero on the first failing job. Times per job are printed.
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
@@ -39,9 +39,11 @@ fi
 if [[ "$skip" != *" tsan "* ]]; then
   t0=$(date +%s)
   cmake -S "$root" -B "$root/build-tsan" -DVMCS_SANITIZE=thread -DCMAKE_BUILD_TYPE=RelWithDebInfo >/dev/null
-  cmake --build "$root/build-tsan" -j "$jobs" --target vmcs test_experiments >/dev/null
+  cmake --build "$root/build-tsan" -j "$jobs" --target vmcs test_experiments test_service >/dev/null
   export TSAN_OPTIONS="halt_on_error=1 second_deadlock_stack=1 suppressions=$root/tests/tsan.supp"
   "$root/build-tsan/bin/test_experiments" --gtest_filter='Sweep.*' --gtest_brief=1
+  # The planning service: many connection threads, planning workers, mission runners.
+  "$root/build-tsan/bin/test_service" --gtest_brief=1
   out="$(mktemp -d)"
   "$root/build-tsan/bin/vmcs" sweep "$root/tests/tsan/sweep.yaml" --threads 2 -q -o "$out/tsan.jsonl"
   "$root/build-tsan/bin/vmcs" sweep "$root/tests/tsan/sweep.yaml" --threads 1 -q -o "$out/one.jsonl"

@@ -61,8 +61,8 @@ std::uint64_t serverRss(httplib::Client& c) {
 }
 
 json planBody(const std::string& map, const LoadOptions& o, const Pair& q, std::uint64_t seed) {
-  return json{{"map", map},       {"from", arr(q.first)},  {"to", arr(q.second)},
-              {"planner", o.planner}, {"time_s", o.budgetS}, {"radius_m", o.radiusM}, {"seed", seed}};
+  return json{{"map", map},          {"from", arr(q.first)},  {"to", arr(q.second)}, {"planner", o.planner},
+              {"time_s", o.budgetS}, {"radius_m", o.radiusM}, {"seed", seed}};
 }
 
 /// Endpoint pairs valid for the body, drawn from stream (seed, kBenchQueries), as
@@ -95,7 +95,7 @@ mapping::Vec3 blockedPoint(const mapping::OccupancyWorld& world, const LoadOptio
   std::uniform_real_distribution<double> u(0.0, 1.0);
   const auto b = world.bounds();
   for (int i = 0; i < 100000; ++i) {
-    const mapping::Vec3 p = b.min + b.size().cwiseProduct(mapping::Vec3(u(rng), u(rng), u(rng)));
+    mapping::Vec3 p = b.min + b.size().cwiseProduct(mapping::Vec3(u(rng), u(rng), u(rng)));
     if (!checker.valid(p, o.radiusM)) return p;
   }
   return b.max + mapping::Vec3::Constant(10.0);
@@ -139,11 +139,13 @@ json planPhase(const LoadOptions& o, int port, const std::string& map, const std
   };
   {
     std::vector<std::thread> ts;
+    ts.reserve(static_cast<std::size_t>(o.clients));
     for (int c = 0; c < o.clients; ++c) ts.emplace_back(worker, c, 5, false);
     for (auto& t : ts) t.join();
   }
   const auto t0 = Clock::now();
   std::vector<std::thread> ts;
+  ts.reserve(static_cast<std::size_t>(o.clients));
   for (int c = 0; c < o.clients; ++c) ts.emplace_back(worker, c, o.requestsPerClient, true);
   for (auto& t : ts) t.join();
   const double wall = seconds(Clock::now() - t0);
@@ -176,12 +178,12 @@ std::vector<double> prmBatch(const LoadOptions& o, httplib::Client& cli, const s
     const Pair& q = qs[(offset + static_cast<std::size_t>(i)) % qs.size()];
     queries.push_back({{"from", arr(q.first)}, {"to", arr(q.second)}});
   }
-  const json body{{"map", map},   {"planner", "PRM"}, {"time_s", o.budgetS}, {"radius_m", o.radiusM},
+  const json body{{"map", map},   {"planner", "PRM"},     {"time_s", o.budgetS}, {"radius_m", o.radiusM},
                   {"seed", seed}, {"keep_roadmap", keep}, {"queries", queries}};
   auto r = cli.Post("/v1/plan/batch", body.dump(), "application/json");
   if (!r || r->status != 200)
-    throw std::runtime_error("POST /v1/plan/batch: " + (r ? std::to_string(r->status) + " " + r->body
-                                                          : httplib::to_string(r.error())));
+    throw std::runtime_error("POST /v1/plan/batch: " +
+                             (r ? std::to_string(r->status) + " " + r->body : httplib::to_string(r.error())));
   const json res = json::parse(r->body);
   roadmap = res["roadmap"];
   std::vector<double> t;
@@ -248,50 +250,51 @@ json soakPhase(const LoadOptions& o, int port, const std::string& map, const std
     long long i = 0;
     while (!stop.load()) {
       const int k = pick(rng);
-      const Pair& q = qs[static_cast<std::size_t>((c * 7919 + i++) % static_cast<long long>(qs.size()))];
+      const Pair& q =
+          qs[static_cast<std::size_t>((static_cast<long long>(c) * 7919 + i++) % static_cast<long long>(qs.size()))];
       Kind kind{"plan", {200}};
       std::string id;
       auto send = [&]() -> httplib::Result {
-      if (k < 60) {
-        return cli->Post("/v1/plan", planBody(map, o, q, static_cast<std::uint64_t>(i)).dump(), "application/json");
-      } else if (k < 68) {
-        kind = {"batch", {200}};
-        json b{{"map", map}, {"planner", "PRM"}, {"time_s", o.budgetS}, {"seed", 4242}, {"queries", json::array()}};
-        for (int j = 0; j < 3; ++j) {
-          const Pair& p = qs[static_cast<std::size_t>((i + j) % static_cast<long long>(qs.size()))];
-          b["queries"].push_back({{"from", arr(p.first)}, {"to", arr(p.second)}});
+        if (k < 60) {
+          return cli->Post("/v1/plan", planBody(map, o, q, static_cast<std::uint64_t>(i)).dump(), "application/json");
+        } else if (k < 68) {
+          kind = {"batch", {200}};
+          json b{{"map", map}, {"planner", "PRM"}, {"time_s", o.budgetS}, {"seed", 4242}, {"queries", json::array()}};
+          for (int j = 0; j < 3; ++j) {
+            const Pair& p = qs[static_cast<std::size_t>((i + j) % static_cast<long long>(qs.size()))];
+            b["queries"].push_back({{"from", arr(p.first)}, {"to", arr(p.second)}});
+          }
+          return cli->Post("/v1/plan/batch", b.dump(), "application/json");
+        } else if (k < 72) {
+          kind = {"mission", {202, 503}};  // 503: the mission queue is full, by design
+          return cli->Post("/v1/missions", mission, "application/yaml");
+        } else if (k < 80) {
+          kind = {"read", {200}};
+          const char* paths[] = {"/v1/health", "/v1/maps", "/v1/metrics", "/v1/missions"};
+          return cli->Get(paths[k % 4]);
+        } else if (k < 84) {
+          kind = {"malformed json", {400}};
+          return cli->Post("/v1/plan", "{\"map\": \"" + map + "\", \"from\": [1, 2,", "application/json");
+        } else if (k < 88) {
+          kind = {"unknown planner", {400}};
+          json b = planBody(map, o, q, 1);
+          b["planner"] = "NoSuchPlanner";
+          return cli->Post("/v1/plan", b.dump(), "application/json");
+        } else if (k < 92) {
+          kind = {"point in obstacle", {422}};
+          return cli->Post("/v1/plan", planBody(map, o, {blocked, q.second}, 1).dump(), "application/json");
+        } else if (k < 95) {
+          kind = {"unknown map", {404}};
+          return cli->Post("/v1/plan", planBody("no-such-map", o, q, 1).dump(), "application/json");
+        } else if (k < 97) {
+          kind = {"unknown route", {404}};
+          return cli->Get("/v1/nothing-here");
+        } else {
+          kind = {"wrong type", {400}};
+          json b = planBody(map, o, q, 1);
+          b["time_s"] = "fast";
+          return cli->Post("/v1/plan", b.dump(), "application/json");
         }
-        return cli->Post("/v1/plan/batch", b.dump(), "application/json");
-      } else if (k < 72) {
-        kind = {"mission", {202, 503}};  // 503: the mission queue is full, by design
-        return cli->Post("/v1/missions", mission, "application/yaml");
-      } else if (k < 80) {
-        kind = {"read", {200}};
-        const char* paths[] = {"/v1/health", "/v1/maps", "/v1/metrics", "/v1/missions"};
-        return cli->Get(paths[k % 4]);
-      } else if (k < 84) {
-        kind = {"malformed json", {400}};
-        return cli->Post("/v1/plan", "{\"map\": \"" + map + "\", \"from\": [1, 2,", "application/json");
-      } else if (k < 88) {
-        kind = {"unknown planner", {400}};
-        json b = planBody(map, o, q, 1);
-        b["planner"] = "NoSuchPlanner";
-        return cli->Post("/v1/plan", b.dump(), "application/json");
-      } else if (k < 92) {
-        kind = {"point in obstacle", {422}};
-        return cli->Post("/v1/plan", planBody(map, o, {blocked, q.second}, 1).dump(), "application/json");
-      } else if (k < 95) {
-        kind = {"unknown map", {404}};
-        return cli->Post("/v1/plan", planBody("no-such-map", o, q, 1).dump(), "application/json");
-      } else if (k < 97) {
-        kind = {"unknown route", {404}};
-        return cli->Get("/v1/nothing-here");
-      } else {
-        kind = {"wrong type", {400}};
-        json b = planBody(map, o, q, 1);
-        b["time_s"] = "fast";
-        return cli->Post("/v1/plan", b.dump(), "application/json");
-      }
       };
       httplib::Result r = send();
       if (r && r->status == 202 && std::string(kind.name) == "mission")
@@ -305,7 +308,8 @@ json soakPhase(const LoadOptions& o, int port, const std::string& map, const std
       ++statuses[kind.name][r->status];
       if (kind.expected.count(r->status) == 0) {
         ++unexpected;
-        if (examples.size() < 5) examples.push_back(std::string(kind.name) + ": " + std::to_string(r->status) + " " + r->body);
+        if (examples.size() < 5)
+          examples.push_back(std::string(kind.name) + ": " + std::to_string(r->status) + " " + r->body);
       }
       if (r->status >= 500 && kind.expected.count(r->status) == 0) ++unexpected5xx;
       if (!id.empty()) {
@@ -325,6 +329,7 @@ json soakPhase(const LoadOptions& o, int port, const std::string& map, const std
   };
   const auto t0 = Clock::now();
   std::vector<std::thread> ts;
+  ts.reserve(static_cast<std::size_t>(o.clients));
   for (int c = 0; c < o.clients; ++c) ts.emplace_back(worker, c);
   long long lastReport = -1;
   while (seconds(Clock::now() - t0) < o.soakS) {
@@ -380,9 +385,9 @@ json soakPhase(const LoadOptions& o, int port, const std::string& map, const std
               {"rss_before_bytes", rssBefore},
               {"rss_peak_bytes", rssPeak},
               {"rss_after_bytes", rssAfter},
-              {"rss_growth_fraction",
-               rssBefore > 0 ? (static_cast<double>(rssAfter) - static_cast<double>(rssBefore)) / static_cast<double>(rssBefore)
-                             : 0.0}};
+              {"rss_growth_fraction", rssBefore > 0 ? (static_cast<double>(rssAfter) - static_cast<double>(rssBefore)) /
+                                                          static_cast<double>(rssBefore)
+                                                    : 0.0}};
 }
 
 }  // namespace
@@ -421,10 +426,14 @@ json runLoadBenchmark(const LoadOptions& o) {
     auto cli = client(o, port);
     json body{{"name", o.mapFile.filename().string()}};
     auto r = cli->Post("/v1/maps", body.dump(), "application/json");
-    if (!r) throw std::runtime_error("cannot reach " + o.host + ":" + std::to_string(port) + " (" + httplib::to_string(r.error()) + ")");
+    if (!r)
+      throw std::runtime_error("cannot reach " + o.host + ":" + std::to_string(port) + " (" +
+                               httplib::to_string(r.error()) + ")");
     if (r->status != 201) throw std::runtime_error("POST /v1/maps: " + std::to_string(r->status) + " " + r->body);
   }
-  json out{{"map", o.mapFile.string()}, {"host", o.host}, {"in_process_server", server != nullptr},
+  json out{{"map", o.mapFile.string()},
+           {"host", o.host},
+           {"in_process_server", server != nullptr},
            {"cores", std::thread::hardware_concurrency()}};
   say("plan: " + std::to_string(o.clients) + " clients x " + std::to_string(o.requestsPerClient) + " " + o.planner +
       " requests");

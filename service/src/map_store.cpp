@@ -26,7 +26,7 @@ nlohmann::json mapInfoJson(const mapping::OccupancyWorld& w) {
                         {"grid_cells", {dims[0], dims[1], dims[2]}}};
 }
 
-MapStore::MapStore(fs::path mapDir, int maxMaps) : maxMaps_(maxMaps) {
+MapStore::MapStore(const fs::path& mapDir, int maxMaps) : maxMaps_(maxMaps) {
   std::error_code ec;
   dir_ = fs::canonical(mapDir, ec);
   if (ec || !fs::is_directory(dir_))
@@ -34,13 +34,13 @@ MapStore::MapStore(fs::path mapDir, int maxMaps) : maxMaps_(maxMaps) {
 }
 
 void MapStore::checkName(const std::string& name, const std::string& field) const {
-  const bool ok = !name.empty() && name.size() <= 128 && name.find("..") == std::string::npos &&
-                  name.front() != '.' && name.find_first_not_of("ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz"
-                                                                "0123456789_.-") == std::string::npos;
+  const bool ok = !name.empty() && name.size() <= 128 && name.find("..") == std::string::npos && name.front() != '.' &&
+                  name.find_first_not_of(
+                      "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz"
+                      "0123456789_.-") == std::string::npos;
   if (!ok) {
-    throw RequestError(400, field,
-                       field + ": expected a map name of letters, digits, '_', '-' and '.' (no path), got '" + name +
-                           "'");
+    throw RequestError(
+        400, field, field + ": expected a map name of letters, digits, '_', '-' and '.' (no path), got '" + name + "'");
   }
 }
 
@@ -57,7 +57,7 @@ fs::path MapStore::resolve(const std::string& name, const std::string& field) co
   for (const fs::path& c : candidates) {
     std::error_code ec;
     if (!fs::exists(c, ec)) continue;
-    const fs::path real = fs::canonical(c, ec);
+    fs::path real = fs::canonical(c, ec);
     if (ec) continue;
     // A symlink may point anywhere: what it resolves to must still be inside the folder.
     const auto rel = real.lexically_relative(dir_);
@@ -87,7 +87,8 @@ MapStore::Entry MapStore::load(const std::string& name, mapping::UnknownPolicy u
                              " first to load it with '" + mapping::toString(unknown) + "'");
     }
     if (static_cast<int>(maps_.size()) >= maxMaps_)
-      throw RequestError(409, "name", "name: " + std::to_string(maxMaps_) + " maps are loaded (--max-maps); DELETE one first");
+      throw RequestError(409, "name",
+                         "name: " + std::to_string(maxMaps_) + " maps are loaded (--max-maps); DELETE one first");
   }
   const auto t0 = std::chrono::steady_clock::now();
   std::shared_ptr<const mapping::OccupancyWorld> world;
@@ -110,7 +111,8 @@ MapStore::Entry MapStore::upload(const std::string& name, const std::string& byt
     if (maps_.count(name) != 0)
       throw RequestError(409, "name", "name: a map '" + name + "' is loaded; DELETE /v1/maps/" + name + " first");
     if (static_cast<int>(maps_.size()) >= maxMaps_)
-      throw RequestError(409, "name", "name: " + std::to_string(maxMaps_) + " maps are loaded (--max-maps); DELETE one first");
+      throw RequestError(409, "name",
+                         "name: " + std::to_string(maxMaps_) + " maps are loaded (--max-maps); DELETE one first");
   }
   const auto t0 = std::chrono::steady_clock::now();
   std::shared_ptr<const mapping::OccupancyWorld> world;

@@ -38,7 +38,7 @@ class Metrics {
   };
   mutable std::mutex mutex_;
   std::map<std::tuple<std::string, std::string, int>, std::uint64_t> requests_;  // (method, route, status)
-  std::map<std::string, Histogram> latency_;                                      // by route
+  std::map<std::string, Histogram> latency_;                                     // by route
   std::map<std::pair<std::string, bool>, std::uint64_t> plans_;
 };
 

@@ -182,7 +182,8 @@ std::optional<Outcome> endpointError(const baselines::PlanResult& r, const mappi
 }  // namespace
 
 void validate(const ServerOptions& o) {
-  if (o.port < 0 || o.port > 65535) throw std::invalid_argument("--port: expected 0 to 65535, got " + std::to_string(o.port));
+  if (o.port < 0 || o.port > 65535)
+    throw std::invalid_argument("--port: expected 0 to 65535, got " + std::to_string(o.port));
   if (!isLoopback(o.host) && o.token.empty())
     throw std::invalid_argument("--host: binding '" + o.host +
                                 "' (not loopback) needs --token-file: a bearer token every request must carry");
@@ -191,7 +192,9 @@ void validate(const ServerOptions& o) {
   auto positive = [](int v, const char* flag) {
     if (v < 1) throw std::invalid_argument(std::string(flag) + ": expected at least 1, got " + std::to_string(v));
   };
-  if (o.workers < 0) throw std::invalid_argument("--workers: expected 0 (the number of cores) or more, got " + std::to_string(o.workers));
+  if (o.workers < 0)
+    throw std::invalid_argument("--workers: expected 0 (the number of cores) or more, got " +
+                                std::to_string(o.workers));
   positive(o.queueCapacity, "--queue");
   positive(o.missionQueueCapacity, "--mission-queue");
   positive(o.missionRunners, "--mission-runners");
@@ -260,13 +263,15 @@ struct Server::Impl {
       }
     });
     if (!queued) {
-      return Outcome{503, errorBody(503, "", "the planning queue is full (" + std::to_string(plans.capacity()) +
-                                                 " waiting, --queue) or the server is stopping; retry after the "
-                                                 "Retry-After seconds")};
+      return Outcome{503, errorBody(503, "",
+                                    "the planning queue is full (" + std::to_string(plans.capacity()) +
+                                        " waiting, --queue) or the server is stopping; retry after the "
+                                        "Retry-After seconds")};
     }
     if (done.wait_for(std::chrono::duration<double>(opt.requestTimeoutS)) != std::future_status::ready) {
-      return Outcome{504, errorBody(504, "", "no answer within the request time limit of " +
-                                                 std::to_string(opt.requestTimeoutS) + " s (--request-timeout)")};
+      return Outcome{504, errorBody(504, "",
+                                    "no answer within the request time limit of " +
+                                        std::to_string(opt.requestTimeoutS) + " s (--request-timeout)")};
     }
     return done.get();
   }
@@ -286,8 +291,7 @@ struct Server::Impl {
         return *c.planner;
       }
     }
-    cache.push_back(
-        {map.world, std::make_unique<baselines::PathPlanner>(*map.world, map.world->resolution(), seed)});
+    cache.push_back({map.world, std::make_unique<baselines::PathPlanner>(*map.world, map.world->resolution(), seed)});
     return *cache.back().planner;
   }
 
@@ -330,8 +334,8 @@ struct Server::Impl {
                                            std::uint64_t seed, bool& created) {
     std::ostringstream key;
     key.precision(17);
-    key << map.name << '|' << map.world.get() << '|' << q.planner << '|' << q.bodyRadius << '|'
-        << q.resolutionFactor << '|' << seed;
+    key << map.name << '|' << map.world.get() << '|' << q.planner << '|' << q.bodyRadius << '|' << q.resolutionFactor
+        << '|' << seed;
     for (const auto& [k, v] : q.params) key << '|' << k << '=' << v;
     const std::lock_guard<std::mutex> lock(roadmapsMutex);
     for (auto it = roadmaps.begin(); it != roadmaps.end(); ++it) {
@@ -373,7 +377,8 @@ struct Server::Impl {
     for (std::size_t i = 0; i < qs.size(); ++i) {
       const std::string prefix = "queries[" + std::to_string(i) + "].";
       if (!qs[i].is_object())
-        throw RequestError(400, prefix, prefix + ": expected {\"from\": [x,y,z], \"to\": [x,y,z]}, got " + describe(qs[i]));
+        throw RequestError(400, prefix,
+                           prefix + ": expected {\"from\": [x,y,z], \"to\": [x,y,z]}, got " + describe(qs[i]));
       try {
         ends.emplace_back(point(qs[i], "from"), point(qs[i], "to"));
       } catch (const RequestError& e) {
@@ -434,7 +439,8 @@ struct Server::Impl {
                          "body: " + std::to_string(req.body.size()) + " bytes, expected at most " +
                              std::to_string(opt.maxBodyBytes) + " (--max-body-bytes)");
     if (req.body.empty())
-      throw RequestError(400, "body", "body: expected a scenario (YAML or JSON, the schema of docs/scenario-reference.md)");
+      throw RequestError(400, "body",
+                         "body: expected a scenario (YAML or JSON, the schema of docs/scenario-reference.md)");
     swarm::Scenario s;
     try {
       s = swarm::parseScenario(req.body, "scenario");
@@ -443,36 +449,40 @@ struct Server::Impl {
     }
     // Maps a scenario names are map names in --map-dir, never paths (nothing outside it is read).
     if (!s.world.map.empty()) s.world.map = maps.resolve(s.world.map, "world.map").string();
-    if (!s.world.sensingPrior.empty()) s.world.sensingPrior = maps.resolve(s.world.sensingPrior, "world.sensing_prior").string();
+    if (!s.world.sensingPrior.empty())
+      s.world.sensingPrior = maps.resolve(s.world.sensingPrior, "world.sensing_prior").string();
     try {
       s.validate();
     } catch (const std::invalid_argument& e) {
       throw RequestError(400, "scenario", std::string("scenario: ") + e.what());
     }
     if (!swarm::SchemeRegistry::global().contains(s.scheme))
-      throw RequestError(400, "scheme",
-                         "scenario: scheme: expected one of " + swarm::SchemeRegistry::global().names() + ", got '" +
-                             s.scheme + "'");
+      throw RequestError(
+          400, "scheme",
+          "scenario: scheme: expected one of " + swarm::SchemeRegistry::global().names() + ", got '" + s.scheme + "'");
     const auto id = missions.submit(s, req.body);
     if (!id)
-      return Outcome{503, errorBody(503, "", "the mission queue is full (--mission-queue) or the server is stopping; "
-                                             "retry after the Retry-After seconds")};
+      return Outcome{503, errorBody(503, "",
+                                    "the mission queue is full (--mission-queue) or the server is stopping; "
+                                    "retry after the Retry-After seconds")};
     return Outcome{202, json{{"id", *id}, {"state", "queued"}, {"href", "/v1/missions/" + *id}}};
   }
 
   std::string metricsText() const {
     using Gauge = std::tuple<std::string, std::string, std::vector<std::pair<std::string, double>>>;
     std::vector<Gauge> g;
-    g.push_back({"vmcs_plan_queue_depth", "Plan requests waiting for a worker.",
-                 {{"", static_cast<double>(plans.depth())}}});
-    g.push_back({"vmcs_plan_workers_busy", "Planning workers running a request.",
+    g.push_back(
+        {"vmcs_plan_queue_depth", "Plan requests waiting for a worker.", {{"", static_cast<double>(plans.depth())}}});
+    g.push_back({"vmcs_plan_workers_busy",
+                 "Planning workers running a request.",
                  {{"", static_cast<double>(plans.running())}}});
     g.push_back({"vmcs_plan_workers", "Planning workers.", {{"", static_cast<double>(plans.workers())}}});
-    g.push_back({"vmcs_mission_queue_depth", "Missions waiting for a runner.",
+    g.push_back({"vmcs_mission_queue_depth",
+                 "Missions waiting for a runner.",
                  {{"", static_cast<double>(missions.queueDepth())}}});
     std::vector<std::pair<std::string, double>> states;
     for (const auto& [k, v] : missions.counts()) states.emplace_back("{state=\"" + k + "\"}", static_cast<double>(v));
-    g.push_back({"vmcs_missions", "Missions on record, by state.", states});
+    g.emplace_back("vmcs_missions", "Missions on record, by state.", states);
     std::size_t held = 0;
     std::size_t vertices = 0;
     {
@@ -484,9 +494,11 @@ struct Server::Impl {
     g.push_back({"vmcs_roadmaps", "Roadmaps kept for multi-query planners.", {{"", static_cast<double>(held)}}});
     g.push_back({"vmcs_roadmap_vertices", "Milestones in all kept roadmaps.", {{"", static_cast<double>(vertices)}}});
     g.push_back({"vmcs_maps_loaded", "Maps loaded.", {{"", static_cast<double>(maps.size())}}});
-    g.push_back({"process_resident_memory_bytes", "Resident memory of the server process.",
+    g.push_back({"process_resident_memory_bytes",
+                 "Resident memory of the server process.",
                  {{"", static_cast<double>(residentBytes())}}});
-    g.push_back({"vmcs_uptime_seconds", "Seconds since the server started.",
+    g.push_back({"vmcs_uptime_seconds",
+                 "Seconds since the server started.",
                  {{"", std::chrono::duration<double>(Clock::now() - startTime).count()}}});
     return metrics.exposition(g);
   }
@@ -607,7 +619,9 @@ struct Server::Impl {
         throw RequestError(409, "id", "id: mission '" + id + "' has already ended (" + *state + "); nothing to cancel");
       return Outcome{202, json{{"id", id}, {"state", "cancelling"}}};
     });
-    on("GET", "/v1/metrics", [this](const httplib::Request&) { return Outcome{200, nullptr, metricsText(), "text/plain; version=0.0.4"}; });
+    on("GET", "/v1/metrics", [this](const httplib::Request&) {
+      return Outcome{200, nullptr, metricsText(), "text/plain; version=0.0.4"};
+    });
 
     // Bearer token: every route but health needs it when one is set.
     http.set_pre_routing_handler([this](const httplib::Request& req, httplib::Response& res) {
@@ -624,20 +638,22 @@ struct Server::Impl {
       return httplib::Server::HandlerResponse::Handled;
     });
     // What no route answered (unknown path, a body over the limit httplib itself refused).
-    http.set_error_handler(httplib::Server::HandlerWithResponse([this](const httplib::Request& req,
-                                                                       httplib::Response& res) {
-      if (!res.body.empty()) return httplib::Server::HandlerResponse::Unhandled;  // ours, already JSON
-      const std::string msg = res.status == 404   ? "no route " + req.method + " " + req.path + " (docs/service.md lists them)"
-                              : res.status == 413 ? "body: larger than the server accepts (--max-upload-bytes)"
-                                                  : "bad request";
-      sendJson(res, res.status, errorBody(res.status, res.status == 413 ? "body" : "path", msg));
-      metrics.record(req.method, "(unmatched)", res.status, 0.0);
-      return httplib::Server::HandlerResponse::Handled;
-    }));
-    http.set_exception_handler([this](const httplib::Request& req, httplib::Response& res, std::exception_ptr) {
-      sendJson(res, 500, errorBody(500, "", "internal error"));
-      metrics.record(req.method, "(exception)", 500, 0.0);
-    });
+    http.set_error_handler(
+        httplib::Server::HandlerWithResponse([this](const httplib::Request& req, httplib::Response& res) {
+          if (!res.body.empty()) return httplib::Server::HandlerResponse::Unhandled;  // ours, already JSON
+          const std::string msg = res.status == 404
+                                      ? "no route " + req.method + " " + req.path + " (docs/service.md lists them)"
+                                  : res.status == 413 ? "body: larger than the server accepts (--max-upload-bytes)"
+                                                      : "bad request";
+          sendJson(res, res.status, errorBody(res.status, res.status == 413 ? "body" : "path", msg));
+          metrics.record(req.method, "(unmatched)", res.status, 0.0);
+          return httplib::Server::HandlerResponse::Handled;
+        }));
+    http.set_exception_handler(
+        [this](const httplib::Request& req, httplib::Response& res, const std::exception_ptr& /*what*/) {
+          sendJson(res, 500, errorBody(500, "", "internal error"));
+          metrics.record(req.method, "(exception)", 500, 0.0);
+        });
     http.set_payload_max_length(std::max(opt.maxBodyBytes, opt.maxUploadBytes));
     http.set_keep_alive_max_count(100000);
     http.set_keep_alive_timeout(2);  // an idle keep-alive connection holds a thread (and delays a stop) this long

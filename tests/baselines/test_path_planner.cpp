@@ -178,3 +178,74 @@ TEST(PathPlanner, QueriesAreReproducibleWhateverOtherThreadsPlan) {
   EXPECT_NE(seed8.first, ref.first);
   EXPECT_NE(seed8.second, ref.second);
 }
+
+TEST(PathPlanner, ParallelRrtConnectQueriesMatchSerialOnesBitForBit) {
+  // RRTConnect solves outside the process-wide lock (solvesInParallel): what it answers beside
+  // other threads, simplification included, must be what it answers alone.
+  ASSERT_TRUE(baselines::solvesInParallel("RRTConnect"));
+  ASSERT_FALSE(baselines::solvesInParallel("PRM"));
+  const auto w = forest();
+  std::vector<baselines::PlanRequest> qs;
+  for (int k = 0; k < 12; ++k) {
+    baselines::PlanRequest q;
+    q.from = Vec3(5.0 + 7.0 * k, 10.0, 5.0 + k);
+    q.to = Vec3(95.0 - 6.0 * k, 90.0, 20.0 - k);
+    qs.push_back(q);
+  }
+  auto one = [&](int k) {
+    baselines::PathPlanner p(*w, w->resolution(), static_cast<std::uint64_t>(100 + k));
+    return p.plan(qs[static_cast<std::size_t>(k)]);
+  };
+  std::vector<baselines::PlanResult> serial;
+  for (int k = 0; k < 12; ++k) serial.push_back(one(k));
+  std::vector<baselines::PlanResult> parallel(12);
+  std::vector<std::thread> ts;
+  for (int t = 0; t < 3; ++t) {
+    ts.emplace_back([&, t] {
+      for (int k = t; k < 12; k += 3) parallel[static_cast<std::size_t>(k)] = one(k);
+    });
+  }
+  // A planner that holds the lock to the end of its queries, all the while.
+  std::thread prm([&] {
+    baselines::PathPlanner p(*w, w->resolution(), 5);
+    baselines::PlanRequest q = qs[0];
+    q.planner = "PRM";
+    for (int i = 0; i < 3; ++i) (void)p.plan(q);
+  });
+  for (auto& t : ts) t.join();
+  prm.join();
+  int solved = 0;
+  for (int k = 0; k < 12; ++k) {
+    solved += serial[static_cast<std::size_t>(k)].solved ? 1 : 0;
+    EXPECT_EQ(parallel[static_cast<std::size_t>(k)].status, serial[static_cast<std::size_t>(k)].status) << k;
+    EXPECT_EQ(parallel[static_cast<std::size_t>(k)].waypoints, serial[static_cast<std::size_t>(k)].waypoints) << k;
+    EXPECT_EQ(parallel[static_cast<std::size_t>(k)].length, serial[static_cast<std::size_t>(k)].length) << k;
+  }
+  EXPECT_GE(solved, 8);  // a few endpoints fall in trees: refused alike
+}
+
+TEST(Roadmap, LaterQueriesReuseAndGrowTheRoadmap) {
+  const auto w = forest();
+  baselines::Roadmap rm(*w, w->resolution(), "PRM", 0.5, 0.5, {}, 3);
+  EXPECT_EQ(rm.vertices(), 0U);
+  const auto a = rm.plan(Vec3(10, 10, 5), Vec3(90, 85, 20), 2.0);
+  ASSERT_TRUE(a.solved) << a.status;
+  const std::size_t after1 = rm.vertices();
+  EXPECT_GT(after1, 1U);
+  EXPECT_GT(rm.edges(), 0U);
+  const auto b = rm.plan(Vec3(80, 20, 10), Vec3(20, 80, 30), 2.0);
+  ASSERT_TRUE(b.solved) << b.status;
+  EXPECT_GE(rm.vertices(), after1 + 2);  // at least the new start and goal joined it
+  EXPECT_EQ(rm.queries(), 2U);
+  EXPECT_EQ(collisionsAlong(*w, a.waypoints, 0.5, w->resolution() / 4), 0);
+  EXPECT_EQ(collisionsAlong(*w, b.waypoints, 0.5, w->resolution() / 4), 0);
+  EXPECT_EQ(b.waypoints.front(), Vec3(80, 20, 10));
+  EXPECT_EQ(b.waypoints.back(), Vec3(20, 80, 30));
+  // Refused endpoints are refused before OMPL sees them; the roadmap is left as it was.
+  const std::size_t before = rm.vertices();
+  EXPECT_EQ(rm.plan(Vec3(-5, 10, 5), Vec3(90, 85, 20), 1.0).status.rfind("invalid start", 0), 0U);
+  EXPECT_EQ(rm.vertices(), before);
+  EXPECT_EQ(rm.queries(), 2U);
+  EXPECT_THROW(baselines::Roadmap(*w, w->resolution(), "RRTConnect", 0.5, 0.5, {}, 3), std::invalid_argument);
+  EXPECT_THROW(baselines::Roadmap(*w, w->resolution(), "PRM", 0.5, 0.5, {{"nope", "1"}}, 3), std::invalid_argument);
+}

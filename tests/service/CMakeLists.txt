@@ -13,3 +13,7 @@ find_program(VMCS_SERVICE_PYTHON python3 PATHS /usr/bin NO_DEFAULT_PATH)  # Debi
 add_test(NAME service.process
   COMMAND ${VMCS_SERVICE_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/test_serve.py $<TARGET_FILE:vmcs> ${PROJECT_SOURCE_DIR})
 set_tests_properties(service.process PROPERTIES TIMEOUT 300)
+if(VMCS_SANITIZE)
+  set_tests_properties(service.process PROPERTIES ENVIRONMENT  # OMPL's known leaks at exit
+    "LSAN_OPTIONS=suppressions=${PROJECT_SOURCE_DIR}/tests/lsan.supp")
+endif()

@@ -9,6 +9,8 @@ import sys
 import tempfile
 import time
 
+import yaml
+
 vmcs, src = sys.argv[1], sys.argv[2]
 sys.path.insert(0, os.path.join(src, "scripts"))
 import vmcs_client  # noqa: E402
@@ -101,6 +103,16 @@ with tempfile.TemporaryDirectory(prefix="vmcs-serve-") as tmp:
     check(client.mission(done_id)["state"] == "done", "after a restart: the finished mission is still done")
     state = client.mission(long_id)["state"]
     check(state == "interrupted", f"after a restart: the running one is interrupted ({state})")
+    # Every route of the OpenAPI description is a route of the server (and no more is documented).
+    with open(os.path.join(src, "docs", "service-openapi.yaml"), encoding="utf-8") as f:
+        spec = yaml.safe_load(f)
+    for path, ops in spec["paths"].items():
+        concrete = path.replace("{id}", done_id).replace("{name}", "nosuchmap")
+        for method in (m for m in ops if m in ("get", "post", "delete")):
+            r = client.session.request(method.upper(), client.url + concrete, data="{}", timeout=60,
+                                       headers={"Content-Type": "application/json"})
+            no_route = r.status_code == 404 and r.json().get("error", {}).get("field") == "path"
+            check(not no_route, f"OpenAPI {method.upper()} {path} is served ({r.status_code})")
     server.send_signal(signal.SIGINT)
     check(server.wait(timeout=60) == 0, "SIGINT: exit 0")
 

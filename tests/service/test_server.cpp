@@ -104,7 +104,8 @@ json waitMission(httplib::Client& c, const std::string& id, const std::set<std::
 
 const char* kSmallMission = "uvs: {count: 4}\nmission: {targets: 3}\ntime: {timeout_s: 30}\nseed: 7\n";
 // Targets keep coming until the time limit: runs for minutes unless cancelled.
-const char* kLongMission = "uvs: {count: 20}\nmission: {schedule: continuous, interval_s: 2}\ntime: {timeout_s: 100000}\n";
+const char* kLongMission =
+    "uvs: {count: 20}\nmission: {schedule: continuous, interval_s: 2}\ntime: {timeout_s: 100000}\n";
 
 TEST(Service, HealthAndMapsLoadListAndUnload) {
   Harness h;
@@ -257,7 +258,8 @@ TEST(Service, ConcurrentClientsGetTheSerialAnswers) {
     clients.emplace_back([&, t] {
       auto c = h.client();
       c.set_keep_alive(true);
-      for (int k = t; k < kQueries; k += 6) answers[static_cast<std::size_t>(k)] = post(c, "/v1/plan", requests[static_cast<std::size_t>(k)]);
+      for (int k = t; k < kQueries; k += 6)
+        answers[static_cast<std::size_t>(k)] = post(c, "/v1/plan", requests[static_cast<std::size_t>(k)]);
     });
   }
   for (auto& t : clients) t.join();
@@ -275,8 +277,8 @@ TEST(Service, BatchKeepsAPrmRoadmapAcrossRequestsUntilTheMapGoes) {
   Harness h;
   auto c = h.client();
   ASSERT_EQ(post(c, "/v1/maps", {{"name", "boxes"}})["_status"], 201);
-  const json queries = json::array({json{{"from", {5, 5, 3}}, {"to", {90, 90, 5}}},
-                                    json{{"from", {90, 10, 3}}, {"to", {10, 90, 5}}}});
+  const json queries =
+      json::array({json{{"from", {5, 5, 3}}, {"to", {90, 90, 5}}}, json{{"from", {90, 10, 3}}, {"to", {10, 90, 5}}}});
   const json b{{"map", "boxes"}, {"planner", "PRM"}, {"time_s", 2.0}, {"queries", queries}};
   const json first = post(c, "/v1/plan/batch", b);
   ASSERT_EQ(first["_status"], 200) << first.dump();
@@ -436,9 +438,9 @@ TEST(Service, AForeignDatabaseIsRefusedAndLeftAlone) {
   const fs::path file = data.path() / "missions.sqlite";
   sqlite3* db = nullptr;
   ASSERT_EQ(sqlite3_open(file.c_str(), &db), SQLITE_OK);
-  ASSERT_EQ(sqlite3_exec(db, "CREATE TABLE theirs (x INTEGER); INSERT INTO theirs VALUES (42);", nullptr, nullptr,
-                         nullptr),
-            SQLITE_OK);
+  ASSERT_EQ(
+      sqlite3_exec(db, "CREATE TABLE theirs (x INTEGER); INSERT INTO theirs VALUES (42);", nullptr, nullptr, nullptr),
+      SQLITE_OK);
   sqlite3_close(db);
   const auto size = fs::file_size(file);
   ServerOptions o;
@@ -483,7 +485,8 @@ TEST(Service, MetricsCountRequestsByRouteAndStatus) {
       << m;
   EXPECT_NE(m.find("vmcs_http_requests_total{method=\"POST\",route=\"/v1/plan\",status=\"400\"} 1"), std::string::npos);
   EXPECT_NE(m.find("vmcs_http_requests_total{method=\"POST\",route=\"/v1/plan\",status=\"413\"} 1"), std::string::npos);
-  EXPECT_NE(m.find("vmcs_http_request_duration_seconds_bucket{route=\"/v1/health\",le=\"0.005\"} 1"), std::string::npos);
+  EXPECT_NE(m.find("vmcs_http_request_duration_seconds_bucket{route=\"/v1/health\",le=\"0.005\"} 1"),
+            std::string::npos);
   EXPECT_NE(m.find("# TYPE vmcs_http_request_duration_seconds histogram"), std::string::npos);
   EXPECT_NE(m.find("process_resident_memory_bytes "), std::string::npos);
   EXPECT_NE(m.find("vmcs_missions{state=\"done\"} 0"), std::string::npos);

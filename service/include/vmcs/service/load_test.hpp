@@ -22,8 +22,8 @@ struct LoadOptions {
   int clients = 8;    ///< concurrent keep-alive clients
   int requestsPerClient = 250;
   std::string planner = "RRTConnect";
-  double budgetS = 1.0;  ///< planning time budget per query, s
-  double radiusM = 0.5;  ///< body radius, m
+  double budgetS = 1.0;       ///< planning time budget per query, s
+  double radiusM = 0.5;       ///< body radius, m
   int distinctQueries = 200;  ///< endpoint pairs drawn (seeded) and cycled through
   int batchQueries = 20;      ///< queries of each PRM batch (0: skip the batch phase)
   int batchRoadmaps = 5;      ///< PRM batches, each on a new roadmap

@@ -37,7 +37,7 @@ class RequestError : public std::runtime_error {
 /// valid while its shared_ptr is held, even after it is unloaded.
 class MapStore {
  public:
-  MapStore(std::filesystem::path mapDir, int maxMaps);
+  MapStore(const std::filesystem::path& mapDir, int maxMaps);
 
   struct Entry {
     std::string name;

@@ -16,17 +16,17 @@ namespace vmcs::service {
 
 /// Server settings (each one a `vmcs serve` flag of the same meaning; units in the names).
 struct ServerOptions {
-  std::string host = "127.0.0.1";       ///< address to bind; loopback unless told otherwise
-  int port = 8080;                      ///< TCP port; 0 = any free port (see Server::port())
-  std::filesystem::path mapDir;         ///< maps are loaded by name from here only (required)
-  std::filesystem::path dataDir;        ///< missions' SQLite database and scratch space (required)
-  std::string token;                    ///< bearer token every request but /v1/health needs (empty: none)
-  int workers = 0;                      ///< planning and mission threads; 0 = the number of cores
-  int queueCapacity = 64;               ///< plan requests waiting for a worker before 503
-  int missionQueueCapacity = 16;        ///< missions waiting to run before 503
-  int missionRunners = 1;               ///< missions run at once (each takes a core while it runs)
-  int connectionThreads = 32;           ///< HTTP connections served at once (each keep-alive client holds one)
-  std::size_t maxBodyBytes = 1U << 20;  ///< JSON/YAML request bodies, bytes
+  std::string host = "127.0.0.1";          ///< address to bind; loopback unless told otherwise
+  int port = 8080;                         ///< TCP port; 0 = any free port (see Server::port())
+  std::filesystem::path mapDir;            ///< maps are loaded by name from here only (required)
+  std::filesystem::path dataDir;           ///< missions' SQLite database and scratch space (required)
+  std::string token;                       ///< bearer token every request but /v1/health needs (empty: none)
+  int workers = 0;                         ///< planning and mission threads; 0 = the number of cores
+  int queueCapacity = 64;                  ///< plan requests waiting for a worker before 503
+  int missionQueueCapacity = 16;           ///< missions waiting to run before 503
+  int missionRunners = 1;                  ///< missions run at once (each takes a core while it runs)
+  int connectionThreads = 32;              ///< HTTP connections served at once (each keep-alive client holds one)
+  std::size_t maxBodyBytes = 1U << 20;     ///< JSON/YAML request bodies, bytes
   std::size_t maxUploadBytes = 64U << 20;  ///< uploaded .bt maps, bytes
   double requestTimeoutS = 30.0;           ///< a plan request waiting longer answers 504
   double maxPlanTimeS = 10.0;              ///< largest planning budget a request may ask for, s
