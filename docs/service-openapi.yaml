@@ -266,6 +266,7 @@ paths:
                       vertices: {type: integer}
                       edges: {type: integer}
                       queries_served: {type: integer}
+                      dropped: {type: boolean, description: grown past --max-roadmap-vertices and dropped}
         "400": {$ref: '#/components/responses/Error'}
         "404": {$ref: '#/components/responses/Error'}
         "422": {$ref: '#/components/responses/Error'}

@@ -47,6 +47,9 @@ Command addServeCommand(CLI::App& app) {
   app.add_option("--max-maps", o->maxMaps, "Maps loaded at once at most")->capture_default_str();
   app.add_option("--max-roadmaps", o->maxRoadmaps, "Roadmaps kept (least recently used dropped first)")
       ->capture_default_str();
+  app.add_option("--max-roadmap-vertices", o->maxRoadmapVertices,
+                 "A roadmap grown past this many milestones is dropped after its request (about 1.5 KB each)")
+      ->capture_default_str();
   return [=]() -> int {
     return reportErrors("serve", [&]() -> int {
       service::ServerOptions opt = *o;

@@ -332,9 +332,15 @@ json soakPhase(const LoadOptions& o, int port, const std::string& map, const std
   ts.reserve(static_cast<std::size_t>(o.clients));
   for (int c = 0; c < o.clients; ++c) ts.emplace_back(worker, c);
   long long lastReport = -1;
+  // Memory is judged from the end of a warm-up (a fifth of the soak, at least 10 s, at most
+  // half): roadmaps and allocator arenas fill first; growth after that is what leaks.
+  const double warmS = std::min(0.5 * o.soakS, std::max(10.0, 0.2 * o.soakS));
+  std::uint64_t rssWarm = 0;
   while (seconds(Clock::now() - t0) < o.soakS) {
     std::this_thread::sleep_for(std::chrono::milliseconds(500));
-    rssPeak = std::max(rssPeak, serverRss(*control));
+    const std::uint64_t now = serverRss(*control);
+    rssPeak = std::max(rssPeak, now);
+    if (rssWarm == 0 && seconds(Clock::now() - t0) >= warmS) rssWarm = now;
     const auto s = static_cast<long long>(seconds(Clock::now() - t0));
     if (o.progress && s / 10 != lastReport) {
       lastReport = s / 10;
@@ -371,6 +377,9 @@ json soakPhase(const LoadOptions& o, int port, const std::string& map, const std
     byKind[kind] = s;
   }
   const long long accounted = missionStates["done"] + missionStates["cancelled"];
+  auto growth = [&](std::uint64_t from) {
+    return from > 0 ? (static_cast<double>(rssAfter) - static_cast<double>(from)) / static_cast<double>(from) : 0.0;
+  };
   return json{{"duration_s", wall},
               {"clients", o.clients},
               {"requests", requests},
@@ -383,11 +392,12 @@ json soakPhase(const LoadOptions& o, int port, const std::string& map, const std
               {"mission_states", missionStates},
               {"missions_accounted_for", accounted == static_cast<long long>(missionIds.size())},
               {"rss_before_bytes", rssBefore},
+              {"warm_up_s", warmS},
+              {"rss_warm_bytes", rssWarm},
               {"rss_peak_bytes", rssPeak},
               {"rss_after_bytes", rssAfter},
-              {"rss_growth_fraction", rssBefore > 0 ? (static_cast<double>(rssAfter) - static_cast<double>(rssBefore)) /
-                                                          static_cast<double>(rssBefore)
-                                                    : 0.0}};
+              {"rss_growth_fraction_since_start", growth(rssBefore)},
+              {"rss_growth_fraction_since_warm_up", growth(rssWarm)}};
 }
 
 }  // namespace

@@ -201,6 +201,7 @@ void validate(const ServerOptions& o) {
   positive(o.connectionThreads, "--connections");
   positive(o.maxBatchQueries, "--max-batch");
   positive(o.maxMaps, "--max-maps");
+  if (o.maxRoadmapVertices < 1) throw std::invalid_argument("--max-roadmap-vertices: expected at least 1");
   if (!(o.requestTimeoutS > 0.0) || !std::isfinite(o.requestTimeoutS))
     throw std::invalid_argument("--request-timeout: expected a time > 0 s");
   if (!baselines::kTimeBudgetRange.contains(o.maxPlanTimeS))
@@ -402,12 +403,20 @@ struct Server::Impl {
           metrics.recordPlan(q.planner, r.solved);
           results.push_back(resultJson(r));
         }
-        roadmapInfo = {{"kept", true},
+        // PRM grows its roadmap on every query: past the cap it goes (the next request grows
+        // a new one), so a busy roadmap cannot take the memory without bound.
+        const bool drop = entry->roadmap->vertices() > opt.maxRoadmapVertices;
+        roadmapInfo = {{"kept", !drop},
                        {"created", created},
                        {"vertices_before", before},
                        {"vertices", entry->roadmap->vertices()},
                        {"edges", entry->roadmap->edges()},
-                       {"queries_served", entry->roadmap->queries()}};
+                       {"queries_served", entry->roadmap->queries()},
+                       {"dropped", drop}};
+        if (drop) {
+          const std::lock_guard<std::mutex> listLock(roadmapsMutex);
+          roadmaps.remove_if([&](const auto& r) { return r.second == entry; });
+        }
       } else {
         baselines::PathPlanner& planner = plannerFor(map, seed);
         for (std::size_t i = 0; i < ends.size(); ++i) {

@@ -32,7 +32,8 @@ struct ServerOptions {
   double maxPlanTimeS = 10.0;              ///< largest planning budget a request may ask for, s
   int maxBatchQueries = 1000;              ///< queries in one /v1/plan/batch
   int maxMaps = 16;                        ///< maps loaded at once
-  std::size_t maxRoadmaps = 32;            ///< roadmaps kept (least recently used dropped first)
+  std::size_t maxRoadmaps = 8;             ///< roadmaps kept (least recently used dropped first)
+  std::size_t maxRoadmapVertices = 20000;  ///< a roadmap grown past this is dropped after its request
 };
 
 /// Checks @p o (ranges, folders); throws std::invalid_argument naming the flag.
