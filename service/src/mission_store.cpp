@@ -11,6 +11,7 @@
 #include <chrono>
 #include <ctime>
 #include <fstream>
+#include <iostream>
 #include <sstream>
 #include <stdexcept>
 
@@ -214,6 +215,18 @@ void MissionStore::setState(const std::string& id, const std::string& state, con
 }
 
 void MissionStore::run(const std::string& id, const swarm::Scenario& scenario) {
+  // A job must not throw (JobQueue): what the database refuses here (a full disk) is logged,
+  // and the mission stays as last recorded; a restart reports it interrupted.
+  try {
+    runRecorded(id, scenario);
+  } catch (const std::exception& e) {
+    std::cerr << "vmcs serve: mission " << id << ": cannot record its end: " << e.what() << std::endl;
+    const std::lock_guard<std::mutex> lock(runningMutex_);
+    running_.erase(id);
+  }
+}
+
+void MissionStore::runRecorded(const std::string& id, const swarm::Scenario& scenario) {
   std::shared_ptr<Running> r;
   {
     const std::lock_guard<std::mutex> lock(runningMutex_);

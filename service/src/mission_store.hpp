@@ -58,6 +58,7 @@ class MissionStore {
     std::atomic<double> spawned{0.0};
   };
   void run(const std::string& id, const swarm::Scenario& scenario);
+  void runRecorded(const std::string& id, const swarm::Scenario& scenario);
   void setState(const std::string& id, const std::string& state, const std::string& column = {},
                 const std::string& error = {});
   void exec(const std::string& sql) const;

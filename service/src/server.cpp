@@ -228,7 +228,7 @@ struct Server::Impl {
   int listenSocket = -1;  // the last socket httplib made (the listening one, once bound)
   Clock::time_point startTime = Clock::now();
 
-  std::mutex roadmapsMutex;
+  mutable std::mutex roadmapsMutex;
   std::list<std::pair<std::string, std::shared_ptr<RoadmapEntry>>> roadmaps;  // most recently used first
 
   static int workerCount(const ServerOptions& o) {
@@ -495,8 +495,7 @@ struct Server::Impl {
     std::size_t held = 0;
     std::size_t vertices = 0;
     {
-      auto& self = const_cast<Impl&>(*this);  // the list's mutex; nothing else changes
-      const std::lock_guard<std::mutex> lock(self.roadmapsMutex);
+      const std::lock_guard<std::mutex> lock(roadmapsMutex);
       held = roadmaps.size();
       for (const auto& [k, e] : roadmaps) vertices += e->roadmap->vertices();
     }
@@ -526,10 +525,12 @@ struct Server::Impl {
       } catch (const std::exception& e) {
         o = Outcome{500, errorBody(500, "", std::string("internal error: ") + e.what())};
       }
-      if (!o.type.empty())
-        res.set_content(o.text, o.type), res.status = o.status;
-      else
+      if (o.type.empty()) {
         sendJson(res, o.status, o.body);
+      } else {
+        res.status = o.status;
+        res.set_content(o.text, o.type);
+      }
       if (o.status == 503) res.set_header("Retry-After", "1");
       metrics.record(method, route, res.status, std::chrono::duration<double>(Clock::now() - t0).count());
     };
@@ -593,8 +594,10 @@ struct Server::Impl {
       return Outcome{201, info};
     });
     on("DELETE", "/v1/maps/{name}", [this](const httplib::Request& req) {
-      const std::string name = req.matches[1];
-      if (!maps.remove(name)) (void)maps.get(name, "name");  // throws the 404 listing what is loaded
+      std::string name = req.matches[1];
+      const std::string ext = name.size() > 3 ? name.substr(name.size() - 3) : "";
+      if (ext == ".bt" || ext == ".ot") name.resize(name.size() - 3);  // loaded as "forest.bt", held as "forest"
+      if (!maps.remove(name)) (void)maps.get(name, "name");            // throws the 404 listing what is loaded
       const std::lock_guard<std::mutex> lock(roadmapsMutex);
       roadmaps.remove_if([&](const auto& r) { return r.second->map == name; });
       return Outcome{200, json{{"name", name}, {"unloaded", true}}};

@@ -124,7 +124,7 @@ TEST(Service, HealthAndMapsLoadListAndUnload) {
   ASSERT_EQ(list["maps"].size(), 1U);
   EXPECT_EQ(list["maps"][0]["name"], "boxes");
   expectError(post(c, "/v1/maps", {{"name", "boxes"}, {"unknown", "free"}}), 409, "unknown");
-  EXPECT_EQ(c.Delete("/v1/maps/boxes")->status, 200);
+  EXPECT_EQ(c.Delete("/v1/maps/boxes.bt")->status, 200);  // the name it was loaded by
   EXPECT_EQ(c.Delete("/v1/maps/boxes")->status, 404);
   EXPECT_TRUE(body(c.Get("/v1/maps"))["maps"].empty());
 }
