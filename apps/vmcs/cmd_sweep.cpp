@@ -63,8 +63,20 @@ Command addSweepCommand(CLI::App& app) {
       if (!db->empty()) experiments::checkResultsDbTarget(*db);  // before the sweep, not after it
       const auto total = experiments::enumerateRuns(e).size();
       if (!*quiet) {
-        opts->progress = [](long long done, long long all, double elapsed) {
+        // A bar redrawn in place on a terminal; plain lines elsewhere (Slurm logs, files), at most
+        // one per 10 s and one at the end, so a log holds no carriage returns.
+        const bool tty = ::isatty(STDERR_FILENO) == 1;
+        auto lastLine = std::make_shared<double>(-1e300);
+        opts->progress = [tty, lastLine](long long done, long long all, double elapsed) {
           const double eta = done > 0 ? elapsed / static_cast<double>(done) * static_cast<double>(all - done) : 0.0;
+          if (!tty) {
+            if (done != all && elapsed - *lastLine < 10.0) return;
+            *lastLine = elapsed;
+            std::cerr << "vmcs sweep: " << done << "/" << all << " runs, " << std::fixed << std::setprecision(0)
+                      << elapsed << " s, ETA " << eta << " s\n"
+                      << std::defaultfloat << std::flush;
+            return;
+          }
           const int width = 30;
           const int filled = all > 0 ? static_cast<int>(width * done / all) : width;
           std::cerr << "\r  [" << std::string(static_cast<std::size_t>(filled), '#')
@@ -75,7 +87,7 @@ Command addSweepCommand(CLI::App& app) {
                   << opts->threads << " threads -> " << *out << "\n";
       }
       const long long ran = experiments::runSweep(e, *out, *opts);
-      if (!*quiet) std::cerr << "\n";
+      if (!*quiet && ::isatty(STDERR_FILENO) == 1) std::cerr << "\n";  // end the bar's line
       std::cout << "vmcs sweep: " << ran << " runs done now, results in " << *out << "\n";
       if (!db->empty()) {
         experiments::writeResultsDb(experiments::readResultRows({*out}), *db);

@@ -535,6 +535,16 @@ TEST(Cli, SummaryShowsContactsAndDiagnostics) {
   fs::remove_all(d);
 }
 
+TEST(CliSweep, ProgressIsPlainLinesWhenStderrIsNotATerminal) {
+  const fs::path d = scratch("progress");
+  write(d / "e.yaml", "name: e\nseed: 3\nseeds: 3\nschemes: [vmcs]\nscenario: {time: {timeout_s: 3}}\n");
+  const Result s = run("sweep " + (d / "e.yaml").string() + " -j 1 -o " + (d / "r.jsonl").string());
+  ASSERT_EQ(s.status, 0) << s.out;
+  EXPECT_EQ(s.out.find('\r'), std::string::npos) << s.out;  // no bar redrawn into a log
+  EXPECT_NE(s.out.find("vmcs sweep: 3/3 runs, "), std::string::npos) << s.out;
+  fs::remove_all(d);
+}
+
 TEST(CliSweep, ListPrintsTheRunsAndTheirSeedsWithoutRunning) {
   const fs::path d = scratch("list");
   write(d / "e.yaml",
