@@ -1,6 +1,8 @@
 // vmcs map info / vmcs map generate / vmcs map convert.
 #include "commands.hpp"
 
+#include "vmcs/service/map_store.hpp"
+
 #include "vmcs/mapping/generators.hpp"
 #include "vmcs/mapping/occupancy_world.hpp"
 #include "vmcs/mapping/point_cloud.hpp"
@@ -21,20 +23,7 @@ void printInfo(const mapping::OccupancyWorld& w, bool json) {
   const mapping::MapInfo& i = w.info();
   const auto dims = w.gridDims();
   if (json) {
-    nlohmann::json j{{"file", i.file},
-                     {"name", std::filesystem::path(i.file).stem().string()},
-                     {"frame", "map"},  // runs on the map use its frame as the world frame
-                     {"tree_type", i.treeType},
-                     {"resolution_m", i.resolution},
-                     {"bounds_min_m", {i.bounds.min.x(), i.bounds.min.y(), i.bounds.min.z()}},
-                     {"bounds_max_m", {i.bounds.max.x(), i.bounds.max.y(), i.bounds.max.z()}},
-                     {"nodes", i.nodes},
-                     {"leaves", i.leaves},
-                     {"occupied_volume_m3", i.occupiedVolume},
-                     {"free_volume_m3", i.freeVolume},
-                     {"unknown_volume_m3", i.unknownVolume},
-                     {"occupancy_threshold", i.occupancyThreshold},
-                     {"grid_cells", {dims[0], dims[1], dims[2]}}};
+    const nlohmann::json j = service::mapInfoJson(w);  // the fields GET /v1/maps answers too
     std::cout << j.dump(2) << "\n";
     return;
   }

@@ -1,6 +1,7 @@
 #include "vmcs/service/map_store.hpp"
 
 #include <chrono>
+#include <functional>
 #include <system_error>
 
 namespace vmcs::service {
@@ -86,21 +87,9 @@ MapStore::Entry MapStore::load(const std::string& name, mapping::UnknownPolicy u
                              mapping::toString(it->second.world->unknownPolicy()) + "; DELETE /v1/maps/" + key +
                              " first to load it with '" + mapping::toString(unknown) + "'");
     }
-    if (static_cast<int>(maps_.size()) >= maxMaps_)
-      throw RequestError(409, "name",
-                         "name: " + std::to_string(maxMaps_) + " maps are loaded (--max-maps); DELETE one first");
+    checkRoom();
   }
-  const auto t0 = std::chrono::steady_clock::now();
-  std::shared_ptr<const mapping::OccupancyWorld> world;
-  try {
-    world = mapping::OccupancyWorld::load(file.string(), unknown);
-  } catch (const mapping::InputError& e) {
-    throw RequestError(422, "name", std::string("name: ") + e.what());
-  }
-  Entry e{key, world, "map-dir", std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count()};
-  const std::lock_guard<std::mutex> lock(mutex_);
-  maps_[key] = e;
-  return e;
+  return add(key, "map-dir", "name", [&] { return mapping::OccupancyWorld::load(file.string(), unknown); });
 }
 
 MapStore::Entry MapStore::upload(const std::string& name, const std::string& bytes, mapping::UnknownPolicy unknown) {
@@ -110,20 +99,30 @@ MapStore::Entry MapStore::upload(const std::string& name, const std::string& byt
     const std::lock_guard<std::mutex> lock(mutex_);
     if (maps_.count(name) != 0)
       throw RequestError(409, "name", "name: a map '" + name + "' is loaded; DELETE /v1/maps/" + name + " first");
-    if (static_cast<int>(maps_.size()) >= maxMaps_)
-      throw RequestError(409, "name",
-                         "name: " + std::to_string(maxMaps_) + " maps are loaded (--max-maps); DELETE one first");
+    checkRoom();
   }
+  return add(name, "upload", "body",
+             [&] { return mapping::OccupancyWorld::fromBytes(bytes, name + " (uploaded)", unknown); });
+}
+
+void MapStore::checkRoom() const {
+  if (static_cast<int>(maps_.size()) >= maxMaps_)
+    throw RequestError(409, "name",
+                       "name: " + std::to_string(maxMaps_) + " maps are loaded (--max-maps); DELETE one first");
+}
+
+MapStore::Entry MapStore::add(const std::string& key, const char* source, const std::string& field,
+                              const std::function<std::unique_ptr<mapping::OccupancyWorld>()>& make) {
   const auto t0 = std::chrono::steady_clock::now();
   std::shared_ptr<const mapping::OccupancyWorld> world;
   try {
-    world = mapping::OccupancyWorld::fromBytes(bytes, name + " (uploaded)", unknown);
+    world = make();
   } catch (const mapping::InputError& e) {
-    throw RequestError(422, "body", std::string("body: ") + e.what());
+    throw RequestError(422, field, field + ": " + e.what());
   }
-  Entry e{name, world, "upload", std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count()};
+  Entry e{key, world, source, std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count()};
   const std::lock_guard<std::mutex> lock(mutex_);
-  maps_[name] = e;
+  maps_[key] = e;
   return e;
 }
 

@@ -151,6 +151,16 @@ std::map<std::string, std::string> params(const json& j) {
   return out;
 }
 
+/// A loaded map as GET and POST /v1/maps answer it: `vmcs map info --json` and how it was loaded.
+json entryJson(const MapStore::Entry& e) {
+  json j = mapInfoJson(*e.world);
+  j["name"] = e.name;
+  j["source"] = e.source;
+  j["unknown"] = mapping::toString(e.world->unknownPolicy());
+  j["load_time_s"] = e.loadSeconds;
+  return j;
+}
+
 void checkPlanner(const std::string& planner) {
   const auto names = baselines::plannerNames();
   if (std::find(names.begin(), names.end(), planner) != names.end()) return;
@@ -554,14 +564,7 @@ struct Server::Impl {
     });
     on("GET", "/v1/maps", [this](const httplib::Request&) {
       json list = json::array();
-      for (const auto& e : maps.list()) {
-        json j = mapInfoJson(*e.world);
-        j["name"] = e.name;
-        j["source"] = e.source;
-        j["unknown"] = mapping::toString(e.world->unknownPolicy());
-        j["load_time_s"] = e.loadSeconds;
-        list.push_back(j);
-      }
+      for (const auto& e : maps.list()) list.push_back(entryJson(e));
       return Outcome{200, json{{"maps", list}}};
     });
     on("POST", "/v1/maps", [this](const httplib::Request& req) {
@@ -586,12 +589,7 @@ struct Server::Impl {
           throw RequestError(400, "unknown", "unknown: expected 'occupied' or 'free', got '" + unknown + "'");
         e = maps.load(text(j, "name", "", true), mapping::parseUnknownPolicy(unknown));
       }
-      json info = mapInfoJson(*e.world);
-      info["name"] = e.name;
-      info["source"] = e.source;
-      info["unknown"] = mapping::toString(e.world->unknownPolicy());
-      info["load_time_s"] = e.loadSeconds;
-      return Outcome{201, info};
+      return Outcome{201, entryJson(e)};
     });
     on("DELETE", "/v1/maps/{name}", [this](const httplib::Request& req) {
       std::string name = req.matches[1];

@@ -9,6 +9,7 @@
 
 #include <chrono>
 #include <filesystem>
+#include <functional>
 #include <map>
 #include <memory>
 #include <mutex>
@@ -63,6 +64,11 @@ class MapStore {
 
  private:
   void checkName(const std::string& name, const std::string& field) const;
+  /// Throws 409 when --max-maps maps are loaded (call with mutex_ held).
+  void checkRoom() const;
+  /// Makes a world with @p make (its InputError becomes 422 naming @p field), times it, holds it as @p key.
+  Entry add(const std::string& key, const char* source, const std::string& field,
+            const std::function<std::unique_ptr<mapping::OccupancyWorld>()>& make);
 
   std::filesystem::path dir_;  // canonical
   int maxMaps_;
