@@ -3,7 +3,6 @@
 
 #include "vmcs/baselines/path_planner.hpp"
 #include "vmcs/mapping/environment.hpp"
-#include "vmcs/mapping/input_file.hpp"
 #include "vmcs/mapping/occupancy_world.hpp"
 #include "vmcs/mapping/sensed_map.hpp"
 #include "vmcs/service/load_test.hpp"
@@ -292,11 +291,7 @@ Command addBenchCommand(CLI::App& app) {
         o.mapFile = *map;
         o.seed = *seed;
         o.budgetS = *budget;
-        if (!tokenFile->empty()) {
-          std::string t = mapping::readInputFile(*tokenFile, 4096, "a file holding a bearer token");
-          while (!t.empty() && std::isspace(static_cast<unsigned char>(t.back())) != 0) t.pop_back();
-          o.token = t;
-        }
+        if (!tokenFile->empty()) o.token = readTokenFile(*tokenFile);
         o.progress = [](const std::string& line) { std::cerr << "vmcs bench --service: " << line << std::endl; };
         const nlohmann::json out = service::runLoadBenchmark(o);
         std::cout << out.dump(2) << "\n";

@@ -2,7 +2,6 @@
 #include "commands.hpp"
 
 #include "vmcs/mapping/environment.hpp"
-#include "vmcs/mapping/input_file.hpp"
 #include "vmcs/service/server.hpp"
 
 #include <chrono>
@@ -55,13 +54,7 @@ Command addServeCommand(CLI::App& app) {
       service::ServerOptions opt = *o;
       opt.mapDir = *mapDir;
       opt.dataDir = *dataDir;
-      if (!tokenFile->empty()) {
-        std::string t = mapping::readInputFile(*tokenFile, 4096, "a file holding a bearer token");
-        while (!t.empty() && (t.back() == '\n' || t.back() == '\r' || t.back() == ' ')) t.pop_back();
-        if (t.empty() || t.find_first_of(" \t\r\n") != std::string::npos)
-          throw mapping::InputError(*tokenFile + ": expected one token (no spaces) on one line");
-        opt.token = t;
-      }
+      if (!tokenFile->empty()) opt.token = readTokenFile(*tokenFile);
       if (!std::filesystem::exists(opt.dataDir)) std::filesystem::create_directories(opt.dataDir);
       catchStopSignals();
       service::Server server(opt);

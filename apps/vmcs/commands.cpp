@@ -3,6 +3,7 @@
 #include <csignal>
 
 #include "vmcs/mapping/environment.hpp"
+#include "vmcs/mapping/input_file.hpp"
 
 #include <iostream>
 #include <stdexcept>
@@ -45,6 +46,14 @@ int reportErrors(const char* name, const std::function<int()>& body) {
     std::cerr << "vmcs " << name << ": failed: " << e.what() << "\n";
     return 1;
   }
+}
+
+std::string readTokenFile(const std::string& path) {
+  std::string t = mapping::readInputFile(path, 4096, "a file holding a bearer token");
+  while (!t.empty() && (t.back() == '\n' || t.back() == '\r' || t.back() == ' ')) t.pop_back();
+  if (t.empty() || t.find_first_of(" \t\r\n") != std::string::npos)
+    throw mapping::InputError(path + ": expected one token (no spaces) on one line");
+  return t;
 }
 
 }  // namespace vmcs::app

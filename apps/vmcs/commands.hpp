@@ -6,6 +6,7 @@
 
 #include <functional>
 #include <stdexcept>
+#include <string>
 
 namespace vmcs::app {
 
@@ -45,5 +46,9 @@ void catchStopSignals();
 /// (mapping::InputError, std::invalid_argument) prints "vmcs NAME: error: ..." and gives 2,
 /// any other failure prints "vmcs NAME: failed: ..." and gives 1.
 int reportErrors(const char* name, const std::function<int()>& body);
+
+/// The bearer token in @p path (`serve` and `bench --service` --token-file): one token, no
+/// spaces, on one line; throws mapping::InputError naming the file otherwise.
+[[nodiscard]] std::string readTokenFile(const std::string& path);
 
 }  // namespace vmcs::app
