@@ -21,6 +21,30 @@ foreach(f IN LISTS vmcs_python)
 endforeach()
 install(FILES ${vmcs_python} DESTINATION ${CMAKE_INSTALL_DATADIR}/vmcs/python)
 
+# Shipped maps, example scenarios and experiment files, which the CLI finds by name
+# ('vmcs run forest', 'vmcs sweep fig8', 'vmcs plan --map urban'). The layout keeps the
+# files' relative paths (../../maps/forest.bt, ../scenarios/default.yaml) valid. The *-real
+# files are left out: they name the map in ../shared, which is not part of the project.
+file(GLOB vmcs_example_scenarios CONFIGURE_DEPENDS "${PROJECT_SOURCE_DIR}/docs/scenarios/*.yaml")
+file(GLOB vmcs_example_experiments CONFIGURE_DEPENDS "${PROJECT_SOURCE_DIR}/docs/experiments/*.yaml")
+list(FILTER vmcs_example_experiments EXCLUDE REGEX "-real\\.yaml$")
+function(vmcs_ship folder)
+  foreach(src IN LISTS ARGN)
+    get_filename_component(name "${src}" NAME)
+    add_custom_command(OUTPUT "${VMCS_SHARE_DIR}/${folder}/${name}"
+      COMMAND ${CMAKE_COMMAND} -E copy "${src}" "${VMCS_SHARE_DIR}/${folder}/${name}"
+      DEPENDS "${src}" VERBATIM)
+    list(APPEND vmcs_share_outputs "${VMCS_SHARE_DIR}/${folder}/${name}")
+  endforeach()
+  set(vmcs_share_outputs "${vmcs_share_outputs}" PARENT_SCOPE)
+  install(FILES ${ARGN} DESTINATION ${CMAKE_INSTALL_DATADIR}/vmcs/${folder})
+endfunction()
+set(vmcs_maps "${PROJECT_SOURCE_DIR}/maps")
+vmcs_ship(maps "${vmcs_maps}/forest.bt" "${vmcs_maps}/urban.bt" "${vmcs_maps}/boxes.bt" "${vmcs_maps}/forest.yaml"
+          "${vmcs_maps}/urban.yaml" "${vmcs_maps}/boxes.yaml")
+vmcs_ship(examples/scenarios ${vmcs_example_scenarios})
+vmcs_ship(examples/experiments ${vmcs_example_experiments})
+
 # The replay viewer: our viewer.js + three.js (npm, pinned in package-lock.json) bundled by
 # esbuild into one script that 'vmcs replay' inlines into each page. npm packages are
 # installed by scripts/install-deps.sh (npm ci), never downloaded during the build.

@@ -233,9 +233,10 @@ Command addBenchCommand(CLI::App& app) {
       ->capture_default_str()
       ->check(CLI::Range(1, 100000));
   auto sensing = std::make_shared<bool>(false);
-  auto map = std::make_shared<std::string>("maps/forest.bt");
+  auto map = std::make_shared<std::string>("forest");
   app.add_flag("--sensing", *sensing, "Benchmark ray-cast sensing in a map instead (rays/s, RTF of 50 UVs)");
-  app.add_option("--map", *map, "Map for --sensing and --service")->capture_default_str();
+  app.add_option("--map", *map, "Map for --sensing and --service: a file, or a shipped map by name")
+      ->capture_default_str();
   auto sizes = std::make_shared<std::vector<int>>(std::vector<int>{10, 50, 200, 1000});
   auto simTime = std::make_shared<double>(10.0);
   auto repeat = std::make_shared<int>(3);
@@ -288,7 +289,7 @@ Command addBenchCommand(CLI::App& app) {
     if (*serviceMode) {
       return reportErrors("bench", [&]() -> int {
         service::LoadOptions o = *svc;
-        o.mapFile = *map;
+        o.mapFile = resolveShipped(*map, Shipped::Map);
         o.seed = *seed;
         o.budgetS = *budget;
         if (!tokenFile->empty()) o.token = readTokenFile(*tokenFile);
@@ -311,7 +312,9 @@ Command addBenchCommand(CLI::App& app) {
     if (*planning) {
       nlohmann::json out;
       try {
-        benchPlanning({"maps/forest.bt", "maps/urban.bt", "maps/boxes.bt"}, *queries, *budget, *seed, out);
+        benchPlanning({resolveShipped("forest", Shipped::Map), resolveShipped("urban", Shipped::Map),
+                       resolveShipped("boxes", Shipped::Map)},
+                      *queries, *budget, *seed, out);
       } catch (const std::exception& e) {
         std::cerr << "vmcs bench: error: " << e.what() << "\n";
         return kExitBadInput;
@@ -322,7 +325,8 @@ Command addBenchCommand(CLI::App& app) {
     if (*sensing) {
       nlohmann::json out;
       try {
-        benchSensing(*map, *simTime, *seed, sizes->size() == 1 ? sizes->front() : 50, out);
+        benchSensing(resolveShipped(*map, Shipped::Map), *simTime, *seed, sizes->size() == 1 ? sizes->front() : 50,
+                     out);
       } catch (const std::exception& e) {
         std::cerr << "vmcs bench: error: " << e.what() << "\n";
         return kExitBadInput;

@@ -50,7 +50,9 @@ Command addMapCommand(CLI::App& app) {
   CLI::App* info = app.add_subcommand("info", "Resolution, bounds and occupied/free/unknown volume of a .bt/.ot map");
   auto file = std::make_shared<std::string>();
   auto json = std::make_shared<bool>(false);
-  info->add_option("file", *file, "OctoMap file (.bt or .ot)")->required();
+  info->add_option("file", *file, "OctoMap file (.bt or .ot), or a shipped map by name")
+      ->required()
+      ->transform(shippedFile(Shipped::Map));
   info->add_flag("--json", *json, "Print JSON instead of text");
 
   CLI::App* gen = app.add_subcommand("generate", "Write a seeded cluttered world (forest, urban, boxes) as a .bt file");

@@ -25,7 +25,9 @@ Command addPlanCommand(CLI::App& app) {
   auto seed = std::make_shared<std::uint64_t>(1);
   std::string names;
   for (const auto& n : baselines::plannerNames()) names += (names.empty() ? "" : ", ") + n;
-  app.add_option("--map", *map, "OctoMap world (.bt/.ot)")->required();
+  app.add_option("--map", *map, "OctoMap world (.bt/.ot), or a shipped map by name (forest, urban, boxes)")
+      ->required()
+      ->transform(shippedFile(Shipped::Map));
   app.add_option("--from", *from, "Start x,y,z in m (map frame)")->required()->delimiter(',')->expected(3);
   app.add_option("--to", *to, "Goal x,y,z in m (map frame)")->required()->delimiter(',')->expected(3);
   app.add_option("--planner", req->planner, "OMPL planner: " + names)->capture_default_str();

@@ -40,8 +40,10 @@ struct ScenarioFlags {
   std::optional<std::string> map, unknown;
 
   void add(CLI::App& app) {
-    app.add_option("scenario", file, "Scenario YAML file (default: the embedded default scenario; see 'vmcs scenario')")
-        ->check(CLI::ExistingFile);
+    app.add_option("scenario", file,
+                   "Scenario YAML file, or a shipped scenario by name (forest, urban, boxes, default, ...) "
+                   "(default: the embedded default scenario; see 'vmcs scenario')")
+        ->transform(shippedFile(Shipped::Scenario));
     app.add_option("-n,--uvs", uvs, "Number of UVs |N| (uvs.count)");
     app.add_option("-m,--targets", targets, "Number of targets |M| for a batch mission (mission.targets)");
     app.add_option("-w,--comm-range", commRange, "Communication range D_n = W_max in m (network.range_m)");
@@ -62,7 +64,8 @@ struct ScenarioFlags {
         ->check(CLI::IsMember({"delivered", "targets_empty"}));
     app.add_option("--mapping", mappings, "Extra non-movement mapping(s) besides move (vmcs.mappings)")
         ->check(CLI::IsMember({"tx_power"}));
-    app.add_option("--map", map, "OctoMap world (.bt/.ot) instead of open space (world.map)");
+    app.add_option("--map", map, "OctoMap world (.bt/.ot), or a shipped map by name, instead of open space (world.map)")
+        ->transform(shippedFile(Shipped::Map));
     app.add_option("--unknown", unknown, "Never-observed cells count as (world.unknown)")
         ->check(CLI::IsMember({"occupied", "free"}));
   }

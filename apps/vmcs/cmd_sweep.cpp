@@ -24,9 +24,11 @@ Command addSweepCommand(CLI::App& app) {
   auto db = std::make_shared<std::string>();
   auto list = std::make_shared<bool>(false);
   opts->threads = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
-  app.add_option("experiment", *file, "Experiment YAML (base scenario, parameters, schemes, seeds)")
+  app.add_option("experiment", *file,
+                 "Experiment YAML (base scenario, parameters, schemes, seeds), or a shipped experiment by name "
+                 "(fig8, cluttered, ...)")
       ->required()
-      ->check(CLI::ExistingFile);
+      ->transform(shippedFile(Shipped::Experiment));
   app.add_option("-o,--output", *out, "Results: one JSON line per run, appended as runs finish")->capture_default_str();
   app.add_option("-j,--threads", opts->threads, "Parallel runs (results do not depend on it)")
       ->capture_default_str()

@@ -31,14 +31,6 @@ namespace fs = std::filesystem;
 
 namespace {
 
-/// share/vmcs beside the executable's bin/ (build tree and install tree alike), or $VMCS_DATA_DIR.
-fs::path dataDir() {
-  if (const char* d = std::getenv("VMCS_DATA_DIR"); d != nullptr && *d != '\0') return d;
-  std::error_code ec;
-  const fs::path exe = fs::read_symlink("/proc/self/exe", ec);
-  return exe.parent_path().parent_path() / "share" / "vmcs";
-}
-
 fs::path dataFile(const std::string& name, const char* what) {
   fs::path p = dataDir() / name;
   if (!fs::exists(p)) {

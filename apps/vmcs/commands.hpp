@@ -4,9 +4,11 @@
 
 #include <CLI/CLI.hpp>
 
+#include <filesystem>
 #include <functional>
 #include <stdexcept>
 #include <string>
+#include <vector>
 
 namespace vmcs::app {
 
@@ -46,6 +48,29 @@ void catchStopSignals();
 /// (mapping::InputError, std::invalid_argument) prints "vmcs NAME: error: ..." and gives 2,
 /// any other failure prints "vmcs NAME: failed: ..." and gives 1.
 int reportErrors(const char* name, const std::function<int()>& body);
+
+/// The shipped data (maps, example scenarios and experiments, render and replay files):
+/// $VMCS_DATA_DIR if set, else share/vmcs beside the executable's bin/ (the build tree
+/// mirrors the install tree, so both find it the same way).
+[[nodiscard]] std::filesystem::path dataDir();
+
+/// What a shipped name stands for, and where under dataDir() it is looked up.
+enum class Shipped {
+  Map,         ///< maps/NAME.bt, maps/NAME.ot
+  Scenario,    ///< maps/NAME.yaml (a map's scenario), examples/scenarios/NAME.yaml
+  Experiment,  ///< examples/experiments/NAME.yaml
+};
+
+/// @p arg itself when it is a path that exists, or has a folder or an extension (so that a
+/// missing file is reported by the reader under the name the user gave); otherwise the
+/// shipped file of that name ("forest" -> dataDir()/maps/forest.bt). Throws
+/// mapping::InputError naming the shipped names when there is none.
+[[nodiscard]] std::string resolveShipped(const std::string& arg, Shipped kind);
+/// A CLI11 transform for a file argument that may also be a shipped name: replaces the
+/// value by resolveShipped()'s path; the error otherwise says what would work.
+[[nodiscard]] CLI::Validator shippedFile(Shipped kind);
+/// The names resolveShipped() accepts for @p kind, sorted.
+[[nodiscard]] std::vector<std::string> shippedNames(Shipped kind);
 
 /// The bearer token in @p path (`serve` and `bench --service` --token-file): one token, no
 /// spaces, on one line; throws mapping::InputError naming the file otherwise.

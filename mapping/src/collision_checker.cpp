@@ -30,11 +30,11 @@ std::unique_ptr<BodyChecker> OccupancyWorld::makeBodyChecker(double radius) cons
 }
 
 bool CollisionChecker::collides(const Vec3& p) {
-  // Broad phase: far from every blocking cell nothing can touch.
-  // The field can overstate the true distance by up to ~1.23 cells (cell-centre sampling),
-  // so only points more than two cells beyond the radius are surely free. Unknown cells block
-  // under the Occupied policy, so the field also clears them: the scan below is not needed.
-  if (world_.clearance(p) > radius_ + 2.0 * world_.resolution()) return false;
+  // Broad phase: farther than the radius from every blocking cell nothing can touch. The
+  // bound is exact (never above the true distance), so FCL's answer would be the same.
+  // Unknown cells block under the Occupied policy, so the field also clears them: the scan
+  // below is not needed.
+  if (world_.clearanceLowerBound(p) > radius_) return false;
   if (world_.unknownPolicy() == UnknownPolicy::Occupied && world_.touchesUnknown(p, radius_)) return true;
   ++fclQueries_;
   impl_->sphereObject->setTranslation(p);

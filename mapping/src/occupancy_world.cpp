@@ -462,6 +462,22 @@ double OccupancyWorld::clearance(const Vec3& p) const {
   return static_cast<double>(clearance_[index(i, j, k)]);
 }
 
+double OccupancyWorld::clearanceLowerBound(const Vec3& p) const {
+  const Vec3 q = (p - origin_) / res_;
+  const int i = std::clamp(static_cast<int>(std::floor(q.x())), 0, nx_ - 1);
+  const int j = std::clamp(static_cast<int>(std::floor(q.y())), 0, ny_ - 1);
+  const int k = std::clamp(static_cast<int>(std::floor(q.z())), 0, nz_ - 1);
+  if (blockedCell(i, j, k)) return 0.0;
+  const double field = static_cast<double>(clearance_[index(i, j, k)]);
+  if (!std::isfinite(field)) return field;
+  // field = (D - 1/2) res with D the centre-to-centre distance (cells) to the nearest
+  // blocking cell; that cell's box is at least (D - sqrt(3)/2) res from our centre, and p
+  // is |p - centre| from it. 1e-4 m covers the field's float rounding (maps <= 1 km).
+  const Vec3 centre = origin_ + (Vec3(i, j, k) + Vec3::Constant(0.5)) * res_;
+  constexpr double kSlack = 0.8660254037844386 - 0.5;
+  return std::max(0.0, field - kSlack * res_ - (p - centre).norm() - 1e-4);
+}
+
 template <class Pred>
 bool OccupancyWorld::sphereTouches(const Vec3& p, double radius, Pred pred) const {
   const Vec3 lo = (p - Vec3::Constant(radius) - origin_) / res_;

@@ -154,6 +154,38 @@ TEST(Cli, BadFlagsExitTwo) {
   fs::remove_all(d);
 }
 
+TEST(Cli, ShippedMapsScenariosAndExperimentsAreFoundByNameFromAnyFolder) {
+  const fs::path d = scratch("shipped");  // no maps/ here: only the data dir has them
+  const Result runForest = run("run forest -d 3 -o out", d);
+  EXPECT_EQ(runForest.status, 0) << runForest.out;
+  ASSERT_TRUE(fs::exists(d / "out" / "scenario.yaml"));
+  std::ifstream used(d / "out" / "scenario.yaml");
+  const std::string text((std::istreambuf_iterator<char>(used)), std::istreambuf_iterator<char>());
+  EXPECT_NE(text.find("share/vmcs/maps/forest.bt"), std::string::npos) << text.substr(0, 400);
+
+  const Result info = run("map info urban --json", d);
+  EXPECT_EQ(info.status, 0) << info.out;
+  EXPECT_EQ(nlohmann::json::parse(info.out)["name"], "urban");
+  EXPECT_EQ(run("plan --map boxes --from 2,2,2 --to 3,3,2", d).status, 0);
+  const Result list = run("sweep fig8 --list", d);
+  EXPECT_EQ(list.status, 0) << list.out;
+  EXPECT_NE(list.out.find("\"seed\""), std::string::npos);
+
+  // An unknown name lists what would work; a name with a folder or an extension is a path.
+  const Result bad = run("run nosuch -o out2", d);
+  EXPECT_EQ(bad.status, 2);
+  EXPECT_NE(bad.out.find("nosuch: no such file, and no shipped scenario of that name (shipped: boxes, default, forest"),
+            std::string::npos)
+      << bad.out;
+  const Result badMap = run("plan --map forst --from 1,1,1 --to 2,2,2", d);
+  EXPECT_EQ(badMap.status, 2);
+  EXPECT_NE(badMap.out.find("shipped: boxes, forest, urban"), std::string::npos) << badMap.out;
+  EXPECT_NE(run("run ./forest -o out3", d).out.find("./forest: no such file"), std::string::npos);
+  EXPECT_FALSE(fs::exists(d / "out2"));
+  EXPECT_FALSE(fs::exists(d / "out3"));
+  fs::remove_all(d);
+}
+
 TEST(Cli, UnwritableOrForeignOutputFolderExitsTwo) {
   const fs::path d = scratch("unwritable");
   const fs::path file = d / "not-a-folder";

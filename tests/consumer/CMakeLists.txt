@@ -7,6 +7,7 @@ add_test(NAME consumer.find_package
     -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/work
     -DCONFIG=$<CONFIG>
     -DCONSUMER_SANITIZE=${VMCS_SANITIZE}
+    -DCHECK_CLI=ON
     -P ${CMAKE_CURRENT_SOURCE_DIR}/run_consumer.cmake)
 set_tests_properties(consumer.find_package PROPERTIES TIMEOUT 600 RUN_SERIAL TRUE)
 

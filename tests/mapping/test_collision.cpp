@@ -2,9 +2,13 @@
 #include "map_fixtures.hpp"
 #include "vmcs/mapping/collision_checker.hpp"
 
+#include <fcl/fcl.h>
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <limits>
 #include <random>
+#include <vector>
 
 using namespace vmcs::mapping;
 
@@ -36,4 +40,84 @@ TEST(Collision, UnknownCellsCollideOnlyWhenTheyCountAsOccupied) {
   const Vec3 p(8.2, 2.0, 2.0);  // overlaps the unknown slab x >= 8
   EXPECT_TRUE(a.collides(p));
   EXPECT_FALSE(b.collides(p));  // FCL itself counts unknown as free
+}
+
+namespace {
+/// A 12 x 12 x 6 m world at 0.5 m with 400 random occupied cells (some in clusters), the
+/// rest free: obstacles of every shape near which the broad phase must hand over to FCL.
+std::shared_ptr<octomap::OcTree> clutterWorld() {
+  auto t = std::make_shared<octomap::OcTree>(0.5);
+  for (double x = 0.25; x < 12.0; x += 0.5)
+    for (double y = 0.25; y < 12.0; y += 0.5)
+      for (double z = 0.25; z < 6.0; z += 0.5)
+        t->updateNode(octomap::point3d(static_cast<float>(x), static_cast<float>(y), static_cast<float>(z)), false,
+                      true);
+  std::mt19937_64 rng(17);
+  std::uniform_int_distribution<int> ix(0, 23), iz(0, 11), grow(0, 2);
+  for (int k = 0; k < 400; ++k) {
+    const int i = ix(rng), j = ix(rng), l = iz(rng), n = grow(rng);
+    for (int a = 0; a <= n; ++a)
+      t->updateNode(octomap::point3d(static_cast<float>(0.25 + 0.5 * std::min(23, i + a)),
+                                     static_cast<float>(0.25 + 0.5 * j), static_cast<float>(0.25 + 0.5 * l)),
+                    true, true);
+  }
+  t->updateInnerOccupancy();
+  return t;
+}
+}  // namespace
+
+TEST(Collision, TheBroadPhaseBoundNeverExceedsTheDistanceToAnyBlockingCell) {
+  const OccupancyWorld w(clutterWorld(), UnknownPolicy::Occupied, "clutter");
+  // Brute force: every blocking cell's box of the grid.
+  std::vector<Aabb> boxes;
+  const auto& t = w.tree();
+  for (auto it = t.begin_leafs(), end = t.end_leafs(); it != end; ++it) {
+    if (!t.isNodeOccupied(*it)) continue;
+    const double h = 0.5 * it.getSize();
+    const Vec3 c(it.getX(), it.getY(), it.getZ());
+    boxes.push_back({c - Vec3::Constant(h), c + Vec3::Constant(h)});
+  }
+  ASSERT_GT(boxes.size(), 300U);
+  std::mt19937_64 rng(5);
+  std::uniform_real_distribution<double> u(0.0, 12.0), uz(0.0, 6.0);
+  double worstSlack = 0.0;
+  for (int k = 0; k < 4000; ++k) {
+    const Vec3 p(u(rng), u(rng), uz(rng));
+    double d = std::numeric_limits<double>::infinity();
+    for (const Aabb& b : boxes) d = std::min(d, (p.cwiseMax(b.min).cwiseMin(b.max) - p).norm());
+    const double lb = w.clearanceLowerBound(p);
+    EXPECT_LE(lb, d) << p.transpose();
+    worstSlack = std::max(worstSlack, d - lb);
+  }
+  // Not loose either: at most the centre-to-surface slack (0.37 cells) plus twice p's
+  // distance to its cell centre (<= 1.74 cells) and the float margin.
+  EXPECT_LT(worstSlack, 2.11 * w.resolution());
+  EXPECT_GT(worstSlack, 0.5 * w.resolution());  // the brute force saw cells near the points
+}
+
+TEST(Collision, AnswersExactlyAsFclAloneNearClutter) {
+  const OccupancyWorld w(clutterWorld(), UnknownPolicy::Free, "clutter");  // FCL's own unknown rule
+  long long fcl = 0;
+  for (const double radius : {0.3, 0.5, 1.1}) {
+    CollisionChecker c(w, radius);
+    const fcl::CollisionObject<double> treeObject(
+        std::shared_ptr<fcl::CollisionGeometry<double>>(std::make_shared<fcl::OcTree<double>>(w.sharedTree())));
+    fcl::CollisionObject<double> sphere(std::make_shared<fcl::Sphere<double>>(radius));
+    std::mt19937_64 rng(11);
+    std::uniform_real_distribution<double> u(0.0, 12.0), uz(0.0, 6.0);
+    int hits = 0;
+    for (int k = 0; k < 3000; ++k) {
+      const Vec3 p(u(rng), u(rng), uz(rng));
+      sphere.setTranslation(p);
+      sphere.computeAABB();
+      fcl::CollisionRequest<double> request;
+      fcl::CollisionResult<double> result;
+      fcl::collide(&sphere, &treeObject, request, result);
+      EXPECT_EQ(c.collides(p), result.isCollision()) << "radius " << radius << " at " << p.transpose();
+      hits += result.isCollision() ? 1 : 0;
+    }
+    EXPECT_GT(hits, 100) << radius;
+    fcl += c.fclQueries();
+  }
+  EXPECT_LT(fcl, 3 * 3000);  // the broad phase decided some
 }

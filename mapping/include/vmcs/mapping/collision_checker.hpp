@@ -13,7 +13,7 @@ namespace vmcs::mapping {
 /// FCL counts unknown cells as free; under UnknownPolicy::Occupied a sphere that
 /// overlaps an unknown cell collides too (checked on the world's grid), so the policy
 /// holds here as everywhere. The world's clearance field is used as a broad phase:
-/// FCL runs only where the clearance is below radius + two cells (the field's error).
+/// FCL runs only where its guaranteed lower bound (clearanceLowerBound) is within the radius.
 ///
 /// Thread-safety rule: one CollisionChecker per thread (FCL collision objects are not
 /// shared across threads).

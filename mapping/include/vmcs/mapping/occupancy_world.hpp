@@ -102,6 +102,12 @@ class OccupancyWorld final : public Environment {
   /// Distance (m) from @p p to the nearest blocking cell surface (0 inside one), from the
   /// precomputed Euclidean distance field; exact to within one cell (resolution).
   [[nodiscard]] double clearance(const Vec3& p) const override;
+  /// A guaranteed lower bound (m) on the distance from @p p to every blocking cell of the
+  /// grid (0 inside one): the field at p's cell less the field's error there, which is
+  /// p's own distance to its cell centre plus the centre-to-surface slack of the nearest
+  /// cell (half a diagonal less half a side). Tighter than clearance() minus the worst
+  /// case (1.23 cells) wherever p is not in a cell corner.
+  [[nodiscard]] double clearanceLowerBound(const Vec3& p) const;
   /// FCL sphere-vs-octree checker (CollisionChecker).
   [[nodiscard]] std::unique_ptr<BodyChecker> makeBodyChecker(double radius) const override;
 
