@@ -2,7 +2,10 @@
 #include "commands.hpp"
 
 #include "vmcs/baselines/path_planner.hpp"
+#include "vmcs/baselines/planner_benchmark.hpp"
+#include "vmcs/experiments/results_db.hpp"
 #include "vmcs/mapping/environment.hpp"
+#include "vmcs/mapping/input_file.hpp"
 #include "vmcs/mapping/occupancy_world.hpp"
 #include "vmcs/mapping/sensed_map.hpp"
 #include "vmcs/service/load_test.hpp"
@@ -159,79 +162,185 @@ int benchSensing(const std::string& map, double simTime, std::uint64_t seed, int
   return 0;
 }
 
-/// Planning benchmark: random valid queries on each map, per planner.
-int benchPlanning(const std::vector<std::string>& maps, int queries, double budget, std::uint64_t seed,
-                  nlohmann::json& out) {
-  out = nlohmann::json::array();
-  std::cout << "vmcs bench --planning: " << queries << " random queries per map (seeded), budget " << budget
-            << " s, body 0.5 m, simplification on\n";
+/// What `vmcs bench --planning` runs (flags).
+struct PlanningBench {
+  std::vector<std::string> maps{"forest", "urban", "boxes"};  ///< files or shipped names
+  std::vector<std::string> planners = baselines::plannerNames();
+  std::vector<std::string> params;  ///< PLANNER:NAME=VALUE
+  std::string queryFile;            ///< "x y z x y z" per line; empty: draw --queries
+  int queries = 20;
+  int runs = 1;
+  double budget = 0.5;
+  double memoryMb = 4096.0;
+  double radius = 0.5;
+  bool noSimplify = false;
+  std::string logDir, db, json;
+};
+
+/// Queries of a query file: one "x y z x y z" (m; commas or spaces) per line, '#' comments.
+std::vector<std::pair<mapping::Vec3, mapping::Vec3>> readQueryFile(const std::string& path) {
+  std::istringstream in(mapping::readInputFile(path, 16 << 20, "a query file (x y z x y z per line)"));
+  std::vector<std::pair<mapping::Vec3, mapping::Vec3>> qs;
+  std::string line;
+  for (int n = 1; std::getline(in, line); ++n) {
+    if (const auto hash = line.find('#'); hash != std::string::npos) line.erase(hash);
+    std::replace(line.begin(), line.end(), ',', ' ');
+    std::istringstream ls(line);
+    std::vector<double> v;
+    std::string word;
+    while (ls >> word) {
+      char* end = nullptr;
+      const double x = std::strtod(word.c_str(), &end);
+      if (end == word.c_str() || *end != '\0' || !std::isfinite(x))
+        throw mapping::InputError(path + ":" + std::to_string(n) + ": expected a number, got '" + word + "'");
+      v.push_back(x);
+    }
+    if (v.empty()) continue;
+    if (v.size() != 6)
+      throw mapping::InputError(path + ":" + std::to_string(n) + ": expected 6 numbers (from x y z, to x y z), got " +
+                                std::to_string(v.size()));
+    qs.emplace_back(mapping::Vec3(v[0], v[1], v[2]), mapping::Vec3(v[3], v[4], v[5]));
+  }
+  if (qs.empty()) throw mapping::InputError(path + ": expected at least one query (x y z x y z per line)");
+  return qs;
+}
+
+double medianOf(std::vector<double> v) {
+  if (v.empty()) return std::nan("");
+  std::sort(v.begin(), v.end());
+  return v.size() % 2 ? v[v.size() / 2] : 0.5 * (v[v.size() / 2 - 1] + v[v.size() / 2]);
+}
+
+/// Planning benchmark: ompl::tools::Benchmark on each map (one problem: the map and its
+/// queries), OMPL's log and the database written when asked, a table on stdout.
+int benchPlanning(const PlanningBench& pb, std::uint64_t seed, nlohmann::json& out) {
+  baselines::PlannerBenchmarkOptions o;
+  o.planners = pb.planners;
+  o.timeS = pb.budget;
+  o.memoryMb = pb.memoryMb;
+  o.runsPerQuery = pb.runs;
+  o.bodyRadius = pb.radius;
+  o.simplify = !pb.noSimplify;
+  o.seed = seed;
+  o.progress = [](const std::string& line) { std::cerr << "vmcs bench --planning: " << line << std::endl; };
+  for (const std::string& p : pb.params) {
+    const auto colon = p.find(':'), eq = p.find('=');
+    if (colon == std::string::npos || eq == std::string::npos || colon == 0 || eq < colon + 2)
+      throw mapping::InputError("--param: expected PLANNER:NAME=VALUE, got '" + p + "'");
+    o.params[p.substr(0, colon)][p.substr(colon + 1, eq - colon - 1)] = p.substr(eq + 1);
+  }
+  if (!pb.logDir.empty() && !std::filesystem::is_directory(pb.logDir))
+    throw mapping::InputError("--log-dir: " + pb.logDir + " is not a folder");
+  if (!pb.db.empty()) experiments::checkResultsDbTarget(pb.db);  // before the work, not after
+  const auto fileQueries =
+      pb.queryFile.empty() ? std::vector<std::pair<mapping::Vec3, mapping::Vec3>>() : readQueryFile(pb.queryFile);
+  std::cout << "vmcs bench --planning: ompl::tools::Benchmark, "
+            << (fileQueries.empty() ? std::to_string(pb.queries) + " random queries per map (seeded)"
+                                    : std::to_string(fileQueries.size()) + " queries from " + pb.queryFile)
+            << " x " << pb.runs << " run(s), limit " << pb.budget << " s, body " << pb.radius << " m, simplification "
+            << (pb.noSimplify ? "off" : "on") << "\n";
   std::cout << std::left << std::setw(18) << "map" << std::setw(17) << "planner" << std::right << std::setw(10)
-            << "success" << std::setw(14) << "median ms" << std::setw(16) << "median len m"
+            << "solved" << std::setw(14) << "median ms" << std::setw(16) << "median len m" << std::setw(16)
+            << "clearance m"
             << "\n";
-  for (const std::string& map : maps) {
+  out = nlohmann::json::array();
+  for (const std::string& given : pb.maps) {
+    const std::string map = resolveShipped(given, Shipped::Map);
     const auto world = mapping::OccupancyWorld::load(map);
-    baselines::PathPlanner planner(*world, world->resolution(), seed);
-    swarm::Rng rng = swarm::makeStream(seed, swarm::streams::kBenchQueries);
-    std::uniform_real_distribution<double> u(0.0, 1.0);
-    const auto b = world->bounds();
-    std::vector<std::pair<mapping::Vec3, mapping::Vec3>> qs;
-    auto sample = [&] {
-      mapping::Vec3 p;
-      do p = b.min + b.size().cwiseProduct(uniformPoint(u, rng));
-      while (!planner.valid(p, 0.5));
-      return p;
-    };
-    qs.reserve(static_cast<std::size_t>(queries));
-    for (int k = 0; k < queries; ++k) qs.emplace_back(sample(), sample());
-    for (const std::string& name : baselines::plannerNames()) {
-      std::vector<double> times, lengths;
+    baselines::BenchmarkProblem problem;
+    problem.name = std::filesystem::path(map).stem().string();
+    problem.env = world.get();
+    problem.mapResolution = world->resolution();
+    problem.parameters["map_file TEXT"] = map;
+    if (!fileQueries.empty()) {
+      problem.queries = fileQueries;
+    } else {
+      baselines::PathPlanner checker(*world, world->resolution(), seed);
+      swarm::Rng rng = swarm::makeStream(seed, swarm::streams::kBenchQueries);
+      std::uniform_real_distribution<double> u(0.0, 1.0);
+      const auto b = world->bounds();
+      auto sample = [&] {
+        mapping::Vec3 p;
+        do p = b.min + b.size().cwiseProduct(uniformPoint(u, rng));
+        while (!checker.valid(p, pb.radius));
+        return p;
+      };
+      for (int k = 0; k < pb.queries; ++k) {
+        const mapping::Vec3 a = sample();
+        problem.queries.emplace_back(a, sample());
+      }
+    }
+    o.logPath =
+        pb.logDir.empty() ? std::string() : (std::filesystem::path(pb.logDir) / (problem.name + ".log")).string();
+    const baselines::BenchmarkExperiment e = baselines::runPlannerBenchmark(problem, o);
+    for (const auto& p : e.planners) {
+      std::vector<double> times, lengths, clearances;
       int solved = 0;
-      for (const auto& [a, c] : qs) {
-        baselines::PlanRequest q;
-        q.from = a;
-        q.to = c;
-        q.planner = name;
-        q.timeBudget = budget;
-        const auto r = planner.plan(q);
-        times.push_back(r.planningTime + r.simplificationTime);
-        if (r.solved) {
-          ++solved;
-          lengths.push_back(r.length);
+      for (const auto& r : p.runs) {
+        const auto num = [&](const char* key) {
+          const auto it = r.find(key);
+          return it == r.end() || it->second.empty() ? std::nan("") : std::strtod(it->second.c_str(), nullptr);
+        };
+        const double simp = num("simplification time REAL");
+        times.push_back(num("time REAL") + (std::isnan(simp) ? 0.0 : simp));
+        if (num("solved BOOLEAN") == 1.0 && num("approximate solution BOOLEAN") != 1.0) {
+          ++solved;  // the path `vmcs plan` returns: the simplified one when simplifying
+          const double sl = num("simplified solution length REAL"), sc = num("simplified solution clearance REAL");
+          lengths.push_back(std::isnan(sl) ? num("solution length REAL") : sl);
+          clearances.push_back(std::isnan(sc) ? num("solution clearance REAL") : sc);
         }
       }
-      auto median = [](std::vector<double> v) {
-        if (v.empty()) return std::nan("");
-        std::sort(v.begin(), v.end());
-        return v.size() % 2 ? v[v.size() / 2] : 0.5 * (v[v.size() / 2 - 1] + v[v.size() / 2]);
-      };
-      const double mt = median(times), ml = median(lengths);
-      std::cout << std::left << std::setw(18) << std::filesystem::path(map).filename().string() << std::setw(17) << name
-                << std::right << std::setw(7) << solved << "/" << std::setw(2) << queries << std::fixed
-                << std::setprecision(1) << std::setw(14) << mt * 1e3 << std::setw(16) << ml << "\n"
+      std::string name = p.name;
+      if (name.rfind("geometric_", 0) == 0) name = name.substr(10);
+      std::cout << std::left << std::setw(18) << problem.name << std::setw(17) << name << std::right << std::setw(6)
+                << solved << "/" << std::setw(3) << p.runs.size() << std::fixed << std::setprecision(1) << std::setw(14)
+                << medianOf(times) * 1e3 << std::setw(16) << medianOf(lengths) << std::setprecision(2) << std::setw(16)
+                << medianOf(clearances) << "\n"
                 << std::defaultfloat;
-      out.push_back({{"map", map},
-                     {"planner", name},
-                     {"queries", queries},
-                     {"solved", solved},
-                     {"median_time_s", mt},
-                     {"median_length_m", std::isnan(ml) ? nlohmann::json(nullptr) : nlohmann::json(ml)},
-                     {"time_budget_s", budget}});
     }
+    out.push_back(baselines::toJson(e));
   }
+  if (!pb.db.empty()) {
+    experiments::writeBenchmarkDb(std::vector<nlohmann::json>(out.begin(), out.end()), pb.db);
+    std::cout << "database: " << pb.db << " (OMPL's layout; Planner Arena and ompl_benchmark_statistics.py read it)\n";
+  }
+  if (!pb.logDir.empty()) std::cout << "OMPL logs: " << pb.logDir << "/MAP.log\n";
   return 0;
 }
 
 Command addBenchCommand(CLI::App& app) {
   auto planning = std::make_shared<bool>(false);
   auto budget = std::make_shared<double>(0.5);
-  auto queries = std::make_shared<int>(20);
-  app.add_flag("--planning", *planning, "Benchmark OMPL single queries on the shipped maps instead");
+  auto pb = std::make_shared<PlanningBench>();
+  app.add_flag(
+      "--planning", *planning,
+      "Compare OMPL planners with ompl::tools::Benchmark on maps and query sets instead (docs/benchmarking.md)");
   app.add_option("--budget", *budget, "--planning, --service: time budget per query, s")
       ->capture_default_str()
       ->check(CLI::Range(0.001, 60.0));
-  app.add_option("--queries", *queries, "--planning: queries per map")
+  app.add_option("--queries", pb->queries, "--planning: random valid queries per map (seeded by --seed)")
       ->capture_default_str()
       ->check(CLI::Range(1, 100000));
+  app.add_option("--maps", pb->maps, "--planning: maps, files or shipped names")->delimiter(',')->capture_default_str();
+  app.add_option("--query-file", pb->queryFile,
+                 "--planning: queries instead of random ones, 'x y z x y z' (m) per line, for every map");
+  app.add_option("--planners", pb->planners, "--planning: OMPL planners to compare")
+      ->delimiter(',')
+      ->capture_default_str();
+  app.add_option("--param", pb->params, "--planning: a planner parameter, PLANNER:NAME=VALUE (OMPL's names)");
+  app.add_option("--runs", pb->runs, "--planning: runs of each planner on each query")
+      ->capture_default_str()
+      ->check(CLI::Range(1, 10000));
+  app.add_option("--memory-mb", pb->memoryMb, "--planning: OMPL's memory limit per run, MB")
+      ->capture_default_str()
+      ->check(CLI::Range(1.0, 1e6));
+  app.add_option("--radius", pb->radius, "--planning: UV body radius, m")
+      ->capture_default_str()
+      ->check(CLI::Range(baselines::kBodyRadiusRange.min, baselines::kBodyRadiusRange.max));
+  app.add_flag("--no-simplify", pb->noSimplify, "--planning: record the raw planner paths");
+  app.add_option("--log-dir", pb->logDir, "--planning: write OMPL's benchmark log of each map here (MAP.log)");
+  app.add_option("--db", pb->db,
+                 "--planning: write the results to this SQLite file in OMPL's layout (Planner Arena reads it)");
   auto sensing = std::make_shared<bool>(false);
   auto map = std::make_shared<std::string>("forest");
   app.add_flag("--sensing", *sensing, "Benchmark ray-cast sensing in a map instead (rays/s, RTF of 50 UVs)");
@@ -310,17 +419,23 @@ Command addBenchCommand(CLI::App& app) {
       return kExitBadInput;
     }
     if (*planning) {
-      nlohmann::json out;
-      try {
-        benchPlanning({resolveShipped("forest", Shipped::Map), resolveShipped("urban", Shipped::Map),
-                       resolveShipped("boxes", Shipped::Map)},
-                      *queries, *budget, *seed, out);
-      } catch (const std::exception& e) {
-        std::cerr << "vmcs bench: error: " << e.what() << "\n";
-        return kExitBadInput;
-      }
-      if (!json->empty()) std::ofstream(*json) << out.dump(2) << "\n";
-      return 0;
+      return reportErrors("bench", [&]() -> int {
+        PlanningBench b = *pb;
+        b.budget = *budget;
+        if (!json->empty()) {
+          const std::filesystem::path folder = std::filesystem::path(*json).parent_path();
+          if (!folder.empty() && !std::filesystem::is_directory(folder))
+            throw mapping::InputError("--json: " + *json + ": folder " + folder.string() + " does not exist");
+        }
+        nlohmann::json out;
+        benchPlanning(b, *seed, out);
+        if (!json->empty()) {
+          std::ofstream f(*json);
+          f << out.dump(2) << "\n";
+          if (!f) throw mapping::InputError(*json + ": cannot write file");
+        }
+        return 0;
+      });
     }
     if (*sensing) {
       nlohmann::json out;

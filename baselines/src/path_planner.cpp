@@ -1,5 +1,7 @@
 #include "vmcs/baselines/path_planner.hpp"
 
+#include "ompl_support.hpp"
+
 #include "vmcs/swarm/types.hpp"
 
 #include <ompl/base/spaces/RealVectorStateSpace.h>
@@ -44,7 +46,7 @@ bool keepsRoadmap(const std::string& planner) {
   return planner == "PRM" || planner == "PRMstar" || planner == "LazyPRMstar";
 }
 
-namespace {
+namespace detail {
 ob::PlannerPtr makePlanner(const std::string& name, const ob::SpaceInformationPtr& si) {
   if (name == "RRTConnect") return std::make_shared<og::RRTConnect>(si);
   if (name == "RRT") return std::make_shared<og::RRT>(si);
@@ -151,7 +153,9 @@ std::mutex& omplMutex() {
   static std::mutex m;
   return m;
 }
-}  // namespace
+}  // namespace detail
+
+using namespace detail;
 
 PathPlanner::PathPlanner(const mapping::Environment& env, double mapResolution, std::uint64_t seed)
     : env_(&env), resolution_(mapResolution), seed_(seed) {

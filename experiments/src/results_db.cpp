@@ -8,6 +8,8 @@
 
 #include <algorithm>
 #include <cctype>
+#include <cmath>
+#include <cstdlib>
 #include <ctime>
 #include <filesystem>
 #include <fstream>
@@ -240,6 +242,76 @@ const std::vector<std::pair<std::string, std::string>> kRunColumns = {{"time", "
                                                                       {"mean_distance_flown", "REAL"},
                                                                       {"topology_changes", "INTEGER"}};
 const std::vector<std::string> kStatus = {"completed", "timeout", "duration"};
+/// The tables of OMPL's benchmark database (ompl_benchmark_statistics.py, OMPL 1.5.2).
+void createTables(Db& db) {
+  db.exec(R"(CREATE TABLE experiments
+        (id INTEGER PRIMARY KEY AUTOINCREMENT, name VARCHAR(512),
+        totaltime REAL, timelimit REAL, memorylimit REAL, runcount INTEGER,
+        version VARCHAR(128), hostname VARCHAR(1024), cpuinfo TEXT,
+        date DATETIME, seed VARCHAR(24), setup TEXT);
+        CREATE TABLE plannerConfigs
+        (id INTEGER PRIMARY KEY AUTOINCREMENT, name VARCHAR(512) NOT NULL, settings TEXT);
+        CREATE TABLE enums
+        (name VARCHAR(512), value INTEGER, description TEXT, PRIMARY KEY (name, value));
+        CREATE TABLE runs
+        (id INTEGER PRIMARY KEY AUTOINCREMENT, experimentid INTEGER, plannerid INTEGER,
+        FOREIGN KEY (experimentid) REFERENCES experiments(id) ON DELETE CASCADE,
+        FOREIGN KEY (plannerid) REFERENCES plannerConfigs(id) ON DELETE CASCADE);
+        CREATE TABLE progress
+        (runid INTEGER, time REAL, PRIMARY KEY (runid, time),
+        FOREIGN KEY (runid) REFERENCES runs(id) ON DELETE CASCADE))");
+}
+
+void createViews(Db& db) {
+  // The views OMPL's script creates (ranking by success, then time + simplification).
+  const std::string s0 =
+      "SELECT plannerid, plannerConfigs.name AS plannerName, experimentid, solved, "
+      "time + simplification_time AS total_time FROM plannerConfigs INNER JOIN experiments INNER JOIN runs "
+      "ON plannerConfigs.id=runs.plannerid AND experiments.id=runs.experimentid";
+  db.exec(
+      "CREATE VIEW bestPlannerConfigsPerExperiment AS SELECT plannerid, experimentid, MIN(avg_solved) AS avg_solved, "
+      "avg_total_time FROM (SELECT plannerid, plannerName, experimentid, AVG(solved) AS avg_solved, "
+      "AVG(total_time) AS avg_total_time FROM (" +
+      s0 +
+      ") GROUP BY plannerid, experimentid) "
+      "GROUP BY plannerName, experimentid ORDER BY avg_solved DESC, avg_total_time ASC");
+  db.exec(
+      "CREATE VIEW bestPlannerConfigs AS SELECT plannerid, MIN(avg_solved) AS avg_solved, avg_total_time FROM "
+      "(SELECT plannerid, plannerName, AVG(solved) AS avg_solved, AVG(total_time) AS avg_total_time FROM (" +
+      s0 + ") GROUP BY plannerid) GROUP BY plannerName ORDER BY avg_solved DESC, avg_total_time ASC");
+}
+
+/// A stored experiment parameter or run property column: OMPL's "name TYPE" split, spaces
+/// in the name made underscores (as the statistics script does).
+std::pair<std::string, std::string> propertyColumn(const std::string& key) {
+  const auto sp = key.rfind(' ');
+  if (sp == std::string::npos || sp == 0) return {key, "TEXT"};
+  std::string name = key.substr(0, sp);
+  std::replace(name.begin(), name.end(), ' ', '_');
+  std::string type = key.substr(sp + 1);
+  if (type == "DOUBLE" || type == "FLOAT") type = "REAL";  // some planners' progress says DOUBLE
+  return {name, type};
+}
+
+/// OMPL's string value as the column type wants it (NULL when empty or unreadable).
+nlohmann::json typedValue(const std::string& type, const std::string& v) {
+  if (v.empty()) return nullptr;
+  if (type == "TEXT" || type == "VARCHAR") return v;
+  char* end = nullptr;
+  if (type == "INTEGER" || type == "ENUM" || type == "BOOLEAN") {
+    const long long i = std::strtoll(v.c_str(), &end, 10);
+    return end != nullptr && *end == '\0' ? nlohmann::json(i) : nlohmann::json(nullptr);
+  }
+  const double d = std::strtod(v.c_str(), &end);
+  if (end == nullptr || *end != '\0' || std::isnan(d)) return nullptr;
+  return d;
+}
+
+std::string placeholders(std::size_t n) {
+  std::string q;
+  for (std::size_t k = 0; k < n; ++k) q += (k ? ",?" : "?");
+  return q;
+}
 }  // namespace
 
 namespace {
@@ -325,22 +397,7 @@ void writeResultsDb(const std::vector<nlohmann::json>& rows, const std::string& 
     Db db(staged.path().string());
     db.exec("PRAGMA application_id = " + std::to_string(kApplicationId));
     db.exec("PRAGMA FOREIGN_KEYS = ON");
-    db.exec(R"(CREATE TABLE experiments
-        (id INTEGER PRIMARY KEY AUTOINCREMENT, name VARCHAR(512),
-        totaltime REAL, timelimit REAL, memorylimit REAL, runcount INTEGER,
-        version VARCHAR(128), hostname VARCHAR(1024), cpuinfo TEXT,
-        date DATETIME, seed VARCHAR(24), setup TEXT);
-        CREATE TABLE plannerConfigs
-        (id INTEGER PRIMARY KEY AUTOINCREMENT, name VARCHAR(512) NOT NULL, settings TEXT);
-        CREATE TABLE enums
-        (name VARCHAR(512), value INTEGER, description TEXT, PRIMARY KEY (name, value));
-        CREATE TABLE runs
-        (id INTEGER PRIMARY KEY AUTOINCREMENT, experimentid INTEGER, plannerid INTEGER,
-        FOREIGN KEY (experimentid) REFERENCES experiments(id) ON DELETE CASCADE,
-        FOREIGN KEY (plannerid) REFERENCES plannerConfigs(id) ON DELETE CASCADE);
-        CREATE TABLE progress
-        (runid INTEGER, time REAL, PRIMARY KEY (runid, time),
-        FOREIGN KEY (runid) REFERENCES runs(id) ON DELETE CASCADE))");
+    createTables(db);
     for (const auto& [name, type] : kRunColumns) db.exec("ALTER TABLE runs ADD " + name + " " + type);
     for (std::size_t k = 0; k < kStatus.size(); ++k) {
       db.insert("INSERT INTO enums VALUES (?,?,?)", {"status", static_cast<long long>(k), kStatus[k]});
@@ -441,22 +498,133 @@ void writeResultsDb(const std::vector<nlohmann::json>& rows, const std::string& 
         db.insert("INSERT INTO runs (" + cols + ") VALUES (" + qs + ")", vals);
       }
     }
-    // The views OMPL's script creates (ranking by success, then time + simplification).
-    const std::string s0 =
-        "SELECT plannerid, plannerConfigs.name AS plannerName, experimentid, solved, "
-        "time + simplification_time AS total_time FROM plannerConfigs INNER JOIN experiments INNER JOIN runs "
-        "ON plannerConfigs.id=runs.plannerid AND experiments.id=runs.experimentid";
-    db.exec(
-        "CREATE VIEW bestPlannerConfigsPerExperiment AS SELECT plannerid, experimentid, MIN(avg_solved) AS avg_solved, "
-        "avg_total_time FROM (SELECT plannerid, plannerName, experimentid, AVG(solved) AS avg_solved, "
-        "AVG(total_time) AS avg_total_time FROM (" +
-        s0 +
-        ") GROUP BY plannerid, experimentid) "
-        "GROUP BY plannerName, experimentid ORDER BY avg_solved DESC, avg_total_time ASC");
-    db.exec(
-        "CREATE VIEW bestPlannerConfigs AS SELECT plannerid, MIN(avg_solved) AS avg_solved, avg_total_time FROM "
-        "(SELECT plannerid, plannerName, AVG(solved) AS avg_solved, AVG(total_time) AS avg_total_time FROM (" +
-        s0 + ") GROUP BY plannerid) GROUP BY plannerName ORDER BY avg_solved DESC, avg_total_time ASC");
+    createViews(db);
+    db.exec("COMMIT");
+  }
+  fs::rename(staged.path(), target, ec);
+  if (ec) throw mapping::InputError(dbPath + ": cannot move the database into place (" + ec.message() + ")");
+  staged.done();
+}
+
+void writeBenchmarkDb(const std::vector<nlohmann::json>& experiments, const std::string& dbPath) {
+  checkResultsDbTarget(dbPath);
+  static const std::set<std::string> fixedExperimentColumns{"id",          "name",     "totaltime", "timelimit",
+                                                            "memorylimit", "runcount", "version",   "hostname",
+                                                            "cpuinfo",     "date",     "seed",      "setup"};
+  static const std::set<std::string> fixedRunColumns{"id", "experimentid", "plannerid"};
+  // Columns: the union over problems and planners, in first-seen order; one type each.
+  std::vector<std::pair<std::string, std::string>> expCols, runCols, progCols;
+  std::map<std::string, std::string> typeOf;
+  auto addColumn = [&](std::vector<std::pair<std::string, std::string>>& cols, const std::string& table,
+                       const std::string& key, const std::set<std::string>& fixed) {
+    auto [name, type] = propertyColumn(key);
+    if (fixed.count(name) != 0) return;
+    const auto [it, fresh] = typeOf.emplace(table + "." + name, type);
+    if (fresh)
+      cols.emplace_back(name, type);
+    else if (it->second != type)
+      throw mapping::InputError("benchmark results: property '" + name + "' is both " + it->second + " and " + type);
+  };
+  for (const auto& e : experiments) {
+    if (!e.is_object() || !e.contains("planners") || !e["planners"].is_array())
+      throw mapping::InputError("benchmark results: expected objects with a planners array");
+    const nlohmann::json parameters = e.value("parameters", nlohmann::json::object());
+    for (const auto& [k, v] : parameters.items()) addColumn(expCols, "experiments", k, fixedExperimentColumns);
+    for (const auto& p : e["planners"]) {
+      const nlohmann::json runs = p.value("runs", nlohmann::json::array());
+      for (const auto& r : runs)
+        for (const auto& [k, v] : r.items()) addColumn(runCols, "runs", k, fixedRunColumns);
+      const nlohmann::json progressNames = p.value("progress_names", nlohmann::json::array());
+      for (const auto& n : progressNames) addColumn(progCols, "progress", n.get<std::string>(), {"runid", "time"});
+    }
+  }
+  const fs::path target(dbPath);
+  const fs::path folder = target.parent_path().empty() ? fs::path(".") : target.parent_path();
+  std::error_code ec;
+  StagedFile staged(folder / ("." + target.filename().string() + ".partial-" + std::to_string(::getpid())));
+  fs::remove(staged.path(), ec);
+  {
+    Db db(staged.path().string());
+    db.exec("PRAGMA application_id = " + std::to_string(kApplicationId));
+    db.exec("PRAGMA FOREIGN_KEYS = ON");
+    createTables(db);
+    for (const auto& [name, type] : expCols) db.exec("ALTER TABLE experiments ADD " + quoted(name) + " " + type);
+    for (const auto& [name, type] : runCols) db.exec("ALTER TABLE runs ADD " + quoted(name) + " " + type);
+    for (const char* needed : {"time", "solved", "simplification_time"})  // the views read them
+      if (typeOf.count(std::string("runs.") + needed) == 0)
+        db.exec(std::string("ALTER TABLE runs ADD ") + needed +
+                (std::string(needed) == "solved" ? " BOOLEAN" : " REAL"));
+    for (const auto& [name, type] : progCols) db.exec("ALTER TABLE progress ADD " + quoted(name) + " " + type);
+    db.exec("BEGIN");
+    std::set<std::string> enumsWritten;
+    std::map<std::pair<std::string, std::string>, long long> plannerIds;  // (name, settings)
+    for (const auto& e : experiments) {
+      const nlohmann::json enums = e.value("enums", nlohmann::json::object());
+      for (const auto& [name, values] : enums.items()) {
+        if (!enumsWritten.insert(name).second) continue;
+        for (std::size_t k = 0; k < values.size(); ++k)
+          db.insert("INSERT INTO enums VALUES (?,?,?)", {name, static_cast<long long>(k), values[k]});
+      }
+      std::string sql =
+          "INSERT INTO experiments (name, totaltime, timelimit, memorylimit, runcount, version, hostname, cpuinfo, "
+          "date, seed, setup";
+      std::vector<nlohmann::json> vals{e.value("name", std::string()),
+                                       e.value("total_duration_s", 0.0),
+                                       e.value("max_time_s", 0.0),
+                                       e.value("max_mem_mb", 0.0),
+                                       e.value("run_count", 0),
+                                       e.value("version", std::string()),
+                                       e.value("host", std::string()),
+                                       e.value("cpuinfo", std::string()),
+                                       e.value("start_time", std::string()),
+                                       std::to_string(e.value("seed", 0ULL)),
+                                       e.value("setup", std::string())};
+      const nlohmann::json parameters = e.value("parameters", nlohmann::json::object());
+      for (const auto& [k, v] : parameters.items()) {
+        const auto [name, type] = propertyColumn(k);
+        if (fixedExperimentColumns.count(name) != 0) continue;
+        sql += ", " + quoted(name);
+        vals.push_back(typedValue(type, v.is_string() ? v.get<std::string>() : v.dump()));
+      }
+      sql += ") VALUES (" + placeholders(vals.size()) + ")";
+      const long long experimentId = db.insert(sql, vals);
+      for (const auto& p : e["planners"]) {
+        std::string settings;  // the statistics script's form: "name = value\n;" per setting
+        const nlohmann::json plannerSettings = p.value("settings", nlohmann::json::object());
+        for (const auto& [k, v] : plannerSettings.items())
+          settings += k + " = " + (v.is_string() ? v.get<std::string>() : v.dump()) + "\n;";
+        const std::string plannerName = p.value("name", std::string());
+        auto [it, fresh] = plannerIds.emplace(std::make_pair(plannerName, settings), 0);
+        if (fresh)
+          it->second = db.insert("INSERT INTO plannerConfigs VALUES (?,?,?)", {nullptr, plannerName, settings});
+        const nlohmann::json runs = p.value("runs", nlohmann::json::array());
+        const nlohmann::json progress = p.value("progress", nlohmann::json::array());
+        for (std::size_t r = 0; r < runs.size(); ++r) {
+          std::string cols = "experimentid, plannerid";
+          std::vector<nlohmann::json> rv{experimentId, it->second};
+          for (const auto& [k, v] : runs[r].items()) {
+            const auto [name, type] = propertyColumn(k);
+            if (fixedRunColumns.count(name) != 0) continue;
+            cols += ", " + quoted(name);
+            rv.push_back(typedValue(type, v.is_string() ? v.get<std::string>() : v.dump()));
+          }
+          const long long runId =
+              db.insert("INSERT INTO runs (" + cols + ") VALUES (" + placeholders(rv.size()) + ")", rv);
+          if (r >= progress.size()) continue;
+          for (const auto& sample : progress[r]) {
+            std::string pc = "runid";
+            std::vector<nlohmann::json> pv{runId};
+            for (const auto& [k, v] : sample.items()) {
+              const auto [name, type] = propertyColumn(k);
+              pc += ", " + quoted(name);
+              pv.push_back(typedValue(type, v.is_string() ? v.get<std::string>() : v.dump()));
+            }
+            db.insert("INSERT OR IGNORE INTO progress (" + pc + ") VALUES (" + placeholders(pv.size()) + ")", pv);
+          }
+        }
+      }
+    }
+    createViews(db);
     db.exec("COMMIT");
   }
   fs::rename(staged.path(), target, ec);

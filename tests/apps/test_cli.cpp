@@ -186,6 +186,45 @@ TEST(Cli, ShippedMapsScenariosAndExperimentsAreFoundByNameFromAnyFolder) {
   fs::remove_all(d);
 }
 
+TEST(Cli, PlanningBenchmarkRunsFromAnyFolderAndWritesOmplsLogAndDatabase) {
+  const fs::path d = scratch("bench_planning");
+  fs::create_directories(d / "logs");
+  write(d / "q.txt", "# from x y z, to x y z (m)\n2 2 2  3 3 2\n2,2,2,2,3,2\n");
+  const Result r = run(
+      "bench --planning --maps boxes --query-file q.txt --planners RRTConnect,PRM --param PRM:max_nearest_neighbors=6 "
+      "--runs 2 --budget 0.05 --log-dir logs --db b.db --json b.json",
+      d);
+  ASSERT_EQ(r.status, 0) << r.out;
+  EXPECT_NE(r.out.find("2 queries from q.txt x 2 run(s)"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("boxes             RRTConnect            4/  4"), std::string::npos) << r.out;
+  EXPECT_TRUE(fs::exists(d / "logs" / "boxes.log"));
+  EXPECT_TRUE(fs::exists(d / "b.db"));
+  std::ifstream jf(d / "b.json");
+  const auto j = nlohmann::json::parse(jf);
+  ASSERT_EQ(j.size(), 1U);
+  ASSERT_EQ(j[0]["planners"].size(), 2U);
+  EXPECT_EQ(j[0]["planners"][1]["settings"]["max_nearest_neighbors"], "6");
+  EXPECT_EQ(j[0]["planners"][0]["runs"].size(), 4U);
+
+  // Bad input: one line naming what is wrong, exit 2, no database.
+  write(d / "bad.txt", "2 2 2 3 3\n");
+  Result bad = run("bench --planning --maps boxes --query-file bad.txt --db c.db", d);
+  EXPECT_EQ(bad.status, 2);
+  EXPECT_NE(bad.out.find("bad.txt:1: expected 6 numbers (from x y z, to x y z), got 5"), std::string::npos) << bad.out;
+  write(d / "outside.txt", "-5 2 2 3 3 2\n");
+  bad = run("bench --planning --maps boxes --query-file outside.txt --db c.db", d);
+  EXPECT_EQ(bad.status, 2);
+  EXPECT_NE(bad.out.find("queries[0].from: expected a point inside the map"), std::string::npos) << bad.out;
+  bad = run("bench --planning --maps boxes --queries 1 --planners RRTConnect,Dijkstra --db c.db", d);
+  EXPECT_EQ(bad.status, 2);
+  EXPECT_NE(bad.out.find("planner: expected one of RRTConnect"), std::string::npos) << bad.out;
+  bad = run("bench --planning --maps boxes --queries 1 --param range=3 --db c.db", d);
+  EXPECT_EQ(bad.status, 2);
+  EXPECT_NE(bad.out.find("--param: expected PLANNER:NAME=VALUE, got 'range=3'"), std::string::npos) << bad.out;
+  EXPECT_FALSE(fs::exists(d / "c.db"));
+  fs::remove_all(d);
+}
+
 TEST(Cli, UnwritableOrForeignOutputFolderExitsTwo) {
   const fs::path d = scratch("unwritable");
   const fs::path file = d / "not-a-folder";

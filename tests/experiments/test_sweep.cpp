@@ -1,4 +1,5 @@
 // Sweeps: fixed run order and seeds, thread-count independence, resume, shards.
+#include "vmcs/baselines/planner_benchmark.hpp"
 #include "vmcs/baselines/registry.hpp"
 #include "vmcs/experiments/results_db.hpp"
 #include "vmcs/experiments/sweep.hpp"
@@ -6,6 +7,7 @@
 
 #include <sqlite3.h>
 #include "vmcs/mapping/environment.hpp"
+#include "vmcs/mapping/occupancy_world.hpp"
 
 #include <fcntl.h>
 #include <sys/file.h>
@@ -18,6 +20,7 @@
 #include <filesystem>
 #include <fstream>
 #include <map>
+#include <random>
 
 using namespace vmcs;
 namespace fs = std::filesystem;
@@ -223,6 +226,97 @@ TEST(ResultsDb, OmplBenchmarkLayout) {
                    "INNER JOIN plannerConfigs ON runs.plannerid = plannerConfigs.id"),
             16);
   sqlite3_close(h);
+}
+
+TEST(ResultsDb, PlannerBenchmarkDatabaseAnswersPlannerArenasQueries) {
+  // Two problems (maps) x two planners, from a real ompl::tools::Benchmark.
+  std::vector<nlohmann::json> experiments;
+  for (const char* name : {"boxes", "urban"}) {
+    const auto w = mapping::OccupancyWorld::load(std::string(VMCS_SOURCE_DIR) + "/maps/" + name + ".bt");
+    baselines::BenchmarkProblem problem;
+    problem.name = name;
+    problem.env = w.get();
+    problem.mapResolution = w->resolution();
+    const mapping::Aabb b = w->bounds();
+    baselines::PathPlanner checker(*w, w->resolution(), 1);
+    std::mt19937_64 rng(4);
+    std::uniform_real_distribution<double> u(0.0, 1.0);
+    auto valid = [&] {
+      mapping::Vec3 p;
+      do p = b.min + b.size().cwiseProduct(mapping::Vec3(u(rng), u(rng), u(rng)));
+      while (!checker.valid(p, 0.5));
+      return p;
+    };
+    for (int k = 0; k < 2; ++k) {
+      const mapping::Vec3 a = valid();
+      problem.queries.emplace_back(a, valid());
+    }
+    problem.parameters["map_file TEXT"] = std::string(name) + ".bt";
+    baselines::PlannerBenchmarkOptions o;
+    o.planners = {"RRTConnect", "RRTstar"};
+    o.timeS = 0.03;
+    experiments.push_back(baselines::toJson(baselines::runPlannerBenchmark(problem, o)));
+  }
+  const fs::path db = dir() / "bench.db";
+  fs::remove(db);
+  experiments::writeBenchmarkDb(experiments, db.string());
+  sqlite3* h = nullptr;
+  ASSERT_EQ(sqlite3_open(db.string().c_str(), &h), SQLITE_OK);
+  auto rows = [&](const std::string& sql) {
+    sqlite3_stmt* st = nullptr;
+    EXPECT_EQ(sqlite3_prepare_v2(h, sql.c_str(), -1, &st, nullptr), SQLITE_OK) << sql << ": " << sqlite3_errmsg(h);
+    std::vector<std::vector<std::string>> out;
+    while (st != nullptr && sqlite3_step(st) == SQLITE_ROW) {
+      std::vector<std::string> r;
+      for (int c = 0; c < sqlite3_column_count(st); ++c) {
+        const auto* t = sqlite3_column_text(st, c);
+        r.emplace_back(t ? reinterpret_cast<const char*>(t) : "NULL");
+      }
+      out.push_back(r);
+    }
+    sqlite3_finalize(st);
+    return out;
+  };
+  // Planner Arena's queries (ompl/scripts/plannerarena): problems, their planners side by
+  // side, the attributes it can plot with their types, progress, the status names.
+  const auto problems = rows("SELECT id, name, timelimit, memorylimit FROM experiments ORDER BY id");
+  ASSERT_EQ(problems.size(), 2U);
+  EXPECT_EQ(problems[0][1], "boxes");
+  EXPECT_EQ(problems[1][1], "urban");
+  EXPECT_EQ(rows("SELECT DISTINCT plannerConfigs.name FROM plannerConfigs INNER JOIN runs ON plannerConfigs.id = "
+                 "runs.plannerid WHERE runs.experimentid = 1 ORDER BY plannerConfigs.name"),
+            (std::vector<std::vector<std::string>>{{"geometric_RRTConnect"}, {"geometric_RRTstar"}}));
+  EXPECT_EQ(rows("SELECT count(*) FROM plannerConfigs").at(0).at(0), "2");  // one per planner and settings
+  EXPECT_NE(
+      rows("SELECT settings FROM plannerConfigs WHERE name = 'geometric_RRTConnect'").at(0).at(0).find("range = "),
+      std::string::npos);
+  std::map<std::string, std::string> runColumns;
+  for (const auto& r : rows("PRAGMA table_info(runs)")) runColumns[r[1]] = r[2];
+  EXPECT_EQ(runColumns["time"], "REAL");
+  EXPECT_EQ(runColumns["solved"], "BOOLEAN");
+  EXPECT_EQ(runColumns["status"], "ENUM");
+  EXPECT_EQ(runColumns["solution_clearance"], "REAL");
+  EXPECT_EQ(runColumns["simplified_solution_length"], "REAL");
+  EXPECT_EQ(runColumns["query"], "INTEGER");
+  EXPECT_EQ(rows("SELECT count(*) FROM runs WHERE experimentid = 2 AND solved = 1 AND solution_length > 0").at(0).at(0),
+            "4");
+  EXPECT_EQ(rows("SELECT map_file FROM experiments WHERE name = 'urban'").at(0).at(0), "urban.bt");  // TEXT column
+  EXPECT_EQ(rows("SELECT description FROM enums WHERE name = 'status' AND value = 6").at(0).at(0), "Exact solution");
+  const auto progress = rows(
+      "SELECT plannerConfigs.name, progress.runid, progress.time, progress.best_cost FROM plannerConfigs INNER JOIN "
+      "runs ON plannerConfigs.id = runs.plannerid INNER JOIN progress ON runs.id = progress.runid WHERE "
+      "runs.experimentid = 1");
+  ASSERT_FALSE(progress.empty());
+  for (const auto& r : progress) EXPECT_EQ(r[0], "geometric_RRTstar");
+  EXPECT_EQ(rows("SELECT count(*) FROM bestPlannerConfigsPerExperiment").at(0).at(0), "4");
+  sqlite3_close(h);
+  // Replaced only because we wrote it; a foreign file is refused and kept.
+  experiments::writeBenchmarkDb(experiments, db.string());
+  const fs::path foreign = dir() / "foreign.db";
+  std::ofstream(foreign) << "not ours";
+  EXPECT_THROW(experiments::writeBenchmarkDb(experiments, foreign.string()), mapping::InputError);
+  std::ifstream kept(foreign);
+  EXPECT_EQ(std::string((std::istreambuf_iterator<char>(kept)), {}), "not ours");
 }
 
 namespace {

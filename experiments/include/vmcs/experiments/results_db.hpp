@@ -22,6 +22,17 @@ namespace vmcs::experiments {
 /// Throws mapping::InputError.
 void writeResultsDb(const std::vector<nlohmann::json>& rows, const std::string& dbPath);
 
+/// Writes OMPL benchmark results (`vmcs bench --planning`: baselines::toJson of each
+/// problem) to a new SQLite file @p dbPath in the layout ompl_benchmark_statistics.py makes
+/// of OMPL's log: one `experiments` row per problem with its parameters as typed columns,
+/// one `plannerConfigs` row per planner with its settings ("name = value" lines, as the
+/// script stores them), every run property OMPL recorded as a `runs` column (spaces become
+/// underscores: "solution clearance" -> solution_clearance; ENUM values as integers, their
+/// names in `enums`), progress samples in `progress`, and the bestPlannerConfigs views.
+/// Same all-or-nothing write and replacement rule as writeResultsDb. Throws
+/// mapping::InputError.
+void writeBenchmarkDb(const std::vector<nlohmann::json>& experiments, const std::string& dbPath);
+
 /// Throws mapping::InputError unless writeResultsDb could write @p dbPath (checked before a
 /// sweep, so a refused database does not cost the sweep).
 void checkResultsDbTarget(const std::string& dbPath);
