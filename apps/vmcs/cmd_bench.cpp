@@ -260,10 +260,12 @@ int benchPlanning(const PlanningBench& pb, std::uint64_t seed, nlohmann::json& o
       std::uniform_real_distribution<double> u(0.0, 1.0);
       const auto b = world->bounds();
       auto sample = [&] {
-        mapping::Vec3 p;
-        do p = b.min + b.size().cwiseProduct(uniformPoint(u, rng));
-        while (!checker.valid(p, pb.radius));
-        return p;
+        for (int attempt = 0; attempt < 1000000; ++attempt) {
+          mapping::Vec3 p = b.min + b.size().cwiseProduct(uniformPoint(u, rng));
+          if (checker.valid(p, pb.radius)) return p;
+        }
+        throw mapping::InputError(map + ": no valid point for a body of --radius " + std::to_string(pb.radius) +
+                                  " m in 1000000 draws; expected a smaller radius or a map with free space");
       };
       for (int k = 0; k < pb.queries; ++k) {
         const mapping::Vec3 a = sample();
@@ -299,10 +301,6 @@ int benchPlanning(const PlanningBench& pb, std::uint64_t seed, nlohmann::json& o
                 << std::defaultfloat;
     }
     out.push_back(baselines::toJson(e));
-  }
-  if (!pb.db.empty()) {
-    experiments::writeBenchmarkDb(std::vector<nlohmann::json>(out.begin(), out.end()), pb.db);
-    std::cout << "database: " << pb.db << " (OMPL's layout; Planner Arena and ompl_benchmark_statistics.py read it)\n";
   }
   if (!pb.logDir.empty()) std::cout << "OMPL logs: " << pb.logDir << "/MAP.log\n";
   return 0;
@@ -429,10 +427,15 @@ Command addBenchCommand(CLI::App& app) {
         }
         nlohmann::json out;
         benchPlanning(b, *seed, out);
-        if (!json->empty()) {
+        if (!json->empty()) {  // first: a database that cannot be written must not lose the results
           std::ofstream f(*json);
           f << out.dump(2) << "\n";
           if (!f) throw mapping::InputError(*json + ": cannot write file");
+        }
+        if (!b.db.empty()) {
+          experiments::writeBenchmarkDb(std::vector<nlohmann::json>(out.begin(), out.end()), b.db);
+          std::cout << "database: " << b.db
+                    << " (OMPL's layout; Planner Arena and ompl_benchmark_statistics.py read it)\n";
         }
         return 0;
       });

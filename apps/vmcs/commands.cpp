@@ -109,7 +109,11 @@ std::vector<std::string> shippedNames(Shipped kind) {
 std::string resolveShipped(const std::string& arg, Shipped kind) {
   std::error_code ec;
   const fs::path given(arg);
-  if (arg.empty() || fs::exists(given, ec) || given.has_parent_path() || given.has_extension()) return arg;
+  // A folder of that name (say a run's output, `vmcs run boxes -o boxes`) does not hide the
+  // shipped file; any other file does.
+  if (arg.empty() || given.has_parent_path() || given.has_extension() ||
+      (fs::exists(given, ec) && !fs::is_directory(given, ec)))
+    return arg;
   const fs::path root = dataDir();
   for (const Place& place : placesOf(kind)) {
     for (const char* ext : place.extensions) {
@@ -141,8 +145,8 @@ CLI::Validator shippedFile(Shipped kind) {
               return e.what();
             }
             std::error_code ec;
-            if (!fs::is_regular_file(value, ec)) return value + ": no such file";
-            return {};
+            if (!fs::exists(value, ec)) return value + ": no such file";
+            return {};  // a folder, FIFO or device: the reader says it is not a regular file
           },
           std::string("FILE|") + (kind == Shipped::Map        ? "MAP"
                                   : kind == Shipped::Scenario ? "SCENARIO"

@@ -4,6 +4,7 @@
 
 #include "vmcs/swarm/types.hpp"
 
+#include <ompl/base/goals/GoalSampleableRegion.h>
 #include <ompl/base/spaces/RealVectorStateSpace.h>
 #include <ompl/geometric/SimpleSetup.h>
 #include <ompl/geometric/planners/informedtrees/BITstar.h>
@@ -248,6 +249,41 @@ struct Roadmap::Impl {
   [[nodiscard]] bool valid(const Vec3& p) const { return bodyValid(env->bounds(), *checker, p, radius); }
 };
 
+namespace {
+/// OMPL's PRM with the query phase of a multi-query roadmap (Kavraki et al. 1996): a query
+/// first connects its start and goal to the kept roadmap (PRM's own addMilestone) and
+/// searches it (its own maybeConstructSolution: A* on the roadmap); only when the roadmap
+/// does not join them does PRM::solve grow it, as it always does. OMPL's solve() alone
+/// starts a second thread and grows the roadmap until that thread sees the start and goal
+/// joined, even when they already are: 1.5-4 ms per later query on forest.bt, most of it
+/// growth (tens of milestones) the answer did not need.
+class QueryPhasePrm final : public og::PRM {
+ public:
+  using og::PRM::PRM;
+  ob::PlannerStatus solve(const ob::PlannerTerminationCondition& ptc) override {
+    if (milestoneCount() > 0 && startM_.empty() && goalM_.empty()) {
+      checkValidity();
+      if (dynamic_cast<ob::GoalSampleableRegion*>(pdef_->getGoal().get()) != nullptr) {
+        if (const ob::State* st = pis_.nextStart()) startM_.push_back(addMilestone(si_->cloneState(st)));
+        if (const ob::State* g = pis_.nextGoal()) goalM_.push_back(addMilestone(si_->cloneState(g)));
+        ob::PathPtr sol;
+        bestCost_ = opt_->infiniteCost();  // this query's cost, not the last one's
+        if (!startM_.empty() && !goalM_.empty() && maybeConstructSolution(startM_, goalM_, sol)) {
+          ob::PlannerSolution psol(sol);
+          psol.setPlannerName(getName());
+          psol.setOptimized(opt_, bestCost_, true);
+          pdef_->addSolutionPath(psol);
+          return ob::PlannerStatus::EXACT_SOLUTION;
+        }
+      }
+    }
+    // Not joined (or the first query): PRM's solve() with these milestones already in it
+    // (it takes no start or goal twice: both were drawn from its input states).
+    return og::PRM::solve(ptc);
+  }
+};
+}  // namespace
+
 Roadmap::Roadmap(const mapping::Environment& env, double mapResolution, const std::string& planner, double bodyRadius,
                  double resolutionFactor, const std::map<std::string, std::string>& params, std::uint64_t seed)
     : impl_(std::make_unique<Impl>()), planner_(planner) {
@@ -266,7 +302,8 @@ Roadmap::Roadmap(const mapping::Environment& env, double mapResolution, const st
   m.ss->setStateValidityChecker([self](const ob::State* s) { return self->valid(toVec(s)); });
   m.ss->getSpaceInformation()->setStateValidityCheckingResolution(resolutionFactor * mapResolution /
                                                                   m.space->getMaximumExtent());
-  m.planner = makePlanner(planner, m.ss->getSpaceInformation());
+  m.planner = planner == "PRM" ? std::make_shared<QueryPhasePrm>(m.ss->getSpaceInformation())
+                               : makePlanner(planner, m.ss->getSpaceInformation());
   setParams(*m.planner, planner, params);
   m.ss->setPlanner(m.planner);
 }

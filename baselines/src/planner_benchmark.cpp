@@ -9,13 +9,14 @@
 #include <ompl/config.h>
 #include <ompl/geometric/PathGeometric.h>
 #include <ompl/geometric/SimpleSetup.h>
+#include <ompl/geometric/planners/informedtrees/BITstar.h>
 #include <ompl/tools/benchmark/Benchmark.h>
 #include <ompl/util/Console.h>
 #include <ompl/util/Time.h>
 
 #include <cmath>
-#include <mutex>
 #include <ctime>
+#include <mutex>
 #include <sstream>
 #include <stdexcept>
 
@@ -44,6 +45,25 @@ class BodyValidityChecker final : public ob::StateValidityChecker {
   const mapping::Environment& env_;
   double radius_;
   std::unique_ptr<mapping::BodyChecker> checker_;  // FCL objects: used by one thread at a time
+};
+
+/// BIT* without the progress properties that walk its containers ("current free states",
+/// "current graph vertices", "edge queue size"): OMPL's Benchmark samples progress from a
+/// second thread while the planner runs, and BITstar::ImplicitGraph::numVertices() lists its
+/// nearest-neighbour structure as the planner grows it, which crashed this benchmark
+/// (munmap_chunk(): invalid pointer; cf. ompl/ompl#779). Its counters (best cost,
+/// iterations, batches, collision checks, ...) are read as OMPL reads every planner's.
+class BenchmarkBitStar final : public og::BITstar {
+ public:
+  explicit BenchmarkBitStar(const ob::SpaceInformationPtr& si) : og::BITstar(si) {
+    for (auto it = plannerProgressProperties_.begin(); it != plannerProgressProperties_.end();) {
+      const std::string& n = it->first;
+      if (n.find("current") != std::string::npos || n.find("queue") != std::string::npos)
+        it = plannerProgressProperties_.erase(it);
+      else
+        ++it;
+    }
+  }
 };
 
 std::string utc(const ompl::time::point& t) {
@@ -76,9 +96,11 @@ BenchmarkExperiment runPlannerBenchmark(const BenchmarkProblem& problem, const P
   for (std::size_t k = 0; k < problem.queries.size(); ++k) {
     auto checker = env.makeBodyChecker(o.bodyRadius);
     if (!detail::bodyValid(env.bounds(), *checker, problem.queries[k].first, o.bodyRadius))
-      throw std::invalid_argument(endpointMessage(env, o.bodyRadius, "queries[" + std::to_string(k) + "].from", "radius"));
+      throw std::invalid_argument(
+          endpointMessage(env, o.bodyRadius, "queries[" + std::to_string(k) + "].from", "radius"));
     if (!detail::bodyValid(env.bounds(), *checker, problem.queries[k].second, o.bodyRadius))
-      throw std::invalid_argument(endpointMessage(env, o.bodyRadius, "queries[" + std::to_string(k) + "].to", "radius"));
+      throw std::invalid_argument(
+          endpointMessage(env, o.bodyRadius, "queries[" + std::to_string(k) + "].to", "radius"));
   }
 
   static std::once_flag quiet;
@@ -110,13 +132,14 @@ BenchmarkExperiment runPlannerBenchmark(const BenchmarkProblem& problem, const P
   ss.setOptimizationObjective(objective);
 
   ot::Benchmark b(ss, problem.name);
-  for (const auto& [k, v] : problem.parameters) b.addExperimentParameter(k.substr(0, k.rfind(' ')), k.substr(k.rfind(' ') + 1), v);
+  for (const auto& [k, v] : problem.parameters)
+    b.addExperimentParameter(k.substr(0, k.rfind(' ')), k.substr(k.rfind(' ') + 1), v);
   b.addExperimentParameter("body_radius", "REAL", number(o.bodyRadius));
   b.addExperimentParameter("resolution_factor", "REAL", number(o.resolutionFactor));
   b.addExperimentParameter("queries", "INTEGER", std::to_string(problem.queries.size()));
   b.addExperimentParameter("runs_per_query", "INTEGER", std::to_string(o.runsPerQuery));
   for (const std::string& name : o.planners) {
-    ob::PlannerPtr p = detail::makePlanner(name, si);
+    ob::PlannerPtr p = name == "BITstar" ? std::make_shared<BenchmarkBitStar>(si) : detail::makePlanner(name, si);
     const auto it = o.params.find(name);
     if (it != o.params.end()) detail::setParams(*p, name, it->second);
     b.addPlanner(p);
@@ -128,30 +151,34 @@ BenchmarkExperiment runPlannerBenchmark(const BenchmarkProblem& problem, const P
   }
   // Run r of every planner answers query r / runsPerQuery: the same queries, in the same
   // order, for each planner. The pre-run event comes after OMPL's clear() of the planner.
-  std::size_t run = 0;
+  std::size_t run = 0, query = 0;
   const std::size_t perPlanner = problem.queries.size() * static_cast<std::size_t>(o.runsPerQuery);
   b.setPlannerSwitchEvent([&](const ob::PlannerPtr& p) {
     run = 0;
     if (o.progress) o.progress(problem.name + ": " + p->getName() + " (" + std::to_string(perPlanner) + " runs)");
   });
+  // The query is chosen (and counted) before the run: OMPL skips the post-run event of a
+  // run whose results it could not read, and the numbering must not drift after one.
   b.setPreRunEvent([&](const ob::PlannerPtr& p) {
-    setQuery(run / static_cast<std::size_t>(o.runsPerQuery));
+    query = run / static_cast<std::size_t>(o.runsPerQuery);
+    ++run;
+    setQuery(query);
     const std::string& n = p->getName();
     objective->setCostThreshold(n == "RRTConnect" || n == "RRT" || n == "PRM" ? objective->infiniteCost()
-                                                                               : ob::Cost(0.0));
+                                                                              : ob::Cost(0.0));
   });
   // A planner that kept the previous query's start or goal would answer the wrong problem:
   // every solution is checked against its query.
   std::string wrongEndpoints;
   b.setPostRunEvent([&](const ob::PlannerPtr& p, ot::Benchmark::RunProperties& props) {
-    const std::size_t q = run / static_cast<std::size_t>(o.runsPerQuery);
+    const std::size_t q = query;
     props["query INTEGER"] = std::to_string(q);
-    ++run;
     const ob::ProblemDefinitionPtr& pdef = ss.getProblemDefinition();
     if (!pdef->hasExactSolution() || !wrongEndpoints.empty()) return;
     const auto* path = pdef->getSolutionPath()->as<og::PathGeometric>();
     if (path->getStateCount() < 2) return;
-    const Vec3 a = detail::toVec(path->getState(0)), z = detail::toVec(path->getState(static_cast<unsigned>(path->getStateCount() - 1)));
+    const Vec3 a = detail::toVec(path->getState(0)),
+               z = detail::toVec(path->getState(static_cast<unsigned>(path->getStateCount() - 1)));
     if ((a - problem.queries[q].first).norm() > 1e-9 || (z - problem.queries[q].second).norm() > 1e-9)
       wrongEndpoints = p->getName() + " run " + std::to_string(run - 1);
   });

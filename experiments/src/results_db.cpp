@@ -13,6 +13,7 @@
 #include <ctime>
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <map>
 #include <set>
 
@@ -290,6 +291,11 @@ std::pair<std::string, std::string> propertyColumn(const std::string& key) {
   std::replace(name.begin(), name.end(), ' ', '_');
   std::string type = key.substr(sp + 1);
   if (type == "DOUBLE" || type == "FLOAT") type = "REAL";  // some planners' progress says DOUBLE
+  // The type reaches SQL as text: only OMPL's types pass.
+  static const std::set<std::string> known{"INTEGER", "REAL", "TEXT", "BOOLEAN", "ENUM", "VARCHAR"};
+  if (known.count(type) == 0)
+    throw mapping::InputError("benchmark results: property '" + key.substr(0, 80) +
+                              "': expected a type INTEGER, REAL, TEXT, BOOLEAN or ENUM");
   return {name, type};
 }
 
@@ -305,6 +311,11 @@ nlohmann::json typedValue(const std::string& type, const std::string& v) {
   const double d = std::strtod(v.c_str(), &end);
   if (end == nullptr || *end != '\0' || std::isnan(d)) return nullptr;
   return d;
+}
+
+std::string lowered(std::string s) {
+  std::transform(s.begin(), s.end(), s.begin(), [](unsigned char ch) { return static_cast<char>(std::tolower(ch)); });
+  return s;
 }
 
 std::string placeholders(std::size_t n) {
@@ -335,6 +346,30 @@ class StagedFile {
   fs::path path_;
   bool done_ = false;
 };
+
+/// Builds a database beside @p dbPath under a hidden name (our application id, OMPL's
+/// tables), lets @p fill add columns and rows (it begins the transaction), adds the views,
+/// commits and renames it into place: readers see the old file or the whole new one, and a
+/// failure leaves nothing behind.
+void writeStaged(const std::string& dbPath, const std::function<void(Db&)>& fill) {
+  const fs::path target(dbPath);
+  const fs::path folder = target.parent_path().empty() ? fs::path(".") : target.parent_path();
+  std::error_code ec;
+  StagedFile staged(folder / ("." + target.filename().string() + ".partial-" + std::to_string(::getpid())));
+  fs::remove(staged.path(), ec);
+  {
+    Db db(staged.path().string());
+    db.exec("PRAGMA application_id = " + std::to_string(kApplicationId));
+    db.exec("PRAGMA FOREIGN_KEYS = ON");
+    createTables(db);
+    fill(db);
+    createViews(db);
+    db.exec("COMMIT");
+  }
+  fs::rename(staged.path(), target, ec);
+  if (ec) throw mapping::InputError(dbPath + ": cannot move the database into place (" + ec.message() + ")");
+  staged.done();
+}
 
 /// Parameter keys as they reach SQL: scenario keys only (letters, digits, '_', '.'), none that
 /// would repeat a fixed column of `experiments` or another key once dots become underscores.
@@ -386,18 +421,7 @@ void checkResultsDbTarget(const std::string& dbPath) {
 void writeResultsDb(const std::vector<nlohmann::json>& rows, const std::string& dbPath) {
   const std::vector<std::string> paramKeys = checkedParamKeys(rows);
   checkResultsDbTarget(dbPath);
-  const fs::path target(dbPath);
-  const fs::path folder = target.parent_path().empty() ? fs::path(".") : target.parent_path();
-  std::error_code ec;
-  // Built beside the target under a hidden name, then renamed: readers see the old file or
-  // the whole new one, and a failure leaves nothing behind.
-  StagedFile staged(folder / ("." + target.filename().string() + ".partial-" + std::to_string(::getpid())));
-  fs::remove(staged.path(), ec);
-  {
-    Db db(staged.path().string());
-    db.exec("PRAGMA application_id = " + std::to_string(kApplicationId));
-    db.exec("PRAGMA FOREIGN_KEYS = ON");
-    createTables(db);
+  writeStaged(dbPath, [&](Db& db) {
     for (const auto& [name, type] : kRunColumns) db.exec("ALTER TABLE runs ADD " + name + " " + type);
     for (std::size_t k = 0; k < kStatus.size(); ++k) {
       db.insert("INSERT INTO enums VALUES (?,?,?)", {"status", static_cast<long long>(k), kStatus[k]});
@@ -498,12 +522,7 @@ void writeResultsDb(const std::vector<nlohmann::json>& rows, const std::string& 
         db.insert("INSERT INTO runs (" + cols + ") VALUES (" + qs + ")", vals);
       }
     }
-    createViews(db);
-    db.exec("COMMIT");
-  }
-  fs::rename(staged.path(), target, ec);
-  if (ec) throw mapping::InputError(dbPath + ": cannot move the database into place (" + ec.message() + ")");
-  staged.done();
+  });
 }
 
 void writeBenchmarkDb(const std::vector<nlohmann::json>& experiments, const std::string& dbPath) {
@@ -518,8 +537,9 @@ void writeBenchmarkDb(const std::vector<nlohmann::json>& experiments, const std:
   auto addColumn = [&](std::vector<std::pair<std::string, std::string>>& cols, const std::string& table,
                        const std::string& key, const std::set<std::string>& fixed) {
     auto [name, type] = propertyColumn(key);
-    if (fixed.count(name) != 0) return;
-    const auto [it, fresh] = typeOf.emplace(table + "." + name, type);
+    const std::string lower = lowered(name);  // SQLite column names ignore case
+    if (fixed.count(lower) != 0) return;
+    const auto [it, fresh] = typeOf.emplace(table + "." + lower, type);
     if (fresh)
       cols.emplace_back(name, type);
     else if (it->second != type)
@@ -538,16 +558,7 @@ void writeBenchmarkDb(const std::vector<nlohmann::json>& experiments, const std:
       for (const auto& n : progressNames) addColumn(progCols, "progress", n.get<std::string>(), {"runid", "time"});
     }
   }
-  const fs::path target(dbPath);
-  const fs::path folder = target.parent_path().empty() ? fs::path(".") : target.parent_path();
-  std::error_code ec;
-  StagedFile staged(folder / ("." + target.filename().string() + ".partial-" + std::to_string(::getpid())));
-  fs::remove(staged.path(), ec);
-  {
-    Db db(staged.path().string());
-    db.exec("PRAGMA application_id = " + std::to_string(kApplicationId));
-    db.exec("PRAGMA FOREIGN_KEYS = ON");
-    createTables(db);
+  writeStaged(dbPath, [&](Db& db) {
     for (const auto& [name, type] : expCols) db.exec("ALTER TABLE experiments ADD " + quoted(name) + " " + type);
     for (const auto& [name, type] : runCols) db.exec("ALTER TABLE runs ADD " + quoted(name) + " " + type);
     for (const char* needed : {"time", "solved", "simplification_time"})  // the views read them
@@ -582,7 +593,7 @@ void writeBenchmarkDb(const std::vector<nlohmann::json>& experiments, const std:
       const nlohmann::json parameters = e.value("parameters", nlohmann::json::object());
       for (const auto& [k, v] : parameters.items()) {
         const auto [name, type] = propertyColumn(k);
-        if (fixedExperimentColumns.count(name) != 0) continue;
+        if (fixedExperimentColumns.count(lowered(name)) != 0) continue;
         sql += ", " + quoted(name);
         vals.push_back(typedValue(type, v.is_string() ? v.get<std::string>() : v.dump()));
       }
@@ -604,7 +615,7 @@ void writeBenchmarkDb(const std::vector<nlohmann::json>& experiments, const std:
           std::vector<nlohmann::json> rv{experimentId, it->second};
           for (const auto& [k, v] : runs[r].items()) {
             const auto [name, type] = propertyColumn(k);
-            if (fixedRunColumns.count(name) != 0) continue;
+            if (fixedRunColumns.count(lowered(name)) != 0) continue;
             cols += ", " + quoted(name);
             rv.push_back(typedValue(type, v.is_string() ? v.get<std::string>() : v.dump()));
           }
@@ -624,12 +635,7 @@ void writeBenchmarkDb(const std::vector<nlohmann::json>& experiments, const std:
         }
       }
     }
-    createViews(db);
-    db.exec("COMMIT");
-  }
-  fs::rename(staged.path(), target, ec);
-  if (ec) throw mapping::InputError(dbPath + ": cannot move the database into place (" + ec.message() + ")");
-  staged.done();
+  });
 }
 
 }  // namespace vmcs::experiments

@@ -30,11 +30,15 @@ std::unique_ptr<BodyChecker> OccupancyWorld::makeBodyChecker(double radius) cons
 }
 
 bool CollisionChecker::collides(const Vec3& p) {
-  // Broad phase: farther than the radius from every blocking cell nothing can touch. The
-  // bound is exact (never above the true distance), so FCL's answer would be the same.
+  // Broad phase: farther than the radius from every blocking cell of the grid nothing can
+  // touch. The bound never exceeds the true distance, so FCL's answer would be the same;
+  // a sphere reaching out of the grid goes to FCL (the octree may have leaves there).
   // Unknown cells block under the Occupied policy, so the field also clears them: the scan
   // below is not needed.
-  if (world_.clearanceLowerBound(p) > radius_) return false;
+  const Aabb grid = world_.gridBox();
+  const Vec3 r = Vec3::Constant(radius_);
+  const bool insideGrid = ((p - r).array() >= grid.min.array()).all() && ((p + r).array() <= grid.max.array()).all();
+  if (insideGrid && world_.clearanceLowerBound(p) > radius_) return false;
   if (world_.unknownPolicy() == UnknownPolicy::Occupied && world_.touchesUnknown(p, radius_)) return true;
   ++fclQueries_;
   impl_->sphereObject->setTranslation(p);

@@ -203,6 +203,9 @@ json batchPhase(const LoadOptions& o, int port, const std::string& map, const st
     const std::uint64_t seed = o.seed + 7777 + static_cast<std::uint64_t>(b);  // seeds no other phase uses
     json rm;
     const std::vector<double> t = prmBatch(o, *cli, map, qs, offset, seed, true, rm);
+    if (!rm.value("created", false) || rm.value("vertices_before", 0) != 0)
+      throw std::runtime_error("the server already held the PRM roadmap of seed " + std::to_string(seed) +
+                               ", so no first query was measured: use a fresh server or another --seed");
     firsts.push_back(t.front());
     later.insert(later.end(), t.begin() + 1, t.end());
     roadmaps.push_back(rm);

@@ -246,6 +246,15 @@ TEST(Roadmap, LaterQueriesReuseAndGrowTheRoadmap) {
   EXPECT_EQ(rm.plan(Vec3(-5, 10, 5), Vec3(90, 85, 20), 1.0).status.rfind("invalid start", 0), 0U);
   EXPECT_EQ(rm.vertices(), before);
   EXPECT_EQ(rm.queries(), 2U);
+  // A query the roadmap already joins is answered by its query phase (connect, search):
+  // exactly its start and goal are added, nothing grown, and the path is the roadmap's.
+  const std::size_t joined = rm.vertices();
+  const auto c = rm.plan(Vec3(10, 10, 5), Vec3(90, 85, 20), 2.0, false);
+  ASSERT_TRUE(c.solved) << c.status;
+  EXPECT_EQ(rm.vertices(), joined + 2);
+  EXPECT_EQ(c.waypoints.front(), Vec3(10, 10, 5));
+  EXPECT_EQ(c.waypoints.back(), Vec3(90, 85, 20));
+  EXPECT_EQ(collisionsAlong(*w, c.waypoints, 0.5, w->resolution() / 4), 0);
   EXPECT_THROW(baselines::Roadmap(*w, w->resolution(), "RRTConnect", 0.5, 0.5, {}, 3), std::invalid_argument);
   EXPECT_THROW(baselines::Roadmap(*w, w->resolution(), "PRM", 0.5, 0.5, {{"nope", "1"}}, 3), std::invalid_argument);
 }

@@ -5,11 +5,11 @@
 
 #include <gtest/gtest.h>
 
+#include <unistd.h>
 #include <filesystem>
 #include <fstream>
 #include <random>
 #include <string>
-#include <unistd.h>
 
 using namespace vmcs;
 using baselines::Vec3;
@@ -38,6 +38,16 @@ std::vector<std::pair<Vec3, Vec3>> queries(const mapping::OccupancyWorld& w, int
   return qs;
 }
 
+/// The forest problem with @p n of those queries.
+baselines::BenchmarkProblem forestProblem(const mapping::OccupancyWorld& w, int n) {
+  baselines::BenchmarkProblem problem;
+  problem.name = "forest";
+  problem.env = &w;
+  problem.mapResolution = w.resolution();
+  problem.queries = queries(w, n);
+  return problem;
+}
+
 double num(const std::map<std::string, std::string>& run, const std::string& key) {
   const auto it = run.find(key);
   return it == run.end() ? std::nan("") : std::stod(it->second);
@@ -46,14 +56,10 @@ double num(const std::map<std::string, std::string>& run, const std::string& key
 
 TEST(PlannerBenchmark, EveryPlannerAnswersEveryQueryAndOmplsPropertiesComeBack) {
   const auto w = forest();
-  baselines::BenchmarkProblem problem;
-  problem.name = "forest";
-  problem.env = w.get();
-  problem.mapResolution = w->resolution();
-  problem.queries = queries(*w, 3);
+  baselines::BenchmarkProblem problem = forestProblem(*w, 3);
   problem.parameters["map_file TEXT"] = "forest.bt";
   baselines::PlannerBenchmarkOptions o;
-  o.planners = {"RRTConnect", "PRM", "RRTstar"};
+  o.planners = {"RRTConnect", "PRM", "RRTstar", "BITstar"};
   o.params["RRTConnect"]["range"] = "8";
   o.timeS = 0.05;
   o.runsPerQuery = 2;
@@ -64,14 +70,14 @@ TEST(PlannerBenchmark, EveryPlannerAnswersEveryQueryAndOmplsPropertiesComeBack) 
   o.progress = [&](const std::string&) { ++started; };
   const baselines::BenchmarkExperiment e = baselines::runPlannerBenchmark(problem, o);
 
-  EXPECT_EQ(started, 3);
+  EXPECT_EQ(started, 4);
   EXPECT_EQ(e.name, "forest");
   EXPECT_EQ(e.runCount, 6U);
   EXPECT_EQ(e.version, "OMPL 1.5.2");
   EXPECT_EQ(e.parameters.at("map_file TEXT"), "forest.bt");
   EXPECT_EQ(e.parameters.at("queries INTEGER"), "3");
   EXPECT_EQ(e.enums.at("status").at(6), "Exact solution");  // ob::PlannerStatus::EXACT_SOLUTION
-  ASSERT_EQ(e.planners.size(), 3U);
+  ASSERT_EQ(e.planners.size(), 4U);
   EXPECT_EQ(e.planners[0].name, "geometric_RRTConnect");
   EXPECT_EQ(e.planners[0].settings.at("range"), "8");
   for (const auto& p : e.planners) {
@@ -99,6 +105,14 @@ TEST(PlannerBenchmark, EveryPlannerAnswersEveryQueryAndOmplsPropertiesComeBack) 
   EXPECT_TRUE(bestCost);
   ASSERT_EQ(e.planners[2].progress.size(), 6U);
   EXPECT_FALSE(e.planners[2].progress[0].empty());
+  // BIT* runs without the progress properties that walk its containers while it plans
+  // (sampling them from OMPL's progress thread crashed), with its counters.
+  EXPECT_EQ(e.planners[3].name, "geometric_kBITstar");
+  for (const auto& n : e.planners[3].progressNames) {
+    EXPECT_EQ(n.find("current"), std::string::npos) << n;
+    EXPECT_EQ(n.find("queue"), std::string::npos) << n;
+  }
+  EXPECT_FALSE(e.planners[3].progressNames.empty());
   // OMPL's own log, as its statistics script reads it.
   std::ifstream f(log);
   std::string first, second;
@@ -115,11 +129,7 @@ TEST(PlannerBenchmark, EveryPlannerAnswersEveryQueryAndOmplsPropertiesComeBack) 
 
 TEST(PlannerBenchmark, BadInputIsRefusedBeforeAnyRun) {
   const auto w = forest();
-  baselines::BenchmarkProblem problem;
-  problem.name = "forest";
-  problem.env = w.get();
-  problem.mapResolution = w->resolution();
-  problem.queries = queries(*w, 1);
+  const baselines::BenchmarkProblem problem = forestProblem(*w, 1);
   baselines::PlannerBenchmarkOptions o;
   o.planners = {"RRTConnect"};
   o.timeS = 0.01;

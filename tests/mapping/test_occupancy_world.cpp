@@ -294,3 +294,26 @@ TEST(Walls, TheCellWalkCountsWhatDenseSamplingCounts) {
   EXPECT_EQ(w.wallsCrossed(Vec3(0, 0, -1), Vec3(0, 0, -1), false), 1);   // a point inside it
   EXPECT_EQ(OpenSpace().wallsCrossed(Vec3(1, 1, 1), Vec3(50, 50, 20), true), 0);
 }
+
+TEST(Grid, ClearanceStaysExactOnAxesLongerThanAFloatSquares) {
+  // 6000 cells along x (3 km at 0.5 m): q * q passes 2^24, past which float parabola
+  // intersections lose whole cells (the transform now intersects in double). Obstacles 1
+  // to 10 cells apart near cell 5000. (Float passed this 1D case too: a guard, not a repro.)
+  auto t = std::make_shared<octomap::OcTree>(0.5);
+  const std::vector<int> occupied{4990, 5000, 5002, 5003, 5005, 5008, 5011, 5015};
+  for (int i = 0; i < 6000; ++i) {
+    const bool occ = std::find(occupied.begin(), occupied.end(), i) != occupied.end();
+    t->updateNode(octomap::point3d(0.25f + 0.5f * static_cast<float>(i), 0.25f, 0.25f), occ, true);
+  }
+  t->updateInnerOccupancy();
+  const OccupancyWorld w(t, UnknownPolicy::Free, "line");
+  ASSERT_GE(w.gridBox().size().x(), 2999.0);
+  for (int i = 4970; i < 5030; ++i) {
+    int nearest = 1 << 30;
+    for (const int o : occupied) nearest = std::min(nearest, std::abs(i - o));
+    const Vec3 c = w.gridBox().min + Vec3(0.5 * i + 0.25, 0.25, 0.25);
+    const double expected = nearest == 0 ? 0.0 : (nearest - 0.5) * 0.5;  // to the nearest cell's surface
+    EXPECT_NEAR(w.clearance(c), expected, 1e-3) << "cell " << i;
+    EXPECT_LE(w.clearanceLowerBound(c), std::max(0.0, (nearest - 0.5) * 0.5)) << "cell " << i;
+  }
+}

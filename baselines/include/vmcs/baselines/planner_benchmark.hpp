@@ -20,9 +20,9 @@ namespace vmcs::baselines {
 
 /// One problem: every planner answers every query on one map.
 struct BenchmarkProblem {
-  std::string name;                           ///< experiment name (e.g. the map's stem)
-  const mapping::Environment* env = nullptr;  ///< the world; must outlive the run
-  double mapResolution = 0.5;                 ///< m; edges are checked every resolutionFactor x this
+  std::string name;                            ///< experiment name (e.g. the map's stem)
+  const mapping::Environment* env = nullptr;   ///< the world; must outlive the run
+  double mapResolution = 0.5;                  ///< m; edges are checked every resolutionFactor x this
   std::vector<std::pair<Vec3, Vec3>> queries;  ///< start, goal (m, map frame); each valid for the body
   /// Experiment parameters recorded with it, OMPL-style "name TYPE" -> value
   /// (e.g. {"map_file TEXT", "maps/forest.bt"}); the body and resolution are added.
@@ -34,24 +34,24 @@ struct PlannerBenchmarkOptions {
   std::vector<std::string> planners = plannerNames();  ///< names of plannerNames()
   /// Parameters by planner name, OMPL's names ("PRM" -> {"max_nearest_neighbors", "8"}).
   std::map<std::string, std::map<std::string, std::string>> params;
-  double timeS = 0.5;         ///< planning time limit per run, s
-  double memoryMb = 4096.0;   ///< memory limit per run, MB (OMPL's)
-  int runsPerQuery = 1;       ///< runs of each planner on each query
-  double bodyRadius = 0.5;    ///< m
+  double timeS = 0.5;             ///< planning time limit per run, s
+  double memoryMb = 4096.0;       ///< memory limit per run, MB (OMPL's)
+  int runsPerQuery = 1;           ///< runs of each planner on each query
+  double bodyRadius = 0.5;        ///< m
   double resolutionFactor = 0.5;  ///< edge check step as a fraction of the map resolution
-  bool simplify = true;       ///< OMPL's Benchmark simplifies each solution and records it
-  std::uint64_t seed = 1;     ///< OMPL's process-wide generator is seeded from it (recorded as `seed`)
-  std::string logPath;        ///< OMPL's own log of the problem (Benchmark::saveResultsToFile); empty: none
+  bool simplify = true;           ///< OMPL's Benchmark simplifies each solution and records it
+  std::uint64_t seed = 1;         ///< OMPL's process-wide generator is seeded from it (recorded as `seed`)
+  std::string logPath;            ///< OMPL's own log of the problem (Benchmark::saveResultsToFile); empty: none
   std::function<void(const std::string&)> progress;  ///< one line per planner started; may be empty
 };
 
 /// What one planner recorded: runs and progress samples as OMPL names them ("time REAL",
 /// "solved BOOLEAN", "status ENUM", "solution clearance REAL", "best cost REAL", ...).
 struct BenchmarkPlannerData {
-  std::string name;                                         ///< OMPL's, e.g. "geometric_RRTConnect"
-  std::map<std::string, std::string> settings;              ///< its parameters, name -> value
-  std::vector<std::map<std::string, std::string>> runs;     ///< one per run, plus "query INTEGER"
-  std::vector<std::string> progressNames;                   ///< "time REAL", "best cost REAL", ...
+  std::string name;                                                       ///< OMPL's, e.g. "geometric_RRTConnect"
+  std::map<std::string, std::string> settings;                            ///< its parameters, name -> value
+  std::vector<std::map<std::string, std::string>> runs;                   ///< one per run, plus "query INTEGER"
+  std::vector<std::string> progressNames;                                 ///< "time REAL", "best cost REAL", ...
   std::vector<std::vector<std::map<std::string, std::string>>> progress;  ///< per run, samples in time order
 };
 
@@ -65,7 +65,7 @@ struct BenchmarkExperiment {
   std::string startTime;       ///< UTC, "YYYY-MM-DD HH:MM:SS"
   std::string version;         ///< "OMPL 1.5.2"
   std::string host, cpuInfo, setupInfo;
-  std::uint64_t seed = 0;      ///< OMPL's seed
+  std::uint64_t seed = 0;                         ///< OMPL's seed
   std::map<std::string, std::string> parameters;  ///< "name TYPE" -> value
   /// The values an ENUM property takes, by property ("status" -> OMPL's PlannerStatus names).
   std::map<std::string, std::vector<std::string>> enums;

@@ -108,6 +108,8 @@ class OccupancyWorld final : public Environment {
   /// cell (half a diagonal less half a side). Tighter than clearance() minus the worst
   /// case (1.23 cells) wherever p is not in a cell corner.
   [[nodiscard]] double clearanceLowerBound(const Vec3& p) const;
+  /// The box the query grid covers (m): the cells clearance() and clearanceLowerBound() know.
+  [[nodiscard]] Aabb gridBox() const { return {origin_, origin_ + Vec3(nx_, ny_, nz_) * res_}; }
   /// FCL sphere-vs-octree checker (CollisionChecker).
   [[nodiscard]] std::unique_ptr<BodyChecker> makeBodyChecker(double radius) const override;
 
