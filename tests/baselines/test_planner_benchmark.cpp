@@ -61,7 +61,7 @@ TEST(PlannerBenchmark, EveryPlannerAnswersEveryQueryAndOmplsPropertiesComeBack) 
   baselines::PlannerBenchmarkOptions o;
   o.planners = {"RRTConnect", "PRM", "RRTstar", "BITstar"};
   o.params["RRTConnect"]["range"] = "8";
-  o.timeS = 0.05;
+  o.timeS = 0.25;  // enough for RRTstar's first solution under the sanitizers too
   o.runsPerQuery = 2;
   const std::filesystem::path log =
       std::filesystem::temp_directory_path() / ("vmcs_bench_" + std::to_string(::getpid()) + ".log");
@@ -97,8 +97,8 @@ TEST(PlannerBenchmark, EveryPlannerAnswersEveryQueryAndOmplsPropertiesComeBack) 
   }
   // A feasibility planner stops at its first solution even after an optimizing planner's
   // setup (the shared objective's threshold is set per run); the optimizing one uses the limit.
-  for (const auto& run : e.planners[1].runs) EXPECT_LT(num(run, "time REAL"), 0.045) << "PRM";
-  for (const auto& run : e.planners[2].runs) EXPECT_GE(num(run, "time REAL"), 0.045) << "RRTstar";
+  for (const auto& run : e.planners[1].runs) EXPECT_LT(num(run, "time REAL"), 0.9 * o.timeS) << "PRM";
+  for (const auto& run : e.planners[2].runs) EXPECT_GE(num(run, "time REAL"), 0.9 * o.timeS) << "RRTstar";
   // RRTstar reports its best cost as it goes: OMPL's progress samples.
   bool bestCost = false;
   for (const auto& n : e.planners[2].progressNames) bestCost = bestCost || n == "best cost REAL";

@@ -254,7 +254,7 @@ TEST(ResultsDb, PlannerBenchmarkDatabaseAnswersPlannerArenasQueries) {
     problem.parameters["map_file TEXT"] = std::string(name) + ".bt";
     baselines::PlannerBenchmarkOptions o;
     o.planners = {"RRTConnect", "RRTstar"};
-    o.timeS = 0.03;
+    o.timeS = 0.1;  // RRTstar solves within it under the sanitizers too
     experiments.push_back(baselines::toJson(baselines::runPlannerBenchmark(problem, o)));
   }
   const fs::path db = dir() / "bench.db";
