@@ -93,8 +93,8 @@ BenchmarkExperiment runPlannerBenchmark(const BenchmarkProblem& problem, const P
   if (!kResolutionFactorRange.contains(o.resolutionFactor))
     throw std::invalid_argument("resolution factor: expected [0.01, 10]");
   const mapping::Environment& env = *problem.env;
+  const auto checker = env.makeBodyChecker(o.bodyRadius);  // one FCL checker for all endpoints
   for (std::size_t k = 0; k < problem.queries.size(); ++k) {
-    auto checker = env.makeBodyChecker(o.bodyRadius);
     if (!detail::bodyValid(env.bounds(), *checker, problem.queries[k].first, o.bodyRadius))
       throw std::invalid_argument(
           endpointMessage(env, o.bodyRadius, "queries[" + std::to_string(k) + "].from", "radius"));

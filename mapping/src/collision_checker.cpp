@@ -15,7 +15,10 @@ struct CollisionChecker::Impl {
 };
 
 CollisionChecker::CollisionChecker(const OccupancyWorld& world, double radius)
-    : world_(world), radius_(radius), impl_(std::make_unique<Impl>()) {
+    : world_(world),
+      radius_(radius),
+      gridInner_{world.gridBox().min + Vec3::Constant(radius), world.gridBox().max - Vec3::Constant(radius)},
+      impl_(std::make_unique<Impl>()) {
   if (!(radius > 0.0)) throw std::invalid_argument("CollisionChecker: radius must be > 0");
   impl_->tree = std::make_shared<fcl::OcTree<double>>(world.sharedTree());
   impl_->treeObject = std::make_unique<fcl::CollisionObject<double>>(impl_->tree);
@@ -35,9 +38,7 @@ bool CollisionChecker::collides(const Vec3& p) {
   // a sphere reaching out of the grid goes to FCL (the octree may have leaves there).
   // Unknown cells block under the Occupied policy, so the field also clears them: the scan
   // below is not needed.
-  const Aabb grid = world_.gridBox();
-  const Vec3 r = Vec3::Constant(radius_);
-  const bool insideGrid = ((p - r).array() >= grid.min.array()).all() && ((p + r).array() <= grid.max.array()).all();
+  const bool insideGrid = (p.array() >= gridInner_.min.array()).all() && (p.array() <= gridInner_.max.array()).all();
   if (insideGrid && world_.clearanceLowerBound(p) > radius_) return false;
   if (world_.unknownPolicy() == UnknownPolicy::Occupied && world_.touchesUnknown(p, radius_)) return true;
   ++fclQueries_;

@@ -34,6 +34,7 @@ class CollisionChecker final : public BodyChecker {
   struct Impl;
   const OccupancyWorld& world_;
   double radius_;
+  Aabb gridInner_;  // centres whose sphere stays inside the world's grid (the broad phase's domain)
   std::unique_ptr<Impl> impl_;
   long long fclQueries_ = 0;
 };
