@@ -251,12 +251,15 @@ struct Roadmap::Impl {
 
 namespace {
 /// OMPL's PRM with the query phase of a multi-query roadmap (Kavraki et al. 1996): a query
-/// first connects its start and goal to the kept roadmap (PRM's own addMilestone) and
-/// searches it (its own maybeConstructSolution: A* on the roadmap); only when the roadmap
-/// does not join them does PRM::solve grow it, as it always does. OMPL's solve() alone
-/// starts a second thread and grows the roadmap until that thread sees the start and goal
-/// joined, even when they already are: 1.5-4 ms per later query on forest.bt, most of it
-/// growth (tens of milestones) the answer did not need.
+/// first connects its start and goal to the kept roadmap's nearest milestones (PRM's own
+/// connection strategy and motion check) and searches the roadmap between them (PRM's own
+/// A*), without adding the query's points to the roadmap; only when the roadmap does not
+/// join them are they added as milestones and PRM::solve grows it, as it always does.
+/// OMPL's solve() alone starts a second thread and grows the roadmap until that thread
+/// sees the start and goal joined, even when they already are: 1.5-4 ms per later query on
+/// forest.bt, most of it growth (tens of milestones) the answer did not need; and a kept
+/// roadmap that kept every query's start and goal grew by two milestones (about 3 KB) per
+/// query forever, which the service's soak saw as RSS growth.
 class QueryPhasePrm final : public og::PRM {
  public:
   using og::PRM::PRM;
@@ -264,22 +267,71 @@ class QueryPhasePrm final : public og::PRM {
     if (milestoneCount() > 0 && startM_.empty() && goalM_.empty()) {
       checkValidity();
       if (dynamic_cast<ob::GoalSampleableRegion*>(pdef_->getGoal().get()) != nullptr) {
-        if (const ob::State* st = pis_.nextStart()) startM_.push_back(addMilestone(si_->cloneState(st)));
-        if (const ob::State* g = pis_.nextGoal()) goalM_.push_back(addMilestone(si_->cloneState(g)));
-        ob::PathPtr sol;
-        bestCost_ = opt_->infiniteCost();  // this query's cost, not the last one's
-        if (!startM_.empty() && !goalM_.empty() && maybeConstructSolution(startM_, goalM_, sol)) {
-          ob::PlannerSolution psol(sol);
-          psol.setPlannerName(getName());
-          psol.setOptimized(opt_, bestCost_, true);
-          pdef_->addSolutionPath(psol);
-          return ob::PlannerStatus::EXACT_SOLUTION;
+        const ob::State* st = pis_.nextStart();
+        const ob::State* g = pis_.nextGoal();
+        if (st != nullptr && g != nullptr) {
+          if (ob::PathPtr sol = queryPhase(st, g)) {
+            bestCost_ = sol->cost(opt_);
+            ob::PlannerSolution psol(sol);
+            psol.setPlannerName(getName());
+            psol.setOptimized(opt_, bestCost_, true);
+            pdef_->addSolutionPath(psol);
+            return ob::PlannerStatus::EXACT_SOLUTION;
+          }
         }
+        // Not joined: PRM's solve() with these two as milestones (it takes no start or goal
+        // twice: both were drawn from its input states already).
+        if (st != nullptr) startM_.push_back(addMilestone(si_->cloneState(st)));
+        if (g != nullptr) goalM_.push_back(addMilestone(si_->cloneState(g)));
       }
     }
-    // Not joined (or the first query): PRM's solve() with these milestones already in it
-    // (it takes no start or goal twice: both were drawn from its input states).
     return og::PRM::solve(ptc);
+  }
+
+ private:
+  /// The milestones the connection strategy offers @p s that a valid motion reaches, nearest
+  /// first. @p s is a vertex of the graph only for the query (not in the neighbour structure
+  /// or the components); it is the last vertex, so removing it renumbers nothing.
+  std::vector<Vertex> reachable(const ob::State* s) {
+    std::vector<Vertex> offered;
+    {
+      const std::lock_guard<std::mutex> lock(graphMutex_);
+      const Vertex probe = boost::add_vertex(g_);
+      stateProperty_[probe] = const_cast<ob::State*>(s);  // read only: the distance function
+      offered = connectionStrategy_(probe);
+      boost::remove_vertex(probe, g_);
+    }
+    std::vector<Vertex> out;
+    for (const Vertex n : offered)
+      if (si_->checkMotion(s, stateProperty_[n])) out.push_back(n);
+    return out;
+  }
+
+  /// start -> a milestone -> (the roadmap's A* path) -> a milestone -> goal, or null when no
+  /// milestone reachable from the start shares a component with one reaching the goal.
+  ob::PathPtr queryPhase(const ob::State* start, const ob::State* goal) {
+    const std::vector<Vertex> from = reachable(start);
+    if (from.empty()) return nullptr;
+    const std::vector<Vertex> to = reachable(goal);
+    for (const Vertex a : from) {
+      for (const Vertex b : to) {
+        if (!sameComponent(a, b)) continue;
+        std::vector<const ob::State*> via{stateProperty_[a]};
+        ob::PathPtr inner;  // owns the states of the roadmap's path while they are copied
+        if (a != b) {
+          inner = constructSolution(a, b);
+          const auto& states = std::static_pointer_cast<og::PathGeometric>(inner)->getStates();
+          via.assign(states.begin(), states.end());
+        }
+        via.push_back(goal);
+        auto path = std::make_shared<og::PathGeometric>(si_, start);
+        for (const ob::State* v : via)  // a query point that is a milestone is not repeated
+          if (si_->distance(path->getStates().back(), v) > 0.0) path->append(v);
+        if (path->getStateCount() < 2) path->append(goal);  // from == to: still a path of two
+        return path;
+      }
+    }
+    return nullptr;
   }
 };
 }  // namespace

@@ -235,7 +235,8 @@ TEST(Roadmap, LaterQueriesReuseAndGrowTheRoadmap) {
   EXPECT_GT(rm.edges(), 0U);
   const auto b = rm.plan(Vec3(80, 20, 10), Vec3(20, 80, 30), 2.0);
   ASSERT_TRUE(b.solved) << b.status;
-  EXPECT_GE(rm.vertices(), after1 + 2);  // at least the new start and goal joined it
+  // Either the roadmap joined these (nothing added) or it grew, with them as milestones.
+  EXPECT_TRUE(rm.vertices() == after1 || rm.vertices() >= after1 + 2) << rm.vertices() << " vs " << after1;
   EXPECT_EQ(rm.queries(), 2U);
   EXPECT_EQ(collisionsAlong(*w, a.waypoints, 0.5, w->resolution() / 4), 0);
   EXPECT_EQ(collisionsAlong(*w, b.waypoints, 0.5, w->resolution() / 4), 0);
@@ -247,11 +248,12 @@ TEST(Roadmap, LaterQueriesReuseAndGrowTheRoadmap) {
   EXPECT_EQ(rm.vertices(), before);
   EXPECT_EQ(rm.queries(), 2U);
   // A query the roadmap already joins is answered by its query phase (connect, search):
-  // exactly its start and goal are added, nothing grown, and the path is the roadmap's.
+  // nothing is added (not even its start and goal), and the path is the roadmap's.
   const std::size_t joined = rm.vertices();
   const auto c = rm.plan(Vec3(10, 10, 5), Vec3(90, 85, 20), 2.0, false);
   ASSERT_TRUE(c.solved) << c.status;
-  EXPECT_EQ(rm.vertices(), joined + 2);
+  EXPECT_EQ(rm.vertices(), joined);
+  EXPECT_EQ(rm.queries(), 3U);
   EXPECT_EQ(c.waypoints.front(), Vec3(10, 10, 5));
   EXPECT_EQ(c.waypoints.back(), Vec3(90, 85, 20));
   EXPECT_EQ(collisionsAlong(*w, c.waypoints, 0.5, w->resolution() / 4), 0);
