@@ -1,9 +1,10 @@
 #!/usr/bin/env bash
 # The sanitizer and fuzz jobs CI runs after the main suite (.ci/run), also runnable by hand.
 # Usage: scripts/ci-sanitizers.sh [--fuzz-seconds N] [--skip asan|fuzz|tsan]...
-#   1. asan: clang with ASan + UBSan (+ libFuzzer coverage) in build-fuzz; the whole ctest
-#      suite but the toolchain checks the main build already made (lint.*, consumer.*), and
-#      each fuzzer's seed corpus replayed (fuzz.*.corpus)
+#   1. asan: clang with ASan + UBSan (+ libFuzzer coverage) in build-fuzz; the ctest suite but
+#      the toolchain checks the main build already made (lint.*, consumer.*) and the script
+#      pipelines (label `pipeline`, tests/CMakeLists.txt), and each fuzzer's seed corpus
+#      replayed (fuzz.*.corpus)
 #   2. fuzz: each libFuzzer harness for N seconds (default 30) from its seed corpus
 #   3. tsan: GCC with ThreadSanitizer in build-tsan; the sweep tests, the service tests and a
 #      2-thread sweep of all three schemes (tests/tsan/sweep.yaml)
@@ -28,7 +29,7 @@ if [[ "$skip" != *" asan "* ]]; then
   cmake -S "$root" -B "$root/build-fuzz" -DCMAKE_CXX_COMPILER=clang++ -DVMCS_FUZZ=ON \
     -DCMAKE_BUILD_TYPE=RelWithDebInfo >/dev/null
   cmake --build "$root/build-fuzz" -j "$jobs" >/dev/null
-  ctest --test-dir "$root/build-fuzz" --output-on-failure -j2 -E '^(lint|consumer)\.'
+  ctest --test-dir "$root/build-fuzz" --output-on-failure -j2 -E '^(lint|consumer)\.' -LE pipeline
   stamp "ASan+UBSan suite passed"
 fi
 if [[ "$skip" != *" fuzz "* ]]; then

@@ -1,5 +1,10 @@
 find_package(GTest REQUIRED)
 include(GoogleTest)
+# Label `pipeline`: end-to-end runs of scripts over the CLI (the reduced reproduction, the
+# calibration study, the replay page in a browser), minutes long. The main build runs them;
+# the sanitizer job (scripts/ci-sanitizers.sh) leaves them out with `-LE pipeline`: the C++
+# they reach (sweeps, renders, replay pages) is what the CLI and render tests run there too,
+# and under ASan they would take a large share of the CI budget.
 # Under VMCS_SANITIZE the tests that reach OMPL run with its known leaks suppressed
 # (tests/lsan.supp): gtest_discover_tests(... ${VMCS_SANITIZER_TEST_PROPERTIES}).
 set(VMCS_SANITIZER_TEST_PROPERTIES)
@@ -25,7 +30,7 @@ if(VMCS_BUILD_APPS)
   add_test(NAME experiments.reduced_pipeline
     COMMAND bash ${PROJECT_SOURCE_DIR}/scripts/reproduce.sh --seeds 2 --hour-s 30
             --out ${CMAKE_CURRENT_BINARY_DIR}/reproduce)
-  set_tests_properties(experiments.reduced_pipeline PROPERTIES TIMEOUT 600)
+  set_tests_properties(experiments.reduced_pipeline PROPERTIES TIMEOUT 600 LABELS pipeline)
 endif()
 
 # Sweeps on a real batch engine: a single-node Slurm brought up on loopback, a job array of

@@ -22,6 +22,6 @@ if(TARGET vmcs)
     add_test(NAME replay.headless_chromium
       COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/replay/run_browser_test.sh
               $<TARGET_FILE:vmcs> ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/replay)
-    set_tests_properties(replay.headless_chromium PROPERTIES TIMEOUT 300)
+    set_tests_properties(replay.headless_chromium PROPERTIES TIMEOUT 300 LABELS pipeline)
   endif()
 endif()

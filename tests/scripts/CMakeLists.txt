@@ -12,5 +12,5 @@ if(TARGET vmcs)
   add_test(NAME scripts.calibrate
     COMMAND ${VMCS_SCRIPTS_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/test_calibrate.py
             $<TARGET_FILE:vmcs> ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/calibrate)
-  set_tests_properties(scripts.calibrate PROPERTIES TIMEOUT 300)
+  set_tests_properties(scripts.calibrate PROPERTIES TIMEOUT 300 LABELS pipeline)
 endif()
