@@ -75,7 +75,7 @@ def main():
             print(f"calibrate_beyond.py: {out}: no JSON lines to reuse (run without --reuse)", file=sys.stderr)
             return 2
         with open(out) as f:
-            rows += [json.loads(line) for line in f if line.strip()]
+            rows += [r for r in (json.loads(line) for line in f if line.strip()) if not r.get("failed")]
     cells = collections.defaultdict(list)
     for r in rows:
         world = os.path.basename(str(r["params"].get("world.map", "ecmrv4_withfree.ot (real)")))

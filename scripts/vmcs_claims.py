@@ -169,7 +169,7 @@ def _no_data(cid, what):
 # --------------------------------------------------------------------------- reading
 
 def load_jsonl(path):
-    """The rows of a JSON-lines file; None when it does not exist."""
+    """The rows of a JSON-lines file, failed runs left out; None when it does not exist."""
     if not os.path.exists(path):
         return None
     rows = []
@@ -183,6 +183,18 @@ def load_jsonl(path):
                 print(f"vmcs_claims: {path}: skipping a cut last line", file=sys.stderr)
                 continue
             raise
+    # A run that failed (vmcs sweep wrote its error instead of results) is no sample of any
+    # metric: leave it out, say how many, and keep a later row of the same run (--resume).
+    failed = [r for r in rows if r.get("failed")]
+    if failed:
+        done = {(r.get("experiment"), r.get("experiment_fingerprint"), r.get("run")) for r in rows
+                if not r.get("failed")}
+        retried = sum((r.get("experiment"), r.get("experiment_fingerprint"), r.get("run")) in done for r in failed)
+        still = len(failed) - retried
+        if still:
+            print(f"vmcs_claims: {path}: leaving out {still} failed run(s) (e.g. run {failed[0].get('run')}: "
+                  f"{failed[0].get('error', '?')})", file=sys.stderr)
+        rows = [r for r in rows if not r.get("failed")]
     # Sweeps write rows in the order runs finish (thread timing): sort by run so every
     # statistic, the bootstrap's resampling included, sees the same order on every machine.
     return sorted(rows, key=lambda r: (str(r.get("experiment", "")), r.get("run", 0)))

@@ -88,14 +88,25 @@ Command addSweepCommand(CLI::App& app) {
         std::cerr << "vmcs sweep: " << e.name << ": " << total << " runs in all, shard " << *shard << ", "
                   << opts->threads << " threads -> " << *out << "\n";
       }
-      const long long ran = experiments::runSweep(e, *out, *opts);
+      const experiments::SweepReport report = experiments::runSweep(e, *out, *opts);
       if (!*quiet && ::isatty(STDERR_FILENO) == 1) std::cerr << "\n";  // end the bar's line
-      std::cout << "vmcs sweep: " << ran << " runs done now, results in " << *out << "\n";
+      std::cout << "vmcs sweep: " << report.ran << " runs done now";
+      if (report.failed > 0) std::cout << " (" << report.failed << " failed)";
+      std::cout << ", results in " << *out << "\n";
       if (!db->empty()) {
         experiments::writeResultsDb(experiments::readResultRows({*out}), *db);
         std::cout << "vmcs sweep: database " << *db << " (OMPL benchmark layout)\n";
       }
-      return 0;
+      if (report.failed == 0) return 0;
+      // The others finished; say which did not, and why the first did (each row holds its error).
+      std::string which;
+      for (std::size_t k = 0; k < report.failedRuns.size() && k < 10; ++k)
+        which += (k ? ", " : "") + std::to_string(report.failedRuns[k]);
+      if (report.failedRuns.size() > 10) which += ", ...";
+      std::cerr << "vmcs sweep: " << report.failed << " of " << report.ran << " runs failed (run " << which
+                << "); first: " << report.firstError << "; their rows in " << *out
+                << " hold \"failed\": true and the error, and --resume runs them again\n";
+      return 1;
     });
   };
 }

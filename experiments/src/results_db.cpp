@@ -41,6 +41,8 @@ const std::vector<std::pair<std::string, FieldType>> kRowFieldTypes = {{"experim
                                                                        {"experiment_fingerprint", FieldType::String},
                                                                        {"experiment_seed", FieldType::Count},
                                                                        {"completed", FieldType::Boolean},
+                                                                       {"failed", FieldType::Boolean},
+                                                                       {"error", FieldType::String},
                                                                        {"end_reason", FieldType::String},
                                                                        {"wall_time_s", FieldType::Number},
                                                                        {"sim_time_s", FieldType::Number},
@@ -125,6 +127,16 @@ std::vector<nlohmann::json> readResultRows(const std::vector<std::string>& paths
       const std::string id = name + "\n" + fp + "\n" + std::to_string(row["run"].get<long long>());
       const auto it = seen.find(id);
       if (it != seen.end()) {
+        // A run that failed and was run again (--resume): the later row stands for it, and a
+        // finished row is never replaced by a failed one.
+        const bool wasFailed = rows[it->second.row].value("failed", false);
+        const bool isFailed = row.value("failed", false);
+        if (isFailed && !wasFailed) continue;
+        if (wasFailed) {
+          rows[it->second.row] = std::move(row);
+          it->second.where = where;
+          continue;
+        }
         if (withoutTiming(rows[it->second.row]) != withoutTiming(row))
           throw mapping::InputError(where + ": run " + std::to_string(row["run"].get<long long>()) + " of '" + name +
                                     "' differs from the same run at " + it->second.where +
@@ -242,7 +254,8 @@ const std::vector<std::pair<std::string, std::string>> kRunColumns = {{"time", "
                                                                       {"min_obstacle_clearance", "REAL"},
                                                                       {"mean_distance_flown", "REAL"},
                                                                       {"topology_changes", "INTEGER"}};
-const std::vector<std::string> kStatus = {"completed", "timeout", "duration"};
+/// end_reason values (the `status` enum); "failed": the run threw (its row's `error`).
+const std::vector<std::string> kStatus = {"completed", "timeout", "duration", "failed"};
 /// The tables of OMPL's benchmark database (ompl_benchmark_statistics.py, OMPL 1.5.2).
 void createTables(Db& db) {
   db.exec(R"(CREATE TABLE experiments

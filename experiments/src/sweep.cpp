@@ -23,6 +23,7 @@
 #include <iomanip>
 #include <iterator>
 #include <limits>
+#include <map>
 #include <mutex>
 #include <set>
 #include <sstream>
@@ -262,6 +263,22 @@ swarm::Scenario scenarioFor(const Experiment& e, const SweepRun& run) {
   return s;
 }
 
+namespace {
+/// A run's parameters as its row holds them: numbers and booleans typed, the rest text.
+nlohmann::json paramsJson(const SweepRun& run) {
+  nlohmann::json p = nlohmann::json::object();
+  for (const auto& [k, v] : run.params) {
+    const std::string text = YAML::Load(v).as<std::string>();
+    try {
+      p[k] = nlohmann::json::parse(text);
+    } catch (const std::exception&) {
+      p[k] = text;
+    }
+  }
+  return p;
+}
+}  // namespace
+
 nlohmann::json executeRun(const Experiment& e, const SweepRun& run) {
   std::unique_ptr<swarm::Mission> mission;
   try {
@@ -274,22 +291,13 @@ nlohmann::json executeRun(const Experiment& e, const SweepRun& run) {
   j["experiment"] = e.name;
   j["experiment_seed"] = e.seed;
   j["experiment_fingerprint"] = e.fingerprint;
-  nlohmann::json p = nlohmann::json::object();
-  for (const auto& [k, v] : run.params) {
-    const std::string text = YAML::Load(v).as<std::string>();
-    try {
-      p[k] = nlohmann::json::parse(text);  // numbers and booleans stay typed
-    } catch (const std::exception&) {
-      p[k] = text;
-    }
-  }
-  j["params"] = p;
+  j["params"] = paramsJson(run);
   j.erase("per_uv_collected_load");
   j.erase("per_uv_delivered_load");
   return j;
 }
 
-long long runSweep(const Experiment& e, const std::string& jsonlPath, const SweepOptions& o) {
+SweepReport runSweep(const Experiment& e, const std::string& jsonlPath, const SweepOptions& o) {
   const auto all = enumerateRuns(e);
   const OutputLock outputLock(jsonlPath);  // before reading: two resumes must not both run everything
   std::set<long long> done;
@@ -312,7 +320,7 @@ long long runSweep(const Experiment& e, const std::string& jsonlPath, const Swee
                                     was + ", now " + e.fingerprint +
                                     "); --resume does not mix them: choose another output file");
         }
-        done.insert(j.at("run").get<long long>());
+        if (!j.value("failed", false)) done.insert(j.at("run").get<long long>());  // failed ones run again
       } catch (const mapping::InputError&) {
         throw;
       } catch (const std::exception&) {
@@ -330,36 +338,67 @@ long long runSweep(const Experiment& e, const std::string& jsonlPath, const Swee
   if (!out) throw mapping::InputError(jsonlPath + ": cannot write results file");
   std::mutex m;
   std::atomic<std::size_t> next{0};
-  std::atomic<long long> finished{0};
-  std::exception_ptr failure;
+  SweepReport report;
+  std::map<long long, std::string> errors;  // failed run -> message
+  std::exception_ptr writeFailure;
   const auto t0 = std::chrono::steady_clock::now();
   auto worker = [&] {
     while (true) {
       const std::size_t k = next++;
       if (k >= todo.size()) return;
       {
-        std::lock_guard<std::mutex> lock(m);
-        if (failure) return;
+        const std::lock_guard<std::mutex> lock(m);
+        if (writeFailure) return;
       }
+      nlohmann::json row;
+      std::string error;
       try {
-        const std::string line = executeRun(e, todo[k]).dump() + "\n";
-        std::lock_guard<std::mutex> lock(m);
-        out << line << std::flush;  // one whole line per run, as it finishes
-        const long long f = ++finished;
-        if (o.progress)
-          o.progress(f, static_cast<long long>(todo.size()),
-                     std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
+        row = executeRun(e, todo[k]);
+      } catch (const std::exception& ex) {
+        error = ex.what();
       } catch (...) {
-        std::lock_guard<std::mutex> lock(m);
-        if (!failure) failure = std::current_exception();
+        error = "unknown error";
       }
+      if (!error.empty()) row = failedRunRow(e, todo[k], error);
+      const std::string line = row.dump() + "\n";
+      const std::lock_guard<std::mutex> lock(m);
+      try {
+        out << line << std::flush;  // one whole line per run, as it ends
+        if (!out) throw mapping::InputError(jsonlPath + ": cannot write results file (disk full?)");
+      } catch (...) {
+        if (!writeFailure) writeFailure = std::current_exception();
+        return;
+      }
+      ++report.ran;
+      if (!error.empty()) errors.emplace(todo[k].index, error);
+      if (o.progress)
+        o.progress(report.ran, static_cast<long long>(todo.size()),
+                   std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
     }
   };
   std::vector<std::thread> pool;
   for (int k = 0; k < std::max(1, o.threads); ++k) pool.emplace_back(worker);
   for (auto& t : pool) t.join();
-  if (failure) std::rethrow_exception(failure);
-  return finished;
+  if (writeFailure) std::rethrow_exception(writeFailure);
+  report.failed = static_cast<long long>(errors.size());
+  for (const auto& [index, message] : errors) report.failedRuns.push_back(index);
+  if (!errors.empty()) report.firstError = errors.begin()->second;
+  return report;
+}
+
+nlohmann::json failedRunRow(const Experiment& e, const SweepRun& run, const std::string& error) {
+  nlohmann::json j{{"run", run.index},
+                   {"scheme", run.scheme},
+                   {"seed", run.seed},
+                   {"experiment", e.name},
+                   {"experiment_seed", e.seed},
+                   {"experiment_fingerprint", e.fingerprint},
+                   {"params", paramsJson(run)},
+                   {"failed", true},
+                   {"completed", false},
+                   {"end_reason", "failed"},
+                   {"error", error}};
+  return j;
 }
 
 }  // namespace vmcs::experiments

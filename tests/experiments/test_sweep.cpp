@@ -51,7 +51,20 @@ long long sweepFresh(const experiments::Experiment& e, const fs::path& out, int 
   fs::remove(out);
   experiments::SweepOptions o;
   o.threads = threads;
-  return experiments::runSweep(e, out.string(), o);
+  return experiments::runSweep(e, out.string(), o).ran;
+}
+/// The first column of the first row of @p sql on the database @p db (-1 when none).
+double scalarOf(const fs::path& db, const std::string& sql) {
+  sqlite3* h = nullptr;
+  double v = -1;
+  if (sqlite3_open(db.string().c_str(), &h) == SQLITE_OK) {
+    sqlite3_stmt* st = nullptr;
+    if (sqlite3_prepare_v2(h, sql.c_str(), -1, &st, nullptr) == SQLITE_OK && sqlite3_step(st) == SQLITE_ROW)
+      v = sqlite3_column_double(st, 0);
+    sqlite3_finalize(st);
+  }
+  sqlite3_close(h);
+  return v;
 }
 std::map<long long, nlohmann::json> rows(const fs::path& p) {
   std::map<long long, nlohmann::json> out;
@@ -83,11 +96,11 @@ TEST(Sweep, ResultsDoNotDependOnThreadsShardsOrResumption) {
   experiments::SweepOptions s0;
   s0.shardIndex = 0;
   s0.shardCount = 2;
-  EXPECT_EQ(experiments::runSweep(e, sharded.string(), s0), 8);
+  EXPECT_EQ(experiments::runSweep(e, sharded.string(), s0).ran, 8);
   experiments::SweepOptions s1 = s0;
   s1.shardIndex = 1;
   s1.resume = true;
-  EXPECT_EQ(experiments::runSweep(e, sharded.string(), s1), 8);
+  EXPECT_EQ(experiments::runSweep(e, sharded.string(), s1).ran, 8);
   const auto a = rows(one), b = rows(two), c = rows(sharded);
   ASSERT_EQ(a.size(), 16u);
   ASSERT_EQ(b.size(), 16u);
@@ -136,15 +149,15 @@ TEST(Sweep, ResumeSkipsFinishedRunsAndDropsACutLine) {
   experiments::SweepOptions half;
   half.shardIndex = 0;
   half.shardCount = 2;
-  EXPECT_EQ(experiments::runSweep(e, p.string(), half), 8);
+  EXPECT_EQ(experiments::runSweep(e, p.string(), half).ran, 8);
   std::ofstream(p, std::ios::app) << "{\"run\": 1, \"experim";  // interrupted mid-line
   experiments::SweepOptions rest;
   rest.resume = true;
-  EXPECT_EQ(experiments::runSweep(e, p.string(), rest), 8);
+  EXPECT_EQ(experiments::runSweep(e, p.string(), rest).ran, 8);
   EXPECT_EQ(rows(p).size(), 16u);
   experiments::SweepOptions again;
   again.resume = true;
-  EXPECT_EQ(experiments::runSweep(e, p.string(), again), 0);
+  EXPECT_EQ(experiments::runSweep(e, p.string(), again).ran, 0);
   experiments::SweepOptions fresh;  // not resuming into a non-empty file: refused
   EXPECT_THROW(experiments::runSweep(e, p.string(), fresh), mapping::InputError);
 }
@@ -212,7 +225,7 @@ TEST(ResultsDb, OmplBenchmarkLayout) {
   EXPECT_EQ(scalar("SELECT count(*) FROM runs"), 16);
   EXPECT_EQ(scalar("SELECT runcount FROM experiments LIMIT 1"), 2);
   EXPECT_EQ(scalar("SELECT count(*) FROM experiments WHERE network_range_m = 30"), 2);
-  EXPECT_EQ(scalar("SELECT count(*) FROM enums WHERE name = 'status'"), 3);
+  EXPECT_EQ(scalar("SELECT count(*) FROM enums WHERE name = 'status'"), 4);  // completed timeout duration failed
   EXPECT_GE(
       scalar("SELECT count(*) FROM runs WHERE time IS NOT NULL AND solved IS NOT NULL AND simplification_time = 0"),
       16);
@@ -337,6 +350,69 @@ std::size_t countFiles(const fs::path& d) {
 
 // Issue 17: `vmcs db` imported a file given twice as twice the runs, left FILE.db.partial
 // on failure, overwrote any file, and made SQL columns of unchecked parameter names.
+TEST(Sweep, AFailedRunIsRecordedAndTheOthersFinishThenResumeRunsItAgain) {
+  // Two maps; the second is gone when the sweep runs (loaded per run, so the experiment
+  // loads): its runs fail, the others finish, and each failed row says why.
+  const fs::path there = dir() / "there.bt", gone = dir() / "gone.bt";
+  fs::copy_file(fs::path(VMCS_SOURCE_DIR) / "maps" / "boxes.bt", there, fs::copy_options::overwrite_existing);
+  fs::copy_file(there, gone, fs::copy_options::overwrite_existing);
+  const fs::path p = dir() / "failing.yaml";
+  std::ofstream(p) << "name: failing\nseed: 3\nseeds: 2\nscenario:\n  time: {timeout_s: 3}\n  uvs: {count: 3}\n"
+                      "schemes: [vmcs]\nparameters:\n  world.map: ["
+                   << there.string() << ", " << gone.string() << "]\n";
+  const auto e = experiments::loadExperiment(p.string());
+  fs::remove(gone);
+  const fs::path out = dir() / "failing.jsonl";
+  fs::remove(out);
+  experiments::SweepOptions o;
+  o.threads = 2;
+  const experiments::SweepReport first = experiments::runSweep(e, out.string(), o);
+  EXPECT_EQ(first.ran, 4);
+  EXPECT_EQ(first.failed, 2);
+  EXPECT_EQ(first.failedRuns, (std::vector<long long>{2, 3}));
+  EXPECT_NE(first.firstError.find(gone.string() + ": cannot open"), std::string::npos) << first.firstError;
+  auto r = rows(out);
+  ASSERT_EQ(r.size(), 4U);
+  for (long long k : {0LL, 1LL}) EXPECT_FALSE(r[k].value("failed", false)) << k;
+  for (long long k : {2LL, 3LL}) {
+    EXPECT_TRUE(r[k]["failed"].get<bool>());
+    EXPECT_EQ(r[k]["end_reason"], "failed");
+    EXPECT_EQ(r[k]["params"]["world.map"], gone.string());
+    EXPECT_EQ(r[k]["seed"], experiments::enumerateRuns(e)[static_cast<std::size_t>(k)].seed);
+    EXPECT_NE(r[k]["error"].get<std::string>().find("cannot open"), std::string::npos);
+  }
+  // Failed rows reach the database as status "failed", with no metrics.
+  const fs::path db = dir() / "failing.db";
+  fs::remove(db);
+  experiments::writeResultsDb(experiments::readResultRows({out.string()}), db.string());
+  EXPECT_EQ(scalarOf(db,
+                     "SELECT COUNT(*) FROM runs r JOIN enums e ON e.name = 'status' AND e.value = r.status "
+                     "WHERE e.description = 'failed' AND r.delivered_load IS NULL"),
+            2);
+  // The map is back: --resume runs the two failed runs again, and skips the finished ones.
+  fs::copy_file(there, gone, fs::copy_options::overwrite_existing);
+  o.resume = true;
+  const experiments::SweepReport again = experiments::runSweep(e, out.string(), o);
+  EXPECT_EQ(again.ran, 2);
+  EXPECT_EQ(again.failed, 0);
+  // The file holds both rows of each retried run; readers take the finished one, once.
+  const auto read = experiments::readResultRows({out.string()});
+  ASSERT_EQ(read.size(), 4U);
+  for (const auto& row : read) EXPECT_FALSE(row.value("failed", false)) << row.dump();
+  // A failed row never replaces a finished one, whichever file comes first.
+  const fs::path stale = dir() / "failing-stale.jsonl";
+  {
+    std::ofstream f(stale);
+    f << experiments::failedRunRow(e, experiments::enumerateRuns(e)[0], "stale").dump() << "\n";
+  }
+  for (const auto& files : {std::vector<std::string>{out.string(), stale.string()},
+                            std::vector<std::string>{stale.string(), out.string()}}) {
+    const auto merged = experiments::readResultRows(files);
+    ASSERT_EQ(merged.size(), 4U);
+    for (const auto& row : merged) EXPECT_FALSE(row.value("failed", false)) << row.dump();
+  }
+}
+
 TEST(ResultsDb, EachRunIsImportedOnceAndChangedResultsAreRefused) {
   const auto e = experiments::loadExperiment(experiment().string());
   const fs::path out = dir() / "once.jsonl", copy = dir() / "once-copy.jsonl", db = dir() / "once.db";
@@ -519,7 +595,7 @@ TEST(Sweep, ResumeRefusesResultsOfAChangedExperiment) {
     EXPECT_NE(std::string(ex.what()).find("--resume does not mix them"), std::string::npos) << ex.what();
   }
   // The unchanged experiment resumes as before (nothing left to do).
-  EXPECT_EQ(experiments::runSweep(e, out.string(), o), 0);
+  EXPECT_EQ(experiments::runSweep(e, out.string(), o).ran, 0);
 }
 
 // Found by fuzz_results: a row whose field has another type (here a numeric fingerprint)

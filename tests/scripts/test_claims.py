@@ -152,6 +152,28 @@ class Shape(unittest.TestCase):
             self.assertEqual(vc.completion_rate(d), 0.0)
 
 
+class FailedRuns(unittest.TestCase):
+    """Rows of runs that failed (vmcs sweep keeps going and writes their error) are no samples."""
+
+    def test_failed_rows_are_left_out_and_a_retried_run_counts_once(self):
+        with tempfile.TemporaryDirectory() as d:
+            p = os.path.join(d, "s.jsonl")
+            ok = {"experiment": "s", "experiment_fingerprint": "f", "scheme": "vmcs", "seed": 1, "params": {},
+                  "completed": True, "targets_empty_time_s": 5.0, "sim_time_s": 5.0}
+            with open(p, "w") as f:
+                f.write(json.dumps(dict(ok, run=0)) + "\n")
+                f.write(json.dumps({"experiment": "s", "experiment_fingerprint": "f", "run": 1, "scheme": "vmcs",
+                                    "seed": 2, "params": {}, "failed": True, "completed": False,
+                                    "end_reason": "failed", "error": "maps/x.bt: cannot open"}) + "\n")
+                f.write(json.dumps({"experiment": "s", "experiment_fingerprint": "f", "run": 2, "scheme": "vmcs",
+                                    "seed": 3, "params": {}, "failed": True, "completed": False,
+                                    "end_reason": "failed", "error": "gone"}) + "\n")
+                f.write(json.dumps(dict(ok, run=2, seed=3)) + "\n")  # run 2 again, after --resume
+            rows = vc.load_jsonl(p)
+            self.assertEqual([r["run"] for r in rows], [0, 2])
+            self.assertTrue(all(not r.get("failed") for r in rows))
+
+
 class _Folder(unittest.TestCase):
     """A synthetic data folder written once per class by MAKE, evaluated with N_BOOT replicates."""
     MAKE, N_BOOT = None, 500

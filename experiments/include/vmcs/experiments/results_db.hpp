@@ -39,7 +39,9 @@ void checkResultsDbTarget(const std::string& dbPath);
 
 /// Reads JSON-lines result files (one or more shards). A run (experiment, fingerprint, run
 /// index) met twice is kept once when both rows agree but for timing, and refused when they
-/// differ; rows of two versions of one experiment, and a file given twice, are refused.
+/// differ; a failed row (experiments::failedRunRow) gives way to a later row of its run and
+/// never replaces a finished one; rows of two versions of one experiment, and a file given
+/// twice, are refused.
 [[nodiscard]] std::vector<nlohmann::json> readResultRows(const std::vector<std::string>& jsonlPaths);
 
 }  // namespace vmcs::experiments

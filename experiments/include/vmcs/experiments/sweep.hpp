@@ -77,9 +77,26 @@ struct SweepOptions {
   std::function<void(long long done, long long total, double elapsedS)> progress;
 };
 
-/// Runs the sweep, appending one JSON line per finished run to @p jsonlPath. Returns the
-/// number of runs executed now. Holds an exclusive lock (@p jsonlPath + ".lock", which
-/// names the holder) for the whole sweep: a second writer is refused, naming the first.
-long long runSweep(const Experiment& e, const std::string& jsonlPath, const SweepOptions& o);
+/// The row of a run that failed: its identity (`run`, `scheme`, `seed`, `params`, the
+/// experiment's name, seed and fingerprint), `"failed": true`, `"end_reason": "failed"`,
+/// `"completed": false` and the `error` message. Readers leave it out of statistics
+/// (experiments::readResultRows keeps a finished row of the same run over it).
+[[nodiscard]] nlohmann::json failedRunRow(const Experiment& e, const SweepRun& run, const std::string& error);
+
+/// What runSweep did now.
+struct SweepReport {
+  long long ran = 0;                  ///< runs executed now, finished or failed
+  long long failed = 0;               ///< of those, runs that failed (a failedRunRow each)
+  std::vector<long long> failedRuns;  ///< their indices, ascending
+  std::string firstError;             ///< the message of the lowest-numbered failed run
+};
+
+/// Runs the sweep, appending one JSON line per run to @p jsonlPath as it ends. A run that
+/// throws (a parameter combination the scenario rules reject, a map that cannot be read,
+/// ...) is written as failedRunRow and the sweep goes on; --resume (SweepOptions::resume)
+/// retries failed runs and skips finished ones. Failing to write the file ends the sweep.
+/// Holds an exclusive lock (@p jsonlPath + ".lock", which names the holder) for the whole
+/// sweep: a second writer is refused, naming the first.
+SweepReport runSweep(const Experiment& e, const std::string& jsonlPath, const SweepOptions& o);
 
 }  // namespace vmcs::experiments
