@@ -10,6 +10,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   namespace fs = std::filesystem;
   const fs::path rows = vmcs::fuzz::scratch() / "rows.jsonl", db = vmcs::fuzz::scratch() / "r.db";
   vmcs::fuzz::writeFile(rows, vmcs::fuzz::text(data, size));
+  fs::remove(db);  // each input gets a new database (an existing one is refused without --append)
   try {
     vmcs::experiments::writeResultsDb(vmcs::experiments::readResultRows({rows.string()}), db.string());
   } catch (const vmcs::mapping::InputError&) {}

@@ -231,7 +231,8 @@ int benchPlanning(const PlanningBench& pb, std::uint64_t seed, nlohmann::json& o
   }
   if (!pb.logDir.empty() && !std::filesystem::is_directory(pb.logDir))
     throw mapping::InputError("--log-dir: " + pb.logDir + " is not a folder");
-  if (!pb.db.empty()) experiments::checkResultsDbTarget(pb.db);  // before the work, not after
+  if (!pb.db.empty())
+    experiments::checkResultsDbTarget(pb.db, experiments::DbWrite::ReplaceOurs);  // before the work, not after
   const auto fileQueries =
       pb.queryFile.empty() ? std::vector<std::pair<mapping::Vec3, mapping::Vec3>>() : readQueryFile(pb.queryFile);
   std::cout << "vmcs bench --planning: ompl::tools::Benchmark, "

@@ -37,7 +37,11 @@ Command addSweepCommand(CLI::App& app) {
   app.add_option("--shard", *shard, "Run only shard I of N (I/N, 0-based): run r belongs to shard r mod N")
       ->capture_default_str();
   app.add_flag("-q,--quiet", *quiet, "No progress bar");
-  app.add_option("--db", *db, "Also write all rows of --output to an SQLite file in OMPL's benchmark-database layout");
+  auto dbAppend = std::make_shared<bool>(false);
+  app.add_option("--db", *db,
+                 "Also write all rows of --output to a new SQLite file in OMPL's benchmark-database layout "
+                 "(Planner Arena; docs/sweeps.md)");
+  app.add_flag("--db-append", *dbAppend, "--db may exist: add the runs it lacks (each run is stored once)");
   app.add_flag("--list", *list, "Print the runs (one JSON line each: run, scheme, seed, params) without running them");
   return [=]() -> int {
     return reportErrors("sweep", [&]() -> int {
@@ -62,7 +66,9 @@ Command addSweepCommand(CLI::App& app) {
         }
         return 0;
       }
-      if (!db->empty()) experiments::checkResultsDbTarget(*db);  // before the sweep, not after it
+      const auto dbMode = *dbAppend ? experiments::DbWrite::Append : experiments::DbWrite::New;
+      if (*dbAppend && db->empty()) throw mapping::InputError("--db-append: expected --db FILE with it");
+      if (!db->empty()) experiments::checkResultsDbTarget(*db, dbMode);  // before the sweep, not after it
       const auto total = experiments::enumerateRuns(e).size();
       if (!*quiet) {
         // A bar redrawn in place on a terminal; plain lines elsewhere (Slurm logs, files), at most
@@ -94,7 +100,7 @@ Command addSweepCommand(CLI::App& app) {
       if (report.failed > 0) std::cout << " (" << report.failed << " failed)";
       std::cout << ", results in " << *out << "\n";
       if (!db->empty()) {
-        experiments::writeResultsDb(experiments::readResultRows({*out}), *db);
+        experiments::writeResultsDb(experiments::readResultRows({*out}), *db, dbMode);
         std::cout << "vmcs sweep: database " << *db << " (OMPL benchmark layout)\n";
       }
       if (report.failed == 0) return 0;
@@ -117,12 +123,20 @@ Command addDbCommand(CLI::App& app) {
   app.add_option("results", *parts, "JSON-lines result files of vmcs sweep (e.g. all shards)")
       ->required()
       ->check(CLI::ExistingFile);
-  app.add_option("-o,--output", *out, "SQLite file to write (OMPL benchmark-database layout)")->required();
+  app.add_option("-o,--output", *out,
+                 "New SQLite file to write (OMPL benchmark-database layout, for Planner Arena and "
+                 "ompl_benchmark_statistics.py; docs/sweeps.md)")
+      ->required();
+  auto append = std::make_shared<bool>(false);
+  app.add_flag("--append", *append,
+               "--output may exist (a database vmcs db wrote): add the runs it lacks; each run "
+               "(experiment, params, scheme, seed) is stored once");
   return [=]() -> int {
     return reportErrors("db", [&]() -> int {
       const auto rows = experiments::readResultRows(*parts);
-      experiments::writeResultsDb(rows, *out);
-      std::cout << "vmcs db: " << rows.size() << " runs -> " << *out << "\n";
+      const std::size_t held =
+          experiments::writeResultsDb(rows, *out, *append ? experiments::DbWrite::Append : experiments::DbWrite::New);
+      std::cout << "vmcs db: " << rows.size() << " runs read; " << *out << " holds " << held << " runs\n";
       return 0;
     });
   };

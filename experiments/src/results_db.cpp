@@ -231,29 +231,6 @@ bool isOurDatabase(const std::string& path) {
   return id == kApplicationId;
 }
 
-// Run properties: our metrics with OMPL's column types (REAL, INTEGER, BOOLEAN, ENUM).
-const std::vector<std::pair<std::string, std::string>> kRunColumns = {{"time", "REAL"},
-                                                                      {"solved", "BOOLEAN"},
-                                                                      {"simplification_time", "REAL"},
-                                                                      {"status", "ENUM"},
-                                                                      {"memory", "REAL"},
-                                                                      {"seed", "INTEGER"},
-                                                                      {"num_uvs", "INTEGER"},
-                                                                      {"num_targets", "INTEGER"},
-                                                                      {"completion_time", "REAL"},
-                                                                      {"targets_empty_time", "REAL"},
-                                                                      {"total_load", "REAL"},
-                                                                      {"delivered_load", "REAL"},
-                                                                      {"min_uv_distance", "REAL"},
-                                                                      {"connectivity_fraction", "REAL"},
-                                                                      {"jain_fairness", "REAL"},
-                                                                      {"sim_time", "REAL"},
-                                                                      {"wall_time", "REAL"},
-                                                                      {"cpu_time", "REAL"},
-                                                                      {"collisions", "INTEGER"},
-                                                                      {"min_obstacle_clearance", "REAL"},
-                                                                      {"mean_distance_flown", "REAL"},
-                                                                      {"topology_changes", "INTEGER"}};
 /// end_reason values (the `status` enum); "failed": the run threw (its row's `error`).
 const std::vector<std::string> kStatus = {"completed", "timeout", "duration", "failed"};
 /// The tables of OMPL's benchmark database (ompl_benchmark_statistics.py, OMPL 1.5.2).
@@ -386,14 +363,9 @@ void writeStaged(const std::string& dbPath, const std::function<void(Db&)>& fill
 
 /// Parameter keys as they reach SQL: scenario keys only (letters, digits, '_', '.'), none that
 /// would repeat a fixed column of `experiments` or another key once dots become underscores.
-std::vector<std::string> checkedParamKeys(const std::vector<nlohmann::json>& rows) {
+void checkParamKeys(const std::set<std::string>& keys) {
   static const std::set<std::string> fixed{"id",      "name",     "totaltime", "timelimit", "memorylimit", "runcount",
                                            "version", "hostname", "cpuinfo",   "date",      "seed",        "setup"};
-  std::set<std::string> keys;
-  for (const auto& r : rows) {
-    if (r.contains("params"))
-      for (const auto& [k, v] : r["params"].items()) keys.insert(k);
-  }
   std::map<std::string, std::string> byColumn;
   for (const auto& k : keys) {
     const bool ok = !k.empty() && k.size() <= 200 && std::all_of(k.begin(), k.end(), [](char ch) {
@@ -403,27 +375,143 @@ std::vector<std::string> checkedParamKeys(const std::vector<nlohmann::json>& row
       throw mapping::InputError("params: key '" + k.substr(0, 60) +
                                 "': expected a scenario key (letters, digits, '_' and '.', at most 200)");
     const std::string c = column(k);
-    if (fixed.count(c) != 0)
+    if (fixed.count(lowered(c)) != 0)
       throw mapping::InputError("params: key '" + k + "': expected a name other than the experiments columns");
-    const auto [it, fresh] = byColumn.emplace(c, k);
+    const auto [it, fresh] = byColumn.emplace(lowered(c), k);
     if (!fresh)
       throw mapping::InputError("params: keys '" + it->second + "' and '" + k + "' both become column '" + c +
                                 "'; expected distinct names");
   }
-  return {keys.begin(), keys.end()};
+}
+
+/// The SQL type that holds every value of @p values (nulls aside): BOOLEAN, INTEGER, REAL
+/// or TEXT (any string, or a mix no number type holds).
+std::string sqlTypeOf(const std::vector<const nlohmann::json*>& values) {
+  bool anyBool = false, anyInt = false, anyReal = false, anyText = false;
+  for (const nlohmann::json* v : values) {
+    if (v == nullptr || v->is_null()) continue;
+    if (v->is_boolean())
+      anyBool = true;
+    else if (v->is_number_integer())
+      anyInt = true;
+    else if (v->is_number())
+      anyReal = true;
+    else
+      anyText = true;
+  }
+  if (anyText || (anyBool && (anyInt || anyReal))) return "TEXT";
+  if (anyBool) return "BOOLEAN";
+  if (anyReal) return "REAL";
+  return anyInt ? "INTEGER" : "REAL";
+}
+
+/// @p v as a column of type @p type stores it (TEXT: strings as they are, the rest as JSON).
+nlohmann::json stored(const std::string& type, const nlohmann::json& v) {
+  if (v.is_null() || type != "TEXT" || v.is_string()) return v;
+  return v.dump();
+}
+
+/// The fields of a row that say which run it is or hold structure, not a run property.
+const std::set<std::string> kNotRunColumns{
+    "run",      "experiment", "experiment_fingerprint", "experiment_seed", "params", "scheme_settings",
+    "progress", "scheme"};
+/// OMPL's run columns, first in `runs`.
+const std::vector<std::pair<std::string, std::string>> kOmplRunColumns = {
+    {"time", "REAL"}, {"solved", "BOOLEAN"}, {"simplification_time", "REAL"}, {"status", "ENUM"}, {"memory", "REAL"}};
+
+/// A run's identity in a database: (experiment, params, scheme, seed).
+std::string identityOf(const nlohmann::json& r) {
+  return r.value("experiment", std::string("vmcs")) + "\n" + (r.contains("params") ? r["params"].dump() : "{}") + "\n" +
+         r["scheme"].get<std::string>() + "\n" + (r.contains("seed") ? r["seed"].dump() : "null");
+}
+
+/// The CPU as OMPL's cpuinfo column describes it: the model name(s) and the core count.
+std::string cpuInfo() {
+  std::ifstream f("/proc/cpuinfo");
+  std::set<std::string> models;
+  int cores = 0;
+  for (std::string line; std::getline(f, line);) {
+    if (line.rfind("processor", 0) == 0) ++cores;
+    if (line.rfind("model name", 0) == 0) {
+      const auto colon = line.find(':');
+      if (colon != std::string::npos) models.insert(line.substr(line.find_first_not_of(' ', colon + 1)));
+    }
+  }
+  std::string out;
+  for (const auto& m : models) out += (out.empty() ? "" : "; ") + m;
+  if (out.empty()) out = "unknown CPU";
+  return out + " (" + std::to_string(cores) + " logical cores)";
+}
+
+/// The rows stored in a database writeResultsDb made (its `vmcs_rows`), for an append.
+std::vector<nlohmann::json> storedRows(const std::string& dbPath) {
+  sqlite3* db = nullptr;
+  std::vector<nlohmann::json> out;
+  const auto fail = [&](const std::string& why) {
+    sqlite3_close(db);
+    throw mapping::InputError(dbPath + ": " + why);
+  };
+  if (sqlite3_open_v2(dbPath.c_str(), &db, SQLITE_OPEN_READONLY, nullptr) != SQLITE_OK)
+    fail("cannot open the database to append to it");
+  sqlite3_stmt* st = nullptr;
+  if (sqlite3_prepare_v2(db, "SELECT row FROM vmcs_rows ORDER BY id", -1, &st, nullptr) != SQLITE_OK)
+    fail(
+        "holds no vmcs_rows table (written by 'vmcs bench' or an older vmcs); expected a database 'vmcs db' "
+        "wrote, or rebuild it from the JSONL files without --append");
+  while (sqlite3_step(st) == SQLITE_ROW) {
+    const auto* t = sqlite3_column_text(st, 0);
+    try {
+      out.push_back(nlohmann::json::parse(t ? reinterpret_cast<const char*>(t) : ""));
+    } catch (const std::exception&) {
+      sqlite3_finalize(st);
+      fail("vmcs_rows holds a row that is not JSON; expected a database 'vmcs db' wrote");
+    }
+  }
+  sqlite3_finalize(st);
+  sqlite3_close(db);
+  return out;
+}
+
+/// The run-property column of a row field: a trailing unit "_s" or "_m" dropped (as the
+/// earlier fixed columns were named), unless that would meet another field or OMPL's columns.
+std::map<std::string, std::string> runColumnNames(const std::vector<std::string>& fields) {
+  std::set<std::string> taken;
+  for (const auto& [name, type] : kOmplRunColumns) taken.insert(name);
+  for (const auto& f : fields) taken.insert(lowered(f));
+  std::map<std::string, std::string> out;
+  std::set<std::string> used;
+  for (const auto& [name, type] : kOmplRunColumns) used.insert(name);
+  for (const auto& f : fields) {
+    std::string c = f;
+    for (const char* unit : {"_s", "_m"}) {
+      const std::string u(unit);
+      if (f.size() > u.size() + 1 && f.compare(f.size() - u.size(), u.size(), u) == 0) {
+        const std::string shorter = f.substr(0, f.size() - u.size());
+        if (taken.count(lowered(shorter)) == 0) c = shorter;
+      }
+    }
+    if (!used.insert(lowered(c)).second) c = f;  // two fields that would share a column keep their names
+    used.insert(lowered(c));
+    out[f] = c;
+  }
+  return out;
 }
 }  // namespace
 
-void checkResultsDbTarget(const std::string& dbPath) {
+void checkResultsDbTarget(const std::string& dbPath, DbWrite mode) {
   const fs::path target(dbPath);
   if (target.filename().empty() || target.filename() == "." || target.filename() == "..")
     throw mapping::InputError(dbPath + ": expected a file name for the database");
   std::error_code ec;
   const auto st = fs::symlink_status(target, ec);
   if (!ec && fs::exists(st)) {
+    if (mode == DbWrite::New)
+      throw mapping::InputError(dbPath +
+                                ": exists; pass --append to add these runs to it, or choose a new file name "
+                                "(nothing was changed)");
     if (!fs::is_regular_file(st) || !isOurDatabase(dbPath))
       throw mapping::InputError(dbPath +
-                                ": exists and is not a database 'vmcs db' wrote; expected a new file name "
+                                ": exists and is not a database vmcs wrote; expected a new file name "
                                 "(nothing was changed)");
   }
   const fs::path folder = target.parent_path().empty() ? fs::path(".") : target.parent_path();
@@ -431,115 +519,236 @@ void checkResultsDbTarget(const std::string& dbPath) {
     throw mapping::InputError(dbPath + ": folder " + folder.string() + " does not exist");
 }
 
-void writeResultsDb(const std::vector<nlohmann::json>& rows, const std::string& dbPath) {
-  const std::vector<std::string> paramKeys = checkedParamKeys(rows);
-  checkResultsDbTarget(dbPath);
-  writeStaged(dbPath, [&](Db& db) {
-    for (const auto& [name, type] : kRunColumns) db.exec("ALTER TABLE runs ADD " + name + " " + type);
-    for (std::size_t k = 0; k < kStatus.size(); ++k) {
-      db.insert("INSERT INTO enums VALUES (?,?,?)", {"status", static_cast<long long>(k), kStatus[k]});
+std::size_t writeResultsDb(const std::vector<nlohmann::json>& newRows, const std::string& dbPath, DbWrite mode) {
+  if (mode == DbWrite::ReplaceOurs) mode = DbWrite::New;  // sweep databases are appended to, never replaced
+  checkResultsDbTarget(dbPath, mode);
+  // Stored rows first, then the new ones; one row per run identity.
+  std::vector<nlohmann::json> rows;
+  std::map<std::string, std::size_t> byIdentity;
+  const bool appending = mode == DbWrite::Append && fs::exists(dbPath);
+  const std::size_t storedCount = [&] {
+    if (appending)
+      for (auto& r : storedRows(dbPath)) rows.push_back(std::move(r));
+    return rows.size();
+  }();
+  std::vector<nlohmann::json> all = std::move(rows);
+  rows.clear();
+  for (const auto& r : newRows) all.push_back(r);
+  for (std::size_t k = 0; k < all.size(); ++k) {
+    nlohmann::json& r = all[k];
+    if (!r.is_object() || !r.contains("scheme") || !r["scheme"].is_string())
+      throw mapping::InputError(dbPath + ": a row without its scheme; expected vmcs sweep rows");
+    const std::string id = identityOf(r);
+    const auto [it, fresh] = byIdentity.emplace(id, rows.size());
+    if (fresh) {
+      rows.push_back(std::move(r));
+      continue;
     }
-    // Parameter columns of the experiments table (checked and quoted: never SQL text).
-    for (const auto& k : paramKeys) db.exec("ALTER TABLE experiments ADD " + quoted(column(k)) + " REAL");
+    nlohmann::json& kept = rows[it->second];
+    const bool keptFailed = kept.value("failed", false), isFailed = r.value("failed", false);
+    if (isFailed && !keptFailed) continue;
+    if (keptFailed) {
+      kept = std::move(r);
+      continue;
+    }
+    if (withoutTiming(kept) != withoutTiming(r))
+      throw mapping::InputError(dbPath + ": run " + (r.contains("run") ? r["run"].dump() : "?") + " of '" +
+                                r.value("experiment", std::string("vmcs")) + "' (scheme " +
+                                r["scheme"].get<std::string>() + ", seed " + r.value("seed", nlohmann::json()).dump() +
+                                ") differs from the one " +
+                                (k < storedCount || it->second < storedCount ? "stored" : "given earlier") +
+                                "; expected one result per run (nothing was changed)");
+  }
+
+  // Swept keys that are settings of a row's scheme belong to its planner configuration.
+  std::set<std::string> plannerKeys, problemKeys;
+  for (const auto& r : rows) {
+    if (!r.contains("params")) continue;
+    for (const auto& [k, v] : r["params"].items())
+      if (r.contains("scheme_settings") && r["scheme_settings"].is_object() && r["scheme_settings"].contains(k))
+        plannerKeys.insert(k);
+  }
+  for (const auto& r : rows)
+    if (r.contains("params"))
+      for (const auto& [k, v] : r["params"].items())
+        if (plannerKeys.count(k) == 0) problemKeys.insert(k);
+  checkParamKeys(problemKeys);
+  std::map<std::string, std::string> paramType;
+  for (const auto& k : problemKeys) {
+    std::vector<const nlohmann::json*> values;
+    for (const auto& r : rows)
+      if (r.contains("params") && r["params"].contains(k)) values.push_back(&r["params"][k]);
+    paramType[k] = sqlTypeOf(values);
+  }
+  // Run properties: every scalar field of any row, sorted by name.
+  std::set<std::string> fieldSet;
+  for (const auto& r : rows)
+    for (const auto& [k, v] : r.items())
+      if (kNotRunColumns.count(k) == 0 && (v.is_primitive() || v.is_null())) fieldSet.insert(k);
+  const std::vector<std::string> fields(fieldSet.begin(), fieldSet.end());
+  const auto columnOf = runColumnNames(fields);
+  for (const auto& f : fields) {
+    const std::string& c = columnOf.at(f);
+    const bool ok = !c.empty() && c.size() <= 200 && std::all_of(c.begin(), c.end(), [](char ch) {
+      return std::isalnum(static_cast<unsigned char>(ch)) || ch == '_';
+    });
+    if (!ok) throw mapping::InputError("row field '" + f.substr(0, 60) + "': expected letters, digits and '_'");
+  }
+  std::map<std::string, std::string> fieldType;
+  for (const auto& f : fields) {
+    std::vector<const nlohmann::json*> values;
+    for (const auto& r : rows)
+      if (r.contains(f)) values.push_back(&r[f]);
+    fieldType[f] = sqlTypeOf(values);
+  }
+  // The status enum: OMPL-like names of end_reason, the usual ones first.
+  std::vector<std::string> statuses = kStatus;
+  for (const auto& r : rows) {
+    const std::string reason = r.value("end_reason", std::string("timeout"));
+    if (std::find(statuses.begin(), statuses.end(), reason) == statuses.end()) statuses.push_back(reason);
+  }
+  // Progress columns: every key of any row's progress but its time.
+  std::set<std::string> progressKeys;
+  for (const auto& r : rows)
+    if (r.contains("progress") && r["progress"].is_object())
+      for (const auto& [k, v] : r["progress"].items())
+        if (k != "time_s") progressKeys.insert(k);
+  for (const auto& k : progressKeys) {
+    const bool ok = !k.empty() && k.size() <= 200 && k != "time" && k != "runid" &&
+                    std::all_of(k.begin(), k.end(),
+                                [](char ch) { return std::isalnum(static_cast<unsigned char>(ch)) || ch == '_'; });
+    if (!ok) throw mapping::InputError("progress: key '" + k.substr(0, 60) + "': expected letters, digits and '_'");
+  }
+
+  writeStaged(dbPath, [&](Db& db) {
+    for (const auto& [name, type] : kOmplRunColumns) db.exec("ALTER TABLE runs ADD " + name + " " + type);
+    for (const auto& f : fields) db.exec("ALTER TABLE runs ADD " + quoted(columnOf.at(f)) + " " + fieldType.at(f));
+    for (std::size_t k = 0; k < statuses.size(); ++k)
+      db.insert("INSERT INTO enums VALUES (?,?,?)", {"status", static_cast<long long>(k), statuses[k]});
+    for (const auto& k : problemKeys)
+      db.exec("ALTER TABLE experiments ADD " + quoted(column(k)) + " " + paramType.at(k));
+    for (const auto& k : progressKeys) db.exec("ALTER TABLE progress ADD " + quoted(k) + " REAL");
+    db.exec("CREATE TABLE vmcs_rows (id INTEGER PRIMARY KEY AUTOINCREMENT, identity TEXT UNIQUE, row TEXT)");
 
     char host[256] = "unknown";
     ::gethostname(host, sizeof host - 1);
     const std::time_t now = std::time(nullptr);
     char date[64];
     std::strftime(date, sizeof date, "%Y-%m-%d %H:%M:%S", std::localtime(&now));
+    const std::string cpu = cpuInfo();
 
     db.exec("BEGIN");
-    std::map<std::string, long long> experimentIds, plannerIds;
-    // One experiment per (experiment name, parameter combination).
+    // Experiments: (name, the values of the problem keys).
     std::map<std::string, std::vector<const nlohmann::json*>> groups;
-    for (const auto& r : rows) {
-      const std::string key =
-          r.value("experiment", std::string("vmcs")) + " " + (r.contains("params") ? r["params"].dump() : "{}");
-      groups[key].push_back(&r);
-    }
+    auto problemOf = [&](const nlohmann::json& r) {
+      nlohmann::json p = nlohmann::json::object();
+      if (r.contains("params"))
+        for (const auto& [k, v] : r["params"].items())
+          if (problemKeys.count(k) != 0) p[k] = v;
+      return p;
+    };
+    for (const auto& r : rows)
+      groups[r.value("experiment", std::string("vmcs")) + "\n" + problemOf(r).dump()].push_back(&r);
+    // Planner configurations: (scheme, values of its swept settings), with all its settings.
+    auto plannerOf = [&](const nlohmann::json& r) {
+      std::string name = r["scheme"].get<std::string>(), swept;
+      if (r.contains("params"))
+        for (const auto& [k, v] : r["params"].items())
+          if (plannerKeys.count(k) != 0 && r.contains("scheme_settings") && r["scheme_settings"].contains(k))
+            swept += (swept.empty() ? "" : ", ") + k + "=" + (v.is_string() ? v.get<std::string>() : v.dump());
+      if (!swept.empty()) name += " [" + swept + "]";
+      std::string settings;
+      if (r.contains("scheme_settings") && r["scheme_settings"].is_object())
+        for (const auto& [k, v] : r["scheme_settings"].items())
+          settings += k + " = " + (v.is_string() ? v.get<std::string>() : v.dump()) + "\n";
+      return std::make_pair(name, settings);
+    };
+    std::map<std::string, long long> experimentIds;
+    std::map<std::pair<std::string, std::string>, long long> plannerIds;
     for (const auto& [key, members] : groups) {
       double total = 0.0, limit = 0.0;
-      std::map<std::string, int> perScheme;
+      std::map<std::pair<std::string, std::string>, int> perPlanner;
       for (const auto* r : members) {
         total += r->value("wall_time_s", 0.0);
         limit = std::max(limit, r->value("sim_time_s", 0.0));
-        ++perScheme[(*r)["scheme"].get<std::string>()];
+        ++perPlanner[plannerOf(*r)];
       }
+      int runcount = 0;
+      for (const auto& [p, n] : perPlanner) runcount = std::max(runcount, n);
       const auto& first = *members.front();
+      const nlohmann::json problem = problemOf(first);
       std::string sql =
           "INSERT INTO experiments (name, totaltime, timelimit, memorylimit, runcount, version, hostname, cpuinfo, "
           "date, seed, setup";
-      std::vector<nlohmann::json> vals{key,
+      std::vector<nlohmann::json> vals{first.value("experiment", std::string("vmcs")),
                                        total,
                                        limit,
                                        0.0,
-                                       perScheme.begin()->second,
+                                       runcount,
                                        "vmcs 0.1.0",
                                        host,
-                                       nullptr,
+                                       cpu,
                                        date,
                                        std::to_string(first.value("experiment_seed", 0ULL)),
-                                       first.contains("params") ? first["params"].dump() : "{}"};
-      for (const auto& k : paramKeys) {
+                                       problem.dump()};
+      for (const auto& k : problemKeys) {
         sql += ", " + quoted(column(k));
-        vals.push_back(first.contains("params") && first["params"].contains(k) ? first["params"][k]
-                                                                               : nlohmann::json(nullptr));
+        vals.push_back(problem.contains(k) ? stored(paramType.at(k), problem[k]) : nlohmann::json(nullptr));
       }
-      std::string qs;
-      for (std::size_t k = 0; k < vals.size(); ++k) qs += (k ? ",?" : "?");
-      sql += ") VALUES (" + qs + ")";
+      sql += ") VALUES (" + placeholders(vals.size()) + ")";
       experimentIds[key] = db.insert(sql, vals);
     }
-    for (const auto& r : rows) {
-      const std::string scheme = r["scheme"].get<std::string>();
-      if (!plannerIds.count(scheme))
-        plannerIds[scheme] = db.insert("INSERT INTO plannerConfigs VALUES (?,?,?)", {nullptr, scheme, ""});
-    }
+    std::string cols = "experimentid, plannerid";
+    for (const auto& [name, type] : kOmplRunColumns) cols += ", " + name;
+    for (const auto& f : fields) cols += ", " + quoted(columnOf.at(f));
+    const std::string runSql =
+        "INSERT INTO runs (" + cols + ") VALUES (" + placeholders(2 + kOmplRunColumns.size() + fields.size()) + ")";
+    std::string progressSql = "INSERT OR REPLACE INTO progress (runid, time";
+    for (const auto& k : progressKeys) progressSql += ", " + quoted(k);
+    progressSql += ") VALUES (" + placeholders(2 + progressKeys.size()) + ")";
     for (const auto& [key, members] : groups) {
       for (const auto* r : members) {
+        const auto planner = plannerOf(*r);
+        if (plannerIds.count(planner) == 0)
+          plannerIds[planner] =
+              db.insert("INSERT INTO plannerConfigs VALUES (?,?,?)", {nullptr, planner.first, planner.second});
         const bool done = r->value("completed", false);
         const auto num = [&](const char* f) { return r->contains(f) ? (*r)[f] : nlohmann::json(nullptr); };
         const std::string reason = r->value("end_reason", std::string("timeout"));
-        long long status = 1;
-        for (std::size_t k = 0; k < kStatus.size(); ++k)
-          if (kStatus[k] == reason) status = static_cast<long long>(k);
+        const auto status =
+            static_cast<long long>(std::find(statuses.begin(), statuses.end(), reason) - statuses.begin());
         std::vector<nlohmann::json> vals{experimentIds[key],
-                                         plannerIds[(*r)["scheme"].get<std::string>()],
+                                         plannerIds[planner],
                                          done ? num("completion_time_s") : num("sim_time_s"),
                                          done,
                                          0.0,
                                          status,
-                                         0.0,
-                                         num("seed"),
-                                         num("num_uvs"),
-                                         num("num_targets"),
-                                         num("completion_time_s"),
-                                         num("targets_empty_time_s"),
-                                         num("total_load"),
-                                         num("delivered_load"),
-                                         num("min_uv_distance_m"),
-                                         num("connectivity_fraction"),
-                                         num("jain_fairness"),
-                                         num("sim_time_s"),
-                                         num("wall_time_s"),
-                                         num("cpu_time_s"),
-                                         num("collisions"),
-                                         num("min_obstacle_clearance_m"),
-                                         num("mean_distance_flown_m"),
-                                         num("topology_changes")};
-        std::string cols = "experimentid, plannerid", qs = "?,?";
-        for (const auto& [name, type] : kRunColumns) {
-          cols += ", " + name;
-          qs += ",?";
+                                         0.0};
+        for (const auto& f : fields)
+          vals.push_back(r->contains(f) ? stored(fieldType.at(f), (*r)[f]) : nlohmann::json(nullptr));
+        const long long runId = db.insert(runSql, vals);
+        if (r->contains("progress") && (*r)["progress"].is_object() && (*r)["progress"].contains("time_s")) {
+          const nlohmann::json& pr = (*r)["progress"];
+          const nlohmann::json& times = pr["time_s"];
+          for (std::size_t i = 0; times.is_array() && i < times.size(); ++i) {
+            if (!times[i].is_number()) continue;
+            std::vector<nlohmann::json> pv{runId, times[i]};
+            for (const auto& k : progressKeys) {
+              const bool has = pr.contains(k) && pr[k].is_array() && i < pr[k].size() && pr[k][i].is_number();
+              pv.push_back(has ? pr[k][i] : nlohmann::json(nullptr));
+            }
+            db.insert(progressSql, pv);
+          }
         }
-        db.insert("INSERT INTO runs (" + cols + ") VALUES (" + qs + ")", vals);
+        db.insert("INSERT INTO vmcs_rows (identity, row) VALUES (?,?)", {identityOf(*r), r->dump()});
       }
     }
   });
+  return rows.size();
 }
 
 void writeBenchmarkDb(const std::vector<nlohmann::json>& experiments, const std::string& dbPath) {
-  checkResultsDbTarget(dbPath);
+  checkResultsDbTarget(dbPath, DbWrite::ReplaceOurs);
   static const std::set<std::string> fixedExperimentColumns{"id",          "name",     "totaltime", "timelimit",
                                                             "memorylimit", "runcount", "version",   "hostname",
                                                             "cpuinfo",     "date",     "seed",      "setup"};

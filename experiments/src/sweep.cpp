@@ -6,6 +6,7 @@
 #include "vmcs/swarm/run_output.hpp"
 #include "vmcs/swarm/scenario_io.hpp"
 #include "vmcs/swarm/schemes.hpp"
+#include "vmcs/swarm/settings.hpp"
 
 #include <yaml-cpp/yaml.h>
 
@@ -13,6 +14,7 @@
 #include <sys/file.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <array>
 #include <atomic>
 #include <cerrno>
@@ -121,13 +123,15 @@ Experiment parseExperiment(const std::string& text, const std::string& path) {
     if (!swarm::parseDecimal(t, v) || v < lo || v > hi) fail(field, what + ", got '" + t + "'");
     return v;
   };
-  const std::set<std::string> allowed{"name", "seed", "seeds", "base", "scenario", "schemes", "parameters"};
+  const std::set<std::string> allowed{"name",     "seed",    "seeds",      "base",
+                                      "scenario", "schemes", "parameters", "progress_samples"};
   std::set<std::string> seen;
   for (const auto& kv : root) {
     const std::string k = scalar(kv.first, "(top level)", "key names");
     if (!allowed.count(k))
       throw mapping::InputError(path + ": " + k +
-                                ": unknown key (expected name, seed, seeds, base, scenario, schemes, parameters)");
+                                ": unknown key (expected name, seed, seeds, base, scenario, schemes, parameters, "
+                                "progress_samples)");
     if (!seen.insert(k).second)
       fail(k, "one value, got the key twice (again at line " + std::to_string(kv.first.Mark().line + 1) + ")");
   }
@@ -135,6 +139,8 @@ Experiment parseExperiment(const std::string& text, const std::string& path) {
   if (root["seed"])
     e.seed = static_cast<std::uint64_t>(integer(root["seed"], "seed", 0, std::numeric_limits<std::int64_t>::max()));
   if (root["seeds"]) e.seeds = static_cast<int>(integer(root["seeds"], "seeds", 1, 1000000));
+  if (root["progress_samples"])
+    e.progressSamples = static_cast<int>(integer(root["progress_samples"], "progress_samples", 0, 1000));
   swarm::SchemeRegistry::global().addOptionBlocks(e.base);
   try {
     if (const auto b = root["base"]) {
@@ -253,7 +259,9 @@ swarm::Scenario scenarioFor(const Experiment& e, const SweepRun& run) {
   }
   s.seed = run.seed;
   s.scheme = run.scheme;
-  s.time.sampleInterval = s.time.timeout;  // rows only: no time series kept for sweeps
+  // Rows only: the few time-series samples a row keeps (progress), no per-UV series.
+  s.time.sampleInterval =
+      e.progressSamples > 0 ? std::max(s.time.dt, s.time.timeout / e.progressSamples) : s.time.timeout;
   s.time.uvSampleInterval = s.time.timeout;
   try {
     s.validate();
@@ -277,6 +285,22 @@ nlohmann::json paramsJson(const SweepRun& run) {
   }
   return p;
 }
+
+/// Every setting of the sections @p s's scheme reads (its registry row), as text.
+nlohmann::json schemeSettings(const swarm::Scenario& s) {
+  std::vector<std::string> sections;
+  for (const swarm::SchemeSpec& spec : swarm::SchemeRegistry::global().all())
+    if (spec.name == s.scheme)
+      for (const swarm::OptionBlockSpec& b : spec.options) sections.push_back(b.section + ".");
+  nlohmann::json out = nlohmann::json::object();
+  swarm::Scenario copy = s;  // describe() binds to a mutable scenario; reading only
+  swarm::SettingList list;
+  copy.describe(list);
+  for (const swarm::Setting& row : list.rows())
+    for (const std::string& sec : sections)
+      if (row.key.rfind(sec, 0) == 0) out[row.key] = swarm::settingText(row);
+  return out;
+}
 }  // namespace
 
 nlohmann::json executeRun(const Experiment& e, const SweepRun& run) {
@@ -287,6 +311,22 @@ nlohmann::json executeRun(const Experiment& e, const SweepRun& run) {
     throw mapping::InputError(e.origin + " (run " + std::to_string(run.index) + "): " + ex.what());
   }
   nlohmann::json j = swarm::summaryJson(mission->run());
+  j["scheme_settings"] = schemeSettings(mission->scenario());
+  if (e.progressSamples > 0) {
+    nlohmann::json t = nlohmann::json::array(), remaining = t, carried = t, delivered = t, connected = t;
+    for (const swarm::TimeSample& x : mission->simulator().timeSeries()) {
+      t.push_back(x.time);
+      remaining.push_back(x.load.remaining);
+      carried.push_back(x.load.carried);
+      delivered.push_back(x.load.delivered);
+      connected.push_back(x.connectedFraction);
+    }
+    j["progress"] = {{"time_s", t},
+                     {"remaining_load", remaining},
+                     {"carried_load", carried},
+                     {"delivered_load", delivered},
+                     {"connected_fraction", connected}};
+  }
   j["run"] = run.index;
   j["experiment"] = e.name;
   j["experiment_seed"] = e.seed;

@@ -640,3 +640,34 @@ TEST(CliSweep, ListPrintsTheRunsAndTheirSeedsWithoutRunning) {
   EXPECT_EQ(listed[2]["params"]["uvs.count"], "3");
   fs::remove_all(d);
 }
+
+TEST(CliSweep, AFailedRunExitsOneNamingItAndTheDatabaseTakesEachRunOnce) {
+  const fs::path d = scratch("failing");
+  fs::copy_file(fs::path(VMCS_SOURCE_DIR) / "maps" / "boxes.bt", d / "there.bt", fs::copy_options::overwrite_existing);
+  fs::copy_file(d / "there.bt", d / "gone.bt", fs::copy_options::overwrite_existing);
+  write(d / "e.yaml",
+        "name: e\nseed: 3\nseeds: 1\nschemes: [vmcs]\nscenario: {time: {timeout_s: 3}, uvs: {count: 3}}\n"
+        "parameters:\n  world.map: [there.bt, gone.bt]\n");
+  const std::string sweep = "sweep " + (d / "e.yaml").string() + " -q -j 1 -o " + (d / "r.jsonl").string();
+  // The experiment loads (both maps are there); the second is gone when its run starts.
+  const Result listed = run("sweep " + (d / "e.yaml").string() + " --list");
+  ASSERT_EQ(listed.status, 0) << listed.out;
+  fs::remove(d / "gone.bt");
+  const Result s = run(sweep + " --db " + (d / "r.db").string());
+  EXPECT_EQ(s.status, 1) << s.out;
+  EXPECT_NE(s.out.find("vmcs sweep: 1 of 2 runs failed (run 1); first: "), std::string::npos) << s.out;
+  EXPECT_NE(s.out.find("gone.bt: cannot open"), std::string::npos) << s.out;
+  EXPECT_TRUE(fs::exists(d / "r.db"));  // the database still holds both, the failed one as failed
+  // An existing database is refused without --append (exit 2, unchanged), taken with it.
+  const Result again = run("db " + (d / "r.jsonl").string() + " -o " + (d / "r.db").string());
+  EXPECT_EQ(again.status, 2) << again.out;
+  EXPECT_NE(again.out.find("r.db: exists; pass --append"), std::string::npos) << again.out;
+  fs::copy_file(d / "there.bt", d / "gone.bt");
+  const Result resumed = run(sweep + " --resume --db " + (d / "r.db").string() + " --db-append");
+  EXPECT_EQ(resumed.status, 0) << resumed.out;
+  EXPECT_NE(resumed.out.find("1 runs done now, results in"), std::string::npos) << resumed.out;
+  const Result twice = run("db " + (d / "r.jsonl").string() + " -o " + (d / "r.db").string() + " --append");
+  EXPECT_EQ(twice.status, 0) << twice.out;
+  EXPECT_NE(twice.out.find("holds 2 runs"), std::string::npos) << twice.out;
+  fs::remove_all(d);
+}

@@ -17,10 +17,12 @@
 
 #include <gtest/gtest.h>
 
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <map>
 #include <random>
+#include <set>
 
 using namespace vmcs;
 namespace fs = std::filesystem;
@@ -231,7 +233,11 @@ TEST(ResultsDb, OmplBenchmarkLayout) {
       16);
   EXPECT_EQ(scalar("SELECT count(*) FROM bestPlannerConfigs"), 2);
   EXPECT_EQ(scalar("SELECT count(*) FROM bestPlannerConfigsPerExperiment"), 8);
-  EXPECT_EQ(scalar("SELECT count(*) FROM progress"), 0);
+  // Progress: each run's samples (20 over its timeout, and the start).
+  EXPECT_GE(scalar("SELECT count(*) FROM progress"), 16 * 20);
+  EXPECT_EQ(scalar("SELECT count(DISTINCT runid) FROM progress WHERE remaining_load IS NOT NULL AND "
+                   "delivered_load IS NOT NULL AND connected_fraction IS NOT NULL"),
+            16);
   // Both clocks of every run: CPU time of the loop's thread, never above its wall time.
   EXPECT_EQ(scalar("SELECT count(*) FROM runs WHERE cpu_time > 0 AND cpu_time <= wall_time + 0.002"), 16);
   // Every run row references its experiment and planner.
@@ -239,6 +245,148 @@ TEST(ResultsDb, OmplBenchmarkLayout) {
                    "INNER JOIN plannerConfigs ON runs.plannerid = plannerConfigs.id"),
             16);
   sqlite3_close(h);
+}
+
+namespace {
+/// Every row of @p sql on the database @p db, each column as text ("NULL" for none).
+std::vector<std::vector<std::string>> rowsOf(const fs::path& db, const std::string& sql) {
+  sqlite3* h = nullptr;
+  std::vector<std::vector<std::string>> out;
+  EXPECT_EQ(sqlite3_open(db.string().c_str(), &h), SQLITE_OK);
+  sqlite3_stmt* st = nullptr;
+  EXPECT_EQ(sqlite3_prepare_v2(h, sql.c_str(), -1, &st, nullptr), SQLITE_OK) << sql << ": " << sqlite3_errmsg(h);
+  while (st != nullptr && sqlite3_step(st) == SQLITE_ROW) {
+    std::vector<std::string> r;
+    for (int c = 0; c < sqlite3_column_count(st); ++c) {
+      const auto* t = sqlite3_column_text(st, c);
+      r.emplace_back(t ? reinterpret_cast<const char*>(t) : "NULL");
+    }
+    out.push_back(r);
+  }
+  sqlite3_finalize(st);
+  sqlite3_close(h);
+  return out;
+}
+/// A parameter study: W_max (network.range_m) x scheme x the OMPL planner of
+/// centralized-ompl (routes.planner) x 2 seeds, in open space; its database, made once.
+const fs::path& arenaDb() {
+  static const fs::path db = [] {
+    const fs::path p = dir() / "arena.yaml", out = dir() / "arena.jsonl", file = dir() / "arena.db";
+    std::ofstream(p) << "name: arena\nseed: 8\nseeds: 2\nprogress_samples: 5\nscenario:\n  time:\n    timeout_s: 6\n"
+                        "  uvs:\n    count: 4\n  mission:\n    targets: 2\n  routes:\n    time_budget_s: 0.01\n"
+                        "schemes: [vmcs, centralized-ompl]\n"
+                        "parameters:\n  network.range_m: [20, 30]\n  routes.planner: [RRTConnect, RRTstar]\n";
+    const auto e = experiments::loadExperiment(p.string());
+    EXPECT_EQ(sweepFresh(e, out, 2), 16);
+    fs::remove(file);
+    EXPECT_EQ(experiments::writeResultsDb(experiments::readResultRows({out.string()}), file.string()), 16U);
+    return file;
+  }();
+  return db;
+}
+}  // namespace
+
+TEST(ResultsDb, ASweepIsOneProblemWithItsParametersSelectableAndItsPlannersSideBySide) {
+  const fs::path& db = arenaDb();
+  // Planner Arena's own queries (ompl/scripts/plannerarena/app.R), with its quoting.
+  const auto q = [&](const std::string& sql) { return rowsOf(db, sql); };
+  using Rows = std::vector<std::vector<std::string>>;
+  EXPECT_EQ(q("SELECT DISTINCT name FROM experiments"), (Rows{{"arena"}}));
+  // problemParams(): the columns after OMPL's twelve; routes.planner is a planner setting.
+  const auto info = q("PRAGMA table_info(experiments)");
+  ASSERT_EQ(info.size(), 13U);
+  EXPECT_EQ(info[12][1], "network_range_m");
+  EXPECT_EQ(info[12][2], "INTEGER");  // whole numbers; REAL when any value is not, TEXT for text
+  EXPECT_EQ(q("SELECT DISTINCT network_range_m FROM experiments WHERE name=\"arena\" ORDER BY network_range_m"),
+            (Rows{{"20"}, {"30"}}));
+  EXPECT_EQ(q("SELECT DISTINCT version FROM experiments WHERE name=\"arena\""), (Rows{{"vmcs 0.1.0"}}));
+  // plannerSelectWidget(): the schemes and the OMPL planners side by side.
+  EXPECT_EQ(
+      q("SELECT DISTINCT plannerConfigs.name FROM plannerConfigs INNER JOIN runs ON plannerConfigs.id = "
+        "runs.plannerid INNER JOIN experiments ON experiments.id = runs.experimentid WHERE "
+        "experiments.name=\"arena\" AND experiments.version=\"vmcs 0.1.0\" ORDER BY plannerConfigs.name;"),
+      (Rows{
+          {"centralized-ompl [routes.planner=RRTConnect]"}, {"centralized-ompl [routes.planner=RRTstar]"}, {"vmcs"}}));
+  // output$plannerConfigs: every configuration with its settings filled.
+  for (const auto& r :
+       q("SELECT DISTINCT plannerConfigs.name, plannerConfigs.settings FROM plannerConfigs INNER "
+         "JOIN runs ON plannerConfigs.id = runs.plannerid INNER JOIN experiments ON experiments.id = "
+         "runs.experimentid WHERE experiments.name=\"arena\" AND experiments.version=\"vmcs 0.1.0\";")) {
+    EXPECT_NE(r[1], "NULL") << r[0];
+    if (r[0] == "vmcs") {
+      EXPECT_NE(r[1].find("vmcs."), std::string::npos) << r[1];
+    }
+    if (r[0].find("RRTstar") != std::string::npos) {
+      EXPECT_NE(r[1].find("routes.planner = RRTstar\n"), std::string::npos) << r[1];
+    }
+  }
+  // perfPlot with one W_max selected (sqlProblemParamSelect: experiments.P = "V").
+  const auto perf =
+      q("SELECT plannerConfigs.name AS planner, runs.time FROM plannerConfigs INNER JOIN runs ON plannerConfigs.id = "
+        "runs.plannerid INNER JOIN experiments ON experiments.id = runs.experimentid WHERE experiments.name=\"arena\" "
+        "AND experiments.version=\"vmcs 0.1.0\" AND (plannerConfigs.name = \"vmcs\" OR plannerConfigs.name = "
+        "\"centralized-ompl [routes.planner=RRTstar]\") AND experiments.network_range_m = \"30\";");
+  EXPECT_EQ(perf.size(), 6U);  // vmcs: 2 seeds x 2 (routes.planner, which it ignores); RRTstar: 2 seeds
+  // perfAttrs(): OMPL's columns, then every scalar summary field (units dropped from names).
+  std::map<std::string, std::string> runColumns;
+  for (const auto& r : q("PRAGMA table_info(runs)")) runColumns[r[1]] = r[2];
+  EXPECT_EQ(runColumns["time"], "REAL");
+  EXPECT_EQ(runColumns["solved"], "BOOLEAN");
+  EXPECT_EQ(runColumns["status"], "ENUM");
+  EXPECT_EQ(runColumns["completion_time"], "REAL");
+  EXPECT_EQ(runColumns["collisions"], "INTEGER");
+  EXPECT_EQ(runColumns["end_reason"], "TEXT");
+  std::ifstream rowsFile(dir() / "arena.jsonl");
+  std::string line;
+  ASSERT_TRUE(std::getline(rowsFile, line));
+  const nlohmann::json firstRow = nlohmann::json::parse(line);  // held: items() of a temporary dangles
+  for (const auto& [k, v] : firstRow.items()) {
+    if (!v.is_primitive() || k == "run" || k == "scheme" || k.rfind("experiment", 0) == 0) continue;
+    const bool stripped =
+        k.size() > 2 && (k.ends_with("_s") || k.ends_with("_m")) && runColumns.count(k.substr(0, k.size() - 2)) != 0;
+    EXPECT_TRUE(runColumns.count(k) != 0 || stripped) << "summary field " << k << " has no runs column";
+  }
+  EXPECT_EQ(q("SELECT description FROM enums WHERE name=\"status\" AND value = 0;"), (Rows{{"completed"}}));
+  // The progress tab: the attributes after runid and time, and their samples per planner.
+  const auto progressInfo = q("PRAGMA table_info(progress)");
+  std::set<std::string> progressAttrs;
+  for (std::size_t k = 2; k < progressInfo.size(); ++k) progressAttrs.insert(progressInfo[k][1]);
+  EXPECT_EQ(progressAttrs,
+            (std::set<std::string>{"carried_load", "connected_fraction", "delivered_load", "remaining_load"}));
+  const auto progress =
+      q("SELECT plannerConfigs.name AS planner, progress.time, progress.remaining_load FROM plannerConfigs INNER JOIN "
+        "runs ON plannerConfigs.id = runs.plannerid INNER JOIN experiments ON experiments.id = runs.experimentid INNER "
+        "JOIN progress ON progress.runid = runs.id WHERE experiments.name=\"arena\" AND experiments.version=\"vmcs "
+        "0.1.0\" AND progress.remaining_load IS NOT NULL AND (plannerConfigs.name = \"vmcs\");");
+  EXPECT_GE(progress.size(), 8U * 5U);  // 8 vmcs runs, 5 samples each (and the start)
+  // benchmarkInfo: the experiment rows, cpuinfo filled.
+  const auto about =
+      q("SELECT cpuinfo, runcount, setup FROM experiments WHERE name=\"arena\" AND version=\"vmcs 0.1.0\"");
+  ASSERT_EQ(about.size(), 2U);
+  EXPECT_NE(about[0][0].find("logical cores"), std::string::npos) << about[0][0];
+  EXPECT_EQ(about[0][1], "4");  // runs per planner configuration: vmcs's 2 seeds x 2 routes.planner values
+}
+
+TEST(ResultsDb, OmplsStatisticsScriptReadsTheSweepDatabase) {
+  // ompl_benchmark_statistics.py plots a database it is given (-d DB -p PDF). Debian 12's
+  // OMPL packages do not ship it: VMCS_OMPL_STATISTICS names a copy, else the usual places.
+  std::vector<fs::path> candidates{"/usr/share/ompl/ompl_benchmark_statistics.py",
+                                   "/usr/local/share/ompl/ompl_benchmark_statistics.py",
+                                   "/usr/bin/ompl_benchmark_statistics.py"};
+  if (const char* env = std::getenv("VMCS_OMPL_STATISTICS")) candidates.insert(candidates.begin(), env);
+  fs::path script;
+  for (const auto& c : candidates)
+    if (fs::exists(c)) {
+      script = c;
+      break;
+    }
+  if (script.empty()) GTEST_SKIP() << "ompl_benchmark_statistics.py is not on this machine (set VMCS_OMPL_STATISTICS)";
+  const fs::path pdf = dir() / "arena.pdf";
+  fs::remove(pdf);
+  const std::string cmd = "/usr/bin/python3 '" + script.string() + "' -d '" + arenaDb().string() + "' -p '" +
+                          pdf.string() + "' > '" + (dir() / "stats.log").string() + "' 2>&1";
+  EXPECT_EQ(std::system(cmd.c_str()), 0) << cmd;
+  EXPECT_TRUE(fs::exists(pdf));
 }
 
 TEST(ResultsDb, PlannerBenchmarkDatabaseAnswersPlannerArenasQueries) {
@@ -348,8 +496,6 @@ std::size_t countFiles(const fs::path& d) {
 }
 }  // namespace
 
-// Issue 17: `vmcs db` imported a file given twice as twice the runs, left FILE.db.partial
-// on failure, overwrote any file, and made SQL columns of unchecked parameter names.
 TEST(Sweep, AFailedRunIsRecordedAndTheOthersFinishThenResumeRunsItAgain) {
   // Two maps; the second is gone when the sweep runs (loaded per run, so the experiment
   // loads): its runs fail, the others finish, and each failed row says why.
@@ -385,6 +531,10 @@ TEST(Sweep, AFailedRunIsRecordedAndTheOthersFinishThenResumeRunsItAgain) {
   const fs::path db = dir() / "failing.db";
   fs::remove(db);
   experiments::writeResultsDb(experiments::readResultRows({out.string()}), db.string());
+  // A text parameter (a map path) is a TEXT column, its values the paths.
+  EXPECT_EQ(rowsOf(db, "SELECT type FROM pragma_table_info('experiments') WHERE name = 'world_map'"),
+            (std::vector<std::vector<std::string>>{{"TEXT"}}));
+  EXPECT_EQ(scalarOf(db, "SELECT count(*) FROM experiments WHERE world_map = '" + gone.string() + "'"), 1);
   EXPECT_EQ(scalarOf(db,
                      "SELECT COUNT(*) FROM runs r JOIN enums e ON e.name = 'status' AND e.value = r.status "
                      "WHERE e.description = 'failed' AND r.delivered_load IS NULL"),
@@ -413,6 +563,8 @@ TEST(Sweep, AFailedRunIsRecordedAndTheOthersFinishThenResumeRunsItAgain) {
   }
 }
 
+// Issue 17: `vmcs db` imported a file given twice as twice the runs, left FILE.db.partial
+// on failure, overwrote any file, and made SQL columns of unchecked parameter names.
 TEST(ResultsDb, EachRunIsImportedOnceAndChangedResultsAreRefused) {
   const auto e = experiments::loadExperiment(experiment().string());
   const fs::path out = dir() / "once.jsonl", copy = dir() / "once-copy.jsonl", db = dir() / "once.db";
@@ -450,7 +602,7 @@ TEST(ResultsDb, EachRunIsImportedOnceAndChangedResultsAreRefused) {
   EXPECT_FALSE(fs::exists(db));
 }
 
-TEST(ResultsDb, WritingIsAllOrNothingAndReplacesOnlyItsOwnFiles) {
+TEST(ResultsDb, WritingIsAllOrNothingAndAppendsOnlyToItsOwnFiles) {
   const auto e = experiments::loadExperiment(experiment().string());
   const fs::path folder = dir() / "dbout";
   fs::remove_all(folder);
@@ -458,14 +610,45 @@ TEST(ResultsDb, WritingIsAllOrNothingAndReplacesOnlyItsOwnFiles) {
   const fs::path out = dir() / "aon.jsonl", db = folder / "r.db";
   ASSERT_EQ(sweepFresh(e, out, 2), 16);
   const auto rows = experiments::readResultRows({out.string()});
-  experiments::writeResultsDb(rows, db.string());
-  experiments::writeResultsDb(rows, db.string());  // its own file: replaced
+  EXPECT_EQ(experiments::writeResultsDb(rows, db.string()), 16U);
+  // An existing file is refused without --append, and left as it was.
+  const std::string exists = dbError({out.string()}, db);
+  EXPECT_NE(exists.find(db.string() + ": exists; pass --append"), std::string::npos) << exists;
+  EXPECT_EQ(scalarOf(db, "SELECT count(*) FROM runs"), 16);
+  // Appending the same runs again (the same JSONL twice) stores each once.
+  EXPECT_EQ(experiments::writeResultsDb(rows, db.string(), experiments::DbWrite::Append), 16U);
+  EXPECT_EQ(scalarOf(db, "SELECT count(*) FROM runs"), 16);
+  EXPECT_EQ(scalarOf(db, "SELECT count(*) FROM vmcs_rows"), 16);
+  // Half the runs, then the other half: all of them, once.
+  const fs::path halves = folder / "halves.db";
+  const std::vector<nlohmann::json> first(rows.begin(), rows.begin() + 8), second(rows.begin() + 4, rows.end());
+  EXPECT_EQ(experiments::writeResultsDb(first, halves.string(), experiments::DbWrite::Append), 8U);  // a new file
+  EXPECT_EQ(experiments::writeResultsDb(second, halves.string(), experiments::DbWrite::Append), 16U);
+  EXPECT_EQ(scalarOf(halves, "SELECT count(*) FROM runs"), 16);
+  EXPECT_EQ(scalarOf(halves, "SELECT count(DISTINCT experimentid) FROM runs"), 4);
+  // A stored run that a new row contradicts is refused, naming it; the file is kept.
+  auto changed = rows;
+  changed[3]["delivered_load"] = changed[3]["delivered_load"].get<double>() + 1.0;
+  try {
+    (void)experiments::writeResultsDb(changed, halves.string(), experiments::DbWrite::Append);
+    ADD_FAILURE() << "a contradicting run was appended";
+  } catch (const mapping::InputError& ex) {
+    EXPECT_NE(std::string(ex.what()).find("differs from the one stored"), std::string::npos) << ex.what();
+  }
+  EXPECT_EQ(scalarOf(halves, "SELECT count(*) FROM runs"), 16);
+  fs::remove(halves);
   EXPECT_EQ(countFiles(folder), 1U);
-  // A file the tool did not write is refused, untouched.
+  // A file the tool did not write is refused, untouched, with or without --append.
   const fs::path mine = folder / "notes.db";
   std::ofstream(mine) << "my notes";
   const std::string foreign = dbError({out.string()}, mine);
-  EXPECT_NE(foreign.find("exists and is not a database 'vmcs db' wrote"), std::string::npos) << foreign;
+  EXPECT_NE(foreign.find("exists; pass --append"), std::string::npos) << foreign;
+  try {
+    (void)experiments::writeResultsDb(rows, mine.string(), experiments::DbWrite::Append);
+    ADD_FAILURE() << "appended to a foreign file";
+  } catch (const mapping::InputError& ex) {
+    EXPECT_NE(std::string(ex.what()).find("exists and is not a database vmcs wrote"), std::string::npos) << ex.what();
+  }
   std::ifstream in(mine);
   EXPECT_EQ(std::string(std::istreambuf_iterator<char>(in), {}), "my notes");
   // A parameter key that is not a scenario key is refused before anything is written.

@@ -23,10 +23,14 @@ namespace vmcs::experiments {
 ///   schemes: [vmcs, centralized]   # any scheme in swarm::SchemeRegistry::global()
 ///   parameters:             # scenario keys (dotted) -> lists of values
 ///     network.range_m: [20, 30, 40]
+///   progress_samples: 20    # time-series samples kept per run (0: none), for databases
 struct Experiment {
   std::string name;
   std::uint64_t seed = 1;
   int seeds = 1;
+  /// Samples of the load and connectivity over each run kept in its row (`progress`), evenly
+  /// spaced over the timeout; 0 keeps none. Observation only: results do not depend on it.
+  int progressSamples = 20;
   swarm::Scenario base;  ///< the base scenario (file + inline overrides; validated per run)
   std::string origin;    ///< the experiment file, for messages
   std::string baseDir;   ///< folder of the experiment file (relative maps)
@@ -65,9 +69,13 @@ struct SweepRun {
 /// for a combination the scenario rules reject.
 [[nodiscard]] swarm::Scenario scenarioFor(const Experiment& e, const SweepRun& run);
 
-/// Runs one sweep run and returns its result row (summary.json fields plus `run`,
-/// `experiment`, `params`). Throws mapping::InputError for a combination the scenario
-/// rules reject.
+/// Runs one sweep run and returns its result row: summary.json fields (docs/outputs.md) but
+/// the per-UV arrays, plus `run`, `experiment`, `experiment_seed`, `experiment_fingerprint`,
+/// `params` (the swept values), `scheme_settings` (every setting of the sections the run's
+/// scheme reads, as text: what its planner configuration was) and `progress` (columns
+/// `time_s`, `remaining_load`, `carried_load`, `delivered_load`, `connected_fraction` over
+/// Experiment::progressSamples instants). Throws mapping::InputError for a combination the
+/// scenario rules reject.
 [[nodiscard]] nlohmann::json executeRun(const Experiment& e, const SweepRun& run);
 
 struct SweepOptions {
