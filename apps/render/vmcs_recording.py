@@ -71,6 +71,7 @@ class Recording:
                           int(h["num_targets"]))
         self._read_obstacles(os.path.join(run_dir, h["obstacles"].get("file", "obstacles.bin")))
         self._read_sensed(os.path.join(run_dir, "sensed.bin"), h.get("sensed"))
+        self._read_routes(os.path.join(run_dir, "routes.jsonl"), h.get("routes"))
 
     def _read_frames(self, path, nframes, ntargets):
         try:
@@ -179,6 +180,43 @@ class Recording:
         self.sensed_size = float(sh.get("resolution_m", 0.0))
         if not np.all(np.isfinite(self.sensed_centres)) or not np.all(np.isfinite(self.sensed_time)):
             raise RecordingError(f"{path}: expected finite cell centres and times")
+
+    def _read_routes(self, path, rh):
+        """routes.jsonl (planning schemes): every plan, [(time, uv, reason, waypoints (k, 3))], in time order."""
+        self.routes = []
+        if not isinstance(rh, dict):
+            return  # a scheme that plans no routes, or a recording from before routes were recorded
+        try:
+            with open(path) as f:
+                lines = f.read().splitlines()
+        except OSError as e:
+            raise RecordingError(f"{path}: cannot read ({e})") from None
+        for k, line in enumerate(lines, 1):
+            if not line.strip():
+                continue
+            try:
+                j = json.loads(line)
+                uv, t = int(j["uv"]), float(j["time"])
+                w = np.array(j["waypoints"], dtype=float).reshape(-1, 3)
+                reason = str(j["reason"])
+            except (ValueError, KeyError, TypeError) as e:
+                raise RecordingError(f"{path}: line {k}: expected {{uv, time, plan, reason, waypoints}} ({e})") from None
+            if not 0 <= uv < self.num_uvs or not np.isfinite(t) or not np.all(np.isfinite(w)):
+                raise RecordingError(f"{path}: line {k}: expected a UV id below {self.num_uvs}, a finite time and "
+                                     "finite waypoints")
+            self.routes.append((t, uv, reason, w))
+
+    def routes_at(self, t, window=None):
+        """{uv: (current route, [past routes within window s])} of the plans made by time t."""
+        out = {}
+        for rt, uv, reason, w in self.routes:
+            if rt > t + 1e-9:
+                break
+            cur, past = out.get(uv, (None, []))
+            if cur is not None and (window is None or rt >= t - window):
+                past.append(cur)
+            out[uv] = ((rt, reason, w), past)
+        return out
 
     @property
     def num_frames(self):

@@ -67,8 +67,8 @@ def cube_faces(cells, size, origin):
 class Scene:
     """One figure: static layers (obstacles, gateway, station) drawn once, mission layers per frame."""
 
-    def __init__(self, rec, view, trail, size_px, dpi, labels, sensed=True):
-        self.rec, self.view, self.trail, self.labels = rec, view, trail, labels
+    def __init__(self, rec, view, trail, size_px, dpi, labels, sensed=True, routes=True):
+        self.rec, self.view, self.trail, self.labels, self.routes = rec, view, trail, labels, routes
         self.sensed = sensed and rec.sensed_time.size > 0
         self.fig = plt.figure(figsize=(size_px[0] / dpi, size_px[1] / dpi), dpi=dpi)
         self.dyn = []
@@ -152,6 +152,12 @@ class Scene:
         if self.sensed:
             handles.append(Line2D([], [], marker="s", ls="", color=SENSED_COLOR, markersize=5,
                                   label="mapped by the station (occupied)"))
+        if self.routes and self.rec.routes:
+            handles.append(Line2D([], [], color="#5c7fa8", lw=1.4, ls="--", label="planned route (current)"))
+            handles.append(Line2D([], [], color="#5c7fa8", lw=0.8, ls=(0, (2, 2)), alpha=0.4,
+                                  label="replaced route (last %g s)" % self.trail))
+            handles.append(Line2D([], [], marker="D", ls="", mfc="none", mec="#5c7fa8", markersize=6,
+                                  label="replan"))
         self.ax.legend(handles=handles, loc="upper left", fontsize=7, framealpha=0.85)
         if self.view == "top":
             span = self.rec.world_max[0] - self.rec.world_min[0]
@@ -223,6 +229,21 @@ class Scene:
         for i in range(rec.num_uvs):
             if f > f0:
                 self._plot(pos[f0:f + 1, i], color=TRAIL_COLORS[i % len(TRAIL_COLORS)], lw=1.0, alpha=0.75, zorder=2)
+        # Planned routes (centralized-ompl): each UV's current route, the ones it replaced within
+        # the trail window faded, and a marker where each replan in the window started.
+        if self.routes and rec.routes:
+            for uv, (cur, past) in rec.routes_at(t, self.trail).items():
+                col = TRAIL_COLORS[uv % len(TRAIL_COLORS)]
+                for _, _, w in past:
+                    if len(w) > 1:
+                        self._plot(w, color=col, lw=0.8, alpha=0.3, ls=(0, (2, 2)), zorder=2)
+                rt, _, w = cur
+                if len(w) > 1:
+                    self._plot(w, color=col, lw=1.4, alpha=0.9, ls="--", zorder=3)
+                starts = [r[2][0] for r in past + [cur] if len(r[2]) and r[0] >= t - self.trail]
+                if starts:
+                    self._scatter(np.array(starts), s=30, marker="D", facecolors="none", edgecolors=col,
+                                  linewidths=1.0, zorder=5)
         # Links to next hops.
         p = pos[f]
         for i in range(rec.num_uvs):
@@ -242,9 +263,10 @@ class Scene:
                 self._text(p[i], " %d:%.0f" % (i, rec.uv_load[f, i]), fontsize=6.5, color="#111111", zorder=7)
         conn = np.mean((rec.flags[f] & vr.FLAG_CONNECTED) != 0)
         k = np.nansum(np.where(live, rem, 0.0))
-        self.title.set_text("%s, seed %s, t = %.1f s | remaining load K = %.0f | connected %.0f%% | collisions %d"
+        plans = sum(1 for r in rec.routes if r[0] <= t + 1e-9)
+        self.title.set_text("%s, seed %s, t = %.1f s | remaining load K = %.0f | connected %.0f%% | collisions %d%s"
                             % (rec.header.get("scheme", "?"), rec.header.get("seed", "?"), t, k, 100 * conn,
-                               rec.obstacle_collisions[f]))
+                               rec.obstacle_collisions[f], " | routes planned %d" % plans if rec.routes else ""))
         self.title.set_fontsize(9)
 
 
@@ -275,7 +297,7 @@ def atomic_target(path):
 def render_still(rec, args):
     f = rec.frame_at(args.time)
     scene = Scene(rec, args.view, args.trail, (args.width, args.height), args.dpi, not args.no_labels,
-                  not args.no_sensed)
+                  not args.no_sensed, not args.no_routes)
     scene.draw(f)
     tmp = atomic_target(args.output)
     try:
@@ -300,7 +322,7 @@ def render_video(rec, args):
     times = np.arange(t0, t1 + 1e-9, dt)
     frames = [rec.frame_at(t) for t in times]
     scene = Scene(rec, args.view, args.trail, (args.width, args.height), args.dpi, not args.no_labels,
-                  not args.no_sensed)
+                  not args.no_sensed, not args.no_routes)
     tmp = atomic_target(args.output)
     writer = animation.FFMpegWriter(fps=args.fps, codec="libx264", bitrate=-1,
                                     extra_args=["-pix_fmt", "yuv420p", "-preset", "veryfast"])
@@ -336,6 +358,8 @@ def parse(argv):
     p.add_argument("--no-labels", action="store_true")
     p.add_argument("--no-sensed", action="store_true",
                    help="leave out the station's sensed map (drawn when the run had world.sensing_map)")
+    p.add_argument("--no-routes", action="store_true",
+                   help="hide planned routes and replans (centralized-ompl recordings)")
     p.add_argument("--video", action="store_true", help="write an MP4 (ffmpeg) instead of a still")
     p.add_argument("--fps", type=float, default=10.0)
     p.add_argument("--speed", type=float, default=1.0, help="simulated seconds per video second")

@@ -95,7 +95,7 @@ Command addRenderCommand(CLI::App& app) {
     std::optional<double> time, start, end;
     double trail = 10.0, fps = 10.0, speed = 1.0;
     int width = 1600, height = 1200, dpi = 150;
-    bool video = false, noLabels = false, noSensed = false, progress = false;
+    bool video = false, noLabels = false, noSensed = false, noRoutes = false, progress = false;
   };
   auto o = std::make_shared<Opts>();
   app.add_option("run_dir", o->runDir, "Run folder written by 'vmcs run --record'")->required();
@@ -117,6 +117,9 @@ Command addRenderCommand(CLI::App& app) {
   app.add_flag("--no-sensed", o->noSensed,
                "Leave out the station's sensed map (drawn, cell by cell as the station learnt it, for runs with "
                "world.sensing_map)");
+  app.add_flag("--no-routes", o->noRoutes,
+               "Leave out the planned routes (current dashed, replaced ones within --trail faded) and replan "
+               "markers of centralized-ompl runs");
   app.add_flag("--video", o->video, "Write an MP4 video (ffmpeg, H.264) of the mission instead of a still");
   app.add_option("--fps", o->fps, "Video frames per second")->check(CLI::Range(0.1, 240.0))->capture_default_str();
   app.add_option("--speed", o->speed, "Video: simulated seconds per video second")
@@ -160,6 +163,7 @@ Command addRenderCommand(CLI::App& app) {
       if (o->time) argv.insert(argv.end(), {"--time", num(*o->time)});
       if (o->noLabels) argv.emplace_back("--no-labels");
       if (o->noSensed) argv.emplace_back("--no-sensed");
+      if (o->noRoutes) argv.emplace_back("--no-routes");
       if (o->video) argv.insert(argv.end(), {"--video", "--fps", num(o->fps), "--speed", num(o->speed)});
       if (o->start) argv.insert(argv.end(), {"--start", num(*o->start)});
       if (o->end) argv.insert(argv.end(), {"--end", num(*o->end)});
@@ -215,11 +219,13 @@ Command addReplayCommand(CLI::App& app) {
       const std::string title = o->title.empty() ? "vmcs replay: " + header.value("scheme", std::string("?")) +
                                                        ", seed " + header["seed"].dump() + " (" + o->runDir + ")"
                                                  : o->title;
-      nlohmann::json payload = {{"header", header},
-                                {"frames_b64", base64(fb)},
-                                {"obstacles_b64", base64(ob)},
-                                {"sensed_b64", base64(sb)},
-                                {"title", title}};
+      // Planned routes (centralized-ompl): every plan, the viewer shows the current and past ones.
+      nlohmann::json routes = nlohmann::json::array();
+      for (const auto& r : rec.routes)
+        routes.push_back({{"uv", r.uv}, {"time", r.time}, {"reason", r.reason}, {"waypoints", r.waypoints}});
+      nlohmann::json payload = {{"header", header},         {"routes", routes},
+                                {"frames_b64", base64(fb)}, {"obstacles_b64", base64(ob)},
+                                {"sensed_b64", base64(sb)}, {"title", title}};
       std::string data = payload.dump();
       for (std::size_t p = data.find("</"); p != std::string::npos; p = data.find("</", p + 2))
         data.replace(p, 2, "<\\/");

@@ -276,6 +276,13 @@ void CentralizedController::decide(const swarm::StepContext& ctx, std::span<swar
   }
 }
 
+swarm::RouteView CentralizedController::route(swarm::UvId id) const {
+  const auto i = static_cast<std::size_t>(id);
+  if (i >= route_.size()) return {};  // straight-line flight: no planned routes
+  const Route& r = route_[i];
+  return {&r.waypoints, r.plans, r.reason};
+}
+
 std::vector<std::pair<std::string, long long>> CentralizedController::counters() const {
   if (routes_.env == nullptr) return {};
   std::vector<std::pair<std::string, long long>> c{{"routes_planned", routesPlanned_},
@@ -403,9 +410,12 @@ Vec3 CentralizedController::routeVelocity(std::size_t i, const Vec3& position, c
   // a blocked leg (or a new goal, or a stop by the UV's own sensor) means a new plan.
   bool blocked = false;
   if (!newGoal && r.next < r.waypoints.size()) blocked = routeBlocked(r, position, r.recheck);
-  if (r.recheck && r.stopped) blocked = true;  // the station replans from where it stopped
+  const bool stoppedBySensor = r.recheck && r.stopped;
+  if (stoppedBySensor) blocked = true;  // the station replans from where it stopped
   if (r.recheck) r.recheck = false;
   if (newGoal || blocked || (r.waypoints.empty() && t >= r.retryAt)) {
+    ++r.plans;
+    r.reason = newGoal ? "new goal" : stoppedBySensor ? "stopped by its sensor" : blocked ? "blocked" : "retry";
     r.goal = goal;
     r.waypoints.clear();
     r.next = 0;

@@ -8,6 +8,7 @@
 #include <cstring>
 #include <limits>
 #include <map>
+#include <sstream>
 
 namespace vmcs::swarm {
 
@@ -182,7 +183,30 @@ void RecordingWriter::onDecided(const Simulator& sim, double t) {
     if (col[i]) pendingFlags_[i] |= kFlagObstacleCollision;
     if (con[i]) pendingFlags_[i] |= kFlagUvContact;
   }
+  pollRoutes(sim, t);
   if (step_++ % every_ == 0) writeFrame(sim, t, false);
+}
+
+void RecordingWriter::pollRoutes(const Simulator& sim, double t) {
+  const Controller& c = sim.controller();
+  if (plans_.size() != pendingFlags_.size()) plans_.assign(pendingFlags_.size(), 0);
+  for (std::size_t i = 0; i < plans_.size(); ++i) {
+    const RouteView v = c.route(static_cast<UvId>(i));
+    if (v.plans == plans_[i]) continue;
+    plans_[i] = v.plans;
+    if (!routes_.is_open()) {
+      const fs::path p = dir_ / kRecordingRoutesFile;
+      routes_.open(p, std::ios::trunc);
+      if (!routes_) throw OutputError(p.string() + ": cannot write file");
+    }
+    nlohmann::json w = nlohmann::json::array();
+    if (v.waypoints != nullptr)
+      for (const Vec3& p : *v.waypoints)
+        w.push_back({static_cast<float>(p.x()), static_cast<float>(p.y()), static_cast<float>(p.z())});
+    routes_ << nlohmann::json{{"uv", i}, {"time", t}, {"plan", v.plans}, {"reason", v.reason}, {"waypoints", w}}.dump()
+            << '\n';
+    ++routeLines_;
+  }
 }
 
 void RecordingWriter::writeFrame(const Simulator& sim, double t, bool final) {
@@ -243,6 +267,14 @@ void RecordingWriter::finish(const Simulator& sim) {
   bin_.flush();
   if (!bin_) throw OutputError((dir_ / kRecordingFramesFile).string() + ": write failed (disk full?)");
   bin_.close();
+  if (routes_.is_open()) {
+    routes_.flush();
+    if (!routes_) throw OutputError((dir_ / kRecordingRoutesFile).string() + ": write failed (disk full?)");
+    routes_.close();
+    header_["routes"] = {{"file", kRecordingRoutesFile},
+                         {"count", routeLines_},
+                         {"lines", "one JSON object per plan: uv, time (s), plan (count), reason, waypoints (m)"}};
+  }
   const RunSummary sum = sim.summary();
   header_["sensed"] = nullptr;
   if (const SensingMaps* maps = sim.sensingMaps()) {
@@ -431,6 +463,46 @@ Recording readRecording(const fs::path& dir) {
       if (!std::isfinite(cell.x) || !std::isfinite(cell.y) || !std::isfinite(cell.z) || !std::isfinite(cell.time))
         throw RecordingError(sp.string() + ": cell " + std::to_string(k) + " (byte " +
                              std::to_string(8 + kSensedCellBytes * k) + "): expected finite numbers");
+    }
+  }
+  if (rec.header.contains("routes") && rec.header["routes"].is_object()) {
+    const fs::path rp = dir / kRecordingRoutesFile;
+    std::string text;
+    try {
+      text = mapping::readInputFile(rp.string(), mapping::kMaxResultsFileBytes, "the routes of a recording");
+    } catch (const mapping::InputError& e) {
+      throw RecordingError(e.what());
+    }
+    std::istringstream in(text);
+    int line = 0;
+    for (std::string l; std::getline(in, l);) {
+      ++line;
+      if (l.empty()) continue;
+      const std::string where = rp.string() + ": line " + std::to_string(line);
+      RecordedRoute r;
+      try {
+        const auto j = nlohmann::json::parse(l);
+        const auto uv = j.at("uv").get<long long>();
+        if (uv < 0 || static_cast<std::size_t>(uv) >= nuv)
+          throw RecordingError(where + ": uv: expected a UV id below " + std::to_string(nuv));
+        r.uv = static_cast<std::uint32_t>(uv);
+        r.time = j.at("time").get<double>();
+        r.plan = j.at("plan").get<std::uint64_t>();
+        r.reason = j.at("reason").get<std::string>();
+        for (const auto& w : j.at("waypoints")) {
+          const std::array<float, 3> p{w.at(0).get<float>(), w.at(1).get<float>(), w.at(2).get<float>()};
+          if (w.size() != 3 || !std::isfinite(p[0]) || !std::isfinite(p[1]) || !std::isfinite(p[2]))
+            throw RecordingError(where + ": waypoints: expected [x, y, z] of finite numbers");
+          r.waypoints.push_back(p);
+        }
+      } catch (const RecordingError&) {
+        throw;
+      } catch (const std::exception& e) {
+        throw RecordingError(where + ": expected {uv, time, plan, reason, waypoints} (" + e.what() + ")");
+      }
+      if (!std::isfinite(r.time) || (!rec.routes.empty() && r.time < rec.routes.back().time))
+        throw RecordingError(where + ": time: expected finite times in order");
+      rec.routes.push_back(std::move(r));
     }
   }
   return rec;

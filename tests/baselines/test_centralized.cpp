@@ -277,7 +277,15 @@ TEST(CentralizedOmpl, ReplansWhenTheSensedMapShowsAnObstacleOnTheRoute) {
   EXPECT_EQ(c.task(0), baselines::CentralTask::ToTarget);
   EXPECT_EQ(c.routesPlanned(), 1);
   EXPECT_EQ(c.mapUpdates(), 1);
-  for (int k = 0; k < 50; ++k) m.step(c);  // 0.5 s at 5 m/s: 2.5 m on, toward the wall
+  // What recordings read (Controller::route): the route, its plan count and why it was made.
+  swarm::RouteView v = c.route(0);
+  ASSERT_NE(v.waypoints, nullptr);
+  EXPECT_EQ(v.plans, 1U);
+  EXPECT_STREQ(v.reason, "new goal");
+  ASSERT_GE(v.waypoints->size(), 2U);
+  EXPECT_LT((v.waypoints->back() - Vec3(18, 3.5, 3)).norm(), 1e-9);
+  EXPECT_EQ(c.route(1).waypoints, nullptr);  // no such UV: no route
+  for (int k = 0; k < 50; ++k) m.step(c);    // 0.5 s at 5 m/s: 2.5 m on, toward the wall
   EXPECT_NEAR(m.pos[0].y(), 3.5, 1e-6);
   revealWall(sensed);
   bool wentAround = false;
@@ -291,6 +299,9 @@ TEST(CentralizedOmpl, ReplansWhenTheSensedMapShowsAnObstacleOnTheRoute) {
   EXPECT_EQ(c.mapUpdates(), 2);     // one more copy: only the wall's scan changed the map
   EXPECT_EQ(c.routesPlanned(), 2);  // and one replan
   EXPECT_EQ(c.sensorStops(), 0);
+  v = c.route(0);
+  EXPECT_EQ(v.plans, 2U);
+  EXPECT_STREQ(v.reason, "blocked");
 }
 
 // A UV's own sensor stops it short of an obstacle the station has not mapped (its route runs

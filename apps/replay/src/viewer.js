@@ -24,6 +24,7 @@ function lerpColor(stops, t) {
 }
 const LOAD_STOPS = ['#1f4fd1', '#8a3fb0', '#d62020'];
 const HEIGHT_STOPS = ['#ffffe5', '#fee391', '#fe9929', '#cc4c02', '#662506'];
+const ROUTE_COLOR = 0x1f5fbf;  // planned routes (centralized-ompl)
 
 /** Decodes the frames into flat typed arrays (the same layout the C++ writer uses). */
 function decode(payload) {
@@ -231,6 +232,58 @@ function main() {
   const trails = new THREE.LineSegments(trailGeom, new THREE.LineBasicMaterial({ color: 0x5c7fa8, transparent: true, opacity: 0.75 }));
   scene.add(trails);
 
+  // Planned routes (centralized-ompl): each UV's current route, the ones it replaced within
+  // the trail window (faint), and a marker where each replan in that window started.
+  const routes = (payload.routes || []).slice().sort((a, b) => a.time - b.time);
+  let routeSegs = 0;
+  for (const r of routes) routeSegs += Math.max(0, r.waypoints.length - 1);
+  const routeBuffer = (n) => {
+    const g = new THREE.BufferGeometry();
+    g.setAttribute('position', new THREE.BufferAttribute(new Float32Array(Math.max(1, n) * 3), 3));
+    g.setDrawRange(0, 0);
+    return g;
+  };
+  const curGeom = routeBuffer(2 * routeSegs), pastGeom = routeBuffer(2 * routeSegs), replanGeom = routeBuffer(routes.length);
+  const curRoutes = new THREE.LineSegments(curGeom, new THREE.LineBasicMaterial({ color: ROUTE_COLOR }));
+  const pastRoutes = new THREE.LineSegments(pastGeom,
+    new THREE.LineBasicMaterial({ color: ROUTE_COLOR, transparent: true, opacity: 0.25 }));
+  const replans = new THREE.Points(replanGeom, new THREE.PointsMaterial({ color: ROUTE_COLOR, size: 6, sizeAttenuation: false }));
+  scene.add(curRoutes, pastRoutes, replans);
+  const routeWindow = 10;  // s, as the trails
+  /** Draws the routes planned by time t; returns how many plans that is. */
+  function showRoutes(t) {
+    const cur = new Map(), past = [], starts = [];
+    let made = 0;
+    for (const r of routes) {
+      if (r.time > t + 1e-9) break;
+      made++;
+      if (cur.has(r.uv) && r.time >= t - routeWindow) past.push(cur.get(r.uv));
+      cur.set(r.uv, r);
+      if (r.time >= t - routeWindow && r.waypoints.length) starts.push(r.waypoints[0]);
+    }
+    const fill = (geom, list) => {
+      const a = geom.attributes.position.array;
+      let e = 0;
+      for (const r of list)
+        for (let k = 0; k + 1 < r.waypoints.length; k++) { a.set(r.waypoints[k], 6 * e); a.set(r.waypoints[k + 1], 6 * e + 3); e++; }
+      geom.setDrawRange(0, 2 * e);
+      geom.attributes.position.needsUpdate = true;
+    };
+    fill(curGeom, Array.from(cur.values()));
+    fill(pastGeom, past);
+    const pa = replanGeom.attributes.position.array;
+    starts.forEach((p, k) => pa.set(p, 3 * k));
+    replanGeom.setDrawRange(0, starts.length);
+    replanGeom.attributes.position.needsUpdate = true;
+    const on = ui.routes.checked;
+    curRoutes.visible = on; pastRoutes.visible = on; replans.visible = on;
+    return made;
+  }
+  if (routes.length === 0) {
+    document.getElementById('routes-layer').style.display = 'none';
+    document.getElementById('routes-legend').style.display = 'none';
+  }
+
   const labels = [];
   for (let i = 0; i < rec.n; i++) {
     const div = document.createElement('div');
@@ -247,6 +300,7 @@ function main() {
     labels: document.getElementById('labels'), trails: document.getElementById('trails'),
     links: document.getElementById('links'), obstacles: document.getElementById('obstacles'),
     targets: document.getElementById('targets'), sensed: document.getElementById('sensed'),
+    routes: document.getElementById('routes'),
   };
   ui.slider.max = String(rec.nf - 1);
   let frame = 0, playing = false, simTime = rec.time[0], lastWall = null;
@@ -318,11 +372,13 @@ function main() {
       sensedMesh.count = sensedBy(rec.time[f]);
       sensedMesh.visible = ui.sensed.checked;
     }
+    const planned = showRoutes(rec.time[f]);
     ui.time.textContent = rec.time[f].toFixed(1) + ' / ' + rec.time[rec.nf - 1].toFixed(1) + ' s';
     ui.info.innerHTML = '<b>' + payload.title.replace(/&/g, '&amp;').replace(/</g, '&lt;') + '</b><br>' +
       't = ' + rec.time[f].toFixed(1) + ' s &middot; remaining load K = ' + K.toFixed(0) + ' in ' + live +
       ' targets &middot; connected ' + (100 * connected / n).toFixed(0) + '% &middot; collisions ' + rec.collisions[f] +
       (sensedMesh ? ' &middot; station mapped ' + sensedMesh.count + ' occupied cells' : '') +
+      (routes.length ? ' &middot; routes planned ' + planned : '') +
       '<br>' + n + ' UVs, capacity ' + h.capacity + ', comm range ' + h.comm_range_m + ' m &middot; ' + h.world.description;
   }
 
@@ -340,7 +396,7 @@ function main() {
     lastWall = null;
   });
   ui.slider.addEventListener('input', () => { show(Number(ui.slider.value)); simTime = rec.time[frame]; });
-  for (const c of [ui.labels, ui.trails, ui.links, ui.obstacles, ui.targets, ui.sensed]) c.addEventListener('change', () => show(frame));
+  for (const c of [ui.labels, ui.trails, ui.links, ui.obstacles, ui.targets, ui.sensed, ui.routes]) c.addEventListener('change', () => show(frame));
   window.addEventListener('resize', () => {
     camera.aspect = container.clientWidth / container.clientHeight;
     camera.updateProjectionMatrix();
@@ -381,7 +437,10 @@ function main() {
     /** Sensed-map cells drawn in the current frame (0 without world.sensing_map). */
     sensedShown: () => (sensedMesh && sensedMesh.visible ? sensedMesh.count : 0),
     sensedTotal: rec.sensed.length,
-    /** Shows or hides layers: {labels, trails, links, obstacles, targets, sensed} booleans. */
+    /** Planned routes (centralized-ompl): plans in the recording, and route segments drawn now. */
+    routesTotal: routes.length,
+    routesShown: () => (curRoutes.visible ? curGeom.drawRange.count / 2 : 0),
+    /** Shows or hides layers: {labels, trails, links, obstacles, targets, sensed, routes} booleans. */
     setLayers: (layers) => { for (const [k, v] of Object.entries(layers)) if (ui[k]) ui[k].checked = !!v; show(frame); renderer.render(scene, camera); labelRenderer.render(scene, camera); },
     play: () => { if (!playing) ui.play.click(); },
     pause: () => { if (playing) ui.play.click(); },

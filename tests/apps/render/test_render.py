@@ -186,6 +186,22 @@ class Stills(unittest.TestCase):
             self.assertGreater(cyan, 30, view)
             self.assertLess(near(left, "#0aa5c0", 60).sum(), 0.2 * cyan, view)
 
+    def test_planned_routes_are_drawn_unless_left_out(self):
+        # centralized-ompl (the sensed run): its plans are recorded; a vmcs run has none.
+        rec = vr.load(SENSED)
+        self.assertGreater(len(rec.routes), 0)
+        self.assertEqual(rec.header["routes"]["count"], len(rec.routes))
+        self.assertEqual(vr.load(RUN).routes, [])
+        self.assertTrue(all(rec.routes[k][0] <= rec.routes[k + 1][0] for k in range(len(rec.routes) - 1)))
+        for t, uv, reason, w in rec.routes:
+            self.assertIn(reason, ("new goal", "blocked", "retry", "stopped by its sensor"))
+            if len(w):  # a route starts where its UV was when it was planned (frames are 0.1 s apart)
+                self.assertLess(np.linalg.norm(w[0] - rec.uv_pos[rec.frame_at(t), uv]), 2.0, (t, uv))
+        for view in ("top", "3d"):
+            drawn = rgb(self.render(SENSED, view, f"routes-{view}.png"))
+            left = rgb(self.render(SENSED, view, f"routes-{view}-off.png", "--no-routes"))
+            self.assertGreater(np.mean(np.any(drawn != left, axis=2)), 0.001, view)
+
     def test_a_different_time_gives_a_different_picture(self):
         a = rgb(self.render(OPEN, "3d", "open-a.png", "--time", "3"))
         b = rgb(self.render(OPEN, "3d", "open-b.png", "--time", "15"))

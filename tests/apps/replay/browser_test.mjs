@@ -113,6 +113,9 @@ try {
   const after = await page.evaluate(() => window.vmcsReplay.frame());
   check(after > 1, `playback advanced to frame ${after}`);
   check(await page.evaluate(() => window.vmcsReplay.sensedTotal) === 0, 'no sensed map in a run without one');
+  check(await page.evaluate(() => window.vmcsReplay.routesTotal) === 0, 'no planned routes in a vmcs run');
+  check(await page.evaluate(() => getComputedStyle(document.getElementById('routes-layer')).display) === 'none',
+        'its routes switch is hidden');
   check(await page.evaluate(() => getComputedStyle(document.getElementById('sensed-layer')).display) === 'none',
         'its sensed-map switch is hidden');
 
@@ -131,6 +134,20 @@ try {
     check(s.byFrame[0] <= s.byFrame[1] && s.byFrame[1] <= s.byFrame[2] && s.byFrame[2] === s.total && s.byFrame[0] < s.total,
           `the sensed map grows over the run: ${s.byFrame.join(' -> ')} cells drawn`);
     check(s.hidden === 0, 'its layer switch hides it');
+    // The same run is centralized-ompl: its planned routes are drawn, and their switch hides them.
+    const rt = await page.evaluate(() => {
+      const r = window.vmcsReplay;
+      r.setFrame(r.numFrames - 1);
+      const out = { total: r.routesTotal, shown: r.routesShown() };
+      r.setLayers({ routes: false });
+      out.hidden = r.routesShown();
+      r.setLayers({ routes: true });
+      out.info = document.getElementById('info').textContent;
+      return out;
+    });
+    check(rt.total > 0 && rt.shown > 0, `planned routes drawn: ${rt.shown} segments of ${rt.total} plans`);
+    check(rt.hidden === 0, 'the routes switch hides them');
+    check(rt.info.includes('routes planned ' + rt.total), 'the info line counts the plans');
   }
   check(errors.length === 0, 'no console errors' + (errors.length ? ': ' + errors.join(' | ') : ''));
 } finally {

@@ -107,6 +107,8 @@ class CentralizedController final : public swarm::Controller {
   [[nodiscard]] double oneHopDelay() const { return oneHop_; }
   [[nodiscard]] long long commandsSent() const { return commandsSent_; }
   [[nodiscard]] long long commandsLost() const override { return commandsLost_; }
+  /// With OMPL routes: the route UV @p id follows and how many plans it has had.
+  [[nodiscard]] swarm::RouteView route(swarm::UvId id) const override;
 
  private:
   struct Uv {
@@ -142,6 +144,8 @@ class CentralizedController final : public swarm::Controller {
     bool recheck = false;            // the planning map changed: check the whole route once
     bool stopped = false;            // its sensor stopped it: replan on the next map copy
     std::size_t escapeWaypoint = 0;  // 1: waypoint 1 is an escape point (escapePoint()); 0: none
+    std::uint64_t plans = 0;         // plans made so far (recordings mark each)
+    const char* reason = "";         // why the last one was made
   };
   [[nodiscard]] bool sensed() const { return routes_.env != nullptr && routes_.planning.map == RouteMap::Sensed; }
   /// A point near @p position valid for planning, reached in a straight line the body alone can

@@ -5,6 +5,7 @@
 #include "vmcs/swarm/observation.hpp"
 #include "vmcs/swarm/operation.hpp"
 
+#include <cstdint>
 #include <span>
 #include <string>
 #include <vector>
@@ -49,6 +50,13 @@ struct MissionInfo {
   double dt = 0.01;        ///< s
 };
 
+/// The route a planning scheme has one UV follow, for renders and replays.
+struct RouteView {
+  const std::vector<Vec3>* waypoints = nullptr;  ///< world frame, m; null or empty: none (or a failed plan)
+  std::uint64_t plans = 0;                       ///< plans made for this UV so far: it changes at every (re)plan
+  const char* reason = "";                       ///< why the last plan was made ("new goal", "blocked", "retry", ...)
+};
+
 /// A control scheme.
 ///
 /// Required: decide(). Thread-safety rule: one controller instance serves one
@@ -71,6 +79,9 @@ class Controller {
   [[nodiscard]] virtual std::string name() const { return "controller"; }
   /// Names and units of the non-movement levels written into Operation::levels.
   [[nodiscard]] virtual std::vector<std::pair<std::string, std::string>> levelChannels() const { return {}; }
+  /// The route UV @p id follows now (schemes that plan routes; recordings poll it after every
+  /// decide() and record each new plan). Default: none. The view is valid until the next decide().
+  [[nodiscard]] virtual RouteView route(UvId /*id*/) const { return {}; }
 };
 
 }  // namespace vmcs::swarm

@@ -35,6 +35,9 @@ inline constexpr const char* kRecordingObstaclesFile = "obstacles.bin";
 /// The station's sensed map (world.sensing_map): its occupied cells with the time each was learnt.
 inline constexpr const char* kRecordingSensedFile = "sensed.bin";
 
+/// The routes a planning scheme set (Controller::route()), one JSON line per plan.
+inline constexpr const char* kRecordingRoutesFile = "routes.jsonl";
+
 /// Next-hop slot value for "no next hop" (the gateway is kGatewayNode = -1).
 inline constexpr std::int16_t kNoHop = -2;
 
@@ -98,6 +101,8 @@ class RecordingWriter final : public StepObserver {
 
  private:
   void writeFrame(const Simulator& sim, double t, bool final);
+  /// Appends a line to routes.jsonl for every UV whose plan count changed since the last step.
+  void pollRoutes(const Simulator& sim, double t);
 
   std::filesystem::path dir_;
   std::ofstream bin_;
@@ -108,6 +113,19 @@ class RecordingWriter final : public StepObserver {
   RecordedFrame frame_;               // reused: one frame is built at a time
   std::vector<std::uint8_t> buf_;
   double lastFrameTime_ = -1;
+  std::ofstream routes_;              // opened at the first plan: reactive schemes write none
+  std::vector<std::uint64_t> plans_;  // per UV, the plan count last written
+  long long routeLines_ = 0;
+};
+
+/// A plan a planning scheme made for one UV (a line of routes.jsonl): from then on the UV
+/// follows these waypoints, until its next plan.
+struct RecordedRoute {
+  std::uint32_t uv = 0;
+  double time = 0;                              ///< s: the step the plan was made in
+  std::uint64_t plan = 0;                       ///< the UV's plan count (1 = its first)
+  std::string reason;                           ///< why it was (re)planned: "new goal", "blocked", "retry", ...
+  std::vector<std::array<float, 3>> waypoints;  ///< world frame, m; empty: the plan failed (the UV holds)
 };
 
 /// A cell of the station's sensed map in a recording.
@@ -124,6 +142,8 @@ struct Recording {
   /// The station's sensed map at the end (world.sensing_map; else empty), cell edge sensedResolution m.
   std::vector<RecordedSensedCell> sensed;
   double sensedResolution = 0.0;
+  /// Every plan of a route-planning scheme (centralized-ompl), in time order; else empty.
+  std::vector<RecordedRoute> routes;
 };
 
 /// Reads and validates the recording in @p dir; throws RecordingError naming the file.

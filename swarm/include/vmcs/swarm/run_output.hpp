@@ -23,9 +23,9 @@ class OutputError : public mapping::InputError {
 /// The file every run folder holds, so a later run recognises a folder it may replace.
 inline constexpr const char* kRunMarker = ".vmcs-run";
 /// Every file `vmcs run` writes into a run folder (docs/outputs.md, docs/recording.md).
-inline constexpr std::array<const char*, 10> kRunFolderFiles{
-    ".vmcs-run",     "summary.json",   "timeseries.csv", "uvs.csv",       "targets.csv",
-    "scenario.yaml", "recording.json", "recording.bin",  "obstacles.bin", "sensed.bin"};
+inline constexpr std::array<const char*, 11> kRunFolderFiles{
+    ".vmcs-run",      "summary.json",  "timeseries.csv", "uvs.csv",    "targets.csv", "scenario.yaml",
+    "recording.json", "recording.bin", "obstacles.bin",  "sensed.bin", "routes.jsonl"};
 /// Whether @p name is one of kRunFolderFiles, or a sensed map a run writes (world.sensing_map:
 /// sensed_station.bt, sensed_uvN.bt).
 [[nodiscard]] bool isRunFolderEntry(const std::string& name);
