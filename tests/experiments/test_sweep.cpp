@@ -421,23 +421,7 @@ TEST(ResultsDb, PlannerBenchmarkDatabaseAnswersPlannerArenasQueries) {
   const fs::path db = dir() / "bench.db";
   fs::remove(db);
   experiments::writeBenchmarkDb(experiments, db.string());
-  sqlite3* h = nullptr;
-  ASSERT_EQ(sqlite3_open(db.string().c_str(), &h), SQLITE_OK);
-  auto rows = [&](const std::string& sql) {
-    sqlite3_stmt* st = nullptr;
-    EXPECT_EQ(sqlite3_prepare_v2(h, sql.c_str(), -1, &st, nullptr), SQLITE_OK) << sql << ": " << sqlite3_errmsg(h);
-    std::vector<std::vector<std::string>> out;
-    while (st != nullptr && sqlite3_step(st) == SQLITE_ROW) {
-      std::vector<std::string> r;
-      for (int c = 0; c < sqlite3_column_count(st); ++c) {
-        const auto* t = sqlite3_column_text(st, c);
-        r.emplace_back(t ? reinterpret_cast<const char*>(t) : "NULL");
-      }
-      out.push_back(r);
-    }
-    sqlite3_finalize(st);
-    return out;
-  };
+  const auto rows = [&](const std::string& sql) { return rowsOf(db, sql); };
   // Planner Arena's queries (ompl/scripts/plannerarena): problems, their planners side by
   // side, the attributes it can plot with their types, progress, the status names.
   const auto problems = rows("SELECT id, name, timelimit, memorylimit FROM experiments ORDER BY id");
@@ -470,7 +454,6 @@ TEST(ResultsDb, PlannerBenchmarkDatabaseAnswersPlannerArenasQueries) {
   ASSERT_FALSE(progress.empty());
   for (const auto& r : progress) EXPECT_EQ(r[0], "geometric_RRTstar");
   EXPECT_EQ(rows("SELECT count(*) FROM bestPlannerConfigsPerExperiment").at(0).at(0), "4");
-  sqlite3_close(h);
   // Replaced only because we wrote it; a foreign file is refused and kept.
   experiments::writeBenchmarkDb(experiments, db.string());
   const fs::path foreign = dir() / "foreign.db";
