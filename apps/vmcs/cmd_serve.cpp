@@ -4,7 +4,11 @@
 #include "vmcs/mapping/environment.hpp"
 #include "vmcs/service/server.hpp"
 
+#include <malloc.h>
+
+#include <algorithm>
 #include <chrono>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <iostream>
@@ -57,6 +61,12 @@ Command addServeCommand(CLI::App& app) {
       if (!tokenFile->empty()) opt.token = readTokenFile(*tokenFile);
       if (!std::filesystem::exists(opt.dataDir)) std::filesystem::create_directories(opt.dataDir);
       catchStopSignals();
+      // One malloc arena per core (glibc's default allows eight per core): each connection and
+      // worker thread would otherwise get an arena of its own and keep what it freed there, and
+      // RSS crept up by 0.5-1 MB a minute under the soak (docs/performance.md). The
+      // MALLOC_ARENA_MAX environment variable, when set, decides instead.
+      if (std::getenv("MALLOC_ARENA_MAX") == nullptr)
+        (void)mallopt(M_ARENA_MAX, static_cast<int>(std::max(1U, std::thread::hardware_concurrency())));
       service::Server server(opt);
       for (const auto& name : *preload) {
         std::cerr << "vmcs serve: loading map " << name << std::endl;
