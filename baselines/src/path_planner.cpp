@@ -298,7 +298,12 @@ class QueryPhasePrm final : public og::PRM {
       const std::lock_guard<std::mutex> lock(graphMutex_);
       const Vertex probe = boost::add_vertex(g_);
       stateProperty_[probe] = const_cast<ob::State*>(s);  // read only: the distance function
-      offered = connectionStrategy_(probe);
+      try {
+        offered = connectionStrategy_(probe);
+      } catch (...) {
+        boost::remove_vertex(probe, g_);  // never left behind holding a state PRM does not own
+        throw;
+      }
       boost::remove_vertex(probe, g_);
     }
     std::vector<Vertex> out;

@@ -474,14 +474,19 @@ std::vector<nlohmann::json> storedRows(const std::string& dbPath) {
 
 /// The run-property column of a row field: a trailing unit "_s" or "_m" dropped (as the
 /// earlier fixed columns were named), unless that would meet another field or OMPL's columns.
+/// SQLite column names ignore case: a field that would repeat one is refused.
 std::map<std::string, std::string> runColumnNames(const std::vector<std::string>& fields) {
-  std::set<std::string> taken;
-  for (const auto& [name, type] : kOmplRunColumns) taken.insert(name);
+  if (fields.size() > 1900)
+    throw mapping::InputError("rows: " + std::to_string(fields.size()) +
+                              " distinct fields; expected at most 1900 (SQLite's column limit)");
+  std::set<std::string> reserved{"id", "experimentid", "plannerid"};
+  for (const auto& [name, type] : kOmplRunColumns) reserved.insert(name);
+  std::set<std::string> taken = reserved;
   for (const auto& f : fields) taken.insert(lowered(f));
-  std::map<std::string, std::string> out;
-  std::set<std::string> used;
-  for (const auto& [name, type] : kOmplRunColumns) used.insert(name);
+  std::map<std::string, std::string> out, byColumn;  // field -> column; lowered column -> field
   for (const auto& f : fields) {
+    if (reserved.count(lowered(f)) != 0)
+      throw mapping::InputError("row field '" + f + "': expected a name other than the runs table's own columns");
     std::string c = f;
     for (const char* unit : {"_s", "_m"}) {
       const std::string u(unit);
@@ -490,11 +495,19 @@ std::map<std::string, std::string> runColumnNames(const std::vector<std::string>
         if (taken.count(lowered(shorter)) == 0) c = shorter;
       }
     }
-    if (!used.insert(lowered(c)).second) c = f;  // two fields that would share a column keep their names
-    used.insert(lowered(c));
+    const auto [it, fresh] = byColumn.emplace(lowered(c), f);
+    if (!fresh)
+      throw mapping::InputError("row fields '" + it->second + "' and '" + f + "' both become column '" + c +
+                                "' (SQLite ignores case); expected distinct names");
     out[f] = c;
   }
   return out;
+}
+
+/// @p key of row @p r as a number, @p otherwise when absent or not a number (null included).
+double numberOr(const nlohmann::json& r, const char* key, double otherwise) {
+  const auto it = r.find(key);
+  return it != r.end() && it->is_number() ? it->get<double>() : otherwise;
 }
 }  // namespace
 
@@ -507,12 +520,13 @@ void checkResultsDbTarget(const std::string& dbPath, DbWrite mode) {
   if (!ec && fs::exists(st)) {
     if (mode == DbWrite::New)
       throw mapping::InputError(dbPath +
-                                ": exists; pass --append to add these runs to it, or choose a new file name "
-                                "(nothing was changed)");
+                                ": exists; pass --append (vmcs sweep: --db-append) to add these runs to it, or "
+                                "choose a new file name (nothing was changed)");
     if (!fs::is_regular_file(st) || !isOurDatabase(dbPath))
       throw mapping::InputError(dbPath +
                                 ": exists and is not a database vmcs wrote; expected a new file name "
                                 "(nothing was changed)");
+    if (mode == DbWrite::Append) (void)storedRows(dbPath);  // a database without vmcs_rows is refused now
   }
   const fs::path folder = target.parent_path().empty() ? fs::path(".") : target.parent_path();
   if (!fs::is_directory(folder, ec))
@@ -534,6 +548,23 @@ std::size_t writeResultsDb(const std::vector<nlohmann::json>& newRows, const std
   std::vector<nlohmann::json> all = std::move(rows);
   rows.clear();
   for (const auto& r : newRows) all.push_back(r);
+  {
+    // One version of each experiment, as readResultRows asks of files: stored and new rows alike.
+    std::map<std::string, std::pair<std::string, bool>> fingerprintOf;  // name -> (fingerprint, stored)
+    for (std::size_t k = 0; k < all.size(); ++k) {
+      const nlohmann::json& r = all[k];
+      if (!r.is_object()) continue;
+      const auto name = r.find("experiment"), fp = r.find("experiment_fingerprint");
+      if (name == r.end() || fp == r.end() || !name->is_string() || !fp->is_string()) continue;
+      const auto [it, fresh] =
+          fingerprintOf.emplace(name->get<std::string>(), std::make_pair(fp->get<std::string>(), k < storedCount));
+      if (!fresh && it->second.first != fp->get<std::string>())
+        throw mapping::InputError(
+            dbPath + ": experiment '" + it->first + "' with fingerprint " + fp->get<std::string>() + ", but " +
+            (it->second.second ? "the database holds " : "earlier rows have ") + it->second.first +
+            "; expected one version of each experiment (write a new database)");
+    }
+  }
   for (std::size_t k = 0; k < all.size(); ++k) {
     nlohmann::json& r = all[k];
     if (!r.is_object() || !r.contains("scheme") || !r["scheme"].is_string())
@@ -613,137 +644,148 @@ std::size_t writeResultsDb(const std::vector<nlohmann::json>& newRows, const std
     if (r.contains("progress") && r["progress"].is_object())
       for (const auto& [k, v] : r["progress"].items())
         if (k != "time_s") progressKeys.insert(k);
+  std::set<std::string> progressColumns;
   for (const auto& k : progressKeys) {
-    const bool ok = !k.empty() && k.size() <= 200 && k != "time" && k != "runid" &&
+    const bool ok = !k.empty() && k.size() <= 200 && lowered(k) != "time" && lowered(k) != "runid" &&
                     std::all_of(k.begin(), k.end(),
                                 [](char ch) { return std::isalnum(static_cast<unsigned char>(ch)) || ch == '_'; });
-    if (!ok) throw mapping::InputError("progress: key '" + k.substr(0, 60) + "': expected letters, digits and '_'");
+    if (!ok || !progressColumns.insert(lowered(k)).second)
+      throw mapping::InputError("progress: key '" + k.substr(0, 60) +
+                                "': expected letters, digits and '_', distinct ignoring case, not time or runid");
   }
+  if (progressKeys.size() > 1900)
+    throw mapping::InputError("progress: " + std::to_string(progressKeys.size()) + " keys; expected at most 1900");
 
-  writeStaged(dbPath, [&](Db& db) {
-    for (const auto& [name, type] : kOmplRunColumns) db.exec("ALTER TABLE runs ADD " + name + " " + type);
-    for (const auto& f : fields) db.exec("ALTER TABLE runs ADD " + quoted(columnOf.at(f)) + " " + fieldType.at(f));
-    for (std::size_t k = 0; k < statuses.size(); ++k)
-      db.insert("INSERT INTO enums VALUES (?,?,?)", {"status", static_cast<long long>(k), statuses[k]});
-    for (const auto& k : problemKeys)
-      db.exec("ALTER TABLE experiments ADD " + quoted(column(k)) + " " + paramType.at(k));
-    for (const auto& k : progressKeys) db.exec("ALTER TABLE progress ADD " + quoted(k) + " REAL");
-    db.exec("CREATE TABLE vmcs_rows (id INTEGER PRIMARY KEY AUTOINCREMENT, identity TEXT UNIQUE, row TEXT)");
+  try {
+    writeStaged(dbPath, [&](Db& db) {
+      for (const auto& [name, type] : kOmplRunColumns) db.exec("ALTER TABLE runs ADD " + name + " " + type);
+      for (const auto& f : fields) db.exec("ALTER TABLE runs ADD " + quoted(columnOf.at(f)) + " " + fieldType.at(f));
+      for (std::size_t k = 0; k < statuses.size(); ++k)
+        db.insert("INSERT INTO enums VALUES (?,?,?)", {"status", static_cast<long long>(k), statuses[k]});
+      for (const auto& k : problemKeys)
+        db.exec("ALTER TABLE experiments ADD " + quoted(column(k)) + " " + paramType.at(k));
+      for (const auto& k : progressKeys) db.exec("ALTER TABLE progress ADD " + quoted(k) + " REAL");
+      db.exec("CREATE TABLE vmcs_rows (id INTEGER PRIMARY KEY AUTOINCREMENT, identity TEXT UNIQUE, row TEXT)");
 
-    char host[256] = "unknown";
-    ::gethostname(host, sizeof host - 1);
-    const std::time_t now = std::time(nullptr);
-    char date[64];
-    std::strftime(date, sizeof date, "%Y-%m-%d %H:%M:%S", std::localtime(&now));
-    const std::string cpu = cpuInfo();
+      char host[256] = "unknown";
+      ::gethostname(host, sizeof host - 1);
+      const std::time_t now = std::time(nullptr);
+      char date[64];
+      std::strftime(date, sizeof date, "%Y-%m-%d %H:%M:%S", std::localtime(&now));
+      const std::string cpu = cpuInfo();
 
-    db.exec("BEGIN");
-    // Experiments: (name, the values of the problem keys).
-    std::map<std::string, std::vector<const nlohmann::json*>> groups;
-    auto problemOf = [&](const nlohmann::json& r) {
-      nlohmann::json p = nlohmann::json::object();
-      if (r.contains("params"))
-        for (const auto& [k, v] : r["params"].items())
-          if (problemKeys.count(k) != 0) p[k] = v;
-      return p;
-    };
-    for (const auto& r : rows)
-      groups[r.value("experiment", std::string("vmcs")) + "\n" + problemOf(r).dump()].push_back(&r);
-    // Planner configurations: (scheme, values of its swept settings), with all its settings.
-    auto plannerOf = [&](const nlohmann::json& r) {
-      std::string name = r["scheme"].get<std::string>(), swept;
-      if (r.contains("params"))
-        for (const auto& [k, v] : r["params"].items())
-          if (plannerKeys.count(k) != 0 && r.contains("scheme_settings") && r["scheme_settings"].contains(k))
-            swept += (swept.empty() ? "" : ", ") + k + "=" + (v.is_string() ? v.get<std::string>() : v.dump());
-      if (!swept.empty()) name += " [" + swept + "]";
-      std::string settings;
-      if (r.contains("scheme_settings") && r["scheme_settings"].is_object())
-        for (const auto& [k, v] : r["scheme_settings"].items())
-          settings += k + " = " + (v.is_string() ? v.get<std::string>() : v.dump()) + "\n";
-      return std::make_pair(name, settings);
-    };
-    std::map<std::string, long long> experimentIds;
-    std::map<std::pair<std::string, std::string>, long long> plannerIds;
-    for (const auto& [key, members] : groups) {
-      double total = 0.0, limit = 0.0;
-      std::map<std::pair<std::string, std::string>, int> perPlanner;
-      for (const auto* r : members) {
-        total += r->value("wall_time_s", 0.0);
-        limit = std::max(limit, r->value("sim_time_s", 0.0));
-        ++perPlanner[plannerOf(*r)];
-      }
-      int runcount = 0;
-      for (const auto& [p, n] : perPlanner) runcount = std::max(runcount, n);
-      const auto& first = *members.front();
-      const nlohmann::json problem = problemOf(first);
-      std::string sql =
-          "INSERT INTO experiments (name, totaltime, timelimit, memorylimit, runcount, version, hostname, cpuinfo, "
-          "date, seed, setup";
-      std::vector<nlohmann::json> vals{first.value("experiment", std::string("vmcs")),
-                                       total,
-                                       limit,
-                                       0.0,
-                                       runcount,
-                                       "vmcs 0.1.0",
-                                       host,
-                                       cpu,
-                                       date,
-                                       std::to_string(first.value("experiment_seed", 0ULL)),
-                                       problem.dump()};
-      for (const auto& k : problemKeys) {
-        sql += ", " + quoted(column(k));
-        vals.push_back(problem.contains(k) ? stored(paramType.at(k), problem[k]) : nlohmann::json(nullptr));
-      }
-      sql += ") VALUES (" + placeholders(vals.size()) + ")";
-      experimentIds[key] = db.insert(sql, vals);
-    }
-    std::string cols = "experimentid, plannerid";
-    for (const auto& [name, type] : kOmplRunColumns) cols += ", " + name;
-    for (const auto& f : fields) cols += ", " + quoted(columnOf.at(f));
-    const std::string runSql =
-        "INSERT INTO runs (" + cols + ") VALUES (" + placeholders(2 + kOmplRunColumns.size() + fields.size()) + ")";
-    std::string progressSql = "INSERT OR REPLACE INTO progress (runid, time";
-    for (const auto& k : progressKeys) progressSql += ", " + quoted(k);
-    progressSql += ") VALUES (" + placeholders(2 + progressKeys.size()) + ")";
-    for (const auto& [key, members] : groups) {
-      for (const auto* r : members) {
-        const auto planner = plannerOf(*r);
-        if (plannerIds.count(planner) == 0)
-          plannerIds[planner] =
-              db.insert("INSERT INTO plannerConfigs VALUES (?,?,?)", {nullptr, planner.first, planner.second});
-        const bool done = r->value("completed", false);
-        const auto num = [&](const char* f) { return r->contains(f) ? (*r)[f] : nlohmann::json(nullptr); };
-        const std::string reason = r->value("end_reason", std::string("timeout"));
-        const auto status =
-            static_cast<long long>(std::find(statuses.begin(), statuses.end(), reason) - statuses.begin());
-        std::vector<nlohmann::json> vals{experimentIds[key],
-                                         plannerIds[planner],
-                                         done ? num("completion_time_s") : num("sim_time_s"),
-                                         done,
-                                         0.0,
-                                         status,
-                                         0.0};
-        for (const auto& f : fields)
-          vals.push_back(r->contains(f) ? stored(fieldType.at(f), (*r)[f]) : nlohmann::json(nullptr));
-        const long long runId = db.insert(runSql, vals);
-        if (r->contains("progress") && (*r)["progress"].is_object() && (*r)["progress"].contains("time_s")) {
-          const nlohmann::json& pr = (*r)["progress"];
-          const nlohmann::json& times = pr["time_s"];
-          for (std::size_t i = 0; times.is_array() && i < times.size(); ++i) {
-            if (!times[i].is_number()) continue;
-            std::vector<nlohmann::json> pv{runId, times[i]};
-            for (const auto& k : progressKeys) {
-              const bool has = pr.contains(k) && pr[k].is_array() && i < pr[k].size() && pr[k][i].is_number();
-              pv.push_back(has ? pr[k][i] : nlohmann::json(nullptr));
-            }
-            db.insert(progressSql, pv);
-          }
+      db.exec("BEGIN");
+      // Experiments: (name, the values of the problem keys).
+      std::map<std::string, std::vector<const nlohmann::json*>> groups;
+      auto problemOf = [&](const nlohmann::json& r) {
+        nlohmann::json p = nlohmann::json::object();
+        if (r.contains("params"))
+          for (const auto& [k, v] : r["params"].items())
+            if (problemKeys.count(k) != 0) p[k] = v;
+        return p;
+      };
+      for (const auto& r : rows)
+        groups[r.value("experiment", std::string("vmcs")) + "\n" + problemOf(r).dump()].push_back(&r);
+      // Planner configurations: (scheme, values of its swept settings), with all its settings.
+      auto plannerOf = [&](const nlohmann::json& r) {
+        std::string name = r["scheme"].get<std::string>(), swept;
+        if (r.contains("params"))
+          for (const auto& [k, v] : r["params"].items())
+            if (plannerKeys.count(k) != 0 && r.contains("scheme_settings") && r["scheme_settings"].contains(k))
+              swept += (swept.empty() ? "" : ", ") + k + "=" + (v.is_string() ? v.get<std::string>() : v.dump());
+        if (!swept.empty()) name += " [" + swept + "]";
+        std::string settings;
+        if (r.contains("scheme_settings") && r["scheme_settings"].is_object())
+          for (const auto& [k, v] : r["scheme_settings"].items())
+            settings += k + " = " + (v.is_string() ? v.get<std::string>() : v.dump()) + "\n";
+        return std::make_pair(name, settings);
+      };
+      std::map<std::string, long long> experimentIds;
+      std::map<std::pair<std::string, std::string>, long long> plannerIds;
+      for (const auto& [key, members] : groups) {
+        double total = 0.0, limit = 0.0;
+        std::map<std::pair<std::string, std::string>, int> perPlanner;
+        for (const auto* r : members) {
+          total += numberOr(*r, "wall_time_s", 0.0);
+          limit = std::max(limit, numberOr(*r, "sim_time_s", 0.0));
+          ++perPlanner[plannerOf(*r)];
         }
-        db.insert("INSERT INTO vmcs_rows (identity, row) VALUES (?,?)", {identityOf(*r), r->dump()});
+        int runcount = 0;
+        for (const auto& [p, n] : perPlanner) runcount = std::max(runcount, n);
+        const auto& first = *members.front();
+        const nlohmann::json problem = problemOf(first);
+        std::string sql =
+            "INSERT INTO experiments (name, totaltime, timelimit, memorylimit, runcount, version, hostname, cpuinfo, "
+            "date, seed, setup";
+        std::vector<nlohmann::json> vals{first.value("experiment", std::string("vmcs")),
+                                         total,
+                                         limit,
+                                         0.0,
+                                         runcount,
+                                         "vmcs 0.1.0",
+                                         host,
+                                         cpu,
+                                         date,
+                                         std::to_string(first.value("experiment_seed", 0ULL)),
+                                         problem.dump()};
+        for (const auto& k : problemKeys) {
+          sql += ", " + quoted(column(k));
+          vals.push_back(problem.contains(k) ? stored(paramType.at(k), problem[k]) : nlohmann::json(nullptr));
+        }
+        sql += ") VALUES (" + placeholders(vals.size()) + ")";
+        experimentIds[key] = db.insert(sql, vals);
       }
-    }
-  });
+      std::string cols = "experimentid, plannerid";
+      for (const auto& [name, type] : kOmplRunColumns) cols += ", " + name;
+      for (const auto& f : fields) cols += ", " + quoted(columnOf.at(f));
+      const std::string runSql =
+          "INSERT INTO runs (" + cols + ") VALUES (" + placeholders(2 + kOmplRunColumns.size() + fields.size()) + ")";
+      std::string progressSql = "INSERT OR REPLACE INTO progress (runid, time";
+      for (const auto& k : progressKeys) progressSql += ", " + quoted(k);
+      progressSql += ") VALUES (" + placeholders(2 + progressKeys.size()) + ")";
+      for (const auto& [key, members] : groups) {
+        for (const auto* r : members) {
+          const auto planner = plannerOf(*r);
+          if (plannerIds.count(planner) == 0)
+            plannerIds[planner] =
+                db.insert("INSERT INTO plannerConfigs VALUES (?,?,?)", {nullptr, planner.first, planner.second});
+          const bool done = r->value("completed", false);
+          const auto num = [&](const char* f) { return r->contains(f) ? (*r)[f] : nlohmann::json(nullptr); };
+          const std::string reason = r->value("end_reason", std::string("timeout"));
+          const auto status =
+              static_cast<long long>(std::find(statuses.begin(), statuses.end(), reason) - statuses.begin());
+          std::vector<nlohmann::json> vals{experimentIds[key],
+                                           plannerIds[planner],
+                                           done ? num("completion_time_s") : num("sim_time_s"),
+                                           done,
+                                           0.0,
+                                           status,
+                                           0.0};
+          for (const auto& f : fields)
+            vals.push_back(r->contains(f) ? stored(fieldType.at(f), (*r)[f]) : nlohmann::json(nullptr));
+          const long long runId = db.insert(runSql, vals);
+          if (r->contains("progress") && (*r)["progress"].is_object() && (*r)["progress"].contains("time_s")) {
+            const nlohmann::json& pr = (*r)["progress"];
+            const nlohmann::json& times = pr["time_s"];
+            for (std::size_t i = 0; times.is_array() && i < times.size(); ++i) {
+              if (!times[i].is_number()) continue;
+              std::vector<nlohmann::json> pv{runId, times[i]};
+              for (const auto& k : progressKeys) {
+                const bool has = pr.contains(k) && pr[k].is_array() && i < pr[k].size() && pr[k][i].is_number();
+                pv.push_back(has ? pr[k][i] : nlohmann::json(nullptr));
+              }
+              db.insert(progressSql, pv);
+            }
+          }
+          db.insert("INSERT INTO vmcs_rows (identity, row) VALUES (?,?)", {identityOf(*r), r->dump()});
+        }
+      }
+    });
+  } catch (const mapping::InputError&) {
+    throw;
+  } catch (const std::exception& ex) {  // SQLite refused something: the old file (or none) stays
+    throw mapping::InputError(dbPath + ": cannot write the database (" + ex.what() + "; nothing was changed)");
+  }
   return rows.size();
 }
 

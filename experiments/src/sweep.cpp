@@ -273,14 +273,37 @@ swarm::Scenario scenarioFor(const Experiment& e, const SweepRun& run) {
 
 namespace {
 /// A run's parameters as its row holds them: numbers and booleans typed, the rest text.
+/// A swept value as JSON: numbers and booleans typed, lists and mappings (points, boxes, name
+/// lists) as arrays and objects, the rest text.
+nlohmann::json yamlToJson(const YAML::Node& n) {
+  if (n.IsSequence()) {
+    nlohmann::json a = nlohmann::json::array();
+    for (const auto& x : n) a.push_back(yamlToJson(x));
+    return a;
+  }
+  if (n.IsMap()) {
+    nlohmann::json o = nlohmann::json::object();
+    for (const auto& kv : n) o[kv.first.Scalar()] = yamlToJson(kv.second);
+    return o;
+  }
+  if (!n.IsScalar()) return nullptr;
+  const std::string& text = n.Scalar();
+  try {
+    nlohmann::json v = nlohmann::json::parse(text);
+    if (v.is_number() || v.is_boolean()) return v;
+  } catch (const std::exception&) {}
+  return text;
+}
+
+/// A run's parameters as its row holds them. Never throws: a value that is not YAML is kept
+/// as its text (failedRunRow calls this for a run that already failed).
 nlohmann::json paramsJson(const SweepRun& run) {
   nlohmann::json p = nlohmann::json::object();
   for (const auto& [k, v] : run.params) {
-    const std::string text = YAML::Load(v).as<std::string>();
     try {
-      p[k] = nlohmann::json::parse(text);
+      p[k] = yamlToJson(YAML::Load(v));
     } catch (const std::exception&) {
-      p[k] = text;
+      p[k] = v;
     }
   }
   return p;
@@ -392,14 +415,17 @@ SweepReport runSweep(const Experiment& e, const std::string& jsonlPath, const Sw
       }
       nlohmann::json row;
       std::string error;
+      bool failed = false;
       try {
         row = executeRun(e, todo[k]);
       } catch (const std::exception& ex) {
+        failed = true;
         error = ex.what();
       } catch (...) {
-        error = "unknown error";
+        failed = true;
       }
-      if (!error.empty()) row = failedRunRow(e, todo[k], error);
+      if (failed && error.empty()) error = "unknown error";
+      if (failed) row = failedRunRow(e, todo[k], error);
       const std::string line = row.dump() + "\n";
       const std::lock_guard<std::mutex> lock(m);
       try {
@@ -410,7 +436,7 @@ SweepReport runSweep(const Experiment& e, const std::string& jsonlPath, const Sw
         return;
       }
       ++report.ran;
-      if (!error.empty()) errors.emplace(todo[k].index, error);
+      if (failed) errors.emplace(todo[k].index, error);
       if (o.progress)
         o.progress(report.ran, static_cast<long long>(todo.size()),
                    std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
@@ -438,6 +464,9 @@ nlohmann::json failedRunRow(const Experiment& e, const SweepRun& run, const std:
                    {"completed", false},
                    {"end_reason", "failed"},
                    {"error", error}};
+  try {  // the planner configuration it belongs to, so databases count it there
+    j["scheme_settings"] = schemeSettings(scenarioFor(e, run));
+  } catch (const std::exception&) {}
   return j;
 }
 

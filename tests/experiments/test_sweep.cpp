@@ -479,6 +479,39 @@ std::size_t countFiles(const fs::path& d) {
 }
 }  // namespace
 
+TEST(Sweep, ListValuedParametersAreArraysInRowsAndTextInTheDatabase) {
+  // A point swept (mission.gateway_m) was text YAML could not read back as one scalar: the
+  // sweep stopped after its first run (and, once failed runs were rows, aborted). Now the
+  // row holds the point as an array, and a failing run of such a sweep is a row too.
+  const fs::path p = dir() / "points.yaml";
+  std::ofstream(p) << "name: points\nseed: 2\nseeds: 1\nscenario:\n  time: {timeout_s: 3}\n  uvs: {count: 3}\n"
+                      "schemes: [vmcs]\nparameters:\n  mission.gateway_m: [[10, 10, 5], center]\n"
+                      "  world.map: [~, "
+                   << (dir() / "no-such-map.bt").string() << "]\n";
+  const auto e = experiments::loadExperiment(p.string());
+  const fs::path out = dir() / "points.jsonl";
+  fs::remove(out);
+  experiments::SweepOptions o;
+  const experiments::SweepReport r = experiments::runSweep(e, out.string(), o);
+  EXPECT_EQ(r.ran, 4);
+  EXPECT_EQ(r.failed, 2);  // the two runs on the missing map
+  auto rs = rows(out);
+  ASSERT_EQ(rs.size(), 4U);
+  EXPECT_EQ(rs[0]["params"]["mission.gateway_m"], nlohmann::json::parse("[10, 10, 5]"));
+  EXPECT_EQ(rs[1]["params"]["mission.gateway_m"], "center");
+  EXPECT_EQ(rs[2]["params"]["mission.gateway_m"], nlohmann::json::parse("[10, 10, 5]"));
+  EXPECT_TRUE(rs[2]["failed"].get<bool>());
+  EXPECT_TRUE(
+      rs[2]["scheme_settings"].contains("vmcs.collision_range_m"));  // failed runs keep their planner configuration
+  const fs::path db = dir() / "points.db";
+  fs::remove(db);
+  EXPECT_EQ(experiments::writeResultsDb(experiments::readResultRows({out.string()}), db.string()), 4U);
+  EXPECT_EQ(rowsOf(db, "SELECT type FROM pragma_table_info('experiments') WHERE name = 'mission_gateway_m'"),
+            (std::vector<std::vector<std::string>>{{"TEXT"}}));
+  EXPECT_EQ(scalarOf(db, "SELECT count(*) FROM experiments WHERE mission_gateway_m = '[10,10,5]'"), 2);
+  EXPECT_EQ(scalarOf(db, "SELECT count(*) FROM plannerConfigs"), 1);  // finished and failed runs: one vmcs
+}
+
 TEST(Sweep, AFailedRunIsRecordedAndTheOthersFinishThenResumeRunsItAgain) {
   // Two maps; the second is gone when the sweep runs (loaded per run, so the experiment
   // loads): its runs fail, the others finish, and each failed row says why.
@@ -649,6 +682,17 @@ TEST(ResultsDb, WritingIsAllOrNothingAndAppendsOnlyToItsOwnFiles) {
   auto clash = rows;
   clash.front()["params"]["network_range_m"] = 1;  // becomes the same column as network.range_m
   EXPECT_THROW(experiments::writeResultsDb(clash, (folder / "clash.db").string()), mapping::InputError);
+  // Row fields that would repeat a runs column (SQLite ignores case) are refused, not an SQL error.
+  for (const char* field : {"time", "Solved", "experimentid", "Collisions"}) {
+    auto odd = rows;
+    odd.front()[field] = 1;
+    EXPECT_THROW(experiments::writeResultsDb(odd, (folder / "odd.db").string()), mapping::InputError) << field;
+  }
+  auto nullTimes = rows;
+  nullTimes.front()["wall_time_s"] = nullptr;
+  nullTimes.front()["sim_time_s"] = nullptr;
+  EXPECT_EQ(experiments::writeResultsDb(nullTimes, (folder / "nulls.db").string()), 16U);
+  fs::remove(folder / "nulls.db");
   EXPECT_EQ(countFiles(folder), 2U);  // r.db and notes.db, nothing else
   fs::remove_all(folder);
 }
