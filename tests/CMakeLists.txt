@@ -59,5 +59,6 @@ if(VMCS_CLANG_FORMAT)
 endif()
 if(VMCS_RUN_CLANG_TIDY AND NOT VMCS_SANITIZE)
   add_test(NAME lint.tidy COMMAND bash ${PROJECT_SOURCE_DIR}/scripts/lint.sh tidy ${CMAKE_BINARY_DIR})
-  set_tests_properties(lint.tidy PROPERTIES TIMEOUT 1200 RUN_SERIAL TRUE)
+  # Started first and beside the other tests (COST), not alone at the end: it is the longest.
+  set_tests_properties(lint.tidy PROPERTIES TIMEOUT 1200 COST 1000)
 endif()

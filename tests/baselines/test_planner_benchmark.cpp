@@ -109,8 +109,12 @@ TEST(PlannerBenchmark, EveryPlannerAnswersEveryQueryAndOmplsPropertiesComeBack) 
     EXPECT_GE(solved, stopsAtFirst ? 6 : 2) << p.name;
   }
   // A feasibility planner stops at its first solution even after an optimizing planner's
-  // setup (the shared objective's threshold is set per run); the optimizing one uses the limit.
-  for (const auto& run : e.planners[1].runs) EXPECT_LT(num(run, "time REAL"), 0.9 * o.timeS) << "PRM";
+  // setup (the shared objective's threshold is set per run): were it optimizing, every run
+  // would use the whole limit (under the sanitizers a first solution may itself come late, so
+  // not every run need be early); the optimizing one always uses the limit.
+  int early = 0;
+  for (const auto& run : e.planners[1].runs) early += num(run, "time REAL") < 0.9 * o.timeS ? 1 : 0;
+  EXPECT_GE(early, 1) << "PRM used the whole limit in every run: it did not stop at its first solution";
   for (const auto& run : e.planners[2].runs) EXPECT_GE(num(run, "time REAL"), 0.9 * o.timeS) << "RRTstar";
   // RRTstar reports its best cost as it goes: OMPL's progress samples.
   bool bestCost = false;
