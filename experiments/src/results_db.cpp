@@ -67,6 +67,17 @@ nlohmann::json withoutTiming(nlohmann::json row) {
   for (const char* f : {"wall_time_s", "cpu_time_s", "real_time_factor"}) row.erase(f);
   return row;
 }
+
+/// What to do with @p row, met again for the run @p kept already stands for.
+enum class Again { Skip, Replace, Differs };
+/// A run that failed and was run again (--resume): the later row stands for it, and a
+/// finished row is never replaced by a failed one; two finished rows must agree but for timing.
+Again metAgain(const nlohmann::json& kept, const nlohmann::json& row) {
+  const bool keptFailed = kept.value("failed", false), isFailed = row.value("failed", false);
+  if (isFailed && !keptFailed) return Again::Skip;
+  if (keptFailed) return Again::Replace;
+  return withoutTiming(kept) == withoutTiming(row) ? Again::Skip : Again::Differs;
+}
 }  // namespace
 
 std::vector<nlohmann::json> readResultRows(const std::vector<std::string>& paths) {
@@ -127,20 +138,15 @@ std::vector<nlohmann::json> readResultRows(const std::vector<std::string>& paths
       const std::string id = name + "\n" + fp + "\n" + std::to_string(row["run"].get<long long>());
       const auto it = seen.find(id);
       if (it != seen.end()) {
-        // A run that failed and was run again (--resume): the later row stands for it, and a
-        // finished row is never replaced by a failed one.
-        const bool wasFailed = rows[it->second.row].value("failed", false);
-        const bool isFailed = row.value("failed", false);
-        if (isFailed && !wasFailed) continue;
-        if (wasFailed) {
+        const Again again = metAgain(rows[it->second.row], row);
+        if (again == Again::Replace) {
           rows[it->second.row] = std::move(row);
           it->second.where = where;
-          continue;
-        }
-        if (withoutTiming(rows[it->second.row]) != withoutTiming(row))
+        } else if (again == Again::Differs) {
           throw mapping::InputError(where + ": run " + std::to_string(row["run"].get<long long>()) + " of '" + name +
                                     "' differs from the same run at " + it->second.where +
                                     "; expected one result per run");
+        }
         continue;  // the same result again: counted once
       }
       seen.emplace(id, Seen{where, rows.size()});
@@ -443,6 +449,26 @@ std::string cpuInfo() {
   return out + " (" + std::to_string(cores) + " logical cores)";
 }
 
+/// Why a database cannot be appended to: it lacks the rows an append rebuilds from.
+constexpr const char* kNoStoredRows =
+    "holds no vmcs_rows table (written by 'vmcs bench' or an older vmcs); expected a database 'vmcs db' "
+    "wrote, or rebuild it from the JSONL files without --append";
+
+/// Whether @p dbPath has the `vmcs_rows` table an append needs (checked without reading it).
+bool holdsRows(const std::string& dbPath) {
+  sqlite3* db = nullptr;
+  bool found = false;
+  if (sqlite3_open_v2(dbPath.c_str(), &db, SQLITE_OPEN_READONLY, nullptr) == SQLITE_OK) {
+    sqlite3_stmt* st = nullptr;
+    found = sqlite3_prepare_v2(db, "SELECT 1 FROM sqlite_master WHERE type = 'table' AND name = 'vmcs_rows'", -1, &st,
+                               nullptr) == SQLITE_OK &&
+            sqlite3_step(st) == SQLITE_ROW;
+    sqlite3_finalize(st);
+  }
+  sqlite3_close(db);
+  return found;
+}
+
 /// The rows stored in a database writeResultsDb made (its `vmcs_rows`), for an append.
 std::vector<nlohmann::json> storedRows(const std::string& dbPath) {
   sqlite3* db = nullptr;
@@ -455,9 +481,7 @@ std::vector<nlohmann::json> storedRows(const std::string& dbPath) {
     fail("cannot open the database to append to it");
   sqlite3_stmt* st = nullptr;
   if (sqlite3_prepare_v2(db, "SELECT row FROM vmcs_rows ORDER BY id", -1, &st, nullptr) != SQLITE_OK)
-    fail(
-        "holds no vmcs_rows table (written by 'vmcs bench' or an older vmcs); expected a database 'vmcs db' "
-        "wrote, or rebuild it from the JSONL files without --append");
+    fail(kNoStoredRows);
   while (sqlite3_step(st) == SQLITE_ROW) {
     const auto* t = sqlite3_column_text(st, 0);
     try {
@@ -526,7 +550,7 @@ void checkResultsDbTarget(const std::string& dbPath, DbWrite mode) {
       throw mapping::InputError(dbPath +
                                 ": exists and is not a database vmcs wrote; expected a new file name "
                                 "(nothing was changed)");
-    if (mode == DbWrite::Append) (void)storedRows(dbPath);  // a database without vmcs_rows is refused now
+    if (mode == DbWrite::Append && !holdsRows(dbPath)) throw mapping::InputError(dbPath + ": " + kNoStoredRows);
   }
   const fs::path folder = target.parent_path().empty() ? fs::path(".") : target.parent_path();
   if (!fs::is_directory(folder, ec))
@@ -575,20 +599,17 @@ std::size_t writeResultsDb(const std::vector<nlohmann::json>& newRows, const std
       rows.push_back(std::move(r));
       continue;
     }
-    nlohmann::json& kept = rows[it->second];
-    const bool keptFailed = kept.value("failed", false), isFailed = r.value("failed", false);
-    if (isFailed && !keptFailed) continue;
-    if (keptFailed) {
-      kept = std::move(r);
-      continue;
-    }
-    if (withoutTiming(kept) != withoutTiming(r))
+    const Again again = metAgain(rows[it->second], r);
+    if (again == Again::Replace) {
+      rows[it->second] = std::move(r);
+    } else if (again == Again::Differs) {
       throw mapping::InputError(dbPath + ": run " + (r.contains("run") ? r["run"].dump() : "?") + " of '" +
                                 r.value("experiment", std::string("vmcs")) + "' (scheme " +
                                 r["scheme"].get<std::string>() + ", seed " + r.value("seed", nlohmann::json()).dump() +
                                 ") differs from the one " +
                                 (k < storedCount || it->second < storedCount ? "stored" : "given earlier") +
                                 "; expected one result per run (nothing was changed)");
+    }
   }
 
   // Swept keys that are settings of a row's scheme belong to its planner configuration.
