@@ -92,14 +92,7 @@ struct ScenarioFlags {
     if (interval) s.mission.interval = *interval;
     if (completion) swarm::setScenarioKey(s, "mission.completion", *completion, "--completion");
     if (!mappings.empty()) s.options<swarm::VmcsOptions>().extraMappings = mappings;
-    const std::string origin = file.empty() ? "command line" : file;
-    try {
-      s.validate();
-    } catch (const std::invalid_argument& e) {
-      throw swarm::ScenarioError(origin + ": " + e.what());
-    }
-    if (!swarm::SchemeRegistry::global().contains(s.scheme))
-      throw swarm::ScenarioError(origin + ": scheme: expected one of " + schemeList() + ", got '" + s.scheme + "'");
+    swarm::validateScenario(s, file.empty() ? "command line" : file);
     return s;
   }
 };

@@ -21,14 +21,26 @@ YAML::Node loadYaml(const std::string& text, const std::string& origin) {
   }
 }
 
-/// Every setting of @p s, the blocks of every registered scheme included (added if absent).
-SettingList settingsOf(Scenario& s) {
+SettingList settingsOf(Scenario& s) { return scenarioSettings(s); }
+}  // namespace
+
+SettingList scenarioSettings(Scenario& s) {
   SchemeRegistry::global().addOptionBlocks(s);
   SettingList settings;
   s.describe(settings);
   return settings;
 }
-}  // namespace
+
+void validateScenario(const Scenario& s, const std::string& origin) {
+  try {
+    s.validate();
+  } catch (const std::invalid_argument& e) {
+    throw ScenarioError(origin + ": " + e.what());
+  }
+  const SchemeRegistry& schemes = SchemeRegistry::global();
+  if (!schemes.contains(s.scheme))
+    throw ScenarioError(origin + ": scheme: expected one of " + schemes.names() + ", got '" + s.scheme + "'");
+}
 
 void readScenarioOver(Scenario& s, const std::string& yamlText, const std::string& origin) {
   const YAML::Node root = loadYaml(yamlText, origin);

@@ -8,6 +8,10 @@ add_test(NAME consumer.find_package
     -DCONFIG=$<CONFIG>
     -DCONSUMER_SANITIZE=${VMCS_SANITIZE}
     -DCHECK_CLI=ON
+    -DCHECK_PYTHON=$<TARGET_EXISTS:vmcs_python_core>
+    -DPYTHON=${VMCS_PYTHON}
+    "-DPYTHON_DIR=$<IF:$<TARGET_EXISTS:vmcs_python_core>,${VMCS_PYTHON_INSTALL_DIR},none>"
+    -DPROJECT_DIR=${PROJECT_SOURCE_DIR}
     -P ${CMAKE_CURRENT_SOURCE_DIR}/run_consumer.cmake)
 set_tests_properties(consumer.find_package PROPERTIES TIMEOUT 600 RUN_SERIAL TRUE)
 

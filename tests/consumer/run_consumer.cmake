@@ -37,4 +37,15 @@ if(CHECK_CLI)
     message(FATAL_ERROR "installed vmcs run boxes wrote no summary.json")
   endif()
 endif()
+# The installed Python package: the issue's own check, run from the source tree (for its relative
+# scenario path) with nothing of the build tree on the path.
+if(CHECK_PYTHON)
+  execute_process(
+    COMMAND ${CMAKE_COMMAND} -E env "PYTHONPATH=${prefix}/${PYTHON_DIR}" "${PYTHON}" -c
+      "import vmcs; assert vmcs.__file__.startswith('${prefix}'), vmcs.__file__; print(vmcs.run_mission(vmcs.Scenario.load('docs/scenarios/default.yaml'))['completed'])"
+    WORKING_DIRECTORY "${PROJECT_DIR}" RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err)
+  if(NOT rc EQUAL 0 OR NOT out MATCHES "^True")
+    message(FATAL_ERROR "installed Python package failed (${rc}): ${out}\n${err}")
+  endif()
+endif()
 message(STATUS "consumer built and ran against ${prefix}")

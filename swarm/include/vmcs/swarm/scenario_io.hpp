@@ -4,6 +4,7 @@
 /// out-of-range values are errors naming the field) and writing with units.
 
 #include "vmcs/swarm/scenario.hpp"
+#include "vmcs/swarm/settings.hpp"
 
 #include <stdexcept>
 #include <string>
@@ -36,6 +37,15 @@ void setScenarioKey(Scenario& s, const std::string& key, const std::string& yaml
 /// Reads and parses the file at @p path; a relative world.map is made relative to the
 /// file's folder.
 [[nodiscard]] Scenario loadScenario(const std::string& path);
+
+/// Every setting of @p s (the blocks of every registered scheme included: added to @p s if
+/// absent), bound to @p s: valid while @p s lives (SettingList's rule).
+[[nodiscard]] SettingList scenarioSettings(Scenario& s);
+
+/// The checks `vmcs run` makes before a run, after its flags: the rules between fields
+/// (Scenario::validate()) and a scheme the global registry knows. Throws ScenarioError
+/// "@p origin: FIELD: expected ..., got ..." (the CLI, the service and the Python module say the same).
+void validateScenario(const Scenario& s, const std::string& origin);
 
 /// The scenario as YAML with every field and its unit as a comment; parseScenario()
 /// of the result gives back the same scenario.

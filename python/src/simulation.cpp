@@ -1,0 +1,683 @@
+// Missions, the steppable simulator, observations, and controllers written in Python.
+#include "bindings.hpp"
+
+#include "vmcs/experiments/sweep.hpp"
+#include "vmcs/mapping/environment.hpp"
+#include "vmcs/swarm/mission.hpp"
+#include "vmcs/swarm/recording.hpp"
+#include "vmcs/swarm/run_output.hpp"
+#include "vmcs/swarm/scenario_io.hpp"
+#include "vmcs/swarm/schemes.hpp"
+#include "vmcs/swarm/simulator.hpp"
+
+#include <pybind11/stl.h>
+
+#include <chrono>
+#include <cmath>
+#include <filesystem>
+#include <memory>
+#include <optional>
+#include <stdexcept>
+
+namespace vmcs::python {
+
+namespace {
+
+using swarm::Observation;
+using swarm::Vec3;
+
+/// One UV's observation as Python sees it, valid only while the decide() call it was made
+/// for runs (it points into the simulator's buffers); afterwards every read raises.
+/// Arrays are copies, made when read.
+struct ObservationRef {
+  const Observation* obs = nullptr;
+
+  [[nodiscard]] const Observation& get() const {
+    if (obs == nullptr)
+      throw std::runtime_error(
+          "observation used after its decide() returned: copy what you keep (obs.to_dict(), np.copy)");
+    return *obs;
+  }
+};
+
+py::dict observationDict(const Observation& o) {
+  py::dict d;
+  d["time"] = o.time;
+  d["uv"] = o.self;
+  d["position"] = vec3Array(o.position);
+  d["load"] = o.load;
+  d["capacity"] = o.capacity;
+  d["gateway"] = vec3Array(o.gateway);
+  d["gateway_linked"] = o.gatewayLinked;
+  d["station"] = vec3Array(o.station);
+  const swarm::NeighborView& nb = o.neighbors;
+  d["neighbor_ids"] = valuesArray<std::int32_t>(nb.size(), [&](std::size_t k) { return nb[k].id; });
+  d["neighbor_positions"] = pointsArray(nb.size(), [&](std::size_t k) -> const Vec3& { return nb[k].position; });
+  d["neighbor_hop_counts"] = valuesArray<std::int32_t>(nb.size(), [&](std::size_t k) { return nb[k].hopCount; });
+  py::list hops;
+  for (std::size_t k = 0; k < nb.size(); ++k) {
+    py::list h;
+    for (const std::int32_t id : nb[k].nextHops.view()) h.append(id);
+    hops.append(std::move(h));
+  }
+  d["neighbor_next_hops"] = std::move(hops);
+  d["target_ids"] = valuesArray<std::int64_t>(o.targets.size(), [&](std::size_t k) { return o.targets[k].id; });
+  d["target_positions"] =
+      pointsArray(o.targets.size(), [&](std::size_t k) -> const Vec3& { return o.targets[k].position; });
+  d["target_remaining"] = valuesArray<double>(o.targets.size(), [&](std::size_t k) { return o.targets[k].remaining; });
+  d["obstacle_points"] =
+      pointsArray(o.obstacles.size(), [&](std::size_t k) -> const Vec3& { return o.obstacles[k].position; });
+  d["obstacle_weights"] = valuesArray<double>(o.obstacles.size(), [&](std::size_t k) { return o.obstacles[k].weight; });
+  return d;
+}
+
+/// Facts of the mission a Python agent is made for (MissionInfo, and the scenario).
+struct PyMissionInfo {
+  int numUvs = 0;
+  std::uint64_t seed = 0;
+  double dt = 0.01;
+  PyScenario scenario;
+};
+
+/// Time spent in Python decisions (wall clock; kept out of the summary, which must not depend on it).
+struct DecisionStats {
+  long long decisions = 0;  ///< agent decide() calls
+  double seconds = 0.0;     ///< wall time of those calls, the observation objects and the conversions included
+};
+
+/// A scheme whose agents are Python objects: one per UV, made by calling @p agentClass
+/// (uv, mission_info) at every reset; agent i's decide(observation_i) returns the displacement
+/// D of eq. 1 (m/s: the UV moves to P_i + tau * D), so each agent sees its own observation only.
+class PyAgentController final : public swarm::Controller {
+ public:
+  PyAgentController(py::object agentClass, std::string name, PyScenario scenario)
+      : agentClass_(std::move(agentClass)), name_(std::move(name)), scenario_(std::move(scenario)) {}
+  ~PyAgentController() override {
+    // Members die after this body, without the GIL: drop every Python reference here.
+    py::gil_scoped_acquire gil;
+    agents_.clear();
+    decide_.clear();
+    broadcast_.clear();
+    agentClass_ = py::object();
+    scenario_ = PyScenario{};
+  }
+
+  void reset(const swarm::MissionInfo& info) override {
+    py::gil_scoped_acquire gil;
+    agents_.clear();
+    decide_.clear();
+    broadcast_.clear();
+    PyMissionInfo mi{info.numUvs, info.seed, info.dt, scenario_};
+    py::object pyInfo = py::cast(mi);
+    for (int i = 0; i < info.numUvs; ++i) {
+      py::object a = agentClass_(i, pyInfo);
+      if (!py::hasattr(a, "decide"))
+        throw py::type_error("scheme '" + name_ + "': its agents need a decide(observation) method");
+      broadcast_.push_back(py::hasattr(a, "broadcast") ? a.attr("broadcast") : py::object());
+      decide_.push_back(a.attr("decide"));
+      agents_.push_back(std::move(a));
+    }
+  }
+
+  void decide(const swarm::StepContext& ctx, std::span<swarm::Operation> ops) override {
+    py::gil_scoped_acquire gil;
+    const auto t0 = std::chrono::steady_clock::now();
+    if (agents_.size() != ctx.observations.size())
+      throw std::logic_error("scheme '" + name_ + "': decide() before reset()");
+    for (std::size_t i = 0; i < ops.size(); ++i) {
+      auto ref = std::make_unique<ObservationRef>(ObservationRef{&ctx.observations[i]});
+      ObservationRef* raw = ref.get();
+      py::object pyObs = py::cast(std::move(ref));
+      py::object d;
+      try {
+        d = decide_[i](pyObs);
+      } catch (...) {
+        raw->obs = nullptr;
+        throw;
+      }
+      raw->obs = nullptr;  // an observation kept past its call raises instead of reading freed memory
+      ops[i].velocity = toVec3(d, ("scheme '" + name_ + "': decide() of UV " + std::to_string(i)).c_str());
+      ops[i].levels.clear();
+    }
+    stats_.decisions += static_cast<long long>(ops.size());
+    stats_.seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  }
+
+  [[nodiscard]] swarm::TopologyState broadcastState(swarm::UvId id) const override {
+    const auto i = static_cast<std::size_t>(id);
+    if (i >= broadcast_.size() || !broadcast_[i]) return {};
+    py::gil_scoped_acquire gil;
+    const py::object r = broadcast_[i]();
+    swarm::TopologyState st;
+    if (r.is_none()) return st;
+    const auto pair = r.cast<py::tuple>();
+    if (pair.size() != 2)
+      throw py::value_error("scheme '" + name_ + "': broadcast() must return (next_hops, hop_count) or None");
+    st.nextHops.clear();
+    for (const py::handle h : pair[0]) {
+      if (st.nextHops.size >= swarm::kMaxNextHopsCapacity)
+        throw py::value_error("scheme '" + name_ + "': broadcast(): at most " +
+                              std::to_string(swarm::kMaxNextHopsCapacity) + " next hops");
+      st.nextHops.push(h.cast<std::int32_t>());
+    }
+    st.hopCount = pair[1].cast<int>();
+    return st;
+  }
+
+  [[nodiscard]] std::string name() const override { return name_; }
+  /// Deterministic: the count of decisions (the time is in stats(), outside the summary).
+  [[nodiscard]] std::vector<std::pair<std::string, long long>> counters() const override {
+    return {{"python_decisions", stats_.decisions}};
+  }
+  [[nodiscard]] const DecisionStats& stats() const { return stats_; }
+
+ private:
+  py::object agentClass_;
+  std::string name_;
+  PyScenario scenario_;
+  std::vector<py::object> agents_, decide_, broadcast_;
+  DecisionStats stats_;
+};
+
+/// The scheme of the multi-agent environment: each step's velocities come from outside
+/// (Simulator.step(actions)), one row per UV.
+class ExternalController final : public swarm::Controller {
+ public:
+  void reset(const swarm::MissionInfo& info) override {
+    actions_.assign(static_cast<std::size_t>(info.numUvs), Vec3::Zero());
+  }
+  void decide(const swarm::StepContext& /*ctx*/, std::span<swarm::Operation> ops) override {
+    for (std::size_t i = 0; i < ops.size(); ++i) {
+      ops[i].velocity = actions_[i];
+      ops[i].levels.clear();
+    }
+  }
+  [[nodiscard]] std::string name() const override { return "external"; }
+  std::vector<Vec3>& actions() { return actions_; }
+
+ private:
+  std::vector<Vec3> actions_;
+};
+
+/// The Python type name of @p cls (for scheme names).
+std::string classNameOf(const py::handle& cls) {
+  if (py::hasattr(cls, "name") && py::isinstance<py::str>(cls.attr("name"))) return cls.attr("name").cast<std::string>();
+  if (py::hasattr(cls, "__name__")) return cls.attr("__name__").cast<std::string>();
+  return "python";
+}
+
+/// A Python callable kept by the C++ registry, which outlives the interpreter: it is released
+/// with the GIL while Python runs, and left alone after Python has finalised.
+std::shared_ptr<py::object> keepPython(py::object o) {
+  return {new py::object(std::move(o)), [](py::object* p) {
+            if (Py_IsInitialized() != 0) {
+              py::gil_scoped_acquire gil;
+              delete p;
+            } else {
+              (void)p->release();  // the interpreter is gone: nothing to decrement
+              delete p;
+            }
+          }};
+}
+
+/// Adds a scheme whose agents are made by @p agentClass to the process-wide registry, so
+/// runs, sweeps and recordings started from this process use it like any scheme.
+void registerScheme(const std::string& name, const py::object& agentClass, const std::string& description) {
+  if (name.empty() || name.find_first_of(" \t\n,") != std::string::npos)
+    throw py::value_error("register_scheme: name: expected a word without spaces or commas, got '" + name + "'");
+  if (!PyCallable_Check(agentClass.ptr()))
+    throw py::type_error("register_scheme: agent: expected a class or callable (uv, mission_info) -> agent");
+  swarm::SchemeRegistry& reg = swarm::SchemeRegistry::global();
+  if (reg.contains(name))
+    throw py::value_error("register_scheme: scheme '" + name + "' is registered already (" + reg.names() + ")");
+  std::shared_ptr<py::object> cls = keepPython(agentClass);
+  swarm::SchemeSpec spec;
+  spec.name = name;
+  spec.description = description.empty() ? "Python agents (" + classNameOf(agentClass) + ")" : description;
+  spec.make = [cls, name](const swarm::Scenario& s, const mapping::Environment& /*env*/) {
+    py::gil_scoped_acquire gil;
+    return std::make_unique<PyAgentController>(*cls, name, PyScenario{s, "scenario"});
+  };
+  reg.add(std::move(spec));
+}
+
+/// Writes the run into @p folder as `vmcs run -o` does (all or nothing), with a recording if
+/// @p recordRate is set (frames per simulated second).
+class RunFolder {
+ public:
+  RunFolder(const std::string& folder, swarm::Simulator& sim, const mapping::Environment& env,
+            std::optional<double> recordRate)
+      : out_(folder) {
+    if (recordRate) {
+      const double dt = sim.scenario().time.dt;
+      if (!(*recordRate > 0.0) || !std::isfinite(*recordRate) || *recordRate * dt > 1.0 + 1e-9)
+        throw swarm::ScenarioError("record_rate: expected a rate in (0, " + mapping::formatNumber(1.0 / dt) +
+                                   "] Hz (at most one frame per step), got " + mapping::formatNumber(*recordRate));
+      recorder_ = std::make_unique<swarm::RecordingWriter>(out_.path(), sim, env, 1.0 / *recordRate);
+      sim.addObserver(*recorder_);
+    }
+  }
+  void finish(swarm::Simulator& sim) {
+    swarm::writeRunOutputs(sim, out_.path());
+    if (recorder_) {
+      recorder_->finish(sim);
+      sim.removeObserver(*recorder_);
+    }
+    out_.commit();
+  }
+
+ private:
+  swarm::StagedDirectory out_;
+  std::unique_ptr<swarm::RecordingWriter> recorder_;
+};
+
+/// The steppable simulator: a Mission, remade by reset(). With a Python agent class or
+/// external actions the controller is ours; else the scenario's scheme.
+class PySim {
+ public:
+  PySim(const PyScenario& scenario, py::object agent, bool external)
+      : base_(scenario), agent_(std::move(agent)), external_(external) {
+    if (external_ && !agent_.is_none())
+      throw py::value_error("Simulator: give agent= or actions=True, not both");
+    reset(std::nullopt);
+  }
+  ~PySim() {
+    // The mission may hold Python agents: drop them with the GIL (we hold it here).
+    mission_.reset();
+  }
+
+  void reset(std::optional<std::uint64_t> seed) {
+    swarm::Scenario s = base_.scenario;
+    if (seed) s.seed = *seed;
+    swarm::SchemeRegistry local;
+    const swarm::SchemeRegistry* schemes = &swarm::SchemeRegistry::global();
+    if (!agent_.is_none() || external_) {
+      const std::string name = external_ ? "external" : classNameOf(agent_);
+      s.scheme = name;
+      try {
+        s.validate();
+      } catch (const std::invalid_argument& e) {
+        throw swarm::ScenarioError(base_.origin + ": " + e.what());
+      }
+      swarm::SchemeSpec spec;
+      spec.name = name;
+      py::object cls = agent_;
+      const PyScenario ps{s, base_.origin};
+      const bool ext = external_;
+      spec.make = [cls, name, ps, ext](const swarm::Scenario&, const mapping::Environment&)
+          -> std::unique_ptr<swarm::Controller> {
+        if (ext) return std::make_unique<ExternalController>();
+        return std::make_unique<PyAgentController>(cls, name, ps);
+      };
+      local.add(std::move(spec));
+      schemes = &local;
+    } else {
+      swarm::validateScenario(s, base_.origin);
+    }
+    mission_.reset();
+    if (!env_) {
+      env_ = swarm::loadEnvironment(s);  // with a map: fits the scenario to it (once)
+      fittedScenario_ = s;
+    } else {
+      const std::uint64_t keepSeed = s.seed;
+      const std::string keepScheme = s.scheme;
+      s = fittedScenario_;
+      s.seed = keepSeed;
+      s.scheme = keepScheme;
+    }
+    mission_ = std::make_unique<swarm::Mission>(s, env_, *schemes);
+    pyController_ = dynamic_cast<PyAgentController*>(&mission_->controller());
+    external_ctl_ = dynamic_cast<ExternalController*>(&mission_->controller());
+  }
+
+  swarm::Simulator& sim() { return mission_->simulator(); }
+  [[nodiscard]] const swarm::Simulator& sim() const { return mission_->simulator(); }
+  swarm::Mission& mission() { return *mission_; }
+  [[nodiscard]] bool external() const { return external_ctl_ != nullptr; }
+  ExternalController& externalController() { return *external_ctl_; }
+  [[nodiscard]] const PyAgentController* agentController() const { return pyController_; }
+  [[nodiscard]] const PyScenario& base() const { return base_; }
+
+ private:
+  PyScenario base_;
+  py::object agent_;
+  bool external_ = false;
+  std::shared_ptr<const mapping::Environment> env_;
+  swarm::Scenario fittedScenario_;
+  std::unique_ptr<swarm::Mission> mission_;
+  PyAgentController* pyController_ = nullptr;
+  ExternalController* external_ctl_ = nullptr;
+};
+
+py::object summaryOf(const swarm::Simulator& sim) { return toPython(swarm::summaryJson(sim.summary())); }
+
+py::dict statsDict(const DecisionStats& s) {
+  py::dict d;
+  d["decisions"] = s.decisions;
+  d["seconds"] = s.seconds;
+  d["us_per_decision"] = s.decisions > 0 ? 1e6 * s.seconds / static_cast<double>(s.decisions) : 0.0;
+  return d;
+}
+
+}  // namespace
+
+void bindSimulation(py::module_& m) {
+  py::class_<ObservationRef, std::unique_ptr<ObservationRef>>(
+      m, "Observation",
+      "What one UV knows when it decides (swarm::Observation). Valid only during the decide() call "
+      "it is given to; arrays are copies made when read.")
+      .def_property_readonly("time", [](const ObservationRef& r) { return r.get().time; }, "Simulated time, s.")
+      .def_property_readonly("uv", [](const ObservationRef& r) { return r.get().self; }, "This UV's id.")
+      .def_property_readonly("position", [](const ObservationRef& r) { return vec3Array(r.get().position); },
+                             "Own position P_i, m (world frame), shape (3,).")
+      .def_property_readonly("load", [](const ObservationRef& r) { return r.get().load; }, "Own load C_i.")
+      .def_property_readonly("capacity", [](const ObservationRef& r) { return r.get().capacity; }, "C_max.")
+      .def_property_readonly("gateway", [](const ObservationRef& r) { return vec3Array(r.get().gateway); },
+                             "Gateway position, m.")
+      .def_property_readonly("gateway_linked", [](const ObservationRef& r) { return r.get().gatewayLinked; },
+                             "Whether the gateway link is up apart from range (walls may block it).")
+      .def_property_readonly("station", [](const ObservationRef& r) { return vec3Array(r.get().station); },
+                             "Station position, m.")
+      .def_property_readonly(
+          "neighbor_positions",
+          [](const ObservationRef& r) {
+            const swarm::NeighborView& nb = r.get().neighbors;
+            return pointsArray(nb.size(), [&](std::size_t k) -> const Vec3& { return nb[k].position; });
+          },
+          "Positions of the UVs heard (within D_n), m, shape (k, 3).")
+      .def_property_readonly(
+          "neighbor_ids",
+          [](const ObservationRef& r) {
+            const swarm::NeighborView& nb = r.get().neighbors;
+            return valuesArray<std::int32_t>(nb.size(), [&](std::size_t k) { return nb[k].id; });
+          },
+          "Ids of the UVs heard, shape (k,).")
+      .def_property_readonly(
+          "target_positions",
+          [](const ObservationRef& r) {
+            const auto& t = r.get().targets;
+            return pointsArray(t.size(), [&](std::size_t k) -> const Vec3& { return t[k].position; });
+          },
+          "Positions of targets with remaining load, m, shape (m, 3).")
+      .def_property_readonly(
+          "target_remaining",
+          [](const ObservationRef& r) {
+            const auto& t = r.get().targets;
+            return valuesArray<double>(t.size(), [&](std::size_t k) { return t[k].remaining; });
+          },
+          "Remaining load R_k of those targets, shape (m,).")
+      .def_property_readonly(
+          "obstacle_points",
+          [](const ObservationRef& r) {
+            const auto& o = r.get().obstacles;
+            return pointsArray(o.size(), [&](std::size_t k) -> const Vec3& { return o[k].position; });
+          },
+          "Obstacle surface points sensed this step, m, shape (o, 3).")
+      .def_property_readonly(
+          "obstacle_weights",
+          [](const ObservationRef& r) {
+            const auto& o = r.get().obstacles;
+            return valuesArray<double>(o.size(), [&](std::size_t k) { return o[k].weight; });
+          },
+          "Weights of those points in eq. 4, shape (o,).")
+      .def(
+          "to_dict", [](const ObservationRef& r) { return observationDict(r.get()); },
+          "Everything as a dict of copies (neighbour hop counts and next-hop sets included), safe to keep.");
+
+  py::class_<PyMissionInfo>(m, "MissionInfo", "Facts of a mission given to each Python agent when it is made.")
+      .def_readonly("num_uvs", &PyMissionInfo::numUvs)
+      .def_readonly("seed", &PyMissionInfo::seed, "The scenario seed: derive your random streams from (seed, uv).")
+      .def_readonly("dt", &PyMissionInfo::dt, "Control step tau, s.")
+      .def_readonly("scenario", &PyMissionInfo::scenario, "The scenario being run (a copy).");
+
+  m.def("register_scheme", &registerScheme, py::arg("name"), py::arg("agent"), py::arg("description") = "",
+        "Registers a scheme whose agents are made by agent(uv, mission_info); runs, sweeps and recordings "
+        "started from this process then accept it as scenario 'scheme:' like any scheme.");
+  m.def(
+      "scheme_names", [] { return swarm::SchemeRegistry::global().names(); },
+      "The registered schemes, comma-separated.");
+
+  m.def(
+      "run_mission",
+      [](const PyScenario& p, const std::optional<std::string>& output, bool record, double recordRate) {
+        swarm::validateScenario(p.scenario, p.origin);
+        py::gil_scoped_release release;  // Python schemes take it back for each decision
+        swarm::Mission mission(p.scenario);
+        std::unique_ptr<RunFolder> folder;
+        if (output) {
+          folder = std::make_unique<RunFolder>(*output, mission.simulator(), mission.environment(),
+                                               record ? std::optional<double>(recordRate) : std::nullopt);
+        } else if (record) {
+          throw py::value_error("run_mission: record=True needs output= (the folder the recording goes to)");
+        }
+        mission.simulator().run();
+        if (folder) folder->finish(mission.simulator());
+        const nlohmann::json j = swarm::summaryJson(mission.simulator().summary());
+        py::gil_scoped_acquire gil;
+        return toPython(j);
+      },
+      py::arg("scenario"), py::arg("output") = std::nullopt, py::arg("record") = false,
+      py::arg("record_rate") = 10.0,
+      "Runs one mission to its end and returns summary.json as a dict. output=: also write the run folder "
+      "(`vmcs run -o`); record=True: with a recording for `vmcs render` / `vmcs replay`.");
+
+  m.def(
+      "sweep",
+      [](const std::string& experiment, const std::string& output, int threads, bool resume) {
+        const experiments::Experiment e = experiments::loadExperiment(experiment);
+        experiments::SweepOptions o;
+        o.threads = threads;
+        o.resume = resume;
+        experiments::SweepReport r;
+        {
+          py::gil_scoped_release release;
+          r = experiments::runSweep(e, output, o);
+        }
+        py::dict d;
+        d["ran"] = r.ran;
+        d["failed"] = r.failed;
+        d["failed_runs"] = r.failedRuns;
+        d["first_error"] = r.firstError;
+        return d;
+      },
+      py::arg("experiment"), py::arg("output"), py::arg("threads") = 1, py::arg("resume") = false,
+      "Runs an experiment file (`vmcs sweep`) into a JSON-lines file; schemes registered from Python run too. "
+      "Returns {ran, failed, failed_runs, first_error}.");
+
+  py::class_<PySim>(m, "Simulator",
+                    "A mission stepped from Python. State arrays are copies, taken when read (index = UV id).")
+      .def(py::init([](const PyScenario& s, py::object agent, bool actions) {
+             return std::make_unique<PySim>(s, std::move(agent), actions);
+           }),
+           py::arg("scenario"), py::arg("agent") = py::none(), py::arg("actions") = false,
+           "agent=: a Python agent class (one instance per UV) instead of the scenario's scheme; "
+           "actions=True: velocities come from step(actions).")
+      .def(
+          "reset", [](PySim& s, std::optional<std::uint64_t> seed) { s.reset(seed); }, py::arg("seed") = std::nullopt,
+          "Starts the mission again (with this seed, else the scenario's).")
+      .def(
+          "step",
+          [](PySim& s, const std::optional<py::array_t<double, py::array::c_style | py::array::forcecast>>& actions,
+             int steps) {
+            swarm::Simulator& sim = s.sim();
+            if (s.external()) {
+              if (!actions)
+                throw py::value_error("step: this simulator takes actions: pass an (N, 3) array of velocities, m/s");
+              const auto& a = *actions;
+              const auto n = static_cast<py::ssize_t>(sim.uvs().size());
+              if (a.ndim() != 2 || a.shape(0) != n || a.shape(1) != 3)
+                throw py::value_error("step: actions: expected shape (" + std::to_string(n) + ", 3), got " +
+                                      std::to_string(a.ndim()) + " dimensions");
+              auto v = a.unchecked<2>();
+              auto& out = s.externalController().actions();
+              for (py::ssize_t i = 0; i < n; ++i) out[static_cast<std::size_t>(i)] = Vec3(v(i, 0), v(i, 1), v(i, 2));
+            } else if (actions) {
+              throw py::value_error("step: actions are for Simulator(..., actions=True)");
+            }
+            for (int k = 0; k < steps && !sim.done(); ++k) sim.step();
+            return sim.done();
+          },
+          py::arg("actions") = std::nullopt, py::arg("steps") = 1,
+          "Advances `steps` steps of tau (stops early at the end); returns done.")
+      .def(
+          "run",
+          [](PySim& s) {
+            {
+              py::gil_scoped_release release;
+              s.sim().run();
+            }
+            return summaryOf(s.sim());
+          },
+          "Steps to the end; returns the summary.")
+      .def_property_readonly("done", [](const PySim& s) { return s.sim().done(); })
+      .def_property_readonly("time", [](const PySim& s) { return s.sim().time(); }, "Simulated time, s.")
+      .def_property_readonly("steps", [](const PySim& s) { return s.sim().stepIndex(); })
+      .def_property_readonly("dt", [](const PySim& s) { return s.sim().scenario().time.dt; }, "tau, s.")
+      .def_property_readonly("num_uvs", [](const PySim& s) { return s.sim().uvs().size(); })
+      .def_property_readonly(
+          "scenario", [](const PySim& s) { return PyScenario{s.sim().scenario(), s.base().origin}; },
+          "The scenario as run (with a map: fitted to it).")
+      .def_property_readonly(
+          "positions",
+          [](const PySim& s) {
+            const auto& u = s.sim().uvs();
+            return pointsArray(u.size(), [&](std::size_t i) -> const Vec3& { return u[i].position; });
+          },
+          "UV positions, m, shape (N, 3).")
+      .def_property_readonly(
+          "velocities",
+          [](const PySim& s) {
+            const auto& u = s.sim().uvs();
+            return pointsArray(u.size(), [&](std::size_t i) -> const Vec3& { return u[i].velocity; });
+          },
+          "Velocities applied in the last step, m/s, shape (N, 3).")
+      .def_property_readonly(
+          "loads",
+          [](const PySim& s) {
+            const auto& u = s.sim().uvs();
+            return valuesArray<double>(u.size(), [&](std::size_t i) { return u[i].load; });
+          },
+          "Loads C_i, shape (N,).")
+      .def_property_readonly(
+          "delivered",
+          [](const PySim& s) {
+            const auto& u = s.sim().uvs();
+            return valuesArray<double>(u.size(), [&](std::size_t i) { return u[i].delivered; });
+          },
+          "Load each UV has unloaded at the station so far, shape (N,).")
+      .def_property_readonly(
+          "hop_counts",
+          [](const PySim& s) {
+            const auto& h = s.sim().trueHops();
+            return valuesArray<std::int32_t>(h.size(), [&](std::size_t i) { return h[i]; });
+          },
+          "Real hop count to the gateway over the current links (-1: no route), shape (N,).")
+      .def_property_readonly(
+          "believed_hops",
+          [](const PySim& s) {
+            const auto& b = s.sim().broadcasts();
+            return valuesArray<std::int32_t>(b.size(), [&](std::size_t i) { return b[i].hopCount; });
+          },
+          "The hop count c each UV broadcast (Algorithm 1), shape (N,).")
+      .def_property_readonly(
+          "links",
+          [](const PySim& s) {
+            const auto& obs = s.sim().observations();
+            std::vector<std::pair<int, int>> pairs;
+            for (std::size_t i = 0; i < obs.size(); ++i) {
+              const swarm::NeighborView& nb = obs[i].neighbors;
+              for (std::size_t k = 0; k < nb.size(); ++k)
+                if (static_cast<std::size_t>(nb[k].id) > i) pairs.emplace_back(static_cast<int>(i), nb[k].id);
+            }
+            py::array_t<std::int32_t> a({static_cast<py::ssize_t>(pairs.size()), static_cast<py::ssize_t>(2)});
+            auto w = a.mutable_unchecked<2>();
+            for (std::size_t k = 0; k < pairs.size(); ++k) {
+              w(static_cast<py::ssize_t>(k), 0) = pairs[k].first;
+              w(static_cast<py::ssize_t>(k), 1) = pairs[k].second;
+            }
+            return a;
+          },
+          "UV pairs (i < j) that heard each other in the last step, shape (E, 2).")
+      .def_property_readonly(
+          "gateway_links",
+          [](const PySim& s) {
+            const swarm::Simulator& sim = s.sim();
+            const auto& obs = sim.observations();
+            const double r2 = sim.scenario().network.commRange * sim.scenario().network.commRange;
+            return valuesArray<bool>(obs.size(), [&](std::size_t i) {
+              return obs[i].gatewayLinked && (obs[i].position - sim.gateway()).squaredNorm() < r2;
+            });
+          },
+          "Per UV: linked to the gateway directly in the last step, shape (N,).")
+      .def_property_readonly(
+          "colliding",
+          [](const PySim& s) {
+            const auto& c = s.sim().colliding();
+            return valuesArray<bool>(c.size(), [&](std::size_t i) { return c[i]; });
+          },
+          "Per UV: its body collides with an obstacle now, shape (N,).")
+      .def_property_readonly(
+          "in_contact",
+          [](const PySim& s) {
+            const auto& c = s.sim().inContact();
+            return valuesArray<bool>(c.size(), [&](std::size_t i) { return c[i]; });
+          },
+          "Per UV: its body overlaps another UV's now, shape (N,).")
+      .def_property_readonly(
+          "failed",
+          [](const PySim& s) {
+            const auto& f = s.sim().failed();
+            const std::size_t n = s.sim().uvs().size();
+            return valuesArray<bool>(n, [&](std::size_t i) { return !f.empty() && f[i] != 0; });
+          },
+          "Per UV: it has failed (faults), shape (N,).")
+      .def_property_readonly(
+          "targets",
+          [](const PySim& s) {
+            const auto& t = s.sim().targets();
+            py::dict d;
+            d["ids"] = valuesArray<std::int64_t>(t.size(), [&](std::size_t k) { return t[k].id; });
+            d["positions"] = pointsArray(t.size(), [&](std::size_t k) -> const Vec3& { return t[k].position; });
+            d["remaining"] = valuesArray<double>(t.size(), [&](std::size_t k) { return t[k].remaining; });
+            d["initial"] = valuesArray<double>(t.size(), [&](std::size_t k) { return t[k].initialLoad; });
+            return d;
+          },
+          "Every target spawned so far: ids, positions (m), remaining and initial load.")
+      .def_property_readonly("gateway", [](const PySim& s) { return vec3Array(s.sim().gateway()); })
+      .def_property_readonly("station", [](const PySim& s) { return vec3Array(s.sim().station()); })
+      .def(
+          "observation",
+          [](const PySim& s, int uv) {
+            const auto& obs = s.sim().observations();
+            if (uv < 0 || static_cast<std::size_t>(uv) >= obs.size())
+              throw py::index_error("observation: uv: expected 0 to " + std::to_string(obs.size() - 1) + ", got " +
+                                    std::to_string(uv));
+            return observationDict(obs[static_cast<std::size_t>(uv)]);
+          },
+          py::arg("uv"), "What UV `uv` observed in the last step, as a dict of copies (Observation.to_dict()).")
+      .def(
+          "ledger",
+          [](const PySim& s) {
+            const swarm::LoadLedger l = s.sim().ledger();
+            py::dict d;
+            d["spawned"] = l.spawned;
+            d["remaining"] = l.remaining;
+            d["carried"] = l.carried;
+            d["delivered"] = l.delivered;
+            d["lost"] = l.lost;
+            return d;
+          },
+          "Where all load is now.")
+      .def(
+          "summary", [](const PySim& s) { return summaryOf(s.sim()); }, "summary.json so far, as a dict.")
+      .def_property_readonly(
+          "decision_stats",
+          [](const PySim& s) -> py::object {
+            if (s.agentController() == nullptr) return py::none();
+            return statsDict(s.agentController()->stats());
+          },
+          "With Python agents: {decisions, seconds, us_per_decision} since the last reset (wall time of the "
+          "Python calls, observation objects and conversions included); else None.");
+}
+
+}  // namespace vmcs::python
