@@ -23,7 +23,7 @@ case "${1:-}" in
       echo "lint tidy: $build/compile_commands.json: not found (configure vmcs into $build first)" >&2
       exit 2
     fi
-    mapfile -t files < <(sources 'mapping/src/*.cpp' 'swarm/src/*.cpp' 'baselines/src/*.cpp' 'experiments/src/*.cpp' 'service/src/*.cpp' 'apps/vmcs/*.cpp')
+    mapfile -t files < <(sources 'mapping/src/*.cpp' 'swarm/src/*.cpp' 'baselines/src/*.cpp' 'experiments/src/*.cpp' 'service/src/*.cpp' 'apps/vmcs/*.cpp' 'python/src/*.cpp')
     # GCC-only flags in the database (LTO) mean nothing to clang.
     run-clang-tidy -quiet -p "$build" -j "${VMCS_JOBS:-$(nproc)}" \
       -extra-arg=-Wno-ignored-optimization-argument -extra-arg=-Wno-unknown-warning-option \

@@ -10,9 +10,9 @@
 #include "vmcs/swarm/scenario.hpp"
 #include "vmcs/swarm/types.hpp"
 
-#include <nlohmann/json.hpp>
 #include <pybind11/numpy.h>
 #include <pybind11/pybind11.h>
+#include <nlohmann/json.hpp>
 
 #include <span>
 #include <string>

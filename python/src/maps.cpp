@@ -79,7 +79,8 @@ void bindMaps(py::module_& m) {
       .def_property_readonly(
           "info", [](const PyMap& p) { return toPython(service::mapInfoJson(*p.world)); },
           "`vmcs map info --json`: file, resolution, bounds, occupied/free/unknown volume, grid.")
-      .def_property_readonly("resolution", [](const PyMap& p) { return p.world->resolution(); }, "Voxel edge, m.")
+      .def_property_readonly(
+          "resolution", [](const PyMap& p) { return p.world->resolution(); }, "Voxel edge, m.")
       .def_property_readonly(
           "bounds",
           [](const PyMap& p) {
@@ -106,8 +107,7 @@ void bindMaps(py::module_& m) {
           py::arg("origin"), py::arg("direction"), py::arg("max_range"),
           "The first blocking surface along the ray: (point, range in m), or None.")
       .def(
-          "save",
-          [](const PyMap& p, const std::string& path) { mapping::writeBinaryTree(p.world->tree(), path); },
+          "save", [](const PyMap& p, const std::string& path) { mapping::writeBinaryTree(p.world->tree(), path); },
           py::arg("path"), "Writes the map as an OctoMap binary .bt file (all or nothing).");
 
   m.def("load_map", &loadMap, py::arg("path"), py::arg("unknown") = "occupied",
@@ -141,8 +141,7 @@ void bindMaps(py::module_& m) {
   m.def(
       "plan",
       [](py::handle map, py::handle start, py::handle goal, const std::string& planner, double time, double radius,
-         bool simplify, std::uint64_t seed, const std::map<std::string, std::string>& params,
-         double resolutionFactor) {
+         bool simplify, std::uint64_t seed, const std::map<std::string, std::string>& params, double resolutionFactor) {
         const PyMap pm = mapOf(map);
         baselines::PlanRequest q;
         q.from = toVec3(start, "start");
@@ -154,9 +153,9 @@ void bindMaps(py::module_& m) {
         q.params = params;
         q.resolutionFactor = resolutionFactor;
         if (!baselines::kTimeBudgetRange.contains(time))
-          throw py::value_error("time: expected a budget in [" + mapping::formatNumber(baselines::kTimeBudgetRange.min) +
-                                ", " + mapping::formatNumber(baselines::kTimeBudgetRange.max) + "] s, got " +
-                                mapping::formatNumber(time));
+          throw py::value_error(
+              "time: expected a budget in [" + mapping::formatNumber(baselines::kTimeBudgetRange.min) + ", " +
+              mapping::formatNumber(baselines::kTimeBudgetRange.max) + "] s, got " + mapping::formatNumber(time));
         if (!baselines::kBodyRadiusRange.contains(radius))
           throw py::value_error("radius: expected [" + mapping::formatNumber(baselines::kBodyRadiusRange.min) + ", " +
                                 mapping::formatNumber(baselines::kBodyRadiusRange.max) + "] m, got " +
@@ -203,7 +202,8 @@ void bindPotentials(py::module_& m) {
       .def_readwrite("collision_min_distance", &swarm::PotentialOptions::collisionMinDistance, "m");
   py::class_<swarm::VmcsOptions>(p, "VmcsOptions", "The VMCS scheme's options as a scenario runs them.")
       .def_readonly("potentials", &swarm::VmcsOptions::potentials)
-      .def_property_readonly("max_speed", [](const swarm::VmcsOptions& o) { return o.move.maxSpeed; }, "V_max, m/s")
+      .def_property_readonly(
+          "max_speed", [](const swarm::VmcsOptions& o) { return o.move.maxSpeed; }, "V_max, m/s")
       .def_property_readonly("deadband", [](const swarm::VmcsOptions& o) { return o.move.deadband; })
       .def_readonly("return_when_idle", &swarm::VmcsOptions::returnWhenIdle)
       .def_readonly("full_ignores_targets", &swarm::VmcsOptions::fullIgnoresTargets)
@@ -225,7 +225,8 @@ void bindPotentials(py::module_& m) {
       [](py::handle self, py::handle obstacle, const swarm::PotentialOptions& o) {
         return vec3Array(swarm::collisionTerm(toVec3(self, "self"), toVec3(obstacle, "obstacle"), o));
       },
-      py::arg("self"), py::arg("obstacle"), py::arg("options"), "Eq. 3: one obstacle's (or UV's) repulsion, range D_c.");
+      py::arg("self"), py::arg("obstacle"), py::arg("options"),
+      "Eq. 3: one obstacle's (or UV's) repulsion, range D_c.");
   p.def(
       "mission_term",
       [](py::handle self, py::handle target, const swarm::PotentialOptions& o) {

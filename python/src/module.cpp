@@ -128,16 +128,26 @@ py::object settingValue(const Setting& s) {
 
 const char* kindName(SettingKind k) {
   switch (k) {
-    case SettingKind::Real: return "real";
-    case SettingKind::Integer: return "integer";
-    case SettingKind::Boolean: return "boolean";
-    case SettingKind::Text: return "text";
-    case SettingKind::Choice: return "choice";
-    case SettingKind::Point: return "point";
-    case SettingKind::OptionalPoint: return "optional point";
-    case SettingKind::OptionalBox: return "optional box";
-    case SettingKind::ChoiceList: return "choice list";
-    case SettingKind::TextMap: return "text map";
+    case SettingKind::Real:
+      return "real";
+    case SettingKind::Integer:
+      return "integer";
+    case SettingKind::Boolean:
+      return "boolean";
+    case SettingKind::Text:
+      return "text";
+    case SettingKind::Choice:
+      return "choice";
+    case SettingKind::Point:
+      return "point";
+    case SettingKind::OptionalPoint:
+      return "optional point";
+    case SettingKind::OptionalBox:
+      return "optional box";
+    case SettingKind::ChoiceList:
+      return "choice list";
+    case SettingKind::TextMap:
+      return "text map";
   }
   return "?";
 }
@@ -173,7 +183,9 @@ const Setting& settingOf(const swarm::SettingList& l, const std::string& key, co
 
 void bindScenario(py::module_& m) {
   py::class_<PyScenario>(m, "Scenario", "A mission scenario: every field of a scenario file (see keys()).")
-      .def(py::init([] { return PyScenario{swarm::parseScenario("", "default scenario"), "default scenario"}; }),
+      .def(py::init([] {
+             return PyScenario{swarm::parseScenario("", "default scenario"), "default scenario"};
+           }),
            "The default scenario (`vmcs scenario` prints it).")
       .def_static(
           "load",
@@ -267,6 +279,7 @@ PYBIND11_MODULE(_vmcs, m) {
   static py::exception<vmcs::mapping::MapError> mapError(m, "MapError", inputError.ptr());
   static py::exception<vmcs::swarm::OutputError> outputError(m, "OutputError", inputError.ptr());
   static py::exception<vmcs::swarm::RecordingError> recordingError(m, "RecordingError", inputError.ptr());
+  // NOLINTNEXTLINE(performance-unnecessary-value-param): the signature pybind11 asks for
   py::register_exception_translator([](std::exception_ptr p) {
     try {
       if (p) std::rethrow_exception(p);

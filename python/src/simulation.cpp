@@ -201,7 +201,8 @@ class ExternalController final : public swarm::Controller {
 
 /// The Python type name of @p cls (for scheme names).
 std::string classNameOf(const py::handle& cls) {
-  if (py::hasattr(cls, "name") && py::isinstance<py::str>(cls.attr("name"))) return cls.attr("name").cast<std::string>();
+  if (py::hasattr(cls, "name") && py::isinstance<py::str>(cls.attr("name")))
+    return cls.attr("name").cast<std::string>();
   if (py::hasattr(cls, "__name__")) return cls.attr("__name__").cast<std::string>();
   return "python";
 }
@@ -277,8 +278,7 @@ class PySim {
  public:
   PySim(const PyScenario& scenario, py::object agent, bool external)
       : base_(scenario), agent_(std::move(agent)), external_(external) {
-    if (external_ && !agent_.is_none())
-      throw py::value_error("Simulator: give agent= or actions=True, not both");
+    if (external_ && !agent_.is_none()) throw py::value_error("Simulator: give agent= or actions=True, not both");
     reset(std::nullopt);
   }
   ~PySim() {
@@ -304,8 +304,8 @@ class PySim {
       py::object cls = agent_;
       const PyScenario ps{s, base_.origin};
       const bool ext = external_;
-      spec.make = [cls, name, ps, ext](const swarm::Scenario&, const mapping::Environment&)
-          -> std::unique_ptr<swarm::Controller> {
+      spec.make = [cls, name, ps, ext](const swarm::Scenario&,
+                                       const mapping::Environment&) -> std::unique_ptr<swarm::Controller> {
         if (ext) return std::make_unique<ExternalController>();
         return std::make_unique<PyAgentController>(cls, name, ps);
       };
@@ -366,18 +366,24 @@ void bindSimulation(py::module_& m) {
       m, "Observation",
       "What one UV knows when it decides (swarm::Observation). Valid only during the decide() call "
       "it is given to; arrays are copies made when read.")
-      .def_property_readonly("time", [](const ObservationRef& r) { return r.get().time; }, "Simulated time, s.")
-      .def_property_readonly("uv", [](const ObservationRef& r) { return r.get().self; }, "This UV's id.")
-      .def_property_readonly("position", [](const ObservationRef& r) { return vec3Array(r.get().position); },
-                             "Own position P_i, m (world frame), shape (3,).")
-      .def_property_readonly("load", [](const ObservationRef& r) { return r.get().load; }, "Own load C_i.")
-      .def_property_readonly("capacity", [](const ObservationRef& r) { return r.get().capacity; }, "C_max.")
-      .def_property_readonly("gateway", [](const ObservationRef& r) { return vec3Array(r.get().gateway); },
-                             "Gateway position, m.")
-      .def_property_readonly("gateway_linked", [](const ObservationRef& r) { return r.get().gatewayLinked; },
-                             "Whether the gateway link is up apart from range (walls may block it).")
-      .def_property_readonly("station", [](const ObservationRef& r) { return vec3Array(r.get().station); },
-                             "Station position, m.")
+      .def_property_readonly(
+          "time", [](const ObservationRef& r) { return r.get().time; }, "Simulated time, s.")
+      .def_property_readonly(
+          "uv", [](const ObservationRef& r) { return r.get().self; }, "This UV's id.")
+      .def_property_readonly(
+          "position", [](const ObservationRef& r) { return vec3Array(r.get().position); },
+          "Own position P_i, m (world frame), shape (3,).")
+      .def_property_readonly(
+          "load", [](const ObservationRef& r) { return r.get().load; }, "Own load C_i.")
+      .def_property_readonly(
+          "capacity", [](const ObservationRef& r) { return r.get().capacity; }, "C_max.")
+      .def_property_readonly(
+          "gateway", [](const ObservationRef& r) { return vec3Array(r.get().gateway); }, "Gateway position, m.")
+      .def_property_readonly(
+          "gateway_linked", [](const ObservationRef& r) { return r.get().gatewayLinked; },
+          "Whether the gateway link is up apart from range (walls may block it).")
+      .def_property_readonly(
+          "station", [](const ObservationRef& r) { return vec3Array(r.get().station); }, "Station position, m.")
       .def_property_readonly(
           "neighbor_positions",
           [](const ObservationRef& r) {
@@ -456,8 +462,7 @@ void bindSimulation(py::module_& m) {
         py::gil_scoped_acquire gil;
         return toPython(j);
       },
-      py::arg("scenario"), py::arg("output") = std::nullopt, py::arg("record") = false,
-      py::arg("record_rate") = 10.0,
+      py::arg("scenario"), py::arg("output") = std::nullopt, py::arg("record") = false, py::arg("record_rate") = 10.0,
       "Runs one mission to its end and returns summary.json as a dict. output=: also write the run folder "
       "(`vmcs run -o`); record=True: with a recording for `vmcs render` / `vmcs replay`.");
 
@@ -530,12 +535,17 @@ void bindSimulation(py::module_& m) {
           },
           "Steps to the end; returns the summary.")
       .def_property_readonly("done", [](const PySim& s) { return s.sim().done(); })
-      .def_property_readonly("time", [](const PySim& s) { return s.sim().time(); }, "Simulated time, s.")
+      .def_property_readonly(
+          "time", [](const PySim& s) { return s.sim().time(); }, "Simulated time, s.")
       .def_property_readonly("steps", [](const PySim& s) { return s.sim().stepIndex(); })
-      .def_property_readonly("dt", [](const PySim& s) { return s.sim().scenario().time.dt; }, "tau, s.")
+      .def_property_readonly(
+          "dt", [](const PySim& s) { return s.sim().scenario().time.dt; }, "tau, s.")
       .def_property_readonly("num_uvs", [](const PySim& s) { return s.sim().uvs().size(); })
       .def_property_readonly(
-          "scenario", [](const PySim& s) { return PyScenario{s.sim().scenario(), s.base().origin}; },
+          "scenario",
+          [](const PySim& s) {
+            return PyScenario{s.sim().scenario(), s.base().origin};
+          },
           "The scenario as run (with a map: fitted to it).")
       .def_property_readonly(
           "positions",

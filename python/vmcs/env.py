@@ -77,7 +77,7 @@ class ParallelEnv:
         self.scenario = scenario
         self.k, self.t = int(neighbors), int(targets)
         self.max_steps = max_steps
-        self.weights = {"delivered": 1.0, "collision": 1.0, "disconnected": 0.01}
+        self.weights = {"delivered": 10.0, "collision": 0.1, "disconnected": 0.001}
         if reward_weights:
             unknown = set(reward_weights) - set(self.weights)
             if unknown:
