@@ -27,7 +27,16 @@ swarm::Vec3 toVec3(py::handle h, const char* what) {
   if (seq.size() != 3)
     throw py::value_error(std::string(what) + ": expected 3 numbers (x, y, z), got " + std::to_string(seq.size()));
   swarm::Vec3 v;
-  for (std::size_t k = 0; k < 3; ++k) v[static_cast<Eigen::Index>(k)] = seq[k].cast<double>();
+  for (std::size_t k = 0; k < 3; ++k) {
+    const py::object e = seq[k];
+    try {
+      v[static_cast<Eigen::Index>(k)] = e.cast<double>();
+    } catch (const py::cast_error&) {
+      throw py::value_error(std::string(what) + ": expected 3 numbers (x, y, z), got a " +
+                            std::string(py::str(py::type::handle_of(e).attr("__name__"))) + " at index " +
+                            std::to_string(k));
+    }
+  }
   return v;
 }
 
@@ -167,8 +176,8 @@ std::string yamlFor(const Setting& s, py::handle v) {
   try {
     return py::module_::import("json").attr("dumps")(plain).cast<std::string>();
   } catch (const py::error_already_set&) {
-    throw swarm::ScenarioError(s.key + ": expected a number, string, boolean, list or mapping, got a Python " +
-                               std::string(py::str(py::type::handle_of(v).attr("__name__"))));
+    throw swarm::ScenarioError("scenario: " + s.key + ": expected a number, string, boolean, list or mapping, got " +
+                               std::string(py::repr(v)));
   }
 }
 

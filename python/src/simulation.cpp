@@ -17,6 +17,7 @@
 #include <filesystem>
 #include <memory>
 #include <optional>
+#include <sstream>
 #include <stdexcept>
 
 namespace vmcs::python {
@@ -71,6 +72,14 @@ py::dict observationDict(const Observation& o) {
   return d;
 }
 
+/// One line for a Python exception raised by @p where: "scheme 'x': UV 3: decide() raised KeyError: 'k'".
+std::string oneLine(const py::error_already_set& e, const std::string& where) {
+  std::string msg = py::str(e.value());
+  for (char& c : msg)
+    if (c == '\n') c = ' ';
+  return where + " raised " + std::string(py::str(e.type().attr("__name__"))) + (msg.empty() ? "" : ": " + msg);
+}
+
 /// Facts of the mission a Python agent is made for (MissionInfo, and the scenario).
 struct PyMissionInfo {
   int numUvs = 0;
@@ -110,7 +119,13 @@ class PyAgentController final : public swarm::Controller {
     PyMissionInfo mi{info.numUvs, info.seed, info.dt, scenario_};
     py::object pyInfo = py::cast(mi);
     for (int i = 0; i < info.numUvs; ++i) {
-      py::object a = agentClass_(i, pyInfo);
+      py::object a;
+      try {
+        a = agentClass_(i, pyInfo);
+      } catch (const py::error_already_set& e) {
+        if (keepPythonErrors_) throw;
+        throw std::runtime_error(oneLine(e, "scheme '" + name_ + "': making the agent of UV " + std::to_string(i)));
+      }
       if (!py::hasattr(a, "decide"))
         throw py::type_error("scheme '" + name_ + "': its agents need a decide(observation) method");
       broadcast_.push_back(py::hasattr(a, "broadcast") ? a.attr("broadcast") : py::object());
@@ -131,6 +146,12 @@ class PyAgentController final : public swarm::Controller {
       py::object d;
       try {
         d = decide_[i](pyObs);
+      } catch (const py::error_already_set& e) {
+        raw->obs = nullptr;
+        // From Python (Simulator, run_mission) the exception goes back as it was; in a sweep
+        // it becomes the run's one-line error.
+        if (keepPythonErrors_) throw;
+        throw std::runtime_error(oneLine(e, "scheme '" + name_ + "': UV " + std::to_string(i) + ": decide()"));
       } catch (...) {
         raw->obs = nullptr;
         throw;
@@ -147,20 +168,38 @@ class PyAgentController final : public swarm::Controller {
     const auto i = static_cast<std::size_t>(id);
     if (i >= broadcast_.size() || !broadcast_[i]) return {};
     py::gil_scoped_acquire gil;
-    const py::object r = broadcast_[i]();
+    const std::string where = "scheme '" + name_ + "': UV " + std::to_string(id) + ": broadcast()";
+    py::object r;
+    try {
+      r = broadcast_[i]();
+    } catch (const py::error_already_set& e) {
+      if (keepPythonErrors_) throw;
+      throw std::runtime_error(oneLine(e, where));
+    }
     swarm::TopologyState st;
     if (r.is_none()) return st;
-    const auto pair = r.cast<py::tuple>();
-    if (pair.size() != 2)
-      throw py::value_error("scheme '" + name_ + "': broadcast() must return (next_hops, hop_count) or None");
-    st.nextHops.clear();
-    for (const py::handle h : pair[0]) {
-      if (st.nextHops.size >= swarm::kMaxNextHopsCapacity)
-        throw py::value_error("scheme '" + name_ + "': broadcast(): at most " +
-                              std::to_string(swarm::kMaxNextHopsCapacity) + " next hops");
-      st.nextHops.push(h.cast<std::int32_t>());
+    const auto n = static_cast<long long>(agents_.size());
+    try {
+      const auto pair = r.cast<py::tuple>();
+      if (pair.size() != 2) throw py::cast_error();
+      st.nextHops.clear();
+      for (const py::handle h : pair[0]) {
+        const auto hop = h.cast<long long>();
+        if (hop < swarm::kGatewayNode || hop >= n || hop == id)
+          throw py::value_error(where + ": next hop: expected -1 (the gateway) or another UV's id in [0, " +
+                                std::to_string(n - 1) + "], got " + std::to_string(hop));
+        if (st.nextHops.size >= swarm::kMaxNextHopsCapacity)
+          throw py::value_error(where + ": expected at most " + std::to_string(swarm::kMaxNextHopsCapacity) +
+                                " next hops");
+        st.nextHops.push(static_cast<std::int32_t>(hop));
+      }
+      const auto c = pair[1].cast<long long>();
+      if (c < 0 || c > 1'000'000)
+        throw py::value_error(where + ": hop count: expected an integer in [0, 1000000], got " + std::to_string(c));
+      st.hopCount = static_cast<int>(c);
+    } catch (const py::cast_error&) {
+      throw py::value_error(where + ": expected (next_hops, hop_count) or None, got " + std::string(py::repr(r)));
     }
-    st.hopCount = pair[1].cast<int>();
     return st;
   }
 
@@ -170,8 +209,11 @@ class PyAgentController final : public swarm::Controller {
     return {{"python_decisions", stats_.decisions}};
   }
   [[nodiscard]] const DecisionStats& stats() const { return stats_; }
+  /// Python exceptions of the agents propagate unchanged (else: one-line C++ errors).
+  void keepPythonErrors(bool on) { keepPythonErrors_ = on; }
 
  private:
+  bool keepPythonErrors_ = false;
   py::object agentClass_;
   std::string name_;
   PyScenario scenario_;
@@ -272,6 +314,32 @@ class RunFolder {
   std::unique_ptr<swarm::RecordingWriter> recorder_;
 };
 
+py::object summaryOf(const swarm::Simulator& sim) { return toPython(swarm::summaryJson(sim.summary())); }
+
+/// Refuses a call into the simulator while another is running on it (an agent, or another
+/// thread while the GIL is released, calling reset() in the middle of a step).
+class BusyGuard {
+ public:
+  explicit BusyGuard(bool& busy, const char* what) : busy_(busy) {
+    if (busy_)
+      throw std::runtime_error(std::string("Simulator.") + what +
+                               "(): the simulator is running a step (called from an agent or another thread)");
+    busy_ = true;
+  }
+  ~BusyGuard() { busy_ = false; }
+  BusyGuard(const BusyGuard&) = delete;
+  BusyGuard& operator=(const BusyGuard&) = delete;
+
+ private:
+  bool& busy_;
+};
+
+/// Checks for Ctrl-C about every half second of a long run (the GIL is taken for the check).
+void checkSignals(const swarm::Simulator& /*sim*/) {
+  py::gil_scoped_acquire gil;
+  if (PyErr_CheckSignals() != 0) throw py::error_already_set();
+}
+
 /// The steppable simulator: a Mission, remade by reset(). With a Python agent class or
 /// external actions the controller is ours; else the scenario's scheme.
 class PySim {
@@ -279,15 +347,20 @@ class PySim {
   PySim(const PyScenario& scenario, py::object agent, bool external)
       : base_(scenario), agent_(std::move(agent)), external_(external) {
     if (external_ && !agent_.is_none()) throw py::value_error("Simulator: give agent= or actions=True, not both");
+    if (!agent_.is_none() && PyCallable_Check(agent_.ptr()) == 0)
+      throw py::type_error(
+          "Simulator: agent: expected a vmcs.Agent subclass (called as agent(uv, mission_info)), got " +
+          std::string(py::repr(agent_)));
     reset(std::nullopt);
   }
-  ~PySim() {
-    // The mission may hold Python agents: drop them with the GIL (we hold it here).
-    mission_.reset();
-  }
+  PySim(const PySim&) = delete;
+  PySim& operator=(const PySim&) = delete;
+  ~PySim() { mission_.reset(); }  // it may hold Python agents: dropped here, with the GIL held
 
+  /// Builds the new mission first: if that throws, the previous one stays as it was.
   void reset(std::optional<std::uint64_t> seed) {
-    swarm::Scenario s = base_.scenario;
+    const BusyGuard busy(busy_, "reset");
+    swarm::Scenario s = env_ ? fittedScenario_ : base_.scenario;
     if (seed) s.seed = *seed;
     swarm::SchemeRegistry local;
     const swarm::SchemeRegistry* schemes = &swarm::SchemeRegistry::global();
@@ -302,54 +375,106 @@ class PySim {
       swarm::SchemeSpec spec;
       spec.name = name;
       py::object cls = agent_;
-      const PyScenario ps{s, base_.origin};
+      const std::string origin = base_.origin;
       const bool ext = external_;
-      spec.make = [cls, name, ps, ext](const swarm::Scenario&,
-                                       const mapping::Environment&) -> std::unique_ptr<swarm::Controller> {
+      // The scenario the factory is given is the one being run (fitted to its map).
+      spec.make = [cls, name, origin, ext](const swarm::Scenario& run,
+                                           const mapping::Environment&) -> std::unique_ptr<swarm::Controller> {
         if (ext) return std::make_unique<ExternalController>();
-        return std::make_unique<PyAgentController>(cls, name, ps);
+        auto c = std::make_unique<PyAgentController>(cls, name, PyScenario{run, origin});
+        c->keepPythonErrors(true);
+        return c;
       };
       local.add(std::move(spec));
       schemes = &local;
     } else {
       swarm::validateScenario(s, base_.origin);
     }
-    mission_.reset();
-    if (!env_) {
-      env_ = swarm::loadEnvironment(s);  // with a map: fits the scenario to it (once)
-      fittedScenario_ = s;
-    } else {
-      const std::uint64_t keepSeed = s.seed;
-      const std::string keepScheme = s.scheme;
-      s = fittedScenario_;
-      s.seed = keepSeed;
-      s.scheme = keepScheme;
+    std::shared_ptr<const mapping::Environment> env = env_;
+    swarm::Scenario fitted;
+    if (!env) {
+      env = swarm::loadEnvironment(s);  // with a map: fits the scenario to it (once)
+      fitted = s;
     }
-    mission_ = std::make_unique<swarm::Mission>(s, env_, *schemes);
-    pyController_ = dynamic_cast<PyAgentController*>(&mission_->controller());
-    external_ctl_ = dynamic_cast<ExternalController*>(&mission_->controller());
+    auto mission = std::make_unique<swarm::Mission>(s, env, *schemes);
+    auto* agents = dynamic_cast<PyAgentController*>(&mission->controller());
+    if (agents != nullptr) agents->keepPythonErrors(true);
+    mission_ = std::move(mission);  // the old mission (and its agents) go now
+    pyController_ = agents;
+    externalCtl_ = dynamic_cast<ExternalController*>(&mission_->controller());
+    if (!env_) {
+      env_ = std::move(env);
+      fittedScenario_ = std::move(fitted);
+    }
+  }
+
+  /// Steps @p steps steps (stops at the end); with external actions, @p actions first.
+  bool step(const std::optional<py::array_t<double, py::array::c_style | py::array::forcecast>>& actions, int steps) {
+    const BusyGuard busy(busy_, "step");
+    if (steps < 1) throw py::value_error("step: steps: expected an integer >= 1, got " + std::to_string(steps));
+    setActions(actions);
+    swarm::Simulator& s = sim();
+    for (int k = 0; k < steps && !s.done(); ++k) s.step();
+    return s.done();
+  }
+  void beginStep() {
+    const BusyGuard busy(busy_, "begin_step");
+    sim().beginStep();
+  }
+  bool finishStep(const std::optional<py::array_t<double, py::array::c_style | py::array::forcecast>>& actions) {
+    const BusyGuard busy(busy_, "finish_step");
+    setActions(actions);
+    sim().finishStep();
+    return sim().done();
+  }
+  py::object run() {
+    const BusyGuard busy(busy_, "run");
+    if (external()) throw py::value_error("run: this simulator takes actions: call step(actions) instead");
+    {
+      py::gil_scoped_release release;
+      sim().run(checkSignals, 0.5);
+    }
+    return summaryOf(sim());
   }
 
   swarm::Simulator& sim() { return mission_->simulator(); }
   [[nodiscard]] const swarm::Simulator& sim() const { return mission_->simulator(); }
-  swarm::Mission& mission() { return *mission_; }
-  [[nodiscard]] bool external() const { return external_ctl_ != nullptr; }
-  ExternalController& externalController() { return *external_ctl_; }
+  [[nodiscard]] bool external() const { return externalCtl_ != nullptr; }
   [[nodiscard]] const PyAgentController* agentController() const { return pyController_; }
   [[nodiscard]] const PyScenario& base() const { return base_; }
 
  private:
+  void setActions(const std::optional<py::array_t<double, py::array::c_style | py::array::forcecast>>& actions) {
+    if (!external()) {
+      if (actions) throw py::value_error("step: actions are for Simulator(..., actions=True)");
+      return;
+    }
+    const auto n = static_cast<py::ssize_t>(sim().uvs().size());
+    if (!actions)
+      throw py::value_error("step: actions: expected an (" + std::to_string(n) + ", 3) array of velocities in m/s");
+    const auto& a = *actions;
+    if (a.ndim() != 2 || a.shape(0) != n || a.shape(1) != 3) {
+      std::ostringstream m;  // (a chain of string + here trips a false -Wstringop-overflow in GCC 12's LTO)
+      m << "step: actions: expected shape (" << n << ", 3), got (";
+      for (py::ssize_t d = 0; d < a.ndim(); ++d) m << (d > 0 ? ", " : "") << a.shape(d);
+      m << ")";
+      throw py::value_error(m.str());
+    }
+    auto v = a.unchecked<2>();
+    auto& out = externalCtl_->actions();
+    for (py::ssize_t i = 0; i < n; ++i) out[static_cast<std::size_t>(i)] = Vec3(v(i, 0), v(i, 1), v(i, 2));
+  }
+
   PyScenario base_;
   py::object agent_;
   bool external_ = false;
+  bool busy_ = false;
   std::shared_ptr<const mapping::Environment> env_;
   swarm::Scenario fittedScenario_;
   std::unique_ptr<swarm::Mission> mission_;
   PyAgentController* pyController_ = nullptr;
-  ExternalController* external_ctl_ = nullptr;
+  ExternalController* externalCtl_ = nullptr;
 };
-
-py::object summaryOf(const swarm::Simulator& sim) { return toPython(swarm::summaryJson(sim.summary())); }
 
 py::dict statsDict(const DecisionStats& s) {
   py::dict d;
@@ -447,8 +572,10 @@ void bindSimulation(py::module_& m) {
       "run_mission",
       [](const PyScenario& p, const std::optional<std::string>& output, bool record, double recordRate) {
         swarm::validateScenario(p.scenario, p.origin);
-        py::gil_scoped_release release;  // Python schemes take it back for each decision
-        swarm::Mission mission(p.scenario);
+        const swarm::Scenario scenario = p.scenario;  // before the GIL goes: p may change meanwhile
+        py::gil_scoped_release release;               // Python schemes take it back for each decision
+        swarm::Mission mission(scenario);
+        if (auto* agents = dynamic_cast<PyAgentController*>(&mission.controller())) agents->keepPythonErrors(true);
         std::unique_ptr<RunFolder> folder;
         if (output) {
           folder = std::make_unique<RunFolder>(*output, mission.simulator(), mission.environment(),
@@ -456,7 +583,7 @@ void bindSimulation(py::module_& m) {
         } else if (record) {
           throw py::value_error("run_mission: record=True needs output= (the folder the recording goes to)");
         }
-        mission.simulator().run();
+        mission.simulator().run(checkSignals, 0.5);
         if (folder) folder->finish(mission.simulator());
         const nlohmann::json j = swarm::summaryJson(mission.simulator().summary());
         py::gil_scoped_acquire gil;
@@ -469,6 +596,8 @@ void bindSimulation(py::module_& m) {
   m.def(
       "sweep",
       [](const std::string& experiment, const std::string& output, int threads, bool resume) {
+        if (threads < 1)
+          throw py::value_error("sweep: threads: expected an integer >= 1, got " + std::to_string(threads));
         const experiments::Experiment e = experiments::loadExperiment(experiment);
         experiments::SweepOptions o;
         o.threads = threads;
@@ -500,40 +629,15 @@ void bindSimulation(py::module_& m) {
       .def(
           "reset", [](PySim& s, std::optional<std::uint64_t> seed) { s.reset(seed); }, py::arg("seed") = std::nullopt,
           "Starts the mission again (with this seed, else the scenario's).")
-      .def(
-          "step",
-          [](PySim& s, const std::optional<py::array_t<double, py::array::c_style | py::array::forcecast>>& actions,
-             int steps) {
-            swarm::Simulator& sim = s.sim();
-            if (s.external()) {
-              if (!actions)
-                throw py::value_error("step: this simulator takes actions: pass an (N, 3) array of velocities, m/s");
-              const auto& a = *actions;
-              const auto n = static_cast<py::ssize_t>(sim.uvs().size());
-              if (a.ndim() != 2 || a.shape(0) != n || a.shape(1) != 3)
-                throw py::value_error("step: actions: expected shape (" + std::to_string(n) + ", 3), got " +
-                                      std::to_string(a.ndim()) + " dimensions");
-              auto v = a.unchecked<2>();
-              auto& out = s.externalController().actions();
-              for (py::ssize_t i = 0; i < n; ++i) out[static_cast<std::size_t>(i)] = Vec3(v(i, 0), v(i, 1), v(i, 2));
-            } else if (actions) {
-              throw py::value_error("step: actions are for Simulator(..., actions=True)");
-            }
-            for (int k = 0; k < steps && !sim.done(); ++k) sim.step();
-            return sim.done();
-          },
-          py::arg("actions") = std::nullopt, py::arg("steps") = 1,
-          "Advances `steps` steps of tau (stops early at the end); returns done.")
-      .def(
-          "run",
-          [](PySim& s) {
-            {
-              py::gil_scoped_release release;
-              s.sim().run();
-            }
-            return summaryOf(s.sim());
-          },
-          "Steps to the end; returns the summary.")
+      .def("step", &PySim::step, py::arg("actions") = std::nullopt, py::arg("steps") = 1,
+           "Advances `steps` steps of tau (stops early at the end); returns done. With actions=True, "
+           "`actions` is an (N, 3) array of displacements D (m/s) for every step of this call.")
+      .def("begin_step", &PySim::beginStep,
+           "The first half of a step: targets due spawn and every UV observes, so observation(i), hop_counts, "
+           "links and gateway_links are the state the next decision is made on (the environment uses it).")
+      .def("finish_step", &PySim::finishStep, py::arg("actions") = std::nullopt,
+           "The rest of the step begun by begin_step() (decide, move, load transfer, metrics); returns done.")
+      .def("run", &PySim::run, "Steps to the end (Ctrl-C stops it); returns the summary.")
       .def_property_readonly("done", [](const PySim& s) { return s.sim().done(); })
       .def_property_readonly(
           "time", [](const PySim& s) { return s.sim().time(); }, "Simulated time, s.")
@@ -596,8 +700,12 @@ void bindSimulation(py::module_& m) {
             std::vector<std::pair<int, int>> pairs;
             for (std::size_t i = 0; i < obs.size(); ++i) {
               const swarm::NeighborView& nb = obs[i].neighbors;
-              for (std::size_t k = 0; k < nb.size(); ++k)
-                if (static_cast<std::size_t>(nb[k].id) > i) pairs.emplace_back(static_cast<int>(i), nb[k].id);
+              for (std::size_t k = 0; k < nb.size(); ++k) {
+                const auto j = static_cast<std::size_t>(nb[k].id);
+                // Both ends heard (with faults a broadcast may be lost one way).
+                if (j > i && obs[j].neighbors.find(static_cast<std::int32_t>(i)) != nullptr)
+                  pairs.emplace_back(static_cast<int>(i), nb[k].id);
+              }
             }
             py::array_t<std::int32_t> a({static_cast<py::ssize_t>(pairs.size()), static_cast<py::ssize_t>(2)});
             auto w = a.mutable_unchecked<2>();
@@ -607,18 +715,24 @@ void bindSimulation(py::module_& m) {
             }
             return a;
           },
-          "UV pairs (i < j) that heard each other in the last step, shape (E, 2).")
+          "UV pairs (i < j) that heard each other when they last observed, shape (E, 2) (empty before the first step).")
       .def_property_readonly(
           "gateway_links",
           [](const PySim& s) {
             const swarm::Simulator& sim = s.sim();
             const auto& obs = sim.observations();
+            const auto& uvs = sim.uvs();
+            const auto& failed = sim.failed();
             const double r2 = sim.scenario().network.commRange * sim.scenario().network.commRange;
+            // The simulator's rule for a direct gateway link: true position in range, the link
+            // not blocked (network.link_model), the UV not failed.
             return valuesArray<bool>(obs.size(), [&](std::size_t i) {
-              return obs[i].gatewayLinked && (obs[i].position - sim.gateway()).squaredNorm() < r2;
+              return obs[i].gatewayLinked && (uvs[i].position - sim.gateway()).squaredNorm() < r2 &&
+                     (failed.empty() || failed[i] == 0);
             });
           },
-          "Per UV: linked to the gateway directly in the last step, shape (N,).")
+          "Per UV: linked to the gateway directly (in range, not blocked, not failed), shape (N,); empty before the "
+          "first step.")
       .def_property_readonly(
           "colliding",
           [](const PySim& s) {
@@ -659,6 +773,8 @@ void bindSimulation(py::module_& m) {
           "observation",
           [](const PySim& s, int uv) {
             const auto& obs = s.sim().observations();
+            if (s.sim().stepIndex() == 0 && !s.sim().stepBegun())
+              throw std::runtime_error("observation: no UV has observed yet: call step() or begin_step() first");
             if (uv < 0 || static_cast<std::size_t>(uv) >= obs.size())
               throw py::index_error("observation: uv: expected 0 to " + std::to_string(obs.size() - 1) + ", got " +
                                     std::to_string(uv));

@@ -72,7 +72,7 @@ def _load(scenario) -> Scenario:
         return scenario
     if isinstance(scenario, (str, _os.PathLike)):
         return Scenario.load(_os.fspath(scenario))
-    raise TypeError("scenario: expected a vmcs.Scenario or a path to a scenario YAML file")
+    raise TypeError(f"scenario: expected a vmcs.Scenario or a path to a scenario YAML file, got {scenario!r}")
 
 
 def run_mission(scenario, output=None, record=False, record_rate=10.0) -> dict:
@@ -179,10 +179,17 @@ def _scenario_to_dict(self) -> dict:
 
 
 def _scenario_save(self, path) -> None:
-    """Writes the scenario as YAML (``to_yaml()``); ``vmcs run FILE`` runs it."""
+    """Writes the scenario as YAML (``to_yaml()``), all or nothing; ``vmcs run FILE`` runs it
+    from any folder: a relative ``world.map`` (relative to the working directory, as this
+    object holds it) is written as an absolute path."""
+    out = self
+    m = self.get("world.map")
+    if m and not _os.path.isabs(m):
+        out = self.copy()
+        out.set("world.map", _os.path.abspath(m))
     tmp = f"{_os.fspath(path)}.tmp-{_os.getpid()}"
     with open(tmp, "w", encoding="utf-8") as f:
-        f.write(self.to_yaml())
+        f.write(out.to_yaml())
     _os.replace(tmp, path)
 
 

@@ -28,8 +28,12 @@ Rewards of agent i in a step (``reward_weights`` changes the three weights):
 - minus ``collision`` if its body entered a collision (an obstacle, or another UV) this step,
 - minus ``disconnected`` if it has no route to the gateway over the real links.
 
-``reset()`` takes one step with every UV holding its position, so that each has an
-observation (UVs observe during a step): the episode starts at t = tau.
+A step of the environment is a step of the simulator cut in two: ``reset()`` and every
+``step()`` end with the first half of the next simulator step (targets due appear, every UV
+observes: ``Simulator.begin_step()``), so the observations, hop counts and links returned are
+the state after the move, the one the next actions act on. ``step(actions)`` then runs the
+rest of that step with the actions (``Simulator.finish_step()``). The episode starts at t = 0.
+``reset()`` without a seed replays the scenario's seed.
 
 All agents terminate when the mission completes (scenario completion rule) and are
 truncated when it times out (time.timeout_s) or after ``max_steps``.
@@ -74,6 +78,11 @@ class ParallelEnv:
 
     def __init__(self, scenario, neighbors: int = 4, targets: int = 4, max_steps: int | None = None,
                  reward_weights: dict | None = None):
+        for name, v, lo in (("neighbors", neighbors, 0), ("targets", targets, 0)):
+            if not isinstance(v, (int, np.integer)) or v < lo:
+                raise ValueError(f"ParallelEnv: {name}: expected an integer >= {lo}, got {v!r}")
+        if max_steps is not None and (not isinstance(max_steps, (int, np.integer)) or max_steps < 1):
+            raise ValueError(f"ParallelEnv: max_steps: expected None or an integer >= 1, got {max_steps!r}")
         self.scenario = scenario
         self.k, self.t = int(neighbors), int(targets)
         self.max_steps = max_steps
@@ -117,22 +126,29 @@ class ParallelEnv:
     def reset(self, seed: int | None = None, options: dict | None = None):
         self._sim.reset(seed)
         self.agents = list(self.possible_agents)
-        self._delivered = self._sim.delivered
-        self._bumped = np.zeros(self._sim.num_uvs, dtype=bool)
         self._steps = 0
-        # Observations are made during a step: take one standing still to see the world.
-        self._sim.step(np.zeros((self._sim.num_uvs, 3)))
+        self._sim.begin_step()  # every UV observes the start state
         self._delivered = self._sim.delivered
         self._bumped = self._sim.colliding | self._sim.in_contact
         return self._observations(), {a: self._info(i) for i, a in self._indexed()}
 
     def step(self, actions: dict):
+        if not self.agents:
+            raise RuntimeError("ParallelEnv.step: every agent is done: call reset()")
+        unknown = set(actions) - set(self.agents)
+        if unknown:
+            raise ValueError(f"step: actions: expected keys among the live agents, got {sorted(unknown)}")
         n = self._sim.num_uvs
         act = np.zeros((n, 3))
         for i, a in self._indexed():
             if a in actions:
-                act[i] = np.clip(np.asarray(actions[a], dtype=float), -self.max_speed, self.max_speed)
-        done = self._sim.step(act)
+                x = np.asarray(actions[a], dtype=float)
+                if x.shape != (3,):
+                    raise ValueError(f"step: actions[{a!r}]: expected shape (3,) (a displacement in m/s), got {x.shape}")
+                act[i] = np.clip(x, -self.max_speed, self.max_speed)
+        done = self._sim.finish_step(act)
+        if not done:
+            self._sim.begin_step()  # the observations after the move
         self._steps += 1
         delivered = self._sim.delivered
         bumped = self._sim.colliding | self._sim.in_contact

@@ -518,9 +518,13 @@ void Simulator::transferLoads(double tAfter) {
 }
 
 void Simulator::step() {
-  if (done_) return;
+  beginStep();
+  finishStep();
+}
+
+void Simulator::beginStep() {
+  if (done_ || begun_) return;
   const double t = time();
-  const double dt = scenario_.time.dt;
   const std::size_t n = uvs_.size();
 
   spawnDueTargets(t);
@@ -529,6 +533,16 @@ void Simulator::step() {
 
   // Contact state at time t: bodies overlap (the metrics count the events).
   for (std::size_t i = 0; i < n; ++i) inContact_[i] = nearest_[i] < 2.0 * scenario_.uvs.bodyRadius;
+  begun_ = true;
+}
+
+void Simulator::finishStep() {
+  if (done_) return;
+  if (!begun_) beginStep();
+  begun_ = false;
+  const double t = time();
+  const double dt = scenario_.time.dt;
+  const std::size_t n = uvs_.size();
 
   WorldView world;
   world.time = t;

@@ -49,8 +49,17 @@ class Simulator {
             ObstacleSensor* sensor = nullptr);
   ~Simulator();
 
-  /// Advances one step of tau.
+  /// Advances one step of tau: beginStep() then finishStep().
   void step();
+  /// The first half of step(): targets due spawn, faults due strike, every UV observes
+  /// (observations(), trueHops() and nearestUvDistances() then hold the state the controller
+  /// will decide on). For callers that look at the observations before the decision is
+  /// made (the Python environment); does nothing when done() or when already begun.
+  void beginStep();
+  /// The rest of the step: decide, move, transfer loads, metrics (begins it first if needed).
+  void finishStep();
+  /// Whether beginStep() ran and finishStep() has not yet.
+  [[nodiscard]] bool stepBegun() const { return begun_; }
   /// True once the completion rule holds or the timeout is reached.
   [[nodiscard]] bool done() const { return done_; }
   /// Steps until done(); calls @p progress about every @p progressWallSeconds of wall time.
@@ -138,6 +147,7 @@ class Simulator {
   double nextSpawnTime_ = 0.0;
   long long stepIndex_ = 0;
   bool done_ = false;
+  bool begun_ = false;  // beginStep() ran and finishStep() has not yet
   std::string endReason_;
   std::optional<double> targetsEmptyTime_, allDeliveredTime_;
 
