@@ -15,7 +15,7 @@ def source() -> Path:
 @pytest.fixture(scope="session")
 def cli():
     """Runs the vmcs CLI built beside the package; returns the CompletedProcess."""
-    exe = os.environ.get("VMCS_BIN", "build/bin/vmcs")
+    exe = os.path.abspath(os.environ.get("VMCS_BIN", "build/bin/vmcs"))
 
     def run(*args, check=True, cwd=None):
         p = subprocess.run([exe, *map(str, args)], capture_output=True, text=True, cwd=cwd)

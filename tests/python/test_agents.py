@@ -72,6 +72,67 @@ def test_the_observation_is_valid_during_its_call_only_and_errors_propagate():
         vmcs.Simulator(s, agent=WrongShape).step()
 
 
+def test_agent_errors_keep_their_type_from_python_and_are_one_line_in_sweeps(tmp_path, source):
+    s = vmcs.Scenario()
+    s.time.timeout_s = 3.0
+    with pytest.raises(KeyError, match="broken agent"):
+        vmcs.Simulator(s, agent=Broken).run()
+    if "broken-python" not in vmcs.scheme_names():
+        vmcs.register_scheme("broken-python", Broken)
+    with pytest.raises(KeyError, match="broken agent"):
+        vmcs.run_mission(s.with_(scheme="broken-python"))
+    exp = tmp_path / "e.yaml"
+    exp.write_text(f"""name: broken
+seeds: 2
+base: {source / 'docs/scenarios/default.yaml'}
+scenario:
+  time:
+    timeout_s: 3
+schemes: [vmcs, broken-python]
+""")
+    r = vmcs.sweep(exp, tmp_path / "rows.jsonl", threads=2)
+    assert r["ran"] == 4 and r["failed"] == 2 and r["failed_runs"] == [2, 3]
+    assert r["first_error"].endswith("scheme 'broken-python': UV 0: decide() raised KeyError: 'broken agent'")
+    assert "\n" not in r["first_error"]
+    rows = [json.loads(x) for x in (tmp_path / "rows.jsonl").read_text().splitlines()]
+    assert sorted(x.get("failed", False) for x in rows) == [False, False, True, True]
+    with pytest.raises(ValueError, match="threads: expected an integer >= 1, got 0"):
+        vmcs.sweep(exp, tmp_path / "more.jsonl", threads=0)
+
+
+def test_broadcast_gives_the_topology_other_uvs_hear():
+    class Chain(vmcs.Agent):
+        def decide(self, obs):
+            return [0.0, 0.0, 0.0]
+
+        def broadcast(self):  # UV i relays through UV i - 1; UV 0 through the gateway
+            return ([self.uv - 1], self.uv + 1)
+
+    s = vmcs.Scenario()
+    s.uvs.count = 4
+    sim = vmcs.Simulator(s, agent=Chain)
+    sim.step(steps=2)
+    assert sim.believed_hops.tolist() == [1, 2, 3, 4]
+    heard = sim.observation(1)
+    for j, c, h in zip(heard["neighbor_ids"], heard["neighbor_hop_counts"], heard["neighbor_next_hops"]):
+        assert c == j + 1 and h == [j - 1]
+
+    class Loop(Chain):
+        def broadcast(self):
+            return ([self.uv], 1)
+
+    with pytest.raises(ValueError, match=r"UV 0: broadcast\(\): next hop: expected -1 \(the gateway\) or another "
+                                         r"UV's id in \[0, 3\], got 0"):
+        vmcs.Simulator(s, agent=Loop).step()
+
+    class Garbage(Chain):
+        def broadcast(self):
+            return "gateway"
+
+    with pytest.raises(ValueError, match="expected \\(next_hops, hop_count\\) or None, got 'gateway'"):
+        vmcs.Simulator(s, agent=Garbage).step()
+
+
 def test_each_agent_sees_only_its_own_observation():
     seen = {}
 

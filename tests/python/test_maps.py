@@ -23,8 +23,10 @@ def test_a_generated_map_is_the_one_the_cli_writes(tmp_path, cli):
     m = vmcs.generate_map("boxes", seed=3, density=0.05, output=str(tmp_path / "py.bt"))
     assert (tmp_path / "py.bt").read_bytes() == (tmp_path / "cli.bt").read_bytes()
     assert m.info["occupied_volume_m3"] == vmcs.map_info(str(tmp_path / "cli.bt"))["occupied_volume_m3"]
-    with pytest.raises(ValueError):
+    with pytest.raises(ValueError, match="expected forest, urban or boxes, got 'caves'"):
         vmcs.generate_map("caves")
+    with pytest.raises(ValueError, match="size: expected 3 numbers"):
+        vmcs.generate_map("boxes", size=(10, 10))
 
 
 def test_planning_with_two_ompl_planners(source, cli, tmp_path):

@@ -51,6 +51,7 @@ def test_stepping_gives_the_run_and_reset_repeats_it():
     same_but_timing(sim.summary(), vmcs.run_mission(s))
     sim.reset()
     again = [sim.positions for _ in range(50) if not sim.step()]
+    assert len(first) == len(again) == 50
     assert all(np.array_equal(a, b) for a, b in zip(first, again))
     sim.reset(seed=6)
     sim.step(steps=50)
@@ -66,16 +67,86 @@ def test_stepping_gives_the_run_and_reset_repeats_it():
         sim.step(np.zeros((n, 3)))
 
 
-def test_links_are_the_pairs_in_radio_range():
+@pytest.mark.parametrize("loss", [0.0, 0.3])
+def test_links_are_the_pairs_in_radio_range_that_heard_each_other(loss):
     s = vmcs.Scenario()
+    s["faults.message_loss"] = loss
     sim = vmcs.Simulator(s)
     sim.step(steps=30)
-    # The link list is what the UVs heard at the start of the last step, before they moved.
-    sim.step()
+    sim.begin_step()  # every UV observes now: links and observations are the current state
+    pos, r = sim.positions, s.network.range_m
     links = {tuple(x) for x in sim.links}
-    for i in range(sim.num_uvs):
-        heard = set(sim.observation(i)["neighbor_ids"].tolist())
-        assert heard == {j for a, j in links if a == i} | {a for a, j in links if j == i}
+    heard = {i: set(sim.observation(i)["neighbor_ids"].tolist()) for i in range(sim.num_uvs)}
+    expected = {(i, j) for i in heard for j in heard[i] if i < j and i in heard[j]}
+    assert links == expected and len(links) > 0
+    for i, j in links:
+        assert np.linalg.norm(pos[i] - pos[j]) < r
+    in_range = {(i, j) for i in range(sim.num_uvs) for j in range(i + 1, sim.num_uvs)
+                if np.linalg.norm(pos[i] - pos[j]) < r}
+    if loss == 0.0:
+        assert links == in_range
+    else:  # lost broadcasts: some pairs in range did not hear each other
+        assert links < in_range
+    gw = np.linalg.norm(pos - sim.gateway, axis=1) < r
+    assert np.array_equal(sim.gateway_links, gw)  # open space: no wall blocks a link
+    sim.finish_step()
+
+
+def test_misuse_is_refused_with_a_message_and_a_failed_reset_keeps_the_run():
+    s = vmcs.Scenario()
+    sim = vmcs.Simulator(s)
+    with pytest.raises(RuntimeError, match="no UV has observed yet"):
+        sim.observation(0)
+    with pytest.raises(ValueError, match="steps: expected an integer >= 1, got 0"):
+        sim.step(steps=0)
+    sim.step(steps=20)
+    before = sim.positions
+    with pytest.raises(vmcs.ScenarioError):
+        vmcs.Simulator(s.with_(**{"network.range_m": -1}))
+    with pytest.raises(TypeError, match="agent: expected a vmcs.Agent subclass"):
+        vmcs.Simulator(s, agent=5)
+
+    class Refuses(vmcs.Agent):
+        calls = 0
+
+        def __init__(self, uv, mission):
+            super().__init__(uv, mission)
+            Refuses.calls += 1
+            if Refuses.calls > 10:  # the second mission's agents
+                raise RuntimeError("no second mission")
+
+        def decide(self, obs):
+            return [0.0, 0.0, 0.0]
+
+    agents = vmcs.Simulator(s, agent=Refuses)
+    agents.step(steps=3)
+    with pytest.raises(RuntimeError, match="no second mission"):
+        agents.reset()
+    agents.step()  # the first mission goes on
+    assert agents.steps == 4
+    assert np.array_equal(sim.positions, before)
+
+
+def test_reset_on_a_map_repeats_a_fresh_simulator(source):
+    s = vmcs.Scenario.load(str(source / "maps/forest.yaml"))
+    s.time.timeout_s = 5.0
+    sim = vmcs.Simulator(s)
+    sim.run()
+    sim.reset(seed=4)
+    a = sim.run()
+    b = vmcs.Simulator(s.with_(seed=4)).run()
+    same_but_timing(a, b)
+    assert sim.scenario.get("world.bounds_m") is not None  # fitted to the map, kept over resets
+
+
+def test_a_saved_scenario_runs_from_another_folder(source, tmp_path, cli, monkeypatch):
+    monkeypatch.chdir(source)
+    s = vmcs.Scenario.load("maps/forest.yaml")
+    s.time.timeout_s = 3.0
+    s.save(tmp_path / "s.yaml")
+    assert vmcs.Scenario.load(str(tmp_path / "s.yaml")).world.map == str(source / "maps/forest.bt")
+    cli("run", "s.yaml", "-q", "-o", "out", cwd=tmp_path)
+    assert (tmp_path / "out/summary.json").exists()
 
 
 def test_outputs_and_a_recording_the_reader_reads(tmp_path):
