@@ -14,8 +14,8 @@ target_link_libraries(vmcs_python_core PRIVATE vmcs::experiments vmcs::baselines
                       vmcs::mapping octomap)
 vmcs_set_warnings(vmcs_python_core)
 # pybind11's headers and the Python C API trip our stricter warnings.
-target_compile_options(vmcs_python_core PRIVATE -Wno-shadow -Wno-useless-cast -Wno-old-style-cast -Wno-conversion
-                       -Wno-sign-conversion -Wno-missing-declarations)
+target_compile_options(vmcs_python_core PRIVATE -Wno-shadow -Wno-old-style-cast -Wno-conversion
+                       -Wno-sign-conversion -Wno-missing-declarations $<$<CXX_COMPILER_ID:GNU>:-Wno-useless-cast>)
 
 # The pure-Python parts, and the recording reader shared with `vmcs render` (one source file).
 set(vmcs_py_sources __init__.py env.py agents.py bench.py __main__.py)

@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # The sanitizer and fuzz jobs CI runs after the main suite (.ci/run), also runnable by hand.
 # Usage: scripts/ci-sanitizers.sh [--fuzz-seconds N] [--skip asan|fuzz|tsan]...
-#   1. asan: clang with ASan + UBSan (+ libFuzzer coverage) in build-fuzz; the ctest suite but
+#   1. asan: clang with ASan + UBSan (+ libFuzzer coverage) in build-fuzz, the Python package
+#      included (its pytest files preload the ASan runtime into the interpreter); the ctest suite but
 #      the toolchain checks the main build already made (lint.*, consumer.*), the script
 #      pipelines (label `pipeline`, tests/CMakeLists.txt) and the two many-seed world sweeps,
 #      and each fuzzer's seed corpus replayed (fuzz.*.corpus)
@@ -27,7 +28,7 @@ stamp() { echo "ci-sanitizers: $1 ($(( $(date +%s) - t0 )) s)"; }
 if [[ "$skip" != *" asan "* ]]; then
   t0=$(date +%s)
   cmake -S "$root" -B "$root/build-fuzz" -DCMAKE_CXX_COMPILER=clang++ -DVMCS_FUZZ=ON \
-    -DCMAKE_BUILD_TYPE=RelWithDebInfo >/dev/null
+    -DVMCS_PYTHON_UNDER_SANITIZERS=ON -DCMAKE_BUILD_TYPE=RelWithDebInfo >/dev/null
   cmake --build "$root/build-fuzz" -j "$jobs" >/dev/null
   # Also left out: the two many-seed sweeps over the shipped worlds (240 s and 155 s under
   # ASan); their code runs under ASan in the one-seed-per-world tests beside them.

@@ -1,5 +1,10 @@
 # Proves find_package(vmcs) works: install this build into a scratch prefix, then
 # configure, build and run an outside project against it.
+# The installed Python package too (a sanitized module would need the runtime preloaded).
+set(vmcs_check_python OFF)
+if(TARGET vmcs_python_core AND NOT VMCS_SANITIZE)
+  set(vmcs_check_python ON)
+endif()
 add_test(NAME consumer.find_package
   COMMAND ${CMAKE_COMMAND}
     -DBUILD_DIR=${CMAKE_BINARY_DIR}
@@ -8,9 +13,9 @@ add_test(NAME consumer.find_package
     -DCONFIG=$<CONFIG>
     -DCONSUMER_SANITIZE=${VMCS_SANITIZE}
     -DCHECK_CLI=ON
-    -DCHECK_PYTHON=$<TARGET_EXISTS:vmcs_python_core>
+    -DCHECK_PYTHON=${vmcs_check_python}
     -DPYTHON=${VMCS_PYTHON}
-    "-DPYTHON_DIR=$<IF:$<TARGET_EXISTS:vmcs_python_core>,${VMCS_PYTHON_INSTALL_DIR},none>"
+    "-DPYTHON_DIR=${VMCS_PYTHON_INSTALL_DIR}"
     -DPROJECT_DIR=${PROJECT_SOURCE_DIR}
     -P ${CMAKE_CURRENT_SOURCE_DIR}/run_consumer.cmake)
 set_tests_properties(consumer.find_package PROPERTIES TIMEOUT 600 RUN_SERIAL TRUE)
