@@ -135,32 +135,6 @@ py::object settingValue(const Setting& s) {
       s.target);
 }
 
-const char* kindName(SettingKind k) {
-  switch (k) {
-    case SettingKind::Real:
-      return "real";
-    case SettingKind::Integer:
-      return "integer";
-    case SettingKind::Boolean:
-      return "boolean";
-    case SettingKind::Text:
-      return "text";
-    case SettingKind::Choice:
-      return "choice";
-    case SettingKind::Point:
-      return "point";
-    case SettingKind::OptionalPoint:
-      return "optional point";
-    case SettingKind::OptionalBox:
-      return "optional box";
-    case SettingKind::ChoiceList:
-      return "choice list";
-    case SettingKind::TextMap:
-      return "text map";
-  }
-  return "?";
-}
-
 /// The YAML text a scenario file would give for the Python value @p v of setting @p s:
 /// JSON (a subset of YAML) for numbers, strings, lists and mappings; None for the setting's
 /// "unset" word (or `~`), +inf for its infinity word.
@@ -250,7 +224,7 @@ void bindScenario(py::module_& m) {
             for (const Setting& s : l.rows()) {
               py::dict d;
               d["key"] = s.key;
-              d["type"] = kindName(s.kind);
+              d["type"] = swarm::settingTypeName(s);  // the reference's words
               d["unit"] = s.unit;
               d["doc"] = s.doc;
               d["value"] = settingValue(s);

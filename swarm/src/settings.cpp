@@ -61,7 +61,9 @@ std::string describeNode(const YAML::Node& n) {
   return "a mapping";
 }
 
-std::string kindName(const Setting& s) {
+}  // namespace
+
+std::string settingTypeName(const Setting& s) {
   switch (s.kind) {
     case SettingKind::Real:
       return "number";
@@ -86,6 +88,8 @@ std::string kindName(const Setting& s) {
   }
   return "?";
 }
+
+namespace {
 
 /// What a value of @p s must be, for messages and the reference.
 std::string expected(const Setting& s) {
@@ -645,8 +649,8 @@ std::string settingsReference(const SettingList& list) {
         break;
     }
     if (s.kind == SettingKind::Real && !s.word.empty()) allowed += ", or `" + s.word + "` (unlimited)";
-    os << "| `" << s.key << "` | " << kindName(s) << " | " << cell(s.unit) << " | `" << cell(settingText(s)) << "` | "
-       << cell(allowed) << " | " << cell(s.doc) << " |\n";
+    os << "| `" << s.key << "` | " << settingTypeName(s) << " | " << cell(s.unit) << " | `" << cell(settingText(s))
+       << "` | " << cell(allowed) << " | " << cell(s.doc) << " |\n";
   }
   return os.str();
 }

@@ -45,7 +45,7 @@ def test_every_key_reads_and_a_file_round_trips(source):
     keys = s.keys()
     assert len(keys) > 50 and "uvs.count" in keys and "seed" in keys
     settings = {x["key"]: x for x in s.settings()}
-    assert settings["network.range_m"]["unit"] == "m" and settings["network.range_m"]["type"] == "real"
+    assert settings["network.range_m"]["unit"] == "m" and settings["network.range_m"]["type"] == "number"
     for k in keys:  # every value reads back as plain Python, and writes back unchanged
         v = s.get(k)
         s.set(k, v)

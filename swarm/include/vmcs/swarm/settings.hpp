@@ -153,6 +153,10 @@ class SettingList {
 /// integers); false when @p text is not one or does not fit.
 [[nodiscard]] bool parseDecimal(const std::string& text, long long& out);
 
+/// What a setting holds, as the reference's type column says it ("number", "integer",
+/// "[x, y, z]", ...; docs/scenario-reference.md).
+[[nodiscard]] std::string settingTypeName(const Setting& s);
+
 /// The text a setting's current value is written as ("11.7", "[1, 2, 3]", "unlimited").
 [[nodiscard]] std::string settingText(const Setting& s);
 
