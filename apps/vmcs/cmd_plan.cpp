@@ -76,17 +76,10 @@ Command addPlanCommand(CLI::App& app) {
       if (r.solved) std::cout << ", length " << r.length << " m, " << r.waypoints.size() << " waypoints";
       std::cout << "\n" << std::defaultfloat;
       if (!json->empty()) {
-        nlohmann::json j{{"planner", q.planner},
-                         {"map", *map},
-                         {"solved", r.solved},
-                         {"status", r.status},
-                         {"planning_time_s", r.planningTime},
-                         {"simplification_time_s", r.simplificationTime},
-                         {"path_length_m", r.length},
-                         {"time_budget_s", q.timeBudget}};
-        nlohmann::json wps = nlohmann::json::array();
-        for (const auto& w : r.waypoints) wps.push_back({w.x(), w.y(), w.z()});
-        j["waypoints_m"] = wps;
+        nlohmann::json j = baselines::planResultJson(r);
+        j["planner"] = q.planner;
+        j["map"] = *map;
+        j["time_budget_s"] = q.timeBudget;
         std::ofstream f(*json);
         if (!f) throw mapping::InputError(*json + ": cannot write file");
         f << j.dump(2) << "\n";

@@ -18,6 +18,8 @@
 #include <ompl/util/Console.h>
 #include <ompl/util/RandomNumbers.h>
 
+#include <nlohmann/json.hpp>
+
 #include <chrono>
 #include <mutex>
 #include <sstream>
@@ -30,6 +32,17 @@ namespace og = ompl::geometric;
 
 std::vector<std::string> plannerNames() {
   return {"RRTConnect", "RRT", "RRTstar", "InformedRRTstar", "BITstar", "PRM", "PRMstar", "LazyPRMstar"};
+}
+
+nlohmann::json planResultJson(const PlanResult& r) {
+  nlohmann::json wps = nlohmann::json::array();
+  for (const auto& w : r.waypoints) wps.push_back({w.x(), w.y(), w.z()});
+  return nlohmann::json{{"solved", r.solved},
+                        {"status", r.status},
+                        {"planning_time_s", r.planningTime},
+                        {"simplification_time_s", r.simplificationTime},
+                        {"path_length_m", r.length},
+                        {"waypoints_m", wps}};
 }
 
 std::string endpointMessage(const mapping::Environment& env, double radius, const std::string& field,

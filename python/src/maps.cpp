@@ -38,16 +38,12 @@ PyMap mapOf(py::handle h) {
   throw py::type_error("map: expected a vmcs.Map or a path to a .bt/.ot file");
 }
 
+/// `vmcs plan --json`'s fields, the waypoints as an (n, 3) array.
 py::dict planResult(const baselines::PlanResult& r, const baselines::PlanRequest& q) {
-  py::dict d;
+  py::dict d = toPython(baselines::planResultJson(r));
   d["planner"] = q.planner;
-  d["solved"] = r.solved;
-  d["status"] = r.status;
-  d["planning_time_s"] = r.planningTime;
-  d["simplification_time_s"] = r.simplificationTime;
-  d["path_length_m"] = r.length;
   d["time_budget_s"] = q.timeBudget;
-  d["waypoints"] = pointsArray(r.waypoints.size(), [&](std::size_t i) -> const Vec3& { return r.waypoints[i]; });
+  d["waypoints_m"] = pointsArray(r.waypoints.size(), [&](std::size_t i) -> const Vec3& { return r.waypoints[i]; });
   return d;
 }
 
@@ -180,7 +176,7 @@ void bindMaps(py::module_& m) {
       py::arg("map"), py::arg("start"), py::arg("goal"), py::arg("planner") = "RRTConnect", py::arg("time") = 1.0,
       py::arg("radius") = 0.5, py::arg("simplify") = true, py::arg("seed") = 1,
       py::arg("params") = std::map<std::string, std::string>{}, py::arg("resolution_factor") = 0.5,
-      "One OMPL query (`vmcs plan`): a dict with solved, status, times and waypoints (an (n, 3) array, m).");
+      "One OMPL query: the fields of `vmcs plan --json` as a dict, waypoints_m an (n, 3) array (m).");
 }
 
 void bindPotentials(py::module_& m) {

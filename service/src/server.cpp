@@ -169,17 +169,6 @@ void checkPlanner(const std::string& planner) {
   throw RequestError(400, "planner", "planner: expected one of " + known + ", got '" + planner + "'");
 }
 
-json resultJson(const baselines::PlanResult& r) {
-  json wps = json::array();
-  for (const auto& w : r.waypoints) wps.push_back({w.x(), w.y(), w.z()});
-  return json{{"solved", r.solved},
-              {"status", r.status},
-              {"planning_time_s", r.planningTime},
-              {"simplification_time_s", r.simplificationTime},
-              {"path_length_m", r.length},
-              {"waypoints_m", wps}};
-}
-
 /// A refused start or goal is the client's error (422 naming the field); anything else is the answer.
 std::optional<Outcome> endpointError(const baselines::PlanResult& r, const mapping::Environment& env, double radius,
                                      const std::string& prefix) {
@@ -332,7 +321,7 @@ struct Server::Impl {
       const baselines::PlanResult r = plannerFor(map, seed).plan(q);
       if (auto bad = endpointError(r, world, q.bodyRadius, "")) return *bad;
       metrics.recordPlan(q.planner, r.solved);
-      json body = resultJson(r);
+      json body = baselines::planResultJson(r);
       body["planner"] = q.planner;
       body["map"] = map.name;
       body["seed"] = seed;
@@ -411,7 +400,7 @@ struct Server::Impl {
           const baselines::PlanResult r = entry->roadmap->plan(ends[i].first, ends[i].second, q.timeBudget, q.simplify);
           if (auto bad = endpointError(r, world, q.bodyRadius, "queries[" + std::to_string(i) + "].")) return *bad;
           metrics.recordPlan(q.planner, r.solved);
-          results.push_back(resultJson(r));
+          results.push_back(baselines::planResultJson(r));
         }
         // PRM grows its roadmap on every query: past the cap it goes (the next request grows
         // a new one), so a busy roadmap cannot take the memory without bound.
@@ -436,7 +425,7 @@ struct Server::Impl {
           const baselines::PlanResult r = planner.plan(one);
           if (auto bad = endpointError(r, world, q.bodyRadius, "queries[" + std::to_string(i) + "].")) return *bad;
           metrics.recordPlan(q.planner, r.solved);
-          results.push_back(resultJson(r));
+          results.push_back(baselines::planResultJson(r));
         }
       }
       std::size_t solved = 0;

@@ -34,7 +34,7 @@ def test_planning_with_two_ompl_planners(source, cli, tmp_path):
     start, goal = (5, 5, 2), (90, 90, 5)
     for planner in ("RRTConnect", "BITstar"):
         r = vmcs.plan(forest, start, goal, planner=planner, time=0.5, seed=2)
-        w = r["waypoints"]
+        w = r["waypoints_m"]
         assert r["solved"] and w.shape[1] == 3 and len(w) >= 2
         assert np.allclose(w[0], start) and np.allclose(w[-1], goal)
         assert all(forest.is_free(p, 0.5) for p in w)
@@ -42,7 +42,7 @@ def test_planning_with_two_ompl_planners(source, cli, tmp_path):
     # RRTConnect stops at its first solution: the same seed gives the CLI's path.
     cli("plan", "--map", source / "maps/forest.bt", "--from", "5,5,2", "--to", "90,90,5", "--seed", "2",
         "--json", tmp_path / "p.json")
-    assert np.array_equal(vmcs.plan(str(source / "maps/forest.bt"), start, goal, seed=2)["waypoints"],
+    assert np.array_equal(vmcs.plan(str(source / "maps/forest.bt"), start, goal, seed=2)["waypoints_m"],
                           np.array(json.loads((tmp_path / "p.json").read_text())["waypoints_m"]))
     with pytest.raises(ValueError, match="start"):
         vmcs.plan(forest, (-50, 5, 2), goal)

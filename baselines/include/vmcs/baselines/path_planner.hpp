@@ -6,6 +6,8 @@
 
 #include "vmcs/mapping/environment.hpp"
 
+#include <nlohmann/json_fwd.hpp>
+
 #include <cstdint>
 #include <map>
 #include <string>
@@ -52,6 +54,10 @@ inline constexpr ValueRange kResolutionFactorRange{0.01, 10.0};  ///< fraction o
 /// (RADIUSFIELD) from obstacles".
 [[nodiscard]] std::string endpointMessage(const mapping::Environment& env, double radius, const std::string& field,
                                           const std::string& radiusField);
+
+/// A result as `vmcs plan --json`, the service's /v1/plan and the Python `plan()` give it:
+/// solved, status, planning_time_s, simplification_time_s, path_length_m, waypoints_m.
+[[nodiscard]] nlohmann::json planResultJson(const PlanResult& r);
 
 /// Planner names accepted by PathPlanner::plan.
 [[nodiscard]] std::vector<std::string> plannerNames();
