@@ -157,7 +157,11 @@ class PyAgentController final : public swarm::Controller {
         throw;
       }
       raw->obs = nullptr;  // an observation kept past its call raises instead of reading freed memory
-      ops[i].velocity = toVec3(d, ("scheme '" + name_ + "': decide() of UV " + std::to_string(i)).c_str());
+      try {
+        ops[i].velocity = toVec3(d, "");
+      } catch (const py::value_error& e) {  // the message is built only when it is needed: not per decision
+        throw py::value_error("scheme '" + name_ + "': decide() of UV " + std::to_string(i) + e.what());
+      }
       ops[i].levels.clear();
     }
     stats_.decisions += static_cast<long long>(ops.size());

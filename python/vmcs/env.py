@@ -193,6 +193,7 @@ class ParallelEnv:
 
     def _observations(self) -> dict:
         out = {}
+        linked = self._sim.gateway_links
         for i, a in self._indexed():
             o = self._sim.observation(i)
             p = o["position"]
@@ -200,7 +201,7 @@ class ParallelEnv:
             v[0:3] = o["gateway"] - p
             v[3:6] = o["station"] - p
             v[6] = o["load"] / self.capacity
-            v[7] = 1.0 if self._sim.gateway_links[i] else 0.0
+            v[7] = 1.0 if linked[i] else 0.0
             base = 8
             nb = o["neighbor_positions"] - p
             for j, k in enumerate(np.argsort((nb ** 2).sum(axis=1))[: self.k]):
