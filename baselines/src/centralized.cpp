@@ -21,7 +21,12 @@ constexpr std::array<std::pair<bool, const char*>, 2> kUnknownNames{{{true, "occ
 void RoutePlanningOptions::describe(swarm::SettingList& l) {
   using swarm::SettingRange;
   l.text("planner", planner, "scheme centralized-ompl: OMPL planner (vmcs plan --help lists them)")
-      .real("time_budget_s", timeBudget, "s", SettingRange::closed(1e-3, 60.0), "planning time per route")
+      .real("time_budget_s", timeBudget, "s", SettingRange::closed(1e-3, 60.0),
+            "wall-clock cap on planning per route: a route it cuts short (routes_cut_by_clock) makes the run "
+            "depend on the machine")
+      .integer("iteration_budget", iterationBudget, "", SettingRange::closed(0, 1e8),
+               "planner iterations per route, for solving and again for simplifying: ends planning by a count, "
+               "so runs depend on their seed alone (0 = the clock alone, time_budget_s)")
       .boolean("simplify", simplify, "shortcut and smooth each path")
       .boolean("planning_time_as_delay", planningTimeAsDelay,
                "planning time adds to the command delay (wall clock: not reproducible)")
@@ -285,8 +290,8 @@ swarm::RouteView CentralizedController::route(swarm::UvId id) const {
 
 std::vector<std::pair<std::string, long long>> CentralizedController::counters() const {
   if (routes_.env == nullptr) return {};
-  std::vector<std::pair<std::string, long long>> c{{"routes_planned", routesPlanned_},
-                                                   {"routes_failed", routesFailed_}};
+  std::vector<std::pair<std::string, long long>> c{
+      {"routes_planned", routesPlanned_}, {"routes_failed", routesFailed_}, {"routes_cut_by_clock", routesCutByClock_}};
   if (sensed()) {
     c.emplace_back("map_copies", mapUpdates_);
     c.emplace_back("sensor_stop_steps", sensorStops_);
@@ -429,11 +434,13 @@ Vec3 CentralizedController::routeVelocity(std::size_t i, const Vec3& position, c
     q.to = goal;
     q.planner = routes_.planning.planner;
     q.timeBudget = routes_.planning.timeBudget;
+    q.iterationBudget = routes_.planning.iterationBudget;
     q.bodyRadius = routes_.bodyRadius;
     q.simplify = routes_.planning.simplify;
     q.params = routes_.planning.params;
     const PlanResult res = planner_->plan(q);
     ++routesPlanned_;
+    if (res.clockCut) ++routesCutByClock_;
     r.escapeWaypoint = 0;
     if (res.solved) {
       r.waypoints = res.waypoints;

@@ -20,6 +20,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include <atomic>
 #include <chrono>
 #include <mutex>
 #include <sstream>
@@ -118,18 +119,69 @@ bool bodyValid(const mapping::Aabb& b, mapping::BodyChecker& checker, const Vec3
   return !checker.collides(p);
 }
 
-/// Solves the query set up in @p ss and fills @p out (status, times, path).
-void solveInto(og::SimpleSetup& ss, double timeBudget, bool simplify, PlanResult& out) {
-  const ob::PlannerStatus st = ss.solve(timeBudget);
+/// Ends a solve or a simplification after @p iterations checks (0: never by count) or at
+/// @p seconds from now, whichever comes first; clockCut() tells whether the clock did. Checked
+/// from PRM's second thread too, hence the atomics.
+class Budget {
+ public:
+  Budget(std::uint64_t iterations, double seconds)
+      : iterations_(iterations),
+        deadline_(std::chrono::steady_clock::now() + std::chrono::duration_cast<std::chrono::steady_clock::duration>(
+                                                         std::chrono::duration<double>(seconds))) {}
+  [[nodiscard]] ob::PlannerTerminationCondition condition() {
+    return ob::PlannerTerminationCondition([this] {
+      if (ended_.load(std::memory_order_relaxed)) return true;
+      if (iterations_ > 0 && checks_.fetch_add(1, std::memory_order_relaxed) + 1 > iterations_) {
+        ended_.store(true, std::memory_order_relaxed);
+        return true;
+      }
+      if (std::chrono::steady_clock::now() >= deadline_) {
+        clockCut_.store(true, std::memory_order_relaxed);
+        ended_.store(true, std::memory_order_relaxed);
+        return true;
+      }
+      return false;
+    });
+  }
+  [[nodiscard]] bool clockCut() const { return clockCut_.load(std::memory_order_relaxed); }
+  [[nodiscard]] std::uint64_t checks() const { return std::min(checks_.load(std::memory_order_relaxed), iterations_); }
+
+ private:
+  std::uint64_t iterations_;
+  std::chrono::steady_clock::time_point deadline_;
+  std::atomic<std::uint64_t> checks_{0};
+  std::atomic<bool> ended_{false}, clockCut_{false};
+};
+
+/// Solves the query set up in @p ss and fills @p out (status, times, path). Without an
+/// iteration budget the clock alone ends solving, and simplifying gets what is left of it
+/// (OMPL's own timed conditions); with one, each ends by its count or by the clock as a cap.
+void solveInto(og::SimpleSetup& ss, double timeBudget, std::uint64_t iterationBudget, bool simplify, PlanResult& out) {
+  ob::PlannerStatus st;
+  if (iterationBudget == 0) {
+    st = ss.solve(timeBudget);
+  } else {
+    Budget b(iterationBudget, timeBudget);
+    st = ss.solve(b.condition());
+    out.clockCut = b.clockCut();
+    out.iterations = b.checks();
+  }
   out.planningTime = ss.getLastPlanComputationTime();
   if (st != ob::PlannerStatus::EXACT_SOLUTION) {
+    const bool byCount = iterationBudget > 0 && !out.clockCut;
     out.status = st == ob::PlannerStatus::APPROXIMATE_SOLUTION || st == ob::PlannerStatus::TIMEOUT
-                     ? "no solution within the time budget"
+                     ? (byCount ? "no solution within the iteration budget" : "no solution within the time budget")
                      : std::string("no solution (") + st.asString() + ")";
     return;
   }
   if (simplify) {
-    ss.simplifySolution(std::max(0.0, timeBudget - out.planningTime));
+    if (iterationBudget == 0) {
+      ss.simplifySolution(std::max(0.0, timeBudget - out.planningTime));
+    } else {
+      Budget b(iterationBudget, std::max(0.0, timeBudget - out.planningTime));
+      ss.simplifySolution(b.condition());
+      out.clockCut = out.clockCut || b.clockCut();
+    }
     out.simplificationTime = ss.getLastSimplificationTime();
   }
   og::PathGeometric& path = ss.getSolutionPath();
@@ -247,7 +299,7 @@ PlanResult PathPlanner::plan(const PlanRequest& q) {
     });
     lock.unlock();
   }
-  solveInto(ss, q.timeBudget, q.simplify, out);
+  solveInto(ss, q.timeBudget, q.iterationBudget, q.simplify, out);
   return out;
 }
 
@@ -407,7 +459,7 @@ PlanResult Roadmap::plan(const Vec3& from, const Vec3& to, double timeBudget, bo
   m.ss->setStartAndGoalStates(start, goal);  // before setup(): OMPL 1.5 crashes on setup without a goal
   m.ss->setup();
   ++queries_;
-  solveInto(*m.ss, timeBudget, simplify, out);
+  solveInto(*m.ss, timeBudget, 0, simplify, out);
   return out;
 }
 

@@ -103,7 +103,8 @@ vmcs:
     saturation: 20  # |A| giving max_dbm
 routes:
   planner: RRTConnect  # scheme centralized-ompl: OMPL planner (vmcs plan --help lists them)
-  time_budget_s: 0.2  # planning time per route
+  time_budget_s: 0.2  # wall-clock cap on planning per route: a route it cuts short (routes_cut_by_clock) makes the run depend on the machine
+  iteration_budget: 2000  # planner iterations per route, for solving and again for simplifying: ends planning by a count, so runs depend on their seed alone (0 = the clock alone, time_budget_s)
   simplify: true  # shortcut and smooth each path
   planning_time_as_delay: false  # planning time adds to the command delay (wall clock: not reproducible)
   params: {}

@@ -108,6 +108,57 @@ TEST(PathPlanner, UnreachableGoalEndsWithinTheBudget) {
   EXPECT_FALSE(r.solved);
   EXPECT_EQ(r.status, "no solution within the time budget");
   EXPECT_LE(r.planningTime, 0.3 + 0.2);
+  EXPECT_FALSE(r.clockCut);  // without an iteration budget the clock is the budget, not a cap
+  // With an iteration budget the count ends the query, whatever the machine's speed: the same
+  // number of iterations every time, and the clock (a 60 s cap here) never decides.
+  q.iterationBudget = 300;
+  q.timeBudget = 60;
+  const auto a = p.plan(q);
+  EXPECT_FALSE(a.solved);
+  EXPECT_EQ(a.status, "no solution within the iteration budget");
+  EXPECT_FALSE(a.clockCut);
+  EXPECT_EQ(a.iterations, 300u);
+  EXPECT_LT(a.planningTime, 30.0);
+  // The cap still ends a query whose count is out of reach, and says so.
+  q.iterationBudget = baselines::kMaxIterationBudget;
+  q.timeBudget = 0.05;
+  const auto c = p.plan(q);
+  EXPECT_FALSE(c.solved);
+  EXPECT_TRUE(c.clockCut);
+  EXPECT_EQ(c.status, "no solution within the time budget");
+  EXPECT_LT(c.iterations, baselines::kMaxIterationBudget);
+}
+
+TEST(PathPlanner, AnIterationBudgetGivesTheSameRouteHoweverSlowTheMachine) {
+  // The TSan job once saw a centralized-ompl sweep differ between 1 and 2 threads: a query
+  // slowed down by the instrumentation was cut by its 0.2 s clock budget. With an iteration
+  // budget, a query planned while another thread keeps the cores busy gives the same path.
+  const auto w = forest();
+  baselines::PlanRequest q;
+  q.from = Vec3(10, 10, 5);
+  q.to = Vec3(90, 85, 20);
+  q.iterationBudget = 2000;
+  q.timeBudget = 60;
+  baselines::PathPlanner quiet(*w, w->resolution(), 9);
+  const auto a = quiet.plan(q);
+  ASSERT_TRUE(a.solved) << a.status;
+  EXPECT_FALSE(a.clockCut);
+  EXPECT_GT(a.iterations, 0u);
+  std::atomic<bool> stop{false};
+  std::thread busy([&] {
+    baselines::PathPlanner other(*w, w->resolution(), 3);
+    baselines::PlanRequest o = q;
+    o.to = Vec3(20, 80, 30);
+    while (!stop) (void)other.plan(o);
+  });
+  baselines::PathPlanner loaded(*w, w->resolution(), 9);
+  const auto b = loaded.plan(q);
+  stop = true;
+  busy.join();
+  ASSERT_TRUE(b.solved) << b.status;
+  EXPECT_EQ(a.iterations, b.iterations);
+  ASSERT_EQ(a.waypoints.size(), b.waypoints.size());
+  for (std::size_t i = 0; i < a.waypoints.size(); ++i) EXPECT_EQ(a.waypoints[i], b.waypoints[i]) << i;
 }
 
 TEST(PathPlanner, ShippedMapPathsHaveNoCollisionAtFourTimesFinerResolution) {

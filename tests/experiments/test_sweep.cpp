@@ -121,11 +121,13 @@ TEST(Sweep, ResultsDoNotDependOnThreadsShardsOrResumption) {
 
 TEST(Sweep, PlannedRunsDoNotDependOnThreads) {
   // centralized-ompl in the forest: OMPL's random numbers are reseeded per query under one
-  // lock (PathPlanner), so two threads give the one-thread results.
+  // lock (PathPlanner), so two threads give the one-thread results. Routes end by their
+  // iteration budget, never by the clock: the wall-clock cap is out of reach even under TSan
+  // (with the default 0.2 s cap a slowed-down query could be cut short, and the run with it).
   const fs::path p = dir() / "ompl.yaml";
   std::ofstream(p) << "name: ompl\nseed: 5\nseeds: 4\nbase: " << VMCS_SOURCE_DIR << "/maps/forest.yaml\n"
                    << "scenario:\n  time:\n    timeout_s: 8\n  uvs:\n    count: 4\n  mission:\n    targets: 2\n"
-                      "schemes: [centralized-ompl]\n";
+                      "  routes:\n    time_budget_s: 60\nschemes: [centralized-ompl]\n";
   const auto e = experiments::loadExperiment(p.string());
   const fs::path one = dir() / "ompl1.jsonl", two = dir() / "ompl2.jsonl";
   ASSERT_EQ(sweepFresh(e, one, 1), 4);
@@ -141,6 +143,9 @@ TEST(Sweep, PlannedRunsDoNotDependOnThreads) {
       r->erase("cpu_time_s");
     }
     EXPECT_EQ(j, o) << "run " << k;
+    // The claim holds only where no route was cut by the clock: none was, and routes were planned.
+    EXPECT_EQ(j["scheme_counters"]["routes_cut_by_clock"], 0) << "run " << k;
+    EXPECT_GT(j["scheme_counters"]["routes_planned"].get<long long>(), 0) << "run " << k;
   }
 }
 

@@ -45,8 +45,16 @@ struct RoutePlanningOptions {
   /// (and only after new scans); a UV that stopped short of an obstacle is replanned on the next.
   double mapUpdateInterval = 1.0;      ///< s
   std::string planner = "RRTConnect";  ///< OMPL planner name (vmcs plan --help lists them)
-  double timeBudget = 0.2;             ///< s of planning per route
-  bool simplify = true;                ///< shortcut and smooth each path
+  /// s: wall-clock cap per route; a route it cuts short is counted (routes_cut_by_clock) and
+  /// makes the run depend on the machine's speed.
+  double timeBudget = 0.2;
+  /// Planner iterations per route, for solving and again for simplifying (PlanRequest::
+  /// iterationBudget): the budget that ends a route's planning, so a run depends only on its
+  /// seed; 0 = the clock alone (timeBudget). RRTConnect solves the shipped worlds' routes in at
+  /// most a few dozen iterations of about 15 us each; 2000 leave it room, end a route with no
+  /// path in about 30 ms, and stay well inside the 0.2 s cap.
+  std::uint64_t iterationBudget = 2000;
+  bool simplify = true;  ///< shortcut and smooth each path
   /// Count the station's planning time as extra command delay (the UV waits that long
   /// before it moves). Wall-clock time: runs are then not reproducible bit for bit.
   bool planningTimeAsDelay = false;
@@ -91,11 +99,13 @@ class CentralizedController final : public swarm::Controller {
   [[nodiscard]] std::string name() const override { return routes_.env ? "centralized-ompl" : "centralized"; }
   [[nodiscard]] long long routesPlanned() const { return routesPlanned_; }
   [[nodiscard]] long long routesFailed() const { return routesFailed_; }
+  /// Routes whose planning or simplification the time budget ended before the iteration budget.
+  [[nodiscard]] long long routesCutByClock() const { return routesCutByClock_; }
   /// With routes.map sensed: planning copies of the station's map made, and steps a UV's own
   /// sensor stopped it short of an obstacle the station had not mapped.
   [[nodiscard]] long long mapUpdates() const { return mapUpdates_; }
   [[nodiscard]] long long sensorStops() const { return sensorStops_; }
-  /// routes_planned and routes_failed (with OMPL routes); map_copies and sensor_stop_steps
+  /// routes_planned, routes_failed and routes_cut_by_clock (with OMPL routes); map_copies and sensor_stop_steps
   /// (routes.map sensed).
   [[nodiscard]] std::vector<std::pair<std::string, long long>> counters() const override;
 
@@ -162,7 +172,7 @@ class CentralizedController final : public swarm::Controller {
   RouteOptions routes_;
   std::unique_ptr<class PathPlanner> planner_;
   std::vector<Route> route_;
-  long long routesPlanned_ = 0, routesFailed_ = 0;
+  long long routesPlanned_ = 0, routesFailed_ = 0, routesCutByClock_ = 0;
   long long sensorStops_ = 0;                            // steps a UV's own sensor stopped it (routes.map sensed)
   std::unique_ptr<mapping::OccupancyWorld> sensedCopy_;  // planning copy of the station's map
   long long sensedRevision_ = -1;

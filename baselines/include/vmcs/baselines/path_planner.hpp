@@ -23,8 +23,14 @@ struct PlanRequest {
   Vec3 to = Vec3::Zero();
   std::string planner = "RRTConnect";  ///< see plannerNames()
   double timeBudget = 1.0;             ///< s of planning time at most
-  bool simplify = true;                ///< shortcut + smooth the path after solving
-  double bodyRadius = 0.5;             ///< UV sphere radius, m
+  /// Planner iterations at most (turns of the planner's loop: OMPL termination checks), for
+  /// solving and again for simplifying; 0 = the clock alone (timeBudget). With a budget a
+  /// query's answer depends only on its seed, as long as timeBudget (then a wall-clock cap)
+  /// does not end it first (PlanResult::clockCut); for the single-threaded planners only
+  /// (PRM and PRMstar grow their roadmap in a second thread that counts too).
+  std::uint64_t iterationBudget = 0;
+  bool simplify = true;     ///< shortcut + smooth the path after solving
+  double bodyRadius = 0.5;  ///< UV sphere radius, m
   /// Motion validity is checked every `resolutionFactor` x (map resolution) along edges
   /// (OMPL's default, 1% of the space extent, is 1 m on a 100 m map: too coarse).
   double resolutionFactor = 0.5;
@@ -36,8 +42,13 @@ struct PlanResult {
   std::string status;         ///< "solved", "invalid start", "invalid goal", "no solution within the time budget", ...
   double planningTime = 0.0;  ///< s
   double simplificationTime = 0.0;  ///< s
-  double length = 0.0;              ///< m, of the returned path
-  std::vector<Vec3> waypoints;      ///< m, from start to goal
+  /// The time budget, not the iteration budget, ended solving or simplifying: the answer
+  /// then depends on the machine's speed (always false without an iteration budget, where
+  /// the clock is the budget).
+  bool clockCut = false;
+  std::uint64_t iterations = 0;  ///< termination checks while solving (the iteration budget's count)
+  double length = 0.0;           ///< m, of the returned path
+  std::vector<Vec3> waypoints;   ///< m, from start to goal
 };
 
 /// Accepted ranges of a query's numbers (the CLI's flags and the service's fields).
@@ -45,9 +56,10 @@ struct ValueRange {
   double min, max;
   [[nodiscard]] bool contains(double v) const { return v >= min && v <= max; }
 };
-inline constexpr ValueRange kTimeBudgetRange{1e-3, 3600.0};      ///< s
-inline constexpr ValueRange kBodyRadiusRange{1e-3, 100.0};       ///< m
-inline constexpr ValueRange kResolutionFactorRange{0.01, 10.0};  ///< fraction of the map resolution
+inline constexpr ValueRange kTimeBudgetRange{1e-3, 3600.0};        ///< s
+inline constexpr ValueRange kBodyRadiusRange{1e-3, 100.0};         ///< m
+inline constexpr ValueRange kResolutionFactorRange{0.01, 10.0};    ///< fraction of the map resolution
+inline constexpr std::uint64_t kMaxIterationBudget = 100'000'000;  ///< planner iterations
 
 /// The message for a start (@p field) or goal PathPlanner::plan refused as outside the map or
 /// in an obstacle: "FIELD: expected a point inside the map [min] to [max] m, at least R m
