@@ -37,12 +37,29 @@ Command addServeCommand(CLI::App& app) {
   app.add_option("--mission-runners", o->missionRunners, "Missions run at once")->capture_default_str();
   app.add_option("--mission-queue", o->missionQueueCapacity, "Missions that may wait before 503")
       ->capture_default_str();
-  app.add_option("--connections", o->connectionThreads,
-                 "HTTP connections served at once (a keep-alive client holds one)")
+  app.add_option("--connections", o->maxConnections, "HTTP connections open at once (one more gets 503 and is closed)")
+      ->capture_default_str();
+  app.add_option("--handlers", o->handlerThreads,
+                 "Requests answered at once (a plan request waits for its worker); more wait their turn")
+      ->capture_default_str();
+  app.add_option("--max-header-bytes", o->maxHeaderBytes, "Largest request line and headers, bytes (larger: 431)")
       ->capture_default_str();
   app.add_option("--max-body-bytes", o->maxBodyBytes, "Largest JSON/YAML request body, bytes")->capture_default_str();
   app.add_option("--max-upload-bytes", o->maxUploadBytes, "Largest uploaded map, bytes")->capture_default_str();
+  app.add_option("--max-json-depth", o->maxJsonDepth, "Deepest nesting of a JSON body (deeper: 400)")
+      ->capture_default_str();
+  app.add_option("--read-timeout", o->readTimeoutS,
+                 "A request (line, headers, body) not read whole this long after it began gets 408, s")
+      ->capture_default_str();
+  app.add_option("--idle-timeout", o->idleTimeoutS, "An idle keep-alive connection is closed after this, s")
+      ->capture_default_str();
   app.add_option("--request-timeout", o->requestTimeoutS, "A plan request unanswered this long gets 504, s")
+      ->capture_default_str();
+  app.add_option("--max-mission-wall-s", o->maxMissionWallS,
+                 "A mission ends after this much wall-clock time (end_reason wall_budget), s")
+      ->capture_default_str();
+  app.add_option("--max-mission-series-mb", o->maxMissionSeriesMb,
+                 "A mission whose time series would need more memory is refused (400), MB")
       ->capture_default_str();
   app.add_option("--max-plan-time", o->maxPlanTimeS, "Largest planning budget (time_s) a request may ask, s")
       ->capture_default_str();

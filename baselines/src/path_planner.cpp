@@ -23,6 +23,7 @@
 #include <atomic>
 #include <chrono>
 #include <mutex>
+#include <optional>
 #include <sstream>
 #include <stdexcept>
 
@@ -80,21 +81,63 @@ Vec3 toVec(const ob::State* s) {
   return {r->values[0], r->values[1], r->values[2]};
 }
 
+/// The bounds of an OMPL range suggestion "lo:step:hi" or "lo:hi" (nullopt for a list "0,1"
+/// or anything else).
+std::optional<std::pair<double, double>> suggestedBounds(const std::string& range) {
+  const std::size_t first = range.find(':');
+  if (first == std::string::npos) return std::nullopt;
+  const std::size_t last = range.rfind(':');
+  try {
+    std::size_t used = 0;
+    const std::string loText = range.substr(0, first), hiText = range.substr(last + 1);
+    const double lo = std::stod(loText, &used);
+    if (used != loText.size()) return std::nullopt;
+    const double hi = std::stod(hiText, &used);
+    if (used != hiText.size()) return std::nullopt;
+    return std::pair{lo, hi};
+  } catch (const std::exception&) {
+    return std::nullopt;
+  }
+}
+
+/// "[0, 10000]" for "0.:1.:10000."; a list ("0,1") as it is.
+std::string describeRange(const std::string& range) {
+  if (const auto b = suggestedBounds(range))
+    return "[" + mapping::formatNumber(b->first) + ", " + mapping::formatNumber(b->second) + "]";
+  return "{" + range + "}";
+}
+
+/// Whether @p value lies within OMPL's range suggestion @p range (numbers within lo:hi; a
+/// list or no suggestion: whatever OMPL itself read).
+bool withinSuggestedRange(const std::string& value, const std::string& range) {
+  const auto b = suggestedBounds(range);
+  if (!b) return true;
+  try {
+    std::size_t used = 0;
+    const double x = std::stod(value, &used);
+    return used == value.size() && std::isfinite(x) && x >= b->first && x <= b->second;
+  } catch (const std::exception&) {
+    return false;
+  }
+}
+
 /// Sets OMPL planner parameters by name; throws std::invalid_argument naming the one refused.
 void setParams(ob::Planner& planner, const std::string& name, const std::map<std::string, std::string>& params) {
   for (const auto& [k, v] : params) {
     if (!planner.params().hasParam(k))
-      throw std::invalid_argument("planner parameter '" + k + "' is not one of " + name + "'s");
+      throw std::invalid_argument("planner parameter '" + mapping::quoteValue(k) + "' is not one of " + name + "'s");
     bool ok = false;
     try {
       ok = planner.params().setParam(k, v);
     } catch (const std::exception&) {  // OMPL throws, not returns false, for a number it cannot read
       ok = false;
     }
+    const std::string range = planner.params().getParam(k)->getRangeSuggestion();
+    if (ok) ok = withinSuggestedRange(v, range);
     if (!ok) {
-      const std::string range = planner.params().getParam(k)->getRangeSuggestion();
-      throw std::invalid_argument("planner parameter '" + k + "': expected a value " +
-                                  (range.empty() ? std::string("OMPL accepts") : "in " + range) + ", got '" + v + "'");
+      throw std::invalid_argument("planner parameter '" + mapping::quoteValue(k) + "': expected a value " +
+                                  (range.empty() ? std::string("OMPL accepts") : "in " + describeRange(range)) +
+                                  ", got '" + mapping::quoteValue(v) + "'");
     }
   }
 }
@@ -169,6 +212,9 @@ void solveInto(og::SimpleSetup& ss, double timeBudget, std::uint64_t iterationBu
   out.planningTime = ss.getLastPlanComputationTime();
   if (st != ob::PlannerStatus::EXACT_SOLUTION) {
     const bool byCount = iterationBudget > 0 && !out.clockCut;
+    out.outcome = st == ob::PlannerStatus::APPROXIMATE_SOLUTION || st == ob::PlannerStatus::TIMEOUT
+                      ? PlanStatus::NoSolution
+                      : PlanStatus::Failed;
     out.status = st == ob::PlannerStatus::APPROXIMATE_SOLUTION || st == ob::PlannerStatus::TIMEOUT
                      ? (byCount ? "no solution within the iteration budget" : "no solution within the time budget")
                      : std::string("no solution (") + st.asString() + ")";
@@ -186,6 +232,7 @@ void solveInto(og::SimpleSetup& ss, double timeBudget, std::uint64_t iterationBu
   }
   og::PathGeometric& path = ss.getSolutionPath();
   out.solved = true;
+  out.outcome = PlanStatus::Solved;
   out.status = "solved";
   out.length = path.length();
   for (std::size_t i = 0; i < path.getStateCount(); ++i)
@@ -223,6 +270,17 @@ std::mutex& omplMutex() {
 
 using namespace detail;
 
+void checkPlannerParams(const std::string& planner, const std::map<std::string, std::string>& params) {
+  // A planner of its own over a unit box: OMPL objects draw seeds from the process-wide
+  // generator as they are made, hence the lock (every query reseeds it under the lock).
+  const std::lock_guard<std::mutex> lock(omplMutex());
+  mapping::Aabb unit;
+  unit.max = Vec3::Ones();
+  auto si = std::make_shared<ob::SpaceInformation>(boxSpace(unit));
+  const ob::PlannerPtr p = makePlanner(planner, si);
+  setParams(*p, planner, params);
+}
+
 PathPlanner::PathPlanner(const mapping::Environment& env, double mapResolution, std::uint64_t seed)
     : env_(&env), resolution_(mapResolution), seed_(seed) {
   static std::once_flag once;
@@ -256,10 +314,12 @@ PlanResult PathPlanner::plan(const PlanRequest& q) {
   if (!(q.timeBudget > 0.0) || !std::isfinite(q.timeBudget))
     throw std::invalid_argument("time: expected a budget > 0 s");
   if (!valid(q.from, q.bodyRadius)) {
+    out.outcome = PlanStatus::InvalidStart;
     out.status = "invalid start (outside the map or in collision)";
     return out;
   }
   if (!valid(q.to, q.bodyRadius)) {
+    out.outcome = PlanStatus::InvalidGoal;
     out.status = "invalid goal (outside the map or in collision)";
     return out;
   }
@@ -440,10 +500,12 @@ PlanResult Roadmap::plan(const Vec3& from, const Vec3& to, double timeBudget, bo
   if (!(timeBudget > 0.0) || !std::isfinite(timeBudget)) throw std::invalid_argument("time: expected a budget > 0 s");
   Impl& m = *impl_;
   if (!m.valid(from)) {
+    out.outcome = PlanStatus::InvalidStart;
     out.status = "invalid start (outside the map or in collision)";
     return out;
   }
   if (!m.valid(to)) {
+    out.outcome = PlanStatus::InvalidGoal;
     out.status = "invalid goal (outside the map or in collision)";
     return out;
   }

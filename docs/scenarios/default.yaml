@@ -56,6 +56,7 @@ time:
   timeout_s: 60  # a run stops here
   sample_interval_s: 0.1  # between timeseries.csv rows
   uv_sample_interval_s: 0.1  # between uvs.csv rows
+  max_wall_s: 0  # wall-clock budget of a run: it ends there (end_reason wall_budget) and then depends on the machine; 0 = none
 sensor:
   enabled: true  # ray-cast obstacle sensing (worlds with obstacles only)
   pattern: sphere  # sphere: Fibonacci sphere; grid: azimuth x elevation

@@ -12,6 +12,26 @@ std::string formatNumber(double v) {
   return os.str();
 }
 
+std::string quoteValue(std::string_view text, std::size_t maxChars) {
+  std::string out;
+  std::size_t shown = 0;
+  for (const char ch : text) {
+    if (shown == maxChars) break;
+    const auto c = static_cast<unsigned char>(ch);
+    if (c < 0x20 || c == 0x7f) {
+      static constexpr const char* kHex = "0123456789abcdef";
+      out += "\\x";
+      out += kHex[c >> 4U];
+      out += kHex[c & 15U];
+    } else {
+      out += ch;
+    }
+    ++shown;
+  }
+  if (text.size() > maxChars) out += "... (" + std::to_string(text.size()) + " characters)";
+  return out;
+}
+
 bool Environment::isFree(const Vec3& p, double radius) const {
   const Aabb b = bounds();
   const Vec3 r = Vec3::Constant(radius);

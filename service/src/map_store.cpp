@@ -40,8 +40,9 @@ void MapStore::checkName(const std::string& name, const std::string& field) cons
                       "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz"
                       "0123456789_.-") == std::string::npos;
   if (!ok) {
-    throw RequestError(
-        400, field, field + ": expected a map name of letters, digits, '_', '-' and '.' (no path), got '" + name + "'");
+    throw RequestError(400, field,
+                       field + ": expected a map name of letters, digits, '_', '-' and '.' (no path), got '" +
+                           mapping::quoteValue(name) + "'");
   }
 }
 
@@ -133,8 +134,8 @@ MapStore::Entry MapStore::get(const std::string& name, const std::string& field)
     std::string loaded;
     for (const auto& [k, v] : maps_) loaded += (loaded.empty() ? "" : ", ") + k;
     throw RequestError(404, field,
-                       field + ": no loaded map '" + name + "' (loaded: " + (loaded.empty() ? "none" : loaded) +
-                           "; POST /v1/maps {\"name\": ...} loads one)");
+                       field + ": no loaded map '" + mapping::quoteValue(name) + "' (loaded: " +
+                           (loaded.empty() ? "none" : loaded) + "; POST /v1/maps {\"name\": ...} loads one)");
   }
   return it->second;
 }

@@ -6,9 +6,15 @@
 #include "vmcs/swarm/run_output.hpp"
 #include "vmcs/swarm/simulator.hpp"
 
+#include <fcntl.h>
 #include <sqlite3.h>
+#include <sys/file.h>
+#include <unistd.h>
 
+#include <array>
+#include <cerrno>
 #include <chrono>
+#include <cstring>
 #include <ctime>
 #include <fstream>
 #include <iostream>
@@ -104,12 +110,37 @@ std::string readWhole(const fs::path& p) {
   return os.str();
 }
 
+/// The data folder's lock: `serve.lock` inside it, flocked for the server's life and naming
+/// its holder. The folder is the thing locked (its file inside it), so every spelling of the
+/// folder (a symlink, a relative path) meets the same lock. Returns the held descriptor.
+int lockDataDir(const fs::path& dataDir) {
+  const fs::path file = dataDir / "serve.lock";
+  const int fd = ::open(file.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
+  if (fd < 0)
+    throw mapping::InputError("--data-dir: cannot create " + file.string() + " (" + std::strerror(errno) + ")");
+  if (::flock(fd, LOCK_EX | LOCK_NB) != 0) {
+    std::string holder(256, '\0');
+    const ssize_t n = ::pread(fd, holder.data(), holder.size(), 0);
+    holder.resize(n > 0 ? static_cast<std::size_t>(n) : 0);
+    ::close(fd);
+    throw mapping::InputError("--data-dir: " + dataDir.string() + " is in use by another vmcs serve (" +
+                              (holder.empty() ? std::string("holder unknown") : mapping::quoteValue(holder, 120)) +
+                              "); stop it, or give this server a folder of its own");
+  }
+  std::array<char, 256> host{};
+  ::gethostname(host.data(), host.size() - 1);
+  const std::string me = "pid " + std::to_string(::getpid()) + " on " + host.data();
+  if (::ftruncate(fd, 0) == 0) (void)!::pwrite(fd, me.data(), me.size(), 0);
+  return fd;
+}
+
 }  // namespace
 
 MissionStore::MissionStore(const fs::path& dataDir, int runners, std::size_t queueCapacity) : dataDir_(dataDir) {
   std::error_code ec;
   if (!fs::is_directory(dataDir, ec))
     throw mapping::InputError("--data-dir: expected an existing folder, got '" + dataDir.string() + "'");
+  lockFd_ = lockDataDir(dataDir);
   const fs::path file = dataDir / "missions.sqlite";
   const bool existed = fs::exists(file, ec);
   if (sqlite3_open_v2(file.c_str(), &db_, SQLITE_OPEN_READWRITE | SQLITE_OPEN_CREATE | SQLITE_OPEN_FULLMUTEX,
@@ -144,6 +175,7 @@ MissionStore::MissionStore(const fs::path& dataDir, int runners, std::size_t que
   } catch (...) {
     sqlite3_close(db_);
     db_ = nullptr;
+    ::close(lockFd_);
     throw;
   }
   queue_ = std::make_unique<JobQueue>(runners, queueCapacity);
@@ -152,6 +184,7 @@ MissionStore::MissionStore(const fs::path& dataDir, int runners, std::size_t que
 MissionStore::~MissionStore() {
   shutdown();
   sqlite3_close(db_);
+  ::close(lockFd_);  // releases the data folder's lock
 }
 
 void MissionStore::exec(const std::string& sql) const {

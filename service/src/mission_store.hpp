@@ -24,7 +24,8 @@ namespace vmcs::service {
 /// behind a mutex; progress of running missions in memory behind another).
 class MissionStore {
  public:
-  /// Opens @p dataDir/missions.sqlite (created if absent; refused if it is not ours) and marks
+  /// Locks @p dataDir (serve.lock: a second server on it is refused, naming the first), opens
+  /// @p dataDir/missions.sqlite (created if absent; refused if it is not ours) and marks
   /// missions a previous server left queued or running as interrupted.
   MissionStore(const std::filesystem::path& dataDir, int runners, std::size_t queueCapacity);
   ~MissionStore();
@@ -64,6 +65,7 @@ class MissionStore {
   void exec(const std::string& sql) const;
 
   std::filesystem::path dataDir_;
+  int lockFd_ = -1;  // serve.lock in dataDir_, flocked while this store lives
   sqlite3* db_ = nullptr;
   mutable std::mutex dbMutex_;
   mutable std::mutex runningMutex_;

@@ -3,6 +3,7 @@
 #include <cmath>
 #include <limits>
 #include "vmcs/swarm/limits.hpp"
+#include "vmcs/swarm/run_summary.hpp"
 
 #include <sstream>
 #include <stdexcept>
@@ -103,7 +104,10 @@ void TimeOptions::describe(SettingList& l) {
   l.real("step_s", dt, "s", {0.0, 1.0, true, false}, "tau: control and simulation step")
       .real("timeout_s", timeout, "s", SettingRange::positive(), "a run stops here")
       .real("sample_interval_s", sampleInterval, "s", SettingRange::positive(), "between timeseries.csv rows")
-      .real("uv_sample_interval_s", uvSampleInterval, "s", SettingRange::positive(), "between uvs.csv rows");
+      .real("uv_sample_interval_s", uvSampleInterval, "s", SettingRange::positive(), "between uvs.csv rows")
+      .real("max_wall_s", maxWall, "s", SettingRange::nonNegative(),
+            "wall-clock budget of a run: it ends there (end_reason wall_budget) and then depends on the machine; "
+            "0 = none");
 }
 
 void Scenario::describe(SettingList& l) {
@@ -171,6 +175,19 @@ void Scenario::validate() const {
                                 num(time.uvSampleInterval));
   // Counts and products, in 64-bit arithmetic (limits.hpp): what would exhaust memory or run
   // for ever is refused here, not discovered mid-run.
+  const double uvSteps = static_cast<double>(uvs.count) * (time.timeout / time.dt);
+  if (uvSteps > limits::kMaxUvSteps)
+    throw std::invalid_argument("time.timeout_s: expected uvs.count x steps (time.timeout_s / time.step_s) at most " +
+                                num(limits::kMaxUvSteps) + ", got " + std::to_string(uvs.count) + " x " +
+                                num(time.timeout / time.dt) + " = " + num(uvSteps) +
+                                "; shorten the run or use fewer UVs");
+  if (const std::uint64_t bytes = estimatedSeriesBytes(*this); bytes > limits::kMaxSeriesBytes)
+    throw std::invalid_argument(
+        "time.uv_sample_interval_s: expected time series of at most " +
+        num(static_cast<double>(limits::kMaxSeriesBytes) / 1048576.0) + " MB in memory, got about " +
+        num(static_cast<double>(bytes) / 1048576.0) + " MB (" + num(time.timeout / time.sampleInterval) +
+        " timeseries.csv rows, " + std::to_string(uvs.count) + " x " + num(time.timeout / time.uvSampleInterval) +
+        " uvs.csv rows); raise time.sample_interval_s or time.uv_sample_interval_s, or shorten time.timeout_s");
   const std::int64_t rays = std::int64_t{sensor.horizontalRays} * std::int64_t{sensor.verticalRays};
   if (rays > limits::kMaxRaysPerScan)
     throw std::invalid_argument("sensor.horizontal_rays: expected horizontal_rays x vertical_rays at most " +
@@ -196,6 +213,20 @@ void Scenario::validate() const {
                                 " x " + std::to_string(targets));
   (void)faults.scheduledFailures(uvs.count);  // ids and times named in faults.failures_at_s
   schemeOptions.validate(*this);
+}
+
+std::uint64_t estimatedSeriesBytes(const Scenario& s) {
+  // Rows as SeriesRecorder keeps them: a row every round(interval / step) steps, and the
+  // heap block of a UV row's mapping levels (one small vector each).
+  const double steps = std::floor(s.time.timeout / s.time.dt) + 1.0;
+  const double every = std::max(1.0, std::round(s.time.sampleInterval / s.time.dt));
+  const double uvEvery = std::max(1.0, std::round(s.time.uvSampleInterval / s.time.dt));
+  const double rows = std::floor(steps / every) + 1.0;
+  const double uvRows = static_cast<double>(s.uvs.count) * (std::floor(steps / uvEvery) + 1.0);
+  constexpr double kLevelsHeap = 48.0;
+  const double bytes =
+      rows * static_cast<double>(sizeof(TimeSample)) + uvRows * (static_cast<double>(sizeof(UvSample)) + kLevelsHeap);
+  return bytes >= 1.8e19 ? std::numeric_limits<std::uint64_t>::max() : static_cast<std::uint64_t>(bytes);
 }
 
 std::int64_t Scenario::targetsInRun() const {

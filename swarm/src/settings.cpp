@@ -41,10 +41,7 @@ std::string pointText(const Vec3& p) {
 }
 
 /// A value as the file wrote it, cut to a readable length (a 300-digit number stays one line).
-std::string clipped(const std::string& text) {
-  constexpr std::size_t kMax = 40;
-  return text.size() <= kMax ? text : text.substr(0, kMax) + "... (" + std::to_string(text.size()) + " characters)";
-}
+std::string clipped(const std::string& text) { return mapping::quoteValue(text); }
 
 std::string describeNode(const YAML::Node& n) {
   if (!n.IsDefined() || n.IsNull()) return "nothing";

@@ -640,11 +640,16 @@ void Simulator::run(const std::function<void(const Simulator&)>& progress, doubl
   const auto start = Clock::now();
   const double cpuStart = threadCpuSeconds();
   auto lastReport = start;
+  const double wallBudget = scenario_.time.maxWall;
   while (!done_) {
     step();
-    if (progress && (stepIndex_ & 63) == 0) {
+    if ((progress || wallBudget > 0.0) && (stepIndex_ & 63) == 0) {
       const auto now = Clock::now();
-      if (std::chrono::duration<double>(now - lastReport).count() >= progressWallSeconds) {
+      if (wallBudget > 0.0 && !done_ && std::chrono::duration<double>(now - start).count() >= wallBudget) {
+        done_ = true;  // the run's wall-clock budget (time.max_wall_s): it ends here, not completed
+        endReason_ = "wall_budget";
+      }
+      if (progress && std::chrono::duration<double>(now - lastReport).count() >= progressWallSeconds) {
         lastReport = now;
         wallTime_ = std::chrono::duration<double>(now - start).count();
         progress(*this);

@@ -3,7 +3,7 @@
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(HTTPLIB REQUIRED IMPORTED_TARGET cpp-httplib)
 find_package(SQLite3 REQUIRED)
-add_executable(test_service test_server.cpp)
+add_executable(test_service test_server.cpp test_hardening.cpp)
 target_link_libraries(test_service PRIVATE vmcs::service PkgConfig::HTTPLIB SQLite::SQLite3 GTest::gtest_main)
 target_compile_definitions(test_service PRIVATE VMCS_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 vmcs_set_warnings(test_service)

@@ -2,6 +2,7 @@
 """`vmcs serve` as a process: bad flags, the Python client planning and running a mission,
 SIGTERM while a mission runs (exit 0, the mission recorded as interrupted), and a restart that
 still has the finished mission. Usage: test_serve.py VMCS_BINARY SOURCE_DIR"""
+import atexit
 import os
 import signal
 import subprocess
@@ -16,6 +17,14 @@ sys.path.insert(0, os.path.join(src, "scripts"))
 import vmcs_client  # noqa: E402
 
 failures = []
+started = []  # every server this test starts: killed at exit, whatever failed (an orphan would hold ctest's pipe)
+
+
+@atexit.register
+def _kill_servers():
+    for p in started:
+        if p.poll() is None:
+            p.kill()
 
 
 def check(ok, what):
@@ -29,6 +38,7 @@ def start(data, port_file, *extra):
         os.remove(port_file)
     p = subprocess.Popen([vmcs, "serve", "--map-dir", os.path.join(src, "maps"), "--data-dir", data, "--port", "0",
                           "--port-file", port_file, *extra], stderr=subprocess.PIPE, text=True)
+    started.append(p)
     for _ in range(300):
         if os.path.exists(port_file):
             with open(port_file, encoding="utf-8") as f:
@@ -87,7 +97,8 @@ with tempfile.TemporaryDirectory(prefix="vmcs-serve-") as tmp:
 
     # SIGTERM while a long mission runs: exit 0, the mission interrupted (never done).
     long_id = client.submit_mission(
-        "uvs: {count: 20}\nmission: {schedule: continuous, interval_s: 2}\ntime: {timeout_s: 100000}\n")
+        "uvs: {count: 20}\nmission: {schedule: continuous, interval_s: 2}\n"
+        "time: {timeout_s: 100000, sample_interval_s: 10, uv_sample_interval_s: 100}\n")
     for _ in range(200):
         if client.mission(long_id)["state"] == "running":
             break

@@ -6,6 +6,8 @@
 #include "vmcs/mapping/occupancy_world.hpp"
 #include "vmcs/service/server.hpp"
 
+#include "service_harness.hpp"
+
 #include <gtest/gtest.h>
 #include <httplib.h>
 #include <sqlite3.h>
@@ -22,73 +24,7 @@
 
 namespace {
 
-namespace fs = std::filesystem;
-using nlohmann::json;
-using vmcs::service::Server;
-using vmcs::service::ServerOptions;
-
-const fs::path kMaps = fs::path(VMCS_SOURCE_DIR) / "maps";
-
-/// A fresh folder under the temp dir, removed with everything in it when the test ends.
-class ScratchDir {
- public:
-  explicit ScratchDir(const std::string& name) {
-    std::string tmpl = (fs::temp_directory_path() / ("vmcs-service-" + name + "-XXXXXX")).string();
-    if (::mkdtemp(tmpl.data()) == nullptr) throw std::runtime_error("mkdtemp");
-    path_ = tmpl;
-  }
-  ~ScratchDir() {
-    std::error_code ec;
-    fs::remove_all(path_, ec);
-  }
-  [[nodiscard]] const fs::path& path() const { return path_; }
-
- private:
-  fs::path path_;
-};
-
-/// A server on 127.0.0.1 and an ephemeral port, its missions in a scratch folder (or @p dataDir).
-class Harness {
- public:
-  explicit Harness(ServerOptions o = {}, const fs::path& dataDir = {}) : data_("data") {
-    vmcs::baselines::registerSchemes();
-    o.port = 0;
-    if (o.mapDir.empty()) o.mapDir = kMaps;
-    o.dataDir = dataDir.empty() ? data_.path() : dataDir;
-    server_ = std::make_unique<Server>(o);
-    server_->start();
-  }
-  [[nodiscard]] httplib::Client client() const {
-    httplib::Client c("127.0.0.1", server_->port());
-    c.set_read_timeout(60, 0);
-    return c;
-  }
-  Server& server() { return *server_; }
-  void stop() { server_->stop(); }
-
- private:
-  ScratchDir data_;
-  std::unique_ptr<Server> server_;
-};
-
-json body(const httplib::Result& r) { return json::parse(r->body); }
-
-json post(httplib::Client& c, const std::string& path, const json& j) {
-  auto r = c.Post(path, j.dump(), "application/json");
-  EXPECT_TRUE(r) << path;
-  if (!r) return json{};
-  json out = r->body.empty() ? json::object() : json::parse(r->body);
-  out["_status"] = r->status;
-  return out;
-}
-
-/// The error a 4xx names: its status and field.
-void expectError(const json& j, int status, const std::string& field) {
-  EXPECT_EQ(j["_status"], status) << j.dump();
-  ASSERT_TRUE(j.contains("error")) << j.dump();
-  EXPECT_EQ(j["error"]["field"], field) << j.dump();
-  EXPECT_FALSE(j["error"]["message"].get<std::string>().empty());
-}
+using namespace service_test;
 
 json waitMission(httplib::Client& c, const std::string& id, const std::set<std::string>& until, double maxS = 120) {
   const auto t0 = std::chrono::steady_clock::now();
@@ -104,8 +40,10 @@ json waitMission(httplib::Client& c, const std::string& id, const std::set<std::
 
 const char* kSmallMission = "uvs: {count: 4}\nmission: {targets: 3}\ntime: {timeout_s: 30}\nseed: 7\n";
 // Targets keep coming until the time limit: runs for minutes unless cancelled.
+// (Sampled sparsely: its time series must fit the server's --max-mission-series-mb.)
 const char* kLongMission =
-    "uvs: {count: 20}\nmission: {schedule: continuous, interval_s: 2}\ntime: {timeout_s: 100000}\n";
+    "uvs: {count: 20}\nmission: {schedule: continuous, interval_s: 2}\n"
+    "time: {timeout_s: 100000, sample_interval_s: 10, uv_sample_interval_s: 100}\n";
 
 TEST(Service, HealthAndMapsLoadListAndUnload) {
   Harness h;
@@ -144,7 +82,8 @@ TEST(Service, MapNamesNeverLeaveTheMapFolder) {
   expectError(post(c, "/v1/maps", {{"name", "escape"}}), 400, "name");
   expectError(post(c, "/v1/maps", {{"name", "missing"}}), 404, "name");
   EXPECT_EQ(post(c, "/v1/maps", {{"name", "boxes"}})["_status"], 201);
-  expectError(post(c, "/v1/maps", {{"nome", "boxes"}}), 400, "name");  // required field
+  expectError(post(c, "/v1/maps", json::object()), 400, "name");       // required field
+  expectError(post(c, "/v1/maps", {{"nome", "boxes"}}), 400, "nome");  // unknown fields are refused, named
   expectError(post(c, "/v1/maps", {{"name", 3}}), 400, "name");
 }
 
@@ -204,8 +143,8 @@ TEST(Service, PlanAnswersWhatPathPlannerAnswersAndNamesEveryBadField) {
   expectError(bad(q, "radius_m", -1), 400, "radius_m");
   expectError(bad(q, "seed", -1), 400, "seed");
   expectError(bad(q, "map", "nowhere"), 404, "map");
-  expectError(bad(q, "params", {{"no_such_param", 1}}), 400, "params");
-  expectError(bad(q, "params", {{"range", "wide"}}), 400, "params");
+  expectError(bad(q, "params", {{"no_such_param", 1}}), 400, "params.no_such_param");
+  expectError(bad(q, "params", {{"range", "wide"}}), 400, "params.range");
   expectError(bad(q, "simplify", "yes"), 400, "simplify");
   json noTo = q;
   noTo.erase("to");

@@ -37,8 +37,19 @@ struct PlanRequest {
   std::map<std::string, std::string> params;  ///< planner parameters by OMPL name ("range", "goal_bias", ...)
 };
 
+/// How a query ended. Front ends decide by this (exit status, HTTP status, exception), never
+/// by the status text.
+enum class PlanStatus : std::uint8_t {
+  Solved,        ///< an exact solution
+  InvalidStart,  ///< the start is outside the box or its body collides
+  InvalidGoal,   ///< the goal is
+  NoSolution,    ///< none within the budget (time or iterations)
+  Failed,        ///< the planner ended otherwise (OMPL's status in the text)
+};
+
 struct PlanResult {
-  bool solved = false;        ///< an exact solution was found
+  bool solved = false;  ///< an exact solution was found (outcome == Solved)
+  PlanStatus outcome = PlanStatus::Failed;
   std::string status;         ///< "solved", "invalid start", "invalid goal", "no solution within the time budget", ...
   double planningTime = 0.0;  ///< s
   double simplificationTime = 0.0;  ///< s
@@ -70,6 +81,11 @@ inline constexpr std::uint64_t kMaxIterationBudget = 100'000'000;  ///< planner 
 /// A result as `vmcs plan --json`, the service's /v1/plan and the Python `plan()` give it:
 /// solved, status, planning_time_s, simplification_time_s, path_length_m, waypoints_m.
 [[nodiscard]] nlohmann::json planResultJson(const PlanResult& r);
+
+/// Checks @p params against planner @p planner's declared parameters: each name one of its
+/// own, each value one OMPL reads and within the range OMPL declares for it ("0.:1.:10000."
+/// for RRTConnect's range). Throws std::invalid_argument naming the planner or the parameter.
+void checkPlannerParams(const std::string& planner, const std::map<std::string, std::string>& params);
 
 /// Planner names accepted by PathPlanner::plan.
 [[nodiscard]] std::vector<std::string> plannerNames();

@@ -10,6 +10,7 @@
 #include <optional>
 #include <stdexcept>
 #include <string>
+#include <string_view>
 #include <vector>
 
 namespace vmcs::mapping {
@@ -24,6 +25,12 @@ class InputError : public std::runtime_error {
 /// A number for a message: shortest form at 6 significant digits ("13.1", "1e+300"), never
 /// printf's fixed "13.100000" nor hundreds of digits.
 [[nodiscard]] std::string formatNumber(double v);
+
+/// A value echoed in a message, made safe to print on one line: control characters (NUL,
+/// newlines, escapes) written as \xNN, and text longer than @p maxChars cut there with
+/// "... (N characters)", so a 500 000-character name makes a one-line message, never a
+/// 500 KB one, and a NUL cannot end it early.
+[[nodiscard]] std::string quoteValue(std::string_view text, std::size_t maxChars = 40);
 
 /// A point or displacement in the world frame (x east, y north, z up), metres.
 using Vec3 = Eigen::Vector3d;

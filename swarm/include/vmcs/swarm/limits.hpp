@@ -21,6 +21,10 @@ inline constexpr std::int64_t kMaxRaysPerAxis = 4'096;         ///< sensor.horiz
 inline constexpr std::int64_t kMaxRaysPerScan = 65'536;        ///< horizontal x vertical
 inline constexpr std::int64_t kMaxUvRays = 10'000'000;         ///< UVs x rays per scan: work of one scan round
 inline constexpr std::int64_t kMaxRunsPerExperiment = 1'000'000;  ///< seeds x schemes x parameter combinations
+/// UVs x steps: the work of a whole run (about 8 hours at 300 ns per UV-step).
+inline constexpr double kMaxUvSteps = 1e11;
+/// Bytes of time series a run may hold (estimatedSeriesBytes: timeseries.csv and uvs.csv rows), 4 GiB.
+inline constexpr std::uint64_t kMaxSeriesBytes = 4ULL << 30;
 /// Bound of |A| (eq. 2) over every state, from potentialBound(): sums of terms within it
 /// stay below DBL_MAX (1.8e308), so no component becomes infinite or NaN.
 inline constexpr double kMaxPotential = 1e308;

@@ -61,7 +61,7 @@ struct RunSummary {
   std::optional<double> targetsEmptyTime;  ///< s, all targets empty (the paper's metric)
   std::optional<double> allDeliveredTime;  ///< s, all load unloaded
   std::string completionRule;
-  std::string endReason;  ///< "completed" | "timeout" | "duration"
+  std::string endReason;  ///< "completed" | "timeout" | "duration" | "wall_budget" (time.max_wall_s)
   double totalLoad = 0.0, deliveredLoad = 0.0, carriedLoad = 0.0, remainingLoad = 0.0;
   double minUvDistance = 0.0;                     ///< m, over the whole run
   std::optional<double> minUvDistanceAfterSpawn;  ///< m, from the first target spawn on

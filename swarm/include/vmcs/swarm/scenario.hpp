@@ -122,8 +122,17 @@ struct TimeOptions {
   double timeout = 60.0;          ///< s: a run stops here (Sec. V: 60 s)
   double sampleInterval = 0.1;    ///< s between rows of timeseries.csv
   double uvSampleInterval = 0.1;  ///< s between rows (per UV) of uvs.csv
+  /// s of wall-clock time a run may take (0: no limit). A run that reaches it ends there
+  /// (end_reason wall_budget, not completed); its result then depends on the machine.
+  double maxWall = 0.0;
   void describe(SettingList& l);
 };
+
+struct Scenario;
+/// Bytes the run's time series would hold at the end of its time limit: timeseries.csv rows
+/// (one per time.sample_interval_s) and uvs.csv rows (one per UV per time.uv_sample_interval_s)
+/// as the simulator keeps them in memory. validate() bounds it (limits::kMaxSeriesBytes).
+[[nodiscard]] std::uint64_t estimatedSeriesBytes(const Scenario& s);
 
 /// A whole run.
 struct Scenario {
