@@ -4,7 +4,10 @@ info:
   version: "1"
   description: >
     `vmcs serve` (docs/service.md): maps kept loaded, OMPL plan queries, swarm missions.
-    Every 4xx/5xx answer is an Error. Units: m, s. Positions are in the map's frame.
+    Every 4xx/5xx answer is an Error, the transport's own included (400 malformed, 408 a
+    request not read whole within --read-timeout, 413, 431 headers over --max-header-bytes,
+    503 more than --connections open). Request bodies are refused with 400 when they hold a
+    field their schema does not list. Units: m, s. Positions are in the map's frame.
 servers:
   - url: http://127.0.0.1:8080
 security:
@@ -45,10 +48,16 @@ components:
         radius_m: {type: number, default: 0.5, minimum: 0.001, maximum: 100}
         resolution_factor: {type: number, default: 0.5, minimum: 0.01, maximum: 10}
         simplify: {type: boolean, default: true}
+        iteration_budget:
+          type: integer
+          minimum: 0
+          maximum: 100000000
+          default: 0
+          description: planner iterations for solving and again for simplifying (0 = time_s alone)
         params:
           type: object
           additionalProperties: {oneOf: [{type: number}, {type: string}, {type: boolean}]}
-          description: OMPL planner parameters by name
+          description: OMPL planner parameters by name, each within the domain OMPL declares for it
         seed: {type: integer, minimum: 0, maximum: 9223372036854775807, default: 1}
     PlanRequest:
       allOf:

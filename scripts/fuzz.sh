@@ -5,7 +5,7 @@
 #   -b BUILD_DIR      a build configured with -DCMAKE_CXX_COMPILER=clang++ -DVMCS_FUZZ=ON
 #                     (default build-fuzz; built here if its fuzzers are missing)
 #   --update-corpus   merge what the run found into fuzz/corpus/NAME (minimised by libFuzzer)
-#   NAME...           map scenario experiment recording results (default: all)
+#   NAME...           map cloud scenario experiment recording results http (default: all)
 # New inputs go to BUILD_DIR/fuzz-work/NAME (never into the tree unless --update-corpus);
 # a finding is written to BUILD_DIR/fuzz-findings/NAME/ and the script exits 1.
 # Prints one line per fuzzer: runs, coverage, seconds, and the result.
@@ -22,12 +22,12 @@ while [[ $# -gt 0 ]]; do
     *) names+=("$1"); shift ;;
   esac
 done
-[[ ${#names[@]} -gt 0 ]] || names=(map cloud scenario experiment recording results)
+[[ ${#names[@]} -gt 0 ]] || names=(map cloud scenario experiment recording results http)
 if ! [[ "$seconds" =~ ^[0-9]+$ ]] || [[ "$seconds" -lt 1 ]]; then
   echo "fuzz.sh: -t: expected a whole number of seconds >= 1, got '$seconds'" >&2; exit 2
 fi
 for n in "${names[@]}"; do
-  [[ -d "$root/fuzz/corpus/$n" ]] || { echo "fuzz.sh: no fuzzer '$n' (expected map, scenario, experiment, recording, results)" >&2; exit 2; }
+  [[ -d "$root/fuzz/corpus/$n" ]] || { echo "fuzz.sh: no fuzzer '$n' (expected map, cloud, scenario, experiment, recording, results, http)" >&2; exit 2; }
 done
 if [[ ! -x "$build/bin/fuzz_${names[0]}" ]]; then
   cmake -S "$root" -B "$build" -DCMAKE_CXX_COMPILER=clang++ -DVMCS_FUZZ=ON -DCMAKE_BUILD_TYPE=RelWithDebInfo >/dev/null

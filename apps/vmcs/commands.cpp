@@ -20,7 +20,10 @@ extern "C" void recordStopSignal(int signal) { gStopSignal = signal; }
 }  // namespace
 
 Interrupted::Interrupted(int signal)
-    : std::runtime_error(std::string("interrupted by ") + (signal == SIGINT ? "SIGINT" : "SIGTERM") +
+    : std::runtime_error(std::string("interrupted by ") +
+                         (signal == SIGINT   ? "SIGINT"
+                          : signal == SIGHUP ? "SIGHUP"
+                                             : "SIGTERM") +
                          "; nothing was written"),
       signal_(signal) {}
 
@@ -30,6 +33,7 @@ void catchStopSignals() {
   sigemptyset(&sa.sa_mask);
   sigaction(SIGINT, &sa, nullptr);
   sigaction(SIGTERM, &sa, nullptr);
+  sigaction(SIGHUP, &sa, nullptr);  // a closed terminal stops a run as cleanly as Ctrl-C
 }
 
 int stopRequested() { return static_cast<int>(gStopSignal); }

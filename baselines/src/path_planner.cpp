@@ -22,6 +22,7 @@
 
 #include <atomic>
 #include <chrono>
+#include <limits>
 #include <mutex>
 #include <optional>
 #include <sstream>
@@ -100,22 +101,41 @@ std::optional<std::pair<double, double>> suggestedBounds(const std::string& rang
   }
 }
 
-/// "[0, 10000]" for "0.:1.:10000."; a list ("0,1") as it is.
-std::string describeRange(const std::string& range) {
-  if (const auto b = suggestedBounds(range))
-    return "[" + mapping::formatNumber(b->first) + ", " + mapping::formatNumber(b->second) + "]";
-  return "{" + range + "}";
+/// The domain a value must lie in, read from OMPL's range suggestion: its sign and, for a
+/// fraction, its top. A suggestion's other bounds are a GUI's slider ends (RRTConnect's range
+/// "0.:1.:10000.", PRM's max_nearest_neighbors "8:1000"), not limits of the parameter, so only
+/// these are enforced: lower end 0 -> at least 0; lower end 1 or more -> at least 1 (a count or
+/// factor that cannot be 0); a suggestion "lo:...:1" with lo >= 0 -> at most 1 (a fraction).
+std::optional<std::pair<double, double>> enforcedDomain(const std::string& range) {
+  const auto b = suggestedBounds(range);
+  if (!b) return std::nullopt;
+  const double inf = std::numeric_limits<double>::infinity();
+  double lo = -inf, hi = inf;
+  if (b->first >= 1.0)
+    lo = 1.0;
+  else if (b->first >= 0.0)
+    lo = 0.0;
+  if (b->first >= 0.0 && b->second == 1.0) hi = 1.0;
+  return std::pair{lo, hi};
 }
 
-/// Whether @p value lies within OMPL's range suggestion @p range (numbers within lo:hi; a
-/// list or no suggestion: whatever OMPL itself read).
+/// "a value >= 0", "a value in [0, 1]", ...
+std::string describeDomain(const std::string& range) {
+  const auto d = enforcedDomain(range);
+  if (!d) return "in {" + range + "}";
+  if (std::isinf(d->second)) return ">= " + mapping::formatNumber(d->first);
+  return "in [" + mapping::formatNumber(d->first) + ", " + mapping::formatNumber(d->second) + "]";
+}
+
+/// Whether @p value lies in the domain OMPL's range suggestion @p range declares (a list
+/// such as "0,1", or no suggestion: whatever OMPL itself read).
 bool withinSuggestedRange(const std::string& value, const std::string& range) {
-  const auto b = suggestedBounds(range);
-  if (!b) return true;
+  const auto d = enforcedDomain(range);
+  if (!d) return true;
   try {
     std::size_t used = 0;
     const double x = std::stod(value, &used);
-    return used == value.size() && std::isfinite(x) && x >= b->first && x <= b->second;
+    return used == value.size() && std::isfinite(x) && x >= d->first && x <= d->second;
   } catch (const std::exception&) {
     return false;
   }
@@ -136,8 +156,8 @@ void setParams(ob::Planner& planner, const std::string& name, const std::map<std
     if (ok) ok = withinSuggestedRange(v, range);
     if (!ok) {
       throw std::invalid_argument("planner parameter '" + mapping::quoteValue(k) + "': expected a value " +
-                                  (range.empty() ? std::string("OMPL accepts") : "in " + describeRange(range)) +
-                                  ", got '" + mapping::quoteValue(v) + "'");
+                                  (range.empty() ? std::string("OMPL accepts") : describeDomain(range)) + ", got '" +
+                                  mapping::quoteValue(v) + "'");
     }
   }
 }
@@ -270,7 +290,16 @@ std::mutex& omplMutex() {
 
 using namespace detail;
 
+namespace {
+/// OMPL's info and debug chatter is not ours to print (set once, before any OMPL object).
+void quietOmpl() {
+  static std::once_flag once;
+  std::call_once(once, [] { ompl::msg::setLogLevel(ompl::msg::LOG_ERROR); });
+}
+}  // namespace
+
 void checkPlannerParams(const std::string& planner, const std::map<std::string, std::string>& params) {
+  quietOmpl();
   // A planner of its own over a unit box: OMPL objects draw seeds from the process-wide
   // generator as they are made, hence the lock (every query reseeds it under the lock).
   const std::lock_guard<std::mutex> lock(omplMutex());
@@ -283,10 +312,7 @@ void checkPlannerParams(const std::string& planner, const std::map<std::string, 
 
 PathPlanner::PathPlanner(const mapping::Environment& env, double mapResolution, std::uint64_t seed)
     : env_(&env), resolution_(mapResolution), seed_(seed) {
-  static std::once_flag once;
-  std::call_once(once, [] {
-    ompl::msg::setLogLevel(ompl::msg::LOG_ERROR);  // OMPL's info chatter is not ours to print
-  });
+  quietOmpl();
 }
 
 std::uint32_t PathPlanner::nextQuerySeed() {
@@ -469,8 +495,10 @@ class QueryPhasePrm final : public og::PRM {
 Roadmap::Roadmap(const mapping::Environment& env, double mapResolution, const std::string& planner, double bodyRadius,
                  double resolutionFactor, const std::map<std::string, std::string>& params, std::uint64_t seed)
     : impl_(std::make_unique<Impl>()), planner_(planner) {
+  quietOmpl();
   if (!keepsRoadmap(planner))
-    throw std::invalid_argument("planner: expected PRM, PRMstar or LazyPRMstar for a roadmap, got '" + planner + "'");
+    throw std::invalid_argument("planner: expected PRM, PRMstar or LazyPRMstar for a roadmap, got '" +
+                                mapping::quoteValue(planner) + "'");
   Impl& m = *impl_;
   m.env = &env;
   m.radius = bodyRadius;

@@ -112,8 +112,8 @@ PlanRequest readPlanFields(const json& j, const PlanFieldLimits& limits) {
   }
   q.timeBudget = f::number(j, "time_s", q.timeBudget, {kTimeBudgetRange.min, limits.maxTimeBudget}, "s");
   q.bodyRadius = f::number(j, "radius_m", q.bodyRadius, kBodyRadiusRange, "m");
-  q.resolutionFactor = f::number(j, "resolution_factor", q.resolutionFactor, kResolutionFactorRange,
-                                 "(fraction of the map resolution)");
+  q.resolutionFactor =
+      f::number(j, "resolution_factor", q.resolutionFactor, kResolutionFactorRange, "(fraction of the map resolution)");
   q.simplify = f::flag(j, "simplify", q.simplify);
   if (j.contains("iteration_budget")) {
     const json& v = j.at("iteration_budget");

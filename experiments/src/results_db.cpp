@@ -1,7 +1,9 @@
 #include "vmcs/experiments/results_db.hpp"
 
 #include "vmcs/mapping/environment.hpp"
+#include "vmcs/mapping/file_lock.hpp"
 #include "vmcs/mapping/input_file.hpp"
+#include "vmcs/mapping/output_file.hpp"
 
 #include <sqlite3.h>
 #include <unistd.h>
@@ -157,6 +159,16 @@ std::vector<nlohmann::json> readResultRows(const std::vector<std::string>& paths
 }
 
 namespace {
+/// What SQLite refused, with its result code (SQLITE_FULL: the disk is full).
+class SqliteError : public std::runtime_error {
+ public:
+  SqliteError(int code, const std::string& message) : std::runtime_error(message), code_(code & 0xff) {}
+  [[nodiscard]] int code() const { return code_; }
+
+ private:
+  int code_;
+};
+
 class Db {
  public:
   explicit Db(const std::string& path) {
@@ -165,17 +177,17 @@ class Db {
   ~Db() { sqlite3_close(db_); }
   void exec(const std::string& sql) {
     char* err = nullptr;
-    if (sqlite3_exec(db_, sql.c_str(), nullptr, nullptr, &err) != SQLITE_OK) {
+    if (const int rc = sqlite3_exec(db_, sql.c_str(), nullptr, nullptr, &err); rc != SQLITE_OK) {
       const std::string msg = err ? err : "?";
       sqlite3_free(err);
-      throw std::runtime_error("sqlite: " + msg + " in: " + sql.substr(0, 200));
+      throw SqliteError(rc, "sqlite: " + msg + " in: " + sql.substr(0, 200));
     }
   }
   /// Prepared insert with values bound from JSON (null, bool, number, string).
   long long insert(const std::string& sql, const std::vector<nlohmann::json>& values) {
     sqlite3_stmt* st = nullptr;
-    if (sqlite3_prepare_v2(db_, sql.c_str(), -1, &st, nullptr) != SQLITE_OK)
-      throw std::runtime_error(std::string("sqlite: ") + sqlite3_errmsg(db_));
+    if (const int rc = sqlite3_prepare_v2(db_, sql.c_str(), -1, &st, nullptr); rc != SQLITE_OK)
+      throw SqliteError(rc, std::string("sqlite: ") + sqlite3_errmsg(db_));
     for (std::size_t k = 0; k < values.size(); ++k) {
       const auto& v = values[k];
       const int i = static_cast<int>(k) + 1;
@@ -194,7 +206,7 @@ class Db {
     }
     const int rc = sqlite3_step(st);
     sqlite3_finalize(st);
-    if (rc != SQLITE_DONE) throw std::runtime_error(std::string("sqlite: ") + sqlite3_errmsg(db_));
+    if (rc != SQLITE_DONE) throw SqliteError(rc, std::string("sqlite: ") + sqlite3_errmsg(db_));
     return sqlite3_last_insert_rowid(db_);
   }
 
@@ -557,8 +569,19 @@ void checkResultsDbTarget(const std::string& dbPath, DbWrite mode) {
     throw mapping::InputError(dbPath + ": folder " + folder.string() + " does not exist");
 }
 
+namespace {
+/// One writer of a database at a time: the folder it is written into, locked until the new
+/// file is in place. A second writer waits (a job array's shards appending at once all land),
+/// then reads what the first stored.
+mapping::FileLock lockDbFolder(const std::string& dbPath) {
+  const fs::path folder = fs::path(dbPath).parent_path().empty() ? fs::path(".") : fs::path(dbPath).parent_path();
+  return mapping::FileLock::onFolder(folder.string(), "another vmcs database writer", mapping::FileLock::Wait::Yes);
+}
+}  // namespace
+
 std::size_t writeResultsDb(const std::vector<nlohmann::json>& newRows, const std::string& dbPath, DbWrite mode) {
   if (mode == DbWrite::ReplaceOurs) mode = DbWrite::New;  // sweep databases are appended to, never replaced
+  const mapping::FileLock writer = lockDbFolder(dbPath);  // before the check: two appends must not race
   checkResultsDbTarget(dbPath, mode);
   // Stored rows first, then the new ones; one row per run identity.
   std::vector<nlohmann::json> rows;
@@ -804,13 +827,20 @@ std::size_t writeResultsDb(const std::vector<nlohmann::json>& newRows, const std
     });
   } catch (const mapping::InputError&) {
     throw;
-  } catch (const std::exception& ex) {  // SQLite refused something: the old file (or none) stays
+  } catch (const SqliteError& ex) {  // SQLite refused something: the old file (or none) stays
+    const std::string message = dbPath + ": cannot write the database (" + ex.what() + "; nothing was changed)";
+    if (ex.code() == SQLITE_FULL || ex.code() == SQLITE_IOERR) throw mapping::WriteError(message);  // the machine's
+    throw mapping::InputError(message);
+  } catch (const mapping::WriteError&) {
+    throw;
+  } catch (const std::exception& ex) {
     throw mapping::InputError(dbPath + ": cannot write the database (" + ex.what() + "; nothing was changed)");
   }
   return rows.size();
 }
 
 void writeBenchmarkDb(const std::vector<nlohmann::json>& experiments, const std::string& dbPath) {
+  const mapping::FileLock writer = lockDbFolder(dbPath);
   checkResultsDbTarget(dbPath, DbWrite::ReplaceOurs);
   static const std::set<std::string> fixedExperimentColumns{"id",          "name",     "totaltime", "timelimit",
                                                             "memorylimit", "runcount", "version",   "hostname",

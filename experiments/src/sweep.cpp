@@ -1,6 +1,8 @@
 #include "vmcs/experiments/sweep.hpp"
 
+#include "vmcs/mapping/file_lock.hpp"
 #include "vmcs/mapping/input_file.hpp"
+#include "vmcs/mapping/output_file.hpp"
 #include "vmcs/swarm/limits.hpp"
 #include "vmcs/swarm/mission.hpp"
 #include "vmcs/swarm/run_output.hpp"
@@ -56,35 +58,28 @@ std::string fingerprintOf(const std::string& text) {
   return os.str();
 }
 
-/// An exclusive lock on a sweep's output, held while it lives (flock on PATH.lock, whose
-/// text names the holder).
+/// The sweep's lock on its results file: the file itself, flocked for the sweep's life (every
+/// spelling of it, a symlink or a hard link, meets the same lock; nothing is left beside it).
+/// A file the lock created is removed again if the sweep ends without writing into it.
 class OutputLock {
  public:
-  explicit OutputLock(const std::string& jsonlPath) : path_(jsonlPath + ".lock") {
-    fd_ = ::open(path_.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
-    if (fd_ < 0)
-      throw mapping::InputError(path_ + ": cannot create the sweep's lock file (" + std::strerror(errno) + ")");
-    if (::flock(fd_, LOCK_EX | LOCK_NB) != 0) {
-      std::string holder(256, '\0');
-      const ssize_t n = ::pread(fd_, holder.data(), holder.size(), 0);
-      holder.resize(n > 0 ? static_cast<std::size_t>(n) : 0);
-      ::close(fd_);
-      throw mapping::InputError(jsonlPath + ": another vmcs sweep is writing it (" +
-                                (holder.empty() ? std::string("holder unknown") : holder) +
-                                "); wait for it to finish, or choose another output file");
-    }
-    std::array<char, 256> host{};
-    ::gethostname(host.data(), host.size() - 1);
-    const std::string me = "pid " + std::to_string(::getpid()) + " on " + host.data();
-    if (::ftruncate(fd_, 0) == 0) (void)!::pwrite(fd_, me.data(), me.size(), 0);
-  }
+  explicit OutputLock(const std::string& jsonlPath) : lock_(take(jsonlPath)) {}
   OutputLock(const OutputLock&) = delete;
   OutputLock& operator=(const OutputLock&) = delete;
-  ~OutputLock() { ::close(fd_); }  // releases the lock; the small .lock file stays (another sweep may have it open)
+  ~OutputLock() { lock_.releaseRemovingIfEmpty(); }
 
  private:
-  std::string path_;
-  int fd_ = -1;
+  static mapping::FileLock take(const std::string& path) {
+    try {
+      return mapping::FileLock::onFile(path, "a results file for the sweep's JSON lines (e.g. results.jsonl)",
+                                       "another vmcs sweep");
+    } catch (const mapping::InputError& e) {
+      const std::string what = e.what();
+      if (what.find(": in use by ") == std::string::npos) throw;
+      throw mapping::InputError(what + "; wait for it to finish, or choose another output file");
+    }
+  }
+  mapping::FileLock lock_;
 };
 
 /// A map path given in a file is relative to that file's folder (world.map, world.sensing_prior).
@@ -429,8 +424,11 @@ SweepReport runSweep(const Experiment& e, const std::string& jsonlPath, const Sw
       const std::string line = row.dump() + "\n";
       const std::lock_guard<std::mutex> lock(m);
       try {
+        errno = 0;
         out << line << std::flush;  // one whole line per run, as it ends
-        if (!out) throw mapping::InputError(jsonlPath + ": cannot write results file (disk full?)");
+        if (!out)
+          mapping::throwWriteFailure<mapping::InputError>(jsonlPath + ": cannot write results file",
+                                                          mapping::writeFailureCause(errno, jsonlPath));
       } catch (...) {
         if (!writeFailure) writeFailure = std::current_exception();
         return;

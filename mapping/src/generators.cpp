@@ -1,4 +1,6 @@
 #include "vmcs/mapping/generators.hpp"
+#include "vmcs/mapping/input_file.hpp"
+#include "vmcs/mapping/output_file.hpp"
 
 #include "vmcs/mapping/occupancy_world.hpp"
 
@@ -178,14 +180,16 @@ void writeBinaryTree(const octomap::OcTree& tree, const std::string& path) {
     std::ofstream f(tmp, std::ios::binary | std::ios::trunc);
     if (!f) throw MapError(path + ": cannot write map file");
     bool ok = false;
+    errno = 0;
     {
       const QuietOctomap quiet;
       ok = tree.writeBinaryConst(f);
     }
     if (!ok || !f.flush()) {
+      const int err = writeFailureCause(errno, tmp);
       std::error_code ec;
       std::filesystem::remove(tmp, ec);
-      throw MapError(path + ": writing the map failed (disk full?)");
+      throwWriteFailure<MapError>(path + ": writing the map failed", err);
     }
   }
   std::error_code ec;

@@ -58,6 +58,13 @@ template <class T, class Get>
 }
 /// nlohmann JSON to Python (dicts, lists, str, int, float, bool, None).
 [[nodiscard]] py::object toPython(const nlohmann::json& j);
+/// Python to nlohmann JSON (dicts, lists, str, int, float, bool, None; numpy arrays via
+/// tolist()). TypeError for anything else, ValueError for NaN or infinity.
+[[nodiscard]] nlohmann::json toJson(py::handle v);
+/// An integer argument of any Python size, checked: TypeError "FN: NAME: expected an
+/// integer, got ..." for anything else (bool included), ValueError naming the range for one
+/// outside [@p lo, @p hi] (2**64 is refused by this message, never by pybind's "Invoked with").
+[[nodiscard]] long long intArg(py::handle v, const char* fn, const char* name, long long lo, long long hi);
 
 void bindScenario(py::module_& m);
 void bindSimulation(py::module_& m);

@@ -2,6 +2,7 @@
 #include "bindings.hpp"
 
 #include "vmcs/baselines/path_planner.hpp"
+#include "vmcs/baselines/plan_request.hpp"
 #include "vmcs/mapping/generators.hpp"
 #include "vmcs/mapping/occupancy_world.hpp"
 #include "vmcs/service/map_store.hpp"
@@ -113,11 +114,12 @@ void bindMaps(py::module_& m) {
       "`vmcs map info --json` of a Map or a file.");
   m.def(
       "generate_map",
-      [](const std::string& kind, std::uint64_t seed, double density, py::handle size, double resolution,
+      [](const std::string& kind, py::handle seed, double density, py::handle size, double resolution,
          py::handle origin, double clearRadius, const std::optional<std::string>& output) {
         mapping::GeneratorOptions o;
         o.kind = mapping::parseWorldKind(kind);
-        o.seed = seed;
+        o.seed =
+            static_cast<std::uint64_t>(intArg(seed, "generate_map", "seed", 0, std::numeric_limits<long long>::max()));
         o.density = density;
         o.size = toVec3(size, "size");
         o.origin = toVec3(origin, "origin");
@@ -128,54 +130,58 @@ void bindMaps(py::module_& m) {
         return PyMap{std::make_shared<mapping::OccupancyWorld>(tree, mapping::UnknownPolicy::Occupied,
                                                                output ? *output : mapping::toString(o.kind))};
       },
-      py::arg("kind"), py::arg("seed") = 1, py::arg("density") = 0.05, py::arg("size") = py::make_tuple(100, 100, 50),
-      py::arg("resolution") = 0.5, py::arg("origin") = py::make_tuple(0, 0, 0), py::arg("clear_radius") = 12.0,
-      py::arg("output") = std::nullopt,
+      py::arg("kind"), py::arg("seed") = py::int_(1), py::arg("density") = 0.05,
+      py::arg("size") = py::make_tuple(100, 100, 50), py::arg("resolution") = 0.5,
+      py::arg("origin") = py::make_tuple(0, 0, 0), py::arg("clear_radius") = 12.0, py::arg("output") = std::nullopt,
       "A seeded cluttered world (`vmcs map generate`): kind forest | urban | boxes; output=: also write it as .bt.");
   m.def(
       "planner_names", [] { return baselines::plannerNames(); }, "The OMPL planners plan() accepts.");
   m.def(
       "plan",
-      [](py::handle map, py::handle start, py::handle goal, const std::string& planner, double time, double radius,
-         bool simplify, std::uint64_t seed, const std::map<std::string, std::string>& params, double resolutionFactor) {
+      [](py::handle map, py::handle start, py::handle goal, const std::string& planner, py::handle time,
+         py::handle radius, py::handle simplify, py::handle seed, const py::dict& params, py::handle resolutionFactor,
+         py::handle iterationBudget) {
         const PyMap pm = mapOf(map);
+        // The keywords as the service's JSON fields, read by the one reader of plan requests
+        // (baselines::readPlanFields): the same checks and messages, under Python's names.
+        nlohmann::json j{{"planner", planner}};
+        auto field = [&](const char* key, py::handle v) {
+          if (!v.is_none()) j[key] = toJson(v);
+        };
+        field("time_s", time);
+        field("radius_m", radius);
+        field("simplify", simplify);
+        field("resolution_factor", resolutionFactor);
+        field("iteration_budget", iterationBudget);
+        if (!params.empty()) j["params"] = toJson(params);
         baselines::PlanRequest q;
+        try {
+          q = baselines::readPlanFields(j);
+        } catch (const baselines::FieldError& e) {
+          std::string message = e.what();
+          for (const auto& [json, kw] : {std::pair{"time_s", "time"}, std::pair{"radius_m", "radius"}})
+            if (message.rfind(json, 0) == 0) message = kw + message.substr(std::string(json).size());
+          throw py::value_error(message);
+        }
         q.from = toVec3(start, "start");
         q.to = toVec3(goal, "goal");
-        q.planner = planner;
-        q.timeBudget = time;
-        q.bodyRadius = radius;
-        q.simplify = simplify;
-        q.params = params;
-        q.resolutionFactor = resolutionFactor;
-        if (!baselines::kTimeBudgetRange.contains(time))
-          throw py::value_error(
-              "time: expected a budget in [" + mapping::formatNumber(baselines::kTimeBudgetRange.min) + ", " +
-              mapping::formatNumber(baselines::kTimeBudgetRange.max) + "] s, got " + mapping::formatNumber(time));
-        if (!baselines::kBodyRadiusRange.contains(radius))
-          throw py::value_error("radius: expected [" + mapping::formatNumber(baselines::kBodyRadiusRange.min) + ", " +
-                                mapping::formatNumber(baselines::kBodyRadiusRange.max) + "] m, got " +
-                                mapping::formatNumber(radius));
-        if (!baselines::kResolutionFactorRange.contains(resolutionFactor))
-          throw py::value_error("resolution_factor: expected [" +
-                                mapping::formatNumber(baselines::kResolutionFactorRange.min) + ", " +
-                                mapping::formatNumber(baselines::kResolutionFactorRange.max) + "], got " +
-                                mapping::formatNumber(resolutionFactor));
+        const auto s =
+            static_cast<std::uint64_t>(intArg(seed, "plan", "seed", 0, std::numeric_limits<long long>::max()));
         baselines::PlanResult r;
         {
           py::gil_scoped_release release;
-          baselines::PathPlanner p(*pm.world, pm.world->resolution(), seed);
+          baselines::PathPlanner p(*pm.world, pm.world->resolution(), s);
           r = p.plan(q);
         }
-        if (r.status.rfind("invalid start", 0) == 0)
-          throw py::value_error(baselines::endpointMessage(*pm.world, radius, "start", "radius"));
-        if (r.status.rfind("invalid goal", 0) == 0)
-          throw py::value_error(baselines::endpointMessage(*pm.world, radius, "goal", "radius"));
+        if (r.outcome == baselines::PlanStatus::InvalidStart)
+          throw py::value_error(baselines::endpointMessage(*pm.world, q.bodyRadius, "start", "radius"));
+        if (r.outcome == baselines::PlanStatus::InvalidGoal)
+          throw py::value_error(baselines::endpointMessage(*pm.world, q.bodyRadius, "goal", "radius"));
         return planResult(r, q);
       },
       py::arg("map"), py::arg("start"), py::arg("goal"), py::arg("planner") = "RRTConnect", py::arg("time") = 1.0,
-      py::arg("radius") = 0.5, py::arg("simplify") = true, py::arg("seed") = 1,
-      py::arg("params") = std::map<std::string, std::string>{}, py::arg("resolution_factor") = 0.5,
+      py::arg("radius") = 0.5, py::arg("simplify") = true, py::arg("seed") = py::int_(1),
+      py::arg("params") = py::dict(), py::arg("resolution_factor") = 0.5, py::arg("iteration_budget") = py::none(),
       "One OMPL query: the fields of `vmcs plan --json` as a dict, waypoints_m an (n, 3) array (m).");
 }
 

@@ -19,6 +19,34 @@
 
 namespace vmcs::python {
 
+nlohmann::json toJson(py::handle v) {
+  py::object plain = py::reinterpret_borrow<py::object>(v);
+  if (py::hasattr(plain, "tolist") && !py::isinstance<py::str>(plain)) plain = plain.attr("tolist")();  // numpy
+  std::string text;
+  try {
+    text = py::module_::import("json").attr("dumps")(plain, py::arg("allow_nan") = false).cast<std::string>();
+  } catch (py::error_already_set& e) {
+    const bool nan = e.matches(PyExc_ValueError);
+    throw py::value_error(std::string(nan ? "expected finite numbers"
+                                          : "expected numbers, strings, booleans, lists "
+                                            "or dicts") +
+                          ", got " + mapping::quoteValue(std::string(py::repr(v)), 80));
+  }
+  return nlohmann::json::parse(text);
+}
+
+long long intArg(py::handle v, const char* fn, const char* name, long long lo, long long hi) {
+  const std::string where = std::string(fn) + ": " + name + ": expected an integer";
+  const std::string range = " in [" + std::to_string(lo) + ", " + std::to_string(hi) + "]";
+  if (!PyLong_Check(v.ptr()) || PyBool_Check(v.ptr()))
+    throw py::type_error(where + range + ", got " + mapping::quoteValue(std::string(py::repr(v)), 80));
+  int overflow = 0;
+  const long long x = PyLong_AsLongLongAndOverflow(v.ptr(), &overflow);
+  if (overflow != 0 || x < lo || x > hi)
+    throw py::value_error(where + range + ", got " + mapping::quoteValue(std::string(py::repr(v)), 80));
+  return x;
+}
+
 swarm::Vec3 toVec3(py::handle h, const char* what) {
   if (!py::isinstance<py::sequence>(h) || py::isinstance<py::str>(h))
     throw py::value_error(std::string(what) + ": expected a sequence of 3 numbers (x, y, z), got " +

@@ -15,6 +15,7 @@
 #include <chrono>
 #include <cmath>
 #include <filesystem>
+#include <limits>
 #include <memory>
 #include <optional>
 #include <sstream>
@@ -270,8 +271,16 @@ std::shared_ptr<py::object> keepPython(py::object o) {
 /// Adds a scheme whose agents are made by @p agentClass to the process-wide registry, so
 /// runs, sweeps and recordings started from this process use it like any scheme.
 void registerScheme(const std::string& name, const py::object& agentClass, const std::string& description) {
-  if (name.empty() || name.find_first_of(" \t\n,") != std::string::npos)
-    throw py::value_error("register_scheme: name: expected a word without spaces or commas, got '" + name + "'");
+  // A scheme name is written into recordings, sweep rows, database columns and file names:
+  // letters, digits, '_', '-' and '.', not starting with '.' or '-', at most 64 characters.
+  const bool ok =
+      !name.empty() && name.size() <= 64 && name.front() != '.' && name.front() != '-' &&
+      name.find_first_not_of("ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789_.-") == std::string::npos;
+  if (!ok)
+    throw py::value_error(
+        "register_scheme: name: expected letters, digits, '_', '-' and '.' (at most 64, not starting with '.' or "
+        "'-'), got '" +
+        mapping::quoteValue(name) + "'");
   if (!PyCallable_Check(agentClass.ptr()))
     throw py::type_error("register_scheme: agent: expected a class or callable (uv, mission_info) -> agent");
   swarm::SchemeRegistry& reg = swarm::SchemeRegistry::global();
@@ -413,12 +422,13 @@ class PySim {
   }
 
   /// Steps @p steps steps (stops at the end); with external actions, @p actions first.
-  bool step(const std::optional<py::array_t<double, py::array::c_style | py::array::forcecast>>& actions, int steps) {
+  bool step(const std::optional<py::array_t<double, py::array::c_style | py::array::forcecast>>& actions,
+            py::handle stepsArg) {
     const BusyGuard busy(busy_, "step");
-    if (steps < 1) throw py::value_error("step: steps: expected an integer >= 1, got " + std::to_string(steps));
+    const long long steps = intArg(stepsArg, "step", "steps", 1, std::numeric_limits<int>::max());
     setActions(actions);
     swarm::Simulator& s = sim();
-    for (int k = 0; k < steps && !s.done(); ++k) s.step();
+    for (long long k = 0; k < steps && !s.done(); ++k) s.step();
     return s.done();
   }
   void beginStep() {
@@ -599,9 +609,8 @@ void bindSimulation(py::module_& m) {
 
   m.def(
       "sweep",
-      [](const std::string& experiment, const std::string& output, int threads, bool resume) {
-        if (threads < 1)
-          throw py::value_error("sweep: threads: expected an integer >= 1, got " + std::to_string(threads));
+      [](const std::string& experiment, const std::string& output, py::handle threadsArg, bool resume) {
+        const int threads = static_cast<int>(intArg(threadsArg, "sweep", "threads", 1, 4096));
         const experiments::Experiment e = experiments::loadExperiment(experiment);
         experiments::SweepOptions o;
         o.threads = threads;
@@ -618,7 +627,7 @@ void bindSimulation(py::module_& m) {
         d["first_error"] = r.firstError;
         return d;
       },
-      py::arg("experiment"), py::arg("output"), py::arg("threads") = 1, py::arg("resume") = false,
+      py::arg("experiment"), py::arg("output"), py::arg("threads") = py::int_(1), py::arg("resume") = false,
       "Runs an experiment file (`vmcs sweep`) into a JSON-lines file; schemes registered from Python run too. "
       "Returns {ran, failed, failed_runs, first_error}.");
 
@@ -631,9 +640,14 @@ void bindSimulation(py::module_& m) {
            "agent=: a Python agent class (one instance per UV) instead of the scenario's scheme; "
            "actions=True: velocities come from step(actions).")
       .def(
-          "reset", [](PySim& s, std::optional<std::uint64_t> seed) { s.reset(seed); }, py::arg("seed") = std::nullopt,
-          "Starts the mission again (with this seed, else the scenario's).")
-      .def("step", &PySim::step, py::arg("actions") = std::nullopt, py::arg("steps") = 1,
+          "reset",
+          [](PySim& s, py::handle seed) {
+            if (seed.is_none()) return s.reset(std::nullopt);
+            s.reset(
+                static_cast<std::uint64_t>(intArg(seed, "reset", "seed", 0, std::numeric_limits<long long>::max())));
+          },
+          py::arg("seed") = py::none(), "Starts the mission again (with this seed, else the scenario's).")
+      .def("step", &PySim::step, py::arg("actions") = std::nullopt, py::arg("steps") = py::int_(1),
            "Advances `steps` steps of tau (stops early at the end); returns done. With actions=True, "
            "`actions` is an (N, 3) array of displacements D (m/s) for every step of this call.")
       .def("begin_step", &PySim::beginStep,
@@ -775,13 +789,16 @@ void bindSimulation(py::module_& m) {
       .def_property_readonly("station", [](const PySim& s) { return vec3Array(s.sim().station()); })
       .def(
           "observation",
-          [](const PySim& s, int uv) {
+          [](const PySim& s, py::handle uvArg) {
             const auto& obs = s.sim().observations();
             if (s.sim().stepIndex() == 0 && !s.sim().stepBegun())
               throw std::runtime_error("observation: no UV has observed yet: call step() or begin_step() first");
-            if (uv < 0 || static_cast<std::size_t>(uv) >= obs.size())
-              throw py::index_error("observation: uv: expected 0 to " + std::to_string(obs.size() - 1) + ", got " +
-                                    std::to_string(uv));
+            long long uv = -1;
+            try {
+              uv = intArg(uvArg, "observation", "uv", 0, static_cast<long long>(obs.size()) - 1);
+            } catch (const py::value_error& e) {
+              throw py::index_error(e.what());
+            }
             return observationDict(obs[static_cast<std::size_t>(uv)]);
           },
           py::arg("uv"), "What UV `uv` observed in the last step, as a dict of copies (Observation.to_dict()).")

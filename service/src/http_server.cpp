@@ -159,11 +159,10 @@ class HttpServer::Impl::Session : public std::enable_shared_from_this<Session> {
     } else if (ec == http::error::body_limit) {
       status = 413;
       field = "body";
-      const std::size_t limit =
-          limit_ > 0 ? limit_ : std::max(server_->opt.maxBodyBytes, server_->opt.maxUploadBytes);
+      const std::size_t limit = limit_ > 0 ? limit_ : std::max(server_->opt.maxBodyBytes, server_->opt.maxUploadBytes);
       message = "body: larger than " + std::to_string(limit) + " bytes (" +
                 (limit == server_->opt.maxUploadBytes && limit != server_->opt.maxBodyBytes ? "--max-upload-bytes"
-                                                                                              : "--max-body-bytes") +
+                                                                                            : "--max-body-bytes") +
                 ")";
     } else {
       message = "request: not HTTP/1.1 this server can read (" + ec.message() + ")";
@@ -190,8 +189,9 @@ class HttpServer::Impl::Session : public std::enable_shared_from_this<Session> {
                                                        : 0;
     if (want > 0 && !server_->reserve(want)) {
       server_->router.recordTransport(method_, 503);
-      return answer(Router::error(503, "", "the server is holding as many request bodies as it may; retry after the "
-                                           "Retry-After seconds"),
+      return answer(Router::error(503, "",
+                                  "the server is holding as many request bodies as it may; retry after the "
+                                  "Retry-After seconds"),
                     true, kWriteTimeoutS);
     }
     reserved_ = want;
@@ -253,13 +253,12 @@ class HttpServer::Impl::Session : public std::enable_shared_from_this<Session> {
     res->keep_alive(!closeAfter);
     res->prepare_payload();
     stream_.expires_after(seconds(timeoutS));
-    http::async_write(stream_, *res,
-                      [self = shared_from_this(), res, closeAfter](beast::error_code ec, std::size_t) {
-                        self->answering_ = false;
-                        if (ec) return self->close();
-                        if (closeAfter || self->server_->stopping) return self->lingerClose();
-                        self->waitForRequest();
-                      });
+    http::async_write(stream_, *res, [self = shared_from_this(), res, closeAfter](beast::error_code ec, std::size_t) {
+      self->answering_ = false;
+      if (ec) return self->close();
+      if (closeAfter || self->server_->stopping) return self->lingerClose();
+      self->waitForRequest();
+    });
   }
 
   /// Closes after an answer: our side first, then what the client still sends (the rest of a
@@ -334,12 +333,13 @@ void HttpServer::Impl::accept() {
 
 void HttpServer::Impl::refuseConnection(tcp::socket socket) {
   router.recordTransport("", 503);
-  const HttpResponse r = Router::error(
-      503, "", "the server has " + std::to_string(opt.maxConnections) +
-                   " connections open (--connections); retry after the Retry-After seconds");
-  auto text = std::make_shared<std::string>("HTTP/1.1 503 Service Unavailable\r\nContent-Type: application/json\r\n"
-                                            "Retry-After: 1\r\nConnection: close\r\nContent-Length: " +
-                                            std::to_string(r.body.size()) + "\r\n\r\n" + r.body);
+  const HttpResponse r = Router::error(503, "",
+                                       "the server has " + std::to_string(opt.maxConnections) +
+                                           " connections open (--connections); retry after the Retry-After seconds");
+  auto text = std::make_shared<std::string>(
+      "HTTP/1.1 503 Service Unavailable\r\nContent-Type: application/json\r\n"
+      "Retry-After: 1\r\nConnection: close\r\nContent-Length: " +
+      std::to_string(r.body.size()) + "\r\n\r\n" + r.body);
   auto stream = std::make_shared<beast::tcp_stream>(std::move(socket));
   stream->expires_after(seconds(kRefuseTimeoutS));
   asio::async_write(*stream, asio::buffer(*text), [stream, text](beast::error_code, std::size_t) {

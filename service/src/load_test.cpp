@@ -457,7 +457,8 @@ json runLoadBenchmark(const LoadOptions& o) {
     out["batch"] = batchPhase(o, port, map, qs);
   }
   if (o.soakS > 0.0) {
-    say("soak: " + std::to_string(o.soakS) + " s of mixed requests from " + std::to_string(o.clients) + " clients");
+    say("soak: " + mapping::formatNumber(o.soakS) + " s of mixed requests from " + std::to_string(o.clients) +
+        " clients");
     out["soak"] = soakPhase(o, port, map, qs, blocked);
   }
   if (server) {

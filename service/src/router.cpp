@@ -36,9 +36,8 @@ bool isLoopback(const std::string& host) { return host == "127.0.0.1" || host ==
 char lower(char c) { return (c >= 'A' && c <= 'Z') ? static_cast<char>(c - 'A' + 'a') : c; }
 
 bool equalNoCase(std::string_view a, std::string_view b) {
-  return a.size() == b.size() && std::equal(a.begin(), a.end(), b.begin(), [](char x, char y) {
-           return lower(x) == lower(y);
-         });
+  return a.size() == b.size() &&
+         std::equal(a.begin(), a.end(), b.begin(), [](char x, char y) { return lower(x) == lower(y); });
 }
 
 /// A method for the metrics' labels: one of HTTP's own, anything else "OTHER" (a client
@@ -84,7 +83,8 @@ struct Target {
 
 Target splitTarget(const std::string& target) {
   if (target.empty() || target.front() != '/')
-    throw RequestError(400, "path", "path: expected a path starting with '/', got '" + mapping::quoteValue(target) + "'");
+    throw RequestError(400, "path",
+                       "path: expected a path starting with '/', got '" + mapping::quoteValue(target) + "'");
   const std::size_t q = target.find('?');
   Target t;
   const auto path = percentDecode(std::string_view(target).substr(0, q), false);
@@ -192,8 +192,8 @@ std::vector<std::string> splitPath(const std::string& path) {
 }
 
 bool segmentChars(const std::string& s) {
-  return !s.empty() && s.find_first_not_of("ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789_.-") ==
-                           std::string::npos;
+  return !s.empty() &&
+         s.find_first_not_of("ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789_.-") == std::string::npos;
 }
 
 }  // namespace
@@ -421,7 +421,8 @@ struct Router::Impl {
         if (!qs[i].is_object())
           throw baselines::FieldError(prefix.substr(0, prefix.size() - 1),
                                       prefix.substr(0, prefix.size() - 1) +
-                                          ": expected {\"from\": [x,y,z], \"to\": [x,y,z]}, got " + jf::describe(qs[i]));
+                                          ": expected {\"from\": [x,y,z], \"to\": [x,y,z]}, got " +
+                                          jf::describe(qs[i]));
         jf::refuseUnknown(qs[i], {"from", "to"}, prefix);
         ends.emplace_back(jf::point(qs[i], "from", prefix), jf::point(qs[i], "to", prefix));
       }
@@ -636,14 +637,19 @@ struct Router::Impl {
     });
     on("GET", "/v1/missions/{id}", [this](const HttpRequest&, Args a, const Target&) {
       auto j = missions.get(a[0]);
-      if (!j) throw RequestError(404, "id", "id: no mission '" + mapping::quoteValue(a[0]) + "' (GET /v1/missions lists them)");
+      if (!j)
+        throw RequestError(404, "id",
+                           "id: no mission '" + mapping::quoteValue(a[0]) + "' (GET /v1/missions lists them)");
       return jsonAnswer(200, *j);
     });
     on("GET", "/v1/missions/{id}/timeseries", [this](const HttpRequest&, Args a, const Target&) {
       auto csv = missions.timeseries(a[0]);
-      if (!csv) throw RequestError(404, "id", "id: no mission '" + mapping::quoteValue(a[0]) + "' (GET /v1/missions lists them)");
+      if (!csv)
+        throw RequestError(404, "id",
+                           "id: no mission '" + mapping::quoteValue(a[0]) + "' (GET /v1/missions lists them)");
       if (csv->empty())
-        throw RequestError(409, "id", "id: mission '" + mapping::quoteValue(a[0]) + "' is not done; its time series comes when it is");
+        throw RequestError(
+            409, "id", "id: mission '" + mapping::quoteValue(a[0]) + "' is not done; its time series comes when it is");
       HttpResponse r;
       r.contentType = "text/csv";
       r.body = std::move(*csv);
@@ -651,10 +657,13 @@ struct Router::Impl {
     });
     on("DELETE", "/v1/missions/{id}", [this](const HttpRequest&, Args a, const Target&) {
       auto state = missions.cancel(a[0]);
-      if (!state) throw RequestError(404, "id", "id: no mission '" + mapping::quoteValue(a[0]) + "' (GET /v1/missions lists them)");
+      if (!state)
+        throw RequestError(404, "id",
+                           "id: no mission '" + mapping::quoteValue(a[0]) + "' (GET /v1/missions lists them)");
       if (*state != "cancelling")
-        throw RequestError(409, "id",
-                           "id: mission '" + mapping::quoteValue(a[0]) + "' has already ended (" + *state + "); nothing to cancel");
+        throw RequestError(
+            409, "id",
+            "id: mission '" + mapping::quoteValue(a[0]) + "' has already ended (" + *state + "); nothing to cancel");
       return jsonAnswer(202, json{{"id", a[0]}, {"state", "cancelling"}});
     });
     on("GET", "/v1/metrics", [this](const HttpRequest&, Args, const Target&) {
@@ -705,7 +714,8 @@ struct Router::Impl {
       return error(404, "path",
                    "no route " + mapping::quoteValue(req.method, 16) + " " + mapping::quoteValue(t.path, 80) +
                        " (docs/service.md lists them)");
-    const bool upload = route->pattern == "/v1/maps" && req.header("Content-Type").rfind("application/octet-stream", 0) == 0;
+    const bool upload =
+        route->pattern == "/v1/maps" && req.header("Content-Type").rfind("application/octet-stream", 0) == 0;
     limit = upload ? opt.maxUploadBytes : opt.maxBodyBytes;
     const char* flag = upload ? "--max-upload-bytes" : "--max-body-bytes";
     const std::string length = req.header("Content-Length");
@@ -749,7 +759,8 @@ Admission Router::admit(const HttpRequest& head) const {
   } catch (const RequestError& e) {
     a.refuse = error(e.status(), e.field(), e.what());
   }
-  if (a.refuse) impl_->metrics.record(methodLabel(head.method), labelOf(route, a.refuse->status), a.refuse->status, 0.0);
+  if (a.refuse)
+    impl_->metrics.record(methodLabel(head.method), labelOf(route, a.refuse->status), a.refuse->status, 0.0);
   return a;
 }
 

@@ -21,7 +21,7 @@ void FaultOptions::describe(SettingList& l) {
 std::vector<std::pair<double, UvId>> FaultOptions::scheduledFailures(int numUvs) const {
   std::vector<std::pair<double, UvId>> out;
   for (const auto& [idText, timeText] : failuresAt) {
-    const std::string field = "faults.failures_at_s." + idText;
+    const std::string field = "faults.failures_at_s." + mapping::quoteValue(idText);
     std::size_t used = 0;
     long long id = -1;
     double t = -1.0;
@@ -40,7 +40,11 @@ std::vector<std::pair<double, UvId>> FaultOptions::scheduledFailures(int numUvs)
       t = -1.0;
     }
     if (!std::isfinite(t) || t < 0.0)
-      throw std::invalid_argument(field + ": expected a time >= 0 s, got '" + timeText + "'");
+      throw std::invalid_argument(field + ": expected a time >= 0 s, got '" + mapping::quoteValue(timeText) + "'");
+    for (const auto& earlier : out)
+      if (earlier.second == id)
+        throw std::invalid_argument(field + ": UV " + std::to_string(id) +
+                                    " is given twice (under two spellings of its id); keep one");
     out.emplace_back(t, static_cast<UvId>(id));
   }
   std::sort(out.begin(), out.end());

@@ -43,7 +43,7 @@ void FreeGrid::sizeOver(const mapping::Aabb& b) {
     throw std::invalid_argument(
         "vmcs.geodesic_cell_m / vmcs.geodesic_cell_radii: expected at most 2^27 cells over "
         "the world box, got " +
-        std::to_string(static_cast<long long>(std::min(total, 9e18))) + " cells of " + std::to_string(cell_) +
+        std::to_string(static_cast<long long>(std::min(total, 9e18))) + " cells of " + mapping::formatNumber(cell_) +
         " m (use larger cells)");
   for (std::size_t a = 0; a < 3; ++a) dims_[a] = static_cast<int>(n[a]);
   free_.assign(static_cast<std::size_t>(total), 0);

@@ -1,6 +1,7 @@
 #include "vmcs/swarm/recording.hpp"
 
 #include "vmcs/mapping/input_file.hpp"
+#include "vmcs/mapping/output_file.hpp"
 
 #include <algorithm>
 #include <bit>
@@ -119,7 +120,7 @@ RecordingWriter::RecordingWriter(const fs::path& dir, const Simulator& sim, cons
   const Scenario& s = sim.scenario();
   if (!(interval > 0.0) || !std::isfinite(interval)) {
     throw std::invalid_argument("record interval: expected a positive number of seconds, got " +
-                                std::to_string(interval));
+                                mapping::formatNumber(interval));
   }
   every_ = std::max<long long>(1, std::llround(interval / s.time.dt));
   if (s.uvs.count > std::numeric_limits<std::int16_t>::max()) {
@@ -145,7 +146,9 @@ RecordingWriter::RecordingWriter(const fs::path& dir, const Simulator& sim, cons
   const fs::path obPath = dir_ / kRecordingObstaclesFile;
   std::ofstream of(obPath, std::ios::binary | std::ios::trunc);
   of.write(reinterpret_cast<const char*>(ob.data()), static_cast<std::streamsize>(ob.size()));
-  if (!of) throw OutputError(obPath.string() + ": write failed");
+  if (!of)
+    mapping::throwWriteFailure<OutputError>(obPath.string() + ": write failed",
+                                            mapping::writeFailureCause(errno, obPath));
 
   header_ = {
       {"format", kRecordingFormat},
@@ -257,7 +260,10 @@ void RecordingWriter::writeFrame(const Simulator& sim, double t, bool final) {
   buf_.clear();
   encodeFrame(f, buf_);
   bin_.write(reinterpret_cast<const char*>(buf_.data()), static_cast<std::streamsize>(buf_.size()));
-  if (!bin_) throw OutputError((dir_ / kRecordingFramesFile).string() + ": write failed (disk full?)");
+  if (!bin_) {
+    const fs::path p = dir_ / kRecordingFramesFile;
+    mapping::throwWriteFailure<OutputError>(p.string() + ": write failed", mapping::writeFailureCause(errno, p));
+  }
   ++frames_;
   lastFrameTime_ = t;
 }
@@ -265,11 +271,17 @@ void RecordingWriter::writeFrame(const Simulator& sim, double t, bool final) {
 void RecordingWriter::finish(const Simulator& sim) {
   if (sim.time() > lastFrameTime_ + 1e-12) writeFrame(sim, sim.time(), true);
   bin_.flush();
-  if (!bin_) throw OutputError((dir_ / kRecordingFramesFile).string() + ": write failed (disk full?)");
+  if (!bin_) {
+    const fs::path p = dir_ / kRecordingFramesFile;
+    mapping::throwWriteFailure<OutputError>(p.string() + ": write failed", mapping::writeFailureCause(errno, p));
+  }
   bin_.close();
   if (routes_.is_open()) {
     routes_.flush();
-    if (!routes_) throw OutputError((dir_ / kRecordingRoutesFile).string() + ": write failed (disk full?)");
+    if (!routes_) {
+      const fs::path p = dir_ / kRecordingRoutesFile;
+      mapping::throwWriteFailure<OutputError>(p.string() + ": write failed", mapping::writeFailureCause(errno, p));
+    }
     routes_.close();
     header_["routes"] = {{"file", kRecordingRoutesFile},
                          {"count", routeLines_},
@@ -295,7 +307,8 @@ void RecordingWriter::finish(const Simulator& sim) {
     std::ofstream sf(sp, std::ios::binary | std::ios::trunc);
     sf.write(reinterpret_cast<const char*>(sb.data()), static_cast<std::streamsize>(sb.size()));
     sf.flush();
-    if (!sf) throw OutputError(sp.string() + ": write failed");
+    if (!sf)
+      mapping::throwWriteFailure<OutputError>(sp.string() + ": write failed", mapping::writeFailureCause(errno, sp));
     header_["sensed"] = {{"file", kRecordingSensedFile},
                          {"resolution_m", maps->station().resolution()},
                          {"count", cells.size()},
@@ -315,7 +328,7 @@ void RecordingWriter::finish(const Simulator& sim) {
   std::ofstream f(p, std::ios::trunc);
   f << header_.dump(2) << "\n";
   f.flush();
-  if (!f) throw OutputError(p.string() + ": write failed");
+  if (!f) mapping::throwWriteFailure<OutputError>(p.string() + ": write failed", mapping::writeFailureCause(errno, p));
 }
 
 Recording readRecording(const fs::path& dir) {

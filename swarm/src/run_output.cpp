@@ -1,5 +1,14 @@
 #include "vmcs/swarm/run_output.hpp"
 
+#include "vmcs/mapping/input_file.hpp"
+#include "vmcs/mapping/output_file.hpp"
+
+#include <signal.h>
+#include <unistd.h>
+
+#include <cerrno>
+#include <limits>
+
 #include "vmcs/swarm/scenario_io.hpp"
 
 #include <algorithm>
@@ -22,15 +31,14 @@ nlohmann::json optNum(const std::optional<double>& v) {
 }
 nlohmann::json finiteOrNull(double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr); }
 
-std::ofstream openOut(const fs::path& p) {
-  std::ofstream f(p, std::ios::binary | std::ios::trunc);
-  if (!f) throw OutputError(p.string() + ": cannot write file");
-  f.precision(10);
-  return f;
+std::ostream& openOut(mapping::OutputFile& file, const fs::path& p) {
+  if (!file.ok()) mapping::throwWriteFailure<OutputError>(p.string() + ": cannot write file", file.error());
+  file.stream().precision(10);
+  return file.stream();
 }
-void closeOut(std::ofstream& f, const fs::path& p) {
-  f.flush();
-  if (!f) throw OutputError(p.string() + ": write failed (disk full?)");
+void closeOut(mapping::OutputFile& file, const fs::path& p) {
+  if (const int err = file.finish(); err != 0)
+    mapping::throwWriteFailure<OutputError>(p.string() + ": write failed", err);
 }
 std::string hopsString(const HopSet& h) {
   std::string s;
@@ -88,6 +96,38 @@ bool isRunFolderEntry(const std::string& name) {
   return false;
 }
 
+/// Staging folders of earlier runs into @p target whose process is gone (killed by SIGKILL,
+/// or the machine stopped): ".NAME.partial-PID-N" beside it, holding our marker and nothing
+/// vmcs run does not write. Removed, so no kill leaves a leftover for good.
+static void removeStaleStaging(const fs::path& parent, const fs::path& target) {
+  std::error_code ec;
+  std::string prefix(1, '.');  // appended piece by piece: GCC 12's false -Wrestrict (GCC bug 105329)
+  prefix += target.filename().string();
+  prefix += ".partial-";
+  for (const auto& entry : fs::directory_iterator(parent, ec)) {
+    const std::string name = entry.path().filename().string();
+    if (name.rfind(prefix, 0) != 0 || !entry.is_directory(ec) || entry.is_symlink(ec)) continue;
+    const std::string rest = name.substr(prefix.size());
+    const std::size_t dash = rest.find('-');
+    if (dash == std::string::npos || dash == 0) continue;
+    long long pid = 0;
+    try {
+      std::size_t used = 0;
+      pid = std::stoll(rest.substr(0, dash), &used);
+      if (used != dash) continue;
+    } catch (const std::exception&) {
+      continue;
+    }
+    if (pid <= 0 || pid > std::numeric_limits<pid_t>::max()) continue;
+    if (::kill(static_cast<pid_t>(pid), 0) == 0 || errno != ESRCH) continue;  // alive, or not ours to judge
+    if (!fs::exists(entry.path() / kRunMarker, ec)) continue;
+    bool ours = true;
+    for (const auto& f : fs::directory_iterator(entry.path(), ec))
+      ours = ours && isRunFolderEntry(f.path().filename().string()) && f.is_regular_file(ec) && !f.is_symlink(ec);
+    if (ours) fs::remove_all(entry.path(), ec);
+  }
+}
+
 StagedDirectory::StagedDirectory(const fs::path& target) {
   std::error_code ec;
   if (target.empty()) throw OutputError("output folder: expected a path, got an empty string");
@@ -98,7 +138,8 @@ StagedDirectory::StagedDirectory(const fs::path& target) {
   checkReplaceable(target_, spelled);
   const fs::path parent = target_.parent_path();
   fs::create_directories(parent, ec);
-  if (ec) throw OutputError(spelled + ": cannot create output folder (" + ec.message() + ")");
+  if (ec) mapping::throwWriteFailure<OutputError>(spelled + ": cannot create output folder", ec.value());
+  removeStaleStaging(parent, target_);
   std::random_device rd;  // only names the temporary folder; never touches results
   // Appended piece by piece: GCC 12 reports a false -Wrestrict on "." + string (GCC bug 105329).
   std::string name(1, '.');
@@ -109,10 +150,11 @@ StagedDirectory::StagedDirectory(const fs::path& target) {
   name += std::to_string(rd() % 100000);
   staging_ = parent / name;
   fs::create_directory(staging_, ec);
-  if (ec) throw OutputError(spelled + ": cannot write output folder (" + ec.message() + ")");
+  if (ec) mapping::throwWriteFailure<OutputError>(spelled + ": cannot write output folder", ec.value());
   std::ofstream marker(staging_ / kRunMarker, std::ios::binary);
+  errno = 0;
   marker << "{\"written_by\": \"vmcs run\", \"format\": 1}\n";
-  if (!marker.flush()) throw OutputError(spelled + ": cannot write output folder (disk full?)");
+  if (!marker.flush()) mapping::throwWriteFailure<OutputError>(spelled + ": cannot write output folder", errno);
 }
 
 StagedDirectory::~StagedDirectory() {
@@ -207,19 +249,22 @@ void writeRunOutputs(const Simulator& sim, const fs::path& dir) {
   const RunSummary sum = sim.summary();
   {
     const fs::path p = dir / "summary.json";
-    auto f = openOut(p);
+    mapping::OutputFile file(p);
+    std::ostream& f = openOut(file, p);
     f << summaryJson(sum).dump(2) << "\n";
-    closeOut(f, p);
+    closeOut(file, p);
   }
   {
     const fs::path p = dir / "scenario.yaml";
-    auto f = openOut(p);
+    mapping::OutputFile file(p);
+    std::ostream& f = openOut(file, p);
     f << dumpScenario(sim.scenario());
-    closeOut(f, p);
+    closeOut(file, p);
   }
   {
     const fs::path p = dir / "timeseries.csv";
-    auto f = openOut(p);
+    mapping::OutputFile file(p);
+    std::ostream& f = openOut(file, p);
     f << "time_s,remaining_load,carried_load,delivered_load,spawned_load,active_targets,connected_fraction,"
          "min_uv_distance_m,mean_true_hops,mean_speed_mps,topology_changes";
     const bool mapped = sim.sensingMaps() != nullptr;
@@ -233,12 +278,13 @@ void writeRunOutputs(const Simulator& sim, const fs::path& dir) {
       if (mapped) f << ',' << s.mappedVolume.value_or(0.0);
       f << '\n';
     }
-    closeOut(f, p);
+    closeOut(file, p);
   }
   if (const SensingMaps* m = sim.sensingMaps()) m->write(dir.string());  // the sensed maps, .bt
   {
     const fs::path p = dir / "uvs.csv";
-    auto f = openOut(p);
+    mapping::OutputFile file(p);
+    std::ostream& f = openOut(file, p);
     f << "time_s,uv,x_m,y_m,z_m,load,collected_load,delivered_load,throughput_ups,nearest_uv_m,true_hops,"
          "believed_hops,next_hops";
     const auto channels = sim.controller().levelChannels();
@@ -257,11 +303,12 @@ void writeRunOutputs(const Simulator& sim, const fs::path& dir) {
       }
       f << '\n';
     }
-    closeOut(f, p);
+    closeOut(file, p);
   }
   {
     const fs::path p = dir / "targets.csv";
-    auto f = openOut(p);
+    mapping::OutputFile file(p);
+    std::ostream& f = openOut(file, p);
     f << "target,spawn_time_s,x_m,y_m,z_m,initial_load,remaining_load,emptied_time_s\n";
     for (const TargetState& t : sim.targets()) {
       f << t.id << ',' << t.spawnTime << ',' << t.position.x() << ',' << t.position.y() << ',' << t.position.z() << ','
@@ -269,7 +316,7 @@ void writeRunOutputs(const Simulator& sim, const fs::path& dir) {
       if (t.emptiedTime) f << *t.emptiedTime;
       f << '\n';
     }
-    closeOut(f, p);
+    closeOut(file, p);
   }
 }
 

@@ -242,10 +242,14 @@ void readOne(const YAML::Node& n, const Setting& s, const std::string& origin) {
             return;
           }
           if (!n.IsMap()) failRead(origin, s.key, expected(s), got);
+          std::set<std::string> seen;
           for (const auto& kv : n) {
             if (!kv.first.IsScalar())
               failRead(origin, s.key, "parameter names as keys", describeNode(kv.first) + " at " + lineOf(kv.first));
             const std::string name = kv.first.Scalar();
+            if (!seen.insert(name).second)
+              throw mapping::InputError(origin + ": " + s.key + "." + clipped(name) + ": given twice (again at " +
+                                        lineOf(kv.first) + "); keep one");
             if (!kv.second.IsScalar()) failRead(origin, s.key + "." + name, "a scalar value", describeNode(kv.second));
             (*t)[name] = kv.second.Scalar();
           }

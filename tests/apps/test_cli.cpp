@@ -13,6 +13,7 @@
 #include <filesystem>
 #include <fstream>
 #include <map>
+#include <set>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -669,5 +670,193 @@ TEST(CliSweep, AFailedRunExitsOneNamingItAndTheDatabaseTakesEachRunOnce) {
   const Result twice = run("db " + (d / "r.jsonl").string() + " -o " + (d / "r.db").string() + " --append");
   EXPECT_EQ(twice.status, 0) << twice.out;
   EXPECT_NE(twice.out.find("holds 2 runs"), std::string::npos) << twice.out;
+  fs::remove_all(d);
+}
+
+// ---- Issue 32: the second adversarial audit, the command line's part.
+
+namespace {
+/// Runs @p shell (a command line) and returns its exit status and output.
+Result shell(const std::string& cmd) {
+  Result r;
+  FILE* p = ::popen(("(" + cmd + ") 2>&1").c_str(), "r");
+  if (p == nullptr) return r;
+  std::array<char, 4096> buf{};
+  while (std::fgets(buf.data(), static_cast<int>(buf.size()), p) != nullptr) r.out += buf.data();
+  const int st = ::pclose(p);
+  r.status = WIFEXITED(st) ? WEXITSTATUS(st) : -1;
+  return r;
+}
+const char* kExperiment = "name: x\nseed: 1\nseeds: 2\nscenario:\n  time: {timeout_s: 3}\n  uvs: {count: 3}\n";
+}  // namespace
+
+TEST(CliAudit, AMissionWhoseTimeSeriesWouldFillMemoryIsRefused) {
+  // Passed validation and grew `vmcs run` by gigabytes (sample buffers doubling).
+  const fs::path d = scratch("bomb");
+  write(d / "bomb.yaml",
+        "mission: {schedule: continuous, interval_s: 10}\n"
+        "time: {timeout_s: 1000000, sample_interval_s: 0.01, uv_sample_interval_s: 0.01}\n");
+  const Result r = run("run -q " + (d / "bomb.yaml").string() + " -o " + (d / "o").string());
+  EXPECT_EQ(r.status, 2) << r.out;
+  EXPECT_NE(r.out.find("time.uv_sample_interval_s: expected time series of at most 4096 MB"), std::string::npos)
+      << r.out;
+  EXPECT_TRUE(onlyHolds(d, {"bomb.yaml"}));
+  // 100 000 UVs for a long time: refused by UVs x steps, not run for hours.
+  const Result big = run("run -q -n 100000 -d 100000 -o " + (d / "o").string());
+  EXPECT_EQ(big.status, 2) << big.out;
+  EXPECT_NE(big.out.find("uvs.count x steps"), std::string::npos) << big.out;
+  // A wall-clock budget ends a run there, and says so.
+  write(d / "wall.yaml",
+        "mission: {schedule: continuous, interval_s: 0.5}\ntime: {timeout_s: 3600, max_wall_s: 0.5, "
+        "uv_sample_interval_s: 10}\nuvs: {count: 20}\n");
+  const Result w = run("run -q " + (d / "wall.yaml").string() + " -o " + (d / "wo").string());
+  EXPECT_EQ(w.status, 0) << w.out;
+  std::ifstream f(d / "wo" / "summary.json");
+  const auto j = nlohmann::json::parse(f);
+  EXPECT_EQ(j["end_reason"], "wall_budget");
+  EXPECT_FALSE(j["completed"].get<bool>());
+  EXPECT_LT(j["sim_time_s"].get<double>(), 3600.0);
+  fs::remove_all(d);
+}
+
+TEST(CliAudit, ASweepIntoAFolderOrADeviceIsRefusedAndLeavesNothing) {
+  // A raw "filesystem error" before, and DIR.lock or /dev/null.lock left behind.
+  const fs::path d = scratch("sweep_out");
+  write(d / "e.yaml", kExperiment);
+  fs::create_directories(d / "dir");
+  const Result r = run("sweep -q " + (d / "e.yaml").string() + " -o " + (d / "dir").string());
+  EXPECT_EQ(r.status, 2) << r.out;
+  EXPECT_NE(r.out.find("a folder; expected a results file"), std::string::npos) << r.out;
+  EXPECT_TRUE(fs::is_empty(d / "dir"));
+  EXPECT_TRUE(onlyHolds(d, {"e.yaml", "dir"})) << "a lock file was left beside the folder";
+  const Result n = run("sweep -q " + (d / "e.yaml").string() + " -o /dev/null");
+  EXPECT_EQ(n.status, 2) << n.out;
+  EXPECT_NE(n.out.find("/dev/null: a character device"), std::string::npos) << n.out;
+  EXPECT_FALSE(fs::exists("/dev/null.lock"));
+  // A refused experiment leaves no empty results file behind either.
+  write(d / "bad.yaml", std::string(kExperiment) + "parameters: {uvs.count: [0]}\n");
+  EXPECT_EQ(run("sweep -q " + (d / "bad.yaml").string() + " -o " + (d / "r.jsonl").string()).status, 2);
+  EXPECT_FALSE(fs::exists(d / "r.jsonl"));
+  fs::remove_all(d);
+}
+
+TEST(CliAudit, TheSweepLockIsTheFileItselfWhateverItsSpelling) {
+  // The lock was NAME.lock beside the path given: a --resume through a symlink or a hard link
+  // to the same file ran beside the first and wrote 150-170 duplicate rows.
+  const fs::path d = scratch("sweep_links");
+  // Long enough that the first sweep is still running when the second starts (it is killed then).
+  write(d / "e.yaml", "name: x\nseed: 1\nseeds: 500\nscenario:\n  time: {timeout_s: 60}\n  uvs: {count: 30}\n");
+  fs::create_directories(d / "other");
+  write(d / "r.jsonl", "");
+  fs::create_symlink(d / "r.jsonl", d / "other" / "sym.jsonl");
+  fs::create_hard_link(d / "r.jsonl", d / "other" / "hard.jsonl");
+  const std::string vmcs = VMCS_EXE;
+  for (const char* alias : {"sym.jsonl", "hard.jsonl"}) {
+    const Result r =
+        shell(vmcs + " sweep -q " + (d / "e.yaml").string() + " --resume --threads 1 -o " + (d / "r.jsonl").string() +
+              " & first=$!; sleep 0.5; " + vmcs + " sweep -q " + (d / "e.yaml").string() + " --resume -o " +
+              (d / "other" / alias).string() + "; echo second=$?; kill $first; wait $first; true");
+    EXPECT_NE(r.out.find("second=2"), std::string::npos) << alias << ": " << r.out;
+    EXPECT_NE(r.out.find("in use by another vmcs sweep (pid"), std::string::npos) << alias << ": " << r.out;
+  }
+  // Every run at most once.
+  std::ifstream f(d / "r.jsonl");
+  std::set<long long> runs;
+  std::size_t lines = 0;
+  for (std::string line; std::getline(f, line);) {
+    if (line.empty() || line.back() != '}') continue;
+    ++lines;
+    runs.insert(nlohmann::json::parse(line)["run"].get<long long>());
+  }
+  EXPECT_EQ(lines, runs.size());
+  EXPECT_TRUE(onlyHolds(d / "other", {"sym.jsonl", "hard.jsonl"}));
+  fs::remove_all(d);
+}
+
+TEST(CliAudit, ConcurrentDatabaseAppendsKeepEveryWritersRuns) {
+  // Two or three `vmcs db --append` at once lost a writer's runs in 10 of 10 trials, every
+  // process exiting 0. Now the second writer waits for the first and adds to what it stored.
+  const fs::path d = scratch("db_append");
+  const std::string vmcs = VMCS_EXE;
+  for (int part = 0; part < 3; ++part) {
+    write(d / ("e" + std::to_string(part) + ".yaml"), "name: x" + std::to_string(part) +
+                                                          "\nseed: 1\nseeds: 2\nscenario:\n  time: {timeout_s: 3}\n"
+                                                          "  uvs: {count: 3}\n");
+    ASSERT_EQ(run("sweep -q " + (d / ("e" + std::to_string(part) + ".yaml")).string() + " -o " +
+                  (d / ("p" + std::to_string(part) + ".jsonl")).string())
+                  .status,
+              0);
+  }
+  for (int trial = 0; trial < 3; ++trial) {
+    fs::remove(d / "all.db");
+    std::string cmd;
+    for (int part = 0; part < 3; ++part)
+      cmd += vmcs + " db " + (d / ("p" + std::to_string(part) + ".jsonl")).string() + " -o " + (d / "all.db").string() +
+             " --append & ";
+    const Result r =
+        shell(cmd + "wait; " + vmcs + " db " + (d / "p0.jsonl").string() + " -o " + (d / "check.db").string() +
+              " --append >/dev/null; /usr/bin/python3 -c \"import sqlite3,sys; "
+              "print(sqlite3.connect(sys.argv[1]).execute('SELECT COUNT(*) FROM runs').fetchone()[0])\" " +
+              (d / "all.db").string());
+    EXPECT_NE(r.out.find("\n6\n"), std::string::npos) << "trial " << trial << ": " << r.out;
+    fs::remove(d / "check.db");
+  }
+  fs::remove_all(d);
+}
+
+TEST(CliAudit, DuplicateKeysInsideMapSettingsAreRefused) {
+  // {0: 4, 0: 3} and {range: 1, range: 2} were accepted silently; {0: 4, 00: 3} kept both.
+  const fs::path d = scratch("dupmap");
+  const std::vector<std::pair<std::string, std::string>> cases{
+      {"faults: {failures_at_s: {0: 4, 0: 3}}\n", "faults.failures_at_s.0: given twice"},
+      {"routes: {params: {range: 1, range: 2}}\n", "routes.params.range: given twice"},
+      {"faults: {failures_at_s: {0: 4, 00: 3}}\n", "UV 0 is given twice"}};
+  for (const auto& [text, expected] : cases) {
+    write(d / "s.yaml", text);
+    const Result r = run("scenario " + (d / "s.yaml").string());
+    EXPECT_EQ(r.status, 2) << text << r.out;
+    EXPECT_NE(r.out.find(expected), std::string::npos) << text << r.out;
+  }
+  fs::remove_all(d);
+}
+
+TEST(CliAudit, AFullDiskExitsOneAndLeavesNothingHalfWritten) {
+  // Exited 2 (bad input) where docs/reliability.md promises 1. A small tmpfs is a full disk;
+  // where mounting is not allowed, a file-size limit (EFBIG) stands in for it.
+  const fs::path d = scratch("fulldisk");
+  const fs::path mnt = d / "small";
+  fs::create_directories(mnt);
+  const bool mounted = shell("mount -t tmpfs -o size=64k tmpfs " + mnt.string()).status == 0;
+  const std::string limit = mounted ? "" : "ulimit -f 16; trap '' XFSZ; ";
+  const std::string vmcs = VMCS_EXE;
+  const Result r = shell(limit + vmcs + " run -q -d 30 -o " + (mnt / "o").string());
+  EXPECT_EQ(r.status, 1) << (mounted ? "tmpfs" : "ulimit -f") << ": " << r.out;
+  EXPECT_NE(r.out.find("failed:"), std::string::npos) << r.out;
+  EXPECT_TRUE(onlyHolds(mnt, {})) << "a half-written run was left";
+  write(d / "e.yaml", "name: x\nseed: 1\nseeds: 200\nscenario:\n  time: {timeout_s: 3}\n  uvs: {count: 3}\n");
+  const Result s = shell(limit + vmcs + " sweep -q " + (d / "e.yaml").string() + " -o " + (mnt / "r.jsonl").string());
+  EXPECT_EQ(s.status, 1) << s.out;
+  if (mounted) (void)shell("umount " + mnt.string());
+  fs::remove_all(d);
+}
+
+TEST(CliAudit, SighupAndSigkillLeaveNoStagingFolderForGood) {
+  // SIGHUP or SIGKILL of `vmcs run` left .OUT.partial-PID-N folders nothing cleaned.
+  const fs::path d = scratch("hup");
+  const std::string vmcs = VMCS_EXE;
+  const std::string start = "cd " + std::string(VMCS_SOURCE_DIR) + " && " + vmcs +
+                            " run -q docs/scenarios/robustness-1h.yaml -n 40 -o " + (d / "o").string();
+  const Result hup = shell(start + " & pid=$!; sleep 1; kill -HUP $pid; wait $pid; echo status=$?");
+  EXPECT_NE(hup.out.find("status=129"), std::string::npos) << hup.out;
+  EXPECT_NE(hup.out.find("interrupted by SIGHUP"), std::string::npos) << hup.out;
+  EXPECT_TRUE(onlyHolds(d, {}));
+  const Result kill = shell(start + " & pid=$!; sleep 1; kill -KILL $pid; wait $pid; echo status=$?");
+  EXPECT_NE(kill.out.find("status=137"), std::string::npos) << kill.out;
+  bool left = false;
+  for (const auto& e : fs::directory_iterator(d))
+    left = left || e.path().filename().string().rfind(".o.partial-", 0) == 0;
+  EXPECT_TRUE(left) << "SIGKILL cannot be caught: its staging folder stays until the next run";
+  EXPECT_EQ(run("run -q -d 3 -o " + (d / "o").string()).status, 0);
+  EXPECT_TRUE(onlyHolds(d, {"o"})) << "the next run into the same folder removes the dead run's staging";
   fs::remove_all(d);
 }

@@ -765,24 +765,30 @@ TEST(Sweep, ASecondWriterIsRefusedNamingTheFirst) {
   const auto e = experiments::loadExperiment(experiment().string());
   const fs::path out = dir() / "locked.jsonl";
   fs::remove(out);
-  // Another sweep holds the output (here: this process through another open file).
-  const int fd = ::open((out.string() + ".lock").c_str(), O_RDWR | O_CREAT, 0644);
+  // Another sweep holds the output (here: this process through another open file). The lock is
+  // the results file itself (issue 32: NAME.lock beside the path let a second --resume through
+  // a symlink or a hard link run beside the first); its holder is named from /proc/locks.
+  const int fd = ::open(out.c_str(), O_RDWR | O_CREAT, 0644);
   ASSERT_GE(fd, 0);
   ASSERT_EQ(::flock(fd, LOCK_EX | LOCK_NB), 0);
-  const std::string holder = "pid 4242 on elsewhere";
-  ASSERT_EQ(::pwrite(fd, holder.data(), holder.size(), 0), static_cast<ssize_t>(holder.size()));
+  const fs::path alias = dir() / "alias.jsonl";
+  fs::remove(alias);
+  fs::create_symlink(out, alias);
   for (const bool resume : {false, true}) {
-    experiments::SweepOptions o;
-    o.resume = resume;
-    try {
-      (void)experiments::runSweep(e, out.string(), o);
-      FAIL() << "a second writer ran";
-    } catch (const mapping::InputError& ex) {
-      EXPECT_NE(std::string(ex.what()).find("another vmcs sweep is writing it (pid 4242 on elsewhere)"),
-                std::string::npos)
-          << ex.what();
+    for (const fs::path& spelled : {out, alias}) {
+      experiments::SweepOptions o;
+      o.resume = resume;
+      try {
+        (void)experiments::runSweep(e, spelled.string(), o);
+        FAIL() << "a second writer ran";
+      } catch (const mapping::InputError& ex) {
+        EXPECT_NE(std::string(ex.what()).find("in use by another vmcs sweep (pid " + std::to_string(::getpid())),
+                  std::string::npos)
+            << ex.what();
+      }
     }
   }
+  EXPECT_FALSE(fs::exists(out.string() + ".lock"));         // nothing beside it
   EXPECT_FALSE(fs::exists(out) && fs::file_size(out) > 0);  // nothing written
   ::close(fd);                                              // the first sweep ends: now it runs
   EXPECT_EQ(sweepFresh(e, out, 2), 16);

@@ -96,7 +96,7 @@ schemes: [vmcs, broken-python]
     assert "\n" not in r["first_error"]
     rows = [json.loads(x) for x in (tmp_path / "rows.jsonl").read_text().splitlines()]
     assert sorted(x.get("failed", False) for x in rows) == [False, False, True, True]
-    with pytest.raises(ValueError, match="threads: expected an integer >= 1, got 0"):
+    with pytest.raises(ValueError, match=r"threads: expected an integer in \[1, 4096\], got 0"):
         vmcs.sweep(exp, tmp_path / "more.jsonl", threads=0)
 
 

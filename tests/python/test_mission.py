@@ -61,7 +61,7 @@ def test_stepping_gives_the_run_and_reset_repeats_it():
     o = sim.observation(0)
     assert o["position"].shape == (3,) and o["uv"] == 0
     assert set(sim.targets) == {"ids", "positions", "remaining", "initial"}
-    with pytest.raises(IndexError, match="observation: uv: expected 0 to 9, got 10"):
+    with pytest.raises(IndexError, match=r"observation: uv: expected an integer in \[0, 9\], got 10"):
         sim.observation(10)
     with pytest.raises(ValueError, match="actions are for Simulator"):
         sim.step(np.zeros((n, 3)))
@@ -97,7 +97,7 @@ def test_misuse_is_refused_with_a_message_and_a_failed_reset_keeps_the_run():
     sim = vmcs.Simulator(s)
     with pytest.raises(RuntimeError, match="no UV has observed yet"):
         sim.observation(0)
-    with pytest.raises(ValueError, match="steps: expected an integer >= 1, got 0"):
+    with pytest.raises(ValueError, match=r"steps: expected an integer in \[1, 2147483647\], got 0"):
         sim.step(steps=0)
     sim.step(steps=20)
     before = sim.positions
@@ -164,3 +164,24 @@ def test_outputs_and_a_recording_the_reader_reads(tmp_path):
     assert (tmp_path / "mine/notes.txt").read_text() == "not a run"
     with pytest.raises(ValueError, match="record=True needs output="):
         vmcs.run_mission(s, record=True)
+
+
+def test_huge_integers_and_odd_scheme_names_get_messages_not_pybind_errors():
+    # Issue 32: steps=2**40, observation(2**64) and seeds past 2**63 gave pybind's "Invoked
+    # with ..." instead of a message; register_scheme('../x\0y', ...) was accepted.
+    sim = vmcs.Simulator(vmcs.Scenario())
+    with pytest.raises(ValueError, match=r"step: steps: expected an integer in \[1, 2147483647\], got 1099511627776"):
+        sim.step(steps=2**40)
+    sim.step()
+    with pytest.raises(IndexError, match=r"observation: uv: expected an integer in \[0, 9\], got 18446744073709551616"):
+        sim.observation(2**64)
+    with pytest.raises(TypeError, match="observation: uv: expected an integer"):
+        sim.observation("0")
+    with pytest.raises(ValueError, match=r"reset: seed: expected an integer in \[0, 9223372036854775807\]"):
+        sim.reset(2**70)
+    with pytest.raises(ValueError, match="uvs.count: expected an integer in"):
+        vmcs.Scenario().set("uvs.count", 10**30)
+    with pytest.raises(ValueError, match=r"register_scheme: name: expected letters, digits.*got '\.\./x\\x00y'"):
+        vmcs.register_scheme("../x\0y", vmcs.Agent)
+    with pytest.raises(ValueError, match="sweep: threads"):
+        vmcs.sweep("none.yaml", "out.jsonl", threads=2**65)

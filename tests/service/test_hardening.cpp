@@ -15,6 +15,8 @@
 #include <chrono>
 #include <csignal>
 #include <fstream>
+#include <map>
+#include <sstream>
 #include <thread>
 
 namespace {
@@ -134,8 +136,7 @@ TEST(ServiceHardening, HeaderFloodsAreCutAtTheLimit) {
     std::string head = "GET /v1/maps HTTP/1.1\r\nHost: x\r\n";
     (void)r.send(head);
     const std::string line = oneLine ? std::string(1 << 20, 'a') : "X-Pad: " + std::string(1000, 'a') + "\r\n";
-    for (int i = 0; i < 64 && r.send(line); ++i) {
-    }
+    for (int i = 0; i < 64 && r.send(line); ++i) {}
     const std::string answer = r.readAll(10);
     EXPECT_EQ(statusOf(answer), 431) << answer.substr(0, 200);
     EXPECT_EQ(bodyOf(answer)["error"]["field"], "headers");
@@ -205,8 +206,10 @@ TEST(ServiceHardening, HugeNumbersAndInvalidUtf8AreFourHundredsNamingTheField) {
   auto c = h.client();
   ASSERT_EQ(post(c, "/v1/maps", {{"name", "forest"}})["_status"], 201);
   expectError(postRaw(c, "/v1/plan", R"({"map": "forest", "from": [1e400, 5, 2], "to": [20, 20, 5]})"), 400, "body");
-  expectError(postRaw(c, "/v1/plan", "{\"map\": \"for\xff\xfe" "est\", \"from\": [5, 5, 2], \"to\": [20, 20, 5]}"), 400,
-              "body");
+  expectError(postRaw(c, "/v1/plan",
+                      "{\"map\": \"for\xff\xfe"
+                      "est\", \"from\": [5, 5, 2], \"to\": [20, 20, 5]}"),
+              400, "body");
   expectError(postRaw(c, "/v1/plan", plan(", \"planner\": \"RRT\xc3\x28\"")), 400, "body");
   expectError(postRaw(c, "/v1/maps", "{\"name\": \"\xe2\x82\"}"), 400, "body");
   {
@@ -331,8 +334,7 @@ TEST(ServiceHardening, ASecondServerOnTheDataFolderIsRefusedNamingTheFirst) {
     ADD_FAILURE() << "a second server on the same data folder started";
   } catch (const vmcs::mapping::InputError& e) {
     const std::string what = e.what();
-    EXPECT_NE(what.find("in use by another vmcs serve (pid " + std::to_string(::getpid())), std::string::npos)
-        << what;
+    EXPECT_NE(what.find("in use by another vmcs serve (pid " + std::to_string(::getpid())), std::string::npos) << what;
   }
   // Through a symlink to the folder: the same folder, the same lock.
   ScratchDir links("links");
@@ -367,4 +369,54 @@ TEST(ServiceHardening, TheRouterAnswersInProcessWithoutASocket) {
   EXPECT_EQ(router.handle(HttpRequest{"GET", "/v1/maps", {}, ""}).status, 503);
 }
 
+}  // namespace
+
+namespace {
+TEST(ServiceHardening, TheDocumentedLimitsAreTheDefaults) {
+  // docs/service.md's flag table gives each bound's default; they must be ServerOptions'.
+  std::ifstream f(std::string(VMCS_SOURCE_DIR) + "/docs/service.md");
+  ASSERT_TRUE(f);
+  std::map<std::string, std::string> documented;
+  for (std::string line; std::getline(f, line);) {
+    if (line.rfind("| `--", 0) != 0) continue;
+    const std::size_t a = line.find("`--") + 1, b = line.find('`', a);
+    std::string flag = line.substr(a, b - a);
+    flag = flag.substr(0, flag.find(' '));
+    const std::size_t c = line.find("| `", b);
+    if (c == std::string::npos) continue;
+    const std::size_t d = line.find('`', c + 3);
+    documented[flag] = line.substr(c + 3, d - c - 3);
+  }
+  const ServerOptions o;
+  auto num = [](double v) {
+    std::ostringstream os;
+    os << v;
+    return os.str();
+  };
+  const std::map<std::string, std::string> enforced{
+      {"--connections", std::to_string(o.maxConnections)},
+      {"--handlers", std::to_string(o.handlerThreads)},
+      {"--max-header-bytes", std::to_string(o.maxHeaderBytes)},
+      {"--max-body-bytes", std::to_string(o.maxBodyBytes)},
+      {"--max-upload-bytes", std::to_string(o.maxUploadBytes)},
+      {"--max-json-depth", std::to_string(o.maxJsonDepth)},
+      {"--read-timeout", num(o.readTimeoutS)},
+      {"--idle-timeout", num(o.idleTimeoutS)},
+      {"--request-timeout", num(o.requestTimeoutS)},
+      {"--max-plan-time", num(o.maxPlanTimeS)},
+      {"--max-mission-wall-s", num(o.maxMissionWallS)},
+      {"--max-mission-series-mb", num(o.maxMissionSeriesMb)},
+      {"--queue", std::to_string(o.queueCapacity)},
+      {"--mission-queue", std::to_string(o.missionQueueCapacity)},
+      {"--mission-runners", std::to_string(o.missionRunners)},
+      {"--max-batch", std::to_string(o.maxBatchQueries)},
+      {"--max-maps", std::to_string(o.maxMaps)},
+      {"--max-roadmaps", std::to_string(o.maxRoadmaps)},
+      {"--max-roadmap-vertices", std::to_string(o.maxRoadmapVertices)},
+  };
+  for (const auto& [flag, value] : enforced) {
+    ASSERT_TRUE(documented.count(flag)) << flag << " is not in docs/service.md's table";
+    EXPECT_EQ(documented[flag], value) << flag;
+  }
+}
 }  // namespace

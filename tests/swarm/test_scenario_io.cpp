@@ -277,6 +277,8 @@ TEST(ScenarioLimits, TheDocumentedLimitsAreTheEnforcedOnes) {
       {"kMaxRaysPerScan", static_cast<double>(limits::kMaxRaysPerScan)},
       {"kMaxUvRays", static_cast<double>(limits::kMaxUvRays)},
       {"kMaxRunsPerExperiment", static_cast<double>(limits::kMaxRunsPerExperiment)},
+      {"kMaxUvSteps", limits::kMaxUvSteps},
+      {"kMaxSeriesBytes", static_cast<double>(limits::kMaxSeriesBytes)},
       {"kMaxPotential", limits::kMaxPotential},
       {"kMaxMapFileBytes", static_cast<double>(vmcs::mapping::kMaxMapFileBytes)},
       {"kMaxTextInputBytes", static_cast<double>(vmcs::mapping::kMaxTextInputBytes)},

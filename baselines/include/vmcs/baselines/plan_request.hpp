@@ -22,8 +22,7 @@ namespace vmcs::baselines {
 /// "queries[3].to", "params.range"); what() is the one-line message.
 class FieldError : public mapping::InputError {
  public:
-  FieldError(std::string field, const std::string& message)
-      : mapping::InputError(message), field_(std::move(field)) {}
+  FieldError(std::string field, const std::string& message) : mapping::InputError(message), field_(std::move(field)) {}
   [[nodiscard]] const std::string& field() const { return field_; }
 
  private:

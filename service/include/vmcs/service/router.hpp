@@ -23,8 +23,8 @@ namespace vmcs::service {
 
 /// A request as the transport read it.
 struct HttpRequest {
-  std::string method;  ///< "GET", "POST", "DELETE", ... (as sent)
-  std::string target;  ///< path and query string as sent ("/v1/maps?name=x")
+  std::string method;                                        ///< "GET", "POST", "DELETE", ... (as sent)
+  std::string target;                                        ///< path and query string as sent ("/v1/maps?name=x")
   std::vector<std::pair<std::string, std::string>> headers;  ///< as sent, in order
   std::string body;
   /// The value of header @p name (case-insensitive); "" when absent.
