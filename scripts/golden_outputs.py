@@ -30,6 +30,13 @@ RUNS = {
     "forest-record": ["--map", "maps/forest.bt", "--record"],
     "urban-centralized": ["--map", "maps/urban.bt", "--scheme", "centralized", "-d", "60"],
     "tx-power": ["-n", "20", "--mapping", "tx_power", "--seed", "3"],
+    # Issue 33's guard, before the simulator is split into stages: the code that most needs
+    # splitting (faults, radio links, sensed maps, the escape schemes, the target index).
+    "faults": ["tests/golden/cases/faults.yaml"],
+    "multi-wall": ["tests/golden/cases/multi-wall.yaml"],
+    "sensed-ompl": ["tests/golden/cases/sensed-ompl.yaml", "--record"],
+    "geodesic-yield": ["tests/golden/cases/geodesic-yield.yaml"],
+    "many-targets": ["tests/golden/cases/many-targets.yaml"],
 }
 SWEEP = "tests/golden/sweep.yaml"
 
