@@ -68,12 +68,13 @@ add_subdirectory(experiments)
 if(VMCS_BUILD_APPS)
   add_subdirectory(service)
   add_subdirectory(apps)
-  # An instrumented module loads only into an interpreter run with the sanitizer's runtime
-  # preloaded: the sanitizer job opts in (its Python tests preload it, tests/python).
-  option(VMCS_PYTHON_UNDER_SANITIZERS "With VMCS_SANITIZE: build the Python package too (its tests preload the runtime)" OFF)
-  if(VMCS_BUILD_PYTHON AND (NOT VMCS_SANITIZE OR VMCS_PYTHON_UNDER_SANITIZERS))
-    add_subdirectory(python)
-  endif()
+endif()
+# The Python package needs the libraries only (not the service nor the apps).
+# An instrumented module loads only into an interpreter run with the sanitizer's runtime
+# preloaded: the sanitizer job opts in (its Python tests preload it, tests/python).
+option(VMCS_PYTHON_UNDER_SANITIZERS "With VMCS_SANITIZE: build the Python package too (its tests preload the runtime)" OFF)
+if(VMCS_BUILD_PYTHON AND (NOT VMCS_SANITIZE OR VMCS_PYTHON_UNDER_SANITIZERS))
+  add_subdirectory(python)
 endif()
 
 if(VMCS_BUILD_TESTS)

@@ -12,8 +12,8 @@
 #include "vmcs/mapping/generators.hpp"
 #include "vmcs/service/router.hpp"
 
-#include <nlohmann/json.hpp>
 #include <octomap/OcTree.h>
+#include <nlohmann/json.hpp>
 
 #include <cstdio>
 #include <cstdlib>
@@ -75,7 +75,9 @@ HttpRequest parse(const std::string& in) {
     if (line.empty()) break;
     const std::size_t colon = line.find(':');
     req.headers.emplace_back(line.substr(0, colon),
-                             colon == std::string::npos ? std::string() : line.substr(colon + 1 + (colon + 1 < line.size() && line[colon + 1] == ' ')));
+                             colon == std::string::npos
+                                 ? std::string()
+                                 : line.substr(colon + 1 + (colon + 1 < line.size() && line[colon + 1] == ' ')));
   }
   if (pos != std::string::npos) req.body = in.substr(pos + 1);
   return req;

@@ -10,8 +10,8 @@ set(VMCS_PYTHON_PACKAGE_DIR "${CMAKE_BINARY_DIR}/python/vmcs")
 pybind11_add_module(vmcs_python_core MODULE src/module.cpp src/simulation.cpp src/maps.cpp)
 set_target_properties(vmcs_python_core PROPERTIES OUTPUT_NAME _vmcs
   LIBRARY_OUTPUT_DIRECTORY "${VMCS_PYTHON_PACKAGE_DIR}")
-target_link_libraries(vmcs_python_core PRIVATE vmcs::experiments vmcs::baselines vmcs::service vmcs::swarm
-                      vmcs::mapping octomap)
+target_link_libraries(vmcs_python_core PRIVATE vmcs::experiments vmcs::baselines vmcs::swarm vmcs::mapping
+                      octomap)
 vmcs_set_warnings(vmcs_python_core)
 # pybind11's headers and the Python C API trip our stricter warnings.
 target_compile_options(vmcs_python_core PRIVATE -Wno-shadow -Wno-old-style-cast -Wno-conversion

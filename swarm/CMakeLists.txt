@@ -10,7 +10,7 @@ vmcs_add_module(swarm
     src/scenario.cpp src/fit.cpp src/links.cpp src/sensing_map.cpp
     src/scenario_io.cpp
     src/faults.cpp src/simulator.cpp src/stall.cpp src/geodesic.cpp
-    src/run_output.cpp
+    src/run_output.cpp src/map_info.cpp
     src/recording.cpp
     src/ray_sensor.cpp
     src/throughput.cpp

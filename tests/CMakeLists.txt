@@ -21,7 +21,7 @@ if(TARGET vmcs_service)
   add_subdirectory(service)
 endif()
 add_subdirectory(consumer)
-if(TARGET vmcs_python_core)
+if(TARGET vmcs_python_core AND TARGET vmcs)  # the tests compare with the CLI
   add_subdirectory(python)
 endif()
 add_subdirectory(scripts)

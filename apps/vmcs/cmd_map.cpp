@@ -1,7 +1,7 @@
 // vmcs map info / vmcs map generate / vmcs map convert.
 #include "commands.hpp"
 
-#include "vmcs/service/map_store.hpp"
+#include "vmcs/swarm/map_info.hpp"
 
 #include "vmcs/mapping/generators.hpp"
 #include "vmcs/mapping/occupancy_world.hpp"
@@ -23,7 +23,7 @@ void printInfo(const mapping::OccupancyWorld& w, bool json) {
   const mapping::MapInfo& i = w.info();
   const auto dims = w.gridDims();
   if (json) {
-    const nlohmann::json j = service::mapInfoJson(w);  // the fields GET /v1/maps answers too
+    const nlohmann::json j = swarm::mapInfoJson(w);  // the fields GET /v1/maps answers too
     std::cout << j.dump(2) << "\n";
     return;
   }

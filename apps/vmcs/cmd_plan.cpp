@@ -2,6 +2,7 @@
 #include "commands.hpp"
 
 #include "vmcs/baselines/path_planner.hpp"
+#include "vmcs/baselines/plan_request.hpp"
 #include "vmcs/mapping/occupancy_world.hpp"
 
 #include <nlohmann/json.hpp>
@@ -17,7 +18,13 @@ Command addPlanCommand(CLI::App& app) {
   auto map = std::make_shared<std::string>();
   auto from = std::make_shared<std::vector<double>>();
   auto to = std::make_shared<std::vector<double>>();
-  auto req = std::make_shared<baselines::PlanRequest>();
+  // The flags as the plan request's JSON fields: one reader (baselines::readPlanFields) checks
+  // them for the CLI, the service and Python alike, with one message each.
+  auto planner = std::make_shared<std::string>(baselines::PlanRequest{}.planner);
+  auto time = std::make_shared<double>(baselines::PlanRequest{}.timeBudget);
+  auto radius = std::make_shared<double>(baselines::PlanRequest{}.bodyRadius);
+  auto resolutionFactor = std::make_shared<double>(baselines::PlanRequest{}.resolutionFactor);
+  auto iterations = std::make_shared<std::uint64_t>(0);
   auto json = std::make_shared<std::string>();
   auto unknown = std::make_shared<std::string>("occupied");
   auto params = std::make_shared<std::vector<std::string>>();
@@ -30,16 +37,24 @@ Command addPlanCommand(CLI::App& app) {
       ->transform(shippedFile(Shipped::Map));
   app.add_option("--from", *from, "Start x,y,z in m (map frame)")->required()->delimiter(',')->expected(3);
   app.add_option("--to", *to, "Goal x,y,z in m (map frame)")->required()->delimiter(',')->expected(3);
-  app.add_option("--planner", req->planner, "OMPL planner: " + names)->capture_default_str();
-  app.add_option("--time", req->timeBudget, "Planning time budget, s")
-      ->capture_default_str()
-      ->check(CLI::Range(baselines::kTimeBudgetRange.min, baselines::kTimeBudgetRange.max));
-  app.add_option("--radius", req->bodyRadius, "UV body radius, m")
-      ->capture_default_str()
-      ->check(CLI::Range(baselines::kBodyRadiusRange.min, baselines::kBodyRadiusRange.max));
-  app.add_option("--resolution-factor", req->resolutionFactor, "Edge check step as a fraction of the map resolution")
-      ->capture_default_str()
-      ->check(CLI::Range(baselines::kResolutionFactorRange.min, baselines::kResolutionFactorRange.max));
+  app.add_option("--planner", *planner, "OMPL planner: " + names)->capture_default_str();
+  app.add_option("--time", *time,
+                 "Planning time budget, s (" + mapping::formatNumber(baselines::kTimeBudgetRange.min) + " to " +
+                     mapping::formatNumber(baselines::kTimeBudgetRange.max) + ")")
+      ->capture_default_str();
+  app.add_option("--iterations", *iterations,
+                 "Planner iterations for solving and again for simplifying (0: --time alone); with a budget the "
+                 "path depends only on --seed, --time then a cap")
+      ->capture_default_str();
+  app.add_option("--radius", *radius,
+                 "UV body radius, m (" + mapping::formatNumber(baselines::kBodyRadiusRange.min) + " to " +
+                     mapping::formatNumber(baselines::kBodyRadiusRange.max) + ")")
+      ->capture_default_str();
+  app.add_option("--resolution-factor", *resolutionFactor,
+                 "Edge check step as a fraction of the map resolution (" +
+                     mapping::formatNumber(baselines::kResolutionFactorRange.min) + " to " +
+                     mapping::formatNumber(baselines::kResolutionFactorRange.max) + ")")
+      ->capture_default_str();
   app.add_option("--param", *params, "Planner parameter NAME=VALUE (OMPL's names, e.g. range=5)");
   app.add_flag("--no-simplify", *noSimplify, "Keep the raw planner path");
   app.add_option("--unknown", *unknown, "Never-observed cells count as")
@@ -49,26 +64,38 @@ Command addPlanCommand(CLI::App& app) {
   app.add_option("--json", *json, "Also write the result as JSON to this file");
   return [=]() -> int {
     return reportErrors("plan", [&]() -> int {
-      baselines::PlanRequest q = *req;
-      q.simplify = !*noSimplify;
+      nlohmann::json fields{{"planner", *planner},      {"time_s", *time},
+                            {"radius_m", *radius},      {"resolution_factor", *resolutionFactor},
+                            {"simplify", !*noSimplify}, {"iteration_budget", *iterations}};
+      for (const auto& p : *params) {
+        const auto eq = p.find('=');
+        if (eq == std::string::npos || eq == 0)
+          throw std::invalid_argument("--param: expected NAME=VALUE, got '" + mapping::quoteValue(p) + "'");
+        fields["params"][p.substr(0, eq)] = p.substr(eq + 1);
+      }
+      baselines::PlanRequest q;
+      try {
+        q = baselines::readPlanFields(fields);
+      } catch (const baselines::FieldError& e) {
+        throw std::invalid_argument(e.messageAs({{"planner", "--planner"},
+                                                 {"time_s", "--time"},
+                                                 {"radius_m", "--radius"},
+                                                 {"resolution_factor", "--resolution-factor"},
+                                                 {"iteration_budget", "--iterations"}},
+                                                "--param "));
+      }
       q.from = baselines::Vec3((*from)[0], (*from)[1], (*from)[2]);
       q.to = baselines::Vec3((*to)[0], (*to)[1], (*to)[2]);
       if (!q.from.allFinite() || !q.to.allFinite())
         throw std::invalid_argument("--from/--to: expected finite coordinates");
-      for (const auto& p : *params) {
-        const auto eq = p.find('=');
-        if (eq == std::string::npos || eq == 0)
-          throw std::invalid_argument("--param: expected NAME=VALUE, got '" + p + "'");
-        q.params[p.substr(0, eq)] = p.substr(eq + 1);
-      }
       const auto world = mapping::OccupancyWorld::load(*map, mapping::parseUnknownPolicy(*unknown));
       // Positions are given in the map's frame (its lower corner is wherever the map says).
-      baselines::PathPlanner planner(*world, world->resolution(), *seed);
-      const baselines::PlanResult r = planner.plan(q);
+      baselines::PathPlanner pathPlanner(*world, world->resolution(), *seed);
+      const baselines::PlanResult r = pathPlanner.plan(q);
       // A start or goal outside the map or in an obstacle is bad input, not a planning failure.
-      if (r.status.rfind("invalid start", 0) == 0)
+      if (r.outcome == baselines::PlanStatus::InvalidStart)
         throw std::invalid_argument(baselines::endpointMessage(*world, q.bodyRadius, "--from", "--radius"));
-      if (r.status.rfind("invalid goal", 0) == 0)
+      if (r.outcome == baselines::PlanStatus::InvalidGoal)
         throw std::invalid_argument(baselines::endpointMessage(*world, q.bodyRadius, "--to", "--radius"));
       std::cout << std::fixed << std::setprecision(3) << "vmcs plan: " << q.planner << " on " << *map << ": "
                 << r.status << "\n  planning " << r.planningTime << " s, simplification " << r.simplificationTime

@@ -8,6 +8,17 @@ namespace vmcs::baselines {
 
 using nlohmann::json;
 
+std::string FieldError::messageAs(const std::vector<std::pair<std::string, std::string>>& names,
+                                  const std::string& paramsPrefix) const {
+  const std::string message = what();
+  for (const auto& [request, own] : names) {
+    if (field_ == request && message.rfind(request, 0) == 0) return own + message.substr(request.size());
+  }
+  if (field_.rfind("params.", 0) == 0 && message.rfind("params.", 0) == 0)
+    return paramsPrefix + message.substr(std::string("params.").size());
+  return message;
+}
+
 namespace json_fields {
 
 std::string describe(const json& v) {

@@ -66,8 +66,7 @@ std::string lockHolder(int fd) {
   return {};
 }
 
-FileLock FileLock::onFile(const std::string& path, const std::string& what, const std::string& holderWhat,
-                          Wait wait) {
+FileLock FileLock::onFile(const std::string& path, const std::string& what, const std::string& holderWhat, Wait wait) {
   struct stat st {};
   if (::stat(path.c_str(), &st) == 0 && !S_ISREG(st.st_mode))
     throw InputError(quoteValue(path, 200) + ": " + kindOf(st.st_mode) + "; expected " + what);
@@ -78,7 +77,8 @@ FileLock FileLock::onFile(const std::string& path, const std::string& what, cons
   } else if (errno == EEXIST) {
     fd = ::open(path.c_str(), O_RDWR | O_CLOEXEC | O_NONBLOCK);  // never waits on a FIFO swapped in meanwhile
   }
-  if (fd < 0) throw InputError(quoteValue(path, 200) + ": cannot open (" + std::strerror(errno) + "); expected " + what);
+  if (fd < 0)
+    throw InputError(quoteValue(path, 200) + ": cannot open (" + std::strerror(errno) + "); expected " + what);
   if (::fstat(fd, &st) != 0 || !S_ISREG(st.st_mode)) {
     ::close(fd);
     throw InputError(quoteValue(path, 200) + ": " + kindOf(st.st_mode) + "; expected " + what);
@@ -93,8 +93,7 @@ FileLock FileLock::onFile(const std::string& path, const std::string& what, cons
 
 FileLock FileLock::onFolder(const std::string& path, const std::string& holderWhat, Wait wait) {
   const int fd = ::open(path.c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC);
-  if (fd < 0)
-    throw InputError(quoteValue(path, 200) + ": cannot open the folder (" + std::strerror(errno) + ")");
+  if (fd < 0) throw InputError(quoteValue(path, 200) + ": cannot open the folder (" + std::strerror(errno) + ")");
   if (!lockFd(fd, wait)) {
     const std::string message = busyMessage(path, fd, holderWhat);
     ::close(fd);
@@ -103,9 +102,7 @@ FileLock FileLock::onFolder(const std::string& path, const std::string& holderWh
   return FileLock(fd, path, false);
 }
 
-FileLock::FileLock(FileLock&& o) noexcept : fd_(o.fd_), path_(std::move(o.path_)), created_(o.created_) {
-  o.fd_ = -1;
-}
+FileLock::FileLock(FileLock&& o) noexcept : fd_(o.fd_), path_(std::move(o.path_)), created_(o.created_) { o.fd_ = -1; }
 
 FileLock& FileLock::operator=(FileLock&& o) noexcept {
   if (this != &o) {

@@ -5,7 +5,7 @@
 #include "vmcs/baselines/plan_request.hpp"
 #include "vmcs/mapping/generators.hpp"
 #include "vmcs/mapping/occupancy_world.hpp"
-#include "vmcs/service/map_store.hpp"
+#include "vmcs/swarm/map_info.hpp"
 #include "vmcs/swarm/operation.hpp"
 #include "vmcs/swarm/potentials.hpp"
 #include "vmcs/swarm/vmcs_controller.hpp"
@@ -74,7 +74,7 @@ std::vector<Vec3> pointsOf(py::handle points, const char* what) {
 void bindMaps(py::module_& m) {
   py::class_<PyMap>(m, "Map", "An OctoMap world (.bt/.ot) as the simulator and planners see it; read only.")
       .def_property_readonly(
-          "info", [](const PyMap& p) { return toPython(service::mapInfoJson(*p.world)); },
+          "info", [](const PyMap& p) { return toPython(swarm::mapInfoJson(*p.world)); },
           "`vmcs map info --json`: file, resolution, bounds, occupied/free/unknown volume, grid.")
       .def_property_readonly(
           "resolution", [](const PyMap& p) { return p.world->resolution(); }, "Voxel edge, m.")
@@ -110,7 +110,7 @@ void bindMaps(py::module_& m) {
   m.def("load_map", &loadMap, py::arg("path"), py::arg("unknown") = "occupied",
         "Loads a .bt/.ot OctoMap; unknown: 'occupied' or 'free' (never-observed cells). Raises MapError.");
   m.def(
-      "map_info", [](py::handle map) { return toPython(service::mapInfoJson(*mapOf(map).world)); }, py::arg("map"),
+      "map_info", [](py::handle map) { return toPython(swarm::mapInfoJson(*mapOf(map).world)); }, py::arg("map"),
       "`vmcs map info --json` of a Map or a file.");
   m.def(
       "generate_map",
@@ -158,10 +158,7 @@ void bindMaps(py::module_& m) {
         try {
           q = baselines::readPlanFields(j);
         } catch (const baselines::FieldError& e) {
-          std::string message = e.what();
-          for (const auto& [json, kw] : {std::pair{"time_s", "time"}, std::pair{"radius_m", "radius"}})
-            if (message.rfind(json, 0) == 0) message = kw + message.substr(std::string(json).size());
-          throw py::value_error(message);
+          throw py::value_error(e.messageAs({{"time_s", "time"}, {"radius_m", "radius"}}, "params."));
         }
         q.from = toVec3(start, "start");
         q.to = toVec3(goal, "goal");

@@ -7,6 +7,7 @@
 #include "vmcs/baselines/path_planner.hpp"
 #include "vmcs/baselines/plan_request.hpp"
 #include "vmcs/service/map_store.hpp"
+#include "vmcs/swarm/map_info.hpp"
 #include "vmcs/swarm/scenario_io.hpp"
 #include "vmcs/swarm/schemes.hpp"
 
@@ -153,7 +154,7 @@ auto fields(Fn&& fn) -> decltype(fn()) {
 
 /// A loaded map as GET and POST /v1/maps answer it: `vmcs map info --json` and how it was loaded.
 json entryJson(const MapStore::Entry& e) {
-  json j = mapInfoJson(*e.world);
+  json j = swarm::mapInfoJson(*e.world);
   j["name"] = e.name;
   j["source"] = e.source;
   j["unknown"] = mapping::toString(e.world->unknownPolicy());

@@ -76,12 +76,13 @@ TEST(PathPlanner, InvalidStartAndGoalAreReportedAtOnce) {
   baselines::PlanRequest q;
   q.from = Vec3(50, 50, -5);  // outside the map
   q.to = Vec3(55, 52, 27);
-  EXPECT_EQ(p.plan(q).status.rfind("invalid start", 0), 0u);
+  EXPECT_EQ(p.plan(q).outcome, baselines::PlanStatus::InvalidStart);
   q.from = Vec3(50, 50, 25);
   q.to = Vec3(500, 52, 27);
   const auto r = p.plan(q);
   EXPECT_FALSE(r.solved);
-  EXPECT_EQ(r.status.rfind("invalid goal", 0), 0u);
+  EXPECT_EQ(r.outcome, baselines::PlanStatus::InvalidGoal);
+  EXPECT_EQ(r.status.rfind("invalid goal", 0), 0u);  // the text the answers carry
   EXPECT_EQ(r.planningTime, 0.0);
 }
 
@@ -295,7 +296,7 @@ TEST(Roadmap, LaterQueriesReuseAndGrowTheRoadmap) {
   EXPECT_EQ(b.waypoints.back(), Vec3(20, 80, 30));
   // Refused endpoints are refused before OMPL sees them; the roadmap is left as it was.
   const std::size_t before = rm.vertices();
-  EXPECT_EQ(rm.plan(Vec3(-5, 10, 5), Vec3(90, 85, 20), 1.0).status.rfind("invalid start", 0), 0U);
+  EXPECT_EQ(rm.plan(Vec3(-5, 10, 5), Vec3(90, 85, 20), 1.0).outcome, baselines::PlanStatus::InvalidStart);
   EXPECT_EQ(rm.vertices(), before);
   EXPECT_EQ(rm.queries(), 2U);
   // A query the roadmap already joins is answered by its query phase (connect, search):

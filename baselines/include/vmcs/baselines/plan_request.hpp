@@ -24,6 +24,11 @@ class FieldError : public mapping::InputError {
  public:
   FieldError(std::string field, const std::string& message) : mapping::InputError(message), field_(std::move(field)) {}
   [[nodiscard]] const std::string& field() const { return field_; }
+  /// The message with the field under the front end's own name (a flag, a keyword):
+  /// @p names maps request fields ("time_s") to theirs ("--time"); params.NAME keeps its
+  /// name after @p paramsPrefix ("--param ").
+  [[nodiscard]] std::string messageAs(const std::vector<std::pair<std::string, std::string>>& names,
+                                      const std::string& paramsPrefix) const;
 
  private:
   std::string field_;

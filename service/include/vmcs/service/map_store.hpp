@@ -18,9 +18,6 @@
 
 namespace vmcs::service {
 
-/// `vmcs map info --json` of a loaded world (file, name, frame, resolution, bounds, volumes, grid).
-[[nodiscard]] nlohmann::json mapInfoJson(const mapping::OccupancyWorld& w);
-
 /// A request the server refuses: HTTP status, the field it names and the message.
 class RequestError : public std::runtime_error {
  public:
