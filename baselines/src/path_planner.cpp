@@ -20,9 +20,11 @@
 
 #include <nlohmann/json.hpp>
 
+#include <algorithm>
 #include <atomic>
 #include <chrono>
 #include <limits>
+#include <map>
 #include <mutex>
 #include <optional>
 #include <sstream>
@@ -300,14 +302,34 @@ void quietOmpl() {
 
 void checkPlannerParams(const std::string& planner, const std::map<std::string, std::string>& params) {
   quietOmpl();
-  // A planner of its own over a unit box: OMPL objects draw seeds from the process-wide
-  // generator as they are made, hence the lock (every query reseeds it under the lock).
-  const std::lock_guard<std::mutex> lock(omplMutex());
-  mapping::Aabb unit;
-  unit.max = Vec3::Ones();
-  auto si = std::make_shared<ob::SpaceInformation>(boxSpace(unit));
-  const ob::PlannerPtr p = makePlanner(planner, si);
-  setParams(*p, planner, params);
+  const auto names = plannerNames();
+  if (std::find(names.begin(), names.end(), planner) == names.end()) (void)makePlanner(planner, nullptr);  // throws
+  // One planner of each kind over a unit box checks parameters for every request: made once,
+  // under OMPL's process-wide lock (its RNGs draw seeds from the process-wide generator, which
+  // queries reseed under that lock), then used under a lock of its own, so a request's check
+  // never waits for another request's planning.
+  struct Validator {
+    std::mutex mutex;
+    ob::PlannerPtr planner;
+  };
+  static std::mutex tableMutex;
+  static std::map<std::string, std::unique_ptr<Validator>> table;  // one per name of plannerNames()
+  Validator* v = nullptr;
+  {
+    const std::lock_guard<std::mutex> lock(tableMutex);
+    std::unique_ptr<Validator>& slot = table[planner];
+    if (!slot) {
+      const std::lock_guard<std::mutex> ompl(omplMutex());
+      mapping::Aabb unit;
+      unit.max = Vec3::Ones();
+      auto made = std::make_unique<Validator>();
+      made->planner = makePlanner(planner, std::make_shared<ob::SpaceInformation>(boxSpace(unit)));
+      slot = std::move(made);
+    }
+    v = slot.get();
+  }
+  const std::lock_guard<std::mutex> lock(v->mutex);
+  setParams(*v->planner, planner, params);
 }
 
 PathPlanner::PathPlanner(const mapping::Environment& env, double mapResolution, std::uint64_t seed)

@@ -10,7 +10,7 @@ using nlohmann::json;
 
 std::string FieldError::messageAs(const std::vector<std::pair<std::string, std::string>>& names,
                                   const std::string& paramsPrefix) const {
-  const std::string message = what();
+  std::string message = what();
   for (const auto& [request, own] : names) {
     if (field_ == request && message.rfind(request, 0) == 0) return own + message.substr(request.size());
   }
@@ -36,7 +36,7 @@ void refuseUnknown(const json& j, const std::vector<std::string_view>& allowed, 
       known += a;
     }
     const std::string name = prefix + mapping::quoteValue(k);
-    throw FieldError(prefix + k, name + ": unknown field (expected one of " + known + ")");
+    throw FieldError(name, name + ": unknown field (expected one of " + known + ")");
   }
 }
 
@@ -139,8 +139,8 @@ PlanRequest readPlanFields(const json& j, const PlanFieldLimits& limits) {
     if (!v.is_object())
       throw FieldError("params", "params: expected an object of OMPL parameter names, got " + f::describe(v));
     for (const auto& [k, x] : v.items()) {
-      const std::string name = "params." + k;
       const std::string shown = "params." + mapping::quoteValue(k);
+      const std::string& name = shown;
       std::string value;
       if (x.is_string())
         value = x.get<std::string>();

@@ -25,19 +25,41 @@ std::string kindOf(mode_t m) {
   return "not a regular file";
 }
 
-/// flock(LOCK_EX) on @p fd, waiting or not; false when another holder has it (Wait::No).
-bool lockFd(int fd, FileLock::Wait wait) {
+/// flock(LOCK_EX) on @p fd, waiting or not: 0 when held, EWOULDBLOCK when another holder has
+/// it (Wait::No), another errno when the file system cannot lock (NFS without flock, ENOLCK).
+int lockFd(int fd, FileLock::Wait wait) {
   for (;;) {
-    if (::flock(fd, LOCK_EX | (wait == FileLock::Wait::No ? LOCK_NB : 0)) == 0) return true;
-    if (errno == EINTR) continue;
-    return false;
+    if (::flock(fd, LOCK_EX | (wait == FileLock::Wait::No ? LOCK_NB : 0)) == 0) return 0;
+    const int err = errno;
+    if (err == EINTR) continue;
+    return err;
   }
 }
+
+/// Whether @p fd still is the file at @p path (not unlinked or replaced while we waited).
+bool stillThere(int fd, const std::string& path) {
+  struct stat open {
+  }, named{};
+  return ::fstat(fd, &open) == 0 && ::stat(path.c_str(), &named) == 0 && open.st_nlink > 0 &&
+         open.st_dev == named.st_dev && open.st_ino == named.st_ino;
+}
+
+/// Throws: busy (another holder, named) or the file system's refusal to lock.
+[[noreturn]] void refuseLock(const std::string& path, int fd, int err, const std::string& holderWhat);
 
 std::string busyMessage(const std::string& path, int fd, const std::string& holderWhat) {
   const std::string holder = lockHolder(fd);
   return quoteValue(path, 200) + ": in use by " + holderWhat + " (" + (holder.empty() ? "holder unknown" : holder) +
          ")";
+}
+
+[[noreturn]] void refuseLock(const std::string& path, int fd, int err, const std::string& holderWhat) {
+  const std::string message = err == EWOULDBLOCK
+                                  ? busyMessage(path, fd, holderWhat)
+                                  : quoteValue(path, 200) + ": cannot be locked here (" + std::strerror(err) +
+                                        "); expected a local file system that supports flock";
+  ::close(fd);
+  throw InputError(message);
 }
 
 }  // namespace
@@ -67,38 +89,40 @@ std::string lockHolder(int fd) {
 }
 
 FileLock FileLock::onFile(const std::string& path, const std::string& what, const std::string& holderWhat, Wait wait) {
-  struct stat st {};
-  if (::stat(path.c_str(), &st) == 0 && !S_ISREG(st.st_mode))
-    throw InputError(quoteValue(path, 200) + ": " + kindOf(st.st_mode) + "; expected " + what);
-  bool created = false;
-  int fd = ::open(path.c_str(), O_RDWR | O_CREAT | O_EXCL | O_CLOEXEC, 0644);
-  if (fd >= 0) {
-    created = true;
-  } else if (errno == EEXIST) {
-    fd = ::open(path.c_str(), O_RDWR | O_CLOEXEC | O_NONBLOCK);  // never waits on a FIFO swapped in meanwhile
+  // A few tries: a holder may remove the (still empty) file it created just as we lock it.
+  for (int attempt = 0;; ++attempt) {
+    struct stat st {};
+    if (::stat(path.c_str(), &st) == 0 && !S_ISREG(st.st_mode))
+      throw InputError(quoteValue(path, 200) + ": " + kindOf(st.st_mode) + "; expected " + what);
+    bool created = false;
+    int fd = ::open(path.c_str(), O_RDWR | O_CREAT | O_EXCL | O_CLOEXEC, 0644);
+    if (fd >= 0) {
+      created = true;
+    } else if (errno == EEXIST) {
+      fd = ::open(path.c_str(), O_RDWR | O_CLOEXEC | O_NONBLOCK);  // never waits on a FIFO swapped in meanwhile
+      if (fd >= 0) (void)::fcntl(fd, F_SETFL, ::fcntl(fd, F_GETFL) & ~O_NONBLOCK);
+    }
+    if (fd < 0) {
+      const int err = errno;
+      throw InputError(quoteValue(path, 200) + ": cannot open (" + std::strerror(err) + "); expected " + what);
+    }
+    if (::fstat(fd, &st) != 0 || !S_ISREG(st.st_mode)) {
+      ::close(fd);
+      throw InputError(quoteValue(path, 200) + ": " + kindOf(st.st_mode) + "; expected " + what);
+    }
+    if (const int err = lockFd(fd, wait); err != 0) refuseLock(path, fd, err, holderWhat);
+    if (stillThere(fd, path) || attempt >= 3) return FileLock(fd, path, created);
+    ::close(fd);  // locked a file that is gone from its path: lock the one there now
   }
-  if (fd < 0)
-    throw InputError(quoteValue(path, 200) + ": cannot open (" + std::strerror(errno) + "); expected " + what);
-  if (::fstat(fd, &st) != 0 || !S_ISREG(st.st_mode)) {
-    ::close(fd);
-    throw InputError(quoteValue(path, 200) + ": " + kindOf(st.st_mode) + "; expected " + what);
-  }
-  if (!lockFd(fd, wait)) {
-    const std::string message = busyMessage(path, fd, holderWhat);
-    ::close(fd);
-    throw InputError(message);
-  }
-  return FileLock(fd, path, created);
 }
 
 FileLock FileLock::onFolder(const std::string& path, const std::string& holderWhat, Wait wait) {
   const int fd = ::open(path.c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC);
-  if (fd < 0) throw InputError(quoteValue(path, 200) + ": cannot open the folder (" + std::strerror(errno) + ")");
-  if (!lockFd(fd, wait)) {
-    const std::string message = busyMessage(path, fd, holderWhat);
-    ::close(fd);
-    throw InputError(message);
+  if (fd < 0) {
+    const int err = errno;
+    throw InputError(quoteValue(path, 200) + ": cannot open the folder (" + std::strerror(err) + ")");
   }
+  if (const int err = lockFd(fd, wait); err != 0) refuseLock(path, fd, err, holderWhat);
   return FileLock(fd, path, false);
 }
 

@@ -10,6 +10,8 @@
 #include <atomic>
 #include <chrono>
 #include <condition_variable>
+#include <functional>
+#include <limits>
 #include <list>
 #include <mutex>
 #include <thread>
@@ -34,6 +36,8 @@ constexpr double kWriteTimeoutS = 10.0;
 constexpr double kRefuseTimeoutS = 1.0;
 /// How long a closing connection's remaining input is read and dropped.
 constexpr double kLingerS = 2.0;
+/// Connections refused (503, too many open) at once; beyond, they are closed unanswered.
+constexpr int kMaxRefusals = 64;
 }  // namespace
 
 struct HttpServer::Impl {
@@ -47,11 +51,13 @@ struct HttpServer::Impl {
   std::list<std::weak_ptr<Session>> sessions;
   int open = 0;                           // sessions alive (sessionsMutex)
   std::atomic<std::size_t> bodyBytes{0};  // bytes reserved by bodies being read or handled
+  std::atomic<int> refusing{0};           // connections being answered 503 (too many open)
   std::atomic<bool> stopping{false};
   std::atomic<bool> finished{false};
   asio::io_context ioc;
   std::optional<asio::executor_work_guard<asio::io_context::executor_type>> work;
-  tcp::acceptor acceptor{ioc};
+  asio::strand<asio::io_context::executor_type> acceptStrand{asio::make_strand(ioc)};
+  tcp::acceptor acceptor{acceptStrand};  // its handlers and its close() run on one strand
   asio::thread_pool handlers;
   std::vector<std::thread> io;
 
@@ -120,7 +126,12 @@ class HttpServer::Impl::Session : public std::enable_shared_from_this<Session> {
   void readHeader() {
     parser_.emplace();
     parser_->header_limit(static_cast<std::uint32_t>(std::min<std::size_t>(server_->opt.maxHeaderBytes, UINT32_MAX)));
-    parser_->body_limit(std::max(server_->opt.maxBodyBytes, server_->opt.maxUploadBytes));
+    // No body limit while the head is read: Beast would compare a Content-Length with it as the
+    // head completes, before admit() has chosen the route's limit (and its message). (Not
+    // boost::none: Beast 1.74 compares lengths with the empty optional and refuses every body.)
+    parser_->body_limit(std::numeric_limits<std::uint64_t>::max());
+    limit_ = 0;
+    method_.clear();
     // The whole request, head and body, by one deadline. A timer of our own, not the stream's
     // expiry: that closes the socket, and the client is owed a 408 first.
     deadline_ = Clock::now() + seconds(server_->opt.readTimeoutS);
@@ -130,8 +141,11 @@ class HttpServer::Impl::Session : public std::enable_shared_from_this<Session> {
     timer_.async_wait([self = shared_from_this()](beast::error_code ec) {
       if (ec) return;  // cancelled: the request was read in time
       self->timedOut_ = true;
+      // Shutting the read side ends the pending read and any read Beast starts after it (a
+      // cancel alone would miss one started between two reads); the 408 still goes out.
       beast::error_code ignored;
-      self->stream_.socket().cancel(ignored);  // the pending read ends with operation_aborted
+      self->stream_.socket().shutdown(tcp::socket::shutdown_receive, ignored);
+      self->stream_.socket().cancel(ignored);
     });
     http::async_read_header(stream_, buffer_, *parser_,
                             [self = shared_from_this()](beast::error_code ec, std::size_t) { self->onHeader(ec); });
@@ -140,9 +154,10 @@ class HttpServer::Impl::Session : public std::enable_shared_from_this<Session> {
   /// The answer to a request the transport could not read, then the connection closes.
   void failRead(beast::error_code ec) {
     timer_.cancel();
-    if (!timedOut_ && (ec == http::error::end_of_stream || ec == asio::error::eof ||
-                       ec == asio::error::connection_reset || ec == asio::error::operation_aborted))
-      return close();
+    if (!timedOut_ &&
+        (ec == http::error::end_of_stream || ec == http::error::partial_message || ec == asio::error::eof ||
+         ec == asio::error::connection_reset || ec == asio::error::operation_aborted))
+      return close();  // the client went away: nobody to answer
     if (server_->stopping && !timedOut_) return close();
     int status = 400;
     std::string field = "request";
@@ -151,7 +166,7 @@ class HttpServer::Impl::Session : public std::enable_shared_from_this<Session> {
       status = 408;
       message = "request: not read whole within " + mapping::formatNumber(server_->opt.readTimeoutS) +
                 " s (--read-timeout); connection closed";
-    } else if (ec == http::error::header_limit || ec == http::error::buffer_overflow) {
+    } else if (ec == http::error::header_limit || (ec == http::error::buffer_overflow && !parser_->is_header_done())) {
       status = 431;
       field = "headers";
       message = "headers: request line and headers larger than " + std::to_string(server_->opt.maxHeaderBytes) +
@@ -159,10 +174,9 @@ class HttpServer::Impl::Session : public std::enable_shared_from_this<Session> {
     } else if (ec == http::error::body_limit) {
       status = 413;
       field = "body";
-      const std::size_t limit = limit_ > 0 ? limit_ : std::max(server_->opt.maxBodyBytes, server_->opt.maxUploadBytes);
-      message = "body: larger than " + std::to_string(limit) + " bytes (" +
-                (limit == server_->opt.maxUploadBytes && limit != server_->opt.maxBodyBytes ? "--max-upload-bytes"
-                                                                                            : "--max-body-bytes") +
+      message = "body: larger than " + std::to_string(limit_) + " bytes (" +
+                (limit_ == server_->opt.maxUploadBytes && limit_ != server_->opt.maxBodyBytes ? "--max-upload-bytes"
+                                                                                              : "--max-body-bytes") +
                 ")";
     } else {
       message = "request: not HTTP/1.1 this server can read (" + ec.message() + ")";
@@ -183,20 +197,8 @@ class HttpServer::Impl::Session : public std::enable_shared_from_this<Session> {
     if (a.refuse) return answer(std::move(*a.refuse), true, kWriteTimeoutS);  // its body is never read
     limit_ = a.bodyLimit;
     parser_->body_limit(limit_);
-    // Body bytes held at once are bounded too: a request reserves what it may hold.
-    const std::size_t want = parser_->content_length() ? static_cast<std::size_t>(*parser_->content_length())
-                             : parser_->chunked()      ? limit_
-                                                       : 0;
-    if (want > 0 && !server_->reserve(want)) {
-      server_->router.recordTransport(method_, 503);
-      return answer(Router::error(503, "",
-                                  "the server is holding as many request bodies as it may; retry after the "
-                                  "Retry-After seconds"),
-                    true, kWriteTimeoutS);
-    }
-    reserved_ = want;
     head_ = std::move(head);
-    if (beast::iequals(msg[http::field::expect], "100-continue")) {
+    if (msg.version() >= 11 && beast::iequals(msg[http::field::expect], "100-continue")) {
       auto cont = std::make_shared<http::response<http::empty_body>>(http::status::continue_, msg.version());
       http::async_write(stream_, *cont, [self = shared_from_this(), cont](beast::error_code wec, std::size_t) {
         if (wec) return self->close();
@@ -207,9 +209,27 @@ class HttpServer::Impl::Session : public std::enable_shared_from_this<Session> {
     readBody();
   }
 
+  /// Reads the body piece by piece, reserving what has arrived from the budget of body bytes
+  /// all requests may hold at once: a client that declares a large body and sends little
+  /// holds little.
   void readBody() {
-    http::async_read(stream_, buffer_, *parser_,
-                     [self = shared_from_this()](beast::error_code ec, std::size_t) { self->onBody(ec); });
+    if (parser_->is_done()) return onBody({});
+    http::async_read_some(stream_, buffer_, *parser_, [self = shared_from_this()](beast::error_code ec, std::size_t) {
+      if (ec) return self->failRead(ec);
+      const std::size_t have = self->parser_->get().body().size();
+      if (have > self->reserved_) {
+        if (!self->server_->reserve(have - self->reserved_)) {
+          self->timer_.cancel();
+          self->server_->router.recordTransport(self->method_, 503);
+          return self->answer(Router::error(503, "",
+                                            "the server is holding as many request bodies as it may; retry after "
+                                            "the Retry-After seconds"),
+                              true, kWriteTimeoutS);
+        }
+        self->reserved_ = have;
+      }
+      self->readBody();
+    });
   }
 
   void onBody(beast::error_code ec) {
@@ -229,6 +249,8 @@ class HttpServer::Impl::Session : public std::enable_shared_from_this<Session> {
         r = self->server_->router.handle(self->head_);
       } catch (const std::exception& e) {
         r = Router::error(500, "", std::string("internal error: ") + e.what());
+      } catch (...) {
+        r = Router::error(500, "", "internal error");
       }
       self->head_ = HttpRequest{};
       if (self->reserved_ > 0) {
@@ -241,8 +263,15 @@ class HttpServer::Impl::Session : public std::enable_shared_from_this<Session> {
     });
   }
 
+  /// Writes @p r; the write may take @p timeoutS plus a second per MB of it (a large time series
+  /// to a slow client is not cut off, a client that reads nothing is).
   void answer(HttpResponse r, bool closeAfter, double timeoutS) {
     answering_ = true;
+    timer_.cancel();                    // the request's read deadline: the answer is on its way (or the refusal)
+    if (reserved_ > 0 && closeAfter) {  // a refused body is not held while the answer goes out
+      server_->release(reserved_);
+      reserved_ = 0;
+    }
     auto res = std::make_shared<http::response<http::string_body>>();
     res->version(version_);
     res->result(static_cast<unsigned>(r.status));
@@ -252,7 +281,7 @@ class HttpServer::Impl::Session : public std::enable_shared_from_this<Session> {
     res->body() = std::move(r.body);
     res->keep_alive(!closeAfter);
     res->prepare_payload();
-    stream_.expires_after(seconds(timeoutS));
+    stream_.expires_after(seconds(timeoutS + static_cast<double>(res->body().size()) / 1e6));
     http::async_write(stream_, *res, [self = shared_from_this(), res, closeAfter](beast::error_code ec, std::size_t) {
       self->answering_ = false;
       if (ec) return self->close();
@@ -306,33 +335,45 @@ void HttpServer::Impl::accept() {
     if (ec) {
       if (self->stopping || ec == asio::error::operation_aborted) return;
       // Out of descriptors (EMFILE) or another transient failure: try again shortly.
-      auto timer = std::make_shared<asio::steady_timer>(self->ioc, std::chrono::milliseconds(10));
+      auto timer = std::make_shared<asio::steady_timer>(self->acceptStrand, std::chrono::milliseconds(10));
       timer->async_wait([self, timer](beast::error_code) { self->accept(); });
       return;
     }
     if (self->stopping) return;
     beast::error_code ignored;
     s.set_option(tcp::no_delay(true), ignored);  // small JSON answers must not wait for delayed ACKs
-    std::shared_ptr<Session> session;
+    bool admitted = false;
     {
       const std::lock_guard<std::mutex> lock(self->sessionsMutex);
-      if (self->open < self->opt.maxConnections) {
-        ++self->open;
-        session = std::make_shared<Session>(self, std::move(s));
-        self->sessions.remove_if([](const std::weak_ptr<Session>& w) { return w.expired(); });
-        self->sessions.push_back(session);
-      }
+      admitted = self->open < self->opt.maxConnections;
+      if (admitted) ++self->open;  // the Session's destructor gives it back
     }
-    if (session)
-      session->run();
-    else
+    if (!admitted) {
       self->refuseConnection(std::move(s));
+      self->accept();
+      return;
+    }
+    auto session = std::make_shared<Session>(self, std::move(s));
+    {
+      const std::lock_guard<std::mutex> lock(self->sessionsMutex);
+      self->sessions.remove_if([](const std::weak_ptr<Session>& w) { return w.expired(); });
+      self->sessions.push_back(session);
+    }
+    session->run();
     self->accept();
   });
 }
 
 void HttpServer::Impl::refuseConnection(tcp::socket socket) {
   router.recordTransport("", 503);
+  // Refusals in flight are bounded too (each holds a descriptor for up to a second): beyond
+  // kMaxRefusals the connection is closed at once.
+  if (refusing.fetch_add(1) >= kMaxRefusals) {
+    refusing.fetch_sub(1);
+    beast::error_code ec;
+    socket.close(ec);
+    return;
+  }
   const HttpResponse r = Router::error(503, "",
                                        "the server has " + std::to_string(opt.maxConnections) +
                                            " connections open (--connections); retry after the Retry-After seconds");
@@ -342,10 +383,30 @@ void HttpServer::Impl::refuseConnection(tcp::socket socket) {
       std::to_string(r.body.size()) + "\r\n\r\n" + r.body);
   auto stream = std::make_shared<beast::tcp_stream>(std::move(socket));
   stream->expires_after(seconds(kRefuseTimeoutS));
-  asio::async_write(*stream, asio::buffer(*text), [stream, text](beast::error_code, std::size_t) {
-    beast::error_code ec;
-    stream->socket().shutdown(tcp::socket::shutdown_both, ec);
-    stream->socket().close(ec);
+  // Our side closed after the answer, the client's request read and dropped until it closes
+  // (or the second is up): closing with its request unread would reset the connection and
+  // lose the 503.
+  auto scratch = std::make_shared<std::array<char, 4096>>();
+  auto drain = std::make_shared<std::function<void()>>();
+  *drain = [this, stream, scratch, drain] {
+    stream->async_read_some(asio::buffer(*scratch), [this, stream, drain](beast::error_code ec, std::size_t) {
+      if (!ec) return (*drain)();
+      beast::error_code ignored;
+      stream->socket().close(ignored);
+      *drain = nullptr;  // breaks the cycle drain -> lambda -> drain
+      refusing.fetch_sub(1);
+    });
+  };
+  asio::async_write(*stream, asio::buffer(*text), [stream, text, drain, this](beast::error_code ec, std::size_t) {
+    beast::error_code ignored;
+    if (!ec) stream->socket().shutdown(tcp::socket::shutdown_send, ignored);
+    if (ec) {
+      stream->socket().close(ignored);
+      *drain = nullptr;
+      refusing.fetch_sub(1);
+      return;
+    }
+    (*drain)();
   });
 }
 
@@ -380,7 +441,7 @@ int HttpServer::start() {
 void HttpServer::stopAccepting() {
   Impl& m = *impl_;
   if (m.stopping.exchange(true)) return;
-  asio::post(m.ioc, [&m] {
+  asio::post(m.acceptStrand, [&m] {
     beast::error_code ec;
     m.acceptor.close(ec);
   });
@@ -402,6 +463,11 @@ void HttpServer::finish(double secondsToWait) {
     m.sessionsChanged.wait_for(lock, seconds(secondsToWait), [&m] { return m.open == 0; });
   }
   m.handlers.join();  // answers still being made finish; their writes then fail or complete
+  {
+    // What the handlers posted last is written (or fails) before the I/O threads stop.
+    std::unique_lock<std::mutex> lock(m.sessionsMutex);
+    m.sessionsChanged.wait_for(lock, std::chrono::seconds(2), [&m] { return m.open == 0; });
+  }
   m.work.reset();
   m.ioc.stop();
   for (auto& t : m.io)

@@ -148,6 +148,7 @@ MissionStore::MissionStore(const fs::path& dataDir, int runners, std::size_t que
     const std::string msg = db_ != nullptr ? sqlite3_errmsg(db_) : "out of memory";
     sqlite3_close(db_);
     db_ = nullptr;
+    ::close(lockFd_);  // the data folder's lock goes with the store that failed
     throw mapping::InputError(file.string() + ": cannot open the missions database (" + msg + ")");
   }
   try {

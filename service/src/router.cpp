@@ -78,7 +78,8 @@ std::optional<std::string> percentDecode(std::string_view s, bool plusIsSpace) {
 
 /// A request target split into its decoded path and query parameters.
 struct Target {
-  std::string path;
+  std::string path;                   ///< decoded, for messages and the token's /v1/health
+  std::vector<std::string> segments;  ///< split at the raw '/', then each decoded (%2F is no separator)
   std::vector<std::pair<std::string, std::string>> query;
 };
 
@@ -88,9 +89,17 @@ Target splitTarget(const std::string& target) {
                        "path: expected a path starting with '/', got '" + mapping::quoteValue(target) + "'");
   const std::size_t q = target.find('?');
   Target t;
-  const auto path = percentDecode(std::string_view(target).substr(0, q), false);
+  const std::string_view raw = std::string_view(target).substr(0, q);
+  const auto path = percentDecode(raw, false);
   if (!path) throw RequestError(400, "path", "path: a broken %-escape in '" + mapping::quoteValue(target) + "'");
   t.path = *path;
+  for (std::size_t i = 1; i <= raw.size();) {
+    const std::size_t slash = raw.find('/', i);
+    const std::string_view part = raw.substr(i, slash == std::string_view::npos ? std::string_view::npos : slash - i);
+    t.segments.push_back(percentDecode(part, false).value_or(""));
+    if (slash == std::string_view::npos) break;
+    i = slash + 1;
+  }
   if (q == std::string::npos) return t;
   std::string_view rest = std::string_view(target).substr(q + 1);
   while (!rest.empty()) {
@@ -128,8 +137,11 @@ json parseJsonBody(const std::string& body, int maxDepth) {
   if (body.empty()) throw RequestError(400, "body", "body: expected a JSON object, got nothing");
   json j;
   try {
-    j = json::parse(body, [maxDepth](int depth, json::parse_event_t /*event*/, json& /*value*/) {
-      if (depth > maxDepth)
+    j = json::parse(body, [maxDepth](int depth, json::parse_event_t event, json& /*value*/) {
+      // depth counts the containers around this event: a container opening at depth d is
+      // the (d+1)-th level.
+      const bool opens = event == json::parse_event_t::object_start || event == json::parse_event_t::array_start;
+      if (opens && depth >= maxDepth)
         throw RequestError(400, "body",
                            "body: expected JSON nested at most " + std::to_string(maxDepth) +
                                " levels deep (--max-json-depth), got deeper");
@@ -150,6 +162,13 @@ auto fields(Fn&& fn) -> decltype(fn()) {
   } catch (const baselines::FieldError& e) {
     throw RequestError(400, e.field(), e.what());
   }
+}
+
+/// Whether @p req's body is an uploaded map (Content-Type application/octet-stream, in any case).
+bool isUpload(const HttpRequest& req) {
+  const std::string type = req.header("Content-Type");
+  constexpr std::string_view kOctets = "application/octet-stream";
+  return type.size() >= kOctets.size() && equalNoCase(std::string_view(type).substr(0, kOctets.size()), kOctets);
 }
 
 /// A loaded map as GET and POST /v1/maps answer it: `vmcs map info --json` and how it was loaded.
@@ -258,7 +277,8 @@ struct Router::Impl {
     std::shared_ptr<const mapping::OccupancyWorld> world;  // the roadmap plans in it: keep it alive
     std::string map;
     std::unique_ptr<baselines::Roadmap> roadmap;
-    std::mutex mutex;  // one query at a time per roadmap
+    std::mutex mutex;                      // one query at a time per roadmap
+    std::atomic<std::size_t> vertices{0};  // after its last batch, for /v1/metrics (read without the mutex)
   };
 
   ServerOptions opt;
@@ -374,20 +394,42 @@ struct Router::Impl {
     key << map.name << '|' << map.world.get() << '|' << q.planner << '|' << q.bodyRadius << '|' << q.resolutionFactor
         << '|' << seed;
     for (const auto& [k, v] : q.params) key << '|' << k << '=' << v;
-    const std::lock_guard<std::mutex> lock(roadmapsMutex);
-    for (auto it = roadmaps.begin(); it != roadmaps.end(); ++it) {
-      if (it->first != key.str()) continue;
-      roadmaps.splice(roadmaps.begin(), roadmaps, it);  // most recently used first
-      created = false;
-      return roadmaps.front().second;
+    auto find = [&]() -> std::shared_ptr<RoadmapEntry> {
+      for (auto it = roadmaps.begin(); it != roadmaps.end(); ++it) {
+        if (it->first != key.str()) continue;
+        roadmaps.splice(roadmaps.begin(), roadmaps, it);  // most recently used first
+        return roadmaps.front().second;
+      }
+      return nullptr;
+    };
+    {
+      const std::lock_guard<std::mutex> lock(roadmapsMutex);
+      if (auto e = find()) {
+        created = false;
+        return e;
+      }
     }
+    // Made outside the list's lock: a Roadmap's OMPL objects wait for OMPL's process-wide lock,
+    // which another roadmap's long batch may hold, and /v1/metrics or DELETE must not wait too.
     auto e = std::make_shared<RoadmapEntry>();
     e->world = map.world;
     e->map = map.name;
     e->roadmap = std::make_unique<baselines::Roadmap>(*map.world, map.world->resolution(), q.planner, q.bodyRadius,
                                                       q.resolutionFactor, q.params, seed);
-    roadmaps.emplace_front(key.str(), e);
-    while (roadmaps.size() > opt.maxRoadmaps) roadmaps.pop_back();  // a holder keeps its entry alive
+    std::vector<std::shared_ptr<RoadmapEntry>> evicted;  // destroyed after the lock (OMPL's lock again)
+    {
+      const std::lock_guard<std::mutex> lock(roadmapsMutex);
+      if (auto other = find()) {  // another request made the same one meanwhile: use it
+        created = false;
+        evicted.push_back(std::move(e));
+        return other;
+      }
+      roadmaps.emplace_front(key.str(), e);
+      while (roadmaps.size() > opt.maxRoadmaps) {  // a holder keeps its entry alive
+        evicted.push_back(std::move(roadmaps.back().second));
+        roadmaps.pop_back();
+      }
+    }
     created = true;
     return e;
   }
@@ -448,6 +490,7 @@ struct Router::Impl {
         }
         // PRM grows its roadmap on every query: past the cap it goes (the next request grows
         // a new one), so a busy roadmap cannot take the memory without bound.
+        entry->vertices = entry->roadmap->vertices();
         const bool drop = entry->roadmap->vertices() > opt.maxRoadmapVertices;
         roadmapInfo = {{"kept", !drop},
                        {"created", created},
@@ -527,7 +570,6 @@ struct Router::Impl {
   }
 
   HttpResponse loadOrUpload(const HttpRequest& req, const Target& t) {
-    const std::string type = req.header("Content-Type");
     MapStore::Entry e;
     auto unknownPolicy = [](const std::string& unknown) {
       if (unknown != "occupied" && unknown != "free")
@@ -535,7 +577,7 @@ struct Router::Impl {
                            "unknown: expected 'occupied' or 'free', got '" + mapping::quoteValue(unknown) + "'");
       return mapping::parseUnknownPolicy(unknown);
     };
-    if (type.rfind("application/octet-stream", 0) == 0) {
+    if (isUpload(req)) {
       // An uploaded .bt/.ot: its name and policy in the query string.
       std::optional<std::string> name;
       std::string unknown = "occupied";
@@ -586,7 +628,7 @@ struct Router::Impl {
     {
       const std::lock_guard<std::mutex> lock(roadmapsMutex);
       held = roadmaps.size();
-      for (const auto& [k, e] : roadmaps) vertices += e->roadmap->vertices();
+      for (const auto& [k, e] : roadmaps) vertices += e->vertices.load();
     }
     g.push_back({"vmcs_roadmaps", "Roadmaps kept for multi-query planners.", {{"", static_cast<double>(held)}}});
     g.push_back({"vmcs_roadmap_vertices", "Milestones in all kept roadmaps.", {{"", static_cast<double>(vertices)}}});
@@ -622,12 +664,26 @@ struct Router::Impl {
     });
     on("POST", "/v1/maps", [this](const HttpRequest& req, Args, const Target& t) { return loadOrUpload(req, t); });
     on("DELETE", "/v1/maps/{name}", [this](const HttpRequest&, Args a, const Target&) {
+      // The name as held first (an upload may be called "x.bt"), then without the extension
+      // (a map loaded as "forest.bt" is held as "forest").
       std::string name = a[0];
       const std::string ext = name.size() > 3 ? name.substr(name.size() - 3) : "";
-      if (ext == ".bt" || ext == ".ot") name.resize(name.size() - 3);  // loaded as "forest.bt", held as "forest"
-      if (!maps.remove(name)) (void)maps.get(name, "name");            // throws the 404 listing what is loaded
-      const std::lock_guard<std::mutex> lock(roadmapsMutex);
-      roadmaps.remove_if([&](const auto& r) { return r.second->map == name; });
+      if (!maps.remove(name)) {
+        if (ext == ".bt" || ext == ".ot") name.resize(name.size() - 3);
+        if (!maps.remove(name)) (void)maps.get(a[0], "name");  // throws the 404 listing what is loaded
+      }
+      std::vector<std::shared_ptr<RoadmapEntry>> gone;  // destroyed after the lock (they take OMPL's)
+      {
+        const std::lock_guard<std::mutex> lock(roadmapsMutex);
+        for (auto it = roadmaps.begin(); it != roadmaps.end();) {
+          if (it->second->map != name) {
+            ++it;
+            continue;
+          }
+          gone.push_back(std::move(it->second));
+          it = roadmaps.erase(it);
+        }
+      }
       return jsonAnswer(200, json{{"name", name}, {"unloaded", true}});
     });
     on("POST", "/v1/plan", [this](const HttpRequest& req, Args, const Target&) { return plan(body(req)); });
@@ -677,7 +733,7 @@ struct Router::Impl {
 
   /// The route @p t names and its {...} parts; nullptr when none does.
   const Route* match(const std::string& method, const Target& t, std::vector<std::string>& args) const {
-    const std::vector<std::string> parts = splitPath(t.path);
+    const std::vector<std::string>& parts = t.segments;
     for (const Route& r : table) {
       if (r.method != method || r.segments.size() != parts.size()) continue;
       args.clear();
@@ -715,8 +771,12 @@ struct Router::Impl {
       return error(404, "path",
                    "no route " + mapping::quoteValue(req.method, 16) + " " + mapping::quoteValue(t.path, 80) +
                        " (docs/service.md lists them)");
-    const bool upload =
-        route->pattern == "/v1/maps" && req.header("Content-Type").rfind("application/octet-stream", 0) == 0;
+    const bool upload = route->pattern == "/v1/maps" && isUpload(req);
+    // Query parameters only where a route takes them (an upload's name and unknown).
+    if (!upload && !t.query.empty())
+      return error(400, "query",
+                   "query: unknown parameter '" + mapping::quoteValue(t.query.front().first) + "' (" + route->pattern +
+                       " takes none)");
     limit = upload ? opt.maxUploadBytes : opt.maxBodyBytes;
     const char* flag = upload ? "--max-upload-bytes" : "--max-body-bytes";
     const std::string length = req.header("Content-Length");

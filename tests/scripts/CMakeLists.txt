@@ -14,3 +14,11 @@ if(TARGET vmcs)
             $<TARGET_FILE:vmcs> ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/calibrate)
   set_tests_properties(scripts.calibrate PROPERTIES TIMEOUT 300 LABELS pipeline)
 endif()
+
+# The soak of the planning service (docs/performance.md): its arithmetic, and 4 s end to end.
+if(TARGET vmcs)
+  add_test(NAME scripts.soak
+    COMMAND ${VMCS_SCRIPTS_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/test_soak.py
+            ${PROJECT_SOURCE_DIR} $<TARGET_FILE:vmcs> ${CMAKE_CURRENT_BINARY_DIR}/soak)
+  set_tests_properties(scripts.soak PROPERTIES TIMEOUT 300)
+endif()
