@@ -169,6 +169,10 @@ MissionStore::MissionStore(const fs::path& dataDir, int runners, std::size_t que
         " seq INTEGER PRIMARY KEY AUTOINCREMENT, id TEXT UNIQUE NOT NULL, state TEXT NOT NULL,"
         " scenario TEXT NOT NULL, submitted_at TEXT NOT NULL, started_at TEXT, finished_at TEXT,"
         " summary TEXT, timeseries TEXT, error TEXT)");
+    // Metrics count missions by state on every scrape: from this index, not by sorting the
+    // table (a scan of every row and a temporary B-tree as large as the table, which grew with
+    // the missions on record: 7.5 ms a scrape at 2 200 missions, and the heap profile's growth).
+    exec("CREATE INDEX IF NOT EXISTS missions_by_state ON missions(state)");
     // What a previous server left unfinished did not finish: say so, never report it done.
     exec(
         "UPDATE missions SET state='interrupted', finished_at=NULL,"

@@ -8,6 +8,7 @@
 #include <arpa/inet.h>
 #include <netinet/in.h>
 #include <poll.h>
+#include <sqlite3.h>
 #include <sys/socket.h>
 #include <unistd.h>
 
@@ -344,6 +345,27 @@ TEST(ServiceHardening, ASecondServerOnTheDataFolderIsRefusedNamingTheFirst) {
   const json state = json::parse(c.Get(("/v1/missions/" + m["id"].get<std::string>()).c_str())->body);
   EXPECT_NE(state["state"], "interrupted") << state.dump();
   EXPECT_EQ(c.Delete(("/v1/missions/" + m["id"].get<std::string>()).c_str())->status, 202);
+}
+
+TEST(ServiceHardening, MissionCountsByStateReadAnIndexNotTheTable) {
+  // The metrics' count by state sorted the whole missions table on every scrape (a temporary
+  // B-tree as large as the table): its time and memory grew with the missions on record.
+  ScratchDir data("index");
+  Harness h({}, data.path());
+  sqlite3* db = nullptr;
+  ASSERT_EQ(sqlite3_open_v2((data.path() / "missions.sqlite").c_str(), &db, SQLITE_OPEN_READONLY, nullptr), SQLITE_OK);
+  sqlite3_stmt* st = nullptr;
+  ASSERT_EQ(sqlite3_prepare_v2(db, "EXPLAIN QUERY PLAN SELECT state, COUNT(*) FROM missions GROUP BY state", -1, &st,
+                               nullptr),
+            SQLITE_OK);
+  std::string plan;
+  while (sqlite3_step(st) == SQLITE_ROW)
+    plan += std::string(reinterpret_cast<const char*>(sqlite3_column_text(st, 3))) + "\n";
+  sqlite3_finalize(st);
+  sqlite3_close(db);
+  EXPECT_NE(plan.find("COVERING INDEX missions_by_state"), std::string::npos) << plan;
+  EXPECT_EQ(plan.find("TEMP B-TREE"), std::string::npos) << plan;
+  EXPECT_NE(h.client().Get("/v1/metrics")->body.find("vmcs_missions{state=\"done\"} 0"), std::string::npos);
 }
 
 TEST(ServiceHardening, TheRouterAnswersInProcessWithoutASocket) {
