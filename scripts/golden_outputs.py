@@ -67,7 +67,14 @@ def fingerprint_dir(path):
         elif name == "scenario.yaml":
             # The values, not the comments: the writer's wording may change.
             import yaml
-            data = json.dumps(yaml.safe_load(data), sort_keys=True).encode()
+            values = yaml.safe_load(data)
+            # Files are written with absolute paths (they rerun from any folder): hash them
+            # relative to the project, so every clone gets the same fingerprints.
+            for key in ("map", "sensing_prior"):
+                v = (values.get("world") or {}).get(key)
+                if isinstance(v, str) and os.path.isabs(v) and v.startswith(ROOT + os.sep):
+                    values["world"][key] = os.path.relpath(v, ROOT)
+            data = json.dumps(values, sort_keys=True).encode()
         out[name] = digest(data)
     return out
 

@@ -23,7 +23,7 @@ import tempfile
 import threading
 import time
 
-__all__ = ["summary", "rss_kib", "server_pid", "run"]
+__all__ = ["summary", "rss_kib", "server_pid", "heap_samples", "run", "plot"]
 
 
 def rss_kib(pid):
@@ -90,6 +90,29 @@ def summary(samples, warm_s):
             "slope_after_warm_up_mb_per_min": slope, "samples": len(mb), "warm_s": warm_s}
 
 
+def heap_samples(profile, every_s=5.0, massif=None):
+    """The live heap over time from a heaptrack profile: [(seconds since the server started, bytes)].
+
+    Runs ``heaptrack_print -M`` (a massif-format export with the heap size at each snapshot)
+    and keeps the largest size in each @every_s window, so a transient peak is not lost.
+    """
+    massif = massif or profile + ".massif"
+    subprocess.run(["heaptrack_print", "-f", profile, "--print-peaks", "0", "--print-leaks", "0",
+                    "--print-allocators", "0", "--print-temporary", "0", "--print-histogram", "0",
+                    "--massif-detailed-freq", "0", "-M", massif],
+                   stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, check=True)
+    windows, t = {}, None
+    with open(massif) as f:
+        for line in f:
+            if line.startswith("time="):
+                t = float(line[5:])
+            elif line.startswith("mem_heap_B=") and t is not None:
+                k = int(t // every_s)
+                windows[k] = max(windows.get(k, 0), int(line[11:]))
+    os.remove(massif)
+    return [(round(k * every_s, 3), b) for k, b in sorted(windows.items())]
+
+
 def _wait_for(path, proc, timeout_s):
     t0 = time.monotonic()
     while time.monotonic() - t0 < timeout_s:
@@ -113,10 +136,11 @@ def run(vmcs, seconds, out, map_dir, every_s=5.0, heaptrack=False, batch=20, see
     if heaptrack:
         cmd = ["heaptrack", "-o", os.path.join(out, "heaptrack.vmcs")] + cmd
     with open(os.path.join(out, "serve.log"), "w") as serve_log:
-        proc = subprocess.Popen(cmd, stdout=serve_log, stderr=subprocess.STDOUT)
+        proc = subprocess.Popen(cmd, stdout=serve_log, stderr=subprocess.STDOUT, start_new_session=True)
     try:
         port = _wait_for(port_file, proc, 120.0)
-        pid = server_pid(proc.pid)
+        name = os.path.basename(vmcs)[:15]  # /proc/PID/comm: the first 15 characters
+        pid = server_pid(proc.pid, name)
         if pid is None:
             raise RuntimeError("cannot find the vmcs serve process")
         samples, stop = [], threading.Event()
@@ -153,35 +177,58 @@ def run(vmcs, seconds, out, map_dir, every_s=5.0, heaptrack=False, batch=20, see
                   "summary": summary(soak_samples, warm), "bench": report}
     finally:
         if proc.poll() is None:
-            os.kill(server_pid(proc.pid) or proc.pid, signal.SIGTERM)
+            pid = server_pid(proc.pid, os.path.basename(vmcs)[:15])
+            if pid is not None:
+                os.kill(pid, signal.SIGTERM)  # the server first: heaptrack then writes its profile
+            else:
+                os.killpg(proc.pid, signal.SIGTERM)  # the whole session (the wrapper and its child)
             try:
                 proc.wait(timeout=120)
             except subprocess.TimeoutExpired:
                 proc.kill()
                 proc.wait()
         subprocess.run(["rm", "-rf", data], check=False)
+    if heaptrack:
+        profiles = sorted(p for p in os.listdir(out) if p.startswith("heaptrack.vmcs"))
+        if profiles:
+            heap = heap_samples(os.path.join(out, profiles[-1]), every_s)
+            result["heap_samples_s_bytes"] = heap
+            result["soak_heap_samples_s_bytes"] = [(round(t - soak_start, 3), b) for t, b in heap if t >= soak_start]
     with open(os.path.join(out, "soak.json"), "w") as f:
         json.dump(result, f, indent=1)
     return result
 
 
-def plot(result, png):
+def plot(results, png, labels=None):
+    """RSS over soak time of one result or several (one line each, labelled), as a PNG; with a
+    second panel of the live heap where the results have heaptrack's samples."""
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
-    s = result["soak_samples_s_kib"]
-    fig, ax = plt.subplots(figsize=(6.4, 3.2))
-    ax.plot([t / 60 for t, _ in s], [k * 1024 / 1e6 for _, k in s], lw=1.2)
-    ax.axvspan(0, result["summary"]["warm_s"] / 60, color="0.9", label="warm-up")
-    ax.set_xlabel("soak time (min)")
-    ax.set_ylabel("server RSS (MB)")
-    slope = result["summary"]["slope_after_warm_up_mb_per_min"]
-    ax.set_title(f"vmcs serve under vmcs bench --soak {result['seconds']:g}"
-                 + (f": {slope:+.3f} MB/min after warm-up" if slope is not None else ""), fontsize=9)
-    ax.legend(loc="lower right", fontsize=8)
-    ax.set_ylim(bottom=0)
+    if isinstance(results, dict):
+        results = [results]
+    labels = labels or [None] * len(results)
+    heap = any(r.get("soak_heap_samples_s_bytes") for r in results)
+    fig, axes = plt.subplots(1, 2 if heap else 1, figsize=(10.0 if heap else 6.4, 3.4), squeeze=False)
+    rss_ax = axes[0][0]
+    for r, label in zip(results, labels):
+        s = r["soak_samples_s_kib"]
+        slope = r["summary"]["slope_after_warm_up_mb_per_min"]
+        text = (label + ": " if label else "") + (f"{slope:+.3f} MB/min after warm-up" if slope is not None else "")
+        rss_ax.plot([t / 60 for t, _ in s], [k * 1024 / 1e6 for _, k in s], lw=1.2, label=text)
+        if heap and r.get("soak_heap_samples_s_bytes"):
+            h = r["soak_heap_samples_s_bytes"]
+            axes[0][1].plot([t / 60 for t, _ in h], [b / 1e6 for _, b in h], lw=1.2, label=label)
+    panels = [(rss_ax, "server RSS (MB)")] + ([(axes[0][1], "live heap, heaptrack (MB)")] if heap else [])
+    for ax, ylabel in panels:
+        ax.axvspan(0, results[0]["summary"]["warm_s"] / 60, color="0.92", label="warm-up")
+        ax.set_xlabel("soak time (min)")
+        ax.set_ylabel(ylabel)
+        ax.set_ylim(bottom=0)
+        ax.legend(loc="lower right", fontsize=8)
+    fig.suptitle(f"vmcs serve under vmcs bench --service --soak {results[0]['seconds']:g}", fontsize=9)
     fig.tight_layout()
-    fig.savefig(png, dpi=120)
+    fig.savefig(png, dpi=110)
 
 
 def main(argv=None):
@@ -196,8 +243,24 @@ def main(argv=None):
                    help="the bench's --requests per client before the soak (default 250)")
     p.add_argument("--heaptrack", action="store_true", help="run the server under heaptrack")
     p.add_argument("--plot", action="store_true", help="also write OUT/soak-rss.png")
+    p.add_argument("--replot", nargs="+", metavar="LABEL=SOAK.json",
+                   help="no soak: draw OUT/soak-rss.png from earlier soak.json files, one line each")
     p.add_argument("-o", "--out", required=True, help="output folder (created)")
     a = p.parse_args(argv)
+    if a.replot:
+        results, labels = [], []
+        for item in a.replot:
+            label, _, path = item.rpartition("=")
+            try:
+                with open(path) as f:
+                    results.append(json.load(f))
+            except (OSError, ValueError) as e:
+                print(f"vmcs_soak.py: --replot: {path}: {e}", file=sys.stderr)
+                return 2
+            labels.append(label or None)
+        os.makedirs(a.out, exist_ok=True)
+        plot(results, os.path.join(a.out, "soak-rss.png"), labels)
+        return 0
     if a.seconds <= 0 or a.every <= 0:
         print("vmcs_soak.py: --seconds and --every: expected > 0", file=sys.stderr)
         return 2

@@ -254,7 +254,8 @@ Command addScenarioCommand(CLI::App& app) {
       Scenario s = flags->resolve();
       // With a map: the scenario as a run would use it (fitted, world.bounds_m set).
       if (!s.world.map.empty()) (void)swarm::loadEnvironment(s);
-      std::cout << swarm::dumpScenario(s);
+      // Absolute paths: the output is read as a file, relative to wherever it is saved.
+      std::cout << swarm::dumpScenario(swarm::withAbsoluteFilePaths(s));
       return 0;
     } catch (const std::exception& e) {
       std::cerr << "vmcs scenario: error: " << e.what() << "\n";

@@ -258,7 +258,7 @@ void writeRunOutputs(const Simulator& sim, const fs::path& dir) {
     const fs::path p = dir / "scenario.yaml";
     mapping::OutputFile file(p);
     std::ostream& f = openOut(file, p);
-    f << dumpScenario(sim.scenario());
+    f << dumpScenario(withAbsoluteFilePaths(sim.scenario()));  // reruns from any folder
     closeOut(file, p);
   }
   {

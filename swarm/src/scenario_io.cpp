@@ -106,6 +106,14 @@ Scenario readScenarioFile(const std::string& path) {
   return s;
 }
 
+Scenario withAbsoluteFilePaths(Scenario s) {
+  for (std::string* file : {&s.world.map, &s.world.sensingPrior}) {
+    if (!file->empty() && std::filesystem::path(*file).is_relative())
+      *file = std::filesystem::absolute(*file).lexically_normal().string();
+  }
+  return s;
+}
+
 Scenario loadScenario(const std::string& path) {
   Scenario s = readScenarioFile(path);
   try {

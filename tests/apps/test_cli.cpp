@@ -187,6 +187,35 @@ TEST(Cli, ShippedMapsScenariosAndExperimentsAreFoundByNameFromAnyFolder) {
   fs::remove_all(d);
 }
 
+TEST(Cli, AWrittenScenarioRerunsFromAnyFolderWhenTheMapWasGivenRelative) {
+  // A relative --map was written as given, but a scenario file's paths are read relative to
+  // the file's folder: the run's own scenario.yaml, and `vmcs scenario --map` saved elsewhere,
+  // could not be run ("cannot open").
+  const fs::path d = scratch("relmap");
+  fs::create_directories(d / "maps");
+  fs::create_directories(d / "elsewhere" / "deeper");
+  fs::copy_file(fs::path(VMCS_SOURCE_DIR) / "maps" / "boxes.bt", d / "maps" / "room.bt");
+  const Result first = run("run --map maps/room.bt -d 3 -o out -q", d);
+  ASSERT_EQ(first.status, 0) << first.out;
+  const Result again = run("run ../out/scenario.yaml -o ../again -q", d / "elsewhere");
+  EXPECT_EQ(again.status, 0) << again.out;
+  std::ifstream a(d / "out" / "summary.json");
+  std::ifstream b(d / "again" / "summary.json");
+  auto strip = [](nlohmann::json j) {
+    for (const char* k : {"wall_time_s", "cpu_time_s", "real_time_factor"}) j.erase(k);
+    return j;
+  };
+  ASSERT_TRUE(a && b);
+  EXPECT_EQ(strip(nlohmann::json::parse(a)), strip(nlohmann::json::parse(b)));
+
+  const Result printed = run("scenario --map maps/room.bt -d 3", d);
+  ASSERT_EQ(printed.status, 0) << printed.out;
+  write(d / "elsewhere" / "deeper" / "fitted.yaml", printed.out);
+  const Result fromFile = run("run elsewhere/deeper/fitted.yaml -o fitted-out -q", d);
+  EXPECT_EQ(fromFile.status, 0) << fromFile.out;
+  fs::remove_all(d);
+}
+
 TEST(Cli, PlanningBenchmarkRunsFromAnyFolderAndWritesOmplsLogAndDatabase) {
   const fs::path d = scratch("bench_planning");
   fs::create_directories(d / "logs");

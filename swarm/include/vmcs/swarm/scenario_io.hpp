@@ -51,6 +51,12 @@ void validateScenario(const Scenario& s, const std::string& origin);
 /// of the result gives back the same scenario.
 [[nodiscard]] std::string dumpScenario(const Scenario& s);
 
+/// @p s with its file paths (world.map, world.sensing_prior) absolute and lexically normal:
+/// what is written for reading back elsewhere (a run's scenario.yaml, `vmcs scenario`), since
+/// a scenario file's relative paths are read relative to the file's own folder, not the
+/// working directory the paths were given in. Paths already absolute are unchanged.
+[[nodiscard]] Scenario withAbsoluteFilePaths(Scenario s);
+
 /// docs/scenario-reference.md: every key of every registered section as a Markdown
 /// table (key, type, unit, default, allowed values, meaning).
 [[nodiscard]] std::string scenarioReference();
