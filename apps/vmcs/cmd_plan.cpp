@@ -94,9 +94,9 @@ Command addPlanCommand(CLI::App& app) {
       const baselines::PlanResult r = pathPlanner.plan(q);
       // A start or goal outside the map or in an obstacle is bad input, not a planning failure.
       if (r.outcome == baselines::PlanStatus::InvalidStart)
-        throw std::invalid_argument(baselines::endpointMessage(*world, q.bodyRadius, "--from", "--radius"));
+        throw std::invalid_argument(baselines::endpointMessage(*world, q.from, q.bodyRadius, "--from", "--radius"));
       if (r.outcome == baselines::PlanStatus::InvalidGoal)
-        throw std::invalid_argument(baselines::endpointMessage(*world, q.bodyRadius, "--to", "--radius"));
+        throw std::invalid_argument(baselines::endpointMessage(*world, q.to, q.bodyRadius, "--to", "--radius"));
       std::cout << std::fixed << std::setprecision(3) << "vmcs plan: " << q.planner << " on " << *map << ": "
                 << r.status << "\n  planning " << r.planningTime << " s, simplification " << r.simplificationTime
                 << " s";

@@ -1,5 +1,7 @@
 #include "vmcs/baselines/path_planner.hpp"
 
+#include "vmcs/mapping/body_check.hpp"
+
 #include "ompl_support.hpp"
 
 #include "vmcs/swarm/types.hpp"
@@ -50,13 +52,23 @@ nlohmann::json planResultJson(const PlanResult& r) {
                         {"waypoints_m", wps}};
 }
 
-std::string endpointMessage(const mapping::Environment& env, double radius, const std::string& field,
+std::string endpointMessage(const mapping::Environment& env, const Vec3& p, double radius, const std::string& field,
                             const std::string& radiusField) {
   const mapping::Aabb b = env.bounds();
-  std::ostringstream os;
-  os << field << ": expected a point inside the map [" << b.min.transpose() << "] to [" << b.max.transpose()
-     << "] m, at least " << radius << " m (" << radiusField << ") from obstacles";
-  return os.str();
+  std::string out = field;
+  out += ": expected a point inside the map ";
+  out += mapping::formatPoint(b.min);
+  out += " to ";
+  out += mapping::formatPoint(b.max);
+  out += " m, at least ";
+  out += mapping::formatNumber(radius);
+  out += " m (";
+  out += radiusField;
+  out += ") from obstacles; got ";
+  out += p.allFinite() ? mapping::formatPoint(p) : std::string("a point that is not finite");
+  out += ": ";
+  out += mapping::describeBodyProblem(mapping::checkBody(env, p, radius), env, p, radius);
+  return out;
 }
 
 bool solvesInParallel(const std::string& planner) { return planner == "RRTConnect"; }

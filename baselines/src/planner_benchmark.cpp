@@ -96,11 +96,11 @@ BenchmarkExperiment runPlannerBenchmark(const BenchmarkProblem& problem, const P
   const auto checker = env.makeBodyChecker(o.bodyRadius);  // one FCL checker for all endpoints
   for (std::size_t k = 0; k < problem.queries.size(); ++k) {
     if (!detail::bodyValid(env.bounds(), *checker, problem.queries[k].first, o.bodyRadius))
-      throw std::invalid_argument(
-          endpointMessage(env, o.bodyRadius, "queries[" + std::to_string(k) + "].from", "radius"));
+      throw std::invalid_argument(endpointMessage(env, problem.queries[k].first, o.bodyRadius,
+                                                  "queries[" + std::to_string(k) + "].from", "radius"));
     if (!detail::bodyValid(env.bounds(), *checker, problem.queries[k].second, o.bodyRadius))
-      throw std::invalid_argument(
-          endpointMessage(env, o.bodyRadius, "queries[" + std::to_string(k) + "].to", "radius"));
+      throw std::invalid_argument(endpointMessage(env, problem.queries[k].second, o.bodyRadius,
+                                                  "queries[" + std::to_string(k) + "].to", "radius"));
   }
 
   static std::once_flag quiet;

@@ -171,9 +171,9 @@ void bindMaps(py::module_& m) {
           r = p.plan(q);
         }
         if (r.outcome == baselines::PlanStatus::InvalidStart)
-          throw py::value_error(baselines::endpointMessage(*pm.world, q.bodyRadius, "start", "radius"));
+          throw py::value_error(baselines::endpointMessage(*pm.world, q.from, q.bodyRadius, "start", "radius"));
         if (r.outcome == baselines::PlanStatus::InvalidGoal)
-          throw py::value_error(baselines::endpointMessage(*pm.world, q.bodyRadius, "goal", "radius"));
+          throw py::value_error(baselines::endpointMessage(*pm.world, q.to, q.bodyRadius, "goal", "radius"));
         return planResult(r, q);
       },
       py::arg("map"), py::arg("start"), py::arg("goal"), py::arg("planner") = "RRTConnect", py::arg("time") = 1.0,

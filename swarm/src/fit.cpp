@@ -73,6 +73,31 @@ void fitScenarioToWorld(Scenario& s, const mapping::Environment& env) {
     s.fitted.push_back(key + ": " + to + " (default " + from + "; " + why + ")");
   };
 
+  // No free space at all (a points-only cloud converted without a sensor origin marks no cell
+  // free, and its unknown space counts as occupied): say so and what would work, not "expected
+  // less than 0 m" for the body.
+  if (widest <= 0.0) {
+    std::string msg = "world.map";
+    if (!s.world.map.empty()) {
+      msg += ": ";
+      msg += mapping::quoteValue(s.world.map, 200);
+    }
+    msg += ": no free space for a UV: every point of its ";
+    msg += mapping::formatPoint(box.min);
+    msg += " to ";
+    msg += mapping::formatPoint(box.max);
+    msg += " m box is within a cell (";
+    msg += num(res);
+    msg += " m) of a cell that blocks";
+    if (s.world.unknownIsOccupied)
+      msg +=
+          " (occupied, or unknown and counted occupied); if most of the map is unknown, run with --unknown free "
+          "(world.unknown: free), or convert the cloud again with --sensor-origin so its rays mark free space";
+    else
+      msg += " (occupied); expected a map with free space between its obstacles";
+    throw std::invalid_argument(msg);
+  }
+
   // The UV body must fit somewhere.
   if (s.uvs.bodyRadius >= widest)
     throw std::invalid_argument("uvs.body_radius_m: expected less than " + num(widest) +

@@ -1,4 +1,5 @@
 // OMPL single queries: every planner by name, unreachable goals, paths re-checked finely.
+#include "../mapping/map_fixtures.hpp"
 #include "vmcs/baselines/path_planner.hpp"
 #include "vmcs/mapping/occupancy_world.hpp"
 
@@ -311,4 +312,27 @@ TEST(Roadmap, LaterQueriesReuseAndGrowTheRoadmap) {
   EXPECT_EQ(collisionsAlong(*w, c.waypoints, 0.5, w->resolution() / 4), 0);
   EXPECT_THROW(baselines::Roadmap(*w, w->resolution(), "RRTConnect", 0.5, 0.5, {}, 3), std::invalid_argument);
   EXPECT_THROW(baselines::Roadmap(*w, w->resolution(), "PRM", 0.5, 0.5, {{"nope", "1"}}, 3), std::invalid_argument);
+}
+
+// One message for a refused start or goal, with the point and the reason (mapping::checkBody):
+// vmcs plan, the service and Python all print it.
+TEST(PathPlanner, ARefusedPlanEndSaysWhyWithThePoint) {
+  const vmcs::mapping::OccupancyWorld w(vmcs::testing::blockWorld(true), vmcs::mapping::UnknownPolicy::Occupied,
+                                        "block");
+  const std::string outside =
+      vmcs::baselines::endpointMessage(w, vmcs::mapping::Vec3(-1, 2, 2), 0.5, "--from", "--radius");
+  EXPECT_EQ(outside.rfind("--from: expected a point inside the map [0, 0, 0] to [10, 10, 6] m, at least 0.5 m "
+                          "(--radius) from obstacles; got [-1, 2, 2]: 1 m outside the map's box on x",
+                          0),
+            0U)
+      << outside;
+  EXPECT_NE(vmcs::baselines::endpointMessage(w, vmcs::mapping::Vec3(5, 5, 1), 0.5, "to", "radius_m")
+                .find("got [5, 5, 1]: in an occupied cell"),
+            std::string::npos);
+  EXPECT_NE(vmcs::baselines::endpointMessage(w, vmcs::mapping::Vec3(9, 5, 3), 0.5, "goal", "radius")
+                .find("in an unknown cell"),
+            std::string::npos);
+  EXPECT_NE(vmcs::baselines::endpointMessage(w, vmcs::mapping::Vec3(3.6, 5, 1), 1.0, "start", "radius")
+                .find("m from the nearest obstacle, less than the radius 1 m"),
+            std::string::npos);
 }

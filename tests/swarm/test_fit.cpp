@@ -169,3 +169,34 @@ TEST(Fit, AGatewayInsideAWallMovesToFreeSpaceWithRoom) {
   ASSERT_FALSE(s.fitted.empty());
   EXPECT_EQ(s.fitted.back().rfind("mission.gateway_m: ", 0), 0u) << s.fitted.back();
 }
+
+TEST(Fit, AMapWithNoFreeCellIsRefusedSayingWhatWouldWork) {
+  // A points-only cloud converted without a sensor origin marks no cell free: with unknown space
+  // counted occupied, the fit said "uvs.body_radius_m: expected less than 0 m".
+  auto tree = std::make_shared<octomap::OcTree>(0.2);
+  for (double x = -5.0; x <= 5.0; x += 2.5)
+    for (double y = -5.0; y <= 5.0; y += 2.5)
+      for (double z = 0.1; z < 3.0; z += 0.2)
+        tree->updateNode(octomap::point3d(static_cast<float>(x), static_cast<float>(y), static_cast<float>(z)), true);
+  tree->updateInnerOccupancy();
+  Scenario s;
+  s.world.map = "pillars.bt";
+  const OccupancyWorld occupied(tree, UnknownPolicy::Occupied, "pillars");
+  try {
+    fitScenarioToWorld(s, occupied);
+    ADD_FAILURE() << "a map without free space was fitted";
+  } catch (const std::invalid_argument& e) {
+    const std::string what = e.what();
+    EXPECT_EQ(what.rfind("world.map: pillars.bt: no free space for a UV", 0), 0u) << what;
+    EXPECT_NE(what.find("--unknown free"), std::string::npos) << what;
+    EXPECT_NE(what.find("--sensor-origin"), std::string::npos) << what;
+    EXPECT_EQ(what.find("expected less than 0"), std::string::npos) << what;
+  }
+  // With unknown space counted free the pillars stand in free space and the fit goes on.
+  Scenario f;
+  f.world.map = "pillars.bt";
+  f.world.unknownIsOccupied = false;
+  const OccupancyWorld free(tree, UnknownPolicy::Free, "pillars");
+  f.uvs.bodyRadius = 0.2;
+  EXPECT_NO_THROW(fitScenarioToWorld(f, free));
+}

@@ -72,11 +72,12 @@ inline constexpr ValueRange kBodyRadiusRange{1e-3, 100.0};         ///< m
 inline constexpr ValueRange kResolutionFactorRange{0.01, 10.0};    ///< fraction of the map resolution
 inline constexpr std::uint64_t kMaxIterationBudget = 100'000'000;  ///< planner iterations
 
-/// The message for a start (@p field) or goal PathPlanner::plan refused as outside the map or
-/// in an obstacle: "FIELD: expected a point inside the map [min] to [max] m, at least R m
-/// (RADIUSFIELD) from obstacles".
-[[nodiscard]] std::string endpointMessage(const mapping::Environment& env, double radius, const std::string& field,
-                                          const std::string& radiusField);
+/// The message for a start or goal @p p (named @p field) PathPlanner::plan refused as outside
+/// the map or in an obstacle: "FIELD: expected a point inside the map [min] to [max] m, at
+/// least R m (RADIUSFIELD) from obstacles; got [x, y, z]: REASON", the reason from
+/// mapping::checkBody (outside the box by how much, in an occupied or unknown cell, how close).
+[[nodiscard]] std::string endpointMessage(const mapping::Environment& env, const Vec3& p, double radius,
+                                          const std::string& field, const std::string& radiusField);
 
 /// A result as `vmcs plan --json`, the service's /v1/plan and the Python `plan()` give it:
 /// solved, status, planning_time_s, simplification_time_s, path_length_m, waypoints_m.
