@@ -214,6 +214,43 @@ paths:
       responses:
         "200": {description: unloaded}
         "404": {$ref: '#/components/responses/Error'}
+  /v1/maps/{name}/query:
+    post:
+      summary: whether a body fits at a point of a loaded map, and if not why (vmcs map query --json)
+      parameters:
+        - {name: name, in: path, required: true, schema: {type: string}}
+      requestBody:
+        required: true
+        content:
+          application/json:
+            schema:
+              type: object
+              additionalProperties: false
+              required: [point]
+              properties:
+                point: {type: array, items: {type: number}, minItems: 3, maxItems: 3, description: "x, y, z in the map's frame, m"}
+                radius_m: {type: number, minimum: 0.001, maximum: 100, default: 0.5}
+            example: {point: [-3, 50, 25], radius_m: 0.5}
+      responses:
+        "200":
+          description: the point's state
+          content:
+            application/json:
+              schema:
+                type: object
+                properties:
+                  map: {type: string}
+                  point_m: {type: array, items: {type: number}}
+                  cell: {type: string, enum: [free, occupied, unknown, outside]}
+                  unknown: {type: string, enum: [occupied, free]}
+                  clearance_m: {type: [number, "null"]}
+                  wall_distance_m: {type: number}
+                  radius_m: {type: number}
+                  fits: {type: boolean}
+                  problem: {type: string, enum: [none, not_finite, outside_box, crosses_box_wall, in_obstacle, in_unknown, too_close]}
+                  reason: {type: string}
+        "400": {$ref: '#/components/responses/Error'}
+        "404": {$ref: '#/components/responses/Error'}
   /v1/plan:
     post:
       summary: one OMPL query

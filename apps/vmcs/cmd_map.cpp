@@ -1,7 +1,9 @@
-// vmcs map info / vmcs map generate / vmcs map convert.
+// vmcs map info / vmcs map query / vmcs map generate / vmcs map convert.
 #include "commands.hpp"
 
 #include "vmcs/swarm/map_info.hpp"
+
+#include "vmcs/baselines/path_planner.hpp"
 
 #include "vmcs/mapping/generators.hpp"
 #include "vmcs/mapping/occupancy_world.hpp"
@@ -54,6 +56,25 @@ Command addMapCommand(CLI::App& app) {
       ->required()
       ->transform(shippedFile(Shipped::Map));
   info->add_flag("--json", *json, "Print JSON instead of text");
+
+  CLI::App* query = app.add_subcommand(
+      "query", "Whether a body fits at a point of a .bt/.ot map: the cell's state, the clearance, and why not");
+  auto qFile = std::make_shared<std::string>();
+  auto qPoint = std::make_shared<std::vector<double>>();
+  auto qRadius = std::make_shared<double>(0.5);
+  auto qUnknown = std::make_shared<std::string>("occupied");
+  auto qJson = std::make_shared<bool>(false);
+  query->add_option("file", *qFile, "OctoMap file (.bt or .ot), or a shipped map by name")
+      ->required()
+      ->transform(shippedFile(Shipped::Map));
+  query->add_option("point", *qPoint, "x,y,z in the map's frame, m")->required()->delimiter(',')->expected(3);
+  query->add_option("--radius", *qRadius, "Body radius, m")
+      ->capture_default_str()
+      ->check(CLI::Range(baselines::kBodyRadiusRange.min, baselines::kBodyRadiusRange.max));
+  query->add_option("--unknown", *qUnknown, "Never-observed cells count as")
+      ->capture_default_str()
+      ->check(CLI::IsMember({"occupied", "free"}));
+  query->add_flag("--json", *qJson, "Print JSON instead of text");
 
   CLI::App* gen = app.add_subcommand("generate", "Write a seeded cluttered world (forest, urban, boxes) as a .bt file");
   auto kind = std::make_shared<std::string>();
@@ -128,6 +149,27 @@ Command addMapCommand(CLI::App& app) {
           std::cout << "  note: the .pcd gives VIEWPOINT " << mapping::formatPoint(*cloud.viewpoint)
                     << "; --sensor-origin " << cloud.viewpoint->x() << "," << cloud.viewpoint->y() << ","
                     << cloud.viewpoint->z() << " would mark the space it saw free\n";
+        return 0;
+      }
+      if (query->parsed()) {
+        const mapping::Vec3 p((*qPoint)[0], (*qPoint)[1], (*qPoint)[2]);
+        if (!p.allFinite()) throw mapping::InputError("point: expected finite coordinates x,y,z");
+        const auto w = mapping::OccupancyWorld::load(*qFile, mapping::parseUnknownPolicy(*qUnknown));
+        nlohmann::json j = swarm::pointQueryJson(*w, p, *qRadius);
+        if (*qJson) {
+          j["map"] = *qFile;
+          std::cout << j.dump(2) << "\n";
+          return 0;
+        }
+        std::cout << *qFile << " at " << mapping::formatPoint(p) << " m: cell " << j["cell"].get<std::string>();
+        if (!j["clearance_m"].is_null())
+          std::cout << ", clearance " << mapping::formatNumber(j["clearance_m"].get<double>()) << " m";
+        std::cout << ", box wall " << mapping::formatNumber(j["wall_distance_m"].get<double>()) << " m\n";
+        std::cout << "  a body of radius " << mapping::formatNumber(*qRadius) << " m ";
+        if (j["fits"].get<bool>())
+          std::cout << "fits here\n";
+        else
+          std::cout << "does not fit: " << j["reason"].get<std::string>() << "\n";
         return 0;
       }
       if (info->parsed()) {

@@ -6,6 +6,26 @@
 
 namespace vmcs::mapping {
 
+const char* toString(BodyProblem p) {
+  switch (p) {
+    case BodyProblem::None:
+      return "none";
+    case BodyProblem::NotFinite:
+      return "not_finite";
+    case BodyProblem::OutsideBox:
+      return "outside_box";
+    case BodyProblem::CrossesBoxWall:
+      return "crosses_box_wall";
+    case BodyProblem::CentreInObstacle:
+      return "in_obstacle";
+    case BodyProblem::CentreInUnknown:
+      return "in_unknown";
+    case BodyProblem::TooClose:
+      return "too_close";
+  }
+  return "none";
+}
+
 BodyCheck checkBody(const Environment& env, const Vec3& p, double radius) {
   BodyCheck c;
   if (!p.allFinite()) {

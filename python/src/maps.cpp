@@ -13,6 +13,7 @@
 #include <octomap/OcTree.h>
 #include <pybind11/stl.h>
 
+#include <cmath>
 #include <map>
 #include <memory>
 
@@ -103,6 +104,23 @@ void bindMaps(py::module_& m) {
           },
           py::arg("origin"), py::arg("direction"), py::arg("max_range"),
           "The first blocking surface along the ray: (point, range in m), or None.")
+      .def(
+          "query",
+          [](const PyMap& p, py::handle point, double radius) {
+            if (!std::isfinite(radius) || !baselines::kBodyRadiusRange.contains(radius)) {
+              std::string msg = "query: radius: expected a number in [";
+              msg += mapping::formatNumber(baselines::kBodyRadiusRange.min);
+              msg += ", ";
+              msg += mapping::formatNumber(baselines::kBodyRadiusRange.max);
+              msg += "] m, got ";
+              msg += mapping::formatNumber(radius);
+              throw py::value_error(msg);
+            }
+            return toPython(swarm::pointQueryJson(*p.world, toVec3(point, "point"), radius));
+          },
+          py::arg("point"), py::arg("radius") = 0.5,
+          "`vmcs map query --json`: whether a body of radius (m) fits at point, the cell's state, its "
+          "clearance and, if not, the problem and reason.")
       .def(
           "save", [](const PyMap& p, const std::string& path) { mapping::writeBinaryTree(p.world->tree(), path); },
           py::arg("path"), "Writes the map as an OctoMap binary .bt file (all or nothing).");

@@ -692,6 +692,22 @@ struct Router::Impl {
       }
       return jsonAnswer(200, json{{"name", name}, {"unloaded", true}});
     });
+    on("POST", "/v1/maps/{name}/query", [this](const HttpRequest& req, Args a, const Target&) {
+      // `vmcs map query --json` of a loaded map: does a body fit at the point, and if not why.
+      const json j = body(req);
+      baselines::Vec3 p = baselines::Vec3::Zero();
+      double radius = 0.5;
+      fields([&] {
+        jf::refuseUnknown(j, {"point", "radius_m"});
+        p = jf::point(j, "point");
+        radius = jf::number(j, "radius_m", 0.5, baselines::kBodyRadiusRange, "m");
+        return 0;
+      });
+      const MapStore::Entry map = maps.get(a[0], "name");
+      json out = swarm::pointQueryJson(*map.world, p, radius);
+      out["map"] = a[0];
+      return jsonAnswer(200, out);
+    });
     on("POST", "/v1/plan", [this](const HttpRequest& req, Args, const Target&) { return plan(body(req)); });
     on("POST", "/v1/plan/batch", [this](const HttpRequest& req, Args, const Target&) { return batch(body(req)); });
     on("POST", "/v1/missions", [this](const HttpRequest& req, Args, const Target&) { return submitMission(req); });

@@ -426,6 +426,36 @@ TEST(CliMap, InfoOnTheRealMapAndBadMapsExitTwo) {
   fs::remove_all(d);
 }
 
+TEST(CliMap, QueryTellsWhetherABodyFitsAtAPointAndWhyNot) {
+  // Users scanned clearances in Python to find valid plan ends: vmcs map query says it.
+  const Result centre = run("map query forest 50,50,25 --json");
+  ASSERT_EQ(centre.status, 0) << centre.out;
+  const auto c = nlohmann::json::parse(centre.out);
+  EXPECT_EQ(c["cell"], "free");
+  EXPECT_TRUE(c["fits"].get<bool>()) << c.dump();
+  EXPECT_GT(c["clearance_m"].get<double>(), 0.5);
+  const Result outside = run("map query forest -3,50,25 --json");
+  ASSERT_EQ(outside.status, 0) << outside.out;
+  const auto o = nlohmann::json::parse(outside.out);
+  EXPECT_EQ(o["cell"], "outside");
+  EXPECT_FALSE(o["fits"].get<bool>());
+  EXPECT_EQ(o["problem"], "outside_box");
+  EXPECT_EQ(o["reason"], "3 m outside the map's box on x");
+  const Result text = run("map query forest 50,50,49.8");
+  EXPECT_EQ(text.status, 0) << text.out;
+  EXPECT_NE(text.out.find("does not fit: 0.2 m from the box's wall, less than the radius 0.5 m"), std::string::npos)
+      << text.out;
+  const std::string real = std::string(VMCS_SOURCE_DIR) + "/../shared/maps/ecmrv4_withfree.ot";
+  if (fs::exists(real)) {  // the real map: a point in its box, whatever it holds, gets an answer
+    const Result r = run("map query " + real + " 0,0,0.5 --radius 0.2 --json");
+    ASSERT_EQ(r.status, 0) << r.out;
+    const auto j = nlohmann::json::parse(r.out);
+    EXPECT_TRUE(j["fits"].get<bool>() || j.contains("reason")) << j.dump();
+  }
+  EXPECT_EQ(run("map query forest 1,2").status, 2);
+  EXPECT_EQ(run("map query forest 1,2,3 --radius -1").status, 2);
+}
+
 TEST(CliMap, GenerateThenRunOnIt) {
   const fs::path d = scratch("gen");
   const std::string map = (d / "f.bt").string();

@@ -8,6 +8,7 @@
 #include <gtest/gtest.h>
 
 #include <atomic>
+#include <cmath>
 #include <random>
 #include <thread>
 #include <utility>
@@ -31,6 +32,14 @@ int collisionsAlong(const mapping::Environment& env, const std::vector<Vec3>& wp
   }
   return hits;
 }
+
+/// What a path validated at points at most @p step apart guarantees between them: every point
+/// of a segment lies within step / 2 of a checked point, so a body of @p radius clear at the
+/// checked points is clear at radius sqrt(radius^2 - (step / 2)^2) everywhere along it (0.484 m
+/// for 0.5 m every 0.25 m). Re-checking finer at the full radius can find clips shallower than
+/// the difference: true, and not what the planner promises; PRM's roadmaps vary with its two
+/// threads' timing, so such a test failed now and then under load.
+double guaranteedRadius(double radius, double step) { return std::sqrt(radius * radius - 0.25 * step * step); }
 }  // namespace
 
 TEST(PathPlanner, EveryPlannerByNameSolvesAnEasyQuery) {
@@ -183,7 +192,10 @@ TEST(PathPlanner, ShippedMapPathsHaveNoCollisionAtFourTimesFinerResolution) {
       if (!r.solved) continue;
       ++solved;
       // OMPL checked edges every 0.5 x resolution; re-check every resolution / 8.
-      EXPECT_EQ(collisionsAlong(*w, r.waypoints, q.bodyRadius, w->resolution() / 8.0), 0) << name << " query " << k;
+      EXPECT_EQ(collisionsAlong(*w, r.waypoints, guaranteedRadius(q.bodyRadius, q.resolutionFactor * w->resolution()),
+                                w->resolution() / 8.0),
+                0)
+          << name << " query " << k;
     }
     EXPECT_GE(solved, 15) << name;
   }
@@ -291,8 +303,8 @@ TEST(Roadmap, LaterQueriesReuseAndGrowTheRoadmap) {
   // Either the roadmap joined these (nothing added) or it grew, with them as milestones.
   EXPECT_TRUE(rm.vertices() == after1 || rm.vertices() >= after1 + 2) << rm.vertices() << " vs " << after1;
   EXPECT_EQ(rm.queries(), 2U);
-  EXPECT_EQ(collisionsAlong(*w, a.waypoints, 0.5, w->resolution() / 4), 0);
-  EXPECT_EQ(collisionsAlong(*w, b.waypoints, 0.5, w->resolution() / 4), 0);
+  EXPECT_EQ(collisionsAlong(*w, a.waypoints, guaranteedRadius(0.5, 0.5 * w->resolution()), w->resolution() / 4), 0);
+  EXPECT_EQ(collisionsAlong(*w, b.waypoints, guaranteedRadius(0.5, 0.5 * w->resolution()), w->resolution() / 4), 0);
   EXPECT_EQ(b.waypoints.front(), Vec3(80, 20, 10));
   EXPECT_EQ(b.waypoints.back(), Vec3(20, 80, 30));
   // Refused endpoints are refused before OMPL sees them; the roadmap is left as it was.
@@ -309,7 +321,7 @@ TEST(Roadmap, LaterQueriesReuseAndGrowTheRoadmap) {
   EXPECT_EQ(rm.queries(), 3U);
   EXPECT_EQ(c.waypoints.front(), Vec3(10, 10, 5));
   EXPECT_EQ(c.waypoints.back(), Vec3(90, 85, 20));
-  EXPECT_EQ(collisionsAlong(*w, c.waypoints, 0.5, w->resolution() / 4), 0);
+  EXPECT_EQ(collisionsAlong(*w, c.waypoints, guaranteedRadius(0.5, 0.5 * w->resolution()), w->resolution() / 4), 0);
   EXPECT_THROW(baselines::Roadmap(*w, w->resolution(), "RRTConnect", 0.5, 0.5, {}, 3), std::invalid_argument);
   EXPECT_THROW(baselines::Roadmap(*w, w->resolution(), "PRM", 0.5, 0.5, {{"nope", "1"}}, 3), std::invalid_argument);
 }

@@ -18,6 +18,22 @@ def test_map_info_is_the_clis(source, cli):
         vmcs.load_map(str(source / "maps/nope.bt"))
 
 
+def test_a_point_query_is_the_clis(source, cli):
+    forest = vmcs.load_map(str(source / "maps/forest.bt"))
+    for point, radius in (((50, 50, 25), 0.5), ((-3, 50, 25), 0.5), ((50, 50, 49.8), 0.5), ((5, 5, 2), 2.0)):
+        expected = json.loads(cli("map", "query", source / "maps/forest.bt", ",".join(map(str, point)),
+                                  "--radius", str(radius), "--json").stdout)
+        expected.pop("map")
+        assert forest.query(point, radius=radius) == expected
+    q = forest.query((-3, 50, 25))
+    assert not q["fits"] and q["problem"] == "outside_box" and q["reason"] == "3 m outside the map's box on x"
+    with pytest.raises(ValueError, match="query: radius: expected a number in"):
+        forest.query((1, 2, 3), radius=-1)
+    # A refused plan start says why, in the same words.
+    with pytest.raises(ValueError, match="got \\[-50, 5, 2\\]: 50 m outside the map's box on x"):
+        vmcs.plan(forest, (-50, 5, 2), (90, 90, 5))
+
+
 def test_a_generated_map_is_the_one_the_cli_writes(tmp_path, cli):
     cli("map", "generate", "boxes", "--seed", "3", "--density", "0.05", "-o", tmp_path / "cli.bt")
     m = vmcs.generate_map("boxes", seed=3, density=0.05, output=str(tmp_path / "py.bt"))

@@ -5,6 +5,7 @@
 #include "vmcs/baselines/registry.hpp"
 #include "vmcs/mapping/occupancy_world.hpp"
 #include "vmcs/service/server.hpp"
+#include "vmcs/swarm/map_info.hpp"
 
 #include "service_harness.hpp"
 
@@ -158,6 +159,28 @@ TEST(Service, PlanAnswersWhatPathPlannerAnswersAndNamesEveryBadField) {
   // Still serving, and the same answer again for the same seed.
   const json again = post(c, "/v1/plan", q);
   EXPECT_EQ(again["waypoints_m"], r["waypoints_m"]);
+}
+
+TEST(Service, APointQueryAnswersWhatTheLibraryAnswers) {
+  Harness h;
+  auto c = h.client();
+  ASSERT_EQ(post(c, "/v1/maps", {{"name", "forest"}})["_status"], 201);
+  const auto world = vmcs::mapping::OccupancyWorld::load((kMaps / "forest.bt").string());
+  for (const auto& [p, r] : std::vector<std::pair<vmcs::mapping::Vec3, double>>{
+           {{50, 50, 25}, 0.5}, {{-3, 50, 25}, 0.5}, {{50, 50, 49.8}, 0.5}, {{5, 5, 2}, 2.0}}) {
+    json got = post(c, "/v1/maps/forest/query", {{"point", {p.x(), p.y(), p.z()}}, {"radius_m", r}});
+    ASSERT_EQ(got["_status"], 200) << got.dump();
+    EXPECT_EQ(got["map"], "forest");
+    got.erase("_status");
+    got.erase("map");
+    EXPECT_EQ(got, vmcs::swarm::pointQueryJson(*world, p, r));
+  }
+  const json outside = post(c, "/v1/maps/forest/query", {{"point", {-3, 50, 25}}});
+  EXPECT_EQ(outside["reason"], "3 m outside the map's box on x") << outside.dump();
+  expectError(post(c, "/v1/maps/forest/query", {{"point", {1, 2}}}), 400, "point");
+  expectError(post(c, "/v1/maps/forest/query", {{"point", {1, 2, 3}}, {"radius_m", -1}}), 400, "radius_m");
+  expectError(post(c, "/v1/maps/forest/query", {{"point", {1, 2, 3}}, {"zzz", 1}}), 400, "zzz");
+  expectError(post(c, "/v1/maps/nosuch/query", {{"point", {1, 2, 3}}}), 404, "name");
 }
 
 TEST(Service, ConcurrentClientsGetTheSerialAnswers) {

@@ -28,6 +28,10 @@ struct BodyCheck {
   double wallDistance = 0.0;  ///< m from the centre to the nearest wall of the box (negative outside)
 };
 
+/// The problem's name in JSON and messages: none, not_finite, outside_box, crosses_box_wall,
+/// in_obstacle, in_unknown, too_close.
+[[nodiscard]] const char* toString(BodyProblem p);
+
 /// Classifies a body of @p radius (m) at @p p in @p env.
 [[nodiscard]] BodyCheck checkBody(const Environment& env, const Vec3& p, double radius);
 
