@@ -168,8 +168,7 @@ def run(vmcs, seconds, out, map_dir, every_s=5.0, heaptrack=False, batch=20, see
         with open(bench_json) as f:
             report = json.load(f)
         # The soak phase began after the plan and batch phases: judge it from its own start.
-        soak_t = seconds
-        soak_start = max(0.0, samples[-1][0] - soak_t) if samples else 0.0
+        soak_start = max(0.0, samples[-1][0] - seconds) if samples else 0.0
         soak_samples = [(round(t - soak_start, 3), k) for t, k in samples if t >= soak_start]
         warm = min(0.5 * seconds, max(10.0, 0.2 * seconds))
         result = {"command": cmd, "seconds": seconds, "every_s": every_s, "port": port,

@@ -76,6 +76,19 @@ std::optional<std::string> percentDecode(std::string_view s, bool plusIsSpace) {
   return out;
 }
 
+/// @p path's segments after the leading '/' ("/v1/maps/x": v1, maps, x).
+std::vector<std::string> splitPath(const std::string& path) {
+  std::vector<std::string> out;
+  std::size_t i = 1;
+  while (i <= path.size()) {
+    const std::size_t slash = path.find('/', i);
+    out.push_back(path.substr(i, slash == std::string::npos ? std::string::npos : slash - i));
+    if (slash == std::string::npos) break;
+    i = slash + 1;
+  }
+  return out;
+}
+
 /// A request target split into its decoded path and query parameters.
 struct Target {
   std::string path;                   ///< decoded, for messages and the token's /v1/health
@@ -93,13 +106,8 @@ Target splitTarget(const std::string& target) {
   const auto path = percentDecode(raw, false);
   if (!path) throw RequestError(400, "path", "path: a broken %-escape in '" + mapping::quoteValue(target) + "'");
   t.path = *path;
-  for (std::size_t i = 1; i <= raw.size();) {
-    const std::size_t slash = raw.find('/', i);
-    const std::string_view part = raw.substr(i, slash == std::string_view::npos ? std::string_view::npos : slash - i);
-    t.segments.push_back(percentDecode(part, false).value_or(""));
-    if (slash == std::string_view::npos) break;
-    i = slash + 1;
-  }
+  for (const std::string& part : splitPath(std::string(raw)))
+    t.segments.push_back(percentDecode(part, false).value_or(""));  // whole path decoded above: never empty here
   if (q == std::string::npos) return t;
   std::string_view rest = std::string_view(target).substr(q + 1);
   while (!rest.empty()) {
@@ -201,18 +209,6 @@ struct Route {
   /// The handler: the request, the path's {...} parts in order, the query parameters.
   std::function<HttpResponse(const HttpRequest&, const std::vector<std::string>&, const Target&)> fn;
 };
-
-std::vector<std::string> splitPath(const std::string& path) {
-  std::vector<std::string> out;
-  std::size_t i = 1;
-  while (i <= path.size()) {
-    const std::size_t slash = path.find('/', i);
-    out.push_back(path.substr(i, slash == std::string::npos ? std::string::npos : slash - i));
-    if (slash == std::string::npos) break;
-    i = slash + 1;
-  }
-  return out;
-}
 
 bool segmentChars(const std::string& s) {
   return !s.empty() &&
@@ -487,6 +483,7 @@ struct Router::Impl {
         const std::size_t before = entry->roadmap->vertices();
         for (std::size_t i = 0; i < ends.size(); ++i) {
           const baselines::PlanResult r = entry->roadmap->plan(ends[i].first, ends[i].second, q.timeBudget, q.simplify);
+          entry->vertices = entry->roadmap->vertices();  // also when a refused end ends the batch below
           if (auto bad = endpointError(r, world, ends[i].first, ends[i].second, q.bodyRadius,
                                        "queries[" + std::to_string(i) + "]."))
             return *bad;
@@ -495,7 +492,6 @@ struct Router::Impl {
         }
         // PRM grows its roadmap on every query: past the cap it goes (the next request grows
         // a new one), so a busy roadmap cannot take the memory without bound.
-        entry->vertices = entry->roadmap->vertices();
         const bool drop = entry->roadmap->vertices() > opt.maxRoadmapVertices;
         roadmapInfo = {{"kept", !drop},
                        {"created", created},
