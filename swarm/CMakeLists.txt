@@ -9,7 +9,8 @@ vmcs_add_module(swarm
     src/network.cpp
     src/scenario.cpp src/fit.cpp src/links.cpp src/sensing_map.cpp
     src/scenario_io.cpp
-    src/faults.cpp src/simulator.cpp src/stall.cpp src/geodesic.cpp
+    src/faults.cpp src/fault_injector.cpp src/target_field.cpp src/radio_graph.cpp
+    src/simulator.cpp src/stall.cpp src/geodesic.cpp
     src/run_output.cpp src/map_info.cpp
     src/recording.cpp
     src/ray_sensor.cpp

@@ -83,7 +83,7 @@ int benchSensing(const std::string& map, double simTime, std::uint64_t seed, int
   const std::shared_ptr<const mapping::OccupancyWorld> world = mapping::OccupancyWorld::load(map);
   const mapping::Environment* env = world.get();
   s.world.size = world->bounds().size();
-  const double range = swarm::vmcsOptionsFor(s).potentials.collisionRange;
+  const double range = swarm::sensorRange(s);
   // Rays from random free points in random directions, range D_c.
   swarm::Rng rng = swarm::makeStream(seed, swarm::streams::kBenchRays);
   std::uniform_real_distribution<double> u(0.0, 1.0);

@@ -191,4 +191,12 @@ void StallMetrics::contribute(RunSummary& s) const {
   s.stalledUvSeconds = static_cast<double>(stalledUvSteps_) * dt_;
 }
 
+StandardMetrics::StandardMetrics(long long sampleEvery, long long uvSampleEvery,
+                                 std::vector<std::pair<std::string, std::string>> channels, std::size_t numUvs,
+                                 double dt, const StallOptions& stall)
+    : series_(sampleEvery, uvSampleEvery, network_),
+      load_(std::move(channels), numUvs, dt),
+      stall_(stall, numUvs, dt),
+      order_{&network_, &series_, &collisions_, &load_, &stall_} {}
+
 }  // namespace vmcs::swarm

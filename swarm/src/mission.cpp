@@ -1,6 +1,10 @@
 #include "vmcs/swarm/mission.hpp"
 
+#include "vmcs/mapping/occupancy_world.hpp"
+#include "vmcs/swarm/fit.hpp"
+#include "vmcs/swarm/ray_sensor.hpp"
 #include "vmcs/swarm/scenario_io.hpp"
+#include "vmcs/swarm/vmcs_controller.hpp"
 
 namespace vmcs::swarm {
 
@@ -15,6 +19,27 @@ Mission::Mission(Scenario scenario, std::shared_ptr<const mapping::Environment> 
 }
 
 Mission::~Mission() = default;
+
+std::unique_ptr<mapping::Environment> makeEnvironment(Scenario& s) {
+  if (s.world.map.empty()) return std::make_unique<mapping::OpenSpace>(s.box());
+  auto w = mapping::OccupancyWorld::load(
+      s.world.map, s.world.unknownIsOccupied ? mapping::UnknownPolicy::Occupied : mapping::UnknownPolicy::Free,
+      s.world.bounds);
+  s.setBox(w->bounds());
+  fitScenarioToWorld(s, *w);
+  s.worldFitted = true;
+  s.validate();
+  return w;
+}
+
+double sensorRange(const Scenario& s) {
+  return s.sensor.range > 0.0 ? s.sensor.range : vmcsOptionsFor(s).potentials.collisionRange;
+}
+
+std::unique_ptr<ObstacleSensor> makeSensor(const Scenario& s, const mapping::Environment& env, bool worldHasObstacles) {
+  if (!s.sensor.enabled || !worldHasObstacles) return nullptr;
+  return std::make_unique<RaySensor>(env, s.sensor, sensorRange(s), s.uvs.count, s.seed);
+}
 
 std::unique_ptr<mapping::Environment> loadEnvironment(Scenario& s) {
   try {

@@ -16,7 +16,8 @@ add_executable(test_swarm
   test_links.cpp
   test_sensing_map.cpp
   test_stall.cpp
-  test_escape.cpp)
+  test_escape.cpp
+  test_stages.cpp)
 find_package(octomap REQUIRED)
 target_link_libraries(test_swarm PRIVATE vmcs::swarm octomap GTest::gtest_main)
 target_compile_definitions(test_swarm PRIVATE VMCS_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

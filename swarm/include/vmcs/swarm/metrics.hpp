@@ -10,8 +10,12 @@
 #include "vmcs/swarm/run_summary.hpp"
 #include "vmcs/swarm/stall.hpp"
 
+#include <array>
 #include <limits>
 #include <optional>
+#include <span>
+#include <string>
+#include <utility>
 #include <vector>
 
 namespace vmcs::swarm {
@@ -112,6 +116,35 @@ class StallMetrics final : public StepObserver {
   std::vector<StallDetector> uvs_;
   long long stalledUvSteps_ = 0;
   double dt_ = 0.0;
+};
+
+/// The standard metrics of every run, in the order they observe each step and write the
+/// summary: network, series (it reads the network's next-hop changes of the same step),
+/// collisions, loads, stalls. A new standard metric is a member here and a place in that
+/// list. Observers a tool adds run after these (Simulator::addObserver).
+class StandardMetrics {
+ public:
+  /// @p sampleEvery / @p uvSampleEvery: steps between rows of timeseries.csv / uvs.csv;
+  /// @p channels: the controller's level channels; @p dt: the step, s.
+  StandardMetrics(long long sampleEvery, long long uvSampleEvery,
+                  std::vector<std::pair<std::string, std::string>> channels, std::size_t numUvs, double dt,
+                  const StallOptions& stall);
+  StandardMetrics(const StandardMetrics&) = delete;
+  StandardMetrics& operator=(const StandardMetrics&) = delete;
+
+  /// Every standard observer, in order.
+  [[nodiscard]] std::span<StepObserver* const> observers() const { return order_; }
+  [[nodiscard]] const SeriesRecorder& series() const { return series_; }
+  [[nodiscard]] const NetworkMetrics& network() const { return network_; }
+  [[nodiscard]] const CollisionMetrics& collisions() const { return collisions_; }
+
+ private:
+  NetworkMetrics network_;
+  SeriesRecorder series_;
+  CollisionMetrics collisions_;
+  LoadMetrics load_;
+  StallMetrics stall_;
+  std::array<StepObserver*, 5> order_;
 };
 
 }  // namespace vmcs::swarm

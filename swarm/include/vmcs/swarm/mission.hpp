@@ -46,6 +46,21 @@ class Mission {
   std::unique_ptr<Simulator> sim_;
 };
 
+/// The world a scenario asks for: open space spanning Scenario::box(), or the OctoMap
+/// world.map cropped or extended to world.bounds_m (then world.bounds_m becomes the world's
+/// box and the scenario is fitted to the map, fit.hpp). Throws mapping::MapError for a bad
+/// map and std::invalid_argument for values the map makes invalid.
+[[nodiscard]] std::unique_ptr<mapping::Environment> makeEnvironment(Scenario& s);
+
+/// The range of the obstacle sensor a scenario asks for, m: sensor.range_m, or VMCS's
+/// D_c (vmcs.collision_range_m, as vmcsOptionsFor() sets it) when that is 0.
+[[nodiscard]] double sensorRange(const Scenario& s);
+
+/// The sensor a scenario asks for in @p env (nullptr when sensing is off or the world
+/// has no obstacles to sense: open space).
+[[nodiscard]] std::unique_ptr<ObstacleSensor> makeSensor(const Scenario& s, const mapping::Environment& env,
+                                                         bool worldHasObstacles);
+
 /// makeEnvironment(@p s) for a user's scenario: a value the map makes invalid is reported as
 /// the scenario's (ScenarioError naming the field first, the map after it).
 [[nodiscard]] std::unique_ptr<mapping::Environment> loadEnvironment(Scenario& s);

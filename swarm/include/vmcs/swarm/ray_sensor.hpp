@@ -52,6 +52,7 @@ class RaySensor final : public ObstacleSensor {
 
   /// Sum of the per-UV counts (each sense() call touches its own UV's count only).
   [[nodiscard]] long long raysCast() const override;
+  [[nodiscard]] double range() const override { return range_; }
   void keepScans(bool on) override;
   [[nodiscard]] const SensorScan* lastScan(UvId id) const override;
   [[nodiscard]] const RayPattern& pattern() const { return pattern_; }

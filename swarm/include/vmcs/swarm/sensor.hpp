@@ -30,6 +30,9 @@ class ObstacleSensor {
   /// Rays cast so far, over all UVs (for reports; not called while sense() runs).
   /// Default: 0, a sensor without rays.
   [[nodiscard]] virtual long long raysCast() const { return 0; }
+  /// The farthest an obstacle point sense() reports can be, m. Default: 0, not known (a
+  /// sensor that does not keep scans need not say).
+  [[nodiscard]] virtual double range() const { return 0.0; }
   /// Keep each new scan for lastScan() (off by default: it costs the misses' end points).
   virtual void keepScans(bool /*on*/) {}
   /// The scan UV @p id made in its last sense() call, or null when that call reused an older

@@ -3,13 +3,15 @@
 /// The mission simulator: world, UVs, targets, the real network, metrics.
 
 #include "vmcs/swarm/controller.hpp"
-#include "vmcs/swarm/links.hpp"
+#include "vmcs/swarm/fault_injector.hpp"
 #include "vmcs/swarm/metrics.hpp"
+#include "vmcs/swarm/radio_graph.hpp"
 #include "vmcs/swarm/run_summary.hpp"
 #include "vmcs/swarm/scenario.hpp"
 #include "vmcs/swarm/sensing_map.hpp"
 #include "vmcs/swarm/sensor.hpp"
-#include "vmcs/swarm/spatial_index.hpp"
+#include "vmcs/swarm/state.hpp"
+#include "vmcs/swarm/target_field.hpp"
 #include "vmcs/swarm/throughput.hpp"
 
 #include <functional>
@@ -20,26 +22,10 @@
 
 namespace vmcs::swarm {
 
-/// Ground-truth state of one UV.
-struct UvState {
-  Vec3 position = Vec3::Zero();  ///< m
-  Vec3 velocity = Vec3::Zero();  ///< applied velocity of the last step, m/s
-  double load = 0.0;             ///< C_i, load units
-  double collected = 0.0;        ///< load picked up from targets so far, load units
-  double delivered = 0.0;        ///< load unloaded at the station so far, load units
-  double distanceFlown = 0.0;    ///< m
-};
-
-/// Ground-truth state of one target.
-struct TargetState {
-  TargetId id = 0;
-  Vec3 position = Vec3::Zero();       ///< m
-  double initialLoad = 0.0;           ///< load units
-  double remaining = 0.0;             ///< R_k, load units
-  double spawnTime = 0.0;             ///< s
-  std::optional<double> emptiedTime;  ///< s, when R_k reached 0
-};
-
+/// The simulator steps a mission through its stages, each of which owns its state:
+/// TargetField (targets), FaultInjector (faults), RadioGraph (the real network), the
+/// sensing maps, then the controller's decision, the move, collisions and loads, and the
+/// StandardMetrics with the observers added.
 class Simulator {
  public:
   /// Places the UVs and draws the targets; throws std::invalid_argument on a scenario
@@ -79,23 +65,23 @@ class Simulator {
   /// The maps built from sensing (world.sensing_map), or null.
   [[nodiscard]] const SensingMaps* sensingMaps() const { return sensing_.get(); }
   /// Segment walks the link model has made (0 under the disk model).
-  [[nodiscard]] long long linkChecks() const { return links_->checks(); }
-  [[nodiscard]] const std::vector<TargetState>& targets() const { return targets_; }
+  [[nodiscard]] long long linkChecks() const { return radio_->linkChecks(); }
+  [[nodiscard]] const std::vector<TargetState>& targets() const { return targets_->all(); }
   [[nodiscard]] LoadLedger ledger() const;
-  [[nodiscard]] const std::vector<int>& trueHops() const { return trueHops_; }
+  [[nodiscard]] const std::vector<int>& trueHops() const { return radio_->trueHops(); }
   /// Rows of timeseries.csv and uvs.csv (the SeriesRecorder observer's).
-  [[nodiscard]] const std::vector<TimeSample>& timeSeries() const { return series_->timeSeries(); }
-  [[nodiscard]] const std::vector<UvSample>& uvSeries() const { return series_->uvSeries(); }
+  [[nodiscard]] const std::vector<TimeSample>& timeSeries() const { return metrics_->series().timeSeries(); }
+  [[nodiscard]] const std::vector<UvSample>& uvSeries() const { return metrics_->series().uvSeries(); }
   /// Steps done so far (the current step's index while observers run).
   [[nodiscard]] long long stepIndex() const { return stepIndex_; }
   /// Per UV: distance to the nearest other UV at the current step, m (+inf with one UV).
-  [[nodiscard]] const std::vector<double>& nearestUvDistances() const { return nearest_; }
+  [[nodiscard]] const std::vector<double>& nearestUvDistances() const { return radio_->nearest(); }
   /// The operations the controller decided in the current step, index = UvId.
   [[nodiscard]] const std::vector<Operation>& operations() const { return ops_; }
   /// Targets with remaining load as broadcast in the current step.
-  [[nodiscard]] const std::vector<TargetBroadcast>& activeTargets() const { return activeTargets_; }
+  [[nodiscard]] const std::vector<TargetBroadcast>& activeTargets() const { return targets_->active(); }
   /// Neighbour entries (UV pairs in radio range, counted from both ends) in the current step.
-  [[nodiscard]] long long neighborEntries() const;
+  [[nodiscard]] long long neighborEntries() const { return radio_->inRangeEntries(); }
   [[nodiscard]] const mapping::Environment& environment() const { return env_; }
   [[nodiscard]] const Controller& controller() const { return controller_; }
   [[nodiscard]] RunSummary summary() const;
@@ -108,14 +94,14 @@ class Simulator {
   /// The round-trip bound of the swarm in this world (continuous schedules; else unset).
   [[nodiscard]] const std::optional<ThroughputBound>& throughputBound() const { return throughputBound_; }
   /// Cumulative UV-obstacle collision events and UV-UV contact events (pairs).
-  [[nodiscard]] long long collisionEvents() const { return collisionMetrics_->collisionEvents(); }
+  [[nodiscard]] long long collisionEvents() const { return metrics_->collisions().collisionEvents(); }
   /// Per UV: 1 once it has failed (faults.hpp); empty when no fault is configured.
-  [[nodiscard]] const std::vector<std::uint8_t>& failed() const { return failed_; }
+  [[nodiscard]] const std::vector<std::uint8_t>& failed() const { return faults_->failedFlags(); }
   /// Fault counts so far: UVs failed, broadcasts lost (one per receiver and sender).
-  [[nodiscard]] int failedUvs() const { return failedCount_; }
-  [[nodiscard]] long long broadcastsLost() const { return broadcastsLost_; }
+  [[nodiscard]] int failedUvs() const { return faults_->failedCount(); }
+  [[nodiscard]] long long broadcastsLost() const { return faults_->broadcastsLost(); }
   /// (Each contact is seen by both UVs: nearest-neighbour pairs.)
-  [[nodiscard]] long long contactEvents() const { return networkMetrics_->contactEvents(); }
+  [[nodiscard]] long long contactEvents() const { return metrics_->network().contactEvents(); }
   /// Adds an observer (it must outlive the simulator); observers run after the standard
   /// metrics, in the order added. Recorders and live views attach here.
   void addObserver(StepObserver& observer) { observers_.push_back(&observer); }
@@ -124,14 +110,9 @@ class Simulator {
 
  private:
   void placeUvs();
-  void spawnDueTargets(double t);
-  TargetState drawTarget(double t);
   void observe(double t);
-  void refreshActiveTargets();
   void transferLoads(double tAfter);
   void finishIfDone(double tAfter);
-  void failDue(double t);
-  void filterForFaults(std::span<const std::size_t> offs, std::span<const int> ids, std::span<const double> dist2);
 
   Scenario scenario_;
   const mapping::Environment& env_;
@@ -139,88 +120,36 @@ class Simulator {
   ObstacleSensor* sensor_;
   mapping::Aabb box_;
   Vec3 gateway_, station_;
-  Rng targetRng_;
-
   std::vector<UvState> uvs_;
-  std::vector<TargetState> targets_;
-  int plannedTargets_ = 0;  // batch: count; continuous: -1 (until timeout)
-  double nextSpawnTime_ = 0.0;
+
+  // the stages, each owning its state
+  std::unique_ptr<TargetField> targets_;
+  std::unique_ptr<FaultInjector> faults_;
+  std::unique_ptr<RadioGraph> radio_;
+  std::unique_ptr<SensingMaps> sensing_;  // occupancy from sensing (world.sensing_map); null when off
+  std::unique_ptr<mapping::BodyChecker> bodyChecker_;
+  std::unique_ptr<StandardMetrics> metrics_;
+  std::vector<StepObserver*> observers_;  // added by tools, after the standard metrics
+
+  // progress of the run
   long long stepIndex_ = 0;
   bool done_ = false;
   bool begun_ = false;  // beginStep() ran and finishStep() has not yet
   std::string endReason_;
   std::optional<double> targetsEmptyTime_, allDeliveredTime_;
+  double wallTime_ = 0.0, cpuTime_ = 0.0;
+  std::optional<ThroughputBound> throughputBound_;  // continuous schedules, computed once
 
-  // per-step scratch
-  NeighborList neighbors_;
-  SpatialIndex index_;  // built only in steps where some UV has no neighbour in range
+  // the step's state: what the UVs broadcast and observe, what they decided, collisions
   std::vector<Vec3> positions_;
   std::vector<double> loads_;
-  std::vector<int> trueHops_;
-  std::vector<double> nearest_;
-  std::vector<TopologyState> broadcast_, prevBroadcast_;
+  std::vector<TopologyState> broadcast_;
   std::vector<NeighborBroadcast> neighborFlat_;  // one broadcast per UV, index = UvId
-  std::vector<int> gatewayNeighbors_;
-  std::vector<TargetBroadcast> activeTargets_;  // targets with R_k > 0
-  std::vector<std::size_t> activeTargetIndex_;  // index into targets_ of each active target
-  SpatialIndex targetIndex_;                    // over activeTargets_ positions
-  bool targetsDirty_ = true;                    // active set changed since targetIndex_ was built
-  std::vector<TargetBroadcast> targetFlat_;     // per-UV heard targets (finite broadcast range)
-  std::vector<std::size_t> targetOffset_;
   std::vector<std::vector<WeightedPoint>> obstacles_;
   std::vector<Observation> observations_;
   std::vector<Operation> ops_;
-  std::vector<std::pair<int, double>> nbScratch_;
-
-  // occupancy from sensing (world.sensing_map); null when off
-  std::unique_ptr<SensingMaps> sensing_;
-
-  // radio links the map obstructs (links.hpp); with the disk model nothing is filtered
-  std::unique_ptr<LinkTable> links_;
-  std::vector<std::size_t> linkOffsets_;
-  std::vector<int> linkIds_;
-  std::vector<double> linkDist2_;
-  std::vector<std::uint8_t> gatewayLinked_;  // per UV: the link to the gateway is up (if in range)
-
-  // faults (faults.hpp): all empty when none is configured, and no fault path runs
-  bool faultsOn_ = false;
-  std::vector<std::uint8_t> failed_;                // 1 once a UV has failed
-  std::vector<std::pair<double, UvId>> scheduled_;  // faults.failures_at_s, by time
-  std::size_t nextScheduled_ = 0;
-  std::vector<Rng> failureRng_, lossRng_, positionRng_;  // per UV
-  std::vector<Vec3> believed_;                           // what each UV believes of its position, m
-  std::vector<std::size_t> graphOffsets_, heardOffsets_;
-  std::vector<int> graphIds_, heardIds_;  // real links without failed UVs; what each UV heard
-  std::vector<double> heardDist2_;
-  double lostLoad_ = 0.0;
-  int failedCount_ = 0;
-  long long broadcastsLost_ = 0;
-
-  // metrics: the standard observers (metrics.hpp), then the ones added
-  std::unique_ptr<SeriesRecorder> series_;
-  std::unique_ptr<NetworkMetrics> networkMetrics_;
-  std::unique_ptr<CollisionMetrics> collisionMetrics_;
-  std::unique_ptr<LoadMetrics> loadMetrics_;
-  std::unique_ptr<StallMetrics> stallMetrics_;
-  std::vector<StepObserver*> observers_;
-  double wallTime_ = 0.0, cpuTime_ = 0.0;
-
-  // collisions and contacts (state; the metrics observers count them)
-  std::unique_ptr<mapping::BodyChecker> bodyChecker_;
   std::vector<bool> colliding_, inContact_;
-  std::optional<ThroughputBound> throughputBound_;  // continuous schedules, computed once
 };
-
-/// The world a scenario asks for: open space spanning Scenario::box(), or the OctoMap
-/// world.map cropped or extended to world.bounds_m (then world.bounds_m becomes the world's
-/// box and the scenario is fitted to the map, fit.hpp). Throws mapping::MapError for a bad
-/// map and std::invalid_argument for values the map makes invalid.
-[[nodiscard]] std::unique_ptr<mapping::Environment> makeEnvironment(Scenario& s);
-
-/// The sensor a scenario asks for in @p env (nullptr when sensing is off or the world
-/// has no obstacles to sense: open space).
-[[nodiscard]] std::unique_ptr<ObstacleSensor> makeSensor(const Scenario& s, const mapping::Environment& env,
-                                                         bool worldHasObstacles);
 
 /// Jain's fairness index (sum x)^2 / (n * sum x^2); 1 for an empty or all-zero input.
 [[nodiscard]] double jainIndex(std::span<const double> x);

@@ -1,0 +1,161 @@
+// The simulator's stages on their own, each against a brute-force oracle: the targets a
+// UV hears and loads from (TargetField), the real radio graph (RadioGraph) and the faults
+// that filter it (FaultInjector).
+#include "vmcs/swarm/fault_injector.hpp"
+#include "vmcs/swarm/network.hpp"
+#include "vmcs/swarm/radio_graph.hpp"
+#include "vmcs/swarm/target_field.hpp"
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <limits>
+#include <random>
+#include <set>
+
+using namespace vmcs::swarm;
+using vmcs::mapping::OpenSpace;
+
+namespace {
+std::vector<Vec3> randomPoints(std::size_t n, const Vec3& size, std::uint64_t seed) {
+  Rng rng = makeStream(seed, 99);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  std::vector<Vec3> p(n);
+  for (Vec3& x : p) {
+    const double a = u(rng);
+    const double b = u(rng);
+    const double c = u(rng);
+    x = Vec3(a * size.x(), b * size.y(), c * size.z());
+  }
+  return p;
+}
+}  // namespace
+
+// Few targets are scanned and many are found with a k-d tree; both must give each UV the
+// targets strictly within the broadcast range, and every target when the range is infinite.
+TEST(TargetField, EachUvHearsTheActiveTargetsWithinRangeWhetherScannedOrIndexed) {
+  for (const int count : {10, 150}) {
+    Scenario s;
+    s.mission.targetCount = count;
+    s.mission.targetBroadcastRange = 25.0;
+    const OpenSpace env(s.world.size);
+    TargetField field(s, env);
+    field.spawnDue(s.mission.spawnTime);
+    field.refreshActive();
+    ASSERT_EQ(field.active().size(), static_cast<std::size_t>(count));
+    const std::vector<Vec3> uvs = randomPoints(40, s.world.size, 7);
+    field.gatherHeard(uvs);
+    for (std::size_t i = 0; i < uvs.size(); ++i) {
+      std::set<TargetId> want, got;
+      for (const TargetBroadcast& t : field.active()) {
+        if ((t.position - uvs[i]).squaredNorm() < 25.0 * 25.0) want.insert(t.id);
+      }
+      for (const TargetBroadcast& t : field.heardBy(i)) got.insert(t.id);
+      EXPECT_EQ(got, want) << count << " targets, UV " << i;
+    }
+  }
+  Scenario s;
+  const OpenSpace env(s.world.size);
+  TargetField everywhere(s, env);
+  everywhere.spawnDue(s.mission.spawnTime);
+  everywhere.refreshActive();
+  everywhere.gatherHeard(randomPoints(3, s.world.size, 8));
+  EXPECT_EQ(everywhere.heardBy(2).size(), everywhere.active().size());
+}
+
+// A UV loads nearest target first, only within the pickup distance, never beyond its
+// budget; a target it empties is stamped with the step's end and leaves the active set.
+TEST(TargetField, AUvLoadsNearestFirstWithinPickupDistanceAndEmptiedTargetsLeave) {
+  for (const int count : {20, 120}) {
+    Scenario s;
+    s.mission.targetCount = count;
+    const OpenSpace env(s.world.size);
+    TargetField field(s, env);
+    field.spawnDue(s.mission.spawnTime);
+    field.refreshActive();
+    const Vec3 at = field.all()[3].position;
+    std::vector<std::pair<double, TargetId>> near;  // the oracle: distance, id
+    for (const TargetState& t : field.all()) {
+      const double d = (t.position - at).norm();
+      if (d <= s.mission.pickupDistance) near.emplace_back(d, t.id);
+    }
+    std::sort(near.begin(), near.end());
+    ASSERT_EQ(near.front().second, 3);
+    const std::vector<TargetState> before = field.all();
+
+    // A budget smaller than the nearest target's load: only that target gives.
+    UvState u;
+    u.position = at;
+    field.collect(u, 10.0, 5.0);
+    EXPECT_DOUBLE_EQ(u.load, 10.0);
+    EXPECT_DOUBLE_EQ(field.all()[3].remaining, before[3].remaining - 10.0);
+    for (std::size_t k = 0; k < before.size(); ++k) {
+      if (k != 3) {
+        EXPECT_EQ(field.all()[k].remaining, before[k].remaining);
+      }
+    }
+    // An unbounded budget empties every target within reach and no other.
+    field.collect(u, 1e9, 6.0);
+    double reachable = 0.0;
+    for (const auto& [d, id] : near) reachable += before[static_cast<std::size_t>(id)].remaining;
+    EXPECT_NEAR(u.load, reachable, 1e-9 * reachable);
+    EXPECT_DOUBLE_EQ(u.collected, u.load);
+    for (const TargetState& t : field.all()) {
+      const bool inReach = std::any_of(near.begin(), near.end(), [&](const auto& e) { return e.second == t.id; });
+      EXPECT_EQ(t.remaining == 0.0, inReach) << "target " << t.id;
+      if (inReach) {
+        EXPECT_EQ(t.emptiedTime, 6.0);
+      }
+    }
+    field.refreshActive();
+    EXPECT_EQ(field.active().size(), before.size() - near.size());
+  }
+}
+
+// The radio graph under the disk model is the unit-disk graph: hop counts as the index
+// oracle computes them, nearest distances as a scan over every pair finds them.
+TEST(RadioGraph, HopsAndNearestDistancesMatchTheUnitDiskOracle) {
+  const Vec3 size(200.0, 200.0, 40.0);
+  const OpenSpace env(size);
+  for (const std::size_t n : {std::size_t{40}, std::size_t{300}}) {  // all pairs, and Verlet lists
+    const std::vector<Vec3> p = randomPoints(n, size, 11 + n);
+    LinkOptions links;
+    RadioGraph graph(30.0, links, env, static_cast<int>(n));
+    const FaultInjector none(FaultOptions{}, 1, static_cast<int>(n), 0.01);
+    const Vec3 gateway(100.0, 100.0, 20.0);
+    graph.connect(0.0, p);
+    graph.route(p, gateway, none);
+    SpatialIndex index;
+    index.build(p);
+    std::vector<int> hops;
+    computeTrueHops(p, index, gateway, 30.0, hops);
+    EXPECT_EQ(graph.trueHops(), hops);
+    for (std::size_t i = 0; i < n; ++i) {
+      double best = std::numeric_limits<double>::infinity();
+      for (std::size_t j = 0; j < n; ++j) {
+        if (j != i) best = std::min(best, (p[j] - p[i]).norm());
+      }
+      EXPECT_NEAR(graph.nearest()[i], best, 1e-9) << "UV " << i;
+    }
+  }
+}
+
+// Every broadcast lost: each UV hears nobody, the real graph (what relays) stays whole, and
+// each lost broadcast is counted once per receiver and sender.
+TEST(FaultInjector, LostBroadcastsLeaveTheRealGraphWholeAndAreCountedPerReceiver) {
+  const Vec3 size(60.0, 60.0, 20.0);
+  const OpenSpace env(size);
+  const std::vector<Vec3> p = randomPoints(30, size, 5);
+  RadioGraph graph(30.0, LinkOptions{}, env, 30);
+  graph.connect(0.0, p);
+  FaultOptions o;
+  o.messageLoss = 1.0;
+  FaultInjector faults(o, 1, 30, 0.01);
+  ASSERT_TRUE(faults.on());
+  faults.filter(graph.offsets(), graph.ids(), graph.squaredDistances());
+  EXPECT_EQ(std::vector<int>(faults.graphIds().begin(), faults.graphIds().end()),
+            std::vector<int>(graph.ids().begin(), graph.ids().end()));
+  for (std::size_t i = 0; i < p.size(); ++i) EXPECT_TRUE(faults.heard(i).empty());
+  EXPECT_EQ(faults.broadcastsLost(), static_cast<long long>(graph.ids().size()));
+  EXPECT_FALSE(FaultInjector(FaultOptions{}, 1, 30, 0.01).on());
+}
