@@ -10,16 +10,21 @@ install(TARGETS vmcs RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 
 # ---- data files 'vmcs render' and 'vmcs replay' use, in share/vmcs beside bin/ (build and install trees)
 set(VMCS_SHARE_DIR "${CMAKE_BINARY_DIR}/share/vmcs")
-set(vmcs_python render/vmcs_render.py render/vmcs_recording.py)
+# The renderer, and beside it the Python package's recording reader (python/vmcs/recording.py,
+# its one source) as vmcs_recording.py: `vmcs render` runs the script with no PYTHONPATH, and
+# the script imports the reader from its own folder (apps/render/vmcs_render.py).
 set(vmcs_share_outputs)
-foreach(f IN LISTS vmcs_python)
-  get_filename_component(name "${f}" NAME)
+foreach(pair IN ITEMS "${CMAKE_CURRENT_SOURCE_DIR}/render/vmcs_render.py|vmcs_render.py"
+                      "${PROJECT_SOURCE_DIR}/python/vmcs/recording.py|vmcs_recording.py")
+  string(REPLACE "|" ";" pair "${pair}")
+  list(GET pair 0 src)
+  list(GET pair 1 name)
   add_custom_command(OUTPUT "${VMCS_SHARE_DIR}/python/${name}"
-    COMMAND ${CMAKE_COMMAND} -E copy "${CMAKE_CURRENT_SOURCE_DIR}/${f}" "${VMCS_SHARE_DIR}/python/${name}"
-    DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/${f}" VERBATIM)
+    COMMAND ${CMAKE_COMMAND} -E copy "${src}" "${VMCS_SHARE_DIR}/python/${name}"
+    DEPENDS "${src}" VERBATIM)
   list(APPEND vmcs_share_outputs "${VMCS_SHARE_DIR}/python/${name}")
+  install(FILES "${src}" DESTINATION ${CMAKE_INSTALL_DATADIR}/vmcs/python RENAME "${name}")
 endforeach()
-install(FILES ${vmcs_python} DESTINATION ${CMAKE_INSTALL_DATADIR}/vmcs/python)
 
 # Shipped maps, example scenarios and experiment files, which the CLI finds by name
 # ('vmcs run forest', 'vmcs sweep fig8', 'vmcs plan --map urban'). The layout keeps the

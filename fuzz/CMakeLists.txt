@@ -19,7 +19,7 @@ foreach(name IN LISTS VMCS_FUZZERS)
   if(VMCS_BUILD_TESTS)
     add_test(NAME fuzz.${name}.corpus
              COMMAND fuzz_${name} -runs=0 "${CMAKE_CURRENT_SOURCE_DIR}/corpus/${name}")
-    set_tests_properties(fuzz.${name}.corpus PROPERTIES TIMEOUT 600
+    set_tests_properties(fuzz.${name}.corpus PROPERTIES TIMEOUT 600 LABELS unit
                          ENVIRONMENT "ASAN_OPTIONS=detect_leaks=1;LSAN_OPTIONS=suppressions=${PROJECT_SOURCE_DIR}/tests/lsan.supp")
   endif()
 endforeach()

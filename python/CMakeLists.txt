@@ -17,8 +17,11 @@ vmcs_set_warnings(vmcs_python_core)
 target_compile_options(vmcs_python_core PRIVATE -Wno-shadow -Wno-old-style-cast -Wno-conversion
                        -Wno-sign-conversion -Wno-missing-declarations $<$<CXX_COMPILER_ID:GNU>:-Wno-useless-cast>)
 
-# The pure-Python parts, and the recording reader shared with `vmcs render` (one source file).
-set(vmcs_py_sources __init__.py env.py agents.py bench.py __main__.py)
+# The pure-Python parts: the environment and agents, the recording reader (also shipped beside
+# `vmcs render`'s script, apps/CMakeLists.txt) and the analysis (results, stats, claims, faults,
+# report, calibration; they import without the compiled extension).
+set(vmcs_py_sources __init__.py env.py agents.py bench.py __main__.py recording.py results.py stats.py claims.py
+                    faults.py report.py calibration.py)
 set(vmcs_py_outputs)
 foreach(f IN LISTS vmcs_py_sources)
   add_custom_command(OUTPUT "${VMCS_PYTHON_PACKAGE_DIR}/${f}"
@@ -26,11 +29,6 @@ foreach(f IN LISTS vmcs_py_sources)
     DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/vmcs/${f}" VERBATIM)
   list(APPEND vmcs_py_outputs "${VMCS_PYTHON_PACKAGE_DIR}/${f}")
 endforeach()
-set(vmcs_recording_src "${PROJECT_SOURCE_DIR}/apps/render/vmcs_recording.py")
-add_custom_command(OUTPUT "${VMCS_PYTHON_PACKAGE_DIR}/recording.py"
-  COMMAND ${CMAKE_COMMAND} -E copy "${vmcs_recording_src}" "${VMCS_PYTHON_PACKAGE_DIR}/recording.py"
-  DEPENDS "${vmcs_recording_src}" VERBATIM)
-list(APPEND vmcs_py_outputs "${VMCS_PYTHON_PACKAGE_DIR}/recording.py")
 add_custom_target(vmcs_python ALL DEPENDS ${vmcs_py_outputs} vmcs_python_core)
 
 # Where `cmake --install` puts the package: the interpreter's own platlib (site- or

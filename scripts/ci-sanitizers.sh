@@ -2,10 +2,10 @@
 # The sanitizer and fuzz jobs CI runs after the main suite (.ci/run), also runnable by hand.
 # Usage: scripts/ci-sanitizers.sh [--fuzz-seconds N] [--skip asan|fuzz|tsan]...
 #   1. asan: clang with ASan + UBSan (+ libFuzzer coverage) in build-fuzz, the Python package
-#      included (its pytest files preload the ASan runtime into the interpreter); the ctest suite but
-#      the toolchain checks the main build already made (lint.*, consumer.*), the script
-#      pipelines (label `pipeline`, tests/CMakeLists.txt) and the two many-seed world sweeps,
-#      and each fuzzer's seed corpus replayed (fuzz.*.corpus)
+#      included (its pytest files preload the ASan runtime into the interpreter); the ctest
+#      labels unit, golden, process and python (tests/CMakeLists.txt: not the script pipelines,
+#      the slow many-seed sweeps, lint or the toolchain checks), each fuzzer's seed corpus
+#      replayed (fuzz.*.corpus, label unit) included
 #   2. fuzz: each libFuzzer harness for N seconds (default 30) from its seed corpus
 #   3. tsan: GCC with ThreadSanitizer in build-tsan; the sweep tests, the service tests and a
 #      2-thread sweep of all three schemes (tests/tsan/sweep.yaml)
@@ -30,10 +30,9 @@ if [[ "$skip" != *" asan "* ]]; then
   cmake -S "$root" -B "$root/build-fuzz" -DCMAKE_CXX_COMPILER=clang++ -DVMCS_FUZZ=ON \
     -DVMCS_PYTHON_UNDER_SANITIZERS=ON -DCMAKE_BUILD_TYPE=RelWithDebInfo >/dev/null
   cmake --build "$root/build-fuzz" -j "$jobs" >/dev/null
-  # Also left out: the two many-seed sweeps over the shipped worlds (240 s and 155 s under
-  # ASan); their code runs under ASan in the one-seed-per-world tests beside them.
-  ctest --test-dir "$root/build-fuzz" --output-on-failure -j2 -LE pipeline \
-    -E '^(lint|consumer)\.|PlannedSchemeOnTheSensedMapHasNoObstacleCollisionsInTheShippedWorlds|ShippedWorldsNoObstacleCollisionsOver20Seeds'
+  # Label slow: the two many-seed sweeps over the shipped worlds (240 s and 155 s under ASan);
+  # their code runs under ASan in the one-seed-per-world tests beside them.
+  ctest --test-dir "$root/build-fuzz" --output-on-failure -j2 -L 'unit|golden|process|python'
   stamp "ASan+UBSan suite passed"
 fi
 if [[ "$skip" != *" fuzz "* ]]; then

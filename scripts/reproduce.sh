@@ -10,6 +10,10 @@ set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 vmcs="$root/build/bin/vmcs"
 py=/usr/bin/python3
+# The analysis (vmcs.report, vmcs.calibration's check-disjoint behind scripts/plot_results.py
+# and scripts/calibrate.py) is pure Python: the package from this source tree, no compiled
+# extension needed (docs/python.md, "Analysis of results").
+export PYTHONPATH="$root/python${PYTHONPATH:+:$PYTHONPATH}"
 seeds=""; hour=3600; hour_seeds=5; out="$root/docs"; previous=1
 while [ $# -gt 0 ]; do
   case "$1" in

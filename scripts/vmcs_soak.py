@@ -98,7 +98,7 @@ def heap_samples(profile, every_s=5.0, massif=None):
     """
     massif = massif or profile + ".massif"
     subprocess.run(["heaptrack_print", "-f", profile, "--print-peaks", "0", "--print-leaks", "0",
-                    "--print-allocators", "0", "--print-temporary", "0", "--print-histogram", "0",
+                    "--print-allocators", "0", "--print-temporary", "0",
                     "--massif-detailed-freq", "0", "-M", massif],
                    stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, check=True)
     windows, t = {}, None

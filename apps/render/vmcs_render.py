@@ -2,6 +2,8 @@
 
 Normally run through `vmcs render RUN_DIR ...`, which checks the arguments first; it can
 also be run directly with Debian's python3: python3 vmcs_render.py RUN_DIR --time T -o out.png
+(from the source tree with the vmcs package on PYTHONPATH, e.g. PYTHONPATH=build/python: the
+recording reader is vmcs.recording).
 
 Exit status: 0 written, 2 bad input (a missing or corrupt recording, a bad argument),
 1 anything else. Output files appear whole or not at all (written beside, then renamed).
@@ -21,8 +23,18 @@ from matplotlib import animation, cm, colors  # noqa: E402
 from matplotlib.lines import Line2D  # noqa: E402
 from mpl_toolkits.axes_grid1.anchored_artists import AnchoredSizeBar  # noqa: E402
 
-sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-import vmcs_recording as vr  # noqa: E402
+# The recording reader is vmcs.recording (python/vmcs/recording.py). `vmcs render` runs this
+# script from share/vmcs/python, where the build ships a copy of it as vmcs_recording.py (this
+# script's folder is the first entry of sys.path); elsewhere (the source tree) it comes from
+# the package: PYTHONPATH=build/python, or the package installed.
+try:
+    import vmcs_recording as vr  # noqa: E402
+except ImportError:
+    try:
+        from vmcs import recording as vr  # noqa: E402
+    except ImportError as e:
+        sys.exit(f"vmcs_render.py: the recording reader is not importable ({e}): put the vmcs package on "
+                 "PYTHONPATH (PYTHONPATH=build/python) or install it (cmake --install build)")
 
 LOAD_CMAP = colors.LinearSegmentedColormap.from_list("load", ["#1f4fd1", "#8a3fb0", "#d62020"])  # blue -> red
 HEIGHT_CMAP = cm.get_cmap("YlOrBr") if hasattr(cm, "get_cmap") else matplotlib.colormaps["YlOrBr"]

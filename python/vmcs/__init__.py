@@ -2,8 +2,15 @@
 
 The C++ library (scenarios, missions, the simulator, OctoMap worlds, OMPL planners, the
 paper's potentials) through pybind11, plus pure-Python parts: agents written in Python
-(:class:`Agent`), a PettingZoo-shaped multi-agent environment (:mod:`vmcs.env`) and the
-reader of ``--record`` folders (:mod:`vmcs.recording`). docs/python.md is the guide.
+(:class:`Agent`), a PettingZoo-shaped multi-agent environment (:mod:`vmcs.env`), the
+reader of ``--record`` folders (:mod:`vmcs.recording`) and the analysis of results: sweep
+rows (:mod:`vmcs.results`), statistics (:mod:`vmcs.stats`), the verdicts on the paper's
+claims (:mod:`vmcs.claims`, :mod:`vmcs.faults`), the report (:mod:`vmcs.report`) and the
+calibration study (:mod:`vmcs.calibration`). docs/python.md is the guide.
+
+The compiled extension (``vmcs._vmcs``) is loaded when a name that needs it is first used
+(``vmcs.Scenario``, ``vmcs.sweep(...)``, ...), not by ``import vmcs``: the analysis modules
+and the recording reader import without it, e.g. in a notebook that only has results.
 
 Arrays are numpy float64 (int32 for ids and hop counts) copies, taken when read; positions
 are world-frame metres, times seconds, loads load units.
@@ -11,27 +18,42 @@ are world-frame metres, times seconds, loads load units.
 
 from __future__ import annotations
 
+import importlib as _importlib
 import os as _os
+from typing import TYPE_CHECKING as _TYPE_CHECKING
 
-from . import _vmcs
-from ._vmcs import (  # noqa: F401  (the public names)
-    InputError,
-    Map,
-    MapError,
-    MissionInfo,
-    Observation,
-    OutputError,
-    RecordingError,
-    Scenario,
-    ScenarioError,
-    Simulator,
-    generate_map,
-    load_map,
-    map_info,
-    plan,
-    planner_names,
-    potentials,
+if _TYPE_CHECKING:  # names of the annotations below (the extension itself is loaded on first use)
+    from ._vmcs import MissionInfo, Observation, Scenario
+
+#: The public names the compiled extension defines (loaded on first use, _extension()).
+_EXTENSION_NAMES = (
+    "InputError", "Map", "MapError", "MissionInfo", "Observation", "OutputError", "RecordingError", "Scenario",
+    "ScenarioError", "Simulator", "generate_map", "load_map", "map_info", "plan", "planner_names", "potentials",
 )
+#: The pure-Python submodules, imported on first use as attributes (vmcs.stats, ...).
+_SUBMODULES = ("agents", "bench", "calibration", "claims", "env", "faults", "recording", "report", "results",
+               "stats")
+_ext = None  # the extension module once loaded
+
+
+def _extension():
+    """The compiled extension, imported on first use: its public names become this module's
+    and :class:`Scenario` gets its Python conveniences (_dress_scenario)."""
+    global _ext
+    if _ext is None:
+        try:
+            ext = _importlib.import_module("._vmcs", __name__)
+        except ImportError as e:
+            raise ImportError(f"vmcs: the compiled extension vmcs._vmcs is not importable ({e}); build the package "
+                              "(scripts/setup.sh) and put build/python on PYTHONPATH, or install it (docs/python.md). "
+                              "The analysis modules (vmcs.results, vmcs.stats, vmcs.claims, vmcs.faults, "
+                              "vmcs.report) and vmcs.recording work without it", name=e.name, path=e.path) from e
+        _dress_scenario(ext.Scenario)
+        g = globals()
+        for n in _EXTENSION_NAMES:
+            g[n] = getattr(ext, n)
+        _ext = ext
+    return _ext
 
 __all__ = [
     "Agent", "InputError", "Map", "MapError", "MissionInfo", "Observation", "OutputError", "RecordingError",
@@ -68,10 +90,11 @@ class Agent:
 
 
 def _load(scenario) -> Scenario:
-    if isinstance(scenario, Scenario):
+    ext = _extension()
+    if isinstance(scenario, ext.Scenario):
         return scenario
     if isinstance(scenario, (str, _os.PathLike)):
-        return Scenario.load(_os.fspath(scenario))
+        return ext.Scenario.load(_os.fspath(scenario))
     raise TypeError(f"scenario: expected a vmcs.Scenario or a path to a scenario YAML file, got {scenario!r}")
 
 
@@ -83,14 +106,15 @@ def run_mission(scenario, output=None, record=False, record_rate=10.0) -> dict:
     refused). ``record=True``: with a recording at ``record_rate`` frames per simulated
     second for ``vmcs render`` / ``vmcs replay``. Raises ScenarioError with the CLI's message.
     """
-    return _vmcs.run_mission(_load(scenario), None if output is None else _os.fspath(output), record, record_rate)
+    return _extension().run_mission(_load(scenario), None if output is None else _os.fspath(output), record,
+                                    record_rate)
 
 
 def sweep(experiment, output, threads=1, resume=False) -> dict:
     """Runs an experiment file as ``vmcs sweep`` does, one JSON line per run into ``output``;
     schemes registered from this process (:func:`register_scheme`) run too. Returns
     ``{ran, failed, failed_runs, first_error}``."""
-    return _vmcs.sweep(_os.fspath(experiment), _os.fspath(output), threads, resume)
+    return _extension().sweep(_os.fspath(experiment), _os.fspath(output), threads, resume)
 
 
 _python_schemes: list = []
@@ -102,7 +126,7 @@ def register_scheme(name: str, agent, description: str = "") -> None:
     from this process (:func:`run_mission`, :func:`sweep`, :class:`Simulator`) accept
     ``scheme: name`` like any scheme, and its recordings render with ``vmcs render``.
     The CLI, a separate process, does not know it. A name can be registered once."""
-    _vmcs.register_scheme(name, agent, description)
+    _extension().register_scheme(name, agent, description)
     _python_schemes.append(name)
 
 
@@ -113,7 +137,7 @@ def python_schemes() -> list:
 
 def scheme_names() -> list:
     """The registered scheme names (C++ ones and those registered from Python)."""
-    return [n.strip() for n in _vmcs.scheme_names().split(",") if n.strip()]
+    return [n.strip() for n in _extension().scheme_names().split(",") if n.strip()]
 
 
 # ---- Scenario: dotted keys as items and as attributes ------------------------------------
@@ -201,24 +225,33 @@ def _scenario_with(self, **changes) -> Scenario:
     return c
 
 
-Scenario.__getattr__ = _scenario_getattr
-Scenario.__setattr__ = _scenario_setattr
-Scenario.__getitem__ = lambda self, key: self.get(key)
-Scenario.__setitem__ = lambda self, key, value: self.set(key, value)
-Scenario.__contains__ = lambda self, key: key in self.keys()
-Scenario.__repr__ = lambda self: (f"<vmcs.Scenario from {self.origin}: scheme {self.get('scheme')}, "
-                                  f"{self.get('uvs.count')} UVs, seed {self.get('seed')}>")
-Scenario.to_dict = _scenario_to_dict
-Scenario.save = _scenario_save
-Scenario.with_ = _scenario_with
-
+def _dress_scenario(cls) -> None:
+    """Dotted keys as items and attributes, to_dict, save and with_ on the extension's Scenario."""
+    cls.__getattr__ = _scenario_getattr
+    cls.__setattr__ = _scenario_setattr
+    cls.__getitem__ = lambda self, key: self.get(key)
+    cls.__setitem__ = lambda self, key, value: self.set(key, value)
+    cls.__contains__ = lambda self, key: key in self.keys()
+    cls.__repr__ = lambda self: (f"<vmcs.Scenario from {self.origin}: scheme {self.get('scheme')}, "
+                                 f"{self.get('uvs.count')} UVs, seed {self.get('seed')}>")
+    cls.to_dict = _scenario_to_dict
+    cls.save = _scenario_save
+    cls.with_ = _scenario_with
 
 
 def __getattr__(name):
-    # The reader of --record folders and the environment import numpy: loaded when first used,
-    # so `import vmcs` needs numpy only for what returns arrays.
-    if name in ("recording", "env", "agents"):
-        import importlib
-
-        return importlib.import_module(f".{name}", __name__)
+    # The extension's names load it on first use (PEP 562); the submodules (numpy, scipy,
+    # matplotlib behind some of them) are imported when first used, so `import vmcs` needs
+    # neither the extension nor numpy.
+    if name in _EXTENSION_NAMES:
+        _extension()
+        return globals()[name]
+    if name == "_vmcs":
+        return _extension()
+    if name in _SUBMODULES:
+        return _importlib.import_module(f".{name}", __name__)
     raise AttributeError(f"module 'vmcs' has no attribute '{name}'")
+
+
+def __dir__():
+    return sorted(set(globals()) | set(_EXTENSION_NAMES) | set(_SUBMODULES))

@@ -43,7 +43,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ._vmcs import Simulator
+from . import Simulator  # through the package: loads the extension as `import vmcs` users get it
 
 
 class Box:

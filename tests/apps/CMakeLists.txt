@@ -5,7 +5,7 @@ if(TARGET vmcs)
   target_compile_features(test_cli PRIVATE cxx_std_20)  # the libraries it does not link would bring it
   add_dependencies(test_cli vmcs)
   vmcs_set_warnings(test_cli)
-  gtest_discover_tests(test_cli TEST_PREFIX "cli." ${VMCS_SANITIZER_TEST_PROPERTIES})
+  vmcs_discover_tests(test_cli "cli." process)
 endif()
 
 # Renders, videos, the recording reader and the replay page, driven through the CLI.
@@ -14,10 +14,14 @@ if(TARGET vmcs)
   add_test(NAME render.stills_video_reader
     COMMAND ${VMCS_TEST_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/render/test_render.py
             $<TARGET_FILE:vmcs> ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/render)
-  set_tests_properties(render.stills_video_reader PROPERTIES TIMEOUT 300)
+  # The reader is the package's vmcs.recording (VMCS_TEST_PYTHONPATH, tests/CMakeLists.txt);
+  # `vmcs render` runs the renderer with the copy of it shipped beside it in share/vmcs/python.
+  set(vmcs_render_env "PYTHONPATH=${VMCS_TEST_PYTHONPATH}" "PYTHONDONTWRITEBYTECODE=1")
   if(NOT VMCS_BUILD_REPLAY)  # no replay page was built: its cases are skipped, not failed
-    set_tests_properties(render.stills_video_reader PROPERTIES ENVIRONMENT "VMCS_TEST_NO_REPLAY=1")
+    list(APPEND vmcs_render_env "VMCS_TEST_NO_REPLAY=1")
   endif()
+  set_tests_properties(render.stills_video_reader PROPERTIES TIMEOUT 300 LABELS process
+                       ENVIRONMENT "${vmcs_render_env}")
   if(VMCS_BUILD_REPLAY)
     add_test(NAME replay.headless_chromium
       COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/replay/run_browser_test.sh

@@ -4,4 +4,5 @@ find_package(SQLite3 REQUIRED)
 target_link_libraries(test_baselines PRIVATE vmcs::baselines octomap SQLite::SQLite3 GTest::gtest_main)
 target_compile_definitions(test_baselines PRIVATE VMCS_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 vmcs_set_warnings(test_baselines)
-gtest_discover_tests(test_baselines TEST_PREFIX "baselines." ${VMCS_SANITIZER_TEST_PROPERTIES})
+vmcs_discover_tests(test_baselines "baselines." unit
+                    SLOW Registry.PlannedSchemeOnTheSensedMapHasNoObstacleCollisionsInTheShippedWorlds)

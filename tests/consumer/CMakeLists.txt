@@ -18,7 +18,7 @@ add_test(NAME consumer.find_package
     "-DPYTHON_DIR=${VMCS_PYTHON_INSTALL_DIR}"
     -DPROJECT_DIR=${PROJECT_SOURCE_DIR}
     -P ${CMAKE_CURRENT_SOURCE_DIR}/run_consumer.cmake)
-set_tests_properties(consumer.find_package PROPERTIES TIMEOUT 600 RUN_SERIAL TRUE)
+set_tests_properties(consumer.find_package PROPERTIES TIMEOUT 600 RUN_SERIAL TRUE LABELS toolchain)
 
 # The same with clang and no LTO: the installed static libraries are usable by a consumer
 # that cannot read GCC's LTO bytecode (they are built with -ffat-lto-objects).
@@ -32,5 +32,6 @@ if(VMCS_CLANGXX AND NOT VMCS_SANITIZE)  # GCC's sanitizer runtimes are not clang
       -DCONFIG=$<CONFIG>
       -DCONSUMER_CXX=${VMCS_CLANGXX}
       -P ${CMAKE_CURRENT_SOURCE_DIR}/run_consumer.cmake)
-  set_tests_properties(consumer.find_package_clang_no_lto PROPERTIES TIMEOUT 600 RUN_SERIAL TRUE)
+  set_tests_properties(consumer.find_package_clang_no_lto PROPERTIES TIMEOUT 600 RUN_SERIAL TRUE
+                       LABELS toolchain)
 endif()

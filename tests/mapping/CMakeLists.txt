@@ -5,4 +5,4 @@ add_executable(test_mapping test_environment.cpp test_input_file.cpp test_occupa
 target_link_libraries(test_mapping PRIVATE vmcs::mapping octomap fcl GTest::gtest_main)
 target_compile_definitions(test_mapping PRIVATE VMCS_SHARED_MAPS="${PROJECT_SOURCE_DIR}/../shared/maps")
 vmcs_set_warnings(test_mapping)
-gtest_discover_tests(test_mapping TEST_PREFIX "mapping." DISCOVERY_TIMEOUT 30)
+vmcs_discover_tests(test_mapping "mapping." unit)

@@ -1,6 +1,7 @@
-"""scripts/calibrate.py end to end on a tiny study (run by CTest with the vmcs binary).
+"""scripts/calibrate.py (vmcs.calibration) end to end on a tiny study (run by CTest with the
+vmcs binary and the package with its compiled extension: the sweeps run in-process).
 
-Usage: /usr/bin/python3 test_calibrate.py VMCS_EXE SOURCE_DIR SCRATCH_DIR
+Usage: PYTHONPATH=build/python /usr/bin/python3 test_calibrate.py VMCS_EXE SOURCE_DIR SCRATCH_DIR
 Two trials (the previous defaults and the issue's hand-found set, which the study always
 runs first), one seed per experiment cell, 30 s robustness runs: the study file, resuming,
 the report, the best overlay and the seed-disjointness check, not the numbers.

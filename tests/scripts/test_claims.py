@@ -1,6 +1,9 @@
-"""scripts/vmcs_claims.py and scripts/plot_results.py on synthetic data folders (run by CTest).
+"""vmcs.claims, vmcs.results and the report (scripts/plot_results.py over vmcs.report) on
+synthetic data folders (run by CTest).
 
-Usage: /usr/bin/python3 test_claims.py SOURCE_DIR
+Usage: PYTHONPATH=build/python /usr/bin/python3 test_claims.py SOURCE_DIR
+(the package's analysis modules; not its compiled extension: CTest sets PYTHONPATH,
+tests/scripts/CMakeLists.txt).
 No vmcs binary: the folders are written here with the layout of reproduce.sh (sweep JSON
 lines, run folders) and outcomes chosen so that each rule's verdict is known in advance.
 """
@@ -16,10 +19,10 @@ import unittest
 
 import numpy as np
 
+from vmcs import claims as vc
+from vmcs import stats as vs
+
 SRC = sys.argv[1] if len(sys.argv) > 1 else os.path.join(os.path.dirname(__file__), "..", "..")
-sys.path.insert(0, os.path.join(SRC, "scripts"))
-import vmcs_claims as vc  # noqa: E402
-import vmcs_stats as vs  # noqa: E402
 
 IDS = ["fig9", "fig10a", "fig10b-grows", "fig10b-nonlinear", "fig10b-spread", "fig10c", "fig8",
        "fig11-bounded", "fig11-level", "fig12"]

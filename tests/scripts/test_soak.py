@@ -1,6 +1,7 @@
 """scripts/vmcs_soak.py: its arithmetic on known samples, and a short soak end to end (run by CTest).
 
-Usage: /usr/bin/python3 test_soak.py SOURCE_DIR [VMCS_BINARY WORK_DIR]
+Usage: PYTHONPATH=scripts /usr/bin/python3 test_soak.py SOURCE_DIR [VMCS_BINARY WORK_DIR]
+(CTest sets PYTHONPATH, tests/scripts/CMakeLists.txt.)
 """
 import json
 import os
@@ -10,8 +11,7 @@ import unittest
 SRC = sys.argv[1] if len(sys.argv) > 1 else os.path.join(os.path.dirname(__file__), "..", "..")
 VMCS = sys.argv[2] if len(sys.argv) > 2 else None
 WORK = sys.argv[3] if len(sys.argv) > 3 else None
-sys.path.insert(0, os.path.join(SRC, "scripts"))
-import vmcs_soak  # noqa: E402
+import vmcs_soak  # noqa: E402  (scripts/, on PYTHONPATH)
 
 
 class Summary(unittest.TestCase):

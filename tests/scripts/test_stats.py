@@ -1,6 +1,8 @@
-"""scripts/vmcs_stats.py against values computed independently (run by CTest).
+"""vmcs.stats (python/vmcs/stats.py) against values computed independently (run by CTest).
 
-Usage: /usr/bin/python3 test_stats.py SOURCE_DIR
+Usage: PYTHONPATH=build/python /usr/bin/python3 test_stats.py SOURCE_DIR
+(the package's analysis modules; not its compiled extension: CTest sets PYTHONPATH,
+tests/scripts/CMakeLists.txt).
 Hand-worked examples (the arithmetic is in the comments), closed formulas typed as
 literals, and cross-checks against statsmodels / scipy routines the module does not use
 (SurvfuncRight, survdiff, proportion_confint, f_oneway, quad). Synthetic data only.
@@ -13,9 +15,9 @@ import warnings
 
 import numpy as np
 
+from vmcs import stats as vs
+
 SRC = sys.argv[1] if len(sys.argv) > 1 else os.path.join(os.path.dirname(__file__), "..", "..")
-sys.path.insert(0, os.path.join(SRC, "scripts"))
-import vmcs_stats as vs  # noqa: E402
 
 # The 6-run example used by several tests: times 1, 2, 2+, 3, 4+, 5 (+ = censored).
 T6 = [1, 2, 2, 3, 4, 5]

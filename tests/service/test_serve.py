@@ -1,7 +1,8 @@
 #!/usr/bin/env python3
 """`vmcs serve` as a process: bad flags, the Python client planning and running a mission,
 SIGTERM while a mission runs (exit 0, the mission recorded as interrupted), and a restart that
-still has the finished mission. Usage: test_serve.py VMCS_BINARY SOURCE_DIR"""
+still has the finished mission. Usage: PYTHONPATH=scripts test_serve.py VMCS_BINARY SOURCE_DIR
+(scripts/vmcs_client.py; CTest sets PYTHONPATH, tests/service/CMakeLists.txt)."""
 import atexit
 import os
 import signal
@@ -13,8 +14,7 @@ import time
 import yaml
 
 vmcs, src = sys.argv[1], sys.argv[2]
-sys.path.insert(0, os.path.join(src, "scripts"))
-import vmcs_client  # noqa: E402
+import vmcs_client  # noqa: E402  (scripts/, on PYTHONPATH)
 
 failures = []
 started = []  # every server this test starts: killed at exit, whatever failed (an orphan would hold ctest's pipe)

@@ -1,7 +1,8 @@
 """vmcs render / vmcs replay / the Python recording reader, end to end (run by CTest).
 
-Usage: python3 test_render.py VMCS_EXE SOURCE_DIR SCRATCH_DIR
-Needs Debian's python3-matplotlib and ffmpeg (ffprobe).
+Usage: PYTHONPATH=build/python python3 test_render.py VMCS_EXE SOURCE_DIR SCRATCH_DIR
+Needs Debian's python3-matplotlib and ffmpeg (ffprobe), and the vmcs package on PYTHONPATH
+for the reader (vmcs.recording; CTest sets it, tests/apps/CMakeLists.txt).
 """
 
 import csv
@@ -18,9 +19,9 @@ matplotlib.use("Agg")
 import matplotlib.image as mpimg  # noqa: E402
 import numpy as np  # noqa: E402
 
+from vmcs import recording as vr  # noqa: E402
+
 VMCS, SRC, SCRATCH = sys.argv[1:4]
-sys.path.insert(0, os.path.join(SRC, "apps", "render"))
-import vmcs_recording as vr  # noqa: E402
 
 NO_REPLAY = os.environ.get("VMCS_TEST_NO_REPLAY") == "1"  # configured with -DVMCS_BUILD_REPLAY=OFF
 

@@ -1,7 +1,8 @@
 """Statistics helpers for the reproduction of the paper's evaluation (no I/O).
 
-Used by scripts/vmcs_claims.py (the verdict per paper claim) and scripts/plot_results.py
-(figures and the report). Only numpy, scipy and statsmodels.
+Used by :mod:`vmcs.claims` (the verdict per paper claim), :mod:`vmcs.faults` and
+:mod:`vmcs.report` (figures and the report). Only numpy, scipy and statsmodels: it imports
+without the compiled extension (``import vmcs.stats`` in a notebook that only has results).
 
 Conventions
 -----------

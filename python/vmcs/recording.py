@@ -7,6 +7,11 @@ Needs only numpy. `load(run_dir)` returns a Recording with dense arrays:
   target_remaining(f) -> R_k at frame f for every target (NaN before it spawned),
   sensed_centres[n, 3] (m), sensed_time[n] (s), sensed_size (m): the station's sensed map
   (world.sensing_map; n = 0 without), each occupied cell with the time the station learnt it.
+
+This is ``vmcs.recording`` (python/vmcs/recording.py, the one source of the reader); it
+imports without the package's compiled extension. The build also ships it beside the
+renderer as share/vmcs/python/vmcs_recording.py (apps/CMakeLists.txt), where
+``vmcs render``'s script finds it without the package on PYTHONPATH.
 """
 
 import json
