@@ -197,21 +197,12 @@ Command addRunCommand(CLI::App& app) {
       sim.addObserver(stopOnSignal);
       const Scenario& s = mission.scenario();
       const mapping::Environment* env = &mission.environment();
-      swarm::StagedDirectory out(*output);
+      swarm::RunFolder out(*output, sim, *env, *record ? std::optional<double>(*recordRate) : std::nullopt,
+                           "--record-rate");
       if (!*quiet) {
         // Decisions taken to fit defaults to the map (also at the top of scenario.yaml).
         for (const std::string& line : s.fitted) std::cerr << "vmcs run: fitted to the map: " << line << "\n";
         warnIfInfeasible(sim);
-      }
-      std::unique_ptr<swarm::RecordingWriter> recorder;
-      if (*record) {
-        if (!(*recordRate > 0.0) || !std::isfinite(*recordRate) || *recordRate * s.time.dt > 1.0 + 1e-9) {
-          throw swarm::ScenarioError("--record-rate: expected a rate in (0, " + fmt(1.0 / s.time.dt, 0) +
-                                     "] Hz (at most one frame per step of " + fmt(s.time.dt, 3) + " s), got " +
-                                     fmt(*recordRate, 3));
-        }
-        recorder = std::make_unique<swarm::RecordingWriter>(out.path(), sim, *env, 1.0 / *recordRate);
-        sim.addObserver(*recorder);
       }
       const bool showProgress = !*quiet && (*progress || ::isatty(STDERR_FILENO) == 1);
       std::function<void(const swarm::Simulator&)> report;
@@ -224,14 +215,12 @@ Command addRunCommand(CLI::App& app) {
       }
       sim.run(report, 1.0);
       if (showProgress) std::cerr << "\r" << std::string(70, ' ') << "\r";
-      swarm::writeRunOutputs(sim, out.path());
-      if (recorder) recorder->finish(sim);
       out.commit();
       if (!*quiet) {
         printSummary(sim.summary(), env->describe(), *output);
-        if (recorder)
-          std::cout << "  recording: " << recorder->frames() << " frames at " << fmt(*recordRate, 1)
-                    << " Hz ('vmcs render " << *output << "', 'vmcs replay " << *output << "')\n";
+        if (*record)
+          std::cout << "  recording: " << out.frames() << " frames at " << fmt(*recordRate, 1) << " Hz ('vmcs render "
+                    << *output << "', 'vmcs replay " << *output << "')\n";
       }
       return 0;
     });

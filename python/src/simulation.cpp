@@ -297,36 +297,6 @@ void registerScheme(const std::string& name, const py::object& agentClass, const
   reg.add(std::move(spec));
 }
 
-/// Writes the run into @p folder as `vmcs run -o` does (all or nothing), with a recording if
-/// @p recordRate is set (frames per simulated second).
-class RunFolder {
- public:
-  RunFolder(const std::string& folder, swarm::Simulator& sim, const mapping::Environment& env,
-            std::optional<double> recordRate)
-      : out_(folder) {
-    if (recordRate) {
-      const double dt = sim.scenario().time.dt;
-      if (!(*recordRate > 0.0) || !std::isfinite(*recordRate) || *recordRate * dt > 1.0 + 1e-9)
-        throw swarm::ScenarioError("record_rate: expected a rate in (0, " + mapping::formatNumber(1.0 / dt) +
-                                   "] Hz (at most one frame per step), got " + mapping::formatNumber(*recordRate));
-      recorder_ = std::make_unique<swarm::RecordingWriter>(out_.path(), sim, env, 1.0 / *recordRate);
-      sim.addObserver(*recorder_);
-    }
-  }
-  void finish(swarm::Simulator& sim) {
-    swarm::writeRunOutputs(sim, out_.path());
-    if (recorder_) {
-      recorder_->finish(sim);
-      sim.removeObserver(*recorder_);
-    }
-    out_.commit();
-  }
-
- private:
-  swarm::StagedDirectory out_;
-  std::unique_ptr<swarm::RecordingWriter> recorder_;
-};
-
 py::object summaryOf(const swarm::Simulator& sim) { return toPython(swarm::summaryJson(sim.summary())); }
 
 /// Refuses a call into the simulator while another is running on it (an agent, or another
@@ -590,15 +560,16 @@ void bindSimulation(py::module_& m) {
         py::gil_scoped_release release;               // Python schemes take it back for each decision
         swarm::Mission mission(scenario);
         if (auto* agents = dynamic_cast<PyAgentController*>(&mission.controller())) agents->keepPythonErrors(true);
-        std::unique_ptr<RunFolder> folder;
+        std::unique_ptr<swarm::RunFolder> folder;
         if (output) {
-          folder = std::make_unique<RunFolder>(*output, mission.simulator(), mission.environment(),
-                                               record ? std::optional<double>(recordRate) : std::nullopt);
+          folder = std::make_unique<swarm::RunFolder>(*output, mission.simulator(), mission.environment(),
+                                                      record ? std::optional<double>(recordRate) : std::nullopt,
+                                                      "record_rate");
         } else if (record) {
           throw py::value_error("run_mission: record=True needs output= (the folder the recording goes to)");
         }
         mission.simulator().run(checkSignals, 0.5);
-        if (folder) folder->finish(mission.simulator());
+        if (folder) folder->commit();
         const nlohmann::json j = swarm::summaryJson(mission.simulator().summary());
         py::gil_scoped_acquire gil;
         return toPython(j);

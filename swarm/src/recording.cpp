@@ -2,6 +2,7 @@
 
 #include "vmcs/mapping/input_file.hpp"
 #include "vmcs/mapping/output_file.hpp"
+#include "vmcs/swarm/scenario_io.hpp"
 
 #include <algorithm>
 #include <bit>
@@ -552,6 +553,32 @@ std::vector<RecordedFrame> thinFrames(const std::vector<RecordedFrame>& frames, 
     ++next;
   }
   return out;
+}
+
+RunFolder::RunFolder(const std::filesystem::path& folder, Simulator& sim, const mapping::Environment& env,
+                     std::optional<double> recordRate, const std::string& rateField)
+    : sim_(sim) {
+  const double dt = sim.scenario().time.dt;
+  if (recordRate && (!(*recordRate > 0.0) || !std::isfinite(*recordRate) || *recordRate * dt > 1.0 + 1e-9)) {
+    throw ScenarioError(rateField + ": expected a rate in (0, " + mapping::formatNumber(1.0 / dt) +
+                        "] Hz (at most one frame per step of " + mapping::formatNumber(dt) + " s), got " +
+                        mapping::formatNumber(*recordRate));
+  }
+  out_ = std::make_unique<StagedDirectory>(folder);
+  if (recordRate) {
+    recorder_ = std::make_unique<RecordingWriter>(out_->path(), sim, env, 1.0 / *recordRate);
+    sim.addObserver(*recorder_);
+  }
+}
+
+RunFolder::~RunFolder() {
+  if (recorder_) sim_.removeObserver(*recorder_);
+}
+
+void RunFolder::commit() {
+  writeRunOutputs(sim_, out_->path());
+  if (recorder_) recorder_->finish(sim_);
+  out_->commit();
 }
 
 }  // namespace vmcs::swarm

@@ -166,6 +166,24 @@ def test_outputs_and_a_recording_the_reader_reads(tmp_path):
         vmcs.run_mission(s, record=True)
 
 
+def test_the_run_folder_is_the_clis(tmp_path, cli):
+    # One writer (swarm::RunFolder) for `vmcs run -o` and run_mission(output=): the same files,
+    # byte for byte where nothing is timed, and the same refusal of a bad frame rate.
+    s = vmcs.Scenario()
+    s.time.timeout_s = 3.0
+    s.save(tmp_path / "s.yaml")
+    vmcs.run_mission(s, output=tmp_path / "py", record=True, record_rate=20)
+    cli("run", "s.yaml", "-q", "-o", "cli", "--record", "--record-rate", "20", cwd=tmp_path)
+    py_files = sorted(p.name for p in (tmp_path / "py").iterdir())
+    assert py_files == sorted(p.name for p in (tmp_path / "cli").iterdir())
+    for name in ("timeseries.csv", "uvs.csv", "recording.bin"):
+        assert name in py_files
+        assert (tmp_path / "py" / name).read_bytes() == (tmp_path / "cli" / name).read_bytes(), name
+    with pytest.raises(vmcs.ScenarioError, match=r"record_rate: expected a rate in \(0, 100\] Hz"):
+        vmcs.run_mission(s, output=tmp_path / "bad", record=True, record_rate=1000)
+    assert not (tmp_path / "bad").exists()
+
+
 def test_huge_integers_and_odd_scheme_names_get_messages_not_pybind_errors():
     # Issue 32: steps=2**40, observation(2**64) and seeds past 2**63 gave pybind's "Invoked
     # with ..." instead of a message; register_scheme('../x\0y', ...) was accepted.

@@ -15,6 +15,8 @@
 #include <cstdint>
 #include <filesystem>
 #include <fstream>
+#include <memory>
+#include <optional>
 #include <span>
 #include <string>
 #include <vector>
@@ -116,6 +118,34 @@ class RecordingWriter final : public StepObserver {
   std::ofstream routes_;              // opened at the first plan: reactive schemes write none
   std::vector<std::uint64_t> plans_;  // per UV, the plan count last written
   long long routeLines_ = 0;
+};
+
+/// A run's output folder as `vmcs run -o` writes it, for every front end (the CLI, Python):
+/// staged beside the target and moved into place by commit(), so a run that fails or is
+/// interrupted leaves the previous folder as it was; with a recording when a rate is given.
+/// Thread-safety rule: one folder per simulator, used from the simulator's thread.
+class RunFolder {
+ public:
+  /// Stages @p folder for the run of @p sim in @p env (both must outlive the folder);
+  /// @p recordRate: recording frames per simulated second (unset: no recording). Throws
+  /// ScenarioError naming @p rateField when the rate is not in (0, 1 / dt], before anything
+  /// is created.
+  RunFolder(const std::filesystem::path& folder, Simulator& sim, const mapping::Environment& env,
+            std::optional<double> recordRate, const std::string& rateField);
+  ~RunFolder();
+  RunFolder(const RunFolder&) = delete;
+  RunFolder& operator=(const RunFolder&) = delete;
+
+  /// Writes every output of the run (writeRunOutputs) and the recording's last frame and
+  /// header, detaches the recorder, and moves the folder into place.
+  void commit();
+  /// Recording frames written so far (0 without a recording).
+  [[nodiscard]] long long frames() const { return recorder_ ? recorder_->frames() : 0; }
+
+ private:
+  Simulator& sim_;
+  std::unique_ptr<StagedDirectory> out_;
+  std::unique_ptr<RecordingWriter> recorder_;
 };
 
 /// A plan a planning scheme made for one UV (a line of routes.jsonl): from then on the UV
