@@ -1,9 +1,15 @@
 #include "vmcs/swarm/fit.hpp"
 
+#include "vmcs/swarm/vmcs_controller.hpp"
+
 #include <algorithm>
+#include <array>
 #include <cmath>
+#include <cstdint>
+#include <functional>
 #include <limits>
 #include <stdexcept>
+#include <utility>
 #include <vector>
 
 namespace vmcs::swarm {
@@ -28,11 +34,11 @@ struct Sample {
 constexpr double kMaxSamples = 4e6;
 
 template <class F>
-double forEachSample(const mapping::Environment& env, F f) {
+double forEachSample(const mapping::Environment& env, F f, double maxSamples = kMaxSamples) {
   const mapping::Aabb box = env.bounds();
   const Vec3 size = box.size();
   double h = env.resolution() > 0.0 ? env.resolution() : std::cbrt(size.prod() / 1e5);
-  h = std::max(h, std::cbrt(size.prod() / kMaxSamples));
+  h = std::max(h, std::cbrt(size.prod() / maxSamples));
   const int nx = std::max(1, static_cast<int>(std::floor(size.x() / h)));
   const int ny = std::max(1, static_cast<int>(std::floor(size.y() / h)));
   const int nz = std::max(1, static_cast<int>(std::floor(size.z() / h)));
@@ -46,6 +52,355 @@ double forEachSample(const mapping::Environment& env, F f) {
         f(Sample{p, std::min(env.clearance(p) - env.resolution(), wallDistance(box, p))});
       }
   return h;
+}
+
+/// The free space's lattice (forEachSample's points, index (k ny + j) nx + i): each point's
+/// free radius rho and whether its cell is free.
+struct Lattice {
+  double h = 0.0;
+  int nx = 0, ny = 0, nz = 0;
+  std::vector<float> rho;
+  std::vector<std::uint8_t> free;
+  [[nodiscard]] std::size_t size() const { return rho.size(); }
+};
+
+/// At most this many lattice points for the survey of the free space (its flood fills and
+/// distance transforms): a 100 m map keeps steps under a metre.
+constexpr double kMaxSurveySamples = 1e6;
+
+Lattice sampleLattice(const mapping::Environment& env) {
+  Lattice l;
+  const mapping::Aabb box = env.bounds();
+  l.h = forEachSample(
+      env,
+      [&](const Sample& s) {
+        l.rho.push_back(static_cast<float>(s.free));
+        l.free.push_back(env.clearance(s.p) > 0.0 ? 1 : 0);
+      },
+      kMaxSurveySamples);
+  const Vec3 size = box.size();
+  l.nx = std::max(1, static_cast<int>(std::floor(size.x() / l.h)));
+  l.ny = std::max(1, static_cast<int>(std::floor(size.y() / l.h)));
+  l.nz = std::max(1, static_cast<int>(std::floor(size.z() / l.h)));
+  return l;
+}
+
+/// Marks in @p out the points where @p mask holds that are 6-connected to @p seed; returns
+/// how many.
+std::size_t flood(const Lattice& l, const std::vector<std::uint8_t>& mask, std::size_t seed,
+                  std::vector<std::uint8_t>& out) {
+  out.assign(l.size(), 0);
+  if (mask[seed] == 0) return 0;
+  const auto nx = static_cast<std::size_t>(l.nx), nxy = nx * static_cast<std::size_t>(l.ny);
+  std::vector<std::size_t> queue{seed};
+  out[seed] = 1;
+  for (std::size_t q = 0; q < queue.size(); ++q) {
+    const std::size_t c = queue[q];
+    const std::size_t i = c % nx, j = (c / nx) % static_cast<std::size_t>(l.ny), k = c / nxy;
+    auto visit = [&](std::size_t nb) {
+      if (mask[nb] != 0 && out[nb] == 0) {
+        out[nb] = 1;
+        queue.push_back(nb);
+      }
+    };
+    if (i > 0) visit(c - 1);
+    if (i + 1 < nx) visit(c + 1);
+    if (j > 0) visit(c - nx);
+    if (j + 1 < static_cast<std::size_t>(l.ny)) visit(c + nx);
+    if (k > 0) visit(c - nxy);
+    if (k + 1 < static_cast<std::size_t>(l.nz)) visit(c + nxy);
+  }
+  return queue.size();
+}
+
+/// Squared Euclidean distance transform along one line (Felzenszwalb and Huttenlocher):
+/// f holds 0 at sites and +inf elsewhere (or earlier passes' values); d gets the result.
+void edtLine(const std::vector<float>& f, std::vector<float>& d, std::vector<int>& v, std::vector<float>& z) {
+  const int n = static_cast<int>(f.size());
+  constexpr float kInf = std::numeric_limits<float>::infinity();
+  int k = -1;
+  for (int q = 0; q < n; ++q) {
+    if (f[static_cast<std::size_t>(q)] == kInf) continue;
+    const auto fq = f[static_cast<std::size_t>(q)] + static_cast<float>(q) * static_cast<float>(q);
+    while (k >= 0) {
+      const int p = v[static_cast<std::size_t>(k)];
+      const float sx = (fq - (f[static_cast<std::size_t>(p)] + static_cast<float>(p) * static_cast<float>(p))) /
+                       (2.0F * static_cast<float>(q - p));
+      if (sx > z[static_cast<std::size_t>(k)]) break;
+      --k;
+    }
+    if (k < 0) {
+      k = 0;
+      v[0] = q;
+      z[0] = -kInf;
+    } else {
+      const int p = v[static_cast<std::size_t>(k)];
+      const float sx = (fq - (f[static_cast<std::size_t>(p)] + static_cast<float>(p) * static_cast<float>(p))) /
+                       (2.0F * static_cast<float>(q - p));
+      ++k;
+      v[static_cast<std::size_t>(k)] = q;
+      z[static_cast<std::size_t>(k)] = sx;
+    }
+    z[static_cast<std::size_t>(k) + 1] = kInf;
+  }
+  if (k < 0) {
+    std::fill(d.begin(), d.end(), kInf);
+    return;
+  }
+  k = 0;
+  for (int q = 0; q < n; ++q) {
+    while (z[static_cast<std::size_t>(k) + 1] < static_cast<float>(q)) ++k;
+    const int p = v[static_cast<std::size_t>(k)];
+    d[static_cast<std::size_t>(q)] = static_cast<float>((q - p) * (q - p)) + f[static_cast<std::size_t>(p)];
+  }
+}
+
+/// Squared distance (in lattice steps) from every point to the nearest point of @p sites.
+std::vector<float> squaredDistanceTo(const Lattice& l, const std::vector<std::uint8_t>& sites) {
+  constexpr float kInf = std::numeric_limits<float>::infinity();
+  std::vector<float> g(l.size());
+  for (std::size_t c = 0; c < g.size(); ++c) g[c] = sites[c] != 0 ? 0.0F : kInf;
+  const std::array<std::size_t, 3> dims{static_cast<std::size_t>(l.nx), static_cast<std::size_t>(l.ny),
+                                        static_cast<std::size_t>(l.nz)};
+  const std::array<std::size_t, 3> stride{1, dims[0], dims[0] * dims[1]};
+  for (int axis = 0; axis < 3; ++axis) {
+    const std::size_t n = dims[static_cast<std::size_t>(axis)], st = stride[static_cast<std::size_t>(axis)];
+    const std::size_t a = static_cast<std::size_t>((axis + 1) % 3), b = static_cast<std::size_t>((axis + 2) % 3);
+    std::vector<float> f(n), d(n), z(n + 1);
+    std::vector<int> v(n);
+    for (std::size_t u = 0; u < dims[a]; ++u)
+      for (std::size_t w = 0; w < dims[b]; ++w) {
+        const std::size_t base = u * stride[a] + w * stride[b];
+        bool any = false;
+        for (std::size_t q = 0; q < n; ++q) {
+          f[q] = g[base + q * st];
+          any = any || f[q] != kInf;
+        }
+        if (!any) continue;
+        edtLine(f, d, v, z);
+        for (std::size_t q = 0; q < n; ++q) g[base + q * st] = d[q];
+      }
+  }
+  return g;
+}
+
+/// The free component a swarm would fly in and what bodies can do there.
+struct Survey {
+  Lattice lattice;
+  std::vector<std::uint8_t> component;  // 1: in the component
+  std::size_t componentSize = 0;
+  std::size_t seed = 0;  // the component's widest point
+  /// Share of the component a body of radius @p r sweeps when its centre keeps rho >= r and
+  /// stays connected to the seed (kappa(r)); @p reach gets where the centre can be.
+  double sweptShare(double r, std::vector<std::uint8_t>& reach) const {
+    const Lattice& l = lattice;
+    std::vector<std::uint8_t> mask(l.size());
+    for (std::size_t c = 0; c < l.size(); ++c) mask[c] = component[c] != 0 && l.rho[c] >= r ? 1 : 0;
+    if (flood(l, mask, seed, reach) == 0) return 0.0;
+    const std::vector<float> d2 = squaredDistanceTo(l, reach);
+    const double lim = (r / l.h + 1.0) * (r / l.h + 1.0) + 1e-9;  // the body reaches r; rho kept a cell in hand
+    std::size_t covered = 0;
+    for (std::size_t c = 0; c < l.size(); ++c) covered += component[c] != 0 && d2[c] <= lim ? 1 : 0;
+    return static_cast<double>(covered) / static_cast<double>(componentSize);
+  }
+};
+
+/// The largest 6-connected component of free lattice points (ties: the first found).
+Survey surveyComponent(Lattice l) {
+  Survey sv;
+  const auto nx = static_cast<std::size_t>(l.nx), ny = static_cast<std::size_t>(l.ny),
+             nz = static_cast<std::size_t>(l.nz);
+  std::vector<std::uint32_t> label(l.size(), 0);
+  std::vector<std::size_t> queue;
+  std::uint32_t next = 0, bestLabel = 0;
+  for (std::size_t start = 0; start < l.size(); ++start) {
+    if (l.free[start] == 0 || label[start] != 0) continue;
+    const std::uint32_t id = ++next;
+    queue.assign(1, start);
+    label[start] = id;
+    for (std::size_t q = 0; q < queue.size(); ++q) {
+      const std::size_t c = queue[q];
+      const std::size_t i = c % nx, j = (c / nx) % ny, k = c / (nx * ny);
+      auto visit = [&](std::size_t nb) {
+        if (l.free[nb] != 0 && label[nb] == 0) {
+          label[nb] = id;
+          queue.push_back(nb);
+        }
+      };
+      if (i > 0) visit(c - 1);
+      if (i + 1 < nx) visit(c + 1);
+      if (j > 0) visit(c - nx);
+      if (j + 1 < ny) visit(c + nx);
+      if (k > 0) visit(c - nx * ny);
+      if (k + 1 < nz) visit(c + nx * ny);
+    }
+    if (queue.size() > sv.componentSize) {
+      sv.componentSize = queue.size();
+      bestLabel = id;
+    }
+  }
+  sv.component.assign(l.size(), 0);
+  float best = -std::numeric_limits<float>::infinity();
+  for (std::size_t c = 0; c < l.size(); ++c) {
+    if (bestLabel == 0 || label[c] != bestLabel) continue;
+    sv.component[c] = 1;
+    if (l.rho[c] > best) {
+      best = l.rho[c];
+      sv.seed = c;
+    }
+  }
+  sv.lattice = std::move(l);
+  return sv;
+}
+
+/// Floor of @p v to a step a user reads: 0.5 m/s from 1 m/s up, else 0.1.
+double niceSpeed(double v) { return roundDown(v, v >= 1.0 ? 0.5 : 0.1); }
+
+using Decide = std::function<void(const std::string&, const std::string&, const std::string&, const std::string&)>;
+
+/// Scales the swarm to the free space of a map (issue 34): where the map's passages are
+/// narrow or the map is small, the values left at their defaults (body, clearance, spacing,
+/// V_max, the ranges, pickup and station distances, the start radius) are fitted to the free
+/// component the swarm flies in, so a map that loads runs without collisions from its start.
+/// A map whose passages take a default body at V_max and whose free space spans 100 m keeps
+/// every default (the shipped maps).
+void scaleToFreeSpace(Scenario& s, const mapping::Environment& env, const Decide& decide) {
+  const Scenario defaults;
+  Survey sv = surveyComponent(sampleLattice(env));
+  if (sv.componentSize == 0) return;  // no free point: refused by the caller
+  const Lattice& l = sv.lattice;
+  const double tau = s.time.dt;
+  const VmcsOptions vd;
+  const VmcsOptions* vo = &std::as_const(s).options<VmcsOptions>();  // written only where fitted
+  const bool bodyDefault = s.uvs.bodyRadius == defaults.uvs.bodyRadius;
+  const bool speedDefault = s.uvs.maxSpeed == defaults.uvs.maxSpeed;
+  std::vector<std::uint8_t> reach;
+
+  // r10: the passage radius above which a body sweeps less than 90 % of what the smallest
+  // body (kMinBody) sweeps of the component. First the radius at which the body and V_max keep
+  // their values: if a body that wide still sweeps that much, the passages need no fitting.
+  constexpr double kMinBody = 0.05;
+  const double body0 = s.uvs.bodyRadius;
+  const double needed = std::max(2.0 * body0, body0 + 4.0 * tau * s.uvs.maxSpeed);
+  double r10 = needed;
+  if (sv.sweptShare(needed, reach) < 0.9) {  // else at least 90 % of what any body sweeps
+    const double reference = sv.sweptShare(kMinBody, reach);
+    if (reference < 0.5) {
+      std::string msg = "world.map";
+      if (!s.world.map.empty()) {
+        msg += ": ";
+        msg += mapping::quoteValue(s.world.map, 200);
+      }
+      msg += ": no usable free space: a body of ";
+      msg += num(kMinBody);
+      msg += " m sweeps only ";
+      msg += num(std::round(100.0 * reference));
+      msg += "% of its largest free component (";
+      msg += num(static_cast<double>(sv.componentSize) * l.h * l.h * l.h);
+      msg += " m^3; free only along single rays?); merge more scans into the map, or run with --unknown free";
+      throw std::invalid_argument(msg);
+    }
+    if (sv.sweptShare(needed, reach) < 0.9 * reference) {
+      double lo = kMinBody, hi = needed;
+      for (int it = 0; it < 10; ++it) {
+        const double mid = 0.5 * (lo + hi);
+        (sv.sweptShare(mid, reach) >= 0.9 * reference ? lo : hi) = mid;
+      }
+      r10 = lo;
+    }
+  }
+  // Body: half the narrow passages is body, half the gap the potentials work in.
+  double body = s.uvs.bodyRadius;
+  if (bodyDefault && 2.0 * body > r10) {
+    body = roundDown(0.5 * r10, 0.01);
+    const double least = std::max(0.02, 0.25 * env.resolution());
+    if (body < least)
+      throw std::invalid_argument(
+          "uvs.body_radius_m: expected a body that fits the map's passages: 90% of its free "
+          "space is swept only by bodies up to " +
+          num(2.0 * r10) + " m wide, too narrow for a body of " + num(least) + " m at its resolution " +
+          num(env.resolution()) + " m");
+    decide("uvs.body_radius_m", num(s.uvs.bodyRadius), num(body),
+           "90% of the free space is swept only by bodies up to " + num(2.0 * body) +
+               " m wide; half a passage is body, half the gap the potentials steer in");
+    s.uvs.bodyRadius = body;
+  }
+  // The extent of the free space decides the scale of every distance (100 m: the paper's).
+  int lo[3] = {l.nx, l.ny, l.nz}, hi[3] = {0, 0, 0};
+  const auto nx = static_cast<std::size_t>(l.nx), ny = static_cast<std::size_t>(l.ny);
+  for (std::size_t c = 0; c < l.size(); ++c) {
+    if (sv.component[c] == 0) continue;
+    const int ijk[3] = {static_cast<int>(c % nx), static_cast<int>((c / nx) % ny), static_cast<int>(c / (nx * ny))};
+    for (int a = 0; a < 3; ++a) {
+      lo[a] = std::min(lo[a], ijk[a]);
+      hi[a] = std::max(hi[a], ijk[a] + 1);
+    }
+  }
+  // A side the component spans from lattice end to lattice end is the box's whole side.
+  const Vec3 boxSize = env.bounds().size();
+  const int dims[3] = {l.nx, l.ny, l.nz};
+  double extent = 0.0;
+  for (int a = 0; a < 3; ++a)
+    extent = std::max(extent, lo[a] == 0 && hi[a] == dims[a] ? boxSize[a] : l.h * (hi[a] - lo[a]));
+  const double k = std::min(1.0, extent / 100.0);
+  const std::string scaleWhy = "the free space spans " + num(extent) + " m, the paper's world 100 m";
+
+  // Where the body's centre can go, and how free it is there.
+  (void)sv.sweptShare(body, reach);
+  std::vector<float> rhos;
+  for (std::size_t c = 0; c < l.size(); ++c)
+    if (reach[c] != 0) rhos.push_back(l.rho[c]);
+  if (rhos.empty()) return;  // the body check that follows says what would work
+  std::nth_element(rhos.begin(), rhos.begin() + static_cast<std::ptrdiff_t>(rhos.size() / 2), rhos.end());
+  const double median = rhos[rhos.size() / 2];
+  if (s.world.placementClearance == defaults.world.placementClearance) {
+    const double pc = roundDown(std::clamp(median - body, 0.0, defaults.world.placementClearance), 0.05);
+    if (pc < s.world.placementClearance) {
+      decide("world.placement_clearance_m", num(s.world.placementClearance), num(pc),
+             "half the points the body reaches are at most " + num(median) + " m from obstacles and walls");
+      s.world.placementClearance = pc;
+    }
+  }
+  auto fit = [&](double& value, double fallback, const std::string& key, double fitted, const std::string& why) {
+    if (value != fallback || !(fitted < value)) return;
+    decide(key, num(value), num(fitted), why);
+    value = fitted;
+  };
+  fit(s.uvs.startSpacing, defaults.uvs.startSpacing, "uvs.start_spacing_m", roundDown(2.5 * body, 0.01),
+      "two and a half body radii: a quarter body of gap between neighbours at the start");
+  const double spacing = s.uvs.startSpacing;
+  if (k < 1.0) {
+    VmcsOptions& w = s.options<VmcsOptions>();
+    vo = &w;
+    if (w.collisionRangeFraction == 0.0)
+      fit(w.potentials.collisionRange, vd.potentials.collisionRange, "vmcs.collision_range_m",
+          std::max(roundDown(k * vd.potentials.collisionRange, 0.05), 2.0 * spacing), scaleWhy);
+    fit(s.network.commRange, defaults.network.commRange, "network.range_m",
+        std::max(roundDown(k * defaults.network.commRange, 0.05), 2.0 * w.potentials.collisionRange), scaleWhy);
+    fit(w.potentials.missionRange, vd.potentials.missionRange, "vmcs.mission_range_m",
+        std::max(roundDown(k * vd.potentials.missionRange, 0.05), extent), scaleWhy);
+    fit(s.mission.pickupDistance, defaults.mission.pickupDistance, "mission.pickup_distance_m",
+        std::max(roundDown(k * defaults.mission.pickupDistance, 0.05), spacing), scaleWhy);
+    fit(s.mission.stationDistance, defaults.mission.stationDistance, "mission.station_distance_m",
+        std::max(roundDown(k * defaults.mission.stationDistance, 0.05), spacing), scaleWhy);
+    fit(s.uvs.startRadius, defaults.uvs.startRadius, "uvs.start_radius_m",
+        std::max(roundDown(k * defaults.uvs.startRadius, 0.05), 4.0 * spacing), scaleWhy);
+  }
+  // V_max: a step covers at most a quarter of the gap in the narrow passages, and the obstacle
+  // horizon (D_o = r + t_o V_max, capped at D_c) must cover t_o of flight.
+  if (speedDefault) {
+    double v = 0.25 * (r10 - body) / tau;
+    std::string why = "a " + num(tau) + " s step covers at most a quarter of the " + num(r10 - body) +
+                      " m gap in the narrow passages";
+    const double range =
+        std::min(vo->potentials.collisionRange, s.sensor.range > 0.0 ? s.sensor.range : vo->potentials.collisionRange);
+    if (vo->obstacleHorizon > 0.0 && (range - body) / vo->obstacleHorizon < v) {
+      v = (range - body) / vo->obstacleHorizon;
+      why = "the obstacle horizon of " + num(vo->obstacleHorizon) + " s must stay within the sensing range " +
+            num(range) + " m";
+    }
+    fit(s.uvs.maxSpeed, defaults.uvs.maxSpeed, "uvs.max_speed_mps", std::max(0.1, niceSpeed(v)), why);
+  }
 }
 }  // namespace
 
@@ -97,6 +452,8 @@ void fitScenarioToWorld(Scenario& s, const mapping::Environment& env) {
       msg += " (occupied); expected a map with free space between its obstacles";
     throw std::invalid_argument(msg);
   }
+
+  scaleToFreeSpace(s, env, decide);
 
   // The UV body must fit somewhere.
   if (s.uvs.bodyRadius >= widest)

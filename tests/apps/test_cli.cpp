@@ -505,7 +505,8 @@ TEST(CliMap, AMapAloneRunsInItsOwnFrameAndTheFittedScenarioIsPrinted) {
   if (fs::exists(real)) {
     const Result rr = run("run --map " + real + " -o " + (d / "real").string());
     ASSERT_EQ(rr.status, 0) << rr.out;
-    EXPECT_NE(rr.out.find("vmcs run: fitted to the map: mission.gateway_m"), std::string::npos) << rr.out;
+    EXPECT_NE(rr.out.find("vmcs run: fitted to the map: uvs.max_speed_mps"), std::string::npos) << rr.out;
+    EXPECT_NE(rr.out.find(" 0 UV-obstacle collisions"), std::string::npos) << rr.out;
     const Result s = run("scenario --map " + real);
     ASSERT_EQ(s.status, 0) << s.out;
     EXPECT_NE(s.out.find("# fitted to the map"), std::string::npos) << s.out;

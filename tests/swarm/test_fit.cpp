@@ -7,11 +7,14 @@
 #include "vmcs/swarm/mission.hpp"
 #include "vmcs/swarm/scenario_io.hpp"
 #include "vmcs/swarm/simulator.hpp"
+#include "vmcs/swarm/vmcs_controller.hpp"
 
 #include <octomap/OcTree.h>
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cmath>
 #include <filesystem>
 
 #include <unistd.h>
@@ -99,7 +102,12 @@ TEST(WorldFrame, PositionsInAMapAreInItsOwnFrame) {
   EXPECT_TRUE(m.environment().bounds().min.isApprox(Vec3(-30, -30, -10)));
   EXPECT_TRUE(m.simulator().gateway().isApprox(Vec3(-2, 3, 1)));
   for (const UvState& u : m.simulator().uvs()) EXPECT_LE((u.position - Vec3(-2, 3, 1)).norm(), s.uvs.startRadius);
-  EXPECT_TRUE(m.scenario().fitted.empty());  // a scenario that fits is left as it is
+  // The user's gateway is kept; what the 60 m map changes is the scale of the paper's
+  // distances (k = 0.6), nothing else.
+  for (const std::string& line : m.scenario().fitted) {
+    const bool scaled = line.find("the free space spans 60 m") != std::string::npos;
+    EXPECT_TRUE(scaled) << line;
+  }
 }
 
 TEST(Fit, TheShippedScenariosFitTheShippedMapsUnchanged) {
@@ -120,13 +128,12 @@ TEST(Fit, TheRealIndoorMapRunsFromTheMapAlone) {
   s.world.map = kRealMap;
   const auto env = makeEnvironment(s);
   ASSERT_FALSE(s.fitted.empty());
-  ASSERT_TRUE(s.mission.gateway.has_value());
-  EXPECT_TRUE(env->isFree(*s.mission.gateway, s.uvs.bodyRadius + s.world.placementClearance));
+  EXPECT_TRUE(env->isFree(s.gatewayPosition(), s.uvs.bodyRadius + s.world.placementClearance));
   EXPECT_LT(2.0 * s.mission.targetMargin, env->bounds().size().minCoeff());
   // The fitted scenario, written and read back, needs no more fitting and gives the same run.
   Scenario again = parseScenario(dumpScenario(s), "scenario.yaml");
   (void)makeEnvironment(again);
-  EXPECT_TRUE(again.fitted.empty());
+  EXPECT_TRUE(again.fitted.empty()) << (again.fitted.empty() ? std::string() : again.fitted.front());
   Scenario fresh;
   fresh.world.map = kRealMap;
   const RunSummary a = runMission(fresh);
@@ -134,6 +141,72 @@ TEST(Fit, TheRealIndoorMapRunsFromTheMapAlone) {
   EXPECT_GT(a.steps, 0);
   EXPECT_EQ(a.steps, b.steps);
   EXPECT_EQ(a.deliveredLoad, b.deliveredLoad);
+}
+
+// Issue 34: a narrow corridor converted from a cloud (tests/data/corridor.bt: 8 cm voxels,
+// 0.45-0.65 m half-width, door frames, negative coordinates; made by design/issue-34/corridor.py
+// and `vmcs map convert --sensor-origin`). At the defaults no UV could be placed, and one that
+// was hit the walls 172 times: the fit scales the body, the speed and the ranges to it.
+TEST(Fit, ANarrowCorridorScalesTheSwarmAndRunsWithoutCollisions) {
+  const std::string corridor = std::string(VMCS_SOURCE_DIR) + "/tests/data/corridor.bt";
+  for (const std::uint64_t seed : {1, 2, 3}) {
+    Scenario s;
+    s.world.map = corridor;
+    s.seed = seed;
+    s.time.timeout = 20.0;
+    Mission m(s);
+    const Scenario& fitted = m.scenario();
+    EXPECT_LT(fitted.uvs.bodyRadius, 0.2);
+    EXPECT_LE(fitted.uvs.maxSpeed, 4.0);
+    EXPECT_LT(fitted.options<VmcsOptions>().potentials.collisionRange, 16.2);
+    auto names = [&](const std::string& key) {
+      return std::any_of(fitted.fitted.begin(), fitted.fitted.end(),
+                         [&](const std::string& line) { return line.rfind(key + ":", 0) == 0; });
+    };
+    EXPECT_TRUE(names("uvs.body_radius_m") && names("uvs.max_speed_mps") && names("vmcs.collision_range_m"));
+    const RunSummary r = m.run();
+    EXPECT_EQ(r.collisions, 0) << "seed " << seed;
+    EXPECT_GT(r.deliveredLoad + r.carriedLoad, 0.0) << "seed " << seed;
+  }
+}
+
+// The README's real map at the defaults collided twice (V_max 20 m/s and a 0.5 m body in a
+// 2 m-high room); fitted it flies without.
+TEST(Fit, TheRealIndoorMapRunsWithoutCollisions) {
+  if (!fs::exists(kRealMap)) GTEST_SKIP() << "real map not found at " << kRealMap;
+  for (const std::uint64_t seed : {1, 2, 3}) {
+    Scenario s;
+    s.world.map = kRealMap;
+    s.seed = seed;
+    s.time.timeout = 30.0;
+    Mission m(s);
+    EXPECT_LT(m.scenario().uvs.maxSpeed, 20.0);
+    EXPECT_EQ(m.run().collisions, 0) << "seed " << seed;
+  }
+}
+
+// One scan converted with its sensor origin is free only along its rays: refused in one line
+// before the run (it used to fail mid-run placing a target).
+TEST(Fit, FreeSpaceOnlyAlongRaysIsRefusedBeforeTheRun) {
+  octomap::OcTree tree(0.1);
+  // Rays of a fan from one origin, 16 beams from -15 to 15 degrees: free cells only along the
+  // rays, the rest unknown (unknown counts as occupied by default).
+  const octomap::point3d origin(0.0F, 0.0F, 0.0F);
+  for (int e = -15; e <= 15; e += 2)
+    for (int a = 0; a < 360; a += 2) {
+      const double az = a * 3.14159265358979 / 180.0, el = e * 3.14159265358979 / 180.0;
+      const double d = 8.0;
+      tree.insertRay(origin, octomap::point3d(static_cast<float>(d * std::cos(el) * std::cos(az)),
+                                              static_cast<float>(d * std::cos(el) * std::sin(az)),
+                                              static_cast<float>(d * std::sin(el))));
+    }
+  const std::string path = ::testing::TempDir() + "/rays.bt";
+  ASSERT_TRUE(tree.writeBinary(path));
+  Scenario s;
+  s.world.map = path;
+  const std::string e = errorOf(s);
+  EXPECT_NE(e.find("no usable free space"), std::string::npos) << e;
+  EXPECT_NE(e.find("--unknown free"), std::string::npos) << e;
 }
 
 TEST(Fit, AValueTheUserSetIsNeverChangedAndRefusedWithWhatWouldWork) {

@@ -1,11 +1,15 @@
 #pragma once
 /// @file
 /// Fitting a scenario to the world it runs in: with a map, `vmcs run --map FILE` must run
-/// without any other input. Values left at their defaults that cannot work in the map
-/// (a gateway inside a wall, a clearance wider than any free space, a target margin
-/// larger than the map) are replaced, each decision written down in Scenario::fitted;
-/// values the user set are never changed, and one that cannot work is refused with the
-/// field, the value and what would work.
+/// without any other input, at a speed and size its passages take. The swarm is first scaled
+/// to the free component it flies in (docs/worlds.md, "A map that loads runs": the body to
+/// half the passage radius r10, V_max so a step covers at most a quarter of the gap, the
+/// paper's distances by the component's extent over 100 m, the placement clearance and start
+/// spacing); then values left at their defaults that cannot work in the map (a gateway inside
+/// a wall, a clearance wider than any free space, a target margin larger than the map) are
+/// replaced. Each decision is written down in Scenario::fitted; values the user set (not equal
+/// to their defaults) are never changed, and one that cannot work is refused with the field,
+/// the value and what would work.
 
 #include "vmcs/mapping/environment.hpp"
 #include "vmcs/swarm/scenario.hpp"
