@@ -9,16 +9,9 @@ process), and the vmcs binary (--vmcs) for the robustness runs and `vmcs sweep -
 
   PYTHONPATH=build/python scripts/calibrate.py {all,study,sensitivity,report,best,check-disjoint} [options]
 """
-import os
 import sys
 
-try:
-    from vmcs.calibration import main
-except ModuleNotFoundError as e:
-    if (e.name or "").split(".")[0] != "vmcs":
-        raise
-    sys.exit(f"{os.path.basename(__file__)}: {e}: put the vmcs package on PYTHONPATH (PYTHONPATH=build/python "
-             "after scripts/setup.sh; rebuild if it lacks the module) or install it (cmake --install build)")
+from vmcs_command import ROOT, run
 
 if __name__ == "__main__":
-    sys.exit(main(root=os.path.dirname(os.path.dirname(os.path.abspath(__file__))), prog="scripts/calibrate.py"))
+    sys.exit(run("vmcs.calibration", root=ROOT))

@@ -9,16 +9,9 @@ build), with its compiled extension (the sweeps run in this process), and the vm
 
   PYTHONPATH=build/python scripts/calibrate_beyond.py [--study NAME] [--vmcs build/bin/vmcs] [--work DIR] [--reuse]
 """
-import os
 import sys
 
-try:
-    from vmcs.calibration import beyond_main
-except ModuleNotFoundError as e:
-    if (e.name or "").split(".")[0] != "vmcs":
-        raise
-    sys.exit(f"{os.path.basename(__file__)}: {e}: put the vmcs package on PYTHONPATH (PYTHONPATH=build/python "
-             "after scripts/setup.sh; rebuild if it lacks the module) or install it (cmake --install build)")
+from vmcs_command import ROOT, run
 
 if __name__ == "__main__":
-    sys.exit(beyond_main(root=os.path.dirname(os.path.dirname(os.path.abspath(__file__))), prog="scripts/calibrate_beyond.py"))
+    sys.exit(run("vmcs.calibration", "beyond_main", root=ROOT))

@@ -8,16 +8,9 @@ build); not its compiled extension (scripts/reproduce.sh runs it from the source
 
   PYTHONPATH=build/python scripts/plot_results.py --data DATA --out OUT [--wall-s S] [--title-note TEXT]
 """
-import os
 import sys
 
-try:
-    from vmcs.report import main
-except ModuleNotFoundError as e:
-    if (e.name or "").split(".")[0] != "vmcs":
-        raise
-    sys.exit(f"{os.path.basename(__file__)}: {e}: put the vmcs package on PYTHONPATH (PYTHONPATH=build/python "
-             "after scripts/setup.sh; rebuild if it lacks the module) or install it (cmake --install build)")
+from vmcs_command import run
 
 if __name__ == "__main__":
-    sys.exit(main(prog="scripts/plot_results.py"))
+    sys.exit(run("vmcs.report"))

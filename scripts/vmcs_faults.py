@@ -7,16 +7,9 @@ package on PYTHONPATH (PYTHONPATH=build/python after scripts/setup.sh) or instal
 
   PYTHONPATH=build/python scripts/vmcs_faults.py DATA
 """
-import os
 import sys
 
-try:
-    from vmcs.faults import main
-except ModuleNotFoundError as e:
-    if (e.name or "").split(".")[0] != "vmcs":
-        raise
-    sys.exit(f"{os.path.basename(__file__)}: {e}: put the vmcs package on PYTHONPATH (PYTHONPATH=build/python "
-             "after scripts/setup.sh; rebuild if it lacks the module) or install it (cmake --install build)")
+from vmcs_command import run
 
 if __name__ == "__main__":
-    sys.exit(main(prog="scripts/vmcs_faults.py"))
+    sys.exit(run("vmcs.faults"))

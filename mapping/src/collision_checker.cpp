@@ -1,5 +1,7 @@
 #include "vmcs/mapping/collision_checker.hpp"
 
+#include <algorithm>
+
 #include <fcl/fcl.h>
 #include <octomap/OcTree.h>
 
@@ -48,6 +50,26 @@ bool CollisionChecker::collides(const Vec3& p) {
   fcl::CollisionResult<double> result;
   fcl::collide(impl_->sphereObject.get(), impl_->treeObject.get(), request, result);
   return result.isCollision();
+}
+
+bool CollisionChecker::collidesAlong(const Vec3& a, const Vec3& b) {
+  const Vec3 d = b - a;
+  const double length = d.norm();
+  const double fine = 0.25 * std::min(radius_, world_.resolution());
+  if (length <= fine) return collides(b);
+  double s = 0.0;
+  while (s < length) {
+    const Vec3 p = a + (s / length) * d;
+    const bool insideGrid = (p.array() >= gridInner_.min.array()).all() && (p.array() <= gridInner_.max.array()).all();
+    const double free = insideGrid ? world_.clearanceLowerBound(p) - radius_ : 0.0;
+    if (free > fine) {
+      s += free;  // nothing lies within free of the body here
+      continue;
+    }
+    if (collides(p)) return true;
+    s += fine;
+  }
+  return collides(b);
 }
 
 }  // namespace vmcs::mapping

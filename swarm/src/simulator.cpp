@@ -4,6 +4,7 @@
 #include <chrono>
 #include <cmath>
 #include <ctime>
+#include <random>
 #include <sstream>
 #include <stdexcept>
 
@@ -113,9 +114,21 @@ void Simulator::placeUvs() {
   const double r = scenario_.uvs.startRadius;
   const double body = scenario_.uvs.bodyRadius + scenario_.world.placementClearance;
   const double spacing2 = scenario_.uvs.startSpacing * scenario_.uvs.startSpacing;
+  auto spaced = [&](std::size_t i, const Vec3& p) {
+    for (std::size_t j = 0; j < i; ++j)
+      if ((uvs_[j].position - p).squaredNorm() < spacing2) return false;
+    return true;
+  };
+  // Where random draws in the ball fail (a map whose free space with room is a small share of
+  // it: a corridor, a room under a low ceiling), the remaining UVs are placed on the points of a
+  // lattice over the ball that have room, in an order drawn from the same stream. Runs whose
+  // draws succeed never get here, so they place as they always did.
+  std::vector<Vec3> lattice;
+  std::size_t next = 0;
+  bool fallback = false;
   for (std::size_t i = 0; i < uvs_.size(); ++i) {
     bool placed = false;
-    for (int attempt = 0; attempt < kMaxPlacementTries && !placed; ++attempt) {
+    for (int attempt = 0; attempt < kMaxPlacementTries && !placed && !fallback; ++attempt) {
       // One draw per statement: the order of a function's arguments is unspecified (GCC evaluates
       // them right to left, clang left to right), so Vec3(u(rng), u(rng), u(rng)) gave each
       // compiler other positions. z, y, x is the order GCC used, kept so results stay the same.
@@ -125,18 +138,43 @@ void Simulator::placeUvs() {
       const Vec3 offset(ox, oy, oz);
       if (offset.squaredNorm() > 1.0) continue;  // uniform in the ball by rejection
       const Vec3 p = gateway_ + r * offset;
-      if (!env_.isFree(p, body)) continue;
-      bool clear = true;
-      for (std::size_t j = 0; j < i && clear; ++j) clear = (uvs_[j].position - p).squaredNorm() >= spacing2;
-      if (!clear) continue;
+      if (!env_.isFree(p, body) || !spaced(i, p)) continue;
       uvs_[i].position = p;
+      placed = true;
+    }
+    if (!placed && !fallback) {
+      fallback = true;
+      // The lattice spans the ball's cube within the world box, at the map's resolution or
+      // coarser so that it has at most about 200 000 points.
+      const Vec3 lo = (gateway_ - Vec3::Constant(r)).cwiseMax(box_.min);
+      const Vec3 hi = (gateway_ + Vec3::Constant(r)).cwiseMin(box_.max);
+      const Vec3 size = (hi - lo).cwiseMax(Vec3::Zero());
+      const double h = std::max({env_.resolution(), std::cbrt(size.prod() / 2e5), 1e-3});
+      const Eigen::Vector3i n = (size / h).array().floor().cast<int>();
+      for (int z = 0; z <= n.z(); ++z)
+        for (int y = 0; y <= n.y(); ++y)
+          for (int x = 0; x <= n.x(); ++x) {
+            const Vec3 p = lo + h * Vec3(x, y, z);
+            if ((p - gateway_).squaredNorm() <= r * r && env_.isFree(p, body)) lattice.push_back(p);
+          }
+      for (std::size_t k = lattice.size(); k > 1; --k) {  // Fisher-Yates with the placement stream
+        std::uniform_int_distribution<std::size_t> pick(0, k - 1);
+        std::swap(lattice[k - 1], lattice[pick(rng)]);
+      }
+    }
+    for (; !placed && next < lattice.size(); ++next) {
+      if (!spaced(i, lattice[next])) continue;
+      uvs_[i].position = lattice[next];
       placed = true;
     }
     if (!placed) {
       throw std::invalid_argument(
           "uvs.start_radius_m: expected room for " + std::to_string(uvs_.size()) +
           " UVs spaced uvs.start_spacing_m apart, world.placement_clearance_m from obstacles, within " +
-          mapping::formatNumber(r) + " m of the gateway; could not place UV " + std::to_string(i));
+          mapping::formatNumber(r) + " m of the gateway; could not place UV " + std::to_string(i) + " (" +
+          std::to_string(lattice.size()) +
+          " points with room in the ball; fewer UVs, a smaller "
+          "uvs.start_spacing_m or world.placement_clearance_m, or a larger uvs.start_radius_m would help)");
     }
   }
 }
@@ -314,11 +352,12 @@ void Simulator::finishStep() {
     uvs_[i].velocity = (after - before) / dt;
     uvs_[i].distanceFlown += (after - before).norm();
     uvs_[i].position = after;
+    // Real collisions of the body anywhere on its straight move (FCL against the octree in a
+    // map, by conservative advancement; the box in open space).
+    colliding_[i] = bodyChecker_->collidesAlong(before, after);
   }
 
   const double tAfter = static_cast<double>(stepIndex_ + 1) * dt;
-  // Real collisions of the bodies (FCL against the octree in a map; the box in open space).
-  for (std::size_t i = 0; i < n; ++i) colliding_[i] = bodyChecker_->collides(uvs_[i].position);
   transferLoads(tAfter);
   for (StepObserver* o : metrics_->observers()) o->onStepped(*this, tAfter);
   for (StepObserver* o : observers_) o->onStepped(*this, tAfter);

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <random>
 #include <stdexcept>
 #include <string>
@@ -44,7 +45,30 @@ TargetState TargetField::draw(double t) {
       return tg;
     }
   }
-  throw std::runtime_error("could not place target " + std::to_string(tg.id) + " in free space");
+  // Free space with room is a small share of the box (a corridor, a room under a low ceiling):
+  // the target goes to a point of a lattice over the box with room, drawn from the same stream.
+  // Runs whose draws succeed never get here.
+  if (!latticeBuilt_) {
+    latticeBuilt_ = true;
+    const Vec3 size = (hi - lo).cwiseMax(Vec3::Zero());
+    const double h = std::max({env_.resolution(), std::cbrt(size.prod() / 1e6), 1e-3});
+    const int nx = static_cast<int>(std::floor(size.x() / h)), ny = static_cast<int>(std::floor(size.y() / h)),
+              nz = static_cast<int>(std::floor(size.z() / h));
+    for (int k = 0; k <= nz; ++k)
+      for (int j = 0; j <= ny; ++j)
+        for (int i = 0; i <= nx; ++i) {
+          const Vec3 p = lo + h * Vec3(i, j, k);
+          if (env_.isFree(p, keepOut_)) lattice_.push_back(p);
+        }
+  }
+  if (lattice_.empty())
+    throw std::runtime_error("could not place target " + std::to_string(tg.id) +
+                             " in free space: no point of the world box with room (mission.target_margin_m inside "
+                             "the box, uvs.body_radius_m + world.placement_clearance_m from obstacles)");
+  std::uniform_int_distribution<std::size_t> pick(0, lattice_.size() - 1);
+  tg.position = lattice_[pick(rng_)];
+  tg.initialLoad = tg.remaining = load(rng_);
+  return tg;
 }
 
 void TargetField::spawnDue(double t) {

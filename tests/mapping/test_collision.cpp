@@ -6,6 +6,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cmath>
 #include <limits>
 #include <random>
 #include <vector>
@@ -120,4 +121,49 @@ TEST(Collision, AnswersExactlyAsFclAloneNearClutter) {
     fcl += c.fclQueries();
   }
   EXPECT_LT(fcl, 3 * 3000);  // the broad phase decided some
+}
+
+// A body that crosses an obstacle between two step ends collides (issue 34: at 20 m/s a 0.2 m
+// step passes a thin wall that neither end touches); the oracle is collides() at points 1 mm
+// apart along the move.
+TEST(Collision, AMoveThroughAnObstacleCollidesEvenWhenNeitherEndDoes) {
+  const OccupancyWorld w(vmcs::testing::blockWorld(false), UnknownPolicy::Occupied, "block");
+  const double r = 0.2;
+  CollisionChecker c(w, r);
+  CollisionChecker oracle(w, r);
+  // Straight through the block's 2 m: both ends are free, the move is not.
+  EXPECT_FALSE(c.collides(Vec3(3.5, 5, 2)));
+  EXPECT_FALSE(c.collides(Vec3(6.5, 5, 2)));
+  EXPECT_TRUE(c.collidesAlong(Vec3(3.5, 5, 2), Vec3(6.5, 5, 2)));
+  // Random moves near the block agree with the dense oracle to within the walk's sampling: a
+  // move that touches the block at all (dense at r) may be reported, one that overlaps it by
+  // more than 2 mm (dense at r - 2 mm) must be.
+  CollisionChecker inner(w, r - 0.002);
+  std::mt19937_64 rng(3);
+  std::uniform_real_distribution<double> u(2.5, 7.5), step(-1.5, 1.5);
+  int crossings = 0;
+  auto dense = [](CollisionChecker& o, const Vec3& a, const Vec3& b) {
+    const int samples = static_cast<int>(std::ceil((b - a).norm() / 0.001));
+    for (int s = 0; s <= samples; ++s)
+      if (o.collides(a + (b - a) * (static_cast<double>(s) / samples))) return true;
+    return false;
+  };
+  for (int k = 0; k < 400; ++k) {
+    const Vec3 a(u(rng), u(rng), 1.0 + 0.5 * (u(rng) - 2.5));
+    const Vec3 b = a + Vec3(step(rng), step(rng), 0.2 * step(rng));
+    const bool touches = dense(oracle, a, b), overlaps = dense(inner, a, b);
+    const bool swept = c.collidesAlong(a, b);
+    crossings += overlaps && !oracle.collides(b);
+    if (overlaps) {
+      EXPECT_TRUE(swept) << a.transpose() << " -> " << b.transpose();
+    }
+    if (!touches) {
+      EXPECT_FALSE(swept) << a.transpose() << " -> " << b.transpose();
+    }
+  }
+  EXPECT_GT(crossings, 5);  // the case the end-point check missed is exercised
+  // A move that stays put, or stays in free space, costs no narrow phase.
+  CollisionChecker quiet(w, r);
+  EXPECT_FALSE(quiet.collidesAlong(Vec3(1, 1, 1), Vec3(1.1, 1, 1)));
+  EXPECT_EQ(quiet.fclQueries(), 0);
 }

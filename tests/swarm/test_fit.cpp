@@ -209,6 +209,29 @@ TEST(Fit, FreeSpaceOnlyAlongRaysIsRefusedBeforeTheRun) {
   EXPECT_NE(e.find("--unknown free"), std::string::npos) << e;
 }
 
+// Random draws in the start ball fail where the free space with room is a tiny share of it
+// (here a start radius far larger than the map); the UVs then take lattice points with room,
+// spaced as asked, and every one is placed. Targets likewise, with a margin that leaves a thin
+// slab of the box.
+TEST(Fit, UvsAndTargetsArePlacedWhereRandomDrawsRarelyFindRoom) {
+  const auto w = std::make_shared<OccupancyWorld>(vmcs::testing::blockWorld(false), UnknownPolicy::Occupied, "block");
+  Scenario s;
+  s.setBox(w->bounds());
+  s.world.placementClearance = 0.2;
+  s.mission.targetMargin = 0.5;
+  s.uvs.startRadius = 500.0;  // the 10 x 10 x 6 m map is a millionth of the ball
+  s.mission.gateway = Vec3(2, 2, 2);
+  Mission m(s, w);
+  const auto& uvs = m.simulator().uvs();
+  for (std::size_t i = 0; i < uvs.size(); ++i) {
+    EXPECT_TRUE(m.environment().isFree(uvs[i].position, s.uvs.bodyRadius + s.world.placementClearance)) << i;
+    for (std::size_t j = 0; j < i; ++j) EXPECT_GE((uvs[i].position - uvs[j].position).norm(), s.uvs.startSpacing);
+  }
+  // The same again: placement depends on the seed only.
+  Mission again(s, w);
+  for (std::size_t i = 0; i < uvs.size(); ++i) EXPECT_EQ(again.simulator().uvs()[i].position, uvs[i].position);
+}
+
 TEST(Fit, AValueTheUserSetIsNeverChangedAndRefusedWithWhatWouldWork) {
   if (!fs::exists(kRealMap)) GTEST_SKIP() << "real map not found at " << kRealMap;
   Scenario s;

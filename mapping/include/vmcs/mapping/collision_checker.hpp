@@ -27,6 +27,11 @@ class CollisionChecker final : public BodyChecker {
 
   /// Whether the sphere centred at @p p (m) collides with an obstacle.
   [[nodiscard]] bool collides(const Vec3& p) override;
+  /// The move from @p a to @p b by conservative advancement: the body moves as far as the
+  /// clearance field guarantees free; where that is less than a quarter of min(radius,
+  /// resolution), the sphere is checked there (collides()) and the walk goes on by that much.
+  /// A body that crosses a wall thinner than its step between two step ends collides.
+  [[nodiscard]] bool collidesAlong(const Vec3& a, const Vec3& b) override;
   /// Number of narrow-phase FCL queries run so far.
   [[nodiscard]] long long fclQueries() const { return fclQueries_; }
 

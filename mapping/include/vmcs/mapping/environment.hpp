@@ -73,6 +73,10 @@ class BodyChecker {
   virtual ~BodyChecker() = default;
   /// Whether the body centred at @p p (m) collides with an obstacle.
   [[nodiscard]] virtual bool collides(const Vec3& p) = 0;
+  /// Whether the body touches an obstacle anywhere on its straight move from @p a to @p b
+  /// (m), both ends included. Default: collides(@p b), exact where the free space is convex
+  /// (open space: the box, which holds every start).
+  [[nodiscard]] virtual bool collidesAlong(const Vec3& /*a*/, const Vec3& b) { return collides(b); }
 };
 
 /// The world a mission runs in.

@@ -67,6 +67,8 @@ class TargetField {
   std::vector<TargetBroadcast> heard_;    // per-UV heard targets (finite broadcast range)
   std::vector<std::size_t> heardOffset_;
   std::vector<std::pair<int, double>> scratch_;
+  std::vector<Vec3> lattice_;  // points with room, for when random draws fail (built at the first)
+  bool latticeBuilt_ = false;
 };
 
 }  // namespace vmcs::swarm
