@@ -205,12 +205,13 @@ def _scenario_to_dict(self) -> dict:
 def _scenario_save(self, path) -> None:
     """Writes the scenario as YAML (``to_yaml()``), all or nothing; ``vmcs run FILE`` runs it
     from any folder: a relative ``world.map`` (relative to the working directory, as this
-    object holds it) is written as an absolute path."""
+    object holds it) is written as an absolute path, and so is ``world.sensing_prior``."""
     out = self
-    m = self.get("world.map")
-    if m and not _os.path.isabs(m):
-        out = self.copy()
-        out.set("world.map", _os.path.abspath(m))
+    for key in ("world.map", "world.sensing_prior"):
+        m = out.get(key)
+        if m and not _os.path.isabs(m):
+            out = out.copy() if out is self else out
+            out.set(key, _os.path.abspath(m))
     tmp = f"{_os.fspath(path)}.tmp-{_os.getpid()}"
     with open(tmp, "w", encoding="utf-8") as f:
         f.write(out.to_yaml())

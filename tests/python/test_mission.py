@@ -203,3 +203,16 @@ def test_huge_integers_and_odd_scheme_names_get_messages_not_pybind_errors():
         vmcs.register_scheme("../x\0y", vmcs.Agent)
     with pytest.raises(ValueError, match="sweep: threads"):
         vmcs.sweep("none.yaml", "out.jsonl", threads=2**65)
+
+
+def test_a_saved_scenario_names_its_files_by_absolute_path(source, tmp_path, monkeypatch):
+    # Relative paths in a scenario file are read relative to the file's folder, so save() writes
+    # the map and the sensing prior (given relative to the working directory) absolute.
+    monkeypatch.chdir(source)
+    s = vmcs.Scenario()
+    s.set("world.map", "maps/forest.bt")
+    s.set("world.sensing_prior", "maps/forest.bt")
+    s.save(tmp_path / "s.yaml")
+    t = vmcs.Scenario.load(str(tmp_path / "s.yaml"))
+    assert t.get("world.map") == str(source / "maps/forest.bt")
+    assert t.get("world.sensing_prior") == str(source / "maps/forest.bt")
