@@ -11,7 +11,7 @@
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 cd "$root"
-sources() { git ls-files "$@" | grep -v node_modules; }
+sources() { git ls-files --cached --others --exclude-standard "$@" | grep -v node_modules; }  # new files too
 case "${1:-}" in
   format)
     if [[ "${2:-}" == "--fix" ]]; then

@@ -1,5 +1,7 @@
 #include "vmcs/mapping/occupancy_world.hpp"
 
+#include "vmcs/mapping/distance_transform.hpp"
+
 #include "vmcs/mapping/input_file.hpp"
 
 #include <octomap/OcTree.h>
@@ -351,61 +353,6 @@ void OccupancyWorld::buildGrid(std::uint64_t maxGridBytes, const std::optional<A
 
 bool OccupancyWorld::blockedCell(int i, int j, int k) const { return blocked_[index(i, j, k)] != 0; }
 
-namespace {
-/// Squared 1D distance transform (Felzenszwalb & Huttenlocher 2012) of f into d. The
-/// parabola intersections are computed in double: q*q in float is inexact past 4096 cells,
-/// enough to pick the wrong parabola on long axes (a review's analysis; not reproduced in
-/// a 1D test), and the collision broad phase trusts the field to within its stated error.
-void edt1d(const std::vector<float>& f, std::vector<float>& d, std::vector<int>& v, std::vector<double>& z) {
-  const int n = static_cast<int>(f.size());
-  constexpr float inf = std::numeric_limits<float>::infinity();
-  constexpr double dinf = std::numeric_limits<double>::infinity();
-  int k = 0;
-  v[0] = 0;
-  z[0] = -dinf;
-  z[1] = dinf;
-  for (int q = 1; q < n; ++q) {
-    if (f[static_cast<std::size_t>(q)] == inf) continue;
-    while (true) {
-      const int p = v[static_cast<std::size_t>(k)];
-      if (f[static_cast<std::size_t>(p)] == inf) {
-        v[static_cast<std::size_t>(k)] = q;
-        z[static_cast<std::size_t>(k)] = -dinf;
-        z[static_cast<std::size_t>(k) + 1] = dinf;
-        break;
-      }
-      const double fq = static_cast<double>(f[static_cast<std::size_t>(q)]);
-      const double fp = static_cast<double>(f[static_cast<std::size_t>(p)]);
-      const double s = ((fq + static_cast<double>(q) * q) - (fp + static_cast<double>(p) * p)) / (2.0 * (q - p));
-      if (s <= z[static_cast<std::size_t>(k)] && k > 0) {
-        --k;
-        continue;
-      }
-      if (s <= z[static_cast<std::size_t>(k)]) {  // k == 0: q dominates from -inf
-        v[0] = q;
-        z[1] = dinf;
-        break;
-      }
-      ++k;
-      v[static_cast<std::size_t>(k)] = q;
-      z[static_cast<std::size_t>(k)] = s;
-      z[static_cast<std::size_t>(k) + 1] = dinf;
-      break;
-    }
-  }
-  k = 0;
-  for (int q = 0; q < n; ++q) {
-    while (z[static_cast<std::size_t>(k) + 1] < static_cast<double>(q)) ++k;
-    const int p = v[static_cast<std::size_t>(k)];
-    const double dq = static_cast<double>(q - p);
-    d[static_cast<std::size_t>(q)] =
-        f[static_cast<std::size_t>(p)] == inf
-            ? inf
-            : static_cast<float>(dq * dq + static_cast<double>(f[static_cast<std::size_t>(p)]));
-  }
-}
-}  // namespace
-
 void OccupancyWorld::buildClearance() {
   constexpr float inf = std::numeric_limits<float>::infinity();
   clearance_.assign(cells_.size(), inf);
@@ -416,35 +363,7 @@ void OccupancyWorld::buildClearance() {
       blocked_[c] = 1;  // the policy folded in once, so the ray walk tests one byte
     }
   }
-  const int dims[3] = {nx_, ny_, nz_};
-  const int maxDim = std::max({nx_, ny_, nz_});
-  std::vector<float> f(static_cast<std::size_t>(maxDim)), d(static_cast<std::size_t>(maxDim));
-  std::vector<double> z(static_cast<std::size_t>(maxDim) + 1);
-  std::vector<int> v(static_cast<std::size_t>(maxDim));
-  for (int axis = 0; axis < 3; ++axis) {
-    const int n = dims[axis];
-    f.resize(static_cast<std::size_t>(n));
-    d.resize(static_cast<std::size_t>(n));
-    v.resize(static_cast<std::size_t>(n));
-    z.resize(static_cast<std::size_t>(n) + 1);
-    const int a1 = (axis + 1) % 3, a2 = (axis + 2) % 3;
-    for (int u = 0; u < dims[a1]; ++u) {
-      for (int w = 0; w < dims[a2]; ++w) {
-        int ijk[3];
-        ijk[a1] = u;
-        ijk[a2] = w;
-        for (int q = 0; q < n; ++q) {
-          ijk[axis] = q;
-          f[static_cast<std::size_t>(q)] = clearance_[index(ijk[0], ijk[1], ijk[2])];
-        }
-        edt1d(f, d, v, z);
-        for (int q = 0; q < n; ++q) {
-          ijk[axis] = q;
-          clearance_[index(ijk[0], ijk[1], ijk[2])] = d[static_cast<std::size_t>(q)];
-        }
-      }
-    }
-  }
+  squaredDistanceTransform(clearance_, nx_, ny_, nz_);
   // Squared centre-to-centre cell distance -> metres to the nearest blocking cell's surface.
   for (float& c : clearance_) {
     c = c == inf ? inf : std::max(0.0f, (std::sqrt(c) - 0.5f) * static_cast<float>(res_));

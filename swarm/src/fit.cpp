@@ -1,5 +1,6 @@
 #include "vmcs/swarm/fit.hpp"
 
+#include "vmcs/mapping/distance_transform.hpp"
 #include "vmcs/swarm/vmcs_controller.hpp"
 
 #include <algorithm>
@@ -22,6 +23,16 @@ double wallDistance(const mapping::Aabb& box, const Vec3& p) {
   return std::min((p - box.min).minCoeff(), (box.max - p).minCoeff());
 }
 
+/// "world.map", with the map's file name when it has one: how the fit's refusals of a map start.
+std::string mapField(const Scenario& s) {
+  std::string field = "world.map";
+  if (!s.world.map.empty()) {
+    field += ": ";
+    field += mapping::quoteValue(s.world.map, 200);
+  }
+  return field;
+}
+
 /// @p v rounded down to a "nice" step (a few significant digits for a file a user reads).
 double roundDown(double v, double step) { return std::floor(v / step + 1e-9) * step; }
 
@@ -33,8 +44,14 @@ struct Sample {
 
 constexpr double kMaxSamples = 4e6;
 
+/// A lattice's step (m) and points per axis.
+struct Shape {
+  double h = 0.0;
+  int nx = 0, ny = 0, nz = 0;
+};
+
 template <class F>
-double forEachSample(const mapping::Environment& env, F f, double maxSamples = kMaxSamples) {
+Shape forEachSample(const mapping::Environment& env, F f, double maxSamples = kMaxSamples) {
   const mapping::Aabb box = env.bounds();
   const Vec3 size = box.size();
   double h = env.resolution() > 0.0 ? env.resolution() : std::cbrt(size.prod() / 1e5);
@@ -51,14 +68,12 @@ double forEachSample(const mapping::Environment& env, F f, double maxSamples = k
         // The clearance field is exact to within one cell: keep that much in hand.
         f(Sample{p, std::min(env.clearance(p) - env.resolution(), wallDistance(box, p))});
       }
-  return h;
+  return {h, nx, ny, nz};
 }
 
 /// The free space's lattice (forEachSample's points, index (k ny + j) nx + i): each point's
 /// free radius rho and whether its cell is free.
-struct Lattice {
-  double h = 0.0;
-  int nx = 0, ny = 0, nz = 0;
+struct Lattice : Shape {
   std::vector<float> rho;
   std::vector<std::uint8_t> free;
   [[nodiscard]] std::size_t size() const { return rho.size(); }
@@ -70,19 +85,28 @@ constexpr double kMaxSurveySamples = 1e6;
 
 Lattice sampleLattice(const mapping::Environment& env) {
   Lattice l;
-  const mapping::Aabb box = env.bounds();
-  l.h = forEachSample(
+  static_cast<Shape&>(l) = forEachSample(
       env,
       [&](const Sample& s) {
         l.rho.push_back(static_cast<float>(s.free));
         l.free.push_back(env.clearance(s.p) > 0.0 ? 1 : 0);
       },
       kMaxSurveySamples);
-  const Vec3 size = box.size();
-  l.nx = std::max(1, static_cast<int>(std::floor(size.x() / l.h)));
-  l.ny = std::max(1, static_cast<int>(std::floor(size.y() / l.h)));
-  l.nz = std::max(1, static_cast<int>(std::floor(size.z() / l.h)));
   return l;
+}
+
+/// Calls @p f with each of the up to six lattice neighbours of point @p c.
+template <class F>
+void forEachNeighbour(const Lattice& l, std::size_t c, F f) {
+  const auto nx = static_cast<std::size_t>(l.nx), ny = static_cast<std::size_t>(l.ny),
+             nz = static_cast<std::size_t>(l.nz);
+  const std::size_t i = c % nx, j = (c / nx) % ny, k = c / (nx * ny);
+  if (i > 0) f(c - 1);
+  if (i + 1 < nx) f(c + 1);
+  if (j > 0) f(c - nx);
+  if (j + 1 < ny) f(c + nx);
+  if (k > 0) f(c - nx * ny);
+  if (k + 1 < nz) f(c + nx * ny);
 }
 
 /// Marks in @p out the points where @p mask holds that are 6-connected to @p seed; returns
@@ -91,97 +115,17 @@ std::size_t flood(const Lattice& l, const std::vector<std::uint8_t>& mask, std::
                   std::vector<std::uint8_t>& out) {
   out.assign(l.size(), 0);
   if (mask[seed] == 0) return 0;
-  const auto nx = static_cast<std::size_t>(l.nx), nxy = nx * static_cast<std::size_t>(l.ny);
   std::vector<std::size_t> queue{seed};
   out[seed] = 1;
   for (std::size_t q = 0; q < queue.size(); ++q) {
-    const std::size_t c = queue[q];
-    const std::size_t i = c % nx, j = (c / nx) % static_cast<std::size_t>(l.ny), k = c / nxy;
-    auto visit = [&](std::size_t nb) {
+    forEachNeighbour(l, queue[q], [&](std::size_t nb) {
       if (mask[nb] != 0 && out[nb] == 0) {
         out[nb] = 1;
         queue.push_back(nb);
       }
-    };
-    if (i > 0) visit(c - 1);
-    if (i + 1 < nx) visit(c + 1);
-    if (j > 0) visit(c - nx);
-    if (j + 1 < static_cast<std::size_t>(l.ny)) visit(c + nx);
-    if (k > 0) visit(c - nxy);
-    if (k + 1 < static_cast<std::size_t>(l.nz)) visit(c + nxy);
+    });
   }
   return queue.size();
-}
-
-/// Squared Euclidean distance transform along one line (Felzenszwalb and Huttenlocher):
-/// f holds 0 at sites and +inf elsewhere (or earlier passes' values); d gets the result.
-void edtLine(const std::vector<float>& f, std::vector<float>& d, std::vector<int>& v, std::vector<float>& z) {
-  const int n = static_cast<int>(f.size());
-  constexpr float kInf = std::numeric_limits<float>::infinity();
-  int k = -1;
-  for (int q = 0; q < n; ++q) {
-    if (f[static_cast<std::size_t>(q)] == kInf) continue;
-    const auto fq = f[static_cast<std::size_t>(q)] + static_cast<float>(q) * static_cast<float>(q);
-    while (k >= 0) {
-      const int p = v[static_cast<std::size_t>(k)];
-      const float sx = (fq - (f[static_cast<std::size_t>(p)] + static_cast<float>(p) * static_cast<float>(p))) /
-                       (2.0F * static_cast<float>(q - p));
-      if (sx > z[static_cast<std::size_t>(k)]) break;
-      --k;
-    }
-    if (k < 0) {
-      k = 0;
-      v[0] = q;
-      z[0] = -kInf;
-    } else {
-      const int p = v[static_cast<std::size_t>(k)];
-      const float sx = (fq - (f[static_cast<std::size_t>(p)] + static_cast<float>(p) * static_cast<float>(p))) /
-                       (2.0F * static_cast<float>(q - p));
-      ++k;
-      v[static_cast<std::size_t>(k)] = q;
-      z[static_cast<std::size_t>(k)] = sx;
-    }
-    z[static_cast<std::size_t>(k) + 1] = kInf;
-  }
-  if (k < 0) {
-    std::fill(d.begin(), d.end(), kInf);
-    return;
-  }
-  k = 0;
-  for (int q = 0; q < n; ++q) {
-    while (z[static_cast<std::size_t>(k) + 1] < static_cast<float>(q)) ++k;
-    const int p = v[static_cast<std::size_t>(k)];
-    d[static_cast<std::size_t>(q)] = static_cast<float>((q - p) * (q - p)) + f[static_cast<std::size_t>(p)];
-  }
-}
-
-/// Squared distance (in lattice steps) from every point to the nearest point of @p sites.
-std::vector<float> squaredDistanceTo(const Lattice& l, const std::vector<std::uint8_t>& sites) {
-  constexpr float kInf = std::numeric_limits<float>::infinity();
-  std::vector<float> g(l.size());
-  for (std::size_t c = 0; c < g.size(); ++c) g[c] = sites[c] != 0 ? 0.0F : kInf;
-  const std::array<std::size_t, 3> dims{static_cast<std::size_t>(l.nx), static_cast<std::size_t>(l.ny),
-                                        static_cast<std::size_t>(l.nz)};
-  const std::array<std::size_t, 3> stride{1, dims[0], dims[0] * dims[1]};
-  for (int axis = 0; axis < 3; ++axis) {
-    const std::size_t n = dims[static_cast<std::size_t>(axis)], st = stride[static_cast<std::size_t>(axis)];
-    const std::size_t a = static_cast<std::size_t>((axis + 1) % 3), b = static_cast<std::size_t>((axis + 2) % 3);
-    std::vector<float> f(n), d(n), z(n + 1);
-    std::vector<int> v(n);
-    for (std::size_t u = 0; u < dims[a]; ++u)
-      for (std::size_t w = 0; w < dims[b]; ++w) {
-        const std::size_t base = u * stride[a] + w * stride[b];
-        bool any = false;
-        for (std::size_t q = 0; q < n; ++q) {
-          f[q] = g[base + q * st];
-          any = any || f[q] != kInf;
-        }
-        if (!any) continue;
-        edtLine(f, d, v, z);
-        for (std::size_t q = 0; q < n; ++q) g[base + q * st] = d[q];
-      }
-  }
-  return g;
 }
 
 /// The free component a swarm would fly in and what bodies can do there.
@@ -190,14 +134,22 @@ struct Survey {
   std::vector<std::uint8_t> component;  // 1: in the component
   std::size_t componentSize = 0;
   std::size_t seed = 0;  // the component's widest point
-  /// Share of the component a body of radius @p r sweeps when its centre keeps rho >= r and
-  /// stays connected to the seed (kappa(r)); @p reach gets where the centre can be.
-  double sweptShare(double r, std::vector<std::uint8_t>& reach) const {
+  /// Where the centre of a body of radius @p r can be: points of the component with rho >= r
+  /// connected to the seed (into @p reach); returns how many.
+  std::size_t reachable(double r, std::vector<std::uint8_t>& reach) const {
+    std::vector<std::uint8_t> mask(lattice.size());
+    for (std::size_t c = 0; c < mask.size(); ++c) mask[c] = component[c] != 0 && lattice.rho[c] >= r ? 1 : 0;
+    return flood(lattice, mask, seed, reach);
+  }
+  /// Share of the component a body of radius @p r sweeps from where its centre can be
+  /// (kappa(r)).
+  [[nodiscard]] double sweptShare(double r) const {
     const Lattice& l = lattice;
-    std::vector<std::uint8_t> mask(l.size());
-    for (std::size_t c = 0; c < l.size(); ++c) mask[c] = component[c] != 0 && l.rho[c] >= r ? 1 : 0;
-    if (flood(l, mask, seed, reach) == 0) return 0.0;
-    const std::vector<float> d2 = squaredDistanceTo(l, reach);
+    std::vector<std::uint8_t> reach;
+    if (reachable(r, reach) == 0) return 0.0;
+    std::vector<float> d2(l.size());
+    for (std::size_t c = 0; c < d2.size(); ++c) d2[c] = reach[c] != 0 ? 0.0F : std::numeric_limits<float>::infinity();
+    mapping::squaredDistanceTransform(d2, l.nx, l.ny, l.nz);
     const double lim = (r / l.h + 1.0) * (r / l.h + 1.0) + 1e-9;  // the body reaches r; rho kept a cell in hand
     std::size_t covered = 0;
     for (std::size_t c = 0; c < l.size(); ++c) covered += component[c] != 0 && d2[c] <= lim ? 1 : 0;
@@ -208,8 +160,6 @@ struct Survey {
 /// The largest 6-connected component of free lattice points (ties: the first found).
 Survey surveyComponent(Lattice l) {
   Survey sv;
-  const auto nx = static_cast<std::size_t>(l.nx), ny = static_cast<std::size_t>(l.ny),
-             nz = static_cast<std::size_t>(l.nz);
   std::vector<std::uint32_t> label(l.size(), 0);
   std::vector<std::size_t> queue;
   std::uint32_t next = 0, bestLabel = 0;
@@ -219,20 +169,12 @@ Survey surveyComponent(Lattice l) {
     queue.assign(1, start);
     label[start] = id;
     for (std::size_t q = 0; q < queue.size(); ++q) {
-      const std::size_t c = queue[q];
-      const std::size_t i = c % nx, j = (c / nx) % ny, k = c / (nx * ny);
-      auto visit = [&](std::size_t nb) {
+      forEachNeighbour(l, queue[q], [&](std::size_t nb) {
         if (l.free[nb] != 0 && label[nb] == 0) {
           label[nb] = id;
           queue.push_back(nb);
         }
-      };
-      if (i > 0) visit(c - 1);
-      if (i + 1 < nx) visit(c + 1);
-      if (j > 0) visit(c - nx);
-      if (j + 1 < ny) visit(c + nx);
-      if (k > 0) visit(c - nx * ny);
-      if (k + 1 < nz) visit(c + nx * ny);
+      });
     }
     if (queue.size() > sv.componentSize) {
       sv.componentSize = queue.size();
@@ -274,7 +216,6 @@ void scaleToFreeSpace(Scenario& s, const mapping::Environment& env, const Decide
   const VmcsOptions* vo = &std::as_const(s).options<VmcsOptions>();  // written only where fitted
   const bool bodyDefault = s.uvs.bodyRadius == defaults.uvs.bodyRadius;
   const bool speedDefault = s.uvs.maxSpeed == defaults.uvs.maxSpeed;
-  std::vector<std::uint8_t> reach;
 
   // r10: the passage radius above which a body sweeps less than 90 % of what the smallest
   // body (kMinBody) sweeps of the component. First the radius at which the body and V_max keep
@@ -283,14 +224,11 @@ void scaleToFreeSpace(Scenario& s, const mapping::Environment& env, const Decide
   const double body0 = s.uvs.bodyRadius;
   const double needed = std::max(2.0 * body0, body0 + 4.0 * tau * s.uvs.maxSpeed);
   double r10 = needed;
-  if (sv.sweptShare(needed, reach) < 0.9) {  // else at least 90 % of what any body sweeps
-    const double reference = sv.sweptShare(kMinBody, reach);
+  const double neededShare = sv.sweptShare(needed);
+  if (neededShare < 0.9) {  // else at least 90 % of what any body sweeps
+    const double reference = sv.sweptShare(kMinBody);
     if (reference < 0.5) {
-      std::string msg = "world.map";
-      if (!s.world.map.empty()) {
-        msg += ": ";
-        msg += mapping::quoteValue(s.world.map, 200);
-      }
+      std::string msg = mapField(s);
       msg += ": no usable free space: a body of ";
       msg += num(kMinBody);
       msg += " m sweeps only ";
@@ -300,11 +238,11 @@ void scaleToFreeSpace(Scenario& s, const mapping::Environment& env, const Decide
       msg += " m^3; free only along single rays?); merge more scans into the map, or run with --unknown free";
       throw std::invalid_argument(msg);
     }
-    if (sv.sweptShare(needed, reach) < 0.9 * reference) {
+    if (neededShare < 0.9 * reference) {
       double lo = kMinBody, hi = needed;
       for (int it = 0; it < 10; ++it) {
         const double mid = 0.5 * (lo + hi);
-        (sv.sweptShare(mid, reach) >= 0.9 * reference ? lo : hi) = mid;
+        (sv.sweptShare(mid) >= 0.9 * reference ? lo : hi) = mid;
       }
       r10 = lo;
     }
@@ -346,7 +284,8 @@ void scaleToFreeSpace(Scenario& s, const mapping::Environment& env, const Decide
   const std::string scaleWhy = "the free space spans " + num(extent) + " m, the paper's world 100 m";
 
   // Where the body's centre can go, and how free it is there.
-  (void)sv.sweptShare(body, reach);
+  std::vector<std::uint8_t> reach;
+  (void)sv.reachable(body, reach);
   std::vector<float> rhos;
   for (std::size_t c = 0; c < l.size(); ++c)
     if (reach[c] != 0) rhos.push_back(l.rho[c]);
@@ -408,12 +347,12 @@ FreeSpace surveyFreeSpace(const mapping::Environment& env) {
   FreeSpace fs;
   fs.widest = -std::numeric_limits<double>::infinity();
   fs.step = forEachSample(env, [&](const Sample& s) {
-    ++fs.samples;
-    if (s.free > fs.widest) {
-      fs.widest = s.free;
-      fs.widestAt = s.p;
-    }
-  });
+              ++fs.samples;
+              if (s.free > fs.widest) {
+                fs.widest = s.free;
+                fs.widestAt = s.p;
+              }
+            }).h;
   fs.widest = std::max(0.0, fs.widest);
   return fs;
 }
@@ -432,11 +371,7 @@ void fitScenarioToWorld(Scenario& s, const mapping::Environment& env) {
   // free, and its unknown space counts as occupied): say so and what would work, not "expected
   // less than 0 m" for the body.
   if (widest <= 0.0) {
-    std::string msg = "world.map";
-    if (!s.world.map.empty()) {
-      msg += ": ";
-      msg += mapping::quoteValue(s.world.map, 200);
-    }
+    std::string msg = mapField(s);
     msg += ": no free space for a UV: every point of its ";
     msg += mapping::formatPoint(box.min);
     msg += " to ";
