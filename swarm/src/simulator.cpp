@@ -148,15 +148,8 @@ void Simulator::placeUvs() {
       // coarser so that it has at most about 200 000 points.
       const Vec3 lo = (gateway_ - Vec3::Constant(r)).cwiseMax(box_.min);
       const Vec3 hi = (gateway_ + Vec3::Constant(r)).cwiseMin(box_.max);
-      const Vec3 size = (hi - lo).cwiseMax(Vec3::Zero());
-      const double h = std::max({env_.resolution(), std::cbrt(size.prod() / 2e5), 1e-3});
-      const Eigen::Vector3i n = (size / h).array().floor().cast<int>();
-      for (int z = 0; z <= n.z(); ++z)
-        for (int y = 0; y <= n.y(); ++y)
-          for (int x = 0; x <= n.x(); ++x) {
-            const Vec3 p = lo + h * Vec3(x, y, z);
-            if ((p - gateway_).squaredNorm() <= r * r && env_.isFree(p, body)) lattice.push_back(p);
-          }
+      lattice =
+          pointsWithRoom(env_, lo, hi, body, 2e5, [&](const Vec3& p) { return (p - gateway_).squaredNorm() <= r * r; });
       for (std::size_t k = lattice.size(); k > 1; --k) {  // Fisher-Yates with the placement stream
         std::uniform_int_distribution<std::size_t> pick(0, k - 1);
         std::swap(lattice[k - 1], lattice[pick(rng)]);

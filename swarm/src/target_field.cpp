@@ -50,16 +50,7 @@ TargetState TargetField::draw(double t) {
   // Runs whose draws succeed never get here.
   if (!latticeBuilt_) {
     latticeBuilt_ = true;
-    const Vec3 size = (hi - lo).cwiseMax(Vec3::Zero());
-    const double h = std::max({env_.resolution(), std::cbrt(size.prod() / 1e6), 1e-3});
-    const int nx = static_cast<int>(std::floor(size.x() / h)), ny = static_cast<int>(std::floor(size.y() / h)),
-              nz = static_cast<int>(std::floor(size.z() / h));
-    for (int k = 0; k <= nz; ++k)
-      for (int j = 0; j <= ny; ++j)
-        for (int i = 0; i <= nx; ++i) {
-          const Vec3 p = lo + h * Vec3(i, j, k);
-          if (env_.isFree(p, keepOut_)) lattice_.push_back(p);
-        }
+    lattice_ = pointsWithRoom(env_, lo, hi, keepOut_, 1e6, [](const Vec3&) { return true; });
   }
   if (lattice_.empty())
     throw std::runtime_error("could not place target " + std::to_string(tg.id) +

@@ -12,11 +12,33 @@
 #include "vmcs/swarm/spatial_index.hpp"
 #include "vmcs/swarm/state.hpp"
 
+#include <algorithm>
+#include <cmath>
 #include <span>
 #include <utility>
 #include <vector>
 
 namespace vmcs::swarm {
+
+/// The points of a lattice over [@p lo, @p hi] (m) where @p keep holds and a body of
+/// @p radius (m) is free in @p env, z outermost: at @p env's resolution, or coarser so that the
+/// lattice has at most about @p maxPoints points. Where random draws of starts and targets find
+/// no room, placement takes its points from here.
+template <class Keep>
+[[nodiscard]] std::vector<Vec3> pointsWithRoom(const mapping::Environment& env, const Vec3& lo, const Vec3& hi,
+                                               double radius, double maxPoints, Keep keep) {
+  const Vec3 size = (hi - lo).cwiseMax(Vec3::Zero());
+  const double h = std::max({env.resolution(), std::cbrt(size.prod() / maxPoints), 1e-3});
+  const Eigen::Vector3i n = (size / h).array().floor().cast<int>();
+  std::vector<Vec3> points;
+  for (int z = 0; z <= n.z(); ++z)
+    for (int y = 0; y <= n.y(); ++y)
+      for (int x = 0; x <= n.x(); ++x) {
+        const Vec3 p = lo + h * Vec3(x, y, z);
+        if (keep(p) && env.isFree(p, radius)) points.push_back(p);
+      }
+  return points;
+}
 
 class TargetField {
  public:
