@@ -34,7 +34,7 @@ case "${1:-}" in
       echo "lint tidy: $build/compile_commands.json: not found (configure vmcs into $build first)" >&2
       exit 2
     fi
-    mapfile -t files < <(sources 'mapping/src/*.cpp' 'swarm/src/*.cpp' 'baselines/src/*.cpp' 'experiments/src/*.cpp' 'service/src/*.cpp' 'apps/vmcs/*.cpp' 'python/src/*.cpp')
+    mapfile -t files < <(sources 'mapping/src/*.cpp' 'swarm/*/src/*.cpp' 'baselines/src/*.cpp' 'experiments/src/*.cpp' 'service/src/*.cpp' 'apps/vmcs/*.cpp' 'python/src/*.cpp')
     if [[ -n "$changed" ]]; then
       if ! git rev-parse --verify -q "$changed^{commit}" > /dev/null; then
         echo "lint tidy: --changed=$changed: not a commit (expected a branch, tag or commit id)" >&2

@@ -109,3 +109,5 @@ find_program(VMCS_LABELS_PYTHON python3 PATHS /usr/bin NO_DEFAULT_PATH)
 add_test(NAME toolchain.labels
   COMMAND ${VMCS_LABELS_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/check_labels.py ${CMAKE_CTEST_COMMAND} ${CMAKE_BINARY_DIR})
 set_tests_properties(toolchain.labels PROPERTIES LABELS toolchain TIMEOUT 120)
+add_test(NAME toolchain.layers COMMAND ${VMCS_LABELS_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/check_layers.py ${PROJECT_SOURCE_DIR})
+set_tests_properties(toolchain.layers PROPERTIES LABELS "toolchain;unit" TIMEOUT 60)

@@ -150,7 +150,7 @@ void printSummary(const swarm::RunSummary& s, const std::string& world, const st
 /// Stops a run between steps when SIGINT or SIGTERM arrived (see catchStopSignals()).
 class StopOnSignal final : public swarm::StepObserver {
  public:
-  void onStepped(const swarm::Simulator& /*sim*/, double /*tAfter*/) override {
+  void onStepped(const swarm::StepView& /*sim*/, double /*tAfter*/) override {
     if (const int sig = stopRequested(); sig != 0) throw Interrupted(sig);
   }
 };

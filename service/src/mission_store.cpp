@@ -85,7 +85,7 @@ class ProgressObserver final : public swarm::StepObserver {
   ProgressObserver(std::atomic<bool>& cancel, std::atomic<double>& simTime, std::atomic<double>& delivered,
                    std::atomic<double>& spawned)
       : cancel_(cancel), simTime_(simTime), delivered_(delivered), spawned_(spawned) {}
-  void onStepped(const swarm::Simulator& sim, double tAfter) override {
+  void onStepped(const swarm::StepView& sim, double tAfter) override {
     if (cancel_.load()) throw Cancelled{};
     simTime_.store(tAfter);
     if ((steps_++ % 10) == 0) {

@@ -15,8 +15,8 @@ using vmcs::mapping::OpenSpace;
 namespace {
 /// Records what the simulator exposes at each decision: observations are rebuilt per step.
 struct Probe final : StepObserver {
-  std::function<void(const Simulator&, double)> decided;
-  void onDecided(const Simulator& sim, double t) override {
+  std::function<void(const StepView&, double)> decided;
+  void onDecided(const StepView& sim, double t) override {
     if (decided) decided(sim, t);
   }
 };
@@ -64,7 +64,7 @@ TEST(Faults, NobodyHearsAFailedUvAndEachBroadcastIsLostAtTheGivenRate) {
   const OpenSpace env(s.world.size);
   long long heard = 0, inRange = 0;
   Probe probe;
-  probe.decided = [&](const Simulator& sm, double) {
+  probe.decided = [&](const StepView& sm, double) {
     const auto& u = sm.uvs();
     for (std::size_t i = 0; i < u.size(); ++i) {
       if (i == 3) continue;

@@ -1,5 +1,5 @@
 // Eq. 1 (the move mapping) and a non-movement mapping over the same A.
-#include "vmcs/swarm/operation.hpp"
+#include "vmcs/swarm/operation_mapping.hpp"
 #include "vmcs/swarm/vmcs_controller.hpp"
 
 #include <gtest/gtest.h>

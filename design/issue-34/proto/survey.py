@@ -2,7 +2,7 @@
 """Prototype of the proposed fit (design.md section 4), stdlib only, on the same grid the C++
 builds: cells over the map's known bounds at its resolution, blocked = occupied (+ unknown under
 --unknown occupied), rho = free radius at a cell centre = min(clearance - res, distance to the
-box walls) exactly as swarm/src/fit.cpp's survey. Then:
+box walls) exactly as swarm/mission/src/fit.cpp's survey. Then:
   components: 6-connected free (not blocking) cells; the largest is the gateway's
   kappa(r): share of that component's cells a body of radius r can cover from the seed
             (cells within r + res of the cells with rho >= r 6-connected to the seed)
@@ -224,7 +224,7 @@ def main():
     kap = {r: coverage(r)[:2] for r in (0.1, 0.2, 0.3, 0.5)}
     print("  kappa(r) (share of the component a body of radius r sweeps from the gateway; where its centre can be): " +
           ", ".join(f"{r:g} m {100*k:.0f}% ({n*res**3:.2f} m^3)" for r, (k, n) in kap.items()) + f"; r10 = {r10:.3f} m")
-    # fitted values (design.md 4.3), defaults as in swarm/include/vmcs/swarm/scenario.hpp
+    # fitted values (design.md 4.3), defaults as in swarm/core/include/vmcs/swarm/scenario.hpp
     D = dict(body=0.5, pc=1.0, vmax=20.0, spacing=1.0, start=13.1, dc=16.2, dn=30.0, dm=60.3, pick=11.7,
              station=6.75, to=0.3, dt=0.01)
     body = min(D["body"], nice_down(0.5 * r10, 0.01))
