@@ -12,7 +12,7 @@ add_library(vmcs_service STATIC src/server.cpp src/router.cpp src/http_server.cp
 add_library(vmcs::service ALIAS vmcs_service)
 target_compile_features(vmcs_service PUBLIC cxx_std_20)
 target_include_directories(vmcs_service PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
-target_link_libraries(vmcs_service PUBLIC vmcs::baselines nlohmann_json::nlohmann_json
+target_link_libraries(vmcs_service PUBLIC vmcs::baselines vmcs::experiments nlohmann_json::nlohmann_json
                       PRIVATE PkgConfig::HTTPLIB SQLite::SQLite3 Boost::headers Threads::Threads)
 set_target_properties(vmcs_service PROPERTIES POSITION_INDEPENDENT_CODE ON)
 vmcs_set_warnings(vmcs_service)

@@ -7,6 +7,7 @@
 #include "vmcs/mapping/environment.hpp"
 #include "vmcs/mapping/input_file.hpp"
 #include "vmcs/mapping/occupancy_world.hpp"
+#include "vmcs/mapping/output_file.hpp"
 #include "vmcs/mapping/sensed_map.hpp"
 #include "vmcs/service/load_test.hpp"
 #include "vmcs/swarm/mission.hpp"
@@ -404,11 +405,7 @@ Command addBenchCommand(CLI::App& app) {
         o.progress = [](const std::string& line) { std::cerr << "vmcs bench --service: " << line << std::endl; };
         const nlohmann::json out = service::runLoadBenchmark(o);
         std::cout << out.dump(2) << "\n";
-        if (!json->empty()) {
-          std::ofstream f(*json);
-          if (!f) throw mapping::InputError(*json + ": cannot write file");
-          f << out.dump(2) << "\n";
-        }
+        if (!json->empty()) mapping::writeWholeFile<mapping::InputError>(*json, out.dump(2) + "\n");
         return 0;
       });
     }
@@ -428,11 +425,8 @@ Command addBenchCommand(CLI::App& app) {
         }
         nlohmann::json out;
         benchPlanning(b, *seed, out);
-        if (!json->empty()) {  // first: a database that cannot be written must not lose the results
-          std::ofstream f(*json);
-          f << out.dump(2) << "\n";
-          if (!f) throw mapping::InputError(*json + ": cannot write file");
-        }
+        // first: a database that cannot be written must not lose the results
+        if (!json->empty()) mapping::writeWholeFile<mapping::InputError>(*json, out.dump(2) + "\n");
         if (!b.db.empty()) {
           experiments::writeBenchmarkDb(std::vector<nlohmann::json>(out.begin(), out.end()), b.db);
           std::cout << "database: " << b.db
@@ -450,7 +444,11 @@ Command addBenchCommand(CLI::App& app) {
         std::cerr << "vmcs bench: error: " << e.what() << "\n";
         return kExitBadInput;
       }
-      if (!json->empty()) std::ofstream(*json) << out.dump(2) << "\n";
+      if (!json->empty())
+        return reportErrors("bench", [&]() -> int {
+          mapping::writeWholeFile<mapping::InputError>(*json, out.dump(2) + "\n");
+          return 0;
+        });
       return 0;
     }
     std::cout << "vmcs bench: " << *scheme << " in open space at constant UV density (50 UVs per 100x100x50 m), "
@@ -515,14 +513,11 @@ Command addBenchCommand(CLI::App& app) {
       prevN = n;
       prevCost = perStep;
     }
-    if (!json->empty()) {
-      std::ofstream f(*json);
-      if (!f) {
-        std::cerr << "vmcs bench: error: " << *json << ": cannot write file\n";
-        return kExitBadInput;
-      }
-      f << out.dump(2) << "\n";
-    }
+    if (!json->empty())
+      return reportErrors("bench", [&]() -> int {
+        mapping::writeWholeFile<mapping::InputError>(*json, out.dump(2) + "\n");
+        return 0;
+      });
     return 0;
   };
 }

@@ -4,6 +4,7 @@
 #include "vmcs/baselines/path_planner.hpp"
 #include "vmcs/baselines/plan_request.hpp"
 #include "vmcs/mapping/occupancy_world.hpp"
+#include "vmcs/mapping/output_file.hpp"
 
 #include <nlohmann/json.hpp>
 
@@ -107,9 +108,7 @@ Command addPlanCommand(CLI::App& app) {
         j["planner"] = q.planner;
         j["map"] = *map;
         j["time_budget_s"] = q.timeBudget;
-        std::ofstream f(*json);
-        if (!f) throw mapping::InputError(*json + ": cannot write file");
-        f << j.dump(2) << "\n";
+        mapping::writeWholeFile<mapping::InputError>(*json, j.dump(2) + "\n");
       }
       return r.solved ? 0 : 1;
     });

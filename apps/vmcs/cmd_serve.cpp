@@ -2,6 +2,7 @@
 #include "commands.hpp"
 
 #include "vmcs/mapping/environment.hpp"
+#include "vmcs/mapping/output_file.hpp"
 #include "vmcs/service/server.hpp"
 
 #include <malloc.h>
@@ -91,13 +92,8 @@ Command addServeCommand(CLI::App& app) {
       }
       server.start();
       if (!portFile->empty()) {
-        const std::string tmp = *portFile + ".tmp";
-        {
-          std::ofstream f(tmp);
-          f << server.port() << "\n";
-          if (!f) throw mapping::InputError(*portFile + ": cannot write the port file");
-        }
-        std::filesystem::rename(tmp, *portFile);  // readers never see a half-written file
+        // readers never see a half-written file
+        mapping::writeWholeFile<mapping::InputError>(*portFile, std::to_string(server.port()) + "\n");
       }
       std::cerr << "vmcs serve: listening on http://" << opt.host << ":" << server.port() << " (maps from "
                 << opt.mapDir.string() << ", missions in " << opt.dataDir.string() << ")" << std::endl;

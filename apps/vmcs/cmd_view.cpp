@@ -1,6 +1,7 @@
 // vmcs render (matplotlib stills and videos) / vmcs replay (self-contained three.js page).
 #include "commands.hpp"
 
+#include "vmcs/mapping/output_file.hpp"
 #include "vmcs/swarm/recording.hpp"
 
 #include <boost/archive/iterators/base64_from_binary.hpp>
@@ -55,14 +56,13 @@ std::string base64(const std::vector<std::uint8_t>& bytes) {
   return s;
 }
 
-/// The output's folder must exist and be writable; returns a temporary path beside @p out.
-fs::path stagingFileFor(const fs::path& out) {
+/// The output's folder must exist and be writable (checked before any work).
+void checkOutputFolder(const fs::path& out) {
   const fs::path dir = fs::absolute(out).parent_path();
   if (!fs::is_directory(dir))
     throw swarm::OutputError(out.string() + ": output folder " + dir.string() + " does not exist");
   if (::access(dir.c_str(), W_OK) != 0)
     throw swarm::OutputError(out.string() + ": output folder " + dir.string() + " is not writable");
-  return dir / ("." + out.filename().string() + ".partial-" + std::to_string(::getpid()));
 }
 
 int runProcess(const std::vector<std::string>& argv) {
@@ -143,7 +143,7 @@ Command addRenderCommand(CLI::App& app) {
         throw swarm::OutputError("--output: expected a file name ending in " +
                                  std::string(o->video ? ".mp4 (with --video)" : ".png") + ", got '" + o->output + "'");
       }
-      (void)stagingFileFor(o->output);
+      checkOutputFolder(o->output);
       const char* py = std::getenv("VMCS_PYTHON");
       std::vector<std::string> argv = {py != nullptr && *py != '\0' ? py : "/usr/bin/python3",
                                        dataFile("python/vmcs_render.py", "renderer").string(),
@@ -189,7 +189,7 @@ Command addReplayCommand(CLI::App& app) {
   return [o]() -> int {
     return reportErrors("replay", [&]() -> int {
       swarm::Recording rec = swarm::readRecording(o->runDir);
-      const fs::path tmp = stagingFileFor(o->output);
+      checkOutputFolder(o->output);
       const std::string tpl = readText(dataFile("replay/replay.html", "replay page template"));
       const std::string js = readText(dataFile("replay/replay-viewer.js", "replay viewer bundle (three.js)"));
       const std::size_t before = rec.frames.size();
@@ -243,16 +243,7 @@ Command addReplayCommand(CLI::App& app) {
       fill("@VMCS_TITLE@", titleHtml);
       fill("@VMCS_DATA@", data);
       fill("@VMCS_VIEWER@", jsSafe);
-      {
-        std::ofstream f(tmp, std::ios::binary | std::ios::trunc);
-        f << page;
-        f.flush();
-        if (!f) {
-          fs::remove(tmp);
-          throw swarm::OutputError(o->output + ": write failed");
-        }
-      }
-      fs::rename(tmp, o->output);
+      mapping::writeWholeFile<swarm::OutputError>(o->output, page);
       std::cout << "vmcs replay: " << o->output << " (" << frames.size() << " of " << before << " frames, "
                 << rec.obstacles.cells.size() << " obstacle voxels, "
                 << (rec.sensed.empty() ? std::string() : std::to_string(rec.sensed.size()) + " sensed cells, ")

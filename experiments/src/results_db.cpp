@@ -1,4 +1,5 @@
 #include "vmcs/experiments/results_db.hpp"
+#include "vmcs/experiments/sqlite.hpp"
 
 #include "vmcs/mapping/environment.hpp"
 #include "vmcs/mapping/file_lock.hpp"
@@ -159,60 +160,16 @@ std::vector<nlohmann::json> readResultRows(const std::vector<std::string>& paths
 }
 
 namespace {
-/// What SQLite refused, with its result code (SQLITE_FULL: the disk is full).
-class SqliteError : public std::runtime_error {
- public:
-  SqliteError(int code, const std::string& message) : std::runtime_error(message), code_(code & 0xff) {}
-  [[nodiscard]] int code() const { return code_; }
+using sqlite::Database;
+using SqliteError = sqlite::Error;
 
- private:
-  int code_;
-};
-
-class Db {
- public:
-  explicit Db(const std::string& path) {
-    if (sqlite3_open(path.c_str(), &db_) != SQLITE_OK) throw mapping::InputError(path + ": cannot create database");
-  }
-  ~Db() { sqlite3_close(db_); }
-  void exec(const std::string& sql) {
-    char* err = nullptr;
-    if (const int rc = sqlite3_exec(db_, sql.c_str(), nullptr, nullptr, &err); rc != SQLITE_OK) {
-      const std::string msg = err ? err : "?";
-      sqlite3_free(err);
-      throw SqliteError(rc, "sqlite: " + msg + " in: " + sql.substr(0, 200));
-    }
-  }
-  /// Prepared insert with values bound from JSON (null, bool, number, string).
-  long long insert(const std::string& sql, const std::vector<nlohmann::json>& values) {
-    sqlite3_stmt* st = nullptr;
-    if (const int rc = sqlite3_prepare_v2(db_, sql.c_str(), -1, &st, nullptr); rc != SQLITE_OK)
-      throw SqliteError(rc, std::string("sqlite: ") + sqlite3_errmsg(db_));
-    for (std::size_t k = 0; k < values.size(); ++k) {
-      const auto& v = values[k];
-      const int i = static_cast<int>(k) + 1;
-      if (v.is_null())
-        sqlite3_bind_null(st, i);
-      else if (v.is_boolean())
-        sqlite3_bind_int(st, i, v.get<bool>() ? 1 : 0);
-      else if (v.is_number_integer())
-        sqlite3_bind_int64(st, i, v.get<long long>());
-      else if (v.is_number())
-        sqlite3_bind_double(st, i, v.get<double>());
-      else {
-        const std::string s = v.is_string() ? v.get<std::string>() : v.dump();
-        sqlite3_bind_text(st, i, s.c_str(), -1, SQLITE_TRANSIENT);
-      }
-    }
-    const int rc = sqlite3_step(st);
-    sqlite3_finalize(st);
-    if (rc != SQLITE_DONE) throw SqliteError(rc, std::string("sqlite: ") + sqlite3_errmsg(db_));
-    return sqlite3_last_insert_rowid(db_);
-  }
-
- private:
-  sqlite3* db_ = nullptr;
-};
+/// A prepared insert with values bound from JSON (null, bool, number, string); the new row's id.
+long long insert(Database& db, const std::string& sql, const std::vector<nlohmann::json>& values) {
+  sqlite::Statement st(db, sql);
+  for (std::size_t k = 0; k < values.size(); ++k) st.bindJson(static_cast<int>(k) + 1, values[k]);
+  st.run();
+  return db.lastInsertRowid();
+}
 
 /// SQLite identifier, quoted (a column name is never SQL text).
 std::string quoted(const std::string& name) {
@@ -235,24 +192,19 @@ constexpr int kApplicationId = 0x766D6373;
 
 /// What is at @p path: nothing, a database vmcs wrote, or something else (refused).
 bool isOurDatabase(const std::string& path) {
-  sqlite3* db = nullptr;
-  if (sqlite3_open_v2(path.c_str(), &db, SQLITE_OPEN_READONLY, nullptr) != SQLITE_OK) {
-    sqlite3_close(db);
+  try {
+    Database db(path, sqlite::Open::ReadOnly, "results database");
+    sqlite::Statement st(db, "PRAGMA application_id");
+    return st.step() && st.integer(0) == kApplicationId;
+  } catch (const SqliteError&) {
     return false;
   }
-  sqlite3_stmt* st = nullptr;
-  int id = 0;
-  if (sqlite3_prepare_v2(db, "PRAGMA application_id", -1, &st, nullptr) == SQLITE_OK && sqlite3_step(st) == SQLITE_ROW)
-    id = sqlite3_column_int(st, 0);
-  sqlite3_finalize(st);
-  sqlite3_close(db);
-  return id == kApplicationId;
 }
 
 /// end_reason values (the `status` enum); "failed": the run threw (its row's `error`).
 const std::vector<std::string> kStatus = {"completed", "timeout", "duration", "failed"};
 /// The tables of OMPL's benchmark database (ompl_benchmark_statistics.py, OMPL 1.5.2).
-void createTables(Db& db) {
+void createTables(Database& db) {
   db.exec(R"(CREATE TABLE experiments
         (id INTEGER PRIMARY KEY AUTOINCREMENT, name VARCHAR(512),
         totaltime REAL, timelimit REAL, memorylimit REAL, runcount INTEGER,
@@ -271,7 +223,7 @@ void createTables(Db& db) {
         FOREIGN KEY (runid) REFERENCES runs(id) ON DELETE CASCADE))");
 }
 
-void createViews(Db& db) {
+void createViews(Database& db) {
   // The views OMPL's script creates (ranking by success, then time + simplification).
   const std::string s0 =
       "SELECT plannerid, plannerConfigs.name AS plannerName, experimentid, solved, "
@@ -334,39 +286,15 @@ std::string placeholders(std::size_t n) {
 }  // namespace
 
 namespace {
-/// Removes the staging file unless the build reached its rename.
-class StagedFile {
- public:
-  explicit StagedFile(fs::path p) : path_(std::move(p)) {}
-  ~StagedFile() {
-    if (!done_) {
-      std::error_code ec;
-      fs::remove(path_, ec);
-      fs::remove(path_.string() + "-journal", ec);
-    }
-  }
-  StagedFile(const StagedFile&) = delete;
-  StagedFile& operator=(const StagedFile&) = delete;
-  [[nodiscard]] const fs::path& path() const { return path_; }
-  void done() { done_ = true; }
-
- private:
-  fs::path path_;
-  bool done_ = false;
-};
-
 /// Builds a database beside @p dbPath under a hidden name (our application id, OMPL's
 /// tables), lets @p fill add columns and rows (it begins the transaction), adds the views,
 /// commits and renames it into place: readers see the old file or the whole new one, and a
 /// failure leaves nothing behind.
-void writeStaged(const std::string& dbPath, const std::function<void(Db&)>& fill) {
-  const fs::path target(dbPath);
-  const fs::path folder = target.parent_path().empty() ? fs::path(".") : target.parent_path();
-  std::error_code ec;
-  StagedFile staged(folder / ("." + target.filename().string() + ".partial-" + std::to_string(::getpid())));
-  fs::remove(staged.path(), ec);
+void writeStaged(const std::string& dbPath, const std::function<void(Database&)>& fill) {
+  mapping::StagedFile staged(dbPath);
+  staged.alsoRemove("-journal");
   {
-    Db db(staged.path().string());
+    Database db(staged.path().string(), sqlite::Open::ReadWrite, "results database");
     db.exec("PRAGMA application_id = " + std::to_string(kApplicationId));
     db.exec("PRAGMA FOREIGN_KEYS = ON");
     createTables(db);
@@ -374,9 +302,8 @@ void writeStaged(const std::string& dbPath, const std::function<void(Db&)>& fill
     createViews(db);
     db.exec("COMMIT");
   }
-  fs::rename(staged.path(), target, ec);
-  if (ec) throw mapping::InputError(dbPath + ": cannot move the database into place (" + ec.message() + ")");
-  staged.done();
+  if (const std::error_code ec = staged.commit())
+    throw mapping::InputError(dbPath + ": cannot move the database into place (" + ec.message() + ")");
 }
 
 /// Parameter keys as they reach SQL: scenario keys only (letters, digits, '_', '.'), none that
@@ -468,43 +395,38 @@ constexpr const char* kNoStoredRows =
 
 /// Whether @p dbPath has the `vmcs_rows` table an append needs (checked without reading it).
 bool holdsRows(const std::string& dbPath) {
-  sqlite3* db = nullptr;
-  bool found = false;
-  if (sqlite3_open_v2(dbPath.c_str(), &db, SQLITE_OPEN_READONLY, nullptr) == SQLITE_OK) {
-    sqlite3_stmt* st = nullptr;
-    found = sqlite3_prepare_v2(db, "SELECT 1 FROM sqlite_master WHERE type = 'table' AND name = 'vmcs_rows'", -1, &st,
-                               nullptr) == SQLITE_OK &&
-            sqlite3_step(st) == SQLITE_ROW;
-    sqlite3_finalize(st);
+  try {
+    Database db(dbPath, sqlite::Open::ReadOnly, "results database");
+    sqlite::Statement st(db, "SELECT 1 FROM sqlite_master WHERE type = 'table' AND name = 'vmcs_rows'");
+    return st.step();
+  } catch (const SqliteError&) {
+    return false;
   }
-  sqlite3_close(db);
-  return found;
 }
 
 /// The rows stored in a database writeResultsDb made (its `vmcs_rows`), for an append.
 std::vector<nlohmann::json> storedRows(const std::string& dbPath) {
-  sqlite3* db = nullptr;
   std::vector<nlohmann::json> out;
-  const auto fail = [&](const std::string& why) {
-    sqlite3_close(db);
-    throw mapping::InputError(dbPath + ": " + why);
-  };
-  if (sqlite3_open_v2(dbPath.c_str(), &db, SQLITE_OPEN_READONLY, nullptr) != SQLITE_OK)
-    fail("cannot open the database to append to it");
-  sqlite3_stmt* st = nullptr;
-  if (sqlite3_prepare_v2(db, "SELECT row FROM vmcs_rows ORDER BY id", -1, &st, nullptr) != SQLITE_OK)
-    fail(kNoStoredRows);
-  while (sqlite3_step(st) == SQLITE_ROW) {
-    const auto* t = sqlite3_column_text(st, 0);
+  std::optional<Database> db;
+  try {
+    db.emplace(dbPath, sqlite::Open::ReadOnly, "results database");
+  } catch (const SqliteError&) {
+    throw mapping::InputError(dbPath + ": cannot open the database to append to it");
+  }
+  std::optional<sqlite::Statement> st;
+  try {
+    st.emplace(*db, "SELECT row FROM vmcs_rows ORDER BY id");
+  } catch (const SqliteError&) {
+    throw mapping::InputError(dbPath + ": " + kNoStoredRows);
+  }
+  while (st->step()) {
     try {
-      out.push_back(nlohmann::json::parse(t ? reinterpret_cast<const char*>(t) : ""));
+      out.push_back(nlohmann::json::parse(st->text(0).value_or("")));
     } catch (const std::exception&) {
-      sqlite3_finalize(st);
-      fail("vmcs_rows holds a row that is not JSON; expected a database 'vmcs db' wrote");
+      throw mapping::InputError(dbPath +
+                                ": vmcs_rows holds a row that is not JSON; expected a database 'vmcs db' wrote");
     }
   }
-  sqlite3_finalize(st);
-  sqlite3_close(db);
   return out;
 }
 
@@ -701,11 +623,11 @@ std::size_t writeResultsDb(const std::vector<nlohmann::json>& newRows, const std
     throw mapping::InputError("progress: " + std::to_string(progressKeys.size()) + " keys; expected at most 1900");
 
   try {
-    writeStaged(dbPath, [&](Db& db) {
+    writeStaged(dbPath, [&](Database& db) {
       for (const auto& [name, type] : kOmplRunColumns) db.exec("ALTER TABLE runs ADD " + name + " " + type);
       for (const auto& f : fields) db.exec("ALTER TABLE runs ADD " + quoted(columnOf.at(f)) + " " + fieldType.at(f));
       for (std::size_t k = 0; k < statuses.size(); ++k)
-        db.insert("INSERT INTO enums VALUES (?,?,?)", {"status", static_cast<long long>(k), statuses[k]});
+        insert(db, "INSERT INTO enums VALUES (?,?,?)", {"status", static_cast<long long>(k), statuses[k]});
       for (const auto& k : problemKeys)
         db.exec("ALTER TABLE experiments ADD " + quoted(column(k)) + " " + paramType.at(k));
       for (const auto& k : progressKeys) db.exec("ALTER TABLE progress ADD " + quoted(k) + " REAL");
@@ -777,7 +699,7 @@ std::size_t writeResultsDb(const std::vector<nlohmann::json>& newRows, const std
           vals.push_back(problem.contains(k) ? stored(paramType.at(k), problem[k]) : nlohmann::json(nullptr));
         }
         sql += ") VALUES (" + placeholders(vals.size()) + ")";
-        experimentIds[key] = db.insert(sql, vals);
+        experimentIds[key] = insert(db, sql, vals);
       }
       std::string cols = "experimentid, plannerid";
       for (const auto& [name, type] : kOmplRunColumns) cols += ", " + name;
@@ -792,7 +714,7 @@ std::size_t writeResultsDb(const std::vector<nlohmann::json>& newRows, const std
           const auto planner = plannerOf(*r);
           if (plannerIds.count(planner) == 0)
             plannerIds[planner] =
-                db.insert("INSERT INTO plannerConfigs VALUES (?,?,?)", {nullptr, planner.first, planner.second});
+                insert(db, "INSERT INTO plannerConfigs VALUES (?,?,?)", {nullptr, planner.first, planner.second});
           const bool done = r->value("completed", false);
           const auto num = [&](const char* f) { return r->contains(f) ? (*r)[f] : nlohmann::json(nullptr); };
           const std::string reason = r->value("end_reason", std::string("timeout"));
@@ -807,7 +729,7 @@ std::size_t writeResultsDb(const std::vector<nlohmann::json>& newRows, const std
                                            0.0};
           for (const auto& f : fields)
             vals.push_back(r->contains(f) ? stored(fieldType.at(f), (*r)[f]) : nlohmann::json(nullptr));
-          const long long runId = db.insert(runSql, vals);
+          const long long runId = insert(db, runSql, vals);
           if (r->contains("progress") && (*r)["progress"].is_object() && (*r)["progress"].contains("time_s")) {
             const nlohmann::json& pr = (*r)["progress"];
             const nlohmann::json& times = pr["time_s"];
@@ -818,10 +740,10 @@ std::size_t writeResultsDb(const std::vector<nlohmann::json>& newRows, const std
                 const bool has = pr.contains(k) && pr[k].is_array() && i < pr[k].size() && pr[k][i].is_number();
                 pv.push_back(has ? pr[k][i] : nlohmann::json(nullptr));
               }
-              db.insert(progressSql, pv);
+              insert(db, progressSql, pv);
             }
           }
-          db.insert("INSERT INTO vmcs_rows (identity, row) VALUES (?,?)", {identityOf(*r), r->dump()});
+          insert(db, "INSERT INTO vmcs_rows (identity, row) VALUES (?,?)", {identityOf(*r), r->dump()});
         }
       }
     });
@@ -873,7 +795,7 @@ void writeBenchmarkDb(const std::vector<nlohmann::json>& experiments, const std:
       for (const auto& n : progressNames) addColumn(progCols, "progress", n.get<std::string>(), {"runid", "time"});
     }
   }
-  writeStaged(dbPath, [&](Db& db) {
+  writeStaged(dbPath, [&](Database& db) {
     for (const auto& [name, type] : expCols) db.exec("ALTER TABLE experiments ADD " + quoted(name) + " " + type);
     for (const auto& [name, type] : runCols) db.exec("ALTER TABLE runs ADD " + quoted(name) + " " + type);
     for (const char* needed : {"time", "solved", "simplification_time"})  // the views read them
@@ -889,7 +811,7 @@ void writeBenchmarkDb(const std::vector<nlohmann::json>& experiments, const std:
       for (const auto& [name, values] : enums.items()) {
         if (!enumsWritten.insert(name).second) continue;
         for (std::size_t k = 0; k < values.size(); ++k)
-          db.insert("INSERT INTO enums VALUES (?,?,?)", {name, static_cast<long long>(k), values[k]});
+          insert(db, "INSERT INTO enums VALUES (?,?,?)", {name, static_cast<long long>(k), values[k]});
       }
       std::string sql =
           "INSERT INTO experiments (name, totaltime, timelimit, memorylimit, runcount, version, hostname, cpuinfo, "
@@ -913,7 +835,7 @@ void writeBenchmarkDb(const std::vector<nlohmann::json>& experiments, const std:
         vals.push_back(typedValue(type, v.is_string() ? v.get<std::string>() : v.dump()));
       }
       sql += ") VALUES (" + placeholders(vals.size()) + ")";
-      const long long experimentId = db.insert(sql, vals);
+      const long long experimentId = insert(db, sql, vals);
       for (const auto& p : e["planners"]) {
         std::string settings;  // the statistics script's form: "name = value\n;" per setting
         const nlohmann::json plannerSettings = p.value("settings", nlohmann::json::object());
@@ -922,7 +844,7 @@ void writeBenchmarkDb(const std::vector<nlohmann::json>& experiments, const std:
         const std::string plannerName = p.value("name", std::string());
         auto [it, fresh] = plannerIds.emplace(std::make_pair(plannerName, settings), 0);
         if (fresh)
-          it->second = db.insert("INSERT INTO plannerConfigs VALUES (?,?,?)", {nullptr, plannerName, settings});
+          it->second = insert(db, "INSERT INTO plannerConfigs VALUES (?,?,?)", {nullptr, plannerName, settings});
         const nlohmann::json runs = p.value("runs", nlohmann::json::array());
         const nlohmann::json progress = p.value("progress", nlohmann::json::array());
         for (std::size_t r = 0; r < runs.size(); ++r) {
@@ -935,7 +857,7 @@ void writeBenchmarkDb(const std::vector<nlohmann::json>& experiments, const std:
             rv.push_back(typedValue(type, v.is_string() ? v.get<std::string>() : v.dump()));
           }
           const long long runId =
-              db.insert("INSERT INTO runs (" + cols + ") VALUES (" + placeholders(rv.size()) + ")", rv);
+              insert(db, "INSERT INTO runs (" + cols + ") VALUES (" + placeholders(rv.size()) + ")", rv);
           if (r >= progress.size()) continue;
           for (const auto& sample : progress[r]) {
             std::string pc = "runid";
@@ -945,7 +867,7 @@ void writeBenchmarkDb(const std::vector<nlohmann::json>& experiments, const std:
               pc += ", " + quoted(name);
               pv.push_back(typedValue(type, v.is_string() ? v.get<std::string>() : v.dump()));
             }
-            db.insert("INSERT OR IGNORE INTO progress (" + pc + ") VALUES (" + placeholders(pv.size()) + ")", pv);
+            insert(db, "INSERT OR IGNORE INTO progress (" + pc + ") VALUES (" + placeholders(pv.size()) + ")", pv);
           }
         }
       }

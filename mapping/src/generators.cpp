@@ -174,10 +174,9 @@ std::unique_ptr<octomap::OcTree> generateWorld(const GeneratorOptions& o) {
 }
 
 void writeBinaryTree(const octomap::OcTree& tree, const std::string& path) {
-  const std::filesystem::path target(path);
-  const std::filesystem::path tmp = target.string() + ".partial";
+  StagedFile staged(path);
   {
-    std::ofstream f(tmp, std::ios::binary | std::ios::trunc);
+    std::ofstream f(staged.path(), std::ios::binary | std::ios::trunc);
     if (!f) throw MapError(path + ": cannot write map file");
     bool ok = false;
     errno = 0;
@@ -185,19 +184,11 @@ void writeBinaryTree(const octomap::OcTree& tree, const std::string& path) {
       const QuietOctomap quiet;
       ok = tree.writeBinaryConst(f);
     }
-    if (!ok || !f.flush()) {
-      const int err = writeFailureCause(errno, tmp);
-      std::error_code ec;
-      std::filesystem::remove(tmp, ec);
-      throwWriteFailure<MapError>(path + ": writing the map failed", err);
-    }
+    if (!ok || !f.flush())
+      throwWriteFailure<MapError>(path + ": writing the map failed", writeFailureCause(errno, staged.path()));
   }
-  std::error_code ec;
-  std::filesystem::rename(tmp, target, ec);
-  if (ec) {
-    std::filesystem::remove(tmp, ec);
+  if (const std::error_code ec = staged.commit())
     throw MapError(path + ": cannot move the map into place (" + ec.message() + ")");
-  }
 }
 
 }  // namespace vmcs::mapping

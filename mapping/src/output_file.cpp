@@ -1,6 +1,7 @@
 #include "vmcs/mapping/output_file.hpp"
 
 #include <sys/statvfs.h>
+#include <unistd.h>
 
 namespace vmcs::mapping {
 
@@ -51,6 +52,35 @@ int OutputFile::finish() {
   if (buf_.close() == nullptr && buf_.err == 0 && open_) buf_.err = errno != 0 ? errno : EIO;
   open_ = false;
   return os_.good() || buf_.err != 0 ? buf_.err : EIO;
+}
+
+std::filesystem::path stagingPath(const std::filesystem::path& target, const std::string& suffix) {
+  // Appended piece by piece: GCC 12 reports a false -Wrestrict on "." + string (GCC bug 105329).
+  std::string name(1, '.');
+  name += target.filename().string();
+  name += ".partial-";
+  name += std::to_string(::getpid());
+  name += suffix;
+  return target.parent_path() / name;
+}
+
+StagedFile::StagedFile(std::filesystem::path target) : target_(std::move(target)), path_(stagingPath(target_)) {
+  std::error_code ec;
+  std::filesystem::remove(path_, ec);  // a leftover of this process id's earlier life
+}
+
+StagedFile::~StagedFile() {
+  if (committed_) return;
+  std::error_code ec;
+  std::filesystem::remove(path_, ec);
+  for (const std::string& c : companions_) std::filesystem::remove(path_.string() + c, ec);
+}
+
+std::error_code StagedFile::commit() {
+  std::error_code ec;
+  std::filesystem::rename(path_, target_, ec);
+  if (!ec) committed_ = true;
+  return ec;
 }
 
 }  // namespace vmcs::mapping

@@ -1,5 +1,7 @@
 #include "mission_store.hpp"
 
+#include "vmcs/experiments/sqlite.hpp"
+
 #include "vmcs/mapping/environment.hpp"
 #include "vmcs/swarm/metrics.hpp"
 #include "vmcs/swarm/mission.hpp"
@@ -7,7 +9,6 @@
 #include "vmcs/swarm/simulator.hpp"
 
 #include <fcntl.h>
-#include <sqlite3.h>
 #include <sys/file.h>
 #include <unistd.h>
 
@@ -24,6 +25,9 @@
 namespace vmcs::service {
 
 namespace fs = std::filesystem;
+namespace sqlite = experiments::sqlite;
+using sqlite::Database;
+using sqlite::Statement;
 
 namespace {
 
@@ -39,43 +43,6 @@ std::string nowUtc() {
   std::strftime(buf, sizeof buf, "%Y-%m-%dT%H:%M:%SZ", &tm);
   return buf;
 }
-
-/// One prepared statement (RAII).
-class Stmt {
- public:
-  Stmt(sqlite3* db, const std::string& sql) : db_(db) {
-    if (sqlite3_prepare_v2(db, sql.c_str(), -1, &s_, nullptr) != SQLITE_OK)
-      throw std::runtime_error(std::string("missions database: ") + sqlite3_errmsg(db));
-  }
-  ~Stmt() { sqlite3_finalize(s_); }
-  Stmt(const Stmt&) = delete;
-  Stmt& operator=(const Stmt&) = delete;
-  Stmt& bind(int i, const std::string& v) {
-    sqlite3_bind_text(s_, i, v.data(), static_cast<int>(v.size()), SQLITE_TRANSIENT);
-    return *this;
-  }
-  Stmt& bindNull(int i) {
-    sqlite3_bind_null(s_, i);
-    return *this;
-  }
-  /// True while there is a row.
-  bool step() {
-    const int rc = sqlite3_step(s_);
-    if (rc == SQLITE_ROW) return true;
-    if (rc == SQLITE_DONE) return false;
-    throw std::runtime_error(std::string("missions database: ") + sqlite3_errmsg(db_));
-  }
-  [[nodiscard]] std::optional<std::string> text(int col) const {
-    if (sqlite3_column_type(s_, col) == SQLITE_NULL) return std::nullopt;
-    const auto* p = reinterpret_cast<const char*>(sqlite3_column_text(s_, col));
-    return std::string(p, static_cast<std::size_t>(sqlite3_column_bytes(s_, col)));
-  }
-  [[nodiscard]] long long integer(int col) const { return sqlite3_column_int64(s_, col); }
-
- private:
-  sqlite3* db_;
-  sqlite3_stmt* s_ = nullptr;
-};
 
 /// Thrown from the step observer when a mission is cancelled.
 struct Cancelled {};
@@ -143,28 +110,26 @@ MissionStore::MissionStore(const fs::path& dataDir, int runners, std::size_t que
   lockFd_ = lockDataDir(dataDir);
   const fs::path file = dataDir / "missions.sqlite";
   const bool existed = fs::exists(file, ec);
-  if (sqlite3_open_v2(file.c_str(), &db_, SQLITE_OPEN_READWRITE | SQLITE_OPEN_CREATE | SQLITE_OPEN_FULLMUTEX,
-                      nullptr) != SQLITE_OK) {
-    const std::string msg = db_ != nullptr ? sqlite3_errmsg(db_) : "out of memory";
-    sqlite3_close(db_);
-    db_ = nullptr;
+  try {
+    db_ = std::make_unique<Database>(file.string(), sqlite::Open::ReadWrite, "missions database", true);
+  } catch (const sqlite::Error& e) {
     ::close(lockFd_);  // the data folder's lock goes with the store that failed
-    throw mapping::InputError(file.string() + ": cannot open the missions database (" + msg + ")");
+    throw mapping::InputError(e.what());
   }
   try {
-    sqlite3_busy_timeout(db_, 5000);
+    db_->busyTimeout(5000);
     if (existed) {
-      Stmt app(db_, "PRAGMA application_id");
+      Statement app(*db_, "PRAGMA application_id");
       const long long id = app.step() ? app.integer(0) : 0;
       if (id != kApplicationId)
         throw mapping::InputError(file.string() +
                                   ": not a vmcs missions database (PRAGMA application_id differs); "
                                   "give --data-dir a folder of its own");
     }
-    exec("PRAGMA journal_mode=WAL");
-    exec("PRAGMA application_id=" + std::to_string(kApplicationId));
-    exec("PRAGMA user_version=" + std::to_string(kSchemaVersion));
-    exec(
+    db_->exec("PRAGMA journal_mode=WAL");
+    db_->exec("PRAGMA application_id=" + std::to_string(kApplicationId));
+    db_->exec("PRAGMA user_version=" + std::to_string(kSchemaVersion));
+    db_->exec(
         "CREATE TABLE IF NOT EXISTS missions ("
         " seq INTEGER PRIMARY KEY AUTOINCREMENT, id TEXT UNIQUE NOT NULL, state TEXT NOT NULL,"
         " scenario TEXT NOT NULL, submitted_at TEXT NOT NULL, started_at TEXT, finished_at TEXT,"
@@ -172,14 +137,17 @@ MissionStore::MissionStore(const fs::path& dataDir, int runners, std::size_t que
     // Metrics count missions by state on every scrape: from this index, not by sorting the
     // table (a scan of every row and a temporary B-tree as large as the table, which grew with
     // the missions on record: 7.5 ms a scrape at 2 200 missions, and the heap profile's growth).
-    exec("CREATE INDEX IF NOT EXISTS missions_by_state ON missions(state)");
+    db_->exec("CREATE INDEX IF NOT EXISTS missions_by_state ON missions(state)");
     // What a previous server left unfinished did not finish: say so, never report it done.
-    exec(
+    db_->exec(
         "UPDATE missions SET state='interrupted', finished_at=NULL,"
         " error='the server stopped before this mission finished' WHERE state IN ('queued','running')");
+  } catch (const sqlite::Error& e) {
+    db_.reset();
+    ::close(lockFd_);
+    throw mapping::InputError(file.string() + ": " + e.what());
   } catch (...) {
-    sqlite3_close(db_);
-    db_ = nullptr;
+    db_.reset();
     ::close(lockFd_);
     throw;
   }
@@ -188,17 +156,8 @@ MissionStore::MissionStore(const fs::path& dataDir, int runners, std::size_t que
 
 MissionStore::~MissionStore() {
   shutdown();
-  sqlite3_close(db_);
-  ::close(lockFd_);  // releases the data folder's lock
-}
-
-void MissionStore::exec(const std::string& sql) const {
-  char* err = nullptr;
-  if (sqlite3_exec(db_, sql.c_str(), nullptr, nullptr, &err) != SQLITE_OK) {
-    const std::string msg = err != nullptr ? err : "error";
-    sqlite3_free(err);
-    throw mapping::InputError("missions database: " + msg);
-  }
+  db_.reset();
+  ::close(lockFd_);  // releases the data folder's lock, after the database is closed
 }
 
 std::optional<std::string> MissionStore::submit(const swarm::Scenario& scenario, const std::string& text) {
@@ -207,12 +166,12 @@ std::optional<std::string> MissionStore::submit(const swarm::Scenario& scenario,
   {
     const std::lock_guard<std::mutex> lock(dbMutex_);
     // Ids go on from the largest ever given, so a restarted server never reuses one.
-    Stmt next(db_, "SELECT COALESCE(MAX(seq), 0) + 1 FROM missions");
+    Statement next(*db_, "SELECT COALESCE(MAX(seq), 0) + 1 FROM missions");
     const long long seq = next.step() ? next.integer(0) : 1;
     id = "m" + std::to_string(seq);
-    Stmt ins(db_, "INSERT INTO missions (id, state, scenario, submitted_at) VALUES (?, 'queued', ?, ?)");
+    Statement ins(*db_, "INSERT INTO missions (id, state, scenario, submitted_at) VALUES (?, 'queued', ?, ?)");
     ins.bind(1, id).bind(2, text).bind(3, nowUtc());
-    (void)ins.step();
+    ins.run();
   }
   auto r = std::make_shared<Running>();
   r->timeout = scenario.time.timeout;
@@ -226,9 +185,9 @@ std::optional<std::string> MissionStore::submit(const swarm::Scenario& scenario,
       running_.erase(id);
     }
     const std::lock_guard<std::mutex> lock(dbMutex_);
-    Stmt del(db_, "DELETE FROM missions WHERE id = ?");  // never accepted: no record
+    Statement del(*db_, "DELETE FROM missions WHERE id = ?");  // never accepted: no record
     del.bind(1, id);
-    (void)del.step();
+    del.run();
     return std::nullopt;
   }
   return id;
@@ -240,7 +199,7 @@ void MissionStore::setState(const std::string& id, const std::string& state, con
   std::string sql = "UPDATE missions SET state = ?";
   if (!column.empty()) sql += ", " + column + " = ?";
   sql += ", error = ? WHERE id = ?";
-  Stmt st(db_, sql);
+  Statement st(*db_, sql);
   int i = 1;
   st.bind(i++, state);
   if (!column.empty()) st.bind(i++, nowUtc());
@@ -249,7 +208,7 @@ void MissionStore::setState(const std::string& id, const std::string& state, con
   else
     st.bind(i++, error);
   st.bind(i, id);
-  (void)st.step();
+  st.run();
 }
 
 void MissionStore::run(const std::string& id, const swarm::Scenario& scenario) {
@@ -293,11 +252,11 @@ void MissionStore::runRecorded(const std::string& id, const swarm::Scenario& sce
     fs::remove_all(scratch);  // our own scratch folder, written just above
     {
       const std::lock_guard<std::mutex> lock(dbMutex_);
-      Stmt st(db_,
-              "UPDATE missions SET state = 'done', finished_at = ?, summary = ?, timeseries = ?, error = NULL "
-              "WHERE id = ?");
+      Statement st(*db_,
+                   "UPDATE missions SET state = 'done', finished_at = ?, summary = ?, timeseries = ?, error = NULL "
+                   "WHERE id = ?");
       st.bind(1, nowUtc()).bind(2, summary).bind(3, series).bind(4, id);
-      (void)st.step();
+      st.run();
     }
     const std::lock_guard<std::mutex> lock(runningMutex_);
     running_.erase(id);
@@ -317,7 +276,8 @@ std::optional<nlohmann::json> MissionStore::get(const std::string& id) const {
   nlohmann::json j;
   {
     const std::lock_guard<std::mutex> lock(dbMutex_);
-    Stmt st(db_, "SELECT state, submitted_at, started_at, finished_at, summary, error FROM missions WHERE id = ?");
+    Statement st(*db_,
+                 "SELECT state, submitted_at, started_at, finished_at, summary, error FROM missions WHERE id = ?");
     st.bind(1, id);
     if (!st.step()) return std::nullopt;
     j["id"] = id;
@@ -344,7 +304,7 @@ std::optional<nlohmann::json> MissionStore::get(const std::string& id) const {
 
 std::optional<std::string> MissionStore::timeseries(const std::string& id) const {
   const std::lock_guard<std::mutex> lock(dbMutex_);
-  Stmt st(db_, "SELECT state, timeseries FROM missions WHERE id = ?");
+  Statement st(*db_, "SELECT state, timeseries FROM missions WHERE id = ?");
   st.bind(1, id);
   if (!st.step()) return std::nullopt;
   if (*st.text(0) != "done") return std::string();
@@ -369,7 +329,7 @@ std::map<std::string, long long> MissionStore::counts() const {
   std::map<std::string, long long> out;
   for (const char* s : {"queued", "running", "done", "failed", "cancelled", "interrupted"}) out[s] = 0;
   const std::lock_guard<std::mutex> lock(dbMutex_);
-  Stmt st(db_, "SELECT state, COUNT(*) FROM missions GROUP BY state");
+  Statement st(*db_, "SELECT state, COUNT(*) FROM missions GROUP BY state");
   while (st.step()) out[*st.text(0)] = st.integer(1);
   return out;
 }
@@ -377,7 +337,7 @@ std::map<std::string, long long> MissionStore::counts() const {
 nlohmann::json MissionStore::list(int limit) const {
   nlohmann::json out = nlohmann::json::array();
   const std::lock_guard<std::mutex> lock(dbMutex_);
-  Stmt st(db_, "SELECT id, state, submitted_at FROM missions ORDER BY seq DESC LIMIT " + std::to_string(limit));
+  Statement st(*db_, "SELECT id, state, submitted_at FROM missions ORDER BY seq DESC LIMIT " + std::to_string(limit));
   while (st.step()) out.push_back({{"id", *st.text(0)}, {"state", *st.text(1)}, {"submitted_at", *st.text(2)}});
   return out;
 }

@@ -16,7 +16,9 @@
 #include <optional>
 #include <string>
 
-struct sqlite3;
+namespace vmcs::experiments::sqlite {
+class Database;
+}
 
 namespace vmcs::service {
 
@@ -62,11 +64,10 @@ class MissionStore {
   void runRecorded(const std::string& id, const swarm::Scenario& scenario);
   void setState(const std::string& id, const std::string& state, const std::string& column = {},
                 const std::string& error = {});
-  void exec(const std::string& sql) const;
 
   std::filesystem::path dataDir_;
   int lockFd_ = -1;  // serve.lock in dataDir_, flocked while this store lives
-  sqlite3* db_ = nullptr;
+  std::unique_ptr<experiments::sqlite::Database> db_;
   mutable std::mutex dbMutex_;
   mutable std::mutex runningMutex_;
   std::map<std::string, std::shared_ptr<Running>> running_;  // queued and running missions

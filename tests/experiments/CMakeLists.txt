@@ -1,5 +1,5 @@
 find_package(SQLite3 REQUIRED)
-add_executable(test_experiments test_sweep.cpp)
+add_executable(test_experiments test_sweep.cpp test_sqlite.cpp)
 target_link_libraries(test_experiments PRIVATE vmcs::experiments vmcs::baselines SQLite::SQLite3 GTest::gtest_main)
 target_compile_definitions(test_experiments PRIVATE VMCS_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 vmcs_set_warnings(test_experiments)

@@ -113,6 +113,7 @@ void CollisionMetrics::onStepped(const StepView& sim, double tAfter) {
   const auto& hit = sim.colliding();
   const auto& uvs = sim.uvs();
   const double body = sim.scenario().uvs.bodyRadius;
+  const mapping::Environment& env = sim.environment();
   colliding_.resize(hit.size(), false);
   for (std::size_t i = 0; i < hit.size(); ++i) {
     if (hit[i]) {
@@ -123,7 +124,7 @@ void CollisionMetrics::onStepped(const StepView& sim, double tAfter) {
       }
     }
     colliding_[i] = hit[i];
-    const double c = sim.environment().clearance(uvs[i].position);
+    const double c = env.clearance(uvs[i].position);
     if (std::isfinite(c)) minClearance_ = std::min(minClearance_, hit[i] ? 0.0 : std::max(0.0, c - body));
   }
 }

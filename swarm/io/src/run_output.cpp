@@ -140,15 +140,10 @@ StagedDirectory::StagedDirectory(const fs::path& target) {
   fs::create_directories(parent, ec);
   if (ec) mapping::throwWriteFailure<OutputError>(spelled + ": cannot create output folder", ec.value());
   removeStaleStaging(parent, target_);
-  std::random_device rd;  // only names the temporary folder; never touches results
-  // Appended piece by piece: GCC 12 reports a false -Wrestrict on "." + string (GCC bug 105329).
-  std::string name(1, '.');
-  name += target_.filename().string();
-  name += ".partial-";
-  name += std::to_string(::getpid());
-  name += '-';
-  name += std::to_string(rd() % 100000);
-  staging_ = parent / name;
+  std::random_device rd;       // only names the temporary folder; never touches results
+  std::string suffix(1, '-');  // appended piece by piece: GCC 12's false -Wrestrict (GCC bug 105329)
+  suffix += std::to_string(rd() % 100000);
+  staging_ = mapping::stagingPath(target_, suffix);  // ".NAME.partial-PID-N"
   fs::create_directory(staging_, ec);
   if (ec) mapping::throwWriteFailure<OutputError>(spelled + ": cannot write output folder", ec.value());
   std::ofstream marker(staging_ / kRunMarker, std::ios::binary);

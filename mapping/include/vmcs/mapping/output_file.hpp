@@ -14,6 +14,9 @@
 #include <ostream>
 #include <stdexcept>
 #include <string>
+#include <string_view>
+#include <system_error>
+#include <vector>
 
 namespace vmcs::mapping {
 
@@ -71,5 +74,55 @@ class OutputFile {
   bool open_ = false;
   int openErr_ = 0;
 };
+
+/// The hidden name a file or folder is staged under beside @p target until it is whole:
+/// ".NAME.partial-PID" followed by @p suffix, so two processes never share one and a listing
+/// that skips dot files never shows it.
+[[nodiscard]] std::filesystem::path stagingPath(const std::filesystem::path& target, const std::string& suffix = "");
+
+/// A file written all or nothing: the writer writes path() (stagingPath(target)); commit()
+/// moves it over target() in one rename, so a reader sees the old file or the whole new one.
+/// Destroyed uncommitted (an error, a throw), it removes what was staged and the companions
+/// named by alsoRemove() (SQLite's "-journal"). The project's writers of whole files (maps,
+/// databases, replays, the port file) stage through it; run folders through
+/// swarm::StagedDirectory, which names its folder the same way.
+///
+/// Thread-safety rule: one writer per StagedFile.
+class StagedFile {
+ public:
+  explicit StagedFile(std::filesystem::path target);
+  ~StagedFile();
+  StagedFile(const StagedFile&) = delete;
+  StagedFile& operator=(const StagedFile&) = delete;
+  [[nodiscard]] const std::filesystem::path& path() const { return path_; }
+  [[nodiscard]] const std::filesystem::path& target() const { return target_; }
+  /// A file beside path() that the writer may leave (path() + @p suffix), removed with it.
+  void alsoRemove(const std::string& suffix) { companions_.push_back(suffix); }
+  /// Moves the staged file over target(); on failure returns why (the staged file is then
+  /// removed by the destructor).
+  [[nodiscard]] std::error_code commit();
+
+ private:
+  std::filesystem::path target_;
+  std::filesystem::path path_;
+  std::vector<std::string> companions_;
+  bool committed_ = false;
+};
+
+/// Writes @p bytes to @p target all or nothing. Throws WriteError when the machine failed
+/// (a full disk), else @p InputKind, each "TARGET: cannot write the file (why)".
+template <class InputKind>
+void writeWholeFile(const std::filesystem::path& target, std::string_view bytes) {
+  StagedFile staged(target);
+  {
+    OutputFile f(staged.path());
+    if (!f.ok()) throwWriteFailure<InputKind>(target.string() + ": cannot write the file", f.error());
+    f.stream().write(bytes.data(), static_cast<std::streamsize>(bytes.size()));
+    if (const int err = f.finish(); err != 0)
+      throwWriteFailure<InputKind>(target.string() + ": cannot write the file", writeFailureCause(err, staged.path()));
+  }
+  if (const std::error_code ec = staged.commit())
+    throw InputKind(target.string() + ": cannot move the file into place (" + ec.message() + ")");
+}
 
 }  // namespace vmcs::mapping

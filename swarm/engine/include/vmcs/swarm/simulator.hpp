@@ -34,7 +34,7 @@ class Simulator final : public StepView {
   /// @p env, @p controller and @p sensor must outlive the simulator.
   Simulator(Scenario scenario, const mapping::Environment& env, Controller& controller,
             ObstacleSensor* sensor = nullptr);
-  ~Simulator();
+  ~Simulator() override;
 
   /// Advances one step of tau: beginStep() then finishStep().
   void step();
