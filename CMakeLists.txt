@@ -43,8 +43,10 @@ if(VMCS_ENABLE_LTO)
   include(CheckIPOSupported)
   check_ipo_supported(RESULT vmcs_ipo_ok OUTPUT vmcs_ipo_msg LANGUAGES CXX)
   if(vmcs_ipo_ok)
-    set(CMAKE_INTERPROCEDURAL_OPTIMIZATION_RELEASE ON)
-    set(CMAKE_INTERPROCEDURAL_OPTIMIZATION_RELWITHDEBINFO ON)
+    # On the libraries and what ships (the vmcs program, the Python module), not on the test
+    # programs: they link the libraries' machine code (fat LTO objects) and skip a whole-program
+    # optimisation per test binary (about 80 s of a 2-core build). vmcs_enable_lto(target).
+    set(VMCS_LTO_ACTIVE ON)
   else()
     message(STATUS "vmcs: LTO not supported here: ${vmcs_ipo_msg}")
   endif()

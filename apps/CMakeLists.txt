@@ -5,6 +5,7 @@ add_executable(vmcs vmcs/main.cpp vmcs/commands.cpp vmcs/cmd_run.cpp vmcs/cmd_be
                     vmcs/cmd_sweep.cpp vmcs/cmd_view.cpp vmcs/cmd_serve.cpp)
 target_link_libraries(vmcs PRIVATE vmcs::service vmcs::baselines vmcs::experiments CLI11::CLI11 nlohmann_json::nlohmann_json octomap Boost::headers)
 vmcs_set_warnings(vmcs)
+vmcs_enable_lto(vmcs)
 set_target_properties(vmcs PROPERTIES INSTALL_RPATH "$ORIGIN/../${CMAKE_INSTALL_LIBDIR}")  # shared-library builds
 install(TARGETS vmcs RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 

@@ -11,6 +11,22 @@ function(vmcs_set_warnings target)
   endif()
 endfunction()
 
+# Link-time optimisation on @p target where VMCS_ENABLE_LTO found it supported (optimised
+# builds only). A static library also keeps machine code beside the GCC bytecode, so the test
+# programs, which are not optimised at link time, and consumers using another compiler (clang)
+# link it as well.
+function(vmcs_enable_lto target)
+  if(NOT VMCS_LTO_ACTIVE)
+    return()
+  endif()
+  set_target_properties(${target} PROPERTIES INTERPROCEDURAL_OPTIMIZATION_RELEASE ON
+                                             INTERPROCEDURAL_OPTIMIZATION_RELWITHDEBINFO ON)
+  get_target_property(type ${target} TYPE)
+  if(type STREQUAL "STATIC_LIBRARY" AND CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
+    target_compile_options(${target} PRIVATE $<$<CONFIG:Release,RelWithDebInfo>:-ffat-lto-objects>)
+  endif()
+endfunction()
+
 # One library per module: vmcs_add_module(name SOURCES ... PUBLIC_DEPS ... PRIVATE_DEPS ...)
 function(vmcs_add_module name)
   cmake_parse_arguments(M "" "" "SOURCES;PUBLIC_DEPS;PRIVATE_DEPS" ${ARGN})
@@ -25,11 +41,7 @@ function(vmcs_add_module name)
     $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
   target_link_libraries(vmcs_${name} PUBLIC ${M_PUBLIC_DEPS} PRIVATE ${M_PRIVATE_DEPS})
   vmcs_set_warnings(vmcs_${name})
-  # LTO archives keep machine code beside the GCC bytecode, so consumers that do not use
-  # LTO, or use another compiler (clang), can still link them.
-  if(VMCS_ENABLE_LTO AND CMAKE_CXX_COMPILER_ID STREQUAL "GNU" AND NOT BUILD_SHARED_LIBS)
-    target_compile_options(vmcs_${name} PRIVATE $<$<CONFIG:Release,RelWithDebInfo>:-ffat-lto-objects>)
-  endif()
+  vmcs_enable_lto(vmcs_${name})
   install(TARGETS vmcs_${name} EXPORT vmcsTargets
     ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
     LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}

@@ -13,6 +13,7 @@ set_target_properties(vmcs_python_core PROPERTIES OUTPUT_NAME _vmcs
 target_link_libraries(vmcs_python_core PRIVATE vmcs::experiments vmcs::baselines vmcs::swarm vmcs::mapping
                       octomap)
 vmcs_set_warnings(vmcs_python_core)
+vmcs_enable_lto(vmcs_python_core)
 # pybind11's headers and the Python C API trip our stricter warnings.
 target_compile_options(vmcs_python_core PRIVATE -Wno-shadow -Wno-old-style-cast -Wno-conversion
                        -Wno-sign-conversion -Wno-missing-declarations $<$<CXX_COMPILER_ID:GNU>:-Wno-useless-cast>)

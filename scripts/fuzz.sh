@@ -36,11 +36,12 @@ fi
 export ASAN_OPTIONS="${ASAN_OPTIONS:-detect_leaks=1}"
 export LSAN_OPTIONS="suppressions=$root/tests/lsan.supp"
 export UBSAN_OPTIONS="print_stacktrace=1"
-status=0
-for n in "${names[@]}"; do
-  work="$build/fuzz-work/$n" findings="$build/fuzz-findings/$n"
+# One fuzzer: its result line in fuzz-work/NAME.result, exit 1 on a finding. Fuzzers are
+# single-threaded, so as many run at once as there are cores (VMCS_JOBS): each still gets
+# its whole -t seconds of one core.
+fuzz_one() {
+  local n="$1" work="$build/fuzz-work/$1" findings="$build/fuzz-findings/$1" log="$build/fuzz-work/$1.log" rc runs cov
   mkdir -p "$work" "$findings"
-  log="$build/fuzz-work/$n.log"
   set +e
   ( cd "$build/fuzz-work" && "$build/bin/fuzz_$n" "$work" "$root/fuzz/corpus/$n" -max_total_time="$seconds" \
       -timeout=60 -rss_limit_mb=4096 -print_final_stats=1 -artifact_prefix="$findings/" ) >"$log" 2>&1
@@ -49,14 +50,27 @@ for n in "${names[@]}"; do
   runs=$(grep -o 'stat::number_of_executed_units: *[0-9]*' "$log" | grep -o '[0-9]*$' || echo "?")
   cov=$(grep -o 'cov: [0-9]*' "$log" | tail -1 | grep -o '[0-9]*' || echo "?")
   if [[ $rc -eq 0 ]]; then
-    echo "fuzz_$n: ${seconds} s, $runs runs, coverage $cov edges, no finding"
+    echo "fuzz_$n: ${seconds} s, $runs runs, coverage $cov edges, no finding" >"$build/fuzz-work/$n.result"
   else
-    echo "fuzz_$n: FINDING after $runs runs (exit $rc): see $log and $findings/"
-    grep -m3 -E "ERROR|SUMMARY|terminate|Assertion" "$log" || true
-    status=1
+    { echo "fuzz_$n: FINDING after $runs runs (exit $rc): see $log and $findings/"
+      grep -m3 -E "ERROR|SUMMARY|terminate|Assertion" "$log" || true; } >"$build/fuzz-work/$n.result"
   fi
   if [[ $update -eq 1 ]]; then
     "$build/bin/fuzz_$n" -merge=1 "$root/fuzz/corpus/$n" "$work" >/dev/null 2>&1 || true
   fi
+  [[ $rc -eq 0 ]]
+}
+mkdir -p "$build/fuzz-work"
+parallel="${VMCS_JOBS:-$(nproc)}"
+for n in "${names[@]}"; do rm -f "$build/fuzz-work/$n.result"; done
+for n in "${names[@]}"; do
+  while [[ $(jobs -rp | wc -l) -ge $parallel ]]; do wait -n || true; done
+  fuzz_one "$n" &
+done
+wait
+status=0
+for n in "${names[@]}"; do
+  if [[ -f "$build/fuzz-work/$n.result" ]]; then cat "$build/fuzz-work/$n.result"; else echo "fuzz_$n: did not report"; fi
+  grep -q "no finding$" "$build/fuzz-work/$n.result" 2>/dev/null || status=1
 done
 exit $status

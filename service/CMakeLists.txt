@@ -16,3 +16,4 @@ target_link_libraries(vmcs_service PUBLIC vmcs::baselines vmcs::experiments nloh
                       PRIVATE PkgConfig::HTTPLIB SQLite::SQLite3 Boost::headers Threads::Threads)
 set_target_properties(vmcs_service PROPERTIES POSITION_INDEPENDENT_CODE ON)
 vmcs_set_warnings(vmcs_service)
+vmcs_enable_lto(vmcs_service)

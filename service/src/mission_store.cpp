@@ -168,7 +168,8 @@ std::optional<std::string> MissionStore::submit(const swarm::Scenario& scenario,
     // Ids go on from the largest ever given, so a restarted server never reuses one.
     Statement next(*db_, "SELECT COALESCE(MAX(seq), 0) + 1 FROM missions");
     const long long seq = next.step() ? next.integer(0) : 1;
-    id = "m" + std::to_string(seq);
+    id = "m";  // appended piece by piece: GCC 12's false -Wrestrict on "m" + string (GCC bug 105329)
+    id += std::to_string(seq);
     Statement ins(*db_, "INSERT INTO missions (id, state, scenario, submitted_at) VALUES (?, 'queued', ?, ?)");
     ins.bind(1, id).bind(2, text).bind(3, nowUtc());
     ins.run();
