@@ -8,8 +8,8 @@
 #      replayed (fuzz.*.corpus, label unit) included
 #   2. fuzz: each libFuzzer harness for N seconds (default 30) from its seed corpus, as many at
 #      once as there are cores (scripts/fuzz.sh)
-#   3. tsan: GCC with ThreadSanitizer in build-tsan; the sweep tests, the service tests and a
-#      2-thread sweep of all three schemes (tests/tsan/sweep.yaml)
+#   3. tsan: GCC with ThreadSanitizer in build-tsan; the sweep tests (a 2-thread sweep of all
+#      three schemes, tests/tsan/sweep.yaml, among them) and the service tests
 # Exits non-zero on the first failing job. Times per job are printed.
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
@@ -48,30 +48,12 @@ if [[ "$skip" != *" tsan "* ]]; then
   t0=$(date +%s)
   cmake -S "$root" -B "$root/build-tsan" -DVMCS_SANITIZE=thread -DCMAKE_BUILD_TYPE=RelWithDebInfo \
     "-DCMAKE_CXX_FLAGS_RELWITHDEBINFO=-O2 -g1 -DNDEBUG" >/dev/null
-  cmake --build "$root/build-tsan" -j "$jobs" --target vmcs test_experiments test_service >/dev/null
+  cmake --build "$root/build-tsan" -j "$jobs" --target test_experiments test_service >/dev/null
   export TSAN_OPTIONS="halt_on_error=1 second_deadlock_stack=1 suppressions=$root/tests/tsan.supp"
+  # The sweeps at 1 and 2 threads, every scheme among them (tests/tsan/sweep.yaml: Sweep.Every
+  # SchemeInOpenSpaceAndInAMapDoesNotDependOnThreads compares the two, clocks aside).
   "$root/build-tsan/bin/test_experiments" --gtest_filter='Sweep.*' --gtest_brief=1
   # The planning service: many connection threads, planning workers, mission runners.
   "$root/build-tsan/bin/test_service" --gtest_brief=1
-  out="$(mktemp -d)"
-  "$root/build-tsan/bin/vmcs" sweep "$root/tests/tsan/sweep.yaml" --threads 2 -q -o "$out/tsan.jsonl"
-  "$root/build-tsan/bin/vmcs" sweep "$root/tests/tsan/sweep.yaml" --threads 1 -q -o "$out/one.jsonl"
-  # The same results whatever the thread count (wall and CPU times aside).
-  /usr/bin/python3 - "$out/tsan.jsonl" "$out/one.jsonl" <<'PY'
-import json, sys
-def rows(p):
-    out = {}
-    for line in open(p):
-        r = json.loads(line)
-        for k in ("wall_time_s", "cpu_time_s", "real_time_factor"):
-            r.pop(k, None)
-        out[r["run"]] = r
-    return out
-a, b = rows(sys.argv[1]), rows(sys.argv[2])
-if a != b:
-    sys.exit("ci-sanitizers: the 2-thread TSan sweep differs from the 1-thread one")
-print(f"ci-sanitizers: {len(a)} runs, equal at 1 and 2 threads")
-PY
-  rm -rf "$out"
   stamp "TSan found nothing in a parallel sweep"
 fi

@@ -149,6 +149,23 @@ TEST(Sweep, PlannedRunsDoNotDependOnThreads) {
   }
 }
 
+TEST(Sweep, EverySchemeInOpenSpaceAndInAMapDoesNotDependOnThreads) {
+  // tests/tsan/sweep.yaml: the sweep ThreadSanitizer watches (scripts/ci-sanitizers.sh runs the
+  // Sweep tests under TSan): vmcs, centralized and centralized-ompl, open space and the forest,
+  // 2 seeds. Every field but the clocks is the same at 1 and 2 threads.
+  const auto e = experiments::loadExperiment(std::string(VMCS_SOURCE_DIR) + "/tests/tsan/sweep.yaml");
+  const fs::path one = dir() / "tsan1.jsonl", two = dir() / "tsan2.jsonl";
+  ASSERT_EQ(sweepFresh(e, one, 1), 12);
+  ASSERT_EQ(sweepFresh(e, two, 2), 12);
+  auto a = rows(one), b = rows(two);
+  ASSERT_EQ(a.size(), 12u);
+  ASSERT_EQ(b.size(), 12u);
+  for (auto* m : {&a, &b})
+    for (auto& [k, r] : *m)
+      for (const char* clock : {"wall_time_s", "cpu_time_s", "real_time_factor"}) r.erase(clock);
+  for (const auto& [k, j] : a) EXPECT_EQ(j, b.at(k)) << "run " << k;
+}
+
 TEST(Sweep, ResumeSkipsFinishedRunsAndDropsACutLine) {
   const auto e = experiments::loadExperiment(experiment().string());
   const fs::path p = dir() / "resume.jsonl";

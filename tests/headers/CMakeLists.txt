@@ -2,7 +2,7 @@
 # includes what it uses) and twice (its include guard holds). A header that does not
 # fails the build, so CI sees it.
 set(vmcs_header_units)
-set(vmcs_header_modules mapping swarm baselines experiments)
+set(vmcs_header_modules mapping baselines experiments)  # swarm: by part, below
 if(TARGET vmcs_service)
   list(APPEND vmcs_header_modules service)
 endif()
@@ -18,3 +18,18 @@ endforeach()
 add_library(test_headers_alone OBJECT ${vmcs_header_units})
 target_link_libraries(test_headers_alone PRIVATE vmcs::baselines vmcs::experiments $<TARGET_NAME_IF_EXISTS:vmcs::service>)
 vmcs_set_warnings(test_headers_alone)
+# swarm/'s parts: each part's headers compile with that part's library alone (its include root
+# and the parts below it), so a header cannot lean on a part it may not use.
+foreach(part core scheme engine mission io)
+  set(units)
+  file(GLOB headers CONFIGURE_DEPENDS "${PROJECT_SOURCE_DIR}/swarm/${part}/include/vmcs/swarm/*.hpp")
+  foreach(h IN LISTS headers)
+    get_filename_component(name "${h}" NAME_WE)
+    set(unit "${CMAKE_CURRENT_BINARY_DIR}/alone_swarm_${part}_${name}.cpp")
+    file(CONFIGURE OUTPUT "${unit}" CONTENT "#include \"vmcs/swarm/${name}.hpp\"\n#include \"vmcs/swarm/${name}.hpp\"\n")
+    list(APPEND units "${unit}")
+  endforeach()
+  add_library(test_headers_alone_swarm_${part} OBJECT ${units})
+  target_link_libraries(test_headers_alone_swarm_${part} PRIVATE vmcs::swarm_${part})
+  vmcs_set_warnings(test_headers_alone_swarm_${part})
+endforeach()

@@ -1,4 +1,5 @@
-# ThreadSanitizer's parallel sweep (scripts/ci-sanitizers.sh): every scheme, open space and a
+# ThreadSanitizer's parallel sweep (scripts/ci-sanitizers.sh runs it as the test Sweep.EverySchemeIn
+# OpenSpaceAndInAMapDoesNotDependOnThreads): every scheme, open space and a
 # cluttered map, small enough for an instrumented build (TSan runs 5-15x slower). Routes end
 # by their iteration budget; the wall-clock cap is set out of reach, so the 1- and 2-thread
 # sweeps agree however slow the instrumented build runs.
