@@ -246,7 +246,10 @@ TEST(PathPlanner, QueriesAreReproducibleWhateverOtherThreadsPlan) {
 
 TEST(PathPlanner, ParallelRrtConnectQueriesMatchSerialOnesBitForBit) {
   // RRTConnect solves outside the process-wide lock (solvesInParallel): what it answers beside
-  // other threads, simplification included, must be what it answers alone.
+  // other threads, simplification included, must be what it answers alone. Each query ends by
+  // its iteration budget, the clock only a cap out of reach: with the clock as the budget (the
+  // default) a query slowed down by a loaded machine simplified less, and the test failed once
+  // under ctest -j2.
   ASSERT_TRUE(baselines::solvesInParallel("RRTConnect"));
   ASSERT_FALSE(baselines::solvesInParallel("PRM"));
   const auto w = forest();
@@ -255,6 +258,8 @@ TEST(PathPlanner, ParallelRrtConnectQueriesMatchSerialOnesBitForBit) {
     baselines::PlanRequest q;
     q.from = Vec3(5.0 + 7.0 * k, 10.0, 5.0 + k);
     q.to = Vec3(95.0 - 6.0 * k, 90.0, 20.0 - k);
+    q.iterationBudget = 2000;
+    q.timeBudget = 60;
     qs.push_back(q);
   }
   auto one = [&](int k) {
@@ -285,6 +290,8 @@ TEST(PathPlanner, ParallelRrtConnectQueriesMatchSerialOnesBitForBit) {
     EXPECT_EQ(parallel[static_cast<std::size_t>(k)].status, serial[static_cast<std::size_t>(k)].status) << k;
     EXPECT_EQ(parallel[static_cast<std::size_t>(k)].waypoints, serial[static_cast<std::size_t>(k)].waypoints) << k;
     EXPECT_EQ(parallel[static_cast<std::size_t>(k)].length, serial[static_cast<std::size_t>(k)].length) << k;
+    EXPECT_FALSE(serial[static_cast<std::size_t>(k)].clockCut) << k;
+    EXPECT_FALSE(parallel[static_cast<std::size_t>(k)].clockCut) << k;
   }
   EXPECT_GE(solved, 8);  // a few endpoints fall in trees: refused alike
 }
