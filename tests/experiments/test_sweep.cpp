@@ -437,7 +437,7 @@ TEST(ResultsDb, PlannerBenchmarkDatabaseAnswersPlannerArenasQueries) {
     problem.parameters["map_file TEXT"] = std::string(name) + ".bt";
     baselines::PlannerBenchmarkOptions o;
     o.planners = {"RRTConnect", "RRTstar"};
-    o.timeS = 0.1;  // RRTstar solves within it under the sanitizers too
+    o.timeS = 0.1;  // RRTConnect solves within it; RRTstar usually does
     experiments.push_back(baselines::toJson(baselines::runPlannerBenchmark(problem, o)));
   }
   const fs::path db = dir() / "bench.db";
@@ -465,8 +465,13 @@ TEST(ResultsDb, PlannerBenchmarkDatabaseAnswersPlannerArenasQueries) {
   EXPECT_EQ(runColumns["solution_clearance"], "REAL");
   EXPECT_EQ(runColumns["simplified_solution_length"], "REAL");
   EXPECT_EQ(runColumns["query"], "INTEGER");
-  EXPECT_EQ(rows("SELECT count(*) FROM runs WHERE experimentid = 2 AND solved = 1 AND solution_length > 0").at(0).at(0),
-            "4");
+  // OMPL's Benchmark ends each run by its time limit: how many solve within 0.1 s is the
+  // machine's (one RRTstar run once did not, under ASan in a CI rehearsal), so the test asks
+  // only what the database must hold: every run, and a length for every solved one.
+  EXPECT_EQ(rows("SELECT count(*) FROM runs WHERE experimentid = 2").at(0).at(0), "4");
+  EXPECT_EQ(rows("SELECT count(*) FROM runs WHERE experimentid = 2 AND solved = 1 AND solution_length > 0"),
+            rows("SELECT count(*) FROM runs WHERE experimentid = 2 AND solved = 1"));
+  EXPECT_NE(rows("SELECT count(*) FROM runs WHERE experimentid = 2 AND solved = 1").at(0).at(0), "0");
   EXPECT_EQ(rows("SELECT map_file FROM experiments WHERE name = 'urban'").at(0).at(0), "urban.bt");  // TEXT column
   EXPECT_EQ(rows("SELECT description FROM enums WHERE name = 'status' AND value = 6").at(0).at(0), "Exact solution");
   const auto progress = rows(
