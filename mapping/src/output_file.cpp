@@ -54,11 +54,16 @@ int OutputFile::finish() {
   return os_.good() || buf_.err != 0 ? buf_.err : EIO;
 }
 
-std::filesystem::path stagingPath(const std::filesystem::path& target, const std::string& suffix) {
+std::string stagingPrefix(const std::filesystem::path& target) {
   // Appended piece by piece: GCC 12 reports a false -Wrestrict on "." + string (GCC bug 105329).
   std::string name(1, '.');
   name += target.filename().string();
   name += ".partial-";
+  return name;
+}
+
+std::filesystem::path stagingPath(const std::filesystem::path& target, const std::string& suffix) {
+  std::string name = stagingPrefix(target);
   name += std::to_string(::getpid());
   name += suffix;
   return target.parent_path() / name;

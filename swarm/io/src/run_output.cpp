@@ -101,9 +101,7 @@ bool isRunFolderEntry(const std::string& name) {
 /// vmcs run does not write. Removed, so no kill leaves a leftover for good.
 static void removeStaleStaging(const fs::path& parent, const fs::path& target) {
   std::error_code ec;
-  std::string prefix(1, '.');  // appended piece by piece: GCC 12's false -Wrestrict (GCC bug 105329)
-  prefix += target.filename().string();
-  prefix += ".partial-";
+  const std::string prefix = mapping::stagingPrefix(target);
   for (const auto& entry : fs::directory_iterator(parent, ec)) {
     const std::string name = entry.path().filename().string();
     if (name.rfind(prefix, 0) != 0 || !entry.is_directory(ec) || entry.is_symlink(ec)) continue;

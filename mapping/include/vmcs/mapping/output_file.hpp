@@ -79,6 +79,9 @@ class OutputFile {
 /// ".NAME.partial-PID" followed by @p suffix, so two processes never share one and a listing
 /// that skips dot files never shows it.
 [[nodiscard]] std::filesystem::path stagingPath(const std::filesystem::path& target, const std::string& suffix = "");
+/// The start every staging name of @p target shares, whatever the process: ".NAME.partial-"
+/// (for finding the leftovers of a process that was killed).
+[[nodiscard]] std::string stagingPrefix(const std::filesystem::path& target);
 
 /// A file written all or nothing: the writer writes path() (stagingPath(target)); commit()
 /// moves it over target() in one rename, so a reader sees the old file or the whole new one.
