@@ -1,7 +1,8 @@
-// The point cloud readers on arbitrary bytes, as .ply, .pcd and .xyz, then the conversion of
-// whatever parsed (small clouds only, so every input stays fast).
+// The point cloud readers on arbitrary bytes, as .ply, .pcd, .xyz and an OctoMap scan graph, then
+// the conversion of whatever parsed (small clouds only, so every input stays fast).
 #include "fuzz_common.hpp"
 #include "vmcs/mapping/point_cloud.hpp"
+#include "vmcs/mapping/scan_set.hpp"
 
 #include <octomap/OcTree.h>
 
@@ -16,6 +17,15 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
       how.sensorOrigin = vmcs::mapping::Vec3::Zero();
       how.maxRange = 50.0;
       (void)vmcs::mapping::cloudToOctree(c, how);
+    } catch (const vmcs::mapping::InputError&) {
+    } catch (const std::invalid_argument&) {}
+  }
+  // The same bytes as an OctoMap scan graph (its layout is checked before OctoMap reads it).
+  for (const bool global : {false, true}) {
+    try {
+      const vmcs::mapping::ScanSet set = vmcs::mapping::parseScanGraph(bytes, "fuzz.graph", global);
+      if (set.points() > 256) continue;
+      (void)vmcs::mapping::scansToOctree(set, 0.5, 50.0);
     } catch (const vmcs::mapping::InputError&) {
     } catch (const std::invalid_argument&) {}
   }

@@ -8,6 +8,7 @@
 #include "vmcs/mapping/generators.hpp"
 #include "vmcs/mapping/occupancy_world.hpp"
 #include "vmcs/mapping/point_cloud.hpp"
+#include "vmcs/mapping/scan_set.hpp"
 
 #include <octomap/OcTree.h>
 
@@ -17,6 +18,7 @@
 #include <filesystem>
 #include <iomanip>
 #include <iostream>
+#include <sstream>
 
 namespace vmcs::app {
 
@@ -101,54 +103,97 @@ Command addMapCommand(CLI::App& app) {
   gen->add_option("-o,--output", *out, "Output .bt file")->required();
 
   CLI::App* conv = app.add_subcommand(
-      "convert", "Convert a point cloud (.ply, .pcd, .xyz) to an OctoMap .bt with OctoMap's own insertion");
+      "convert",
+      "Convert a point cloud (.ply, .pcd, .xyz), an OctoMap scan graph (.graph) or a scan list (.yaml) to an "
+      "OctoMap .bt/.ot with OctoMap's own insertion (as its graph2tree)");
   auto cloudIn = std::make_shared<std::string>();
   auto convOut = std::make_shared<std::string>();
   auto convRes = std::make_shared<double>(0.1);
   auto sensor = std::make_shared<std::vector<double>>();
   auto maxRange = std::make_shared<double>(-1.0);
-  conv->add_option("input", *cloudIn, "Point cloud: .ply (ascii/binary), .pcd (ascii/binary) or .xyz")->required();
-  conv->add_option("-o,--output", *convOut, "Output .bt file")->required();
+  auto global = std::make_shared<bool>(false);
+  conv->add_option("input", *cloudIn,
+                   "A point cloud (.ply ascii/binary, .pcd ascii/binary, .xyz); an OctoMap scan graph (.graph, "
+                   "each node a scan in its sensor's frame with the sensor's pose); or a scan list (.yaml: scans: "
+                   "[{cloud, origin, frame, orientation}], docs/worlds.md)")
+      ->required();
+  conv->add_option("-o,--output", *convOut,
+                   "Output map: .bt (maximum likelihood, pruned) or .ot (every cell's probability), as graph2tree "
+                   "writes them")
+      ->required();
   conv->add_option("--resolution", *convRes, "Voxel edge, m")->capture_default_str();
   conv->add_option("--sensor-origin", *sensor,
-                   "Where the sensor stood, x,y,z in m: cells along each ray become free (insertPointCloud); "
-                   "without it only the points' cells are marked occupied")
+                   "A single cloud's sensor, x,y,z in m: cells along each ray become free (insertPointCloud); "
+                   "without it only the points' cells are marked occupied (scan graphs and lists carry their own)")
       ->delimiter(',')
       ->expected(3);
-  conv->add_option("--max-range", *maxRange, "With --sensor-origin: rays are cut at this range, m (-1 = unlimited)")
+  conv->add_option("--max-range", *maxRange, "Rays are cut at this range, m (-1 = unlimited; graph2tree's -m)")
       ->capture_default_str();
+  conv->add_flag("--global", *global,
+                 "A scan graph's points are in the map frame already; node poses give only the sensor's position "
+                 "(graph2tree's -g)");
 
   return [=]() -> int {
     return reportErrors("map", [&]() -> int {
       if (conv->parsed()) {
-        if (convOut->size() < 3 || convOut->substr(convOut->size() - 3) != ".bt") {
-          std::cerr << "vmcs map convert: error: --output: expected a file name ending in .bt, got '" << *convOut
+        const std::string ext = std::filesystem::path(*cloudIn).extension().string();
+        const bool graph = ext == ".graph", list = ext == ".yaml" || ext == ".yml";
+        auto endsWith = [&](const char* tail) {
+          const std::size_t n = std::char_traits<char>::length(tail);
+          return convOut->size() > n && convOut->compare(convOut->size() - n, n, tail) == 0;
+        };
+        if (!endsWith(".bt") && !endsWith(".ot")) {
+          std::cerr << "vmcs map convert: error: --output: expected a file name ending in .bt or .ot, got '" << *convOut
                     << "'\n";
           return kExitBadInput;
         }
+        if ((graph || list) && !sensor->empty()) {
+          std::cerr << "vmcs map convert: error: --sensor-origin: a " << (graph ? "scan graph" : "scan list")
+                    << " gives each scan's sensor pose; expected no --sensor-origin with " << *cloudIn << "\n";
+          return kExitBadInput;
+        }
+        if (*global && !graph) {
+          std::cerr << "vmcs map convert: error: --global: only for a scan graph (.graph), got " << *cloudIn << "\n";
+          return kExitBadInput;
+        }
         const auto t0 = std::chrono::steady_clock::now();
-        const mapping::PointCloud cloud = mapping::readPointCloud(*cloudIn);
-        mapping::CloudInsertion how;
-        how.resolution = *convRes;
-        how.maxRange = *maxRange;
-        if (!sensor->empty()) how.sensorOrigin = mapping::Vec3((*sensor)[0], (*sensor)[1], (*sensor)[2]);
         std::unique_ptr<octomap::OcTree> tree;
+        std::string what, note;
         try {
-          tree = mapping::cloudToOctree(cloud, how);
+          if (graph || list) {
+            const mapping::ScanSet set =
+                graph ? mapping::readScanGraph(*cloudIn, *global) : mapping::readScanList(*cloudIn);
+            tree = mapping::scansToOctree(set, *convRes, *maxRange);
+            what = std::string(set.format) + ", " + std::to_string(set.scans.size()) + " scans, " +
+                   std::to_string(set.points()) + " points) -> " + *convOut + " at " + mapping::formatNumber(*convRes) +
+                   " m, rays from each scan's sensor";
+          } else {
+            const mapping::PointCloud cloud = mapping::readPointCloud(*cloudIn);
+            mapping::CloudInsertion how;
+            how.resolution = *convRes;
+            how.maxRange = *maxRange;
+            if (!sensor->empty()) how.sensorOrigin = mapping::Vec3((*sensor)[0], (*sensor)[1], (*sensor)[2]);
+            tree = mapping::cloudToOctree(cloud, how);
+            what = cloud.format + ", " + std::to_string(cloud.points.size()) + " points) -> " + *convOut + " at " +
+                   mapping::formatNumber(how.resolution) + " m, " +
+                   (how.sensorOrigin ? "rays from " + mapping::formatPoint(*how.sensorOrigin)
+                                     : std::string("points only (no sensor origin: free space stays unknown)"));
+            if (cloud.viewpoint && !how.sensorOrigin) {
+              std::ostringstream n;
+              n << "  note: the .pcd gives VIEWPOINT " << mapping::formatPoint(*cloud.viewpoint) << "; --sensor-origin "
+                << cloud.viewpoint->x() << "," << cloud.viewpoint->y() << "," << cloud.viewpoint->z()
+                << " would mark the space it saw free\n";
+              note = n.str();
+            }
+          }
         } catch (const std::invalid_argument& e) {
           throw mapping::InputError(*cloudIn + ": " + e.what());
         }
-        mapping::writeBinaryTree(*tree, *convOut);
+        mapping::writeMapFile(*tree, *convOut);
         const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-        std::cout << "vmcs map convert: " << *cloudIn << " (" << cloud.format << ", " << cloud.points.size()
-                  << " points) -> " << *convOut << " at " << mapping::formatNumber(how.resolution) << " m, "
-                  << (how.sensorOrigin ? "rays from " + mapping::formatPoint(*how.sensorOrigin)
-                                       : std::string("points only (no sensor origin: free space stays unknown)"))
-                  << ", " << tree->size() << " nodes, " << std::fixed << std::setprecision(2) << s << " s\n";
-        if (cloud.viewpoint && !how.sensorOrigin)
-          std::cout << "  note: the .pcd gives VIEWPOINT " << mapping::formatPoint(*cloud.viewpoint)
-                    << "; --sensor-origin " << cloud.viewpoint->x() << "," << cloud.viewpoint->y() << ","
-                    << cloud.viewpoint->z() << " would mark the space it saw free\n";
+        std::cout << "vmcs map convert: " << *cloudIn << " (" << what << ", " << tree->size() << " nodes, "
+                  << std::fixed << std::setprecision(2) << s << " s\n"
+                  << note;
         return 0;
       }
       if (query->parsed()) {

@@ -173,7 +173,10 @@ std::unique_ptr<octomap::OcTree> generateWorld(const GeneratorOptions& o) {
   return tree;
 }
 
-void writeBinaryTree(const octomap::OcTree& tree, const std::string& path) {
+namespace {
+/// Writes a map file all or nothing: @p write fills the staged file's stream.
+template <class Write>
+void writeStagedMap(const std::string& path, Write write) {
   StagedFile staged(path);
   {
     std::ofstream f(staged.path(), std::ios::binary | std::ios::trunc);
@@ -182,13 +185,32 @@ void writeBinaryTree(const octomap::OcTree& tree, const std::string& path) {
     errno = 0;
     {
       const QuietOctomap quiet;
-      ok = tree.writeBinaryConst(f);
+      ok = write(f);
     }
     if (!ok || !f.flush())
       throwWriteFailure<MapError>(path + ": writing the map failed", writeFailureCause(errno, staged.path()));
   }
   if (const std::error_code ec = staged.commit())
     throw MapError(path + ": cannot move the map into place (" + ec.message() + ")");
+}
+}  // namespace
+
+void writeBinaryTree(const octomap::OcTree& tree, const std::string& path) {
+  writeStagedMap(path, [&](std::ostream& f) { return tree.writeBinaryConst(f); });
+}
+
+void writeMapFile(octomap::OcTree& tree, const std::string& path) {
+  const bool full = path.size() >= 3 && path.compare(path.size() - 3, 3, ".ot") == 0;
+  if (!full && !(path.size() >= 3 && path.compare(path.size() - 3, 3, ".bt") == 0))
+    throw MapError("--output: expected a file name ending in .bt or .ot, got " + quoteValue(path, 200));
+  if (!full) {
+    // What OcTree::writeBinary does before it writes (graph2tree's .bt).
+    tree.toMaxLikelihood();
+    tree.prune();
+    writeBinaryTree(tree, path);
+    return;
+  }
+  writeStagedMap(path, [&](std::ostream& f) { return tree.write(f); });
 }
 
 }  // namespace vmcs::mapping

@@ -1,6 +1,7 @@
 #include "vmcs/mapping/point_cloud.hpp"
 
 #include "vmcs/mapping/input_file.hpp"
+#include "vmcs/mapping/scan_set.hpp"
 
 #include <octomap/OcTree.h>
 
@@ -473,38 +474,20 @@ std::unique_ptr<octomap::OcTree> cloudToOctree(const PointCloud& cloud, const Cl
   if (how.sensorOrigin && !(how.sensorOrigin->allFinite() && inReach(*how.sensorOrigin)))
     throw std::invalid_argument("--sensor-origin: expected a finite point within ±" + formatNumber(reach) + " m, got " +
                                 formatPoint(*how.sensorOrigin));
+  if (how.sensorOrigin) {
+    // One scan in the map frame: the insertion of scan sets (graph2tree's), with its checks.
+    ScanSet one;
+    one.scans.emplace_back();
+    one.scans.back().points = cloud.points;
+    one.scans.back().position = *how.sensorOrigin;
+    return scansToOctree(one, how.resolution, how.maxRange);
+  }
   auto tree = std::make_unique<octomap::OcTree>(how.resolution);
   auto f = [](const Vec3& p) {
     return octomap::point3d(static_cast<float>(p.x()), static_cast<float>(p.y()), static_cast<float>(p.z()));
   };
-  if (how.sensorOrigin) {
-    // OctoMap walks each ray into a fixed buffer of 100000 keys (KeyRay): a longer ray trips an
-    // assertion in its library, so rays are bounded here (found by fuzz_cloud).
-    constexpr double kMaxRayCells = 99000.0;
-    const double atSensor = 1e-3 * how.resolution;
-    octomap::Pointcloud pc;
-    pc.reserve(cloud.points.size());
-    for (std::size_t i = 0; i < cloud.points.size(); ++i) {
-      const Vec3& p = cloud.points[i];
-      const double d = (p - *how.sensorOrigin).norm();
-      // A return at the sensor itself (many drivers write invalid returns as the origin) is no
-      // measurement, and a direction that short underflows in OctoMap's float ray walk.
-      if (d < atSensor) continue;
-      const double walked = how.maxRange > 0.0 ? std::min(d, how.maxRange) : d;
-      if (std::sqrt(3.0) * walked / how.resolution > kMaxRayCells)
-        throw std::invalid_argument(
-            "point " + std::to_string(i) + " is " + formatNumber(d) + " m from the sensor origin: a ray of more than " +
-            formatNumber(kMaxRayCells) + " cells, more than OctoMap's ray buffer holds; expected --max-range at most " +
-            formatNumber(kMaxRayCells * how.resolution / std::sqrt(3.0)) + " m or a coarser --resolution");
-      pc.push_back(f(p));
-    }
-    // OctoMap's own insertion: free along each ray, occupied at its end, each cell updated once
-    // per scan (its probabilistic log-odds update).
-    tree->insertPointCloud(pc, f(*how.sensorOrigin), how.maxRange);
-  } else {
-    for (const Vec3& p : cloud.points) tree->updateNode(f(p), true, true);
-    tree->updateInnerOccupancy();
-  }
+  for (const Vec3& p : cloud.points) tree->updateNode(f(p), true, true);
+  tree->updateInnerOccupancy();
   return tree;
 }
 

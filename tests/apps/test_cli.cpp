@@ -558,6 +558,43 @@ TEST(CliMap, ConvertAPointCloudAndRefuseBadOnes) {
   fs::remove_all(d);
 }
 
+TEST(CliMap, ConvertAScanListAndAGraphAndRefuseWhatCannotWork) {
+  const fs::path d = scratch("scans");
+  std::ostringstream wall;  // a wall 5 m ahead of each sensor, in the sensor's frame
+  for (int i = -20; i <= 20; ++i)
+    for (int k = -4; k <= 4; ++k) wall << "5 " << i * 0.25 << " " << k * 0.25 << "\n";
+  write(d / "wall.xyz", wall.str());
+  write(d / "scans.yaml",
+        "scans:\n  - {cloud: wall.xyz, origin: [0, 0, 1], frame: sensor}\n"
+        "  - {cloud: wall.xyz, origin: [0, 0, 1], frame: sensor, orientation: [0.7071068, 0, 0, 0.7071068]}\n");
+  for (const char* out : {"scans.bt", "scans.ot"}) {
+    const Result r =
+        run("map convert " + (d / "scans.yaml").string() + " -o " + (d / out).string() + " --resolution 0.25");
+    ASSERT_EQ(r.status, 0) << r.out;
+    EXPECT_NE(r.out.find("(scan list, 2 scans, 738 points)"), std::string::npos) << r.out;
+    const Result info = run("map info --json " + (d / out).string());
+    ASSERT_EQ(info.status, 0) << info.out;
+    EXPECT_GT(nlohmann::json::parse(info.out)["free_volume_m3"].get<double>(), 0.0);
+  }
+  // Refusals: one line, exit 2, nothing written.
+  write(d / "bad.graph", std::string("\x02\x00\x00\x00\x05", 5));
+  for (const std::string& args :
+       {std::string("map convert ") + (d / "scans.yaml").string() + " -o " + (d / "o.bt").string() +
+            " --sensor-origin 0,0,0",
+        std::string("map convert ") + (d / "wall.xyz").string() + " -o " + (d / "o.bt").string() + " --global",
+        std::string("map convert ") + (d / "wall.xyz").string() + " -o " + (d / "o.ply").string(),
+        std::string("map convert ") + (d / "bad.graph").string() + " -o " + (d / "o.bt").string()}) {
+    const Result b = run(args);
+    EXPECT_EQ(b.status, 2) << args << ": " << b.out;
+    EXPECT_EQ(std::count(b.out.begin(), b.out.end(), '\n'), 1) << b.out;
+    EXPECT_FALSE(fs::exists(d / "o.bt"));
+  }
+  EXPECT_NE(run("map convert " + (d / "bad.graph").string() + " -o " + (d / "o.bt").string())
+                .out.find("bad.graph: node 0's point count at byte 4"),
+            std::string::npos);
+  fs::remove_all(d);
+}
+
 TEST(CliMap, ASensingRunWritesItsMapsAndCanBeReplaced) {
   const fs::path d = scratch("sensing");
   write(d / "s.yaml", "world:\n  map: " + std::string(VMCS_SOURCE_DIR) +

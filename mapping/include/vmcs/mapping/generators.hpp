@@ -49,4 +49,10 @@ struct GeneratorOptions {
 /// renamed into place). Throws MapError when the file cannot be written.
 void writeBinaryTree(const octomap::OcTree& tree, const std::string& path);
 
+/// Writes @p tree as OctoMap's tools write a map they built, by @p path's extension, all or
+/// nothing: .bt is the maximum-likelihood tree, pruned (OcTree::writeBinary, which turns
+/// @p tree itself into it); .ot keeps every node's probability (OcTree::write). Throws
+/// MapError for another extension or when the file cannot be written.
+void writeMapFile(octomap::OcTree& tree, const std::string& path);
+
 }  // namespace vmcs::mapping
