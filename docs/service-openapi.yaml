@@ -54,6 +54,12 @@ components:
           maximum: 100000000
           default: 0
           description: planner iterations for solving and again for simplifying (0 = time_s alone)
+        snap_m:
+          type: number
+          minimum: 0
+          maximum: 10
+          default: 0
+          description: "a start or goal where the body does not fit moves to the nearest valid point within this distance, m (0: refused with 422)"
         params:
           type: object
           additionalProperties: {oneOf: [{type: number}, {type: string}, {type: boolean}]}
@@ -77,6 +83,12 @@ components:
         simplification_time_s: {type: number}
         path_length_m: {type: number}
         waypoints_m: {type: array, items: {$ref: '#/components/schemas/Point'}}
+        snapped_from_m:
+          description: "with snap_m > 0: where the start was moved to; null when it was used as given"
+          oneOf: [{$ref: '#/components/schemas/Point'}, {type: 'null'}]
+        snapped_to_m:
+          description: "with snap_m > 0: where the goal was moved to; null when it was used as given"
+          oneOf: [{$ref: '#/components/schemas/Point'}, {type: 'null'}]
     BatchRequest:
       allOf:
         - $ref: '#/components/schemas/PlanOptions'

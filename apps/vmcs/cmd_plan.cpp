@@ -26,6 +26,7 @@ Command addPlanCommand(CLI::App& app) {
   auto radius = std::make_shared<double>(baselines::PlanRequest{}.bodyRadius);
   auto resolutionFactor = std::make_shared<double>(baselines::PlanRequest{}.resolutionFactor);
   auto iterations = std::make_shared<std::uint64_t>(0);
+  auto snap = std::make_shared<double>(0.0);
   auto json = std::make_shared<std::string>();
   auto unknown = std::make_shared<std::string>("occupied");
   auto params = std::make_shared<std::vector<std::string>>();
@@ -56,6 +57,11 @@ Command addPlanCommand(CLI::App& app) {
                      mapping::formatNumber(baselines::kResolutionFactorRange.min) + " to " +
                      mapping::formatNumber(baselines::kResolutionFactorRange.max) + ")")
       ->capture_default_str();
+  app.add_option("--snap", *snap,
+                 "A start or goal where the body does not fit moves to the nearest valid point within this "
+                 "distance, m (0: refused; at most " +
+                     mapping::formatNumber(baselines::kSnapRange.max) + "); the answer says where")
+      ->capture_default_str();
   app.add_option("--param", *params, "Planner parameter NAME=VALUE (OMPL's names, e.g. range=5)");
   app.add_flag("--no-simplify", *noSimplify, "Keep the raw planner path");
   app.add_option("--unknown", *unknown, "Never-observed cells count as")
@@ -67,7 +73,8 @@ Command addPlanCommand(CLI::App& app) {
     return reportErrors("plan", [&]() -> int {
       nlohmann::json fields{{"planner", *planner},      {"time_s", *time},
                             {"radius_m", *radius},      {"resolution_factor", *resolutionFactor},
-                            {"simplify", !*noSimplify}, {"iteration_budget", *iterations}};
+                            {"simplify", !*noSimplify}, {"iteration_budget", *iterations},
+                            {"snap_m", *snap}};
       for (const auto& p : *params) {
         const auto eq = p.find('=');
         if (eq == std::string::npos || eq == 0)
@@ -82,7 +89,8 @@ Command addPlanCommand(CLI::App& app) {
                                                  {"time_s", "--time"},
                                                  {"radius_m", "--radius"},
                                                  {"resolution_factor", "--resolution-factor"},
-                                                 {"iteration_budget", "--iterations"}},
+                                                 {"iteration_budget", "--iterations"},
+                                                 {"snap_m", "--snap"}},
                                                 "--param "));
       }
       q.from = baselines::Vec3((*from)[0], (*from)[1], (*from)[2]);
@@ -95,9 +103,19 @@ Command addPlanCommand(CLI::App& app) {
       const baselines::PlanResult r = pathPlanner.plan(q);
       // A start or goal outside the map or in an obstacle is bad input, not a planning failure.
       if (r.outcome == baselines::PlanStatus::InvalidStart)
-        throw std::invalid_argument(baselines::endpointMessage(*world, q.from, q.bodyRadius, "--from", "--radius"));
+        throw std::invalid_argument(
+            baselines::endpointMessage(*world, q.from, q.bodyRadius, "--from", "--radius", q.snapRadius, "--snap"));
       if (r.outcome == baselines::PlanStatus::InvalidGoal)
-        throw std::invalid_argument(baselines::endpointMessage(*world, q.to, q.bodyRadius, "--to", "--radius"));
+        throw std::invalid_argument(
+            baselines::endpointMessage(*world, q.to, q.bodyRadius, "--to", "--radius", q.snapRadius, "--snap"));
+      auto snapped = [](const char* flag, const baselines::Vec3& asked, const std::optional<baselines::Vec3>& used) {
+        if (!used) return;
+        std::cout << "vmcs plan: " << flag << " " << mapping::formatPoint(asked) << " snapped to "
+                  << mapping::formatPoint(*used) << ", " << mapping::formatNumber((*used - asked).norm())
+                  << " m away (the nearest point the body fits at)\n";
+      };
+      snapped("--from", q.from, r.snappedFrom);
+      snapped("--to", q.to, r.snappedTo);
       std::cout << std::fixed << std::setprecision(3) << "vmcs plan: " << q.planner << " on " << *map << ": "
                 << r.status << "\n  planning " << r.planningTime << " s, simplification " << r.simplificationTime
                 << " s";

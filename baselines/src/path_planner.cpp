@@ -44,16 +44,24 @@ std::vector<std::string> plannerNames() {
 nlohmann::json planResultJson(const PlanResult& r) {
   nlohmann::json wps = nlohmann::json::array();
   for (const auto& w : r.waypoints) wps.push_back({w.x(), w.y(), w.z()});
-  return nlohmann::json{{"solved", r.solved},
-                        {"status", r.status},
-                        {"planning_time_s", r.planningTime},
-                        {"simplification_time_s", r.simplificationTime},
-                        {"path_length_m", r.length},
-                        {"waypoints_m", wps}};
+  nlohmann::json j{{"solved", r.solved},
+                   {"status", r.status},
+                   {"planning_time_s", r.planningTime},
+                   {"simplification_time_s", r.simplificationTime},
+                   {"path_length_m", r.length},
+                   {"waypoints_m", wps}};
+  if (r.snapAsked) {  // where the ends were moved to (null: planned from the point asked for)
+    auto point = [](const std::optional<Vec3>& p) {
+      return p ? nlohmann::json::array({p->x(), p->y(), p->z()}) : nlohmann::json(nullptr);
+    };
+    j["snapped_from_m"] = point(r.snappedFrom);
+    j["snapped_to_m"] = point(r.snappedTo);
+  }
+  return j;
 }
 
 std::string endpointMessage(const mapping::Environment& env, const Vec3& p, double radius, const std::string& field,
-                            const std::string& radiusField) {
+                            const std::string& radiusField, double snap, const std::string& snapField) {
   const mapping::Aabb b = env.bounds();
   std::string out = field;
   out += ": expected a point inside the map ";
@@ -68,6 +76,33 @@ std::string endpointMessage(const mapping::Environment& env, const Vec3& p, doub
   out += p.allFinite() ? mapping::formatPoint(p) : std::string("a point that is not finite");
   out += ": ";
   out += mapping::describeBodyProblem(mapping::checkBody(env, p, radius), env, p, radius);
+  if (snapField.empty() || !p.allFinite()) return out;
+  if (snap > 0.0) {
+    out += "; no valid point within ";
+    out += mapping::formatNumber(snap);
+    out += " m (";
+    out += snapField;
+    out += ")";
+    return out;
+  }
+  constexpr double kOffer = 2.0;  // m searched for a point to offer
+  if (const auto q = nearestValidPoint(env, p, radius, kOffer)) {
+    // Rounded up to a step a user types, at least the distance (the lattice point is within it).
+    const double d = std::ceil((*q - p).norm() * 100.0 - 1e-9) / 100.0;
+    out += "; the nearest valid point is ";
+    out += mapping::formatPoint(*q);
+    out += ", ";
+    out += mapping::formatNumber(d);
+    out += " m away: ";
+    out += snapField;
+    out += " ";
+    out += mapping::formatNumber(d);
+    out += " plans from it";
+  } else {
+    out += "; no valid point within ";
+    out += mapping::formatNumber(kOffer);
+    out += " m";
+  }
   return out;
 }
 
@@ -300,9 +335,59 @@ std::mutex& omplMutex() {
   static std::mutex m;
   return m;
 }
+/// nearestValidPoint with a checker for the body already made.
+std::optional<Vec3> nearestValid(const mapping::Environment& env, mapping::BodyChecker& checker, const Vec3& p,
+                                 double radius, double within) {
+  const mapping::Aabb b = env.bounds();
+  if (!p.allFinite() || !(within >= 0.0)) return std::nullopt;
+  if (bodyValid(b, checker, p, radius)) return p;
+  // A lattice around p at the map's resolution, at most about 300 000 points in the ball.
+  const double res = env.resolution();
+  double h = res > 0.0 ? res : within / 20.0;
+  h = std::max(h, within / 40.0);
+  if (!(h > 0.0)) return std::nullopt;
+  const int n = static_cast<int>(std::ceil(within / h));
+  std::vector<std::pair<double, Vec3>> candidates;
+  for (int i = -n; i <= n; ++i)
+    for (int j = -n; j <= n; ++j)
+      for (int k = -n; k <= n; ++k) {
+        const Vec3 q = p + h * Vec3(i, j, k);
+        const double d = (q - p).norm();
+        const Vec3 r = Vec3::Constant(radius);
+        if (d > within || ((q - r).array() < b.min.array()).any() || ((q + r).array() > b.max.array()).any()) continue;
+        candidates.emplace_back(d, q);
+      }
+  std::sort(candidates.begin(), candidates.end(), [](const auto& a, const auto& c) {
+    if (a.first != c.first) return a.first < c.first;
+    return std::lexicographical_compare(a.second.data(), a.second.data() + 3, c.second.data(), c.second.data() + 3);
+  });
+  // The clearance field (exact to about a cell) skips points that cannot fit before the
+  // body checker decides.
+  const double slack = 1.5 * std::max(res, 0.0);
+  for (const auto& [d, q] : candidates)
+    if (env.clearance(q) + slack >= radius && !checker.collides(q)) return q;
+  return std::nullopt;
+}
+
+/// Where an end of a query is planned from: @p p when the body is valid there, else with
+/// @p snap > 0 the nearest valid point within it (into @p snapped). Empty: refused.
+std::optional<Vec3> endFor(const mapping::Environment& env, mapping::BodyChecker& checker, const Vec3& p, double radius,
+                           double snap, std::optional<Vec3>& snapped) {
+  if (bodyValid(env.bounds(), checker, p, radius)) return p;
+  if (!(snap > 0.0)) return std::nullopt;
+  auto q = nearestValid(env, checker, p, radius, snap);
+  if (q) snapped = q;
+  return q;
+}
+
 }  // namespace detail
 
 using namespace detail;
+
+std::optional<Vec3> nearestValidPoint(const mapping::Environment& env, const Vec3& p, double radius, double within) {
+  const auto checker = env.makeBodyChecker(radius);
+  return detail::nearestValid(env, *checker, p, radius, within);
+}
 
 namespace {
 /// OMPL's info and debug chatter is not ours to print (set once, before any OMPL object).
@@ -373,12 +458,16 @@ PlanResult PathPlanner::plan(const PlanRequest& q) {
   PlanResult out;
   if (!(q.timeBudget > 0.0) || !std::isfinite(q.timeBudget))
     throw std::invalid_argument("time: expected a budget > 0 s");
-  if (!valid(q.from, q.bodyRadius)) {
+  (void)valid(q.from, q.bodyRadius);  // makes the checker for this radius
+  out.snapAsked = q.snapRadius > 0.0;
+  const std::optional<Vec3> from = endFor(*env_, *checker_, q.from, q.bodyRadius, q.snapRadius, out.snappedFrom);
+  if (!from) {
     out.outcome = PlanStatus::InvalidStart;
     out.status = "invalid start (outside the map or in collision)";
     return out;
   }
-  if (!valid(q.to, q.bodyRadius)) {
+  const std::optional<Vec3> to = endFor(*env_, *checker_, q.to, q.bodyRadius, q.snapRadius, out.snappedTo);
+  if (!to) {
     out.outcome = PlanStatus::InvalidGoal;
     out.status = "invalid goal (outside the map or in collision)";
     return out;
@@ -397,8 +486,8 @@ PlanResult PathPlanner::plan(const PlanRequest& q) {
                                                                space->getMaximumExtent());
   ob::ScopedState<> start(space), goal(space);
   for (int k = 0; k < 3; ++k) {
-    start[static_cast<unsigned>(k)] = q.from[k];
-    goal[static_cast<unsigned>(k)] = q.to[k];
+    start[static_cast<unsigned>(k)] = (*from)[k];
+    goal[static_cast<unsigned>(k)] = (*to)[k];
   }
   ss.setStartAndGoalStates(start, goal);  // before setup(): OMPL 1.5 crashes on setup without a goal
   auto planner = makePlanner(q.planner, ss.getSpaceInformation());
@@ -557,20 +646,26 @@ Roadmap::~Roadmap() {
   impl_.reset();
 }
 
-PlanResult Roadmap::plan(const Vec3& from, const Vec3& to, double timeBudget, bool simplify) {
+PlanResult Roadmap::plan(const Vec3& requestedFrom, const Vec3& requestedTo, double timeBudget, bool simplify,
+                         double snapRadius) {
   PlanResult out;
   if (!(timeBudget > 0.0) || !std::isfinite(timeBudget)) throw std::invalid_argument("time: expected a budget > 0 s");
   Impl& m = *impl_;
-  if (!m.valid(from)) {
+  out.snapAsked = snapRadius > 0.0;
+  const auto start0 = endFor(*m.env, *m.checker, requestedFrom, m.radius, snapRadius, out.snappedFrom);
+  if (!start0) {
     out.outcome = PlanStatus::InvalidStart;
     out.status = "invalid start (outside the map or in collision)";
     return out;
   }
-  if (!m.valid(to)) {
+  const auto goal0 = endFor(*m.env, *m.checker, requestedTo, m.radius, snapRadius, out.snappedTo);
+  if (!goal0) {
     out.outcome = PlanStatus::InvalidGoal;
     out.status = "invalid goal (outside the map or in collision)";
     return out;
   }
+  const Vec3& from = *start0;
+  const Vec3& to = *goal0;
   const std::lock_guard<std::mutex> lock(omplMutex());
   // The query goes, the roadmap stays (OMPL's multi-query use of PRM).
   if (queries_ > 0) m.planner->clearQuery();

@@ -126,6 +126,7 @@ PlanRequest readPlanFields(const json& j, const PlanFieldLimits& limits) {
   q.resolutionFactor =
       f::number(j, "resolution_factor", q.resolutionFactor, kResolutionFactorRange, "(fraction of the map resolution)");
   q.simplify = f::flag(j, "simplify", q.simplify);
+  q.snapRadius = f::number(j, "snap_m", q.snapRadius, kSnapRange, "m (0: no snapping)");
   if (j.contains("iteration_budget")) {
     const json& v = j.at("iteration_budget");
     if (!v.is_number_unsigned() || v.get<std::uint64_t>() > kMaxIterationBudget)

@@ -158,7 +158,7 @@ void bindMaps(py::module_& m) {
       "plan",
       [](py::handle map, py::handle start, py::handle goal, const std::string& planner, py::handle time,
          py::handle radius, py::handle simplify, py::handle seed, const py::dict& params, py::handle resolutionFactor,
-         py::handle iterationBudget) {
+         py::handle iterationBudget, py::handle snap) {
         const PyMap pm = mapOf(map);
         // The keywords as the service's JSON fields, read by the one reader of plan requests
         // (baselines::readPlanFields): the same checks and messages, under Python's names.
@@ -171,6 +171,7 @@ void bindMaps(py::module_& m) {
         field("simplify", simplify);
         field("resolution_factor", resolutionFactor);
         field("iteration_budget", iterationBudget);
+        field("snap_m", snap);
         if (!params.empty()) j["params"] = toJson(params);
         baselines::PlanRequest q;
         try {
@@ -189,15 +190,20 @@ void bindMaps(py::module_& m) {
           r = p.plan(q);
         }
         if (r.outcome == baselines::PlanStatus::InvalidStart)
-          throw py::value_error(baselines::endpointMessage(*pm.world, q.from, q.bodyRadius, "start", "radius"));
+          throw py::value_error(
+              baselines::endpointMessage(*pm.world, q.from, q.bodyRadius, "start", "radius", q.snapRadius, "snap_m"));
         if (r.outcome == baselines::PlanStatus::InvalidGoal)
-          throw py::value_error(baselines::endpointMessage(*pm.world, q.to, q.bodyRadius, "goal", "radius"));
+          throw py::value_error(
+              baselines::endpointMessage(*pm.world, q.to, q.bodyRadius, "goal", "radius", q.snapRadius, "snap_m"));
         return planResult(r, q);
       },
       py::arg("map"), py::arg("start"), py::arg("goal"), py::arg("planner") = "RRTConnect", py::arg("time") = 1.0,
       py::arg("radius") = 0.5, py::arg("simplify") = true, py::arg("seed") = py::int_(1),
       py::arg("params") = py::dict(), py::arg("resolution_factor") = 0.5, py::arg("iteration_budget") = py::none(),
-      "One OMPL query: the fields of `vmcs plan --json` as a dict, waypoints_m an (n, 3) array (m).");
+      py::arg("snap_m") = py::none(),
+      "One OMPL query: the fields of `vmcs plan --json` as a dict, waypoints_m an (n, 3) array (m). snap_m=R: a "
+      "start or goal where the body does not fit moves to the nearest valid point within R m (snapped_from_m, "
+      "snapped_to_m say where; None: it was used as given).");
 }
 
 void bindPotentials(py::module_& m) {

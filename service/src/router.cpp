@@ -192,13 +192,14 @@ json entryJson(const MapStore::Entry& e) {
 /// A refused start or goal is the client's error (422 naming the field); anything else is the answer.
 std::optional<HttpResponse> endpointError(const baselines::PlanResult& r, const mapping::Environment& env,
                                           const baselines::Vec3& from, const baselines::Vec3& to, double radius,
-                                          const std::string& prefix) {
+                                          double snap, const std::string& prefix) {
   if (r.outcome != baselines::PlanStatus::InvalidStart && r.outcome != baselines::PlanStatus::InvalidGoal)
     return std::nullopt;
   const bool start = r.outcome == baselines::PlanStatus::InvalidStart;
   const std::string field = prefix + (start ? "from" : "to");
   return jsonAnswer(
-      422, errorBody(422, field, baselines::endpointMessage(env, start ? from : to, radius, field, "radius_m")));
+      422, errorBody(422, field,
+                     baselines::endpointMessage(env, start ? from : to, radius, field, "radius_m", snap, "snap_m")));
 }
 
 /// One route: METHOD and path segments ("{name}" matches one segment of [A-Za-z0-9_.-]).
@@ -375,7 +376,7 @@ struct Router::Impl {
     return onWorker([this, q, seed, map]() -> HttpResponse {
       const auto& world = *map.world;
       const baselines::PlanResult r = plannerFor(map, seed).plan(q);
-      if (auto bad = endpointError(r, world, q.from, q.to, q.bodyRadius, "")) return *bad;
+      if (auto bad = endpointError(r, world, q.from, q.to, q.bodyRadius, q.snapRadius, "")) return *bad;
       metrics.recordPlan(q.planner, r.solved);
       json out = baselines::planResultJson(r);
       out["planner"] = q.planner;
@@ -482,9 +483,10 @@ struct Router::Impl {
         const std::lock_guard<std::mutex> lock(entry->mutex);
         const std::size_t before = entry->roadmap->vertices();
         for (std::size_t i = 0; i < ends.size(); ++i) {
-          const baselines::PlanResult r = entry->roadmap->plan(ends[i].first, ends[i].second, q.timeBudget, q.simplify);
+          const baselines::PlanResult r =
+              entry->roadmap->plan(ends[i].first, ends[i].second, q.timeBudget, q.simplify, q.snapRadius);
           entry->vertices = entry->roadmap->vertices();  // also when a refused end ends the batch below
-          if (auto bad = endpointError(r, world, ends[i].first, ends[i].second, q.bodyRadius,
+          if (auto bad = endpointError(r, world, ends[i].first, ends[i].second, q.bodyRadius, q.snapRadius,
                                        "queries[" + std::to_string(i) + "]."))
             return *bad;
           metrics.recordPlan(q.planner, r.solved);
@@ -511,7 +513,8 @@ struct Router::Impl {
           one.from = ends[i].first;
           one.to = ends[i].second;
           const baselines::PlanResult r = planner.plan(one);
-          if (auto bad = endpointError(r, world, one.from, one.to, q.bodyRadius, "queries[" + std::to_string(i) + "]."))
+          if (auto bad = endpointError(r, world, one.from, one.to, q.bodyRadius, q.snapRadius,
+                                       "queries[" + std::to_string(i) + "]."))
             return *bad;
           metrics.recordPlan(q.planner, r.solved);
           results.push_back(baselines::planResultJson(r));

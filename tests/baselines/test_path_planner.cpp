@@ -4,6 +4,7 @@
 #include "vmcs/mapping/occupancy_world.hpp"
 
 #include <octomap/OcTree.h>
+#include <nlohmann/json.hpp>
 
 #include <gtest/gtest.h>
 
@@ -354,4 +355,79 @@ TEST(PathPlanner, ARefusedPlanEndSaysWhyWithThePoint) {
   EXPECT_NE(vmcs::baselines::endpointMessage(w, vmcs::mapping::Vec3(3.6, 5, 1), 1.0, "start", "radius")
                 .find("m from the nearest obstacle, less than the radius 1 m"),
             std::string::npos);
+}
+
+TEST(PathPlanner, SnappingMovesABadEndToTheNearestValidPoint) {
+  using vmcs::mapping::Vec3;
+  const vmcs::mapping::OccupancyWorld w(vmcs::testing::blockWorld(true), vmcs::mapping::UnknownPolicy::Occupied,
+                                        "block");
+  const Vec3 inBlock(4.6, 5.2, 1.0);  // inside the occupied block [4, 6] x [4, 6] x [0, 4]
+  const double radius = 0.5;
+  const auto q = vmcs::baselines::nearestValidPoint(w, inBlock, radius, 3.0);
+  ASSERT_TRUE(q.has_value());
+  // The oracle: every point of the same lattice (the map's 0.5 m around the point), checked
+  // by the planner's own validity, nearest first: no nearer one is valid.
+  vmcs::baselines::PathPlanner checker(w, w.resolution());
+  EXPECT_TRUE(checker.valid(*q, radius));
+  const double dq = (*q - inBlock).norm();
+  EXPECT_LE(dq, 3.0);
+  for (int i = -6; i <= 6; ++i)
+    for (int j = -6; j <= 6; ++j)
+      for (int k = -6; k <= 6; ++k) {
+        const Vec3 c = inBlock + 0.5 * Vec3(i, j, k);
+        if ((c - inBlock).norm() < dq - 1e-12) {
+          EXPECT_FALSE(checker.valid(c, radius)) << c.transpose();
+        }
+      }
+  EXPECT_EQ(vmcs::baselines::nearestValidPoint(w, *q, radius, 1.0), q) << "a valid point is its own nearest";
+  EXPECT_FALSE(vmcs::baselines::nearestValidPoint(w, inBlock, radius, 0.2).has_value());
+
+  // A plan snaps its start, says where, and starts there; the valid goal stays as asked.
+  vmcs::baselines::PlanRequest r;
+  r.from = inBlock;
+  r.to = Vec3(2, 2, 2);
+  r.bodyRadius = radius;
+  r.iterationBudget = 2000;
+  r.timeBudget = 60.0;
+  r.snapRadius = 3.0;
+  vmcs::baselines::PathPlanner p(w, w.resolution());
+  const auto got = p.plan(r);
+  ASSERT_TRUE(got.solved) << got.status;
+  ASSERT_TRUE(got.snappedFrom.has_value());
+  EXPECT_EQ(*got.snappedFrom, *q);
+  EXPECT_FALSE(got.snappedTo.has_value());
+  EXPECT_EQ(got.waypoints.front(), *q);
+  EXPECT_EQ(got.waypoints.back(), r.to);
+  const auto j = vmcs::baselines::planResultJson(got);
+  EXPECT_EQ(j["snapped_from_m"], nlohmann::json::array({q->x(), q->y(), q->z()}));
+  EXPECT_TRUE(j["snapped_to_m"].is_null());
+  // The same on a kept roadmap.
+  vmcs::baselines::Roadmap roadmap(w, w.resolution(), "PRM", radius, 0.5, {});
+  const auto viaRoadmap = roadmap.plan(inBlock, r.to, 5.0, true, 3.0);
+  ASSERT_TRUE(viaRoadmap.solved) << viaRoadmap.status;
+  EXPECT_EQ(viaRoadmap.snappedFrom, q);
+  // Without snapping the end is refused, and the message offers the point; with too small a
+  // radius it says there is none.
+  r.snapRadius = 0.0;
+  const auto refused = p.plan(r);
+  EXPECT_EQ(refused.outcome, vmcs::baselines::PlanStatus::InvalidStart);
+  EXPECT_FALSE(vmcs::baselines::planResultJson(refused).contains("snapped_from_m"));
+  const std::string offer = vmcs::baselines::endpointMessage(w, inBlock, radius, "--from", "--radius", 0.0, "--snap");
+  EXPECT_NE(offer.find("in an occupied cell; the nearest valid point is " + vmcs::mapping::formatPoint(*q)),
+            std::string::npos)
+      << offer;
+  EXPECT_NE(offer.find(" plans from it"), std::string::npos) << offer;
+  r.snapRadius = 0.2;
+  EXPECT_EQ(p.plan(r).outcome, vmcs::baselines::PlanStatus::InvalidStart);
+  EXPECT_NE(vmcs::baselines::endpointMessage(w, inBlock, radius, "--from", "--radius", 0.2, "--snap")
+                .find("; no valid point within 0.2 m (--snap)"),
+            std::string::npos);
+  // The goal snaps too.
+  r.from = Vec3(2, 2, 2);
+  r.to = inBlock;
+  r.snapRadius = 3.0;
+  const auto goal = p.plan(r);
+  ASSERT_TRUE(goal.solved);
+  EXPECT_EQ(goal.snappedTo, q);
+  EXPECT_FALSE(goal.snappedFrom.has_value());
 }

@@ -64,6 +64,14 @@ def test_planning_with_two_ompl_planners(source, cli, tmp_path):
         vmcs.plan(forest, (-50, 5, 2), goal)
     with pytest.raises(ValueError, match="planner: expected one of"):
         vmcs.plan(forest, start, goal, planner="Teleport")
+    # An end just outside the box: the message offers the nearest valid point; snap_m plans from it.
+    with pytest.raises(ValueError, match="the nearest valid point is .* snap_m .* plans from it"):
+        vmcs.plan(forest, (-0.3, 5, 2), goal)
+    s = vmcs.plan(forest, (-0.3, 5, 2), goal, snap_m=2.0, seed=2)
+    assert s["solved"] and s["snapped_to_m"] is None
+    assert np.allclose(s["waypoints_m"][0], s["snapped_from_m"]) and forest.is_free(s["snapped_from_m"], 0.5)
+    with pytest.raises(ValueError, match="no valid point within 0.1 m \\(snap_m\\)"):
+        vmcs.plan(forest, (-0.3, 5, 2), goal, snap_m=0.1)
     assert "BITstar" in vmcs.planner_names()
 
 

@@ -147,6 +147,28 @@ TEST(Service, PlanAnswersWhatPathPlannerAnswersAndNamesEveryBadField) {
   expectError(bad(q, "params", {{"no_such_param", 1}}), 400, "params.no_such_param");
   expectError(bad(q, "params", {{"range", "wide"}}), 400, "params.range");
   expectError(bad(q, "simplify", "yes"), 400, "simplify");
+  expectError(bad(q, "snap_m", -1), 400, "snap_m");
+  expectError(bad(q, "snap_m", 11), 400, "snap_m");
+  // A start just outside the box: refused with the point that would work, or snapped to it.
+  json outside = q;
+  outside["from"] = {-0.3, 5, 2};
+  const json refused = post(c, "/v1/plan", outside);
+  expectError(refused, 422, "from");
+  EXPECT_NE(refused["error"]["message"].get<std::string>().find("; the nearest valid point is "), std::string::npos)
+      << refused.dump();
+  outside["snap_m"] = 2.0;
+  const json snapped = post(c, "/v1/plan", outside);
+  ASSERT_EQ(snapped["_status"], 200) << snapped.dump();
+  ASSERT_TRUE(snapped["solved"].get<bool>());
+  ASSERT_TRUE(snapped["snapped_from_m"].is_array()) << snapped.dump();
+  EXPECT_EQ(snapped["waypoints_m"][0], snapped["snapped_from_m"]);
+  EXPECT_TRUE(snapped["snapped_to_m"].is_null());
+  outside["snap_m"] = 0.1;
+  const json tooFar = post(c, "/v1/plan", outside);
+  expectError(tooFar, 422, "from");
+  EXPECT_NE(tooFar["error"]["message"].get<std::string>().find("; no valid point within 0.1 m (snap_m)"),
+            std::string::npos)
+      << tooFar.dump();
   json noTo = q;
   noTo.erase("to");
   expectError(post(c, "/v1/plan", noTo), 400, "to");
@@ -267,6 +289,12 @@ TEST(Service, BatchKeepsAPrmRoadmapAcrossRequestsUntilTheMapGoes) {
   badq = b;
   badq["queries"][0]["from"] = {-5, 5, 3};
   expectError(post(c, "/v1/plan/batch", badq), 422, "queries[0].from");
+  badq["queries"][0]["from"] = {-1, 5, 3};
+  badq["snap_m"] = 2.0;  // snapped on the kept roadmap
+  const json snapped = post(c, "/v1/plan/batch", badq);
+  ASSERT_EQ(snapped["_status"], 200) << snapped.dump();
+  EXPECT_TRUE(snapped["results"][0]["snapped_from_m"].is_array()) << snapped.dump();
+  EXPECT_TRUE(snapped["results"][1]["snapped_from_m"].is_null()) << snapped.dump();
   EXPECT_EQ(c.Delete("/v1/maps/boxes")->status, 200);
   EXPECT_NE(c.Get("/v1/metrics")->body.find("vmcs_roadmaps 0\n"), std::string::npos);
 }

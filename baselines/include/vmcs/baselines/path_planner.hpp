@@ -10,6 +10,7 @@
 
 #include <cstdint>
 #include <map>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -35,6 +36,10 @@ struct PlanRequest {
   /// (OMPL's default, 1% of the space extent, is 1 m on a 100 m map: too coarse).
   double resolutionFactor = 0.5;
   std::map<std::string, std::string> params;  ///< planner parameters by OMPL name ("range", "goal_bias", ...)
+  /// m; > 0: a start or goal where the body does not fit is moved to the nearest point within
+  /// this distance where it does (nearestValidPoint), and the answer says where
+  /// (PlanResult::snappedFrom/To); 0: such an end is refused.
+  double snapRadius = 0.0;
 };
 
 /// How a query ended. Front ends decide by this (exit status, HTTP status, exception), never
@@ -60,6 +65,10 @@ struct PlanResult {
   std::uint64_t iterations = 0;  ///< termination checks while solving (the iteration budget's count)
   double length = 0.0;           ///< m, of the returned path
   std::vector<Vec3> waypoints;   ///< m, from start to goal
+  bool snapAsked = false;        ///< the request had a snap radius
+  /// Where a start or goal the body did not fit at was moved to (snapping); empty when the
+  /// requested point was used as it was.
+  std::optional<Vec3> snappedFrom, snappedTo;
 };
 
 /// Accepted ranges of a query's numbers (the CLI's flags and the service's fields).
@@ -71,13 +80,27 @@ inline constexpr ValueRange kTimeBudgetRange{1e-3, 3600.0};        ///< s
 inline constexpr ValueRange kBodyRadiusRange{1e-3, 100.0};         ///< m
 inline constexpr ValueRange kResolutionFactorRange{0.01, 10.0};    ///< fraction of the map resolution
 inline constexpr std::uint64_t kMaxIterationBudget = 100'000'000;  ///< planner iterations
+inline constexpr ValueRange kSnapRange{0.0, 10.0};                 ///< m (0: no snapping)
+
+/// The nearest point to @p p, within @p within m, where a body of @p radius is valid (inside
+/// the box, no collision by env's body checker and its unknown policy): searched on a lattice
+/// around @p p at the map's resolution (coarser when that would be more than about 300 000
+/// points), nearest first, ties in lexicographic order; @p p itself when it is valid. Empty
+/// when there is none (or @p p is not finite). Reads @p env only.
+[[nodiscard]] std::optional<Vec3> nearestValidPoint(const mapping::Environment& env, const Vec3& p, double radius,
+                                                    double within);
 
 /// The message for a start or goal @p p (named @p field) PathPlanner::plan refused as outside
 /// the map or in an obstacle: "FIELD: expected a point inside the map [min] to [max] m, at
 /// least R m (RADIUSFIELD) from obstacles; got [x, y, z]: REASON", the reason from
 /// mapping::checkBody (outside the box by how much, in an occupied or unknown cell, how close).
+/// Then what would work, under the front end's name @p snapField for the snap radius: with
+/// @p snap > 0 (the request snapped and found nothing) "; no valid point within S m (SNAP)";
+/// with 0 and a @p snapField, the nearest valid point within 2 m and how far ("; the nearest
+/// valid point is [x, y, z], 0.3 m away: SNAP 0.3 plans from it").
 [[nodiscard]] std::string endpointMessage(const mapping::Environment& env, const Vec3& p, double radius,
-                                          const std::string& field, const std::string& radiusField);
+                                          const std::string& field, const std::string& radiusField, double snap = 0.0,
+                                          const std::string& snapField = "");
 
 /// A result as `vmcs plan --json`, the service's /v1/plan and the Python `plan()` give it:
 /// solved, status, planning_time_s, simplification_time_s, path_length_m, waypoints_m.
@@ -154,8 +177,10 @@ class Roadmap {
   Roadmap(const Roadmap&) = delete;
   Roadmap& operator=(const Roadmap&) = delete;
 
-  /// One query on the roadmap (validation and statuses as PathPlanner::plan).
-  [[nodiscard]] PlanResult plan(const Vec3& from, const Vec3& to, double timeBudget, bool simplify = true);
+  /// One query on the roadmap (validation, snapping within @p snapRadius m and statuses as
+  /// PathPlanner::plan).
+  [[nodiscard]] PlanResult plan(const Vec3& from, const Vec3& to, double timeBudget, bool simplify = true,
+                                double snapRadius = 0.0);
   [[nodiscard]] std::size_t vertices() const;  ///< milestones in the roadmap
   [[nodiscard]] std::size_t edges() const;
   [[nodiscard]] std::size_t queries() const { return queries_; }  ///< queries planned (not refused)

@@ -61,12 +61,12 @@ struct PlanFieldLimits {
 };
 
 /// The planning fields every plan request shares, with their defaults (PlanRequest's):
-/// planner, time_s, radius_m, resolution_factor, simplify, iteration_budget and params (each
+/// planner, time_s, radius_m, resolution_factor, simplify, iteration_budget, snap_m and params (each
 /// parameter one of the planner's, its value within the planner's declared range). The
 /// caller refuses unknown fields (it knows its route's other fields): kPlanFields lists these.
 [[nodiscard]] PlanRequest readPlanFields(const nlohmann::json& j, const PlanFieldLimits& limits = {});
-inline constexpr std::array<std::string_view, 7> kPlanFields = {
-    "planner", "time_s", "radius_m", "resolution_factor", "simplify", "iteration_budget", "params"};
+inline constexpr std::array<std::string_view, 8> kPlanFields = {
+    "planner", "time_s", "radius_m", "resolution_factor", "simplify", "iteration_budget", "snap_m", "params"};
 /// kPlanFields and @p more: a route's whole list of fields.
 [[nodiscard]] std::vector<std::string_view> planFieldsAnd(std::initializer_list<std::string_view> more);
 
