@@ -108,6 +108,13 @@ MapStore::Entry MapStore::add(const std::string& key, const char* source, const 
   return e;
 }
 
+std::optional<MapStore::Entry> MapStore::find(const std::string& name) const {
+  const std::lock_guard<std::mutex> lock(mutex_);
+  auto it = maps_.find(name);
+  if (it == maps_.end()) return std::nullopt;
+  return it->second;
+}
+
 MapStore::Entry MapStore::get(const std::string& name, const std::string& field) const {
   const std::lock_guard<std::mutex> lock(mutex_);
   auto it = maps_.find(name);

@@ -160,7 +160,8 @@ MissionStore::~MissionStore() {
   ::close(lockFd_);  // releases the data folder's lock, after the database is closed
 }
 
-std::optional<std::string> MissionStore::submit(const swarm::Scenario& scenario, const std::string& text) {
+std::optional<std::string> MissionStore::submit(const swarm::Scenario& scenario, const std::string& text,
+                                                std::shared_ptr<const mapping::Environment> world) {
   if (stopping_) return std::nullopt;
   std::string id;
   {
@@ -180,7 +181,7 @@ std::optional<std::string> MissionStore::submit(const swarm::Scenario& scenario,
     const std::lock_guard<std::mutex> lock(runningMutex_);
     running_[id] = r;
   }
-  if (!queue_->trySubmit([this, id, scenario] { run(id, scenario); })) {
+  if (!queue_->trySubmit([this, id, scenario, world = std::move(world)] { run(id, scenario, world); })) {
     {
       const std::lock_guard<std::mutex> lock(runningMutex_);
       running_.erase(id);
@@ -212,11 +213,12 @@ void MissionStore::setState(const std::string& id, const std::string& state, con
   st.run();
 }
 
-void MissionStore::run(const std::string& id, const swarm::Scenario& scenario) {
+void MissionStore::run(const std::string& id, const swarm::Scenario& scenario,
+                       const std::shared_ptr<const mapping::Environment>& world) {
   // A job must not throw (JobQueue): what the database refuses here (a full disk) is logged,
   // and the mission stays as last recorded; a restart reports it interrupted.
   try {
-    runRecorded(id, scenario);
+    runRecorded(id, scenario, world);
   } catch (const std::exception& e) {
     std::cerr << "vmcs serve: mission " << id << ": cannot record its end: " << e.what() << std::endl;
     const std::lock_guard<std::mutex> lock(runningMutex_);
@@ -224,7 +226,8 @@ void MissionStore::run(const std::string& id, const swarm::Scenario& scenario) {
   }
 }
 
-void MissionStore::runRecorded(const std::string& id, const swarm::Scenario& scenario) {
+void MissionStore::runRecorded(const std::string& id, const swarm::Scenario& scenario,
+                               const std::shared_ptr<const mapping::Environment>& world) {
   std::shared_ptr<Running> r;
   {
     const std::lock_guard<std::mutex> lock(runningMutex_);
@@ -240,7 +243,7 @@ void MissionStore::runRecorded(const std::string& id, const swarm::Scenario& sce
   setState(id, "running", "started_at");
   const fs::path scratch = dataDir_ / "scratch" / id;
   try {
-    swarm::Mission mission(scenario);
+    swarm::Mission mission(scenario, world);  // null: made from world.map
     swarm::Simulator& sim = mission.simulator();
     ProgressObserver progress(r->cancel, r->simTime, r->delivered, r->spawned);
     sim.addObserver(progress);

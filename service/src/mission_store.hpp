@@ -4,6 +4,7 @@
 
 #include "job_queue.hpp"
 
+#include "vmcs/mapping/environment.hpp"
 #include "vmcs/swarm/scenario.hpp"
 
 #include <nlohmann/json.hpp>
@@ -34,9 +35,11 @@ class MissionStore {
   MissionStore(const MissionStore&) = delete;
   MissionStore& operator=(const MissionStore&) = delete;
 
-  /// Queues @p scenario (validated; maps already resolved to files); @p text is what the client
-  /// sent. Returns the id, or nullopt when the queue is full.
-  [[nodiscard]] std::optional<std::string> submit(const swarm::Scenario& scenario, const std::string& text);
+  /// Queues @p scenario (validated; maps already resolved to files, or fitted to @p world, a
+  /// loaded map the mission then runs in); @p text is what the client sent. Returns the id, or
+  /// nullopt when the queue is full.
+  [[nodiscard]] std::optional<std::string> submit(const swarm::Scenario& scenario, const std::string& text,
+                                                  std::shared_ptr<const mapping::Environment> world = nullptr);
   /// The mission's record as JSON (state, times, progress, summary or error); nullopt if unknown.
   [[nodiscard]] std::optional<nlohmann::json> get(const std::string& id) const;
   /// timeseries.csv of a done mission; nullopt if unknown, "" when it is not done.
@@ -60,8 +63,10 @@ class MissionStore {
     std::atomic<double> delivered{0.0};
     std::atomic<double> spawned{0.0};
   };
-  void run(const std::string& id, const swarm::Scenario& scenario);
-  void runRecorded(const std::string& id, const swarm::Scenario& scenario);
+  void run(const std::string& id, const swarm::Scenario& scenario,
+           const std::shared_ptr<const mapping::Environment>& world);
+  void runRecorded(const std::string& id, const swarm::Scenario& scenario,
+                   const std::shared_ptr<const mapping::Environment>& world);
   void setState(const std::string& id, const std::string& state, const std::string& column = {},
                 const std::string& error = {});
 

@@ -8,6 +8,7 @@
 #include "vmcs/baselines/plan_request.hpp"
 #include "vmcs/service/map_store.hpp"
 #include "vmcs/swarm/map_info.hpp"
+#include "vmcs/swarm/mission.hpp"
 #include "vmcs/swarm/scenario_io.hpp"
 #include "vmcs/swarm/schemes.hpp"
 
@@ -543,16 +544,42 @@ struct Router::Impl {
     } catch (const mapping::InputError& e) {
       throw RequestError(400, "scenario", e.what());
     }
-    // Maps a scenario names are map names in --map-dir, never paths (nothing outside it is read).
-    if (!s.world.map.empty()) s.world.map = maps.resolve(s.world.map, "world.map").string();
+    // A map a scenario names is a loaded map (uploaded or from --map-dir: the mission runs in
+    // that very world, fitted here, so what cannot work is refused now) or else a map name in
+    // --map-dir, never a path (nothing outside it is read; the mission loads and fits it).
+    std::shared_ptr<const mapping::OccupancyWorld> world;
+    if (!s.world.map.empty()) {
+      const std::optional<MapStore::Entry> loaded = maps.find(s.world.map);
+      if (loaded && s.world.bounds && loaded->source != "map-dir")
+        throw RequestError(400, "world.bounds_m",
+                           "scenario: world.bounds_m: the uploaded map '" + mapping::quoteValue(s.world.map) +
+                               "' is used as uploaded; expected no world.bounds_m (crop the map before uploading)");
+      if (loaded && !s.world.bounds) {
+        const bool occupied = loaded->world->unknownPolicy() == mapping::UnknownPolicy::Occupied;
+        if (occupied != s.world.unknownIsOccupied)
+          throw RequestError(400, "world.unknown",
+                             "scenario: world.unknown: map '" + mapping::quoteValue(s.world.map) +
+                                 "' is loaded with unknown = " + mapping::toString(loaded->world->unknownPolicy()) +
+                                 "; expected world.unknown: " + mapping::toString(loaded->world->unknownPolicy()) +
+                                 " (or load the map again under another name with the other policy)");
+        world = loaded->world;
+      } else {
+        s.world.map = maps.resolve(s.world.map, "world.map").string();
+      }
+    }
     if (!s.world.sensingPrior.empty())
       s.world.sensingPrior = maps.resolve(s.world.sensingPrior, "world.sensing_prior").string();
     // The server's budgets for one mission: its wall time (the mission ends there, end_reason
     // wall_budget) and the memory of its time series.
     if (s.time.maxWall == 0.0 || s.time.maxWall > opt.maxMissionWallS) s.time.maxWall = opt.maxMissionWallS;
     try {
-      s.validate();
+      if (world)
+        swarm::fitToWorld(s, *world);  // validates too
+      else
+        s.validate();
     } catch (const std::invalid_argument& e) {
+      throw RequestError(400, "scenario", std::string("scenario: ") + e.what());
+    } catch (const mapping::InputError& e) {  // the fit's ScenarioError: the field, then the map
       throw RequestError(400, "scenario", std::string("scenario: ") + e.what());
     }
     const double seriesMb = static_cast<double>(swarm::estimatedSeriesBytes(s)) / 1048576.0;
@@ -566,7 +593,7 @@ struct Router::Impl {
       throw RequestError(400, "scheme",
                          "scenario: scheme: expected one of " + swarm::SchemeRegistry::global().names() + ", got '" +
                              mapping::quoteValue(s.scheme) + "'");
-    const auto id = missions.submit(s, req.body);
+    const auto id = missions.submit(s, req.body, world);
     if (!id)
       return error(503, "",
                    "the mission queue is full (--mission-queue) or the server is stopping; retry after the "

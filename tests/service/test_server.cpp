@@ -6,6 +6,7 @@
 #include "vmcs/mapping/occupancy_world.hpp"
 #include "vmcs/service/server.hpp"
 #include "vmcs/swarm/map_info.hpp"
+#include "vmcs/swarm/mission.hpp"
 
 #include "service_harness.hpp"
 
@@ -375,6 +376,55 @@ TEST(Service, MissionsRunToTheirSummaryAndBadScenariosNameTheField) {
   r = c.Post("/v1/missions", "world: {map: boxes}\nuvs: {count: 3}\ntime: {timeout_s: 3}\n", "application/yaml");
   ASSERT_EQ(r->status, 202) << r->body;
   EXPECT_EQ(waitMission(c, body(r)["id"], {"done", "failed"})["state"], "done");
+}
+
+TEST(Service, AMissionRunsOnAnUploadedRealMapFittedAtSubmission) {
+  // The real map users bring (../shared/maps), uploaded: a mission names it by its name.
+  const fs::path real = fs::path(VMCS_SOURCE_DIR) / ".." / "shared" / "maps" / "ecmrv4_withfree.ot";
+  if (!fs::exists(real)) GTEST_SKIP() << real << " not found";
+  Harness h;
+  auto c = h.client();
+  std::ifstream f(real, std::ios::binary);
+  const std::string bytes((std::istreambuf_iterator<char>(f)), std::istreambuf_iterator<char>());
+  auto r = c.Post("/v1/maps?name=indoor", bytes, "application/octet-stream");
+  ASSERT_EQ(r->status, 201) << r->body;
+  r = c.Post("/v1/missions", "world: {map: indoor}\nuvs: {count: 4}\ntime: {timeout_s: 8}\nseed: 2\n",
+             "application/yaml");
+  ASSERT_EQ(r->status, 202) << r->body;
+  const json done = waitMission(c, body(r)["id"], {"done", "failed"});
+  ASSERT_EQ(done["state"], "done") << done.dump();
+  EXPECT_EQ(done["summary"]["num_uvs"], 4);
+  EXPECT_EQ(done["summary"]["collisions"], 0) << done.dump();
+  // The same mission as `vmcs run --map` runs it (one fit): the oracle, in the library.
+  vmcs::swarm::Scenario s;
+  s.world.map = real.string();
+  s.uvs.count = 4;
+  s.time.timeout = 8;
+  s.seed = 2;
+  const vmcs::swarm::RunSummary want = vmcs::swarm::runMission(s);
+  EXPECT_EQ(done["summary"]["steps"], want.steps);
+  EXPECT_EQ(done["summary"]["delivered_load"].get<double>(), want.deliveredLoad);
+  // What cannot work in that map is refused at submission, naming the field.
+  r = c.Post("/v1/missions", "world: {map: indoor}\nuvs: {body_radius_m: 3}\n", "application/yaml");
+  EXPECT_EQ(r->status, 400) << r->body;
+  EXPECT_NE(body(r)["error"]["message"].get<std::string>().find("uvs.body_radius_m"), std::string::npos) << r->body;
+  EXPECT_NE(body(r)["error"]["message"].get<std::string>().find("(in the world of map indoor)"), std::string::npos)
+      << r->body;
+  r = c.Post("/v1/missions", "world: {map: indoor, unknown: free}\n", "application/yaml");
+  EXPECT_EQ(r->status, 400) << r->body;
+  EXPECT_EQ(body(r)["error"]["field"], "world.unknown");
+  r = c.Post("/v1/missions", "world: {map: indoor, bounds_m: [[0, 0, 0], [5, 5, 2]]}\n", "application/yaml");
+  EXPECT_EQ(r->status, 400) << r->body;
+  EXPECT_EQ(body(r)["error"]["field"], "world.bounds_m");
+  // A mission keeps its world even when the map is unloaded meanwhile.
+  r = c.Post("/v1/missions", "world: {map: indoor}\nuvs: {count: 3}\ntime: {timeout_s: 4}\n", "application/yaml");
+  ASSERT_EQ(r->status, 202) << r->body;
+  const std::string id = body(r)["id"];
+  EXPECT_EQ(c.Delete("/v1/maps/indoor")->status, 200);
+  EXPECT_EQ(waitMission(c, id, {"done", "failed"})["state"], "done");
+  // Unloaded, the name is a --map-dir name again: none such here.
+  r = c.Post("/v1/missions", "world: {map: indoor}\n", "application/yaml");
+  EXPECT_EQ(r->status, 404) << r->body;
 }
 
 TEST(Service, CancellingARunningMissionStopsIt) {

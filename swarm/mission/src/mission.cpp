@@ -20,16 +20,31 @@ Mission::Mission(Scenario scenario, std::shared_ptr<const mapping::Environment> 
 
 Mission::~Mission() = default;
 
+namespace {
+/// What a scenario becomes in a world of a map: its box, the fitted values, validated.
+void fitWorld(Scenario& s, const mapping::Environment& env) {
+  s.setBox(env.bounds());
+  fitScenarioToWorld(s, env);
+  s.worldFitted = true;
+  s.validate();
+}
+}  // namespace
+
 std::unique_ptr<mapping::Environment> makeEnvironment(Scenario& s) {
   if (s.world.map.empty()) return std::make_unique<mapping::OpenSpace>(s.box());
   auto w = mapping::OccupancyWorld::load(
       s.world.map, s.world.unknownIsOccupied ? mapping::UnknownPolicy::Occupied : mapping::UnknownPolicy::Free,
       s.world.bounds);
-  s.setBox(w->bounds());
-  fitScenarioToWorld(s, *w);
-  s.worldFitted = true;
-  s.validate();
+  fitWorld(s, *w);
   return w;
+}
+
+void fitToWorld(Scenario& s, const mapping::Environment& env) {
+  try {
+    fitWorld(s, env);
+  } catch (const std::invalid_argument& e) {
+    throw ScenarioError(std::string(e.what()) + " (in the world of map " + s.world.map + ")");
+  }
 }
 
 double sensorRange(const Scenario& s) {

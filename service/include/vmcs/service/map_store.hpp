@@ -13,6 +13,7 @@
 #include <map>
 #include <memory>
 #include <mutex>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -53,6 +54,8 @@ class MapStore {
   Entry upload(const std::string& name, const std::string& bytes, mapping::UnknownPolicy unknown);
   /// The loaded map @p name; RequestError 404 naming @p field when it is not loaded.
   [[nodiscard]] Entry get(const std::string& name, const std::string& field) const;
+  /// The loaded map @p name, if it is loaded.
+  [[nodiscard]] std::optional<Entry> find(const std::string& name) const;
   /// Unloads @p name; false when it was not loaded.
   bool remove(const std::string& name);
   [[nodiscard]] std::vector<Entry> list() const;

@@ -61,6 +61,13 @@ class Mission {
 [[nodiscard]] std::unique_ptr<ObstacleSensor> makeSensor(const Scenario& s, const mapping::Environment& env,
                                                          bool worldHasObstacles);
 
+/// Fits @p s to a world already loaded (@p env, from s.world.map): the box becomes the
+/// world's, the values left at their defaults are fitted (fit.hpp), and the result is
+/// validated, as makeEnvironment does after loading. A value the world makes invalid throws
+/// ScenarioError naming the field first, the map after it. The service fits a mission on a
+/// loaded map with it at submission.
+void fitToWorld(Scenario& s, const mapping::Environment& env);
+
 /// makeEnvironment(@p s) for a user's scenario: a value the map makes invalid is reported as
 /// the scenario's (ScenarioError naming the field first, the map after it).
 [[nodiscard]] std::unique_ptr<mapping::Environment> loadEnvironment(Scenario& s);
