@@ -76,11 +76,20 @@ struct ScenarioFlags {
   [[nodiscard]] Scenario resolve() const {
     // Validated once the flags are applied (--map changes the world box the file's points are in).
     Scenario s = file.empty() ? swarm::parseScenario("", "default scenario") : swarm::readScenarioFile(file);
+    // A flag is the user's value as a file's key is: the fit leaves it (Scenario::userSet).
+    auto gave = [&s](bool given, const char* key) {
+      if (given) s.userSet.insert(key);
+    };
     if (map) s.world.map = *map;  // relative to the working directory
     if (unknown) s.world.unknownIsOccupied = *unknown == "occupied";
     if (uvs) s.uvs.count = *uvs;
     if (targets) s.mission.targetCount = *targets;
     if (commRange) s.network.commRange = *commRange;
+    gave(map.has_value(), "world.map");
+    gave(unknown.has_value(), "world.unknown");
+    gave(uvs.has_value(), "uvs.count");
+    gave(targets.has_value(), "mission.targets");
+    gave(commRange.has_value(), "network.range_m");
     if (seed) {
       long long v = 0;
       (void)swarm::parseDecimal(*seed, v);  // checked when the flag was parsed

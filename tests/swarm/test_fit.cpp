@@ -251,6 +251,33 @@ TEST(Fit, AValueTheUserSetIsNeverChangedAndRefusedWithWhatWouldWork) {
   EXPECT_NE(errorOf(s).find("uvs.body_radius_m: expected less than"), std::string::npos) << errorOf(s);
 }
 
+// A value the user gave is theirs even when it equals the default: given in the file (or by
+// setScenarioKey: flags, Python, sweeps), the fit keeps it; left out, the fit chooses.
+TEST(Fit, AValueTheUserGaveEqualToItsDefaultIsStillNotFitted) {
+  if (!fs::exists(kRealMap)) GTEST_SKIP() << "real map not found at " << kRealMap;
+  auto fittedKeys = [](const Scenario& s) {
+    std::string keys;
+    for (const std::string& line : s.fitted) keys += line.substr(0, line.find(':')) + " ";
+    return keys;
+  };
+  Scenario left = parseScenario("world: {map: " + kRealMap + "}\n", "left.yaml");
+  (void)makeEnvironment(left);
+  ASSERT_NE(fittedKeys(left).find("uvs.max_speed_mps"), std::string::npos) << fittedKeys(left);
+  EXPECT_LT(left.uvs.maxSpeed, 20.0);
+  Scenario given = parseScenario("world: {map: " + kRealMap + "}\nuvs: {max_speed_mps: 20}\n", "given.yaml");
+  EXPECT_TRUE(given.userGave("uvs.max_speed_mps"));
+  EXPECT_TRUE(given.userGave("world.map"));
+  EXPECT_FALSE(given.userGave("uvs.body_radius_m"));
+  (void)makeEnvironment(given);
+  EXPECT_EQ(given.uvs.maxSpeed, 20.0);
+  EXPECT_EQ(fittedKeys(given).find("uvs.max_speed_mps"), std::string::npos) << fittedKeys(given);
+  Scenario key = parseScenario("world: {map: " + kRealMap + "}\n", "key.yaml");
+  setScenarioKey(key, "vmcs.collision_range_m", "16.2", "sweep");
+  (void)makeEnvironment(key);
+  EXPECT_EQ(key.options<VmcsOptions>().potentials.collisionRange, 16.2);
+  EXPECT_EQ(fittedKeys(key).find("vmcs.collision_range_m"), std::string::npos) << fittedKeys(key);
+}
+
 TEST(Fit, AGatewayInsideAWallMovesToFreeSpaceWithRoom) {
   // The block world's centre (5, 5, 3) is free, so crop the box to put its centre in the block.
   Scenario s;

@@ -214,8 +214,10 @@ void scaleToFreeSpace(Scenario& s, const mapping::Environment& env, const Decide
   const double tau = s.time.dt;
   const VmcsOptions vd;
   const VmcsOptions* vo = &std::as_const(s).options<VmcsOptions>();  // written only where fitted
-  const bool bodyDefault = s.uvs.bodyRadius == defaults.uvs.bodyRadius;
-  const bool speedDefault = s.uvs.maxSpeed == defaults.uvs.maxSpeed;
+  // A value is the fit's to choose when the user did not give it and it is still its default.
+  auto free = [&s](const char* key, double value, double fallback) { return !s.userGave(key) && value == fallback; };
+  const bool bodyDefault = free("uvs.body_radius_m", s.uvs.bodyRadius, defaults.uvs.bodyRadius);
+  const bool speedDefault = free("uvs.max_speed_mps", s.uvs.maxSpeed, defaults.uvs.maxSpeed);
 
   // r10: the passage radius above which a body sweeps less than 90 % of what the smallest
   // body (kMinBody) sweeps of the component. First the radius at which the body and V_max keep
@@ -292,7 +294,7 @@ void scaleToFreeSpace(Scenario& s, const mapping::Environment& env, const Decide
   if (rhos.empty()) return;  // the body check that follows says what would work
   std::nth_element(rhos.begin(), rhos.begin() + static_cast<std::ptrdiff_t>(rhos.size() / 2), rhos.end());
   const double median = rhos[rhos.size() / 2];
-  if (s.world.placementClearance == defaults.world.placementClearance) {
+  if (free("world.placement_clearance_m", s.world.placementClearance, defaults.world.placementClearance)) {
     const double pc = roundDown(std::clamp(median - body, 0.0, defaults.world.placementClearance), 0.05);
     if (pc < s.world.placementClearance) {
       decide("world.placement_clearance_m", num(s.world.placementClearance), num(pc),
@@ -301,7 +303,7 @@ void scaleToFreeSpace(Scenario& s, const mapping::Environment& env, const Decide
     }
   }
   auto fit = [&](double& value, double fallback, const std::string& key, double fitted, const std::string& why) {
-    if (value != fallback || !(fitted < value)) return;
+    if (!free(key.c_str(), value, fallback) || !(fitted < value)) return;
     decide(key, num(value), num(fitted), why);
     value = fitted;
   };
@@ -401,7 +403,7 @@ void fitScenarioToWorld(Scenario& s, const mapping::Environment& env) {
   double keepOut = s.uvs.bodyRadius + s.world.placementClearance;
   if (keepOut > widest) {
     const double fitted = roundDown(std::max(0.0, 0.5 * (widest - s.uvs.bodyRadius)), 0.05);
-    if (s.world.placementClearance != defaults.world.placementClearance)
+    if (s.userGave("world.placement_clearance_m") || s.world.placementClearance != defaults.world.placementClearance)
       throw std::invalid_argument("world.placement_clearance_m: expected at most " + num(widest - s.uvs.bodyRadius) +
                                   " m (the widest free space is " + num(widest) +
                                   " m from obstacles and walls, less uvs.body_radius_m " + num(s.uvs.bodyRadius) +
@@ -417,7 +419,7 @@ void fitScenarioToWorld(Scenario& s, const mapping::Environment& env) {
   const double side = box.size().minCoeff();
   if (2.0 * s.mission.targetMargin >= side) {
     const double fitted = roundDown(0.25 * side, res > 0.0 ? res : 0.05);
-    if (s.mission.targetMargin != defaults.mission.targetMargin)
+    if (s.userGave("mission.target_margin_m") || s.mission.targetMargin != defaults.mission.targetMargin)
       throw std::invalid_argument("mission.target_margin_m: expected less than " + num(0.5 * side) +
                                   " m (half the smallest side of the world box; " + num(fitted) + " would work), got " +
                                   num(s.mission.targetMargin));

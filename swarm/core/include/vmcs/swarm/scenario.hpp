@@ -18,6 +18,7 @@
 #include <limits>
 #include <map>
 #include <optional>
+#include <set>
 #include <string>
 #include <vector>
 
@@ -149,6 +150,11 @@ struct Scenario {
   /// Decisions taken when the scenario was fitted to its map (fit.hpp), one line each; not a
   /// setting: written as comments at the top of scenario.yaml.
   std::vector<std::string> fitted;
+  /// Keys the user gave (in a scenario file, a flag, Python, a sweep's parameters), whatever
+  /// their value: the fit never changes them, even when one equals its default. Not a setting.
+  std::set<std::string> userSet;
+  /// Whether the user gave @p key (userSet).
+  [[nodiscard]] bool userGave(const std::string& key) const { return userSet.count(key) != 0; }
   /// True once the world box is known and the scenario fitted to it (makeEnvironment). With
   /// a map and before that, validate() leaves out what depends on the box.
   bool worldFitted = false;

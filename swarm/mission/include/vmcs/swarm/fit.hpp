@@ -7,9 +7,10 @@
 /// paper's distances by the component's extent over 100 m, the placement clearance and start
 /// spacing); then values left at their defaults that cannot work in the map (a gateway inside
 /// a wall, a clearance wider than any free space, a target margin larger than the map) are
-/// replaced. Each decision is written down in Scenario::fitted; values the user set (not equal
-/// to their defaults) are never changed, and one that cannot work is refused with the field,
-/// the value and what would work.
+/// replaced. Each decision is written down in Scenario::fitted; values the user set
+/// (Scenario::userSet: given in a file, a flag, Python or a sweep, even when equal to the
+/// default; and any value not equal to its default) are never changed, and one that cannot
+/// work is refused with the field, the value and what would work.
 
 #include "vmcs/mapping/environment.hpp"
 #include "vmcs/swarm/scenario.hpp"
