@@ -20,9 +20,9 @@ target_compile_options(vmcs_python_core PRIVATE -Wno-shadow -Wno-old-style-cast 
 
 # The pure-Python parts: the environment and agents, the recording reader (also shipped beside
 # `vmcs render`'s script, apps/CMakeLists.txt) and the analysis (results, stats, claims, faults,
-# report, calibration; they import without the compiled extension).
+# report, calibration; they import without the compiled extension) and the map corpus.
 set(vmcs_py_sources __init__.py env.py agents.py bench.py __main__.py recording.py results.py stats.py claims.py
-                    faults.py report.py calibration.py)
+                    faults.py report.py calibration.py corpus.py)
 set(vmcs_py_outputs)
 foreach(f IN LISTS vmcs_py_sources)
   add_custom_command(OUTPUT "${VMCS_PYTHON_PACKAGE_DIR}/${f}"

@@ -33,3 +33,14 @@ if(TARGET vmcs)
   set_tests_properties(scripts.soak PROPERTIES TIMEOUT 300 LABELS process
     ENVIRONMENT "PYTHONPATH=${PROJECT_SOURCE_DIR}/scripts;PYTHONDONTWRITEBYTECODE=1")
 endif()
+
+# The map corpus (vmcs.corpus: clouds converted with `vmcs map convert`) fitted and run from
+# the map alone, every VMCS scheme (docs/worlds.md, "The map corpus"). `slow`: in the suite, not
+# in the sanitizer job (about 30 s here, minutes under ASan).
+if(TARGET vmcs)
+  add_test(NAME scripts.corpus
+    COMMAND ${VMCS_SCRIPTS_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/test_corpus.py
+            ${PROJECT_SOURCE_DIR} $<TARGET_FILE:vmcs> ${CMAKE_CURRENT_BINARY_DIR}/corpus)
+  set_tests_properties(scripts.corpus PROPERTIES TIMEOUT 600 LABELS slow
+    ENVIRONMENT "PYTHONPATH=${PROJECT_SOURCE_DIR}/python;PYTHONDONTWRITEBYTECODE=1")
+endif()

@@ -144,7 +144,7 @@ TEST(Fit, TheRealIndoorMapRunsFromTheMapAlone) {
 }
 
 // Issue 34: a narrow corridor converted from a cloud (tests/data/corridor.bt: 8 cm voxels,
-// 0.45-0.65 m half-width, door frames, negative coordinates; made by design/issue-34/corridor.py
+// 0.45-0.65 m half-width, door frames, negative coordinates; made by vmcs.corpus.corridor()
 // and `vmcs map convert --sensor-origin`). At the defaults no UV could be placed, and one that
 // was hit the walls 172 times: the fit scales the body, the speed and the ranges to it.
 TEST(Fit, ANarrowCorridorScalesTheSwarmAndRunsWithoutCollisions) {
@@ -322,4 +322,17 @@ TEST(Fit, AMapWithNoFreeCellIsRefusedSayingWhatWouldWork) {
   const OccupancyWorld free(tree, UnknownPolicy::Free, "pillars");
   f.uvs.bodyRadius = 0.2;
   EXPECT_NO_THROW(fitScenarioToWorld(f, free));
+  // From the file, as `vmcs run --map` loads it: unknown space is flown as free, said first;
+  // a policy the user chose stands, and so does the refusal.
+  const std::string path = ::testing::TempDir() + "/points-only.bt";
+  vmcs::mapping::writeBinaryTree(*tree, path);
+  Scenario m = parseScenario("world: {map: " + path + "}\n", "m.yaml");
+  const auto env = makeEnvironment(m);
+  EXPECT_FALSE(m.world.unknownIsOccupied);
+  ASSERT_FALSE(m.fitted.empty());
+  EXPECT_EQ(m.fitted.front().rfind("world.unknown: free (default occupied; no cell of the map is observed free", 0), 0u)
+      << m.fitted.front();
+  EXPECT_EQ(dynamic_cast<const OccupancyWorld&>(*env).unknownPolicy(), UnknownPolicy::Free);
+  Scenario chosen = parseScenario("world: {map: " + path + ", unknown: occupied}\n", "c.yaml");
+  EXPECT_NE(errorOf(chosen).find("no free space for a UV"), std::string::npos) << errorOf(chosen);
 }

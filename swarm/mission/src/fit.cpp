@@ -387,7 +387,7 @@ void fitScenarioToWorld(Scenario& s, const mapping::Environment& env) {
           "(world.unknown: free), or convert the cloud again with --sensor-origin so its rays mark free space";
     else
       msg += " (occupied); expected a map with free space between its obstacles";
-    throw std::invalid_argument(msg);
+    throw NoFreeSpace(msg);
   }
 
   scaleToFreeSpace(s, env, decide);

@@ -6,6 +6,9 @@
 #include "vmcs/swarm/scenario_io.hpp"
 #include "vmcs/swarm/vmcs_controller.hpp"
 
+#include <algorithm>
+#include <cmath>
+
 namespace vmcs::swarm {
 
 Mission::Mission(Scenario scenario, std::shared_ptr<const mapping::Environment> env, const SchemeRegistry& schemes) {
@@ -35,7 +38,28 @@ std::unique_ptr<mapping::Environment> makeEnvironment(Scenario& s) {
   auto w = mapping::OccupancyWorld::load(
       s.world.map, s.world.unknownIsOccupied ? mapping::UnknownPolicy::Occupied : mapping::UnknownPolicy::Free,
       s.world.bounds);
-  fitWorld(s, *w);
+  const Scenario before = s;
+  try {
+    fitWorld(s, *w);
+  } catch (const NoFreeSpace&) {
+    // Not one cell observed free (a points-only cloud): the points are all the map knows, so
+    // unknown space is flown as free and the occupied cells are the obstacles; unless the user
+    // chose the policy, then the refusal stands.
+    if (s.userGave("world.unknown") || !before.world.unknownIsOccupied) throw;
+    const mapping::MapInfo& info = w->info();
+    const double box = info.occupiedVolume + info.freeVolume + info.unknownVolume;
+    const double unknownShare = info.unknownVolume / std::max(1e-12, box);
+    s = before;
+    s.world.unknownIsOccupied = false;
+    w = mapping::OccupancyWorld::load(s.world.map, mapping::UnknownPolicy::Free, s.world.bounds);
+    fitWorld(s, *w);
+    std::string why = "world.unknown: free (default occupied; no cell of the map is observed free, ";
+    why += mapping::formatNumber(std::round(1000.0 * unknownShare) / 10.0);
+    why +=
+        "% of its box is unknown: a points-only cloud; its occupied cells are the obstacles and the rest is "
+        "flown as free)";
+    s.fitted.insert(s.fitted.begin(), why);
+  }
   return w;
 }
 

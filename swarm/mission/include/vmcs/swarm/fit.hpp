@@ -15,7 +15,17 @@
 #include "vmcs/mapping/environment.hpp"
 #include "vmcs/swarm/scenario.hpp"
 
+#include <stdexcept>
+
 namespace vmcs::swarm {
+
+/// The map has no free cell a UV could be in (every point within a cell of a blocking one):
+/// what a points-only cloud gives when its unknown space counts as occupied. makeEnvironment
+/// then counts unknown space as free, unless the user chose world.unknown.
+class NoFreeSpace : public std::invalid_argument {
+ public:
+  using std::invalid_argument::invalid_argument;
+};
 
 /// What the free space of a world offers, from a lattice of sample points over its box.
 struct FreeSpace {
