@@ -7,6 +7,7 @@ vmcs_add_module(swarm_engine
     src/sensing_map.cpp
     src/fault_injector.cpp
     src/target_field.cpp
+    src/reachable_space.cpp
     src/radio_graph.cpp
     src/throughput.cpp
     src/metrics.cpp

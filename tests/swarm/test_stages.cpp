@@ -1,10 +1,15 @@
 // The simulator's stages on their own, each against a brute-force oracle: the targets a
-// UV hears and loads from (TargetField), the real radio graph (RadioGraph) and the faults
-// that filter it (FaultInjector).
+// UV hears and loads from (TargetField), the real radio graph (RadioGraph), the faults
+// that filter it (FaultInjector) and the free space placement keeps to (ReachableSpace).
 #include "vmcs/swarm/fault_injector.hpp"
 #include "vmcs/swarm/network.hpp"
 #include "vmcs/swarm/radio_graph.hpp"
 #include "vmcs/swarm/target_field.hpp"
+#include "vmcs/mapping/occupancy_world.hpp"
+#include "vmcs/swarm/mission.hpp"
+#include "vmcs/swarm/reachable_space.hpp"
+
+#include <octomap/OcTree.h>
 
 #include <gtest/gtest.h>
 
@@ -158,4 +163,67 @@ TEST(FaultInjector, LostBroadcastsLeaveTheRealGraphWholeAndAreCountedPerReceiver
   for (std::size_t i = 0; i < p.size(); ++i) EXPECT_TRUE(faults.heard(i).empty());
   EXPECT_EQ(faults.broadcastsLost(), static_cast<long long>(graph.ids().size()));
   EXPECT_FALSE(FaultInjector(FaultOptions{}, 1, 30, 0.01).on());
+}
+
+namespace {
+/// A 12 x 12 x 4 m map, every cell known: free, except a sealed room (a hollow box of 0.25 m
+/// walls over x, y in [6, 11], z in [0, 4]) whose inside is free but cut off.
+std::shared_ptr<octomap::OcTree> sealedRoomWorld() {
+  auto t = std::make_shared<octomap::OcTree>(0.25);
+  for (double x = 0.125; x < 12.0; x += 0.25)
+    for (double y = 0.125; y < 12.0; y += 0.25)
+      for (double z = 0.125; z < 4.0; z += 0.25) {
+        const bool inRoom = x > 6.0 && x < 11.0 && y > 6.0 && y < 11.0;
+        const bool wall = inRoom && (x < 6.25 || x > 10.75 || y < 6.25 || y > 10.75 || z < 0.25 || z > 3.75);
+        t->updateNode(octomap::point3d(static_cast<float>(x), static_cast<float>(y), static_cast<float>(z)), wall,
+                      true);
+      }
+  t->updateInnerOccupancy();
+  return t;
+}
+bool insideRoom(const Vec3& p) { return p.x() > 6.0 && p.x() < 11.0 && p.y() > 6.0 && p.y() < 11.0; }
+}  // namespace
+
+// The oracle: the sealed room's inside is free but no body can fly there from outside, and
+// every free point outside is reachable; open space reaches its whole box.
+TEST(ReachableSpace, ASealedRoomIsNotReachedAndTheRestIs) {
+  const vmcs::mapping::OccupancyWorld w(sealedRoomWorld(), vmcs::mapping::UnknownPolicy::Occupied, "sealed");
+  const ReachableSpace reach(w, Vec3(3, 3, 2), 0.3);
+  EXPECT_GT(reach.reached(), 0u);
+  for (const Vec3& p : randomPoints(4000, Vec3(12, 12, 4), 7)) {
+    if (!w.isFree(p, 0.3)) continue;
+    EXPECT_EQ(reach.contains(p), !insideRoom(p)) << p.transpose();
+  }
+  const OpenSpace open(vmcs::mapping::Aabb{Vec3::Zero(), Vec3(10, 10, 5)});
+  const ReachableSpace all(open, Vec3(5, 5, 2), 0.5);
+  EXPECT_TRUE(all.contains(Vec3(0.1, 9.9, 4.9)));
+  EXPECT_FALSE(all.contains(Vec3(-1, 5, 2)));
+}
+
+// Before, about a sixth of the targets and some starts landed in the sealed room; now none do,
+// for several seeds, and the mission still places every target and UV.
+TEST(ReachableSpace, NoTargetOrStartIsPlacedWhereTheSwarmCannotFly) {
+  const auto w =
+      std::make_shared<vmcs::mapping::OccupancyWorld>(sealedRoomWorld(), vmcs::mapping::UnknownPolicy::Occupied, "sealed");
+  for (const std::uint64_t seed : {1, 2, 3, 4}) {
+    Scenario s;
+    s.seed = seed;
+    s.world.map = "sealed.bt";
+    s.uvs.count = 12;
+    s.uvs.bodyRadius = 0.3;
+    s.uvs.startRadius = 8.0;
+    s.uvs.startSpacing = 0.8;
+    s.world.placementClearance = 0.2;
+    s.mission.targetCount = 60;
+    s.mission.targetMargin = 0.5;
+    s.mission.gateway = Vec3(3, 3, 2);
+    s.mission.spawnTime = 0.0;
+    s.time.timeout = 1.0;
+    s.setBox(w->bounds());
+    Mission m(s, w);
+    m.simulator().step();
+    ASSERT_EQ(m.simulator().targets().size(), 60u);
+    for (const auto& t : m.simulator().targets()) EXPECT_FALSE(insideRoom(t.position)) << "seed " << seed;
+    for (const auto& u : m.simulator().uvs()) EXPECT_FALSE(insideRoom(u.position)) << "seed " << seed;
+  }
 }

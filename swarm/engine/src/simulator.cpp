@@ -59,8 +59,8 @@ Simulator::Simulator(Scenario scenario, const mapping::Environment& env, Control
 
   const auto n = static_cast<std::size_t>(scenario_.uvs.count);
   uvs_.resize(n);
+  targets_ = std::make_unique<TargetField>(scenario_, env_);  // draws nothing yet (its own stream)
   placeUvs();
-  targets_ = std::make_unique<TargetField>(scenario_, env_);
   if (targets_->continuous()) throughputBound_ = swarm::throughputBound(scenario_, env_);
 
   MissionInfo info;
@@ -114,6 +114,7 @@ void Simulator::placeUvs() {
   const double r = scenario_.uvs.startRadius;
   const double body = scenario_.uvs.bodyRadius + scenario_.world.placementClearance;
   const double spacing2 = scenario_.uvs.startSpacing * scenario_.uvs.startSpacing;
+  const ReachableSpace& reach = targets_->reachable();  // starts the swarm can fly from
   auto spaced = [&](std::size_t i, const Vec3& p) {
     for (std::size_t j = 0; j < i; ++j)
       if ((uvs_[j].position - p).squaredNorm() < spacing2) return false;
@@ -138,7 +139,7 @@ void Simulator::placeUvs() {
       const Vec3 offset(ox, oy, oz);
       if (offset.squaredNorm() > 1.0) continue;  // uniform in the ball by rejection
       const Vec3 p = gateway_ + r * offset;
-      if (!env_.isFree(p, body) || !spaced(i, p)) continue;
+      if (!env_.isFree(p, body) || !spaced(i, p) || !reach.contains(p)) continue;
       uvs_[i].position = p;
       placed = true;
     }
@@ -149,7 +150,8 @@ void Simulator::placeUvs() {
       const Vec3 lo = (gateway_ - Vec3::Constant(r)).cwiseMax(box_.min);
       const Vec3 hi = (gateway_ + Vec3::Constant(r)).cwiseMin(box_.max);
       lattice =
-          pointsWithRoom(env_, lo, hi, body, 2e5, [&](const Vec3& p) { return (p - gateway_).squaredNorm() <= r * r; });
+          pointsWithRoom(env_, lo, hi, body, 2e5,
+                         [&](const Vec3& p) { return (p - gateway_).squaredNorm() <= r * r && reach.contains(p); });
       for (std::size_t k = lattice.size(); k > 1; --k) {  // Fisher-Yates with the placement stream
         std::uniform_int_distribution<std::size_t> pick(0, k - 1);
         std::swap(lattice[k - 1], lattice[pick(rng)]);
@@ -163,7 +165,7 @@ void Simulator::placeUvs() {
     if (!placed) {
       throw std::invalid_argument(
           "uvs.start_radius_m: expected room for " + std::to_string(uvs_.size()) +
-          " UVs spaced uvs.start_spacing_m apart, world.placement_clearance_m from obstacles, within " +
+          " UVs spaced uvs.start_spacing_m apart, world.placement_clearance_m from obstacles, reachable from and within " +
           mapping::formatNumber(r) + " m of the gateway; could not place UV " + std::to_string(i) + " (" +
           std::to_string(lattice.size()) +
           " points with room in the ball; fewer UVs, a smaller "

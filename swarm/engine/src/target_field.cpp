@@ -20,6 +20,7 @@ TargetField::TargetField(const Scenario& s, const mapping::Environment& env)
       box_(env.bounds()),
       keepOut_(s.uvs.bodyRadius + s.world.placementClearance),
       timeout_(s.time.timeout),
+      reach_(env, s.gatewayPosition(), s.uvs.bodyRadius),
       rng_(makeStream(s.seed, streams::kTargets)),
       planned_(s.mission.schedule == TargetSchedule::Batch ? s.mission.targetCount : -1),
       nextSpawnTime_(s.mission.spawnTime) {}
@@ -39,7 +40,7 @@ TargetState TargetField::draw(double t) {
     const double py = uy(rng_);
     const double px = ux(rng_);
     const Vec3 p(px, py, pz);
-    if (env_.isFree(p, keepOut_)) {
+    if (env_.isFree(p, keepOut_) && reach_.contains(p)) {
       tg.position = p;
       tg.initialLoad = tg.remaining = load(rng_);
       return tg;
@@ -50,12 +51,13 @@ TargetState TargetField::draw(double t) {
   // Runs whose draws succeed never get here.
   if (!latticeBuilt_) {
     latticeBuilt_ = true;
-    lattice_ = pointsWithRoom(env_, lo, hi, keepOut_, 1e6, [](const Vec3&) { return true; });
+    lattice_ = pointsWithRoom(env_, lo, hi, keepOut_, 1e6, [this](const Vec3& p) { return reach_.contains(p); });
   }
   if (lattice_.empty())
     throw std::runtime_error("could not place target " + std::to_string(tg.id) +
                              " in free space: no point of the world box with room (mission.target_margin_m inside "
-                             "the box, uvs.body_radius_m + world.placement_clearance_m from obstacles)");
+                             "the box, uvs.body_radius_m + world.placement_clearance_m from obstacles) that a UV "
+                             "can reach from the gateway");
   std::uniform_int_distribution<std::size_t> pick(0, lattice_.size() - 1);
   tg.position = lattice_[pick(rng_)];
   tg.initialLoad = tg.remaining = load(rng_);

@@ -8,6 +8,7 @@
 
 #include "vmcs/mapping/environment.hpp"
 #include "vmcs/swarm/observation.hpp"
+#include "vmcs/swarm/reachable_space.hpp"
 #include "vmcs/swarm/scenario.hpp"
 #include "vmcs/swarm/spatial_index.hpp"
 #include "vmcs/swarm/state.hpp"
@@ -43,8 +44,13 @@ template <class Keep>
 class TargetField {
  public:
   /// Targets of @p s in @p env (it must outlive the field); their positions are drawn from
-  /// the scenario seed's kTargets stream, in free space inside the world box.
+  /// the scenario seed's kTargets stream, in free space inside the world box that a body can
+  /// reach from the gateway (reachable()).
   TargetField(const Scenario& s, const mapping::Environment& env);
+
+  /// The free space a UV body reaches from the gateway: targets, and the UVs' starts, are
+  /// placed only there.
+  [[nodiscard]] const ReachableSpace& reachable() const { return reach_; }
 
   /// Spawns the targets due at time @p t (s): the whole batch at mission.spawn_time_s, or
   /// one every mission.interval_s until the timeout.
@@ -78,6 +84,7 @@ class TargetField {
   mapping::Aabb box_;
   double keepOut_;  // m from obstacles: body radius + placement clearance
   double timeout_;  // s
+  ReachableSpace reach_;
   Rng rng_;
   std::vector<TargetState> targets_;
   int planned_ = 0;  // batch: count; continuous: -1 (until timeout)
