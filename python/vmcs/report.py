@@ -466,6 +466,70 @@ def cluttered_section(data, figs):
             "collides with everything in its way.", ""]
 
 
+def corpus_section(data, figs):
+    """Beyond the paper: maps as users bring them (issue 34; nothing without DATA/corpus.jsonl):
+    every runnable corpus map, the shipped maps and the real map, fitted defaults only."""
+    path = os.path.join(data, "corpus.jsonl")
+    if not os.path.exists(path):
+        return []
+    cells = {}
+    for r in read_rows(path):
+        world = os.path.basename(str(r["params"].get("world.map", "?")))
+        cells.setdefault((world, r["scheme"]), []).append(r)
+    order = ["vmcs", "vmcs-geodesic-yield", "centralized-ompl"]
+    worlds = sorted({w for w, _ in cells})
+    lines = ["| map | scheme | runs | completed (95 % CI) | RMST over [0, 60 s] (95 % CI) | UV-obstacle collisions "
+             "(runs with any) | UV-UV contacts per run (runs with any) | safe completions |",
+             "|---|---|---|---|---|---|---|---|"]
+    criterion = []
+    for w in worlds:
+        for scheme in order:
+            rs = cells.get((w, scheme), [])
+            if not rs:
+                continue
+            # The default completion rule (all load delivered): completion_time_s, else censored.
+            tv = [(float(r["completion_time_s"]), True) if r.get("completed") and r.get("completion_time_s") is not None
+                  else (float(r.get("sim_time_s") or 60.0), False) for r in rs]
+            done = sum(e for _, e in tv)
+            _, lo, hi = vs.wilson(done, len(rs))
+            rm, _, rlo, rhi = vs.rmst([t for t, _ in tv], [e for _, e in tv], 60.0)
+            col = sum(r.get("collisions", 0) for r in rs)
+            col_runs = sum(1 for r in rs if r.get("collisions", 0) > 0)
+            contacts = statistics.mean(r.get("uv_contacts", 0) for r in rs)
+            contact_runs = sum(1 for r in rs if r.get("uv_contacts", 0) > 0)
+            safe = sum(1 for r, (_, e) in zip(rs, tv) if e and r.get("collisions", 0) == 0
+                       and r.get("uv_contacts", 0) == 0)
+            lines.append(f"| {w} | {scheme} | {len(rs)} | {done} ({100 * lo:.0f}-{100 * hi:.0f} %) | {rm:.1f} "
+                         f"[{rlo:.1f}, {rhi:.1f}] | {col} ({col_runs}) | {contacts:.1f} ({contact_runs}) | {safe} |")
+            if scheme.startswith("vmcs"):
+                criterion.append((w, scheme, col, len(rs)))
+    bad = [f"{w} {s}: {c} in {n} runs" for w, s, c, n in criterion if c > 0]
+    fig, ax = plt.subplots(figsize=(8.4, 4.4))
+    for si, scheme in enumerate(order):
+        rates = [100.0 * sum(1 for r in cells.get((w, scheme), []) if r.get("completed"))
+                 / max(1, len(cells.get((w, scheme), []))) for w in worlds]
+        ax.bar([i + (si - 1) * 0.27 for i in range(len(worlds))], rates, width=0.25, label=scheme)
+    ax.set_xticks(range(len(worlds)))
+    ax.set_xticklabels(worlds, fontsize=7)
+    ax.set_ylabel("missions completed within 60 s (%)")
+    ax.set_title("Maps as users bring them (fitted defaults only)")
+    ax.legend(fontsize=7)
+    fig.tight_layout()
+    fig.savefig(os.path.join(figs, "corpus.png"), dpi=120)
+    plt.close(fig)
+    return ["## Beyond the paper: maps as users bring them", "", "![corpus](results/corpus.png)", "",
+            "Every map of the corpus that runs (docs/worlds.md, \"The map corpus\"), the shipped maps and the "
+            "real map, each with the default scenario fitted to it and nothing else set "
+            "(docs/experiments/corpus.yaml, 30 seeds per map and scheme; runs unpaired). Completed: the "
+            "default rule (all load delivered) within 60 s, Wilson 95 % interval. RMST: Kaplan-Meier restricted "
+            "mean completion time, runs that time out censored at 60 s. A safe completion is a completed run "
+            "with no collision of any kind (no UV-obstacle collision and no UV-UV contact). The single scan of "
+            "the corpus is refused before it runs (free only along its rays) and is not here.", "",
+            "\n".join(lines), "",
+            "Issue 34's criterion, stated before the run (every VMCS scheme, 0 UV-obstacle collisions on every "
+            "map): " + ("holds." if not bad else "does not hold: " + "; ".join(bad) + "."), ""]
+
+
 def completion_bars(fig, ax, cells, groups, order, labels, title, path, step, width, fontsize=None):
     """Bars of the share of runs completed within 60 s per group (x) and scheme (one bar each,
     @p step apart): cells[(group, scheme)] are the runs. Saves @p fig to @p path and closes it."""
@@ -907,6 +971,7 @@ def main(argv=None, prog="python3 -m vmcs.report"):
     report += escape_section(a.data, figs)
     report += open_batch_section(a.data, figs)
     report += faults_section(a.data, figs)
+    report += corpus_section(a.data, figs)
 
     with open(os.path.join(a.out, "results.md"), "w") as f:
         f.write("\n".join(report) + "\n")

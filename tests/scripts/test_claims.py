@@ -394,5 +394,33 @@ class Report(unittest.TestCase):
             self.assertNotIn("cluttered", md.lower().split("## fig. 12")[1])  # no cluttered data: no section
 
 
+class CorpusSection(unittest.TestCase):
+    """vmcs.report.corpus_section on rows whose statistics are known."""
+
+    def test_the_table_counts_what_the_rows_hold_and_the_criterion_names_a_collision(self):
+        import vmcs.report as vr
+        rows = []
+        for k in range(10):  # corridor vmcs: 4 completed (one with a UV-UV contact), no collision
+            rows.append({"run": k, "scheme": "vmcs", "params": {"world.map": "/x/corridor.bt"},
+                         "completed": k < 4, "completion_time_s": 10.0 + k if k < 4 else None, "sim_time_s": 60.0,
+                         "collisions": 0, "uv_contacts": 1 if k == 0 else 0})
+        for k in range(10, 20):  # pillars vmcs: none completed, one run with 3 collisions
+            rows.append({"run": k, "scheme": "vmcs", "params": {"world.map": "/x/pillars.bt"}, "completed": False,
+                         "completion_time_s": None, "sim_time_s": 60.0, "collisions": 3 if k == 10 else 0,
+                         "uv_contacts": 2})
+        with tempfile.TemporaryDirectory() as d:
+            with open(os.path.join(d, "corpus.jsonl"), "w") as f:
+                f.write("".join(json.dumps(r) + "\n" for r in rows))
+            md = "\n".join(vr.corpus_section(d, d))
+            self.assertGreater(os.path.getsize(os.path.join(d, "corpus.png")), 5000)
+        corridor = [line for line in md.splitlines() if line.startswith("| corridor.bt | vmcs |")][0]
+        self.assertIn("| 10 | 4 (17-69 %) |", corridor)  # Wilson 95 % of 4/10
+        self.assertIn("| 0 (0) | 0.1 (1) | 3 |", corridor)  # safe completions: 4 less the one with a contact
+        pillars = [line for line in md.splitlines() if line.startswith("| pillars.bt | vmcs |")][0]
+        self.assertIn("| 60.0 [60.0, 60.0] | 3 (1) | 2.0 (10) | 0 |", pillars)
+        self.assertIn("does not hold: pillars.bt vmcs: 3 in 10 runs.", md)
+        self.assertEqual(vr.corpus_section(os.path.join(d, "none"), d), [])
+
+
 if __name__ == "__main__":
     unittest.main(argv=[sys.argv[0]], verbosity=1)

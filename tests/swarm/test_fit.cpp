@@ -251,8 +251,8 @@ TEST(Fit, AValueTheUserSetIsNeverChangedAndRefusedWithWhatWouldWork) {
   EXPECT_NE(errorOf(s).find("uvs.body_radius_m: expected less than"), std::string::npos) << errorOf(s);
 }
 
-// A value the user gave is theirs even when it equals the default: given in the file (or by
-// setScenarioKey: flags, Python, sweeps), the fit keeps it; left out, the fit chooses.
+// A value the user set is theirs even when it equals the default: set by setScenarioKey (flags,
+// Python, sweeps) the fit keeps it; left out, or equal to its default in a file, the fit chooses.
 TEST(Fit, AValueTheUserGaveEqualToItsDefaultIsStillNotFitted) {
   if (!fs::exists(kRealMap)) GTEST_SKIP() << "real map not found at " << kRealMap;
   auto fittedKeys = [](const Scenario& s) {
@@ -264,13 +264,20 @@ TEST(Fit, AValueTheUserGaveEqualToItsDefaultIsStillNotFitted) {
   (void)makeEnvironment(left);
   ASSERT_NE(fittedKeys(left).find("uvs.max_speed_mps"), std::string::npos) << fittedKeys(left);
   EXPECT_LT(left.uvs.maxSpeed, 20.0);
-  Scenario given = parseScenario("world: {map: " + kRealMap + "}\nuvs: {max_speed_mps: 20}\n", "given.yaml");
+  Scenario given = parseScenario("world: {map: " + kRealMap + "}\n", "given.yaml");
+  setScenarioKey(given, "uvs.max_speed_mps", "20", "--param");  // as Python's s.uvs.max_speed_mps = 20
   EXPECT_TRUE(given.userGave("uvs.max_speed_mps"));
-  EXPECT_TRUE(given.userGave("world.map"));
   EXPECT_FALSE(given.userGave("uvs.body_radius_m"));
   (void)makeEnvironment(given);
   EXPECT_EQ(given.uvs.maxSpeed, 20.0);
   EXPECT_EQ(fittedKeys(given).find("uvs.max_speed_mps"), std::string::npos) << fittedKeys(given);
+  // A file's value equal to its default is left to the fit: a file vmcs wrote lists every key
+  // (the default scenario's dump, used on a map, is fitted as the map alone is).
+  Scenario dump = parseScenario(dumpScenario(Scenario()), "default.yaml");
+  dump.world.map = kRealMap;
+  (void)makeEnvironment(dump);
+  EXPECT_NE(fittedKeys(dump).find("uvs.max_speed_mps"), std::string::npos) << fittedKeys(dump);
+  EXPECT_EQ(dump.uvs.maxSpeed, left.uvs.maxSpeed);
   Scenario key = parseScenario("world: {map: " + kRealMap + "}\n", "key.yaml");
   setScenarioKey(key, "vmcs.collision_range_m", "16.2", "sweep");
   (void)makeEnvironment(key);
@@ -333,6 +340,7 @@ TEST(Fit, AMapWithNoFreeCellIsRefusedSayingWhatWouldWork) {
   EXPECT_EQ(m.fitted.front().rfind("world.unknown: free (default occupied; no cell of the map is observed free", 0), 0u)
       << m.fitted.front();
   EXPECT_EQ(dynamic_cast<const OccupancyWorld&>(*env).unknownPolicy(), UnknownPolicy::Free);
-  Scenario chosen = parseScenario("world: {map: " + path + ", unknown: occupied}\n", "c.yaml");
+  Scenario chosen = parseScenario("world: {map: " + path + "}\n", "c.yaml");
+  setScenarioKey(chosen, "world.unknown", "occupied", "--unknown");  // as `--unknown occupied`
   EXPECT_NE(errorOf(chosen).find("no free space for a UV"), std::string::npos) << errorOf(chosen);
 }

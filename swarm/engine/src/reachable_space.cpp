@@ -19,12 +19,15 @@ ReachableSpace::ReachableSpace(const mapping::Environment& env, const Vec3& from
   ny_ = std::max(1, static_cast<int>(std::floor(size.y() / h_)) + 1);
   nz_ = std::max(1, static_cast<int>(std::floor(size.z() / h_)) + 1);
   mask_.assign(static_cast<std::size_t>(nx_) * static_cast<std::size_t>(ny_) * static_cast<std::size_t>(nz_), 0);
+  // A point counts when a body less one step fits there; never a point inside an obstacle
+  // (clearance 0), even when the step is wider than the body.
   const double need = radius - h_;
   for (int k = 0; k < nz_; ++k)
     for (int j = 0; j < ny_; ++j)
       for (int i = 0; i < nx_; ++i) {
         const Vec3 p = (box_.min + h_ * Vec3(i, j, k)).cwiseMin(box_.max);
-        mask_[index(i, j, k)] = env.clearance(p) >= need ? 1 : 0;
+        const double c = env.clearance(p);
+        mask_[index(i, j, k)] = (need > 0.0 ? c >= need : c > 0.0) ? 1 : 0;
       }
   // The seed: the lattice point nearest @p from that is free enough (the gateway has room, so
   // one of its cell's corners is).

@@ -50,19 +50,6 @@ void readScenarioOver(Scenario& s, const std::string& yamlText, const std::strin
   } catch (const mapping::InputError& e) {
     throw ScenarioError(e.what());
   }
-  // The keys the file gave: the fit leaves them as they are.
-  for (const Setting& row : settings.rows()) {
-    YAML::Node node;
-    node.reset(root);  // reset, not =: yaml-cpp's = writes into the node it refers to
-    std::stringstream parts(row.key);
-    bool present = true;
-    for (std::string part; present && std::getline(parts, part, '.');) {
-      const YAML::Node& level = node;  // const lookups add nothing to the document
-      present = level.IsMap() && level[part].IsDefined();
-      if (present) node.reset(level[part]);
-    }
-    if (present) s.userSet.insert(row.key);
-  }
   // world.size_m follows world.bounds_m; a file giving both must give them alike.
   if (s.world.bounds) {
     const Vec3 extent = s.world.bounds->size();

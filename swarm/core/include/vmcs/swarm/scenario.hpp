@@ -150,8 +150,10 @@ struct Scenario {
   /// Decisions taken when the scenario was fitted to its map (fit.hpp), one line each; not a
   /// setting: written as comments at the top of scenario.yaml.
   std::vector<std::string> fitted;
-  /// Keys the user gave (in a scenario file, a flag, Python, a sweep's parameters), whatever
-  /// their value: the fit never changes them, even when one equals its default. Not a setting.
+  /// Keys the user set one by one (a flag, Python, a sweep's parameters: setScenarioKey),
+  /// whatever their value: the fit never changes them, even when one equals its default. A
+  /// scenario file's keys are not recorded here: a file vmcs wrote lists every key, so in a
+  /// file a value equal to its default is left to the fit. Not a setting.
   std::set<std::string> userSet;
   /// Whether the user gave @p key (userSet).
   [[nodiscard]] bool userGave(const std::string& key) const { return userSet.count(key) != 0; }

@@ -4,8 +4,11 @@
 /// so that the swarm can fly to them (a map's sealed room, or a pocket behind a wall, gets
 /// none). A lattice over the world box at the map's resolution (coarser when that would be
 /// more than about a million points) whose points have a clearance of at least the body radius
-/// less one lattice step (the clearance field is exact to about a cell), 6-connected to the
-/// lattice point nearest the gateway.
+/// less one lattice step (the clearance field is exact to about a cell; never a point inside
+/// an obstacle), 6-connected to the lattice point nearest the gateway. A map larger than a
+/// million points at its resolution gets a coarser lattice, which can step over a wall thinner
+/// than its step (a 100 m forest at 0.5 m: a 0.79 m step). Costs about 35 ms on the forest map
+/// (docs/performance.md).
 ///
 /// Thread-safety rule: const methods may be called from any thread once built.
 
