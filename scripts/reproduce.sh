@@ -108,6 +108,13 @@ if [ -f "$root/../shared/maps/ecmrv4_withfree.ot" ]; then
 fi
 echo "reproduce.sh: faults" >&2
 for f in faults-failures faults-loss; do sweep "$f" "$work"; done
+if [ -f "$root/../shared/maps/ecmrv4_withfree.ot" ]; then
+  echo "reproduce.sh: maps as users bring them (the corpus, maps/corpus)" >&2
+  "$py" "$root/scripts/make_corpus.py" "$root/maps/corpus" --vmcs "$vmcs" > /dev/null
+  sweep corpus "$work"
+else
+  echo "reproduce.sh: ../shared/maps/ecmrv4_withfree.ot not found: skipping the corpus experiment (it names it)" >&2
+fi
 
 note=""
 study="$root/docs/calibration/study.db"

@@ -5,13 +5,16 @@
 # best on the real map (vmcs-geodesic-yield, docs/results.md "escape from stalls"), and the
 # planner baseline. Stated before the run: every VMCS scheme has 0 UV-obstacle collisions on
 # every map (issue 34's criterion); completions, RMST and UV-UV contacts are reported per map and
-# scheme without a verdict between schemes (runs are unpaired: docs/sweeps.md).
+# scheme without a verdict between schemes (runs are unpaired: docs/sweeps.md). The first run
+# (seed 341) found 13 UV-obstacle collisions, all in the first 0.05 s: UVs moving blind before
+# their first scan; the fit's V_max rule for it (docs/worlds.md) was made from that run, so the
+# reported run uses seeds not used then.
 name: corpus
-seed: 341
+seed: 342
 seeds: 30
 base: ../scenarios/default.yaml
 schemes: [vmcs, vmcs-geodesic-yield, centralized-ompl]
 parameters:
   world.map: [../../maps/corpus/corridor.bt, ../../maps/corpus/pillars.bt, ../../maps/corpus/apartment.bt,
               ../../maps/forest.bt, ../../maps/urban.bt, ../../maps/boxes.bt,
-              ../../../shared/maps/ecmrv4_withfree.ot]
+              ../../maps/../../shared/maps/ecmrv4_withfree.ot]

@@ -524,7 +524,9 @@ def corpus_section(data, figs):
             "default rule (all load delivered) within 60 s, Wilson 95 % interval. RMST: Kaplan-Meier restricted "
             "mean completion time, runs that time out censored at 60 s. A safe completion is a completed run "
             "with no collision of any kind (no UV-obstacle collision and no UV-UV contact). The single scan of "
-            "the corpus is refused before it runs (free only along its rays) and is not here.", "",
+            "the corpus is refused before it runs (free only along its rays) and is not here. The fit's V_max rule "
+            "for UVs that move blind before their first scan came from this experiment's first run "
+            "(docs/experiments/corpus.yaml says how); the run reported uses seeds not used then.", "",
             "\n".join(lines), "",
             "Issue 34's criterion, stated before the run (every VMCS scheme, 0 UV-obstacle collisions on every "
             "map): " + ("holds." if not bad else "does not hold: " + "; ".join(bad) + "."), ""]

@@ -6,7 +6,7 @@ room by room), then `vmcs run --map M` runs each runnable one, the shipped maps 
 real map with no other input, for every VMCS scheme (seed 1; vmcs also seed 2): exit 0 and no UV-obstacle
 collision, and `vmcs scenario --map M` prints exactly the scenario.yaml the run wrote. The
 single scan (free only along its rays) is refused in one line that says what would work.
-UV-UV contacts are printed, not asserted (the pillar hall has tens a run: docs/worlds.md).
+UV-UV contacts are printed, not asserted (docs/results.md has them over 30 seeds).
 
 Usage: PYTHONPATH=python /usr/bin/python3 test_corpus.py SOURCE_DIR VMCS_BINARY WORK_DIR
 """

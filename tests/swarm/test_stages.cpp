@@ -1,13 +1,13 @@
 // The simulator's stages on their own, each against a brute-force oracle: the targets a
 // UV hears and loads from (TargetField), the real radio graph (RadioGraph), the faults
 // that filter it (FaultInjector) and the free space placement keeps to (ReachableSpace).
+#include "vmcs/mapping/occupancy_world.hpp"
 #include "vmcs/swarm/fault_injector.hpp"
+#include "vmcs/swarm/mission.hpp"
 #include "vmcs/swarm/network.hpp"
 #include "vmcs/swarm/radio_graph.hpp"
-#include "vmcs/swarm/target_field.hpp"
-#include "vmcs/mapping/occupancy_world.hpp"
-#include "vmcs/swarm/mission.hpp"
 #include "vmcs/swarm/reachable_space.hpp"
+#include "vmcs/swarm/target_field.hpp"
 
 #include <octomap/OcTree.h>
 
@@ -203,8 +203,8 @@ TEST(ReachableSpace, ASealedRoomIsNotReachedAndTheRestIs) {
 // Before, about a sixth of the targets and some starts landed in the sealed room; now none do,
 // for several seeds, and the mission still places every target and UV.
 TEST(ReachableSpace, NoTargetOrStartIsPlacedWhereTheSwarmCannotFly) {
-  const auto w =
-      std::make_shared<vmcs::mapping::OccupancyWorld>(sealedRoomWorld(), vmcs::mapping::UnknownPolicy::Occupied, "sealed");
+  const auto w = std::make_shared<vmcs::mapping::OccupancyWorld>(sealedRoomWorld(),
+                                                                 vmcs::mapping::UnknownPolicy::Occupied, "sealed");
   for (const std::uint64_t seed : {1, 2, 3, 4}) {
     Scenario s;
     s.seed = seed;

@@ -149,9 +149,9 @@ void Simulator::placeUvs() {
       // coarser so that it has at most about 200 000 points.
       const Vec3 lo = (gateway_ - Vec3::Constant(r)).cwiseMax(box_.min);
       const Vec3 hi = (gateway_ + Vec3::Constant(r)).cwiseMin(box_.max);
-      lattice =
-          pointsWithRoom(env_, lo, hi, body, 2e5,
-                         [&](const Vec3& p) { return (p - gateway_).squaredNorm() <= r * r && reach.contains(p); });
+      lattice = pointsWithRoom(env_, lo, hi, body, 2e5, [&](const Vec3& p) {
+        return (p - gateway_).squaredNorm() <= r * r && reach.contains(p);
+      });
       for (std::size_t k = lattice.size(); k > 1; --k) {  // Fisher-Yates with the placement stream
         std::uniform_int_distribution<std::size_t> pick(0, k - 1);
         std::swap(lattice[k - 1], lattice[pick(rng)]);
@@ -165,7 +165,8 @@ void Simulator::placeUvs() {
     if (!placed) {
       throw std::invalid_argument(
           "uvs.start_radius_m: expected room for " + std::to_string(uvs_.size()) +
-          " UVs spaced uvs.start_spacing_m apart, world.placement_clearance_m from obstacles, reachable from and within " +
+          " UVs spaced uvs.start_spacing_m apart, world.placement_clearance_m from obstacles, reachable from and "
+          "within " +
           mapping::formatNumber(r) + " m of the gateway; could not place UV " + std::to_string(i) + " (" +
           std::to_string(lattice.size()) +
           " points with room in the ball; fewer UVs, a smaller "

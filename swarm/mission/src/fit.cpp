@@ -340,6 +340,19 @@ void scaleToFreeSpace(Scenario& s, const mapping::Environment& env, const Decide
       why = "the obstacle horizon of " + num(vo->obstacleHorizon) + " s must stay within the sensing range " +
             num(range) + " m";
     }
+    // A UV knows no obstacle before its first scan, up to one sensor period after the start
+    // (first scans are staggered over a period): by then it must not have covered the
+    // placement clearance it started with (else it can reach a wall it has not seen).
+    if (s.sensor.enabled && s.sensor.rateHz > 0.0) {
+      const double blind = 1.0 / s.sensor.rateHz;
+      const double unseen = s.world.placementClearance / blind;
+      if (unseen < v - 1e-9) {
+        v = unseen;
+        why = "a UV moves blind until its first scan, up to one sensor period (" + num(blind) +
+              " s) after the start: it must not cover its " + num(s.world.placementClearance) +
+              " m of placement clearance by then";
+      }
+    }
     fit(s.uvs.maxSpeed, defaults.uvs.maxSpeed, "uvs.max_speed_mps", std::max(0.1, niceSpeed(v)), why);
   }
 }

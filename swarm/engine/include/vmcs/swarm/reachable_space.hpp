@@ -20,7 +20,6 @@
 
 namespace vmcs::swarm {
 
-
 class ReachableSpace {
  public:
   /// Floods @p env's box from @p from for a body of @p radius (m). In a world without
