@@ -505,18 +505,9 @@ def corpus_section(data, figs):
                 criterion.append((w, scheme, col, len(rs)))
     bad = [f"{w} {s}: {c} in {n} runs" for w, s, c, n in criterion if c > 0]
     fig, ax = plt.subplots(figsize=(8.4, 4.4))
-    for si, scheme in enumerate(order):
-        rates = [100.0 * sum(1 for r in cells.get((w, scheme), []) if r.get("completed"))
-                 / max(1, len(cells.get((w, scheme), []))) for w in worlds]
-        ax.bar([i + (si - 1) * 0.27 for i in range(len(worlds))], rates, width=0.25, label=scheme)
-    ax.set_xticks(range(len(worlds)))
-    ax.set_xticklabels(worlds, fontsize=7)
-    ax.set_ylabel("missions completed within 60 s (%)")
-    ax.set_title("Maps as users bring them (fitted defaults only)")
-    ax.legend(fontsize=7)
-    fig.tight_layout()
-    fig.savefig(os.path.join(figs, "corpus.png"), dpi=120)
-    plt.close(fig)
+    completion_bars(fig, ax, cells, worlds, order, worlds, "Maps as users bring them (fitted defaults only)",
+                    os.path.join(figs, "corpus.png"), step=0.27, width=0.25, fontsize=7,
+                    done=lambda r: bool(r.get("completed")))  # the default rule: all load delivered
     return ["## Beyond the paper: maps as users bring them", "", "![corpus](results/corpus.png)", "",
             "Every map of the corpus that runs (docs/worlds.md, \"The map corpus\"), the shipped maps and the "
             "real map, each with the default scenario fitted to it and nothing else set "
@@ -532,11 +523,13 @@ def corpus_section(data, figs):
             "map): " + ("holds." if not bad else "does not hold: " + "; ".join(bad) + "."), ""]
 
 
-def completion_bars(fig, ax, cells, groups, order, labels, title, path, step, width, fontsize=None):
+def completion_bars(fig, ax, cells, groups, order, labels, title, path, step, width, fontsize=None, done=None):
     """Bars of the share of runs completed within 60 s per group (x) and scheme (one bar each,
-    @p step apart): cells[(group, scheme)] are the runs. Saves @p fig to @p path and closes it."""
+    @p step apart): cells[(group, scheme)] are the runs; @p done says whether a run completed
+    (default: all targets emptied, claims.survival_of). Saves @p fig to @p path and closes it."""
+    done = done or (lambda r: vc.survival_of(r)[1])
     for si, scheme in enumerate(order):
-        rates = [100.0 * sum(vc.survival_of(r)[1] for r in cells.get((g, scheme), []))
+        rates = [100.0 * sum(done(r) for r in cells.get((g, scheme), []))
                  / max(1, len(cells.get((g, scheme), []))) for g in groups]
         ax.bar([i + (si - (len(order) - 1) / 2) * step for i in range(len(groups))], rates, width=width,
                label=scheme)
