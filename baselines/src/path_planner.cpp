@@ -347,13 +347,13 @@ std::optional<Vec3> nearestValid(const mapping::Environment& env, mapping::BodyC
   h = std::max(h, within / 40.0);
   if (!(h > 0.0)) return std::nullopt;
   const int n = static_cast<int>(std::ceil(within / h));
+  const Vec3 r = Vec3::Constant(radius);
   std::vector<std::pair<double, Vec3>> candidates;
   for (int i = -n; i <= n; ++i)
     for (int j = -n; j <= n; ++j)
       for (int k = -n; k <= n; ++k) {
         const Vec3 q = p + h * Vec3(i, j, k);
         const double d = (q - p).norm();
-        const Vec3 r = Vec3::Constant(radius);
         if (d > within || ((q - r).array() < b.min.array()).any() || ((q + r).array() > b.max.array()).any()) continue;
         candidates.emplace_back(d, q);
       }
@@ -373,10 +373,9 @@ std::optional<Vec3> nearestValid(const mapping::Environment& env, mapping::BodyC
 /// @p snap > 0 the nearest valid point within it (into @p snapped). Empty: refused.
 std::optional<Vec3> endFor(const mapping::Environment& env, mapping::BodyChecker& checker, const Vec3& p, double radius,
                            double snap, std::optional<Vec3>& snapped) {
-  if (bodyValid(env.bounds(), checker, p, radius)) return p;
-  if (!(snap > 0.0)) return std::nullopt;
-  auto q = nearestValid(env, checker, p, radius, snap);
-  if (q) snapped = q;
+  if (!(snap > 0.0)) return bodyValid(env.bounds(), checker, p, radius) ? std::optional<Vec3>(p) : std::nullopt;
+  auto q = nearestValid(env, checker, p, radius, snap);  // p itself when it is valid
+  if (q && *q != p) snapped = q;
   return q;
 }
 
@@ -446,27 +445,31 @@ void PathPlanner::setEnvironment(const mapping::Environment& env, double mapReso
   checkerRadius_ = -1.0;
 }
 
-bool PathPlanner::valid(const Vec3& p, double radius) {
+mapping::BodyChecker& PathPlanner::checkerFor(double radius) {
   if (!checker_ || checkerRadius_ != radius) {
     checker_ = env_->makeBodyChecker(radius);
     checkerRadius_ = radius;
   }
-  return bodyValid(env_->bounds(), *checker_, p, radius);
+  return *checker_;
+}
+
+bool PathPlanner::valid(const Vec3& p, double radius) {
+  return bodyValid(env_->bounds(), checkerFor(radius), p, radius);
 }
 
 PlanResult PathPlanner::plan(const PlanRequest& q) {
   PlanResult out;
   if (!(q.timeBudget > 0.0) || !std::isfinite(q.timeBudget))
     throw std::invalid_argument("time: expected a budget > 0 s");
-  (void)valid(q.from, q.bodyRadius);  // makes the checker for this radius
+  mapping::BodyChecker& checker = checkerFor(q.bodyRadius);
   out.snapAsked = q.snapRadius > 0.0;
-  const std::optional<Vec3> from = endFor(*env_, *checker_, q.from, q.bodyRadius, q.snapRadius, out.snappedFrom);
+  const std::optional<Vec3> from = endFor(*env_, checker, q.from, q.bodyRadius, q.snapRadius, out.snappedFrom);
   if (!from) {
     out.outcome = PlanStatus::InvalidStart;
     out.status = "invalid start (outside the map or in collision)";
     return out;
   }
-  const std::optional<Vec3> to = endFor(*env_, *checker_, q.to, q.bodyRadius, q.snapRadius, out.snappedTo);
+  const std::optional<Vec3> to = endFor(*env_, checker, q.to, q.bodyRadius, q.snapRadius, out.snappedTo);
   if (!to) {
     out.outcome = PlanStatus::InvalidGoal;
     out.status = "invalid goal (outside the map or in collision)";

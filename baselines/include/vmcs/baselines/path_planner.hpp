@@ -150,6 +150,8 @@ class PathPlanner {
 
  private:
   [[nodiscard]] std::uint32_t nextQuerySeed();
+  /// The body checker for @p radius (made when the radius changes; FCL objects are per thread).
+  [[nodiscard]] mapping::BodyChecker& checkerFor(double radius);
 
   const mapping::Environment* env_;
   double resolution_;
