@@ -276,6 +276,10 @@ OccupancyWorld::OccupancyWorld(std::shared_ptr<octomap::OcTree> tree, UnknownPol
 
 OccupancyWorld::~OccupancyWorld() = default;
 
+std::unique_ptr<OccupancyWorld> OccupancyWorld::withUnknownPolicy(UnknownPolicy unknown) const {
+  return std::make_unique<OccupancyWorld>(tree_, unknown, info_.file, kMaxGridBytes, box_);
+}
+
 void OccupancyWorld::buildGrid(std::uint64_t maxGridBytes, const std::optional<Aabb>& box) {
   res_ = tree_->getResolution();
   Vec3 lo = Vec3::Constant(std::numeric_limits<double>::infinity());

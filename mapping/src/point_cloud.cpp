@@ -3,6 +3,8 @@
 #include "vmcs/mapping/input_file.hpp"
 #include "vmcs/mapping/scan_set.hpp"
 
+#include "octree_limits.hpp"
+
 #include <octomap/OcTree.h>
 
 #include <algorithm>
@@ -458,19 +460,14 @@ PointCloud readPointCloud(const std::string& path) {
 }
 
 std::unique_ptr<octomap::OcTree> cloudToOctree(const PointCloud& cloud, const CloudInsertion& how) {
-  if (!(how.resolution >= 1e-3 && how.resolution <= 100.0))
-    throw std::invalid_argument("--resolution: expected a voxel edge in [0.001, 100] m, got " +
-                                formatNumber(how.resolution));
+  octree_limits::checkResolution(how.resolution);
   if (cloud.points.empty()) throw std::invalid_argument("the point cloud holds no points");
-  // OctoMap's keys are 16 bits per axis around the origin: coordinates beyond ±32767 cells
-  // cannot be stored (OctoMap would drop the point with an error message).
-  const double reach = 32767.0 * how.resolution;
+  const double reach = octree_limits::reach(how.resolution);
   auto inReach = [&](const Vec3& p) { return p.cwiseAbs().maxCoeff() < reach; };
   for (std::size_t i = 0; i < cloud.points.size(); ++i)
     if (!inReach(cloud.points[i]))
-      throw std::invalid_argument("point " + std::to_string(i) + " is " + formatPoint(cloud.points[i]) +
-                                  ": beyond the ±" + formatNumber(reach) + " m an OctoMap of resolution " +
-                                  formatNumber(how.resolution) + " m can hold; expected a coarser --resolution");
+      throw std::invalid_argument("point " + std::to_string(i) + " is " + formatPoint(cloud.points[i]) + ": beyond " +
+                                  octree_limits::beyondReach(how.resolution));
   if (how.sensorOrigin && !(how.sensorOrigin->allFinite() && inReach(*how.sensorOrigin)))
     throw std::invalid_argument("--sensor-origin: expected a finite point within ±" + formatNumber(reach) + " m, got " +
                                 formatPoint(*how.sensorOrigin));

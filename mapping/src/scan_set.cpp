@@ -4,6 +4,8 @@
 #include "vmcs/mapping/occupancy_world.hpp"
 #include "vmcs/mapping/point_cloud.hpp"
 
+#include "octree_limits.hpp"
+
 #include <octomap/OcTree.h>
 #include <octomap/ScanGraph.h>
 #include <yaml-cpp/yaml.h>
@@ -223,13 +225,9 @@ ScanSet readScanList(const std::string& path) {
 }
 
 std::unique_ptr<octomap::OcTree> scansToOctree(const ScanSet& set, double resolution, double maxRange) {
-  if (!(resolution >= 1e-3 && resolution <= 100.0))
-    throw std::invalid_argument("--resolution: expected a voxel edge in [0.001, 100] m, got " +
-                                formatNumber(resolution));
+  octree_limits::checkResolution(resolution);
   if (set.points() == 0) throw std::invalid_argument("the scans hold no points");
-  // OctoMap's keys are 16 bits per axis around the origin: coordinates beyond ±32767 cells
-  // cannot be stored (OctoMap would drop the point with an error message).
-  const double reach = 32767.0 * resolution;
+  const double reach = octree_limits::reach(resolution);
   auto inReach = [&](const octomap::point3d& p) {
     return std::max({std::abs(p.x()), std::abs(p.y()), std::abs(p.z())}) < reach;
   };
@@ -259,17 +257,15 @@ std::unique_ptr<octomap::OcTree> scansToOctree(const ScanSet& set, double resolu
       origin = pose.transform(sensorOrigin);
     }
     if (!inReach(origin))
-      throw std::invalid_argument(s.name + ": the sensor at " + show(origin) + " is beyond the ±" +
-                                  formatNumber(reach) + " m an OctoMap of resolution " + formatNumber(resolution) +
-                                  " m can hold; expected a coarser --resolution");
+      throw std::invalid_argument(s.name + ": the sensor at " + show(origin) + " is beyond " +
+                                  octree_limits::beyondReach(resolution));
     octomap::Pointcloud kept;
     kept.reserve(pc.size());
     for (std::size_t i = 0; i < pc.size(); ++i) {
       const octomap::point3d& p = pc[i];
       if (!inReach(p))
-        throw std::invalid_argument(pointName(s, i) + " is " + show(p) + ": beyond the ±" + formatNumber(reach) +
-                                    " m an OctoMap of resolution " + formatNumber(resolution) +
-                                    " m can hold; expected a coarser --resolution");
+        throw std::invalid_argument(pointName(s, i) + " is " + show(p) + ": beyond " +
+                                    octree_limits::beyondReach(resolution));
       const double d = (p - origin).norm();
       // A return at the sensor itself (many drivers write invalid returns as the origin) is no
       // measurement, and a direction that short underflows in OctoMap's float ray walk.

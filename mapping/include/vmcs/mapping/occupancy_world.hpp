@@ -80,6 +80,9 @@ class OccupancyWorld final : public Environment {
   OccupancyWorld(std::shared_ptr<octomap::OcTree> tree, UnknownPolicy unknown, std::string name = "map",
                  std::uint64_t maxGridBytes = kMaxGridBytes, const std::optional<Aabb>& box = std::nullopt);
   ~OccupancyWorld() override;
+  /// The same map under another unknown policy: the same tree (shared, not read again), the
+  /// same box and name; the query grid and clearance are built anew.
+  [[nodiscard]] std::unique_ptr<OccupancyWorld> withUnknownPolicy(UnknownPolicy unknown) const;
 
   /// The flyable world: the box given at load, else the map's known bounding box (info().bounds).
   [[nodiscard]] Aabb bounds() const override { return box_; }
