@@ -31,6 +31,16 @@ void fitWorld(Scenario& s, const mapping::Environment& env) {
   s.worldFitted = true;
   s.validate();
 }
+/// @p f's std::invalid_argument for a field the map makes invalid, as the scenario's error: the
+/// field named first, the map after it.
+template <class F>
+auto asScenarioError(const Scenario& s, F f) -> decltype(f()) {
+  try {
+    return f();
+  } catch (const std::invalid_argument& e) {
+    throw ScenarioError(std::string(e.what()) + " (in the world of map " + s.world.map + ")");
+  }
+}
 }  // namespace
 
 std::unique_ptr<mapping::Environment> makeEnvironment(Scenario& s) {
@@ -51,7 +61,7 @@ std::unique_ptr<mapping::Environment> makeEnvironment(Scenario& s) {
     const double unknownShare = info.unknownVolume / std::max(1e-12, box);
     s = before;
     s.world.unknownIsOccupied = false;
-    w = mapping::OccupancyWorld::load(s.world.map, mapping::UnknownPolicy::Free, s.world.bounds);
+    w = w->withUnknownPolicy(mapping::UnknownPolicy::Free);  // the tree already read
     fitWorld(s, *w);
     std::string why = "world.unknown: free (default occupied; no cell of the map is observed free, ";
     why += mapping::formatNumber(std::round(1000.0 * unknownShare) / 10.0);
@@ -64,11 +74,7 @@ std::unique_ptr<mapping::Environment> makeEnvironment(Scenario& s) {
 }
 
 void fitToWorld(Scenario& s, const mapping::Environment& env) {
-  try {
-    fitWorld(s, env);
-  } catch (const std::invalid_argument& e) {
-    throw ScenarioError(std::string(e.what()) + " (in the world of map " + s.world.map + ")");
-  }
+  asScenarioError(s, [&] { fitWorld(s, env); });
 }
 
 double sensorRange(const Scenario& s) {
@@ -81,12 +87,7 @@ std::unique_ptr<ObstacleSensor> makeSensor(const Scenario& s, const mapping::Env
 }
 
 std::unique_ptr<mapping::Environment> loadEnvironment(Scenario& s) {
-  try {
-    return makeEnvironment(s);
-  } catch (const std::invalid_argument& e) {
-    // A field the map makes invalid is the scenario's: named first, the map after it.
-    throw ScenarioError(std::string(e.what()) + " (in the world of map " + s.world.map + ")");
-  }
+  return asScenarioError(s, [&] { return makeEnvironment(s); });
 }
 
 RunSummary Mission::run(const std::function<void(const Simulator&)>& progress, double progressWallSeconds) {
