@@ -5,7 +5,8 @@ B=${1:-/tmp/i34-bin/vmcs}
 cd "$(dirname "$0")"
 R=/work/shared/maps/ecmrv4_withfree.ot
 run() { echo "\$ vmcs $*"; "$B" "$@" 2>&1 | grep -v "^  \(stalled\|simulated\|outputs\|min UV-UV\)"; echo "[exit ${PIPESTATUS[0]}]"; }
-(cd maps && python3 corridor.py && python3 pillars.py && python3 single_scan.py) >/dev/null
+(mkdir -p maps && cd maps && export PYTHONPATH="$PWD/../../../python" &&
+  python3 ../corridor.py && python3 ../pillars.py && python3 ../single_scan.py) >/dev/null
 run map convert maps/corridor.pcd -o maps/corridor.bt --resolution 0.08 --sensor-origin -4,-3.2,0.2
 run map convert maps/pillars.pcd -o maps/pillars.bt --resolution 0.1
 run map convert maps/scan.pcd -o maps/scan.bt --resolution 0.1 --sensor-origin 0,0,1.8
