@@ -8,6 +8,7 @@ vmcs_add_module(swarm_engine
     src/fault_injector.cpp
     src/target_field.cpp
     src/reachable_space.cpp
+    src/start_room.cpp
     src/radio_graph.cpp
     src/throughput.cpp
     src/metrics.cpp

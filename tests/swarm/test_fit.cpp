@@ -344,3 +344,58 @@ TEST(Fit, AMapWithNoFreeCellIsRefusedSayingWhatWouldWork) {
   setScenarioKey(chosen, "world.unknown", "occupied", "--unknown");  // as `--unknown occupied`
   EXPECT_NE(errorOf(chosen).find("no free space for a UV"), std::string::npos) << errorOf(chosen);
 }
+
+// A closet of a map: ten UVs do not fit around the gateway at the fitted spacing, so the fit
+// chooses fewer (with its reason), and the count it chose places and runs. A count the user
+// gave is never changed: the placement refuses it naming how many the ball holds.
+TEST(Fit, TheUvCountIsCappedByTheRoomAroundTheGateway) {
+  auto tree = std::make_shared<octomap::OcTree>(0.1);
+  for (double x = 0.05; x < 1.6; x += 0.1)
+    for (double y = 0.05; y < 1.2; y += 0.1)
+      for (double z = 0.05; z < 0.8; z += 0.1)
+        tree->updateNode(octomap::point3d(static_cast<float>(x), static_cast<float>(y), static_cast<float>(z)), false,
+                         true);
+  tree->updateInnerOccupancy();
+  const auto w = std::make_shared<OccupancyWorld>(tree, UnknownPolicy::Occupied, "closet");
+  Scenario s;
+  s.world.map = "closet.bt";
+  s.setBox(w->bounds());
+  fitScenarioToWorld(s, *w);
+  s.worldFitted = true;
+  s.validate();
+  const auto line = std::find_if(s.fitted.begin(), s.fitted.end(),
+                                 [](const std::string& l) { return l.rfind("uvs.count: ", 0) == 0; });
+  ASSERT_NE(line, s.fitted.end()) << "the fit kept " << s.uvs.count << " UVs";
+  EXPECT_LT(s.uvs.count, 10);
+  EXPECT_GE(s.uvs.count, 1);
+  EXPECT_NE(line->find("holds " + std::to_string(s.uvs.count) + " UVs"), std::string::npos) << *line;
+  for (const std::uint64_t seed : {1, 2, 3, 4}) {
+    Scenario run = s;
+    run.seed = seed;
+    run.time.timeout = 3.0;
+    Mission m(run, w);
+    const auto& uvs = m.simulator().uvs();
+    ASSERT_EQ(uvs.size(), static_cast<std::size_t>(s.uvs.count));
+    for (std::size_t i = 0; i < uvs.size(); ++i) {
+      EXPECT_TRUE(w->isFree(uvs[i].position, s.uvs.bodyRadius + s.world.placementClearance)) << i;
+      for (std::size_t j = 0; j < i; ++j)
+        EXPECT_GE((uvs[i].position - uvs[j].position).norm(), s.uvs.startSpacing) << i << " " << j;
+    }
+    EXPECT_EQ(m.run().collisions, 0) << "seed " << seed;
+  }
+  // A count the user gave is kept: more than the fit's count may still place (random draws pack
+  // closer than the lattice), and one the ball cannot hold is refused at placement with the count.
+  Scenario more = s;
+  more.fitted.clear();
+  more.uvs.count = 40;
+  more.userSet.insert("uvs.count");
+  try {
+    Mission m(more, w);
+    ADD_FAILURE() << "placed " << more.uvs.count << " UVs";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("room for 40 UVs"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("; packed on a lattice it holds " + std::to_string(s.uvs.count) + " ("),
+              std::string::npos)
+        << e.what();
+  }
+}

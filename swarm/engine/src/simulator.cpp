@@ -1,5 +1,7 @@
 #include "vmcs/swarm/simulator.hpp"
 
+#include "vmcs/swarm/start_room.hpp"
+
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -125,6 +127,7 @@ void Simulator::placeUvs() {
   // lattice over the ball that have room, in an order drawn from the same stream. Runs whose
   // draws succeed never get here, so they place as they always did.
   std::vector<Vec3> lattice;
+  std::vector<std::size_t> order;  // the lattice's points in the order drawn
   std::size_t next = 0;
   bool fallback = false;
   for (std::size_t i = 0; i < uvs_.size(); ++i) {
@@ -145,33 +148,36 @@ void Simulator::placeUvs() {
     }
     if (!placed && !fallback) {
       fallback = true;
-      // The lattice spans the ball's cube within the world box, at the map's resolution or
-      // coarser so that it has at most about 200 000 points.
-      const Vec3 lo = (gateway_ - Vec3::Constant(r)).cwiseMax(box_.min);
-      const Vec3 hi = (gateway_ + Vec3::Constant(r)).cwiseMin(box_.max);
-      lattice = pointsWithRoom(env_, lo, hi, body, 2e5, [&](const Vec3& p) {
-        return (p - gateway_).squaredNorm() <= r * r && reach.contains(p);
-      });
-      for (std::size_t k = lattice.size(); k > 1; --k) {  // Fisher-Yates with the placement stream
+      lattice = startLattice(env_, box_, gateway_, r, body, reach);
+      order.resize(lattice.size());
+      for (std::size_t k = 0; k < order.size(); ++k) order[k] = k;
+      for (std::size_t k = order.size(); k > 1; --k) {  // Fisher-Yates with the placement stream
         std::uniform_int_distribution<std::size_t> pick(0, k - 1);
-        std::swap(lattice[k - 1], lattice[pick(rng)]);
+        std::swap(order[k - 1], order[pick(rng)]);
       }
     }
-    for (; !placed && next < lattice.size(); ++next) {
-      if (!spaced(i, lattice[next])) continue;
-      uvs_[i].position = lattice[next];
+    for (; !placed && next < order.size(); ++next) {
+      if (!spaced(i, lattice[order[next]])) continue;
+      uvs_[i].position = lattice[order[next]];
       placed = true;
     }
-    if (!placed) {
-      throw std::invalid_argument(
-          "uvs.start_radius_m: expected room for " + std::to_string(uvs_.size()) +
-          " UVs spaced uvs.start_spacing_m apart, world.placement_clearance_m from obstacles, reachable from and "
-          "within " +
-          mapping::formatNumber(r) + " m of the gateway; could not place UV " + std::to_string(i) + " (" +
-          std::to_string(lattice.size()) +
-          " points with room in the ball; fewer UVs, a smaller "
-          "uvs.start_spacing_m or world.placement_clearance_m, or a larger uvs.start_radius_m would help)");
+    if (placed) continue;
+    // Last resort: the lattice filled in its own order (first fit) packs more starts than a
+    // random order; it is what the fit's UV count is capped by (start_room.hpp), so a count the
+    // fit chose always places. Every UV is placed again from it.
+    const std::vector<Vec3> packed = firstFit(lattice, scenario_.uvs.startSpacing, uvs_.size());
+    if (packed.size() == uvs_.size()) {
+      for (std::size_t k = 0; k < packed.size(); ++k) uvs_[k].position = packed[k];
+      break;
     }
+    throw std::invalid_argument(
+        "uvs.start_radius_m: expected room for " + std::to_string(uvs_.size()) +
+        " UVs spaced uvs.start_spacing_m apart, world.placement_clearance_m from obstacles, reachable from and "
+        "within " +
+        mapping::formatNumber(r) + " m of the gateway; packed on a lattice it holds " + std::to_string(packed.size()) +
+        " (" + std::to_string(lattice.size()) +
+        " points with room in the ball; fewer UVs, a smaller "
+        "uvs.start_spacing_m or world.placement_clearance_m, or a larger uvs.start_radius_m would help)");
   }
 }
 

@@ -1,6 +1,8 @@
 #include "vmcs/swarm/fit.hpp"
 
 #include "vmcs/mapping/distance_transform.hpp"
+#include "vmcs/swarm/reachable_space.hpp"
+#include "vmcs/swarm/start_room.hpp"
 #include "vmcs/swarm/vmcs_controller.hpp"
 
 #include <algorithm>
@@ -206,9 +208,8 @@ using Decide = std::function<void(const std::string&, const std::string&, const 
 /// component the swarm flies in, so a map that loads runs without collisions from its start.
 /// A map whose passages take a default body at V_max and whose free space spans 100 m keeps
 /// every default (the shipped maps).
-void scaleToFreeSpace(Scenario& s, const mapping::Environment& env, const Decide& decide) {
+void scaleToFreeSpace(Scenario& s, const mapping::Environment& env, const Survey& sv, const Decide& decide) {
   const Scenario defaults;
-  Survey sv = surveyComponent(sampleLattice(env));
   if (sv.componentSize == 0) return;  // no free point: refused by the caller
   const Lattice& l = sv.lattice;
   const double tau = s.time.dt;
@@ -356,6 +357,41 @@ void scaleToFreeSpace(Scenario& s, const mapping::Environment& env, const Decide
     fit(s.uvs.maxSpeed, defaults.uvs.maxSpeed, "uvs.max_speed_mps", std::max(0.1, niceSpeed(v)), why);
   }
 }
+/// The UV count, when the fit chooses it: at most as many UVs as the start ball holds, counted
+/// on the placement's own lattice in the order its last resort fills it (start_room.hpp), so
+/// the count chosen always places. Where the survey's lattice shows the ball's room to be far
+/// more than the UVs need (the shipped maps), nothing is counted.
+void capUvCount(Scenario& s, const mapping::Environment& env, const Survey& sv, const Decide& decide) {
+  const Scenario defaults;
+  if (s.userGave("uvs.count") || s.uvs.count != defaults.uvs.count || s.uvs.count <= 1) return;
+  const double keepOut = s.uvs.bodyRadius + s.world.placementClearance;
+  const double r = s.uvs.startRadius, spacing = s.uvs.startSpacing;
+  const Vec3 gateway = s.gatewayPosition();
+  const Lattice& l = sv.lattice;
+  const mapping::Aabb box = env.bounds();
+  const Vec3 start = box.min + 0.5 * (box.size() - l.h * Vec3(l.nx - 1, l.ny - 1, l.nz - 1));
+  const auto nx = static_cast<std::size_t>(l.nx), ny = static_cast<std::size_t>(l.ny);
+  std::size_t room = 0;
+  for (std::size_t c = 0; c < l.size(); ++c) {
+    if (sv.component[c] == 0 || l.rho[c] < keepOut) continue;
+    const Vec3 p = start + l.h * Vec3(static_cast<double>(c % nx), static_cast<double>((c / nx) % ny),
+                                      static_cast<double>(c / (nx * ny)));
+    if ((p - gateway).squaredNorm() <= r * r) ++room;
+  }
+  // A start takes about a spacing cube of the ball (random packing holds ~0.7 per cube).
+  const double need = static_cast<double>(s.uvs.count) * spacing * spacing * spacing;
+  if (static_cast<double>(room) * l.h * l.h * l.h >= 20.0 * need) return;
+  const ReachableSpace reach(env, gateway, s.uvs.bodyRadius);
+  const std::vector<Vec3> lattice = startLattice(env, box, gateway, r, keepOut, reach);
+  const auto count = static_cast<std::size_t>(s.uvs.count);
+  const std::size_t holds = firstFit(lattice, spacing, count).size();
+  if (holds == 0 || holds >= count) return;  // none: the placement's refusal says what would work
+  decide("uvs.count", std::to_string(s.uvs.count), std::to_string(holds),
+         "the free space within uvs.start_radius_m " + num(r) + " m of the gateway holds " + std::to_string(holds) +
+             " UVs " + num(spacing) + " m apart and " + num(s.world.placementClearance) +
+             " m from obstacles; a larger uvs.start_radius_m makes room for more");
+  s.uvs.count = static_cast<int>(holds);
+}
 }  // namespace
 
 FreeSpace surveyFreeSpace(const mapping::Environment& env) {
@@ -403,7 +439,8 @@ void fitScenarioToWorld(Scenario& s, const mapping::Environment& env) {
     throw NoFreeSpace(msg);
   }
 
-  scaleToFreeSpace(s, env, decide);
+  const Survey survey = surveyComponent(sampleLattice(env));
+  scaleToFreeSpace(s, env, survey, decide);
 
   // The UV body must fit somewhere.
   if (s.uvs.bodyRadius >= widest)
@@ -467,6 +504,8 @@ void fitScenarioToWorld(Scenario& s, const mapping::Environment& env) {
     decide("mission.gateway_m", "center " + mapping::formatPoint(box.center()), mapping::formatPoint(*it),
            "the box centre is not free; the free point with room nearest the middle of the free space");
   }
+
+  capUvCount(s, env, survey, decide);
 }
 
 }  // namespace vmcs::swarm
