@@ -33,8 +33,12 @@ std::string quoteValue(std::string_view text, std::size_t maxChars) {
 }
 
 bool Environment::isFree(const Vec3& p, double radius) const {
+  // Touching a wall is free, within a nanometre: a position the simulator clamps to a body's
+  // radius from the wall (max - r) does not always give back max when r is added again
+  // (3.6 - 0.28 + 0.28 > 3.6 in doubles), and that rounding is no collision.
+  constexpr double kTouch = 1e-9;  // m
   const Aabb b = bounds();
-  const Vec3 r = Vec3::Constant(radius);
+  const Vec3 r = Vec3::Constant(radius - kTouch);
   return (p.array() - r.array() >= b.min.array()).all() && (p.array() + r.array() <= b.max.array()).all();
 }
 
