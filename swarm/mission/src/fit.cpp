@@ -374,8 +374,8 @@ void capUvCount(Scenario& s, const mapping::Environment& env, const Survey& sv, 
   std::size_t room = 0;
   for (std::size_t c = 0; c < l.size(); ++c) {
     if (sv.component[c] == 0 || l.rho[c] < keepOut) continue;
-    const Vec3 p = start + l.h * Vec3(static_cast<double>(c % nx), static_cast<double>((c / nx) % ny),
-                                      static_cast<double>(c / (nx * ny)));
+    const std::size_t i = c % nx, j = (c / nx) % ny, k = c / (nx * ny);  // the lattice index
+    const Vec3 p = start + l.h * Vec3(static_cast<double>(i), static_cast<double>(j), static_cast<double>(k));
     if ((p - gateway).squaredNorm() <= r * r) ++room;
   }
   // A start takes about a spacing cube of the ball (random packing holds ~0.7 per cube).
