@@ -252,8 +252,15 @@ UnknownPolicy parseUnknownPolicy(const std::string& s) {
 }
 
 std::unique_ptr<OccupancyWorld> OccupancyWorld::load(const std::string& path, UnknownPolicy unknown,
-                                                     const std::optional<Aabb>& box) {
-  return fromBytes(readAll(path), path, unknown, kMaxGridBytes, box);
+                                                     const std::optional<Aabb>& box, bool freeWhenPointsOnly) {
+  std::shared_ptr<octomap::OcTree> tree = readTree(readAll(path), path);
+  if (freeWhenPointsOnly && unknown == UnknownPolicy::Occupied) {
+    bool observedFree = false;
+    for (auto it = tree->begin_leafs(), end = tree->end_leafs(); it != end && !observedFree; ++it)
+      observedFree = !tree->isNodeOccupied(*it);
+    if (!observedFree) unknown = UnknownPolicy::Free;
+  }
+  return std::make_unique<OccupancyWorld>(std::move(tree), unknown, path, kMaxGridBytes, box);
 }
 
 std::unique_ptr<OccupancyWorld> OccupancyWorld::fromBytes(const std::string& bytes, const std::string& name,
@@ -276,8 +283,13 @@ OccupancyWorld::OccupancyWorld(std::shared_ptr<octomap::OcTree> tree, UnknownPol
 
 OccupancyWorld::~OccupancyWorld() = default;
 
-std::unique_ptr<OccupancyWorld> OccupancyWorld::withUnknownPolicy(UnknownPolicy unknown) const {
-  return std::make_unique<OccupancyWorld>(tree_, unknown, info_.file, kMaxGridBytes, box_);
+std::unique_ptr<OccupancyWorld> OccupancyWorld::withUnknownPolicy(std::unique_ptr<OccupancyWorld> world,
+                                                                  UnknownPolicy unknown) {
+  std::shared_ptr<octomap::OcTree> tree = world->tree_;
+  std::string name = world->info_.file;
+  const Aabb box = world->box_;
+  world.reset();
+  return std::make_unique<OccupancyWorld>(std::move(tree), unknown, std::move(name), kMaxGridBytes, box);
 }
 
 void OccupancyWorld::buildGrid(std::uint64_t maxGridBytes, const std::optional<Aabb>& box) {

@@ -11,35 +11,49 @@ binary PCD, then converted the way its kind of data is converted in the field:
 - ``scan``: one 16-beam spinning-lidar scan of a car park, converted with its origin: free
   only along the rays, about 91 % unknown;
 - ``apartment``: three rooms joined by doors, one scan per room, converted as a scan list
-  (each cloud with where its sensor stood).
+  (each cloud with where its sensor stood);
+- ``campus``: a campus-size outdoor map (292 x 168 x 26 m at 0.2 m, about 3 M points: ground,
+  buildings, trees), exported as points only, the size of OctoMap's best-known outdoor
+  datasets.
 
 ``build(out_dir, vmcs)`` writes the clouds and converts them; ``scripts/make_corpus.py`` is its
 command line. The maps themselves are not committed: they are made where they are used
 (tests/scripts/test_corpus.py, the corpus experiment).
 """
 
+import array
 import math
 import os
 import random
 import struct
 import subprocess
 
-__all__ = ["MAPS", "build", "main", "write_pcd", "corridor", "pillars", "single_scan", "apartment"]
+__all__ = ["MAPS", "build", "main", "write_pcd", "corridor", "pillars", "single_scan", "apartment", "campus"]
 
 
 def write_pcd(path, points, viewpoint=None):
-    """Binary PCD v0.7 (PCL's layout: FIELDS x y z, TYPE F, SIZE 4) with VIEWPOINT tx ty tz 1 0 0 0."""
+    """Binary PCD v0.7 (PCL's layout: FIELDS x y z, TYPE F, SIZE 4) with VIEWPOINT tx ty tz 1 0 0 0.
+    @p points: (x, y, z) tuples, or a flat array('f') x0 y0 z0 x1 ... (large clouds)."""
     vp = viewpoint or (0.0, 0.0, 0.0)
+    flat = isinstance(points, array.array)
+    n = len(points) // 3 if flat else len(points)
     header = (
         "# .PCD v0.7 - Point Cloud Data file format\n"
         "VERSION 0.7\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nCOUNT 1 1 1\n"
-        f"WIDTH {len(points)}\nHEIGHT 1\n"
+        f"WIDTH {n}\nHEIGHT 1\n"
         f"VIEWPOINT {vp[0]} {vp[1]} {vp[2]} 1 0 0 0\n"
-        f"POINTS {len(points)}\nDATA binary\n"
+        f"POINTS {n}\nDATA binary\n"
     )
     with open(path, "wb") as f:
         f.write(header.encode())
-        f.write(b"".join(struct.pack("<fff", *p) for p in points))
+        if flat:
+            data = points if points.itemsize == 4 and points.typecode == "f" else array.array("f", points)
+            if struct.pack("=I", 1) != struct.pack("<I", 1):  # PCD binary is little-endian
+                data = array.array("f", data)
+                data.byteswap()
+            f.write(data.tobytes())
+        else:
+            f.write(b"".join(struct.pack("<fff", *p) for p in points))
 
 
 def frange(a, b, step):
@@ -236,6 +250,83 @@ def apartment():
     return scans
 
 
+# --- campus -----------------------------------------------------------------------------
+
+CAMPUS_SIZE = (292.0, 168.0, 26.0)
+
+
+def _campus_layout():
+    """Buildings ((x0, y0, x1, y1, height) in m) on a 4 x 3 grid of blocks between streets, and
+    trees ((x, y) of each trunk) along the streets; the central plaza (20 m around the box
+    centre) is left open for the gateway. Fixed seed."""
+    rng = random.Random(36)
+    w, d, _ = CAMPUS_SIZE
+    cx, cy = w / 2, d / 2
+    buildings, trees = [], []
+    bw, bd, street = 62.0, 46.0, 12.0
+    for i in range(4):
+        for j in range(3):
+            x0, y0 = 8.0 + i * (bw + street), 8.0 + j * (bd + street)
+            for k in range(2):  # two buildings per block
+                fx, fy = rng.uniform(14, 26), rng.uniform(12, 34)
+                bx = x0 + k * (bw / 2) + rng.uniform(1, bw / 2 - fx - 1)
+                by = y0 + rng.uniform(1, bd - fy - 1)
+                h = rng.choice([6.0, 9.0, 12.0, 15.0, 18.0, 24.0])
+                if math.hypot(bx + fx / 2 - cx, by + fy / 2 - cy) < 20 + max(fx, fy) / 2:
+                    continue  # the plaza
+                buildings.append((bx, by, bx + fx, by + fy, h))
+    buildings[0] = buildings[0][:4] + (CAMPUS_SIZE[2],)  # one tower reaches the top of the box
+    for j in range(4):  # rows of trees along the east-west streets
+        y = 8.0 + j * (bd + street) - street / 2
+        if not 0 < y < d:
+            continue
+        for x in frange(10.0, w - 10.0, 9.0):
+            if math.hypot(x - cx, y - cy) > 22:
+                trees.append((x + rng.uniform(-1, 1), y + rng.uniform(-1, 1)))
+    return buildings, trees
+
+
+def campus():
+    """The campus as points only, every 0.2 m on each surface (ground, the buildings' walls
+    and roofs, tree trunks r 0.25 m to 4 m and crowns r 2.5 m at 6.5 m), 5 mm noise; a flat
+    array('f') (about 3 M points)."""
+    rng = random.Random(37)
+    g = rng.gauss
+    out = array.array("f")
+    add = out.extend
+    step = 0.2
+    w, d, _ = CAMPUS_SIZE
+    buildings, trees = _campus_layout()
+    xs, ys = frange(0.0, w, step), frange(0.0, d, step)
+    for y in ys:  # the ground
+        for x in xs:
+            add((x, y, 0.0))
+    for x0, y0, x1, y1, h in buildings:
+        zs = frange(0.0, h, step)
+        for x in frange(x0, x1, step):
+            for z in zs:
+                add((x, y0, z, x, y1, z))
+            for y in frange(y0, y1, step):
+                add((x, y, h))  # the roof
+        for y in frange(y0, y1, step):
+            for z in zs:
+                add((x0, y, z, x1, y, z))
+    n_crown = int(4 * math.pi * 2.5 ** 2 / step ** 2)
+    golden = math.pi * (3 - math.sqrt(5))
+    for tx, ty in trees:
+        for z in frange(0.0, 4.0, step):
+            for k in range(8):
+                a = 2 * math.pi * k / 8
+                add((tx + 0.25 * math.cos(a), ty + 0.25 * math.sin(a), z))
+        for k in range(n_crown):  # a Fibonacci sphere
+            zc = 1 - 2 * (k + 0.5) / n_crown
+            r = math.sqrt(max(0.0, 1 - zc * zc))
+            add((tx + 2.5 * r * math.cos(golden * k), ty + 2.5 * r * math.sin(golden * k), 6.5 + 2.5 * zc))
+    for i in range(len(out)):
+        out[i] += g(0, 0.005)
+    return out
+
+
 # --- the corpus -------------------------------------------------------------------------
 
 # name -> (what it is, the `vmcs map convert` resolution)
@@ -244,6 +335,7 @@ MAPS = {
     "pillars": ("a pillar hall exported as points only (no free cell, ~91% unknown)", 0.1),
     "scan": ("one spinning-lidar scan of a car park (free only along the rays, ~91% unknown)", 0.1),
     "apartment": ("three rooms joined by doors, one scan per room (a scan list)", 0.1),
+    "campus": ("a campus-size outdoor map, 292 x 168 x 26 m, points only (~3 M points)", 0.2),
 }
 
 
@@ -269,6 +361,10 @@ def build(out_dir, vmcs="vmcs", names=None):
         elif name == "pillars":
             cloud = os.path.join(out_dir, "pillars.pcd")
             write_pcd(cloud, pillars())
+            _convert(vmcs, [cloud, "-o", bt, "--resolution", res])
+        elif name == "campus":
+            cloud = os.path.join(out_dir, "campus.pcd")
+            write_pcd(cloud, campus())
             _convert(vmcs, [cloud, "-o", bt, "--resolution", res])
         elif name == "scan":
             cloud = os.path.join(out_dir, "scan.pcd")

@@ -2,9 +2,11 @@
 
 Every corpus map is made from its cloud with `vmcs map convert` (the maps users bring: a
 narrow corridor, a points-only pillar hall, one lidar scan, a three-room apartment scanned
-room by room), then `vmcs run --map M` runs each runnable one, the shipped maps and ../shared's
-real map with no other input, for every VMCS scheme (seed 1; vmcs also seed 2): exit 0 and no UV-obstacle
-collision, and `vmcs scenario --map M` prints exactly the scenario.yaml the run wrote. The
+room by room, a campus-size outdoor map), then `vmcs run --map M` runs each runnable one, the
+shipped maps and ../shared's real map with no other input, for every VMCS scheme (seed 1; vmcs
+also seed 2; the campus, whose world takes about 1 GB and several seconds to load, with vmcs
+seed 1 only): exit 0 and no UV-obstacle collision, and `vmcs scenario --map M` prints exactly
+the scenario.yaml the run wrote. The
 single scan (free only along its rays) is refused in one line that says what would work.
 UV-UV contacts are printed, not asserted (docs/results.md has them over 30 seeds).
 
@@ -49,11 +51,18 @@ class Corpus(unittest.TestCase):
             box = i["occupied_volume_m3"] + i["free_volume_m3"] + i["unknown_volume_m3"]
             self.assertGreater(i["unknown_volume_m3"] / box, 0.85, name)
         self.assertGreater(info["apartment"]["free_volume_m3"], 100.0)
+        campus = info["campus"]  # campus-size: about 300 x 170 x 26 m at 0.2 m, points only
+        self.assertAlmostEqual(campus["resolution_m"], 0.2)
+        size = [hi - lo for lo, hi in zip(campus["bounds_min_m"], campus["bounds_max_m"])]
+        for got, want in zip(size, (292.0, 168.0, 26.0)):
+            self.assertAlmostEqual(got, want, delta=3.0)
+        self.assertEqual(campus["free_volume_m3"], 0.0)
 
     def test_every_runnable_map_runs_from_the_map_alone_without_obstacle_collisions(self):
-        for m in self.runnable:
-            for scheme in SCHEMES:
-                for seed in SEEDS if scheme == "vmcs" else SEEDS[:1]:
+        for m in self.runnable + [self.maps["campus"]]:
+            big = m == self.maps["campus"]
+            for scheme in SCHEMES[:1] if big else SCHEMES:
+                for seed in SEEDS[:1] if big or scheme != "vmcs" else SEEDS:
                     out = os.path.join(WORK, "run")
                     r = vmcs_cli("run", "--map", m, "--scheme", scheme, "--seed", seed, "-q", "-o", out)
                     self.assertEqual(r.returncode, 0, f"{m} {scheme} seed {seed}: {r.stderr}")

@@ -43,31 +43,47 @@ auto asScenarioError(const Scenario& s, F f) -> decltype(f()) {
 }
 }  // namespace
 
+namespace {
+/// Why a points-only map is flown with unknown space free (the fit's first line).
+std::string pointsOnlyWhy(const mapping::MapInfo& info) {
+  const double box = info.occupiedVolume + info.freeVolume + info.unknownVolume;
+  std::string why = "world.unknown: free (default occupied; no cell of the map is observed free, ";
+  why += mapping::formatNumber(std::round(1000.0 * info.unknownVolume / std::max(1e-12, box)) / 10.0);
+  why +=
+      "% of its box is unknown: a points-only cloud; its occupied cells are the obstacles and the rest is "
+      "flown as free)";
+  return why;
+}
+}  // namespace
+
 std::unique_ptr<mapping::Environment> makeEnvironment(Scenario& s) {
   if (s.world.map.empty()) return std::make_unique<mapping::OpenSpace>(s.box());
+  // Not one cell observed free (a points-only cloud): the points are all the map knows, so
+  // unknown space is flown as free and the occupied cells are the obstacles; unless the user
+  // chose the policy, then the refusal stands. Known from the tree, before any grid is built
+  // (a campus-size map's grid takes seconds and a gigabyte).
+  const bool mayFree = !s.userGave("world.unknown") && s.world.unknownIsOccupied;
   auto w = mapping::OccupancyWorld::load(
       s.world.map, s.world.unknownIsOccupied ? mapping::UnknownPolicy::Occupied : mapping::UnknownPolicy::Free,
-      s.world.bounds);
+      s.world.bounds, mayFree);
+  if (mayFree && w->unknownPolicy() == mapping::UnknownPolicy::Free) {
+    s.world.unknownIsOccupied = false;
+    fitWorld(s, *w);
+    s.fitted.insert(s.fitted.begin(), pointsOnlyWhy(w->info()));
+    return w;
+  }
   const Scenario before = s;
   try {
     fitWorld(s, *w);
   } catch (const NoFreeSpace&) {
-    // Not one cell observed free (a points-only cloud): the points are all the map knows, so
-    // unknown space is flown as free and the occupied cells are the obstacles; unless the user
-    // chose the policy, then the refusal stands.
-    if (s.userGave("world.unknown") || !before.world.unknownIsOccupied) throw;
-    const mapping::MapInfo& info = w->info();
-    const double box = info.occupiedVolume + info.freeVolume + info.unknownVolume;
-    const double unknownShare = info.unknownVolume / std::max(1e-12, box);
+    // No free space with room although some cell is observed free (inside a cropped box, none
+    // is): the same, from the grid already built.
+    if (!mayFree) throw;
     s = before;
     s.world.unknownIsOccupied = false;
-    w = w->withUnknownPolicy(mapping::UnknownPolicy::Free);  // the tree already read
+    const std::string why = pointsOnlyWhy(w->info());
+    w = mapping::OccupancyWorld::withUnknownPolicy(std::move(w), mapping::UnknownPolicy::Free);  // the tree read
     fitWorld(s, *w);
-    std::string why = "world.unknown: free (default occupied; no cell of the map is observed free, ";
-    why += mapping::formatNumber(std::round(1000.0 * unknownShare) / 10.0);
-    why +=
-        "% of its box is unknown: a points-only cloud; its occupied cells are the obstacles and the rest is "
-        "flown as free)";
     s.fitted.insert(s.fitted.begin(), why);
   }
   return w;

@@ -67,8 +67,12 @@ class OccupancyWorld final : public Environment {
   /// unreadable, truncated or corrupt file, or an .ot of another tree type.
   /// @p box: the world box (world frame = the map's frame, m) to crop or extend the map to;
   /// cells of it the map does not cover are unknown. Default: the map's known bounds.
+  /// @p freeWhenPointsOnly: a map in which not one cell is observed free (a points-only cloud)
+  /// is made with unknown space free whatever @p unknown says (unknownPolicy() tells which),
+  /// without building the grid of the other policy first.
   static std::unique_ptr<OccupancyWorld> load(const std::string& path, UnknownPolicy unknown = UnknownPolicy::Occupied,
-                                              const std::optional<Aabb>& box = std::nullopt);
+                                              const std::optional<Aabb>& box = std::nullopt,
+                                              bool freeWhenPointsOnly = false);
   /// load() on the bytes of a map file already read; @p name stands for the file in messages
   /// (for the fuzzer and tests). The same checks, the same errors.
   /// @p maxGridBytes lowers the grid cap (the fuzzer keeps each input fast with it).
@@ -80,9 +84,11 @@ class OccupancyWorld final : public Environment {
   OccupancyWorld(std::shared_ptr<octomap::OcTree> tree, UnknownPolicy unknown, std::string name = "map",
                  std::uint64_t maxGridBytes = kMaxGridBytes, const std::optional<Aabb>& box = std::nullopt);
   ~OccupancyWorld() override;
-  /// The same map under another unknown policy: the same tree (shared, not read again), the
-  /// same box and name; the query grid and clearance are built anew.
-  [[nodiscard]] std::unique_ptr<OccupancyWorld> withUnknownPolicy(UnknownPolicy unknown) const;
+  /// @p world's map under another unknown policy: the same tree (shared, not read again), the
+  /// same box and name; the query grid and clearance are built anew, after @p world's are
+  /// released (a campus-size map's grid is about 1 GB: the two never coexist).
+  [[nodiscard]] static std::unique_ptr<OccupancyWorld> withUnknownPolicy(std::unique_ptr<OccupancyWorld> world,
+                                                                         UnknownPolicy unknown);
 
   /// The flyable world: the box given at load, else the map's known bounding box (info().bounds).
   [[nodiscard]] Aabb bounds() const override { return box_; }
