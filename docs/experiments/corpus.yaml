@@ -8,7 +8,8 @@
 # scheme without a verdict between schemes (runs are unpaired: docs/sweeps.md). The first run
 # (seed 341) found 13 UV-obstacle collisions, all in the first 0.05 s: UVs moving blind before
 # their first scan; the fit's V_max rule for it (docs/worlds.md) was made from that run, so the
-# reported run uses seeds not used then.
+# reported run uses seeds not used then. The campus-size map came later, as the last map of the
+# list: runs are numbered parameters first, so the other maps' runs keep their numbers and seeds.
 name: corpus
 seed: 342
 seeds: 30
@@ -17,4 +18,4 @@ schemes: [vmcs, vmcs-geodesic-yield, centralized-ompl]
 parameters:
   world.map: [../../maps/corpus/corridor.bt, ../../maps/corpus/pillars.bt, ../../maps/corpus/apartment.bt,
               ../../maps/forest.bt, ../../maps/urban.bt, ../../maps/boxes.bt,
-              ../../maps/../../shared/maps/ecmrv4_withfree.ot]
+              ../../maps/../../shared/maps/ecmrv4_withfree.ot, ../../maps/corpus/campus.bt]

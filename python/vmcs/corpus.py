@@ -12,7 +12,7 @@ binary PCD, then converted the way its kind of data is converted in the field:
   only along the rays, about 91 % unknown;
 - ``apartment``: three rooms joined by doors, one scan per room, converted as a scan list
   (each cloud with where its sensor stood);
-- ``campus``: a campus-size outdoor map (292 x 168 x 26 m at 0.2 m, about 3 M points: ground,
+- ``campus``: a campus-size outdoor map (292 x 168 x 26 m at 0.2 m, about 2.3 M points: ground,
   buildings, trees), exported as points only, the size of OctoMap's best-known outdoor
   datasets.
 
@@ -289,7 +289,7 @@ def _campus_layout():
 def campus():
     """The campus as points only, every 0.2 m on each surface (ground, the buildings' walls
     and roofs, tree trunks r 0.25 m to 4 m and crowns r 2.5 m at 6.5 m), 5 mm noise; a flat
-    array('f') (about 3 M points)."""
+    array("f") (about 2.3 M points)."""
     rng = random.Random(37)
     g = rng.gauss
     out = array.array("f")
@@ -335,7 +335,7 @@ MAPS = {
     "pillars": ("a pillar hall exported as points only (no free cell, ~91% unknown)", 0.1),
     "scan": ("one spinning-lidar scan of a car park (free only along the rays, ~91% unknown)", 0.1),
     "apartment": ("three rooms joined by doors, one scan per room (a scan list)", 0.1),
-    "campus": ("a campus-size outdoor map, 292 x 168 x 26 m, points only (~3 M points)", 0.2),
+    "campus": ("a campus-size outdoor map, 292 x 168 x 26 m, points only (~2.3 M points)", 0.2),
 }
 
 
