@@ -253,20 +253,20 @@ UnknownPolicy parseUnknownPolicy(const std::string& s) {
 
 std::unique_ptr<OccupancyWorld> OccupancyWorld::load(const std::string& path, UnknownPolicy unknown,
                                                      const std::optional<Aabb>& box, bool freeWhenPointsOnly) {
-  std::shared_ptr<octomap::OcTree> tree = readTree(readAll(path), path);
+  return fromBytes(readAll(path), path, unknown, kMaxGridBytes, box, freeWhenPointsOnly);
+}
+
+std::unique_ptr<OccupancyWorld> OccupancyWorld::fromBytes(const std::string& bytes, const std::string& name,
+                                                          UnknownPolicy unknown, std::uint64_t maxGridBytes,
+                                                          const std::optional<Aabb>& box, bool freeWhenPointsOnly) {
+  std::shared_ptr<octomap::OcTree> tree = readTree(bytes, name);
   if (freeWhenPointsOnly && unknown == UnknownPolicy::Occupied) {
     bool observedFree = false;
     for (auto it = tree->begin_leafs(), end = tree->end_leafs(); it != end && !observedFree; ++it)
       observedFree = !tree->isNodeOccupied(*it);
     if (!observedFree) unknown = UnknownPolicy::Free;
   }
-  return std::make_unique<OccupancyWorld>(std::move(tree), unknown, path, kMaxGridBytes, box);
-}
-
-std::unique_ptr<OccupancyWorld> OccupancyWorld::fromBytes(const std::string& bytes, const std::string& name,
-                                                          UnknownPolicy unknown, std::uint64_t maxGridBytes,
-                                                          const std::optional<Aabb>& box) {
-  return std::make_unique<OccupancyWorld>(readTree(bytes, name), unknown, name, maxGridBytes, box);
+  return std::make_unique<OccupancyWorld>(std::move(tree), unknown, name, maxGridBytes, box);
 }
 
 OccupancyWorld::OccupancyWorld(std::shared_ptr<octomap::OcTree> tree, UnknownPolicy unknown, std::string name,

@@ -46,10 +46,11 @@ struct Sample {
 
 constexpr double kMaxSamples = 4e6;
 
-/// A lattice's step (m) and points per axis.
+/// A lattice's step (m), points per axis and first point (m, world frame).
 struct Shape {
   double h = 0.0;
   int nx = 0, ny = 0, nz = 0;
+  Vec3 start = Vec3::Zero();
 };
 
 template <class F>
@@ -70,7 +71,7 @@ Shape forEachSample(const mapping::Environment& env, F f, double maxSamples = kM
         // The clearance field is exact to within one cell: keep that much in hand.
         f(Sample{p, std::min(env.clearance(p) - env.resolution(), wallDistance(box, p))});
       }
-  return {h, nx, ny, nz};
+  return {h, nx, ny, nz, start};
 }
 
 /// The free space's lattice (forEachSample's points, index (k ny + j) nx + i): each point's
@@ -79,6 +80,12 @@ struct Lattice : Shape {
   std::vector<float> rho;
   std::vector<std::uint8_t> free;
   [[nodiscard]] std::size_t size() const { return rho.size(); }
+  /// Where point @p c is (m, world frame).
+  [[nodiscard]] Vec3 point(std::size_t c) const {
+    const auto x = static_cast<std::size_t>(nx), y = static_cast<std::size_t>(ny);
+    const std::size_t i = c % x, j = (c / x) % y, k = c / (x * y);  // the lattice index
+    return start + h * Vec3(static_cast<double>(i), static_cast<double>(j), static_cast<double>(k));
+  }
 };
 
 /// At most this many lattice points for the survey of the free space (its flood fills and
@@ -197,6 +204,12 @@ Survey surveyComponent(Lattice l) {
   return sv;
 }
 
+/// Whether the value of @p key is the fit's to choose: the user did not give it and it is still
+/// its default @p fallback.
+bool leftToFit(const Scenario& s, const char* key, double value, double fallback) {
+  return !s.userGave(key) && value == fallback;
+}
+
 /// Floor of @p v to a step a user reads: 0.5 m/s from 1 m/s up, else 0.1.
 double niceSpeed(double v) { return roundDown(v, v >= 1.0 ? 0.5 : 0.1); }
 
@@ -216,7 +229,7 @@ void scaleToFreeSpace(Scenario& s, const mapping::Environment& env, const Survey
   const VmcsOptions vd;
   const VmcsOptions* vo = &std::as_const(s).options<VmcsOptions>();  // written only where fitted
   // A value is the fit's to choose when the user did not give it and it is still its default.
-  auto free = [&s](const char* key, double value, double fallback) { return !s.userGave(key) && value == fallback; };
+  auto free = [&s](const char* key, double value, double fallback) { return leftToFit(s, key, value, fallback); };
   const bool bodyDefault = free("uvs.body_radius_m", s.uvs.bodyRadius, defaults.uvs.bodyRadius);
   const bool speedDefault = free("uvs.max_speed_mps", s.uvs.maxSpeed, defaults.uvs.maxSpeed);
 
@@ -357,32 +370,26 @@ void scaleToFreeSpace(Scenario& s, const mapping::Environment& env, const Survey
     fit(s.uvs.maxSpeed, defaults.uvs.maxSpeed, "uvs.max_speed_mps", std::max(0.1, niceSpeed(v)), why);
   }
 }
+
 /// The UV count, when the fit chooses it: at most as many UVs as the start ball holds, counted
 /// on the placement's own lattice in the order its last resort fills it (start_room.hpp), so
 /// the count chosen always places. Where the survey's lattice shows the ball's room to be far
 /// more than the UVs need (the shipped maps), nothing is counted.
 void capUvCount(Scenario& s, const mapping::Environment& env, const Survey& sv, const Decide& decide) {
   const Scenario defaults;
-  if (s.userGave("uvs.count") || s.uvs.count != defaults.uvs.count || s.uvs.count <= 1) return;
+  if (!leftToFit(s, "uvs.count", s.uvs.count, defaults.uvs.count)) return;
   const double keepOut = s.uvs.bodyRadius + s.world.placementClearance;
   const double r = s.uvs.startRadius, spacing = s.uvs.startSpacing;
   const Vec3 gateway = s.gatewayPosition();
   const Lattice& l = sv.lattice;
-  const mapping::Aabb box = env.bounds();
-  const Vec3 start = box.min + 0.5 * (box.size() - l.h * Vec3(l.nx - 1, l.ny - 1, l.nz - 1));
-  const auto nx = static_cast<std::size_t>(l.nx), ny = static_cast<std::size_t>(l.ny);
   std::size_t room = 0;
-  for (std::size_t c = 0; c < l.size(); ++c) {
-    if (sv.component[c] == 0 || l.rho[c] < keepOut) continue;
-    const std::size_t i = c % nx, j = (c / nx) % ny, k = c / (nx * ny);  // the lattice index
-    const Vec3 p = start + l.h * Vec3(static_cast<double>(i), static_cast<double>(j), static_cast<double>(k));
-    if ((p - gateway).squaredNorm() <= r * r) ++room;
-  }
+  for (std::size_t c = 0; c < l.size(); ++c)
+    if (sv.component[c] != 0 && l.rho[c] >= keepOut && (l.point(c) - gateway).squaredNorm() <= r * r) ++room;
   // A start takes about a spacing cube of the ball (random packing holds ~0.7 per cube).
   const double need = static_cast<double>(s.uvs.count) * spacing * spacing * spacing;
   if (static_cast<double>(room) * l.h * l.h * l.h >= 20.0 * need) return;
   const ReachableSpace reach(env, gateway, s.uvs.bodyRadius);
-  const std::vector<Vec3> lattice = startLattice(env, box, gateway, r, keepOut, reach);
+  const std::vector<Vec3> lattice = startLattice(env, env.bounds(), gateway, r, keepOut, reach);
   const auto count = static_cast<std::size_t>(s.uvs.count);
   const std::size_t holds = firstFit(lattice, spacing, count).size();
   if (holds == 0 || holds >= count) return;  // none: the placement's refusal says what would work
@@ -453,7 +460,7 @@ void fitScenarioToWorld(Scenario& s, const mapping::Environment& env) {
   double keepOut = s.uvs.bodyRadius + s.world.placementClearance;
   if (keepOut > widest) {
     const double fitted = roundDown(std::max(0.0, 0.5 * (widest - s.uvs.bodyRadius)), 0.05);
-    if (s.userGave("world.placement_clearance_m") || s.world.placementClearance != defaults.world.placementClearance)
+    if (!leftToFit(s, "world.placement_clearance_m", s.world.placementClearance, defaults.world.placementClearance))
       throw std::invalid_argument("world.placement_clearance_m: expected at most " + num(widest - s.uvs.bodyRadius) +
                                   " m (the widest free space is " + num(widest) +
                                   " m from obstacles and walls, less uvs.body_radius_m " + num(s.uvs.bodyRadius) +
@@ -469,7 +476,7 @@ void fitScenarioToWorld(Scenario& s, const mapping::Environment& env) {
   const double side = box.size().minCoeff();
   if (2.0 * s.mission.targetMargin >= side) {
     const double fitted = roundDown(0.25 * side, res > 0.0 ? res : 0.05);
-    if (s.userGave("mission.target_margin_m") || s.mission.targetMargin != defaults.mission.targetMargin)
+    if (!leftToFit(s, "mission.target_margin_m", s.mission.targetMargin, defaults.mission.targetMargin))
       throw std::invalid_argument("mission.target_margin_m: expected less than " + num(0.5 * side) +
                                   " m (half the smallest side of the world box; " + num(fitted) + " would work), got " +
                                   num(s.mission.targetMargin));

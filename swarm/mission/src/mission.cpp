@@ -41,9 +41,7 @@ auto asScenarioError(const Scenario& s, F f) -> decltype(f()) {
     throw ScenarioError(std::string(e.what()) + " (in the world of map " + s.world.map + ")");
   }
 }
-}  // namespace
 
-namespace {
 /// Why a points-only map is flown with unknown space free (the fit's first line).
 std::string pointsOnlyWhy(const mapping::MapInfo& info) {
   const double box = info.occupiedVolume + info.freeVolume + info.unknownVolume;

@@ -79,7 +79,8 @@ class OccupancyWorld final : public Environment {
   static std::unique_ptr<OccupancyWorld> fromBytes(const std::string& bytes, const std::string& name,
                                                    UnknownPolicy unknown = UnknownPolicy::Occupied,
                                                    std::uint64_t maxGridBytes = kMaxGridBytes,
-                                                   const std::optional<Aabb>& box = std::nullopt);
+                                                   const std::optional<Aabb>& box = std::nullopt,
+                                                   bool freeWhenPointsOnly = false);
   /// Takes ownership of an in-memory tree (for generators and tests).
   OccupancyWorld(std::shared_ptr<octomap::OcTree> tree, UnknownPolicy unknown, std::string name = "map",
                  std::uint64_t maxGridBytes = kMaxGridBytes, const std::optional<Aabb>& box = std::nullopt);
