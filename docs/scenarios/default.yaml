@@ -8,6 +8,7 @@ world:
   map: ~  # OctoMap .bt/.ot, relative to the scenario file; ~ = open space; positions are in its frame
   unknown: occupied  # never-observed map cells count as
   placement_clearance_m: 1  # gateway, station, starts and targets this far from obstacles (beyond the body radius)
+  on_collision: count  # count: collisions are counted, the UV flies on; crash: a UV that hits an obstacle or touches another UV fails there (stops, its load lost)
   sensing_map: false  # build occupancy from the UVs' ray scans: a map per UV and the station's (needs a map and sensor)
   sensing_prior: ~  # map the sensed maps start from (.bt/.ot); ~ = all unknown
   sensing_resolution_m: 0  # voxel edge of the sensed maps; 0 = the world map's

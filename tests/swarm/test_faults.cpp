@@ -1,6 +1,9 @@
 // Fault injection (faults.hpp): failed UVs, lost broadcasts, position error, against the
 // ledger, the real graph and what each UV hears.
+#include "../mapping/map_fixtures.hpp"
 #include "scenario_fixtures.hpp"
+#include "vmcs/mapping/occupancy_world.hpp"
+#include "vmcs/swarm/mission.hpp"
 #include "vmcs/swarm/scenario_io.hpp"
 #include "vmcs/swarm/simulator.hpp"
 #include "vmcs/swarm/vmcs_controller.hpp"
@@ -159,4 +162,92 @@ TEST(Faults, BadFailureListsNameTheField) {
   EXPECT_NE(err("faults:\n  message_loss: 1.5\n").find("faults.message_loss: expected a number in [0, 1]"),
             std::string::npos);
   EXPECT_EQ(err("faults:\n  failures_at_s: {2: 4.5}\n  uv_failure_rate_per_s: 0.01\n"), "");
+}
+
+namespace {
+/// Flies every UV at a constant velocity (per UV), the same whatever it observes.
+struct Straight final : Controller {
+  std::vector<Vec3> velocity;
+  void decide(const StepContext& ctx, std::span<Operation> ops) override {
+    for (std::size_t i = 0; i < ops.size(); ++i) ops[i].velocity = i < velocity.size() ? velocity[i] : Vec3::Zero();
+    (void)ctx;
+  }
+};
+
+/// Three UVs in the block world (block [4, 6] x [4, 6] x [0, 4]): UV 0 flies into the block,
+/// UVs 1 and 2 fly into each other, clear of it.
+Scenario crashCourse(CollisionResponse response) {
+  Scenario s;
+  s.world.size = Vec3(10, 10, 6);
+  s.world.onCollision = response;
+  s.world.placementClearance = 0.1;
+  s.mission.gateway = Vec3(2, 2, 5);
+  s.mission.targetCount = 1;
+  s.uvs.count = 3;
+  s.uvs.bodyRadius = 0.3;
+  s.uvs.startRadius = 1.5;
+  s.uvs.maxSpeed = 5;
+  s.time.timeout = 4;
+  s.seed = 3;
+  return s;
+}
+}  // namespace
+
+TEST(Collisions, ACrashedUvStopsWhereItHitAndTheLedgerHolds) {
+  const vmcs::mapping::OccupancyWorld w(vmcs::testing::blockWorld(false), vmcs::mapping::UnknownPolicy::Occupied,
+                                        "block");
+  for (const CollisionResponse response : {CollisionResponse::Count, CollisionResponse::Crash}) {
+    const Scenario s = crashCourse(response);
+    Straight c;
+    Simulator sim(s, w, c);
+    const auto& u = sim.uvs();
+    // UV 0 straight at the block's centre; UVs 1 and 2 toward their midpoint, at 1 m/s each.
+    c.velocity = {3.0 * (Vec3(5, 5, 2) - u[0].position).normalized(), (u[2].position - u[1].position).normalized(),
+                  (u[1].position - u[2].position).normalized()};
+    std::vector<Vec3> stoppedAt(3, Vec3::Constant(-1));
+    while (!sim.done()) {
+      sim.step();
+      for (std::size_t i = 0; i < 3; ++i) {
+        if (sim.failed().empty() || sim.failed()[i] == 0) continue;
+        if (stoppedAt[i].x() < 0) stoppedAt[i] = u[i].position;
+        EXPECT_EQ(u[i].position, stoppedAt[i]) << "UV " << i << " moved after it crashed";
+      }
+    }
+    const RunSummary r = sim.summary();
+    EXPECT_EQ(r.failedUvs, 0);  // no fault configured
+    if (response == CollisionResponse::Count) {
+      EXPECT_EQ(r.crashedUvs, 0);
+      EXPECT_GE(r.collisionUvSteps, 10);  // UV 0 flies on inside the block
+      EXPECT_GE(r.uvContacts, 1);
+      for (std::size_t i = 0; i < 3; ++i) EXPECT_TRUE(sim.failed().empty() || sim.failed()[i] == 0);
+      continue;
+    }
+    EXPECT_EQ(r.crashedUvs, 3);
+    EXPECT_EQ(r.collisions, 1);
+    EXPECT_EQ(r.collisionUvSteps, 1);  // counted in the step it hit, then it has stopped
+    EXPECT_GE(r.uvContacts, 1);
+    // UV 0 stopped on the block's face, UVs 1 and 2 where their bodies met.
+    EXPECT_LT(w.clearance(stoppedAt[0]), s.uvs.bodyRadius + 0.05 * 3.0);
+    EXPECT_NEAR((stoppedAt[1] - stoppedAt[2]).norm(), 2.0 * s.uvs.bodyRadius, 2.0 * 0.01 + 1e-9);
+    EXPECT_NEAR(r.totalLoad, r.deliveredLoad + r.carriedLoad + r.remainingLoad + r.lostLoad, 1e-9 * r.totalLoad);
+  }
+}
+
+TEST(Collisions, CrashingChangesNothingInARunWithoutCollisions) {
+  // The crash path turns the fault machinery on; with nothing to crash every output is the same.
+  for (const char* name : {"forest", "urban"}) {
+    Scenario counted = loadScenario(std::string(VMCS_SOURCE_DIR) + "/maps/" + name + ".yaml");
+    counted.seed = 2;
+    counted.time.timeout = 15;
+    Scenario crashed = counted;
+    crashed.world.onCollision = CollisionResponse::Crash;
+    const RunSummary a = runMission(counted), b = runMission(crashed);
+    ASSERT_EQ(a.collisions, 0) << name;
+    ASSERT_EQ(a.uvContacts, 0) << name;
+    EXPECT_EQ(b.crashedUvs, 0);
+    EXPECT_EQ(a.deliveredLoad, b.deliveredLoad) << name;
+    EXPECT_EQ(a.meanDistanceFlown, b.meanDistanceFlown) << name;
+    EXPECT_EQ(a.topologyChanges, b.topologyChanges) << name;
+    EXPECT_EQ(a.minUvDistance, b.minUvDistance) << name;
+  }
 }

@@ -43,6 +43,9 @@ void WorldOptions::describe(SettingList& l) {
       .choice("unknown", unknownIsOccupied, kUnknownNames, "never-observed map cells count as")
       .real("placement_clearance_m", placementClearance, "m", SettingRange::closed(0.0, limits::kMaxLength),
             "gateway, station, starts and targets this far from obstacles (beyond the body radius)")
+      .choice("on_collision", onCollision, kCollisionResponseNames,
+              "count: collisions are counted, the UV flies on; crash: a UV that hits an obstacle or touches "
+              "another UV fails there (stops, its load lost)")
       .boolean("sensing_map", sensingMap,
                "build occupancy from the UVs' ray scans: a map per UV and the station's (needs a map and sensor)")
       .text("sensing_prior", sensingPrior, "map the sensed maps start from (.bt/.ot); ~ = all unknown", true)

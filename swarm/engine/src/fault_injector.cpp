@@ -5,8 +5,8 @@
 
 namespace vmcs::swarm {
 
-FaultInjector::FaultInjector(const FaultOptions& o, std::uint64_t seed, int numUvs, double dt)
-    : o_(o), dt_(dt), on_(o.any()) {
+FaultInjector::FaultInjector(const FaultOptions& o, std::uint64_t seed, int numUvs, double dt, bool crashes)
+    : o_(o), dt_(dt), on_(o.any() || crashes) {
   if (!on_) return;
   const auto n = static_cast<std::size_t>(numUvs);
   failed_.assign(n, 0);
@@ -17,6 +17,15 @@ FaultInjector::FaultInjector(const FaultOptions& o, std::uint64_t seed, int numU
     lossRng_.push_back(makeStream(seed, streams::kBroadcastLoss, i));
     positionRng_.push_back(makeStream(seed, streams::kPositionError, i));
   }
+}
+
+void FaultInjector::crash(std::size_t i, std::vector<UvState>& uvs) {
+  if (failed_[i] != 0) return;
+  failed_[i] = 1;
+  ++crashedCount_;
+  lostLoad_ += uvs[i].load;
+  uvs[i].load = 0.0;
+  uvs[i].velocity = Vec3::Zero();
 }
 
 void FaultInjector::failDue(double t, std::vector<UvState>& uvs) {

@@ -99,7 +99,8 @@ Simulator::Simulator(Scenario scenario, const mapping::Environment& env, Control
     sensing_ = std::make_unique<SensingMaps>(scenario_.uvs.count, res, scenario_.world.sensingPrior);
     sensor_->keepScans(true);
   }
-  faults_ = std::make_unique<FaultInjector>(scenario_.faults, scenario_.seed, scenario_.uvs.count, scenario_.time.dt);
+  faults_ = std::make_unique<FaultInjector>(scenario_.faults, scenario_.seed, scenario_.uvs.count, scenario_.time.dt,
+                                            crashes());
 }
 
 Simulator::~Simulator() = default;
@@ -300,6 +301,11 @@ void Simulator::beginStep() {
   // Contact state at time t: bodies overlap (the metrics count the events).
   const std::vector<double>& nearest = radio_->nearest();
   for (std::size_t i = 0; i < n; ++i) inContact_[i] = nearest[i] < 2.0 * scenario_.uvs.bodyRadius;
+  // world.on_collision: crash: UVs whose bodies touch fail here; they make this step's
+  // decisions, but their move is none (as for a UV failed by a fault).
+  if (crashes())
+    for (std::size_t i = 0; i < n; ++i)
+      if (inContact_[i]) faults_->crash(i, uvs_);
   begun_ = true;
 }
 
@@ -355,9 +361,14 @@ void Simulator::finishStep() {
     uvs_[i].distanceFlown += (after - before).norm();
     uvs_[i].position = after;
     // Real collisions of the body anywhere on its straight move (FCL against the octree in a
-    // map, by conservative advancement; the box in open space).
-    colliding_[i] = bodyChecker_->collidesAlong(before, after);
+    // map, by conservative advancement; the box in open space). A crashed UV has stopped: its
+    // collision was counted when it hit.
+    colliding_[i] = !(crashes() && faults_->failed(i)) && bodyChecker_->collidesAlong(before, after);
   }
+  // world.on_collision: crash: a UV that hit an obstacle fails where it hit, its load lost.
+  if (crashes())
+    for (std::size_t i = 0; i < n; ++i)
+      if (colliding_[i]) faults_->crash(i, uvs_);
 
   const double tAfter = static_cast<double>(stepIndex_ + 1) * dt;
   transferLoads(tAfter);
@@ -445,6 +456,7 @@ RunSummary Simulator::summary() const {
   s.remainingLoad = l.remaining;
   s.lostLoad = l.lost;
   s.failedUvs = faults_->failedCount();
+  s.crashedUvs = faults_->crashedCount();
   s.broadcastsLost = faults_->broadcastsLost();
   s.commandsLost = controller_.commandsLost();
   s.schemeCounters = controller_.counters();

@@ -193,6 +193,7 @@ nlohmann::json summaryJson(const RunSummary& s) {
   j["remaining_load"] = s.remainingLoad;
   j["lost_load"] = s.lostLoad;
   j["failed_uvs"] = s.failedUvs;
+  j["crashed_uvs"] = s.crashedUvs;
   j["broadcasts_lost"] = s.broadcastsLost;
   j["commands_lost"] = s.commandsLost;
   if (!s.schemeCounters.empty()) {

@@ -101,6 +101,8 @@ struct RunSummary {
   /// Faults (faults.hpp): UVs that failed, the load they carried then (lost, never
   /// delivered), broadcasts a neighbour missed, station commands lost on the way.
   int failedUvs = 0;
+  /// world.on_collision: crash: UVs that crashed (failed where they hit; their load is in lostLoad).
+  int crashedUvs = 0;
   double lostLoad = 0.0;
   long long broadcastsLost = 0, commandsLost = 0;
   /// Stalls each UV detected on its own observation (stall.hpp): episodes, and UV-seconds spent

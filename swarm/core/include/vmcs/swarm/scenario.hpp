@@ -31,6 +31,14 @@ enum class BoundaryMode : std::uint8_t {
 inline constexpr std::array<std::pair<BoundaryMode, const char*>, 1> kBoundaryModeNames{
     {{BoundaryMode::Clamp, "clamp"}}};
 
+/// What a collision does to the UVs in it (UV-obstacle collision or UV-UV contact).
+enum class CollisionResponse : std::uint8_t {
+  Count,  ///< counted in summary.json, the UV flies on (bodies may overlap)
+  Crash,  ///< the UV fails where it hit, as a fault fails it (faults.hpp): it stops, its load is lost
+};
+inline constexpr std::array<std::pair<CollisionResponse, const char*>, 2> kCollisionResponseNames{
+    {{CollisionResponse::Count, "count"}, {CollisionResponse::Crash, "crash"}}};
+
 /// When a mission counts as completed.
 enum class CompletionRule : std::uint8_t {
   Delivered,     ///< every target empty and every carried unit unloaded at the station
@@ -64,6 +72,8 @@ struct WorldOptions {
   /// Gateway, station, UV starts and targets are placed at least this far (m) from any
   /// obstacle, beyond the UV body radius.
   double placementClearance = 1.0;
+  /// What a collision does: count it (default), or crash the UVs in it.
+  CollisionResponse onCollision = CollisionResponse::Count;
   /// Build occupancy from sensing (sensing_map.hpp): each UV's map and the station's.
   bool sensingMap = false;
   /// The map every sensed map starts from (.bt/.ot, relative to the scenario file); empty =

@@ -20,14 +20,19 @@ namespace vmcs::swarm {
 class FaultInjector {
  public:
   /// Faults @p o for @p numUvs UVs stepped every @p dt s; draws come from @p seed's fault
-  /// streams, one per UV.
-  FaultInjector(const FaultOptions& o, std::uint64_t seed, int numUvs, double dt);
+  /// streams, one per UV. @p crashes: collisions crash UVs (world.on_collision: crash), so
+  /// UVs can fail even with no fault configured.
+  FaultInjector(const FaultOptions& o, std::uint64_t seed, int numUvs, double dt, bool crashes = false);
 
-  /// True when any fault is configured.
+  /// True when any fault is configured, or collisions crash UVs.
   [[nodiscard]] bool on() const { return on_; }
   /// Fails the UVs due at time @p t (s): scheduled failures, then random ones. A failed UV
   /// stops and its load is counted lost.
   void failDue(double t, std::vector<UvState>& uvs);
+  /// Fails UV @p i where it is because it collided (world.on_collision: crash): as a fault
+  /// fails it, counted in crashedCount() instead of failedCount(). Nothing if it has failed.
+  /// Needs crashes on.
+  void crash(std::size_t i, std::vector<UvState>& uvs);
   /// What each UV at @p positions (m) believes of itself this step (believed()).
   void believe(std::span<const Vec3> positions);
   /// The real graph @p offs / @p ids / @p dist2 (CSR, from both ends) without failed UVs
@@ -54,6 +59,7 @@ class FaultInjector {
 
   [[nodiscard]] double lostLoad() const { return lostLoad_; }
   [[nodiscard]] int failedCount() const { return failedCount_; }
+  [[nodiscard]] int crashedCount() const { return crashedCount_; }
   [[nodiscard]] long long broadcastsLost() const { return broadcastsLost_; }
 
  private:
@@ -70,6 +76,7 @@ class FaultInjector {
   std::vector<double> heardDist2_;
   double lostLoad_ = 0.0;
   int failedCount_ = 0;
+  int crashedCount_ = 0;
   long long broadcastsLost_ = 0;
 };
 

@@ -100,6 +100,10 @@ class Simulator final : public StepView {
   [[nodiscard]] const std::vector<std::uint8_t>& failed() const override { return faults_->failedFlags(); }
   /// Fault counts so far: UVs failed, broadcasts lost (one per receiver and sender).
   [[nodiscard]] int failedUvs() const { return faults_->failedCount(); }
+  /// UVs that crashed (world.on_collision: crash).
+  [[nodiscard]] int crashedUvs() const { return faults_->crashedCount(); }
+  /// True when collisions crash UVs (world.on_collision: crash).
+  [[nodiscard]] bool crashes() const { return scenario_.world.onCollision == CollisionResponse::Crash; }
   [[nodiscard]] long long broadcastsLost() const { return faults_->broadcastsLost(); }
   /// (Each contact is seen by both UVs: nearest-neighbour pairs.)
   [[nodiscard]] long long contactEvents() const override { return metrics_->network().contactEvents(); }
