@@ -1,6 +1,9 @@
 #include "vmcs/baselines/centralized.hpp"
 
 #include "vmcs/baselines/path_planner.hpp"
+#include "vmcs/baselines/separation.hpp"
+
+#include <Eigen/Geometry>
 #include "vmcs/mapping/sensed_map.hpp"
 
 #include <algorithm>
@@ -16,6 +19,7 @@ namespace {
 constexpr std::array<std::pair<RouteMap, const char*>, 2> kRouteMapNames{
     {{RouteMap::Truth, "truth"}, {RouteMap::Sensed, "sensed"}}};
 constexpr std::array<std::pair<bool, const char*>, 2> kUnknownNames{{{true, "occupied"}, {false, "free"}}};
+constexpr std::array<std::pair<bool, const char*>, 2> kSeparationNames{{{false, "none"}, {true, "hold"}}};
 }  // namespace
 
 void RoutePlanningOptions::describe(swarm::SettingList& l) {
@@ -36,7 +40,15 @@ void RoutePlanningOptions::describe(swarm::SettingList& l) {
       .choice("unknown", unknownOccupied, kUnknownNames, "map: sensed: cells no UV has reported count as")
       .real("map_update_interval_s", mapUpdateInterval, "s", SettingRange::closed(0.0, 3600.0),
             "map: sensed: the station copies its sensed map for planning at most this often (0 = every step "
-            "with new scans)");
+            "with new scans)")
+      .choice("separation", separationHold, kSeparationNames,
+              "none; hold: a UV holds for a step rather than come closer than 2 uvs.body_radius_m + "
+              "separation_margin_m to another UV (Rule S; beyond the paper)")
+      .real("separation_margin_m", separationMargin, "m", SettingRange::closed(0.0, 100.0),
+            "separation hold: the gap kept between bodies")
+      .real("separation_yield_s", separationYield, "s", SettingRange::closed(0.0, 3600.0),
+            "separation hold: a UV held this long steps to its right of the nearest UV until it has moved "
+            "the separation (a head-on pair passes)");
 }
 
 using swarm::Vec3;
@@ -91,6 +103,10 @@ void CentralizedController::reset(const swarm::MissionInfo& info) {
   lossRng_ = swarm::makeStream(info.seed, swarm::streams::kCommandLoss);
   commandsSent_ = 0;
   commandsLost_ = 0;
+  separationHolds_ = 0;
+  sidesteps_ = 0;
+  heldFor_.clear();
+  sidestep_.clear();
 }
 
 int CentralizedController::nearestTarget(const swarm::WorldView& w, const Vec3& from) const {
@@ -279,6 +295,62 @@ void CentralizedController::decide(const swarm::StepContext& ctx, std::span<swar
       ++sensorStops_;
     }
   }
+  if (routes_.env != nullptr && routes_.planning.separationHold) separate(w, ctx.dt, ops);
+}
+
+void CentralizedController::separate(const swarm::WorldView& w, double dt, std::span<swarm::Operation> ops) {
+  const std::size_t n = uvs_.size();
+  const double ds = 2.0 * routes_.uvRadius + routes_.planning.separationMargin;
+  steps_.resize(n);
+  heldFor_.resize(n, 0.0);
+  sidestep_.resize(n, Sidestep{});
+  for (std::size_t i = 0; i < n; ++i) {
+    const bool failed = i < w.uvFailed.size() && w.uvFailed[i] != 0;
+    steps_[i] = failed ? Vec3::Zero() : Vec3(dt * ops[i].velocity);
+    if (failed || steps_[i].isZero(0.0)) {
+      heldFor_[i] = 0.0;
+      sidestep_[i].steps = 0;
+      continue;
+    }
+    // A UV held for routes.separation_yield_s gives way: it steps to its right of the UV
+    // nearest to it (both of a head-on pair do, so they pass each other), at its speed, for
+    // as many steps as cover D_s, where its body fits in the map.
+    Sidestep& side = sidestep_[i];
+    if (side.steps == 0 && heldFor_[i] >= routes_.planning.separationYield) {
+      int nearest = -1;
+      double best = std::numeric_limits<double>::infinity();
+      for (std::size_t j = 0; j < n; ++j) {
+        const double d = (w.uvPositions[j] - w.uvPositions[i]).norm();
+        if (j != i && d < best) {
+          best = d;
+          nearest = static_cast<int>(j);
+        }
+      }
+      if (nearest >= 0 && best > 0.0) {
+        const Vec3 toward = (w.uvPositions[static_cast<std::size_t>(nearest)] - w.uvPositions[i]) / best;
+        Vec3 right = toward.cross(Vec3::UnitZ());
+        if (right.norm() < 0.1) right = toward.cross(Vec3::UnitX());  // the other UV is above or below
+        side.direction = right.normalized();
+        side.steps = static_cast<int>(std::ceil(ds / steps_[i].norm()));
+        ++sidesteps_;
+      }
+    }
+    if (side.steps > 0) {
+      --side.steps;
+      const Vec3 step = steps_[i].norm() * side.direction;
+      if (planner_->valid(w.uvPositions[i] + step, routes_.bodyRadius)) {
+        steps_[i] = step;
+      } else {
+        side.steps = 0;  // a wall on that side: back to the route
+      }
+    }
+  }
+  separationHolds_ += holdForSeparation(w.uvPositions, steps_, ds);
+  for (std::size_t i = 0; i < n; ++i) {
+    const bool wantsToMove = !ops[i].velocity.isZero(0.0);
+    ops[i].velocity = steps_[i] / dt;
+    heldFor_[i] = wantsToMove && steps_[i].isZero(0.0) ? heldFor_[i] + dt : 0.0;
+  }
 }
 
 swarm::RouteView CentralizedController::route(swarm::UvId id) const {
@@ -295,6 +367,10 @@ std::vector<std::pair<std::string, long long>> CentralizedController::counters()
   if (sensed()) {
     c.emplace_back("map_copies", mapUpdates_);
     c.emplace_back("sensor_stop_steps", sensorStops_);
+  }
+  if (routes_.planning.separationHold) {
+    c.emplace_back("separation_holds", separationHolds_);
+    c.emplace_back("separation_sidesteps", sidesteps_);
   }
   return c;
 }

@@ -113,3 +113,6 @@ routes:
   map: truth  # plan in the true world, or in the station's sensed map (needs world.sensing_map: true)
   unknown: free  # map: sensed: cells no UV has reported count as
   map_update_interval_s: 1  # map: sensed: the station copies its sensed map for planning at most this often (0 = every step with new scans)
+  separation: none  # none; hold: a UV holds for a step rather than come closer than 2 uvs.body_radius_m + separation_margin_m to another UV (Rule S; beyond the paper)
+  separation_margin_m: 0.25  # separation hold: the gap kept between bodies
+  separation_yield_s: 0.5  # separation hold: a UV held this long steps to its right of the nearest UV until it has moved the separation (a head-on pair passes)

@@ -136,6 +136,39 @@ TEST(Registry, PlannedSchemeOnTheSensedMapHasNoObstacleCollisionsInTheShippedWor
   std::cout << "routes planned " << replans << ", steps stopped by a UV's own sensor " << stops << "\n";
 }
 
+// routes.separation hold (Rule S, separation.hpp): the planned UVs that touch each other in
+// the forest without it (the same missions) never come closer than D_s = 2 r + margin with it,
+// (or than they started), and the counter shows that the rule, not the routes, keeps them apart.
+TEST(Registry, PlannedUvsWithTheSeparationRuleNeverTouch) {
+  (void)registry();
+  long long contactsWithout = 0;
+  for (std::uint64_t seed = 1; seed <= 2; ++seed) {
+    for (const bool hold : {false, true}) {
+      swarm::Scenario s = swarm::loadScenario(std::string(VMCS_SOURCE_DIR) + "/maps/forest.yaml");
+      s.seed = seed;
+      s.scheme = "centralized-ompl";
+      s.time.timeout = 20.0;
+      s.options<baselines::RoutePlanningOptions>().separationHold = hold;
+      swarm::Mission m(s, nullptr, registry());
+      const swarm::RunSummary r = m.run();
+      const auto& c = dynamic_cast<const baselines::CentralizedController&>(m.controller());
+      EXPECT_EQ(r.collisions, 0) << "seed " << seed;
+      if (!hold) {
+        contactsWithout += r.uvContacts;
+        EXPECT_EQ(c.separationHolds(), 0);
+        continue;
+      }
+      EXPECT_EQ(r.uvContacts, 0) << "seed " << seed;
+      const double ds = 2.0 * s.uvs.bodyRadius + s.options<baselines::RoutePlanningOptions>().separationMargin;
+      // Starts are at least uvs.start_spacing_m apart: no pair comes closer than it started, or than D_s.
+      EXPECT_GE(r.minUvDistance, std::min(ds, s.uvs.startSpacing) - 1e-9) << "seed " << seed;
+      EXPECT_GT(c.separationHolds(), 0) << "seed " << seed;
+      EXPECT_GT(r.deliveredLoad + r.carriedLoad, 0.0) << "seed " << seed;
+    }
+  }
+  EXPECT_GT(contactsWithout, 0);  // the rule has something to do in these missions
+}
+
 TEST(Registry, PlanningOnTheSensedMapNeedsASensedMap) {
   (void)registry();
   swarm::Scenario s = swarm::loadScenario(std::string(VMCS_SOURCE_DIR) + "/maps/boxes.yaml");

@@ -59,6 +59,14 @@ struct RoutePlanningOptions {
   /// before it moves). Wall-clock time: runs are then not reproducible bit for bit.
   bool planningTimeAsDelay = false;
   std::map<std::string, std::string> params;  ///< planner parameters by OMPL name
+  /// Rule S (separation.hpp): false = none; true = hold: after the routes give each UV its
+  /// step, a UV holds for that step rather than come closer than D_s = 2 uvs.body_radius_m +
+  /// separationMargin to another UV (positions as the station knows them).
+  bool separationHold = false;
+  double separationMargin = 0.25;  ///< m, D_s beyond touching bodies
+  /// s: a UV held this long steps to its right of the nearest UV, at its speed, until it has
+  /// moved D_s (both UVs of a head-on pair do, so they pass), where its body fits in the map.
+  double separationYield = 0.5;
   void describe(swarm::SettingList& l);
 };
 
@@ -105,8 +113,11 @@ class CentralizedController final : public swarm::Controller {
   /// sensor stopped it short of an obstacle the station had not mapped.
   [[nodiscard]] long long mapUpdates() const { return mapUpdates_; }
   [[nodiscard]] long long sensorStops() const { return sensorStops_; }
+  /// UV-steps routes.separation hold held a UV, and sidesteps held UVs began.
+  [[nodiscard]] long long separationHolds() const { return separationHolds_; }
+  [[nodiscard]] long long separationSidesteps() const { return sidesteps_; }
   /// routes_planned, routes_failed and routes_cut_by_clock (with OMPL routes); map_copies and sensor_stop_steps
-  /// (routes.map sensed).
+  /// (routes.map sensed); separation_holds (routes.separation hold).
   [[nodiscard]] std::vector<std::pair<std::string, long long>> counters() const override;
 
   [[nodiscard]] CentralTask task(swarm::UvId id) const { return uvs_.at(static_cast<std::size_t>(id)).task; }
@@ -173,7 +184,18 @@ class CentralizedController final : public swarm::Controller {
   std::unique_ptr<class PathPlanner> planner_;
   std::vector<Route> route_;
   long long routesPlanned_ = 0, routesFailed_ = 0, routesCutByClock_ = 0;
-  long long sensorStops_ = 0;                            // steps a UV's own sensor stopped it (routes.map sensed)
+  long long sensorStops_ = 0;  // steps a UV's own sensor stopped it (routes.map sensed)
+  /// routes.separation hold: Rule S over the steps in @p ops, after held UVs' sidesteps.
+  void separate(const swarm::WorldView& w, double dt, std::span<swarm::Operation> ops);
+  struct Sidestep {
+    swarm::Vec3 direction = swarm::Vec3::Zero();  // unit, world frame
+    int steps = 0;                                // steps of it left
+  };
+  long long separationHolds_ = 0;                        // UV-steps Rule S held (routes.separation hold)
+  long long sidesteps_ = 0;                              // sidesteps begun by held UVs
+  std::vector<swarm::Vec3> steps_;                       // Rule S: each UV's step this decision, m
+  std::vector<double> heldFor_;                          // s each UV has been held without a break
+  std::vector<Sidestep> sidestep_;                       // a held UV's way out
   std::unique_ptr<mapping::OccupancyWorld> sensedCopy_;  // planning copy of the station's map
   long long sensedRevision_ = -1;
   double nextMapUpdate_ = 0.0;  // s
