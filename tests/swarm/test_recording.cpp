@@ -15,7 +15,12 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <map>
+#include <nlohmann/json.hpp>
+#include <string>
+#include <utility>
+#include <vector>
 
 using namespace vmcs::swarm;
 namespace fs = std::filesystem;
@@ -277,6 +282,41 @@ TEST(Recording, CorruptFilesAreReportedByName) {
   expectError("recording.json");
   fs::remove(dir / kRecordingHeaderFile);
   expectError("recording.json");
+}
+
+// Header fields of the wrong JSON type are refused by name (the fuzzer found obstacles as an
+// array escaping the reader as a JSON library error).
+TEST(Recording, HeaderFieldsOfTheWrongTypeAreReportedByName) {
+  Scenario base;
+  base.time.timeout = 3.0;
+  const RecordedOpenRun run(base, "badtypes", 0.1);
+  const fs::path header = run.dir / kRecordingHeaderFile;
+  ASSERT_NO_THROW((void)readRecording(run.dir));
+  std::ifstream in(header);
+  const nlohmann::json good = nlohmann::json::parse(in);
+  const std::vector<std::pair<std::string, std::function<void(nlohmann::json&)>>> cases{
+      {"obstacles",
+       [](nlohmann::json& h) {
+         h["obstacles"] = nlohmann::json::array({1, 2});
+       }},
+      {"obstacles.resolution_m", [](nlohmann::json& h) { h["obstacles"]["resolution_m"] = "fine"; }},
+      {"obstacles.origin_m",
+       [](nlohmann::json& h) {
+         h["obstacles"]["origin_m"] = {0, "y", 0};
+       }},
+  };
+  for (const auto& [field, spoil] : cases) {
+    nlohmann::json h = good;
+    spoil(h);
+    std::ofstream(header) << h.dump();
+    try {
+      (void)readRecording(run.dir);
+      ADD_FAILURE() << "accepted a bad " << field;
+    } catch (const RecordingError& e) {
+      EXPECT_NE(std::string(e.what()).find(field + ":"), std::string::npos) << e.what();
+      EXPECT_NE(std::string(e.what()).find("recording.json"), std::string::npos) << e.what();
+    }
+  }
 }
 
 // With world.sensing_map the recording holds the station's sensed map: its occupied cells,

@@ -449,10 +449,27 @@ Recording readRecording(const fs::path& dir) {
   const fs::path op = dir / kRecordingObstaclesFile;
   const std::vector<std::uint8_t> o = readAll(op);
   const std::uint32_t count = countedRecords(o, op, kObstacleMagic, "an obstacle file (VMOB)", 6);
+  // A header field that is there must have its type: a reader of other tools' files names
+  // it instead of failing inside the JSON library.
+  auto number = [&](const nlohmann::json& block, const char* blockName, const char* key) {
+    if (!block.contains(key)) return 0.0;
+    if (!block[key].is_number())
+      throw RecordingError(hp.string() + ": " + blockName + "." + key + ": expected a number, got " +
+                           block[key].dump());
+    return block[key].get<double>();
+  };
   const auto& ob = need("obstacles");
-  rec.obstacles.resolution = ob.value("resolution_m", 0.0);
+  if (!ob.is_object())
+    throw RecordingError(hp.string() + ": obstacles: expected an object {file, count, resolution_m, origin_m}");
+  rec.obstacles.resolution = number(ob, "obstacles", "resolution_m");
   if (ob.contains("origin_m") && ob["origin_m"].is_array() && ob["origin_m"].size() == 3) {
-    for (int a = 0; a < 3; ++a) rec.obstacles.origin[a] = ob["origin_m"][static_cast<std::size_t>(a)].get<double>();
+    for (int a = 0; a < 3; ++a) {
+      const auto& c = ob["origin_m"][static_cast<std::size_t>(a)];
+      if (!c.is_number())
+        throw RecordingError(hp.string() + ": obstacles.origin_m: expected [x, y, z] numbers, got " +
+                             ob["origin_m"].dump());
+      rec.obstacles.origin[a] = c.get<double>();
+    }
   }
   rec.obstacles.cells.resize(count);
   for (std::uint32_t k = 0; k < count; ++k) {
@@ -466,7 +483,7 @@ Recording readRecording(const fs::path& dir) {
     const fs::path sp = dir / kRecordingSensedFile;
     const std::vector<std::uint8_t> sb = readAll(sp);
     const std::uint32_t n = countedRecords(sb, sp, kSensedMagic, "a sensed-map file (VMSN)", kSensedCellBytes);
-    rec.sensedResolution = sh.value("resolution_m", 0.0);
+    rec.sensedResolution = number(sh, "sensed", "resolution_m");
     if (!(rec.sensedResolution > 0.0) || !std::isfinite(rec.sensedResolution))
       throw RecordingError(hp.string() + ": sensed.resolution_m: expected a positive cell edge");
     rec.sensed.resize(n);
