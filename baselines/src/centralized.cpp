@@ -2,9 +2,9 @@
 
 #include "vmcs/baselines/path_planner.hpp"
 #include "vmcs/baselines/separation.hpp"
+#include "vmcs/mapping/sensed_map.hpp"
 
 #include <Eigen/Geometry>
-#include "vmcs/mapping/sensed_map.hpp"
 
 #include <algorithm>
 #include <array>
@@ -308,8 +308,7 @@ void CentralizedController::separate(const swarm::WorldView& w, double dt, std::
     const bool failed = i < w.uvFailed.size() && w.uvFailed[i] != 0;
     steps_[i] = failed ? Vec3::Zero() : Vec3(dt * ops[i].velocity);
     if (failed || steps_[i].isZero(0.0)) {
-      heldFor_[i] = 0.0;
-      sidestep_[i].steps = 0;
+      sidestep_[i].steps = 0;  // not held: heldFor_ restarts below
       continue;
     }
     // A UV held for routes.separation_yield_s gives way: it steps to its right of the UV

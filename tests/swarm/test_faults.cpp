@@ -168,9 +168,8 @@ namespace {
 /// Flies every UV at a constant velocity (per UV), the same whatever it observes.
 struct Straight final : Controller {
   std::vector<Vec3> velocity;
-  void decide(const StepContext& ctx, std::span<Operation> ops) override {
+  void decide(const StepContext& /*ctx*/, std::span<Operation> ops) override {
     for (std::size_t i = 0; i < ops.size(); ++i) ops[i].velocity = i < velocity.size() ? velocity[i] : Vec3::Zero();
-    (void)ctx;
   }
 };
 

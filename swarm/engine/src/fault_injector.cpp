@@ -19,24 +19,19 @@ FaultInjector::FaultInjector(const FaultOptions& o, std::uint64_t seed, int numU
   }
 }
 
-void FaultInjector::crash(std::size_t i, std::vector<UvState>& uvs) {
+void FaultInjector::stop(std::size_t i, std::vector<UvState>& uvs, int& count) {
   if (failed_[i] != 0) return;
   failed_[i] = 1;
-  ++crashedCount_;
-  lostLoad_ += uvs[i].load;
+  ++count;
+  lostLoad_ += uvs[i].load;  // accounted, never silently vanished (the ledger's lost)
   uvs[i].load = 0.0;
   uvs[i].velocity = Vec3::Zero();
 }
 
+void FaultInjector::crash(std::size_t i, std::vector<UvState>& uvs) { stop(i, uvs, crashedCount_); }
+
 void FaultInjector::failDue(double t, std::vector<UvState>& uvs) {
-  auto fail = [&](std::size_t i) {
-    if (failed_[i] != 0) return;
-    failed_[i] = 1;
-    ++failedCount_;
-    lostLoad_ += uvs[i].load;  // accounted, never silently vanished (the ledger's lost)
-    uvs[i].load = 0.0;
-    uvs[i].velocity = Vec3::Zero();
-  };
+  auto fail = [&](std::size_t i) { stop(i, uvs, failedCount_); };
   while (nextScheduled_ < scheduled_.size() && scheduled_[nextScheduled_].first <= t + 1e-9)
     fail(static_cast<std::size_t>(scheduled_[nextScheduled_++].second));
   const double rate = o_.failureRate;

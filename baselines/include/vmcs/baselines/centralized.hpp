@@ -117,7 +117,7 @@ class CentralizedController final : public swarm::Controller {
   [[nodiscard]] long long separationHolds() const { return separationHolds_; }
   [[nodiscard]] long long separationSidesteps() const { return sidesteps_; }
   /// routes_planned, routes_failed and routes_cut_by_clock (with OMPL routes); map_copies and sensor_stop_steps
-  /// (routes.map sensed); separation_holds (routes.separation hold).
+  /// (routes.map sensed); separation_holds and separation_sidesteps (routes.separation hold).
   [[nodiscard]] std::vector<std::pair<std::string, long long>> counters() const override;
 
   [[nodiscard]] CentralTask task(swarm::UvId id) const { return uvs_.at(static_cast<std::size_t>(id)).task; }
@@ -180,17 +180,17 @@ class CentralizedController final : public swarm::Controller {
   /// With routes.map sensed: the UV's own last scan shows an obstacle its body would touch on
   /// this step's move @p v (s: dt): it stops rather than fly into what the station missed.
   [[nodiscard]] bool sensorSaysStop(const swarm::Observation& o, const swarm::Vec3& v, double dt) const;
-  RouteOptions routes_;
-  std::unique_ptr<class PathPlanner> planner_;
-  std::vector<Route> route_;
-  long long routesPlanned_ = 0, routesFailed_ = 0, routesCutByClock_ = 0;
-  long long sensorStops_ = 0;  // steps a UV's own sensor stopped it (routes.map sensed)
   /// routes.separation hold: Rule S over the steps in @p ops, after held UVs' sidesteps.
   void separate(const swarm::WorldView& w, double dt, std::span<swarm::Operation> ops);
   struct Sidestep {
     swarm::Vec3 direction = swarm::Vec3::Zero();  // unit, world frame
     int steps = 0;                                // steps of it left
   };
+  RouteOptions routes_;
+  std::unique_ptr<class PathPlanner> planner_;
+  std::vector<Route> route_;
+  long long routesPlanned_ = 0, routesFailed_ = 0, routesCutByClock_ = 0;
+  long long sensorStops_ = 0;                            // steps a UV's own sensor stopped it (routes.map sensed)
   long long separationHolds_ = 0;                        // UV-steps Rule S held (routes.separation hold)
   long long sidesteps_ = 0;                              // sidesteps begun by held UVs
   std::vector<swarm::Vec3> steps_;                       // Rule S: each UV's step this decision, m

@@ -63,6 +63,8 @@ class FaultInjector {
   [[nodiscard]] long long broadcastsLost() const { return broadcastsLost_; }
 
  private:
+  /// Fails UV @p i (once): it stops, its load is counted lost, @p count counts it.
+  void stop(std::size_t i, std::vector<UvState>& uvs, int& count);
   FaultOptions o_;
   double dt_;
   bool on_;
