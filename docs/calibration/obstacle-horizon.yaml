@@ -8,6 +8,9 @@ seeds: 20
 base: ../scenarios/default.yaml
 scenario:
   mission: {completion: targets_empty}
+  # The study set t_o before D_o had its floor of 4 body radii (docs/model.md, "Obstacle
+  # horizon"): the floor off, the study runs as it ran.
+  vmcs: {obstacle_range_min_radii: 0}
 schemes: [vmcs]
 parameters:
   world.map: [../../maps/forest.bt, ../../maps/urban.bt, ../../maps/boxes.bt]

@@ -80,7 +80,8 @@ stall:
 vmcs:
   collision_range_m: 16.2  # D_c (eq. 3)
   collision_range_per_comm_range: 0  # > 0: D_c = this x network.range_m instead of collision_range_m
-  obstacle_horizon_s: 0.3  # t_o: sensed obstacle points (not UVs) repel within D_o = min(r + t_o x V_max, D_c) (r: body radius) (eq. 3 with D_o); 0 = D_c, the paper's reading (beyond the paper)
+  obstacle_horizon_s: 0.3  # t_o: sensed obstacle points (not UVs) repel within D_o = min(max(r + t_o x V_max, obstacle_range_min_radii x r), D_c) (r: body radius) (eq. 3 with D_o); 0 = D_c, the paper's reading (beyond the paper)
+  obstacle_range_min_radii: 4  # with obstacle_horizon_s > 0, D_o is at least this many body radii, whatever V_max: the push of a wall at the body must beat the home pull of eq. 6 (0 = no floor; beyond the paper)
   mission_range_m: 60.3  # D_m (eq. 5)
   gain_collision: 160  # G_c (eq. 2)
   gain_mission: 1.59  # G_m (eq. 2)

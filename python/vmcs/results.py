@@ -41,7 +41,8 @@ import json
 import os
 import sys
 
-__all__ = ["ResultsError", "TIMING_FIELDS", "is_failed", "run_id", "read_rows"]
+__all__ = ["ResultsError", "TIMING_FIELDS", "is_failed", "run_id", "read_rows", "is_safe_completion", "cell_table",
+           "main"]
 
 #: The fields two executions of one run may differ in (the machine, its load, the clock).
 TIMING_FIELDS = ("wall_time_s", "cpu_time_s", "real_time_factor")
@@ -148,3 +149,64 @@ def read_rows(paths, failed=False, quiet=False):
                   f"(e.g. run {first.get('run')}: {first.get('error', '?')})", file=sys.stderr)
         rows = [r for r in rows if not is_failed(r)]
     return sorted(rows, key=_sort_key)
+
+
+def is_safe_completion(row):
+    """A completed run with no collision of any kind: no UV-obstacle collision, no UV-UV contact."""
+    return bool(row.get("completed")) and row.get("collisions", 0) == 0 and row.get("uv_contacts", 0) == 0
+
+
+def _cell_value(row, key):
+    if key == "scheme":
+        return row.get("scheme", "?")
+    v = row.get("params", {}).get(key, "")
+    return os.path.basename(v) if key == "world.map" else str(v)
+
+
+def cell_table(rows, by):
+    """A Markdown table of @rows (sweep rows, as read_rows() returns them) per cell of the
+    parameters @by (keys of ``params``, or ``scheme``; ``world.map`` shows the file name):
+    runs, completed, safe completions (is_safe_completion), UV-obstacle collision events and
+    the runs with any, UV-UV contacts and the runs with any. Cells in sorted order. Counts
+    only: no statistic (the runs of two cells of one sweep are unpaired, docs/sweeps.md)."""
+    cells = {}
+    for r in rows:
+        cells.setdefault(tuple(_cell_value(r, k) for k in by), []).append(r)
+    head = "| " + " | ".join(by) + " | runs | completed | safe completions | obstacle collisions (runs) | " \
+           "UV-UV contacts (runs) |"
+    lines = [head, "|" + "---|" * (len(by) + 5)]
+    for cell in sorted(cells):
+        rs = cells[cell]
+        col = sum(r.get("collisions", 0) for r in rs)
+        con = sum(r.get("uv_contacts", 0) for r in rs)
+        lines.append("| " + " | ".join(cell) + f" | {len(rs)} | {sum(1 for r in rs if r.get('completed'))} | "
+                     f"{sum(1 for r in rs if is_safe_completion(r))} | "
+                     f"{col} ({sum(1 for r in rs if r.get('collisions', 0) > 0)}) | "
+                     f"{con} ({sum(1 for r in rs if r.get('uv_contacts', 0) > 0)}) |")
+    return "\n".join(lines)
+
+
+def main(argv=None):
+    """``python3 -m vmcs.results FILE... --by KEY...``: the counts of cell_table() per cell."""
+    import argparse
+    ap = argparse.ArgumentParser(prog="python3 -m vmcs.results",
+                                 description="Counts per cell of sweep rows: runs, completed, safe completions, "
+                                             "collisions, UV-UV contacts (a Markdown table).")
+    ap.add_argument("files", nargs="+", help="sweep JSON lines (the shards of one sweep, or several sweeps)")
+    ap.add_argument("--by", nargs="+", default=["scheme"],
+                    help="params keys (or scheme) whose values make a cell (default: scheme)")
+    a = ap.parse_args(argv)
+    try:
+        rows = read_rows(a.files)
+    except ResultsError as e:
+        print(f"python3 -m vmcs.results: {e}", file=sys.stderr)
+        return 2
+    if rows is None:
+        print(f"python3 -m vmcs.results: {', '.join(a.files)}: no such file", file=sys.stderr)
+        return 2
+    print(cell_table(rows, a.by))
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -143,5 +143,32 @@ class WithoutTheExtension(unittest.TestCase):
         self.assertNotIn("vmcs._vmcs", sys.modules)  # a notebook with results only needs none of it
 
 
+class CellTable(_Files):
+    """The counts per cell: a safe completion has no collision of any kind; cells in order."""
+
+    def test_counts_per_cell_and_safe_completions(self):
+        rows = [row(0, params={"world.map": "../maps/a.bt"}, collisions=0, uv_contacts=0),
+                row(1, params={"world.map": "../maps/a.bt"}, collisions=3, uv_contacts=0),  # completed, not safe
+                row(2, params={"world.map": "../maps/a.bt"}, collisions=0, uv_contacts=1),  # a contact: not safe
+                row(3, params={"world.map": "b.bt"}, completed=False, collisions=0, uv_contacts=0)]
+        table = results.cell_table(rows, ["world.map", "scheme"]).splitlines()
+        self.assertEqual(len(table), 4)
+        self.assertEqual(table[2], "| a.bt | vmcs | 3 | 3 | 1 | 3 (1) | 1 (1) |")
+        self.assertEqual(table[3], "| b.bt | vmcs | 1 | 0 | 0 | 0 (0) | 0 (0) |")
+        self.assertFalse(results.is_safe_completion(rows[1]))
+        self.assertTrue(results.is_safe_completion(rows[0]))
+
+    def test_command_line(self):
+        p = self.write("a.jsonl", [row(0, collisions=0), row(1, completed=False)])
+        out = io.StringIO()
+        with contextlib.redirect_stdout(out):
+            self.assertEqual(results.main([p, "--by", "scheme"]), 0)
+        self.assertIn("| vmcs | 2 | 1 | 1 | 0 (0) | 0 (0) |", out.getvalue())
+        err = io.StringIO()
+        with contextlib.redirect_stderr(err):
+            self.assertEqual(results.main([os.path.join(self.dir, "none.jsonl")]), 2)
+        self.assertIn("none.jsonl: no such file", err.getvalue())
+
+
 if __name__ == "__main__":
     unittest.main(argv=sys.argv[:1], verbosity=1)

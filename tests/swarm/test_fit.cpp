@@ -185,6 +185,35 @@ TEST(Fit, TheRealIndoorMapRunsWithoutCollisions) {
   }
 }
 
+// Flown slower than the fit's V_max, the real map's UVs used to collide more, not less: D_o =
+// r + t_o V_max shrank with the speed until a UV heading home (eq. 6 at its cap) pushed
+// through a wall (docs/model.md, "Obstacle horizon"). The floor of 4 body radii keeps the
+// wall's push; without it (0) these seeds collide.
+TEST(Fit, UvsSlowerThanTheFitKeepTheirObstacleRange) {
+  if (!fs::exists(kRealMap)) GTEST_SKIP() << "real map not found at " << kRealMap;
+  long long without = 0;
+  for (const std::uint64_t seed : {1, 2, 3, 5}) {
+    for (const double floor : {0.0, 4.0}) {
+      Scenario s;
+      s.world.map = kRealMap;
+      s.seed = seed;
+      s.uvs.maxSpeed = 1.5;  // the fit chooses 4 m/s
+      s.time.timeout = 20.0;
+      s.options<VmcsOptions>().obstacleRangeMinRadii = floor;
+      Mission m(s);
+      const VmcsOptions o = vmcsOptionsFor(m.scenario());
+      const double r = m.scenario().uvs.bodyRadius;
+      EXPECT_DOUBLE_EQ(o.potentials.obstacleRange, floor > 0.0 ? 4.0 * r : r + 0.3 * 1.5);
+      const auto collisions = m.run().collisions;
+      if (floor > 0.0)
+        EXPECT_EQ(collisions, 0) << "seed " << seed;
+      else
+        without += collisions;
+    }
+  }
+  EXPECT_GT(without, 0);  // the floor is what keeps them off the walls
+}
+
 // One scan converted with its sensor origin is free only along its rays: refused in one line
 // before the run (it used to fail mid-run placing a target).
 TEST(Fit, FreeSpaceOnlyAlongRaysIsRefusedBeforeTheRun) {

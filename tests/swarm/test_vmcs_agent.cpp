@@ -4,6 +4,7 @@
 // eq. 1 of that sum.
 #include "vmcs/swarm/operation.hpp"
 #include "vmcs/swarm/potentials.hpp"
+#include "vmcs/swarm/scenario.hpp"
 #include "vmcs/swarm/vmcs_controller.hpp"
 
 #include <gtest/gtest.h>
@@ -126,4 +127,21 @@ TEST(VmcsAgent, PotentialsAreBitIdenticalToThePureFunctions) {
   EXPECT_GT(withEvent, 20);
   EXPECT_GT(full, 20);
   EXPECT_GT(idleReturn, 20);
+}
+
+// D_o (vmcsOptionsFor): the body radius plus t_o at V_max, never below
+// vmcs.obstacle_range_min_radii body radii; t_o = 0 leaves it to D_c (obstacleRange()).
+TEST(VmcsOptions, TheObstacleRangeFollowsTheSpeedDownToItsFloor) {
+  Scenario s;
+  s.uvs.bodyRadius = 0.5;
+  s.uvs.maxSpeed = 20.0;
+  EXPECT_DOUBLE_EQ(vmcsOptionsFor(s).potentials.obstacleRange, 0.5 + 0.3 * 20.0);  // 6.5 m: the horizon
+  s.uvs.maxSpeed = 2.0;
+  EXPECT_DOUBLE_EQ(vmcsOptionsFor(s).potentials.obstacleRange, 4.0 * 0.5);  // 1.1 m by the horizon: the floor
+  s.options<VmcsOptions>().obstacleRangeMinRadii = 0.0;
+  EXPECT_DOUBLE_EQ(vmcsOptionsFor(s).potentials.obstacleRange, 0.5 + 0.3 * 2.0);
+  s.options<VmcsOptions>().obstacleRangeMinRadii = 4.0;
+  s.options<VmcsOptions>().obstacleHorizon = 0.0;  // the paper's reading: D_c
+  EXPECT_EQ(vmcsOptionsFor(s).potentials.obstacleRange, 0.0);
+  EXPECT_EQ(obstacleRange(vmcsOptionsFor(s).potentials), s.options<VmcsOptions>().potentials.collisionRange);
 }

@@ -4,6 +4,7 @@
 
 #include "vmcs/swarm/limits.hpp"
 
+#include <algorithm>
 #include <sstream>
 #include <stdexcept>
 
@@ -46,8 +47,12 @@ void VmcsOptions::describe(SettingList& l) {
       .real("collision_range_per_comm_range", collisionRangeFraction, "", SettingRange::closed(0.0, 1.0),
             "> 0: D_c = this x network.range_m instead of collision_range_m")
       .real("obstacle_horizon_s", obstacleHorizon, "s", SettingRange::closed(0.0, 1e6),
-            "t_o: sensed obstacle points (not UVs) repel within D_o = min(r + t_o x V_max, D_c) (r: body radius) "
+            "t_o: sensed obstacle points (not UVs) repel within D_o = min(max(r + t_o x V_max, "
+            "obstacle_range_min_radii x r), D_c) (r: body radius) "
             "(eq. 3 with D_o); 0 = D_c, the paper's reading (beyond the paper)")
+      .real("obstacle_range_min_radii", obstacleRangeMinRadii, "", SettingRange::closed(0.0, 1e6),
+            "with obstacle_horizon_s > 0, D_o is at least this many body radii, whatever V_max: the push of a "
+            "wall at the body must beat the home pull of eq. 6 (0 = no floor; beyond the paper)")
       .real("mission_range_m", p.missionRange, "m", SettingRange::upTo(limits::kMaxLength), "D_m (eq. 5)")
       .real("gain_collision", p.gainCollision, "", SettingRange::closed(0.0, limits::kMaxGain), "G_c (eq. 2)")
       .real("gain_mission", p.gainMission, "", SettingRange::closed(0.0, limits::kMaxGain), "G_m (eq. 2)")
@@ -133,8 +138,11 @@ VmcsOptions vmcsOptionsFor(const Scenario& s) {
   if (o.collisionRangeFraction > 0.0) o.potentials.collisionRange = o.collisionRangeFraction * s.network.commRange;
   o.potentials.capacity = s.uvs.capacity;
   o.move.maxSpeed = s.uvs.maxSpeed;
-  // D_o from the body surface: the body radius plus t_o at V_max (0: D_c, obstacleRange()).
-  if (o.obstacleHorizon > 0.0) o.potentials.obstacleRange = s.uvs.bodyRadius + o.obstacleHorizon * s.uvs.maxSpeed;
+  // D_o from the body surface: the body radius plus t_o at V_max, at least obstacle_range_min_radii
+  // body radii (t_o = 0: D_c, obstacleRange()).
+  if (o.obstacleHorizon > 0.0)
+    o.potentials.obstacleRange =
+        std::max(s.uvs.bodyRadius + o.obstacleHorizon * s.uvs.maxSpeed, o.obstacleRangeMinRadii * s.uvs.bodyRadius);
   o.stall = s.stall;
   o.bodyRadius = s.uvs.bodyRadius;
   if (o.geodesicCell == 0.0) o.geodesicCell = o.geodesicCellRadii * o.bodyRadius;

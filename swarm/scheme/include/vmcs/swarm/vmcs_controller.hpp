@@ -37,10 +37,15 @@ struct VmcsOptions {
   /// D_c = fraction * D_n, so the swarm's spacing scales with the radio range
   /// (docs/calibration.md: the paper's explanation of Fig. 10a needs it).
   double collisionRangeFraction = 0.0;
-  /// t_o, s: sensed obstacle points repel within D_o = min(r + t_o x V_max, D_c) (r: body radius) (vmcsOptionsFor()
-  /// sets potentials.obstacleRange); 0: within D_c, the paper's reading. Beyond the paper;
-  /// 0.3 s calibrated on the cluttered worlds (docs/calibration/notes.md, "Obstacle horizon").
+  /// t_o, s: sensed obstacle points repel within D_o = min(max(r + t_o x V_max, obstacleRangeMinRadii x r), D_c)
+  /// (r: body radius; vmcsOptionsFor() sets potentials.obstacleRange); 0: within D_c, the paper's reading. Beyond the
+  /// paper; 0.3 s calibrated on the cluttered worlds (docs/calibration/notes.md, "Obstacle horizon").
   double obstacleHorizon = 0.3;
+  /// Floor of D_o in body radii (dimensionless; 0 = none): with t_o > 0, D_o = min(max(r + t_o x V_max,
+  /// this x r), D_c). A wall touching the body pushes with G_c x (hits) x log(D_o / r), which the
+  /// speed must not shrink below the strongest pull, the home pull G_m (e^cap - 1) of eq. 6
+  /// (docs/model.md, "Obstacle horizon"). 4: the ratio of maps/real-indoor.yaml (0.8 m for 0.2 m).
+  double obstacleRangeMinRadii = 4.0;
   /// A UV that knows of no target with remaining load (M_i empty) and carries load
   /// treats itself as full in eq. 6 and heads home, so carried load is delivered
   /// (docs/model.md, "Idle return"). Off = the paper's eq. 6 alone.
