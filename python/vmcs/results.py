@@ -159,7 +159,10 @@ def is_safe_completion(row):
 def _cell_value(row, key):
     if key == "scheme":
         return row.get("scheme", "?")
-    v = row.get("params", {}).get(key, "")
+    params = row.get("params", {})
+    if key not in params:
+        return "(base)"  # the experiment does not vary it: the base scenario's value
+    v = params[key]
     return os.path.basename(v) if key == "world.map" else str(v)
 
 

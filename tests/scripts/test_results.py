@@ -155,6 +155,8 @@ class CellTable(_Files):
         self.assertEqual(len(table), 4)
         self.assertEqual(table[2], "| a.bt | vmcs | 3 | 3 | 1 | 3 (1) | 1 (1) |")
         self.assertEqual(table[3], "| b.bt | vmcs | 1 | 0 | 0 | 0 (0) | 0 (0) |")
+        self.assertEqual(results.cell_table([row(0)], ["world.map"]).splitlines()[2],
+                         "| (base) | 1 | 1 | 1 | 0 (0) | 0 (0) |")  # not varied: the base scenario's
         self.assertFalse(results.is_safe_completion(rows[1]))
         self.assertTrue(results.is_safe_completion(rows[0]))
 
