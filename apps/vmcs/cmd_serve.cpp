@@ -13,6 +13,7 @@
 #include <filesystem>
 #include <fstream>
 #include <iostream>
+#include <stdexcept>
 #include <thread>
 
 namespace vmcs::app {
@@ -23,10 +24,14 @@ Command addServeCommand(CLI::App& app) {
   auto portFile = std::make_shared<std::string>();
   auto preload = std::make_shared<std::vector<std::string>>();
   auto mapDir = std::make_shared<std::string>();
-  auto dataDir = std::make_shared<std::string>();
-  app.add_option("--map-dir", *mapDir, "Folder maps are loaded from by name (nothing outside it is read)")->required();
-  app.add_option("--data-dir", *dataDir, "Folder for the missions database (missions.sqlite); created if absent")
-      ->required();
+  auto dataDir = std::make_shared<std::string>("vmcs-serve");
+  app.add_option("--map-dir", *mapDir,
+                 "Folder maps are loaded from by name (nothing outside it is read); default: the shipped maps "
+                 "(forest, urban, boxes: share/vmcs/maps, or $VMCS_DATA_DIR/maps)");
+  app.add_option("--data-dir", *dataDir,
+                 "Folder for the missions database (missions.sqlite); created if absent (relative: to the working "
+                 "folder)")
+      ->capture_default_str();
   app.add_option("--host", o->host, "Address to bind (not loopback: needs --token-file)")->capture_default_str();
   app.add_option("--port", o->port, "TCP port (0: any free port, see --port-file)")->capture_default_str();
   app.add_option("--port-file", *portFile, "Write the bound port to this file once listening");
@@ -74,7 +79,11 @@ Command addServeCommand(CLI::App& app) {
   return [=]() -> int {
     return reportErrors("serve", [&]() -> int {
       service::ServerOptions opt = *o;
-      opt.mapDir = *mapDir;
+      // No --map-dir: the shipped maps, as `vmcs run forest` finds them.
+      opt.mapDir = mapDir->empty() ? vmcs::app::dataDir() / "maps" : std::filesystem::path(*mapDir);
+      if (mapDir->empty() && !std::filesystem::is_directory(opt.mapDir))
+        throw std::invalid_argument("--map-dir: not given, and the shipped maps are not at " + opt.mapDir.string() +
+                                    " (build the project, set VMCS_DATA_DIR, or give --map-dir FOLDER)");
       opt.dataDir = *dataDir;
       if (!tokenFile->empty()) opt.token = readTokenFile(*tokenFile);
       if (!std::filesystem::exists(opt.dataDir)) std::filesystem::create_directories(opt.dataDir);
@@ -96,7 +105,8 @@ Command addServeCommand(CLI::App& app) {
         mapping::writeWholeFile<mapping::InputError>(*portFile, std::to_string(server.port()) + "\n");
       }
       std::cerr << "vmcs serve: listening on http://" << opt.host << ":" << server.port() << " (maps from "
-                << opt.mapDir.string() << ", missions in " << opt.dataDir.string() << ")" << std::endl;
+                << opt.mapDir.string() << ", missions in " << std::filesystem::absolute(opt.dataDir).string() << ")"
+                << std::endl;
       while (stopRequested() == 0) std::this_thread::sleep_for(std::chrono::milliseconds(100));
       std::cerr << "vmcs serve: stopping (requests in flight finish, running missions are interrupted)" << std::endl;
       server.stop();

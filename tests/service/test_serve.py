@@ -127,5 +127,36 @@ with tempfile.TemporaryDirectory(prefix="vmcs-serve-") as tmp:
     server.send_signal(signal.SIGINT)
     check(server.wait(timeout=60) == 0, "SIGINT: exit 0")
 
+    # No flags but a port: the shipped maps, missions in vmcs-serve/ of the working folder (printed).
+    home = os.path.join(tmp, "home")
+    os.makedirs(home)
+    if os.path.exists(port_file):
+        os.remove(port_file)
+    r = subprocess.run([vmcs, "serve", "--port", "0"], cwd=home, capture_output=True, text=True, timeout=30,
+                       env={**os.environ, "VMCS_DATA_DIR": os.path.join(tmp, "no-share")})
+    check(r.returncode == 2 and "--map-dir" in r.stderr and "no-share" in r.stderr,
+          f"no --map-dir and no shipped maps: exit 2 naming where it looked ({r.returncode}: {r.stderr.strip()})")
+    plain = subprocess.Popen([vmcs, "serve", "--port", "0", "--port-file", port_file], cwd=home,
+                             stderr=subprocess.PIPE, text=True)
+    started.append(plain)
+    for _ in range(300):
+        if os.path.exists(port_file) or plain.poll() is not None:
+            break
+        time.sleep(0.05)
+    check(os.path.exists(port_file), "no --map-dir, no --data-dir: vmcs serve starts")
+    if os.path.exists(port_file):
+        with open(port_file, encoding="utf-8") as f:
+            plain_client = vmcs_client.Client(f"http://127.0.0.1:{int(f.read())}")
+        plain_client.load_map("forest")
+        answer = plain_client.plan("forest", (5, 5, 2), (90, 90, 5))
+        check(answer.get("solved") is True, f"... and answers a plan on the shipped forest ({answer.get('status')})")
+        check(os.path.isfile(os.path.join(home, "vmcs-serve", "missions.sqlite")),
+              "... with its missions database in vmcs-serve/ of the working folder")
+        plain.send_signal(signal.SIGTERM)
+        plain.wait(timeout=60)
+        err = plain.stderr.read()
+        check(os.path.join(home, "vmcs-serve") in err and os.path.join("maps") in err,
+              f"... and says where its maps and missions are ({err.splitlines()[0] if err else ''})")
+
 print("FAILED: " + "; ".join(failures) if failures else "all passed")
 sys.exit(1 if failures else 0)
