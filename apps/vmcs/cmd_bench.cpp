@@ -66,6 +66,51 @@ swarm::Scenario benchScenario(int n, std::uint64_t seed, double simTime) {
   return s;
 }
 
+/// The report of `vmcs bench --service` (service::runLoadBenchmark) as a table, one row per
+/// phase that ran; --json writes the whole report.
+void printServiceTable(std::ostream& os, const nlohmann::json& r) {
+  auto ms = [](const nlohmann::json& v) {
+    std::ostringstream o;
+    o << std::fixed << std::setprecision(1) << v.get<double>();
+    return o.str();
+  };
+  os << "vmcs bench --service: " << r.value("map", std::string()) << ", "
+     << (r.value("in_process_server", false) ? "a server in this process"
+                                             : "the server at " + r.value("host", std::string()))
+     << ", " << r.value("cores", 0U) << " cores\n";
+  if (r.contains("plan")) {
+    const auto& p = r["plan"];
+    os << "  plan   " << p["clients"].get<int>() << " clients x " << p["planner"].get<std::string>() << ": "
+       << p["requests"].get<long long>() << " requests, " << ms(p["throughput_per_s"]) << " per s; latency p50 "
+       << ms(p["latency_p50_ms"]) << " ms, p90 " << ms(p["latency_p90_ms"]) << " ms, p99 " << ms(p["latency_p99_ms"])
+       << " ms, max " << ms(p["latency_max_ms"]) << " ms; errors " << p["errors"].get<long long>() << ", unsolved "
+       << p["unsolved"].get<long long>() << "\n";
+  }
+  if (r.contains("batch")) {
+    const auto& b = r["batch"];
+    os << "  batch  " << b["roadmaps"].get<int>() << " PRM roadmaps x " << b["queries_per_roadmap"].get<int>()
+       << " queries: planning median first " << ms(b["first_planning_median_ms"]) << " ms, later "
+       << ms(b["later_planning_median_ms"]) << " ms (p90 " << ms(b["later_planning_p90_ms"]) << "), cold "
+       << ms(b["cold_planning_median_ms"]) << " ms\n";
+  }
+  if (r.contains("soak")) {
+    const auto& k = r["soak"];
+    const double mb = 1.0 / (1024.0 * 1024.0);
+    auto rss = [&](const char* key) {
+      std::ostringstream o;
+      o << std::fixed << std::setprecision(0) << mb * k[key].get<double>();
+      return o.str();
+    };
+    os << "  soak   " << ms(k["duration_s"]) << " s, " << k["requests"].get<long long>() << " requests from "
+       << k["clients"].get<int>() << " clients: unexpected statuses " << k["unexpected_status"].get<long long>()
+       << " (5xx " << k["unexpected_5xx"].get<long long>() << "), transport errors "
+       << k["transport_errors"].get<long long>() << ", missions " << k["missions_accepted"].get<long long>()
+       << (k["missions_accounted_for"].get<bool>() ? " all accounted for" : " NOT all accounted for") << "; RSS before "
+       << rss("rss_before_bytes") << " MB, peak " << rss("rss_peak_bytes") << " MB, after " << rss("rss_after_bytes")
+       << " MB\n";
+  }
+}
+
 }  // namespace
 
 /// Sensing benchmark: rays/s of the grid DDA and of OctoMap's castRay on the same rays,
@@ -404,7 +449,7 @@ Command addBenchCommand(CLI::App& app) {
         if (!tokenFile->empty()) o.token = readTokenFile(*tokenFile);
         o.progress = [](const std::string& line) { std::cerr << "vmcs bench --service: " << line << std::endl; };
         const nlohmann::json out = service::runLoadBenchmark(o);
-        std::cout << out.dump(2) << "\n";
+        printServiceTable(std::cout, out);
         if (!json->empty()) mapping::writeWholeFile<mapping::InputError>(*json, out.dump(2) + "\n");
         return 0;
       });

@@ -22,7 +22,10 @@ int main(int argc, char** argv) {
   add("run", "Run one mission and write summary.json and CSV time series", addRunCommand);
   add("scenario", "Print a scenario (the default, or a file with overrides) as YAML", addScenarioCommand);
   add("bench", "Benchmarks: real-time factor of growing swarms (default), --sensing, --planning", addBenchCommand);
-  add("map", "OctoMap worlds: 'map info FILE', 'map generate KIND -o FILE.bt'", addMapCommand);
+  add("map",
+      "OctoMap worlds: 'map info FILE', 'map query FILE X,Y,Z', 'map generate KIND -o FILE.bt', 'map convert CLOUD -o "
+      "FILE.bt'",
+      addMapCommand);
   add("plan", "One OMPL path query through a map (exit 0 solved, 1 not solved, 2 bad input)", addPlanCommand);
   add("sweep", "Many missions over a parameter grid: parallel, resumable, shardable, JSON lines", addSweepCommand);
   add("db", "Write sweep results (JSON lines, e.g. merged shards) as an OMPL-layout SQLite database", addDbCommand);

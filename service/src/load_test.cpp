@@ -191,6 +191,12 @@ std::vector<double> prmBatch(const LoadOptions& o, httplib::Client& cli, const s
   return t;
 }
 
+/// @p seconds in milliseconds.
+std::vector<double> millis(std::vector<double> seconds) {
+  for (double& t : seconds) t *= 1e3;
+  return seconds;
+}
+
 /// PRM batches on --batch-roadmaps new roadmaps (each its own seed and queries): the first
 /// query of each grows its roadmap from nothing, the later ones reuse it. The same queries
 /// each on a fresh PRM (keep_roadmap false) are the cold reference.
@@ -218,7 +224,7 @@ json batchPhase(const LoadOptions& o, int port, const std::string& map, const st
               {"roadmaps", o.batchRoadmaps},
               {"queries_per_roadmap", o.batchQueries},
               {"first_planning_median_ms", 1e3 * first},
-              {"first_planning_ms", firsts},
+              {"first_planning_ms", millis(firsts)},
               {"later_planning_median_ms", 1e3 * warm},
               {"later_planning_p90_ms", 1e3 * quantile(later, 0.9)},
               {"cold_planning_median_ms", 1e3 * coldMed},

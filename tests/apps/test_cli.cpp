@@ -378,6 +378,23 @@ TEST(Cli, BenchRejectsAZeroRepeat) {
   EXPECT_NE(r.out.find("--repeat"), std::string::npos) << r.out;
 }
 
+// bench --service prints a table, one row per phase (as the other benches), and --json the whole
+// report, every time in it in ms (first_planning_ms was in seconds beside its median in ms).
+TEST(Cli, BenchServicePrintsATableAndItsJsonIsInMilliseconds) {
+  const fs::path d = scratch("bench_service");
+  const Result r = run("bench --service --map boxes --clients 1 --requests 3 --batch 2 --batch-roadmaps 1 --json " +
+                       (d / "s.json").string());
+  ASSERT_EQ(r.status, 0) << r.out;
+  EXPECT_NE(r.out.find("plan   1 clients x RRTConnect: 3 requests"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("batch  1 PRM roadmaps x 2 queries"), std::string::npos) << r.out;
+  EXPECT_EQ(r.out.find("soak"), std::string::npos) << r.out;  // no --soak, no soak row
+  std::ifstream f(d / "s.json");
+  const auto j = nlohmann::json::parse(f);
+  ASSERT_EQ(j["batch"]["first_planning_ms"].size(), 1u);
+  EXPECT_DOUBLE_EQ(j["batch"]["first_planning_ms"][0].get<double>(),
+                   j["batch"]["first_planning_median_ms"].get<double>());
+}
+
 TEST(Cli, BenchReportsRealTimeFactor) {
   const fs::path d = scratch("bench");
   const Result r = run("bench --uvs 5,10 --sim-time 0.2 --repeat 3 --json " + (d / "b.json").string());
