@@ -286,6 +286,12 @@ int benchPlanning(const PlanningBench& pb, std::uint64_t seed, nlohmann::json& o
                                     : std::to_string(fileQueries.size()) + " queries from " + pb.queryFile)
             << " x " << pb.runs << " run(s), limit " << pb.budget << " s, body " << pb.radius << " m, simplification "
             << (pb.noSimplify ? "off" : "on") << "\n";
+  // Before the work: how much there is, and an upper bound of its time (a run ends at the limit).
+  const std::size_t perMap = fileQueries.empty() ? static_cast<std::size_t>(pb.queries) : fileQueries.size();
+  const std::size_t total = pb.maps.size() * pb.planners.size() * perMap * static_cast<std::size_t>(pb.runs);
+  std::cerr << "vmcs bench --planning: " << total << " runs (" << pb.maps.size() << " map(s) x " << pb.planners.size()
+            << " planner(s) x " << perMap << " queries x " << pb.runs << "), at most about "
+            << mapping::formatNumber(std::ceil(static_cast<double>(total) * pb.budget)) << " s" << std::endl;
   std::cout << std::left << std::setw(18) << "map" << std::setw(17) << "planner" << std::right << std::setw(10)
             << "solved" << std::setw(14) << "median ms" << std::setw(16) << "median len m" << std::setw(16)
             << "clearance m"
@@ -322,7 +328,8 @@ int benchPlanning(const PlanningBench& pb, std::uint64_t seed, nlohmann::json& o
     o.logPath =
         pb.logDir.empty() ? std::string() : (std::filesystem::path(pb.logDir) / (problem.name + ".log")).string();
     const baselines::BenchmarkExperiment e = baselines::runPlannerBenchmark(problem, o);
-    for (const auto& p : e.planners) {
+    for (std::size_t k = 0; k < e.planners.size(); ++k) {
+      const baselines::BenchmarkPlannerData& p = e.planners[k];
       std::vector<double> times, lengths, clearances;
       int solved = 0;
       for (const auto& r : p.runs) {
@@ -339,8 +346,8 @@ int benchPlanning(const PlanningBench& pb, std::uint64_t seed, nlohmann::json& o
           clearances.push_back(std::isnan(sc) ? num("solution clearance REAL") : sc);
         }
       }
-      std::string name = p.name;
-      if (name.rfind("geometric_", 0) == 0) name = name.substr(10);
+      // The name --planners takes (OMPL records its own, e.g. geometric_kBITstar, in the database).
+      const std::string& name = k < o.planners.size() ? o.planners[k] : p.name;
       std::cout << std::left << std::setw(18) << problem.name << std::setw(17) << name << std::right << std::setw(6)
                 << solved << "/" << std::setw(3) << p.runs.size() << std::fixed << std::setprecision(1) << std::setw(14)
                 << medianOf(times) * 1e3 << std::setw(16) << medianOf(lengths) << std::setprecision(2) << std::setw(16)

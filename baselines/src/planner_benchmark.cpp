@@ -151,11 +151,15 @@ BenchmarkExperiment runPlannerBenchmark(const BenchmarkProblem& problem, const P
   }
   // Run r of every planner answers query r / runsPerQuery: the same queries, in the same
   // order, for each planner. The pre-run event comes after OMPL's clear() of the planner.
-  std::size_t run = 0, query = 0;
+  std::size_t run = 0, query = 0, planner = 0;
   const std::size_t perPlanner = problem.queries.size() * static_cast<std::size_t>(o.runsPerQuery);
-  b.setPlannerSwitchEvent([&](const ob::PlannerPtr& p) {
+  b.setPlannerSwitchEvent([&](const ob::PlannerPtr& /*p*/) {
     run = 0;
-    if (o.progress) o.progress(problem.name + ": " + p->getName() + " (" + std::to_string(perPlanner) + " runs)");
+    // The name the user gave (--planners BITstar), not OMPL's (kBITstar): planners run in their order.
+    if (o.progress)
+      o.progress(problem.name + ": " + o.planners[planner] + " (" + std::to_string(perPlanner) + " runs, planner " +
+                 std::to_string(planner + 1) + " of " + std::to_string(o.planners.size()) + ")");
+    ++planner;
   });
   // The query is chosen (and counted) before the run: OMPL skips the post-run event of a
   // run whose results it could not read, and the numbering must not drift after one.

@@ -378,6 +378,17 @@ TEST(Cli, BenchRejectsAZeroRepeat) {
   EXPECT_NE(r.out.find("--repeat"), std::string::npos) << r.out;
 }
 
+// bench --planning names planners as --planners takes them (OMPL calls BITstar kBITstar) and says
+// before it starts how many runs there are and how long they may take.
+TEST(Cli, BenchPlanningNamesPlannersAsItsFlagAndEstimatesTheWork) {
+  const Result r = run("bench --planning --maps boxes --queries 1 --planners BITstar --budget 0.05");
+  ASSERT_EQ(r.status, 0) << r.out;
+  EXPECT_EQ(r.out.find("kBITstar"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("boxes: BITstar (1 runs, planner 1 of 1)"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("1 runs (1 map(s) x 1 planner(s) x 1 queries x 1), at most about 1 s"), std::string::npos)
+      << r.out;
+}
+
 // bench --service prints a table, one row per phase (as the other benches), and --json the whole
 // report, every time in it in ms (first_planning_ms was in seconds beside its median in ms).
 TEST(Cli, BenchServicePrintsATableAndItsJsonIsInMilliseconds) {
