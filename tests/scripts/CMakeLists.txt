@@ -34,6 +34,15 @@ if(TARGET vmcs)
     ENVIRONMENT "PYTHONPATH=${PROJECT_SOURCE_DIR}/scripts;PYTHONDONTWRITEBYTECODE=1")
 endif()
 
+# The documented examples (scripts/check_docs.py, issue 39): docs/service.md's curl lines against a
+# live `vmcs serve`, each getting a status the page allows.
+if(TARGET vmcs)
+  add_test(NAME docs.examples
+    COMMAND ${VMCS_SCRIPTS_PYTHON} ${PROJECT_SOURCE_DIR}/scripts/check_docs.py --vmcs $<TARGET_FILE:vmcs>
+            --root ${PROJECT_SOURCE_DIR})
+  set_tests_properties(docs.examples PROPERTIES TIMEOUT 300 LABELS process)
+endif()
+
 # The map corpus (vmcs.corpus: clouds converted with `vmcs map convert`) fitted and run from
 # the map alone, every VMCS scheme (docs/worlds.md, "The map corpus"). `slow`: in the suite, not
 # in the sanitizer job (about 30 s here, minutes under ASan).
