@@ -3,7 +3,16 @@
 
 Usage: scripts/check_docs.py --vmcs build/bin/vmcs [--root .]
 
-Checked today: every `curl` line of docs/service.md's ```sh blocks, against a live `vmcs serve`
+Checked today:
+
+* **Outputs the docs show.** A fenced block right after an HTML comment
+  `<!-- check-output: COMMAND -->` in README.md or docs/*.md is what COMMAND prints (stdout and
+  stderr, in order), line for line. COMMAND runs in a scratch folder holding links to the
+  tree's maps/, python/, scripts/ and docs/; a leading `vmcs` is the binary given, `python3`
+  is /usr/bin/python3 with the build's Python package (BUILD/python) on PYTHONPATH. What a
+  `<!-- volatile: REGEX -->` comment just before the block matches (wall times, rates) is
+  masked on both sides.
+* **The service's examples.** Every `curl` line of docs/service.md's ```sh blocks, against a live `vmcs serve`
 (loopback, an ephemeral port, the source tree's maps/, a scratch data folder). Each request must
 get a status the docs allow: the statuses a line's comment names (`# 202 or 409`: any 3-digit
 number in the comment), else any 2xx. A pipeline (`| grep ...`) must also succeed as a whole.
@@ -86,6 +95,79 @@ def runnable(command, port, pipeline):
     command = command.replace('-H "$T" ', "")
     head, _, rest = command.partition("curl ")
     return head + ("curl -f " if pipeline else "curl -w '\\n%{http_code}\\n' ") + rest
+
+
+OUTPUT_MARK = re.compile(r"^<!-- check-output: (.+?) -->\s*$")
+VOLATILE_MARK = re.compile(r"^<!-- volatile: (.+?) -->\s*$")
+
+
+def output_examples(text):
+    """(line number, command, volatile regexes, expected lines) of each check-output block of @text."""
+    lines = text.splitlines()
+    out = []
+    for i, line in enumerate(lines):
+        m = OUTPUT_MARK.match(line)
+        if not m:
+            continue
+        volatile, k = [], i + 1
+        while k < len(lines) and (VOLATILE_MARK.match(lines[k]) or not lines[k].strip()):
+            if VOLATILE_MARK.match(lines[k]):
+                volatile.append(VOLATILE_MARK.match(lines[k]).group(1))
+            k += 1
+        if k >= len(lines) or not lines[k].startswith("```"):
+            out.append((i + 1, m.group(1), volatile, None))  # no block follows: reported as a mismatch
+            continue
+        end = k + 1
+        while end < len(lines) and not lines[end].startswith("```"):
+            end += 1
+        out.append((i + 1, m.group(1), volatile, lines[k + 1:end]))
+    return out
+
+
+def mask(lines, volatile):
+    """@lines with what any of @volatile (regexes) matches replaced by '...'."""
+    for v in volatile:
+        lines = [re.sub(v, "...", line) for line in lines]
+    return lines
+
+
+def check_outputs(vmcs, root, say):
+    """The check-output blocks of README.md and docs/*.md. Returns the mismatches."""
+    files = [os.path.join(root, "README.md")] + sorted(
+        os.path.join(root, "docs", f) for f in os.listdir(os.path.join(root, "docs")) if f.endswith(".md"))
+    build_python = os.path.join(os.path.dirname(os.path.dirname(vmcs)), "python")
+    env = {**os.environ, "PYTHONPATH": build_python, "PYTHONDONTWRITEBYTECODE": "1"}
+    failures = []
+    for path in files:
+        with open(path, encoding="utf-8") as f:
+            examples = output_examples(f.read())
+        rel = os.path.relpath(path, root)
+        for n, command, volatile, expected in examples:
+            where = f"{rel}:{n}"
+            if expected is None:
+                failures.append(f"{where}: check-output with no fenced block after it")
+                continue
+            with tempfile.TemporaryDirectory(prefix="vmcs-check-docs-") as tmp:
+                for d in ("maps", "python", "scripts", "docs"):
+                    os.symlink(os.path.join(root, d), os.path.join(tmp, d))
+                run = re.sub(r"^vmcs ", shlex_quote(vmcs) + " ", command)
+                run = re.sub(r"^python3 ", "/usr/bin/python3 ", run)
+                r = subprocess.run(["bash", "-c", run + " 2>&1"], cwd=tmp, env=env, capture_output=True, text=True,
+                                   timeout=600)
+            got = mask(r.stdout.rstrip("\n").splitlines(), volatile)
+            want = mask(expected, volatile)
+            good = r.returncode == 0 and got == want
+            say(("ok   " if good else "FAIL ") + f"{where}: {command[:90]}")
+            if not good:
+                diff = [f"  docs: {w!r}\n  now:  {g!r}" for w, g in zip(want, got) if w != g]
+                if len(want) != len(got):
+                    diff.append(f"  {len(want)} lines in the docs, {len(got)} printed")
+                failures.append(f"{where}: {command} (exit {r.returncode}) prints otherwise:\n" + "\n".join(diff[:6]))
+    return failures
+
+
+def shlex_quote(s):
+    return "'" + s.replace("'", "'\\''") + "'"
 
 
 def check_service(vmcs, root, say):
@@ -180,7 +262,8 @@ def main(argv=None):
         print("check_docs.py: curl not found; the docs' examples use it (scripts/deps-debian.txt installs it)",
               file=sys.stderr)
         return 2
-    failures = check_service(os.path.abspath(a.vmcs), os.path.abspath(a.root), print)
+    failures = check_outputs(os.path.abspath(a.vmcs), os.path.abspath(a.root), print)
+    failures += check_service(os.path.abspath(a.vmcs), os.path.abspath(a.root), print)
     for f in failures:
         print("FAIL " + f, file=sys.stderr)
     print(f"check_docs: {len(failures)} mismatch(es)")
