@@ -5,11 +5,12 @@ Usage: scripts/check_docs.py --vmcs build/bin/vmcs [--root .]
 
 Checked today:
 
-* **Outputs the docs show.** A fenced block right after an HTML comment
+* **Outputs the docs show.** A fenced block (or a Markdown table) right after an HTML comment
   `<!-- check-output: COMMAND -->` in README.md or docs/*.md is what COMMAND prints (stdout and
   stderr, in order), line for line. COMMAND runs in a scratch folder holding links to the
-  tree's maps/, python/, scripts/ and docs/; a leading `vmcs` is the binary given, `python3`
-  is /usr/bin/python3 with the build's Python package (BUILD/python) on PYTHONPATH. What a
+  tree's maps/, python/, scripts/ and docs/; a leading `vmcs` is the binary given (so is
+  `$VMCS`), `python3` is /usr/bin/python3 with the build's Python package (BUILD/python) on
+  PYTHONPATH. What a
   `<!-- volatile: REGEX -->` comment just before the block matches (wall times, rates) is
   masked on both sides.
 * **The service's examples.** Every `curl` line of docs/service.md's ```sh blocks, against a live `vmcs serve`
@@ -114,6 +115,12 @@ def output_examples(text):
             if VOLATILE_MARK.match(lines[k]):
                 volatile.append(VOLATILE_MARK.match(lines[k]).group(1))
             k += 1
+        if k < len(lines) and lines[k].startswith("|"):  # a Markdown table: its rows
+            end = k
+            while end < len(lines) and lines[end].startswith("|"):
+                end += 1
+            out.append((i + 1, m.group(1), volatile, lines[k:end]))
+            continue
         if k >= len(lines) or not lines[k].startswith("```"):
             out.append((i + 1, m.group(1), volatile, None))  # no block follows: reported as a mismatch
             continue
@@ -136,7 +143,7 @@ def check_outputs(vmcs, root, say):
     files = [os.path.join(root, "README.md")] + sorted(
         os.path.join(root, "docs", f) for f in os.listdir(os.path.join(root, "docs")) if f.endswith(".md"))
     build_python = os.path.join(os.path.dirname(os.path.dirname(vmcs)), "python")
-    env = {**os.environ, "PYTHONPATH": build_python, "PYTHONDONTWRITEBYTECODE": "1"}
+    env = {**os.environ, "PYTHONPATH": build_python, "PYTHONDONTWRITEBYTECODE": "1", "VMCS": vmcs}
     failures = []
     for path in files:
         with open(path, encoding="utf-8") as f:
