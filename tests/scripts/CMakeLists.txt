@@ -36,9 +36,10 @@ endif()
 
 # The documented examples (scripts/check_docs.py, issue 39): docs/service.md's curl lines against a
 # live `vmcs serve`, each getting a status the page allows; the outputs README.md and docs/ show
-# (check-output blocks), some of them from the Python package: built only with it (not in the
-# sanitizer builds).
-if(TARGET vmcs AND TARGET vmcs_python_core)
+# (check-output blocks), some of them from the Python package: only where it is built, and not in
+# the sanitizer builds (what the docs say does not change under ASan, and its Python would need the
+# runtime preloaded; the service under ASan is service.process's).
+if(TARGET vmcs AND TARGET vmcs_python_core AND NOT VMCS_SANITIZE)
   add_test(NAME docs.examples
     COMMAND ${VMCS_SCRIPTS_PYTHON} ${PROJECT_SOURCE_DIR}/scripts/check_docs.py --vmcs $<TARGET_FILE:vmcs>
             --root ${PROJECT_SOURCE_DIR})
