@@ -10,29 +10,32 @@ Checked today:
   stderr, in order), line for line. COMMAND runs in a scratch folder holding links to the
   tree's maps/, python/, scripts/ and docs/; a leading `vmcs` is the binary given (so is
   `$VMCS`), `python3` is /usr/bin/python3 with the build's Python package (BUILD/python) on
-  PYTHONPATH. What a
-  `<!-- volatile: REGEX -->` comment just before the block matches (wall times, rates) is
-  masked on both sides.
-* **The service's examples.** Every `curl` line of docs/service.md's ```sh blocks, against a live `vmcs serve`
-(loopback, an ephemeral port, the source tree's maps/, a scratch data folder). Each request must
-get a status the docs allow: the statuses a line's comment names (`# 202 or 409`: any 3-digit
-number in the comment), else any 2xx. A pipeline (`| grep ...`) must also succeed as a whole.
-Lines are run in order, as a reader would paste them, from a scratch folder whose maps/ is the
-source tree's; `$T` (the token header) is left out (the server runs without --token-file); a
-comment saying `once done` makes the check wait for the mission the line names to end first (a
-reader polls, as the line before says). Prints one line per example and exits 1 on any mismatch,
-2 on bad usage.
+  PYTHONPATH. What a `<!-- volatile: REGEX -->` comment just before the block matches (wall
+  times, rates) is masked on both sides.
+* **The service's examples.** Every `curl` line of docs/service.md's ```sh blocks, against a
+  live `vmcs serve` (loopback, an ephemeral port, the source tree's maps/, a scratch data
+  folder). Each request must get a status the docs allow: the statuses a line's comment names
+  (`# 202 or 409`: any 3-digit number in the comment), else any 2xx. A pipeline (`| grep ...`)
+  must also succeed as a whole. Lines are run in order, as a reader would paste them, from a
+  scratch folder whose maps/ is the source tree's; `$T` (the token header) is left out (the
+  server runs without --token-file); a comment saying `once done` makes the check wait for the
+  mission the line names to end first (a reader polls, as the line before says).
+
+Prints one line per example and exits 1 on any mismatch, 2 on bad usage.
 """
 import argparse
+import json
 import os
 import re
+import shlex
 import shutil
 import subprocess
 import sys
 import tempfile
 import time
-import json
 import urllib.request
+
+from vmcs_soak import wait_for_port  # scripts/, beside this file
 
 
 def sh_blocks(text):
@@ -157,7 +160,7 @@ def check_outputs(vmcs, root, say):
             with tempfile.TemporaryDirectory(prefix="vmcs-check-docs-") as tmp:
                 for d in ("maps", "python", "scripts", "docs"):
                     os.symlink(os.path.join(root, d), os.path.join(tmp, d))
-                run = re.sub(r"^vmcs ", shlex_quote(vmcs) + " ", command)
+                run = re.sub(r"^vmcs ", shlex.quote(vmcs) + " ", command)
                 run = re.sub(r"^python3 ", "/usr/bin/python3 ", run)
                 r = subprocess.run(["bash", "-c", run + " 2>&1"], cwd=tmp, env=env, capture_output=True, text=True,
                                    timeout=600)
@@ -171,10 +174,6 @@ def check_outputs(vmcs, root, say):
                     diff.append(f"  {len(want)} lines in the docs, {len(got)} printed")
                 failures.append(f"{where}: {command} (exit {r.returncode}) prints otherwise:\n" + "\n".join(diff[:6]))
     return failures
-
-
-def shlex_quote(s):
-    return "'" + s.replace("'", "'\\''") + "'"
 
 
 def check_service(vmcs, root, say):
@@ -191,18 +190,15 @@ def check_service(vmcs, root, say):
                                    os.path.join(tmp, "data"), "--port", "0", "--port-file", port_file,
                                    "--preload", "forest"], stderr=subprocess.PIPE, text=True)
         try:
-            for _ in range(600):
-                if os.path.exists(port_file) or server.poll() is not None:
-                    break
-                time.sleep(0.05)
-            if not os.path.exists(port_file):
-                return ["vmcs serve did not start: " + (server.stderr.read() if server.poll() is not None else "")]
-            with open(port_file, encoding="utf-8") as f:
-                port = int(f.read())
+            try:
+                port = wait_for_port(port_file, server, 30.0)
+            except RuntimeError as e:
+                return [f"{e}: {server.stderr.read() if server.poll() is not None else ''}"]
             for n, command, comment in commands:
                 if "once done" in comment:
                     wait_done(port, command)
                 pipeline = "|" in command
+                ok_status = allowed_statuses(comment)
                 r = subprocess.run(["bash", "-o", "pipefail", "-c", runnable(command, port, pipeline)], cwd=tmp,
                                    capture_output=True, text=True, timeout=120)
                 if pipeline:  # curl -f fails the pipeline on a status >= 400; the pipeline's own exit decides
@@ -212,12 +208,10 @@ def check_service(vmcs, root, say):
                     lines = r.stdout.rstrip("\n").splitlines()
                     status = file_status(tmp, command) if re.search(r">\s*\S", command) else \
                         (int(lines[-1]) if lines and lines[-1].isdigit() else None)
-                    ok_status = allowed_statuses(comment)
                     good = r.returncode == 0 and status is not None and \
                         (status in ok_status if ok_status else 200 <= status < 300)
                 say(("ok   " if good else "FAIL ") + f"docs/service.md:{n}: {command[:90]} -> {status}")
                 if not good:
-                    ok_status = allowed_statuses(comment)
                     failures.append(f"docs/service.md:{n}: {command}: got {status} (exit {r.returncode}), "
                                     f"expected {sorted(ok_status) if ok_status else '2xx'}: "
                                     f"{(r.stdout + r.stderr).strip()[-300:]}")

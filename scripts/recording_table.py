@@ -17,7 +17,7 @@ import sys
 import tempfile
 import time
 
-RUNS = [  # (label, scenario relative to the tree or None for the default, vmcs run flags)
+RUNS = [  # (label, scenario relative to the tree or None for the default mission)
     ("default mission (10 UVs, {t} s)", None),
     ("forest (10 UVs, {t} s)", "maps/forest.yaml"),
     ("one hour (20 UVs, {targets} targets)", "docs/scenarios/robustness-1h.yaml"),
@@ -60,8 +60,9 @@ def table(vmcs, root):
             with open(os.path.join(rec, "summary.json"), encoding="utf-8") as f:
                 summary = json.load(f)
             text = label.format(t=f"{summary['sim_time_s']:g}", targets=grouped(summary["num_targets"]))
-            lines.append(f"| {text} | {grouped(frames_of(rec))} | {grouped(os.path.getsize(os.path.join(rec, 'recording.bin')))} B"
-                         f" | {grouped(os.path.getsize(os.path.join(rec, 'obstacles.bin')))} B | "
+            frames, b = grouped(frames_of(rec)), os.path.getsize(os.path.join(rec, "recording.bin"))
+            obstacles = os.path.getsize(os.path.join(rec, "obstacles.bin"))
+            lines.append(f"| {text} | {frames} | {grouped(b)} B | {grouped(obstacles)} B | "
                          f"{t_rec:.2g} s / {t_plain:.2g} s | {m_rec / 1024:.0f} MB / {m_plain / 1024:.0f} MB |")
     return "\n".join(lines)
 

@@ -113,7 +113,9 @@ def heap_samples(profile, every_s=5.0, massif=None):
     return [(round(k * every_s, 3), b) for k, b in sorted(windows.items())]
 
 
-def _wait_for(path, proc, timeout_s):
+def wait_for_port(path, proc, timeout_s):
+    """The port `vmcs serve --port-file @path` (the process @proc) wrote, once it is there; raises
+    RuntimeError if the server exits first or writes nothing within @timeout_s seconds."""
     t0 = time.monotonic()
     while time.monotonic() - t0 < timeout_s:
         if os.path.exists(path) and os.path.getsize(path) > 0:
@@ -138,7 +140,7 @@ def run(vmcs, seconds, out, map_dir, every_s=5.0, heaptrack=False, batch=20, see
     with open(os.path.join(out, "serve.log"), "w") as serve_log:
         proc = subprocess.Popen(cmd, stdout=serve_log, stderr=subprocess.STDOUT, start_new_session=True)
     try:
-        port = _wait_for(port_file, proc, 120.0)
+        port = wait_for_port(port_file, proc, 120.0)
         name = os.path.basename(vmcs)[:15]  # /proc/PID/comm: the first 15 characters
         pid = server_pid(proc.pid, name)
         if pid is None:

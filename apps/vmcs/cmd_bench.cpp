@@ -69,9 +69,10 @@ swarm::Scenario benchScenario(int n, std::uint64_t seed, double simTime) {
 /// The report of `vmcs bench --service` (service::runLoadBenchmark) as a table, one row per
 /// phase that ran; --json writes the whole report.
 void printServiceTable(std::ostream& os, const nlohmann::json& r) {
-  auto ms = [](const nlohmann::json& v) {
+  // @p v x @p scale with @p digits decimals.
+  auto fmt = [](const nlohmann::json& v, int digits = 1, double scale = 1.0) {
     std::ostringstream o;
-    o << std::fixed << std::setprecision(1) << v.get<double>();
+    o << std::fixed << std::setprecision(digits) << scale * v.get<double>();
     return o.str();
   };
   os << "vmcs bench --service: " << r.value("map", std::string()) << ", "
@@ -81,27 +82,22 @@ void printServiceTable(std::ostream& os, const nlohmann::json& r) {
   if (r.contains("plan")) {
     const auto& p = r["plan"];
     os << "  plan   " << p["clients"].get<int>() << " clients x " << p["planner"].get<std::string>() << ": "
-       << p["requests"].get<long long>() << " requests, " << ms(p["throughput_per_s"]) << " per s; latency p50 "
-       << ms(p["latency_p50_ms"]) << " ms, p90 " << ms(p["latency_p90_ms"]) << " ms, p99 " << ms(p["latency_p99_ms"])
-       << " ms, max " << ms(p["latency_max_ms"]) << " ms; errors " << p["errors"].get<long long>() << ", unsolved "
+       << p["requests"].get<long long>() << " requests, " << fmt(p["throughput_per_s"]) << " per s; latency p50 "
+       << fmt(p["latency_p50_ms"]) << " ms, p90 " << fmt(p["latency_p90_ms"]) << " ms, p99 " << fmt(p["latency_p99_ms"])
+       << " ms, max " << fmt(p["latency_max_ms"]) << " ms; errors " << p["errors"].get<long long>() << ", unsolved "
        << p["unsolved"].get<long long>() << "\n";
   }
   if (r.contains("batch")) {
     const auto& b = r["batch"];
     os << "  batch  " << b["roadmaps"].get<int>() << " PRM roadmaps x " << b["queries_per_roadmap"].get<int>()
-       << " queries: planning median first " << ms(b["first_planning_median_ms"]) << " ms, later "
-       << ms(b["later_planning_median_ms"]) << " ms (p90 " << ms(b["later_planning_p90_ms"]) << "), cold "
-       << ms(b["cold_planning_median_ms"]) << " ms\n";
+       << " queries: planning median first " << fmt(b["first_planning_median_ms"]) << " ms, later "
+       << fmt(b["later_planning_median_ms"]) << " ms (p90 " << fmt(b["later_planning_p90_ms"]) << "), cold "
+       << fmt(b["cold_planning_median_ms"]) << " ms\n";
   }
   if (r.contains("soak")) {
     const auto& k = r["soak"];
-    const double mb = 1.0 / (1024.0 * 1024.0);
-    auto rss = [&](const char* key) {
-      std::ostringstream o;
-      o << std::fixed << std::setprecision(0) << mb * k[key].get<double>();
-      return o.str();
-    };
-    os << "  soak   " << ms(k["duration_s"]) << " s, " << k["requests"].get<long long>() << " requests from "
+    auto rss = [&](const char* key) { return fmt(k[key], 0, 1.0 / (1024.0 * 1024.0)); };  // MB
+    os << "  soak   " << fmt(k["duration_s"]) << " s, " << k["requests"].get<long long>() << " requests from "
        << k["clients"].get<int>() << " clients: unexpected statuses " << k["unexpected_status"].get<long long>()
        << " (5xx " << k["unexpected_5xx"].get<long long>() << "), transport errors "
        << k["transport_errors"].get<long long>() << ", missions " << k["missions_accepted"].get<long long>()
@@ -328,8 +324,7 @@ int benchPlanning(const PlanningBench& pb, std::uint64_t seed, nlohmann::json& o
     o.logPath =
         pb.logDir.empty() ? std::string() : (std::filesystem::path(pb.logDir) / (problem.name + ".log")).string();
     const baselines::BenchmarkExperiment e = baselines::runPlannerBenchmark(problem, o);
-    for (std::size_t k = 0; k < e.planners.size(); ++k) {
-      const baselines::BenchmarkPlannerData& p = e.planners[k];
+    for (const auto& p : e.planners) {
       std::vector<double> times, lengths, clearances;
       int solved = 0;
       for (const auto& r : p.runs) {
@@ -347,8 +342,7 @@ int benchPlanning(const PlanningBench& pb, std::uint64_t seed, nlohmann::json& o
         }
       }
       // The name --planners takes (OMPL records its own, e.g. geometric_kBITstar, in the database).
-      const std::string& name = k < o.planners.size() ? o.planners[k] : p.name;
-      std::cout << std::left << std::setw(18) << problem.name << std::setw(17) << name << std::right << std::setw(6)
+      std::cout << std::left << std::setw(18) << problem.name << std::setw(17) << p.given << std::right << std::setw(6)
                 << solved << "/" << std::setw(3) << p.runs.size() << std::fixed << std::setprecision(1) << std::setw(14)
                 << medianOf(times) * 1e3 << std::setw(16) << medianOf(lengths) << std::setprecision(2) << std::setw(16)
                 << medianOf(clearances) << "\n"

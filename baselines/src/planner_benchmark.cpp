@@ -211,9 +211,11 @@ BenchmarkExperiment runPlannerBenchmark(const BenchmarkProblem& problem, const P
   std::vector<std::string>& status = out.enums["status"];
   for (int k = 0; k < ob::PlannerStatus::TYPE_COUNT; ++k)
     status.push_back(ob::PlannerStatus(static_cast<ob::PlannerStatus::StatusType>(k)).asString());
-  for (const auto& p : e.planners) {
+  for (std::size_t k = 0; k < e.planners.size(); ++k) {
+    const auto& p = e.planners[k];
     BenchmarkPlannerData d;
     d.name = p.name;
+    d.given = o.planners[k];  // OMPL runs and records the planners in the order they were added
     d.settings = p.common;
     d.runs = p.runs;
     d.progressNames = p.progressPropertyNames;

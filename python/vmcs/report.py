@@ -23,7 +23,7 @@ from . import claims as vc
 from . import faults as vf
 from . import stats as vs
 from .claims import fmt, fmt_ci, fmt_level, fmt_p
-from .results import read_rows
+from .results import is_safe_completion, read_rows
 
 COLOURS = ["#4c72b0", "#dd8452", "#55a868", "#c44e52", "#8172b2", "#937860"]
 SCHEME_COLOURS = {"vmcs": COLOURS[0], "centralized": COLOURS[1], "centralized-ompl": COLOURS[2]}
@@ -497,8 +497,7 @@ def corpus_section(data, figs):
             col_runs = sum(1 for r in rs if r.get("collisions", 0) > 0)
             contacts = statistics.mean(r.get("uv_contacts", 0) for r in rs)
             contact_runs = sum(1 for r in rs if r.get("uv_contacts", 0) > 0)
-            safe = sum(1 for r, (_, e) in zip(rs, tv) if e and r.get("collisions", 0) == 0
-                       and r.get("uv_contacts", 0) == 0)
+            safe = sum(1 for r in rs if is_safe_completion(r))
             lines.append(f"| {w} | {scheme} | {len(rs)} | {done} ({100 * lo:.0f}-{100 * hi:.0f} %) | {rm:.1f} "
                          f"[{rlo:.1f}, {rhi:.1f}] | {col} ({col_runs}) | {contacts:.1f} ({contact_runs}) | {safe} |")
             if scheme.startswith("vmcs"):

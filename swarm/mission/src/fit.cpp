@@ -342,7 +342,8 @@ void scaleToFreeSpace(Scenario& s, const mapping::Environment& env, const Survey
         std::max(roundDown(k * defaults.uvs.startRadius, 0.05), 4.0 * spacing), scaleWhy);
   }
   // V_max: a step covers at most a quarter of the gap in the narrow passages, and the obstacle
-  // horizon (D_o = r + t_o V_max, at least 4 r, capped at D_c) must cover t_o of flight.
+  // horizon (D_o = r + t_o V_max, at least vmcs.obstacle_range_min_radii r, capped at D_c) must
+  // cover t_o of flight.
   if (speedDefault) {
     double v = 0.25 * (r10 - body) / tau;
     std::string why = "a " + num(tau) + " s step covers at most a quarter of the " + num(r10 - body) +

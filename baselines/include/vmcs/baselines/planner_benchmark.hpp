@@ -48,7 +48,8 @@ struct PlannerBenchmarkOptions {
 /// What one planner recorded: runs and progress samples as OMPL names them ("time REAL",
 /// "solved BOOLEAN", "status ENUM", "solution clearance REAL", "best cost REAL", ...).
 struct BenchmarkPlannerData {
-  std::string name;                                                       ///< OMPL's, e.g. "geometric_RRTConnect"
+  std::string name;   ///< OMPL's, e.g. "geometric_kBITstar"
+  std::string given;  ///< as PlannerBenchmarkOptions::planners names it, e.g. "BITstar" (tables, progress)
   std::map<std::string, std::string> settings;                            ///< its parameters, name -> value
   std::vector<std::map<std::string, std::string>> runs;                   ///< one per run, plus "query INTEGER"
   std::vector<std::string> progressNames;                                 ///< "time REAL", "best cost REAL", ...
